@@ -1,0 +1,37 @@
+#pragma once
+// C3D reader: header, parameter section and 3D point data (analog samples are skipped).
+// INT (scaled 16-bit) and REAL (float) storage; processor types Intel (little-endian IEEE),
+// DEC (little-endian words, VAX F floating point) and SGI/MIPS (big-endian IEEE).
+// A sample whose residual word is negative is invalid (MarkerSet::valid = 0).
+
+#include <cstddef>
+#include <cstdint>
+#include <filesystem>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "signcom/core/error.h"
+#include "signcom/core/motion.h"
+
+namespace signcom::import {
+
+enum class C3dProcessor : std::uint8_t { intel, dec, mips };
+std::string_view to_string(C3dProcessor p);  // "intel" | "dec" | "mips"
+
+struct C3dFile {
+  C3dProcessor processor = C3dProcessor::intel;
+  bool real_storage = false;  // true: float samples (POINT:SCALE < 0); false: scaled int16
+  float scale = 1.0f;         // POINT:SCALE (absolute value)
+  std::uint32_t first_frame = 1, last_frame = 0;
+  std::uint32_t analog_per_frame = 0;  // analog samples per 3D frame, all channels (skipped)
+  MarkerSet markers;          // labels from POINT:LABELS then LABELS2..., cut to POINT:USED
+  std::vector<float> residuals;  // per frame and marker, as stored (times scale for INT)
+  std::string units;          // POINT:UNITS when present ("mm")
+};
+
+Result<C3dFile> read_c3d(std::span<const std::byte> bytes, std::string_view source);
+Result<C3dFile> read_c3d_file(const std::filesystem::path& path);
+
+}  // namespace signcom::import

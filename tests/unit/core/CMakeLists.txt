@@ -1,0 +1,1 @@
+signcom_test(NAME test_core SOURCES test_core.cpp LIBS signcom::core)
