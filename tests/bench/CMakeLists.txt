@@ -1,2 +1,17 @@
-# Google Benchmark programs (make bench). Each budget of docs/architecture.md has one.
-file(GLOB _bench_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+# Google Benchmark programs (make bench): one executable per bench_*.cpp, linked with every signcom
+# library that exists. Each budget of docs/architecture.md has one.
+file(GLOB _bench_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench_*.cpp)
+set(_bench_libs)
+foreach(_lib core platform pack index import corpus packer synth)
+  if(TARGET signcom::${_lib})
+    list(APPEND _bench_libs signcom::${_lib})
+  endif()
+endforeach()
+foreach(_src ${_bench_sources})
+  get_filename_component(_name ${_src} NAME_WE)
+  add_executable(${_name} ${_src})
+  target_link_libraries(${_name} PRIVATE ${_bench_libs} benchmark::benchmark benchmark::benchmark_main)
+  target_compile_definitions(${_name} PRIVATE SIGNCOM_TEST_DATA="${PROJECT_SOURCE_DIR}/tests/data"
+                                              SIGNCOM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  signcom_warnings(${_name})
+endforeach()
