@@ -1,9 +1,11 @@
 # The two commands of the README: `make demo` and `make test`. Each installs what it needs first.
 # JOBS defaults to the machine's cores (2 on the project's machines).
 JOBS ?= $(shell nproc)
+# demo and bench use the optimised build; tests use the same optimisation with assertions on.
 PRESET ?= release
+TEST_PRESET ?= checked
 BUILD := build/$(PRESET)
-DBTOOL := $(BUILD)/dbtool/tool/signcom-dbtool
+TEST_BUILD := build/$(TEST_PRESET)
 
 .PHONY: all deps configure build demo test test-asan bench clean
 
@@ -22,12 +24,14 @@ build: configure
 demo: build
 	@bash scripts/demo.sh $(BUILD)
 
-test: build
+test: deps
+	@cmake --preset $(TEST_PRESET) >/dev/null
+	@cmake --build $(TEST_BUILD) -j $(JOBS)
 	@bash scripts/test-python-env.sh
-	@ctest --test-dir $(BUILD) -j $(JOBS) --output-on-failure
+	@ctest --test-dir $(TEST_BUILD) -j $(JOBS) --output-on-failure
 
 test-asan:
-	@$(MAKE) --no-print-directory test PRESET=asan-ubsan
+	@$(MAKE) --no-print-directory test TEST_PRESET=asan-ubsan
 
 bench: build
 	@bash scripts/bench.sh $(BUILD)
