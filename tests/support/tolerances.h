@@ -10,7 +10,31 @@ inline constexpr float kBvhTextDegrees = 1e-4f;
 inline constexpr float kQuatFloat = 1e-5f;
 // C3D INT storage: one count of POINT:SCALE (the four Eb015 files use scale -0.0833 / 0.0833 mm).
 inline constexpr float kC3dIntScaleSlack = 1.0f;  // multiplied by |scale|
+// --- c3d (owner: c3d) ---
+// C3D positions and residuals against the Python `c3d` reader: both compute the same float products,
+// so the slack is float rounding on values up to about 2 m.
+inline constexpr float kC3dOracleMm = 1e-3f;
+// --- end c3d ---
 // Millisecond times in EAF.
 inline constexpr long long kEafMs = 0;
 
+}  // namespace signcom::test
+
+// ---- codec (fragment_codec / fragment_encoder) ----
+namespace signcom::test {
+// Rotation components are quantised to round(c * s), s = 2^(bits-1) - 1 (error <= 0.5 / s each).
+// Rebuilding a dropped component (|c| >= 0.5) and normalising keep the quaternion within
+// 3.5 x 0.5 / s of the source, i.e. a rotation angle within about 2 x that: 4 / s radians bounds it.
+constexpr float codec_rotation_angle(int bits) {
+  return 4.0f / static_cast<float>((1 << (bits - 1)) - 1) + 1e-5f;
+}
+// Positions are quantised with step = range / (2^bits - 1): error <= step / 2, plus float rounding
+// of origin + level * step, relative to the magnitude of the values.
+constexpr float codec_position(float range, int bits, float magnitude) {
+  return 0.5f * range / static_cast<float>((1 << bits) - 1) * 1.0001f + 4e-7f * magnitude;
+}
+// Issue floor: compressed size vs raw float32 (12 bytes root position + 16 bytes per joint per
+// frame) at the given maximum model-space joint error.
+inline constexpr double kCodecMinRatio = 15.0;
+inline constexpr float kCodecMaxModelErrorMm = 0.5f;
 }  // namespace signcom::test
