@@ -31,6 +31,49 @@ struct FragmentView {
   std::span<std::uint8_t> marker_valid;  // [f * marker_count + m], 1 = valid
 };
 
+// Decodes `payload` into `out`. On success every span entry for the frame_count frames is written;
+// rotations are unit quaternions. On failure the contents of `out` are unspecified. Errors:
+// truncated (payload shorter than its header announces), bad_magic, bad_version, mismatch (counts
+// differ from `out`'s, or `out`'s spans are too small), bad_value (a header field out of range),
+// decode (Draco refused a section or its content disagrees with the header).
 Result<void> decode_fragment(std::span<const std::byte> payload, const FragmentView& out);
+
+// The payload layout, shared with the encoder (dbtool) and documented in docs/pack-format.md.
+// All integers little-endian. A "section" is: u8 prediction order (1 or 2; 0 when empty), u32 size,
+// then `size` bytes of a Draco point cloud (bitstream 2.3, sequential encoding, one GENERIC int32
+// attribute of 3 or 4 components, no Draco prediction) holding prediction residuals, channel-major:
+// the points of a channel are its frames 1 .. frame_count - 1 in order (frame 0 is in the table).
+// Constant channels have no points; a section with no points is empty (order 0, size 0).
+//   fixed header (kFixedHeaderSize bytes): magic "SCFC", u8 version, u8 rotation_bits,
+//     u8 position_bits, u8 reserved 0, u32 frame_count, u16 joint_count, u16 translated_count,
+//     u16 marker_count, u16 reserved 0;
+//   rotations: if joint_count > 0, joint_count mode bytes, then per joint its frame-0 quantised
+//     components (3 or 4 x i16, the dropped one skipped); then two sections: the joints that drop a
+//     component (3 components), the joints that keep all four;
+//   translations: if translated_count > 0, a position table; then one section;
+//   markers: if marker_count > 0, the validity mask, ceil(frame_count * marker_count / 8) bytes,
+//     bit i (LSB first) for sample i = f * marker_count + m, 1 = valid; then a position table;
+//     then one section. Invalid samples decode to values interpolated from their valid neighbours.
+//   A position table: f32 origin x, y, z, f32 step, one mode byte per channel (0 or
+//     kModeConstant), then per channel its frame-0 quantised x, y, z (3 x u16).
+// Rotations are quantised as round(c * rotation_scale(bits)); positions as
+// round((v - origin) / step) in [0, 2^bits - 1].
+namespace codec {
+inline constexpr std::uint8_t kMagic[4] = {'S', 'C', 'F', 'C'};
+inline constexpr std::uint8_t kVersion = 1;
+inline constexpr std::size_t kFixedHeaderSize = 20;
+inline constexpr int kSectionCount = 4;
+inline constexpr int kMinBits = 4;
+inline constexpr int kMaxBits = 16;
+// Rotation mode byte: low 3 bits are the dropped component (0..3 = x, y, z, w; that component is
+// rebuilt as +sqrt(1 - others^2)) or kModeAllComponents; kModeConstant marks a channel whose every
+// frame equals its first.
+inline constexpr std::uint8_t kModeAllComponents = 4;
+inline constexpr std::uint8_t kModeComponentMask = 0x07;
+inline constexpr std::uint8_t kModeConstant = 0x08;
+
+// Quantisation scale of rotation components for `bits` (2^(bits-1) - 1).
+constexpr int rotation_scale(int bits) { return (1 << (bits - 1)) - 1; }
+}  // namespace codec
 
 }  // namespace signcom::pack

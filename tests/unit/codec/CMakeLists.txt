@@ -1,0 +1,1 @@
+signcom_test(NAME test_codec SOURCES test_codec.cpp LIBS signcom::packer signcom::pack signcom::core)
