@@ -34,6 +34,7 @@ struct EafVocabularyEntry {
   std::string id;     // CVE_ID (empty in EAF 2.7 files)
   std::string value;
   std::string description;
+  std::string lang;  // LANG_REF of the value kept (EAF 2.8+: the first CVE_VALUE), empty in EAF 2.7
 };
 
 struct EafVocabulary {
