@@ -1,0 +1,137 @@
+#pragma once
+// The .scpk layout constants shared by the reader (signcom::pack) and the writer (signcom::packer).
+// docs/pack-format.md describes every byte; the numbers here are the single source of truth.
+// All integers and floats are little-endian; load/store helpers below work on any host.
+
+#include <bit>
+#include <cstddef>
+#include <cstdint>
+#include <cstring>
+#include <span>
+#include <string_view>
+#include <type_traits>
+
+namespace signcom::pack::format {
+
+inline constexpr char kMagic[4] = {'S', 'C', 'P', 'K'};
+inline constexpr std::uint32_t kVersion = 1;
+inline constexpr std::uint32_t kPageSize = 4096;
+
+// Header: a fixed part, then the section directory.
+inline constexpr std::size_t kHeaderFixedSize = 48;
+inline constexpr std::size_t kDirectoryEntrySize = 32;
+namespace header {
+inline constexpr std::size_t kMagicAt = 0;           // char[4] "SCPK"
+inline constexpr std::size_t kVersionAt = 4;         // u32
+inline constexpr std::size_t kPageSizeAt = 8;        // u32
+inline constexpr std::size_t kFlagsAt = 12;          // u32, 0 in version 1
+inline constexpr std::size_t kFileSizeAt = 16;       // u64
+inline constexpr std::size_t kSectionCountAt = 24;   // u32
+inline constexpr std::size_t kReserved0At = 28;      // u32, 0
+inline constexpr std::size_t kHeaderChecksumAt = 32; // u64, XXH3-64 of the header with this field zero
+inline constexpr std::size_t kReserved1At = 40;      // u64, 0
+}  // namespace header
+namespace dir {
+inline constexpr std::size_t kIdAt = 0;        // u32 SectionId
+inline constexpr std::size_t kReservedAt = 4;  // u32, 0
+inline constexpr std::size_t kOffsetAt = 8;    // u64, from the start of the file
+inline constexpr std::size_t kSizeAt = 16;     // u64
+inline constexpr std::size_t kChecksumAt = 24; // u64, XXH3-64 of the section's bytes
+}  // namespace dir
+
+// Sections, stored in this order, each exactly once.
+enum class SectionId : std::uint32_t {
+  strings = 1,
+  skeleton = 2,
+  index = 3,
+  sequences = 4,
+  face = 5,
+  fragments = 6,
+};
+inline constexpr std::uint32_t kSectionCount = 6;
+inline constexpr std::size_t kHeaderSize = kHeaderFixedSize + kSectionCount * kDirectoryEntrySize;
+// Metadata sections start on 8-byte boundaries; the fragments section on a page boundary.
+inline constexpr std::size_t kSectionAlignment = 8;
+
+constexpr std::string_view section_name(SectionId id) {
+  switch (id) {
+    case SectionId::strings: return "strings";
+    case SectionId::skeleton: return "skeleton";
+    case SectionId::index: return "index";
+    case SectionId::sequences: return "sequences";
+    case SectionId::face: return "face";
+    case SectionId::fragments: return "fragments";
+  }
+  return "unknown";
+}
+
+// A string is a (u32 offset, u32 length) reference into the strings section.
+inline constexpr std::size_t kStringRefSize = 8;
+
+// Skeleton section: header, joint records, end-site records.
+inline constexpr std::size_t kSkeletonHeaderSize = 16;  // u32 joints, u32 end sites, StringRef unit
+inline constexpr std::size_t kJointRecordSize = 24;     // StringRef name, i16 parent, u8 part, u8 flags,
+                                                        // f32[3] bind offset
+inline constexpr std::size_t kEndSiteRecordSize = 16;   // i16 parent, u16 0, f32[3] offset
+inline constexpr std::uint8_t kJointAnimatedTranslation = 1;
+inline constexpr std::uint32_t kMaxJoints = 65535;
+
+// Sequences section: header, sequence records, marker-label refs, fragment records.
+inline constexpr std::size_t kSequencesHeaderSize = 16;  // u32 sequences, u32 fragment_frames,
+                                                         // u32 fragments, u32 marker labels
+inline constexpr std::size_t kSequenceRecordSize = 64;
+namespace seq {
+inline constexpr std::size_t kNameAt = 0;              // StringRef
+inline constexpr std::size_t kFrameCountAt = 8;        // u32
+inline constexpr std::size_t kMarkerCountAt = 12;      // u32
+inline constexpr std::size_t kRateAt = 16;             // f64 frames per second
+inline constexpr std::size_t kMarkerLabelFirstAt = 24; // u32 index into the marker-label refs
+inline constexpr std::size_t kBlockCountAt = 28;       // u32 fragments per part
+inline constexpr std::size_t kPartFirstAt = 32;        // u32[8] first fragment per BodyPart, or kNoFragment
+}  // namespace seq
+inline constexpr std::uint32_t kNoFragment = 0xFFFFFFFFu;
+inline constexpr std::uint32_t kMaxMarkers = 65535;
+
+inline constexpr std::size_t kFragmentRecordSize = 32;
+namespace frag {
+inline constexpr std::size_t kOffsetAt = 0;      // u64 absolute, page-aligned
+inline constexpr std::size_t kSizeAt = 8;        // u32 payload bytes, > 0
+inline constexpr std::size_t kFirstFrameAt = 12; // u32
+inline constexpr std::size_t kFrameCountAt = 16; // u32
+inline constexpr std::size_t kPartAt = 20;       // u8 BodyPart
+inline constexpr std::size_t kReservedAt = 21;   // u8[3], 0
+inline constexpr std::size_t kChecksumAt = 24;   // u64 XXH3-64 of the payload
+}  // namespace frag
+
+constexpr std::uint64_t align_up(std::uint64_t v, std::uint64_t a) { return (v + a - 1) / a * a; }
+
+// Little-endian loads and stores at a byte offset. The caller has checked the bounds.
+template <class T>
+T load(std::span<const std::byte> bytes, std::size_t at) {
+  T v;
+  std::memcpy(&v, bytes.data() + at, sizeof(T));
+  if constexpr (std::endian::native == std::endian::big && sizeof(T) > 1) {
+    if constexpr (std::is_floating_point_v<T>) {
+      using U = std::conditional_t<sizeof(T) == 4, std::uint32_t, std::uint64_t>;
+      v = std::bit_cast<T>(std::byteswap(std::bit_cast<U>(v)));
+    } else {
+      v = std::byteswap(v);
+    }
+  }
+  return v;
+}
+
+template <class T>
+void store(std::span<std::byte> bytes, std::size_t at, T v) {
+  if constexpr (std::endian::native == std::endian::big && sizeof(T) > 1) {
+    if constexpr (std::is_floating_point_v<T>) {
+      using U = std::conditional_t<sizeof(T) == 4, std::uint32_t, std::uint64_t>;
+      v = std::bit_cast<T>(std::byteswap(std::bit_cast<U>(v)));
+    } else {
+      v = std::byteswap(v);
+    }
+  }
+  std::memcpy(bytes.data() + at, &v, sizeof(T));
+}
+
+}  // namespace signcom::pack::format

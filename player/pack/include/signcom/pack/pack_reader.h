@@ -1,0 +1,178 @@
+#pragma once
+// Reading a .scpk pack (docs/pack-format.md): the header, the metadata sections and the fragment
+// tables are checked when the pack is opened; fragment payloads are checked (bounds and XXH3
+// checksum) each time they are handed out. Every offset and size is checked before use, so any
+// byte sequence gives either a PackReader or an Error naming the section or fragment, never a crash.
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <filesystem>
+#include <optional>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "signcom/core/body_part.h"
+#include "signcom/core/error.h"
+#include "signcom/core/skeleton.h"
+#include "signcom/pack/fragment_codec.h"
+#include "signcom/pack/pack_format.h"
+
+namespace signcom::pack {
+
+// One entry of the section directory.
+struct SectionInfo {
+  format::SectionId id = format::SectionId::strings;
+  std::uint64_t offset = 0;  // from the start of the file
+  std::uint64_t size = 0;
+  std::uint64_t checksum = 0;  // XXH3-64 of the section's bytes
+};
+
+// One fragment: `frame_count` frames of one body part of one sequence, one page-aligned payload.
+struct FragmentInfo {
+  std::uint64_t offset = 0;  // absolute, a multiple of the page size
+  std::uint32_t size = 0;    // payload bytes; zero padding follows up to the next page
+  std::uint32_t first_frame = 0;
+  std::uint32_t frame_count = 0;
+  BodyPart part = BodyPart::LowerBody;
+  std::uint32_t sequence = 0;  // index into sequences()
+  std::uint64_t checksum = 0;  // XXH3-64 of the payload
+};
+
+struct SequenceInfo {
+  std::string name;
+  std::uint32_t frame_count = 0;
+  double rate = 0.0;  // frames per second
+  std::vector<std::string> marker_labels;  // face markers, empty when the sequence has none
+  PartMask parts = 0;                       // parts that have fragments
+  std::uint32_t block_count = 0;            // fragments per part: ceil(frame_count / fragment_frames)
+  // Index into fragments() of each part's first fragment, format::kNoFragment when absent.
+  std::array<std::uint32_t, kBodyPartCount> part_first{};
+};
+
+// A problem verify() found: `where` names the section or fragment, `what` says what is wrong.
+struct VerifyIssue {
+  ErrorCode code = ErrorCode::checksum;
+  std::string where;
+  std::string what;
+};
+
+class PackReader {
+ public:
+  // Maps `path` read-only (MAP_PRIVATE) and checks it; the reader keeps the mapping and the file
+  // descriptor (for pread by a streaming thread) until it is destroyed.
+  static Result<PackReader> open(const std::filesystem::path& path);
+  // Checks `bytes` and reads from them without a copy: they must outlive the reader.
+  static Result<PackReader> from_bytes(std::span<const std::byte> bytes);
+
+  PackReader(PackReader&& other) noexcept;
+  PackReader& operator=(PackReader&& other) noexcept;
+  PackReader(const PackReader&) = delete;
+  PackReader& operator=(const PackReader&) = delete;
+  ~PackReader();
+
+  // Versions this reader accepts (format::kVersion only, for now).
+  static std::span<const std::uint32_t> supported_versions();
+
+  std::uint32_t format_version() const { return version_; }
+  std::uint32_t page_size() const { return page_size_; }
+  std::uint32_t flags() const { return flags_; }
+  std::span<const SectionInfo> sections() const { return sections_; }
+  // The whole file (mapped or given).
+  std::span<const std::byte> bytes() const { return bytes_; }
+  // File descriptor of the opened file, -1 for from_bytes.
+  int native_handle() const { return fd_; }
+
+  const Skeleton& skeleton() const { return skeleton_; }
+  // Per joint, 1 when the joint's translation is animated (stored in fragments), else 0.
+  std::span<const std::uint8_t> animated_translation() const { return animated_translation_; }
+  // Length unit of offsets and translations, as the manifest states it ("cm").
+  std::string_view unit() const { return unit_; }
+  // Joints of a leaf part in joint-index order, and the subset with animated translation: the
+  // layout of that part's fragments.
+  std::span<const std::uint16_t> part_joints(BodyPart part) const;
+  std::span<const std::uint16_t> part_translated_joints(BodyPart part) const;
+
+  // The opaque semantic-index and face blobs, as the writer stored them.
+  std::span<const std::byte> index_section() const { return index_; }
+  std::span<const std::byte> face_section() const { return face_; }
+
+  std::uint32_t fragment_frames() const { return fragment_frames_; }
+  std::span<const SequenceInfo> sequences() const { return sequences_; }
+  // Index of the sequence named `name`.
+  std::optional<std::uint32_t> find_sequence(std::string_view name) const;
+  // All fragments, sequence by sequence, part by part (ascending BodyPart), block by block.
+  std::span<const FragmentInfo> fragments() const { return fragments_; }
+  // The fragment table of one part of one sequence (empty when the part has none).
+  std::span<const FragmentInfo> fragments(std::uint32_t sequence, BodyPart part) const;
+  // Index into fragments() of the fragment holding `frame`, in O(1); nullopt when the sequence,
+  // part or frame does not exist.
+  std::optional<std::uint32_t> fragment_index(std::uint32_t sequence, BodyPart part,
+                                              std::uint32_t frame) const;
+
+  // The counts a FragmentView must state to decode fragment `index` (spans left empty).
+  FragmentView fragment_shape(std::uint32_t index) const;
+  // Buffer sizes (in elements) that fit every fragment of this pack: for sizing pools once.
+  struct MaxShape {
+    std::size_t rotations = 0, translations = 0, markers = 0, payload_bytes = 0;
+  };
+  MaxShape max_fragment_shape() const;
+
+  // The payload of fragment k of (sequence, part), after bounds and checksum checks.
+  Result<std::span<const std::byte>> fragment_payload(std::uint32_t sequence, BodyPart part,
+                                                      std::uint32_t k) const;
+  Result<std::span<const std::byte>> fragment_payload(std::uint32_t index) const;
+  // Checks that `payload` (read elsewhere, e.g. by pread into a pool buffer) is fragment `index`'s.
+  Result<void> check_payload(std::uint32_t index, std::span<const std::byte> payload) const;
+  // Checks and decodes fragment k of (sequence, part) into `out`, whose counts must match
+  // fragment_shape().
+  Result<void> decode_fragment(std::uint32_t sequence, BodyPart part, std::uint32_t k,
+                               const FragmentView& out) const;
+  Result<void> decode_fragment(std::uint32_t index, const FragmentView& out) const;
+  // Checks and decodes a payload read elsewhere as fragment `index`.
+  Result<void> decode_payload(std::uint32_t index, std::span<const std::byte> payload,
+                              const FragmentView& out) const;
+
+  // "fragment seq 2 'take02' part RightFingers #3 @byte 81920".
+  std::string fragment_where(std::uint32_t index) const;
+
+  // Checks what open() leaves for later: the fragments section checksum, every fragment checksum,
+  // that padding is zero, and that every fragment decodes. Empty when the pack is sound.
+  std::vector<VerifyIssue> verify() const;
+
+ private:
+  PackReader() = default;
+  Result<void> parse(std::span<const std::byte> bytes);
+  Result<void> parse_directory();
+  Result<void> parse_skeleton(std::span<const std::byte> s);
+  Result<void> parse_sequences(std::span<const std::byte> s);
+  std::string section_where(format::SectionId id) const;
+  void release();
+
+  std::string source_;  // file name for error locations, empty for from_bytes
+  void* map_ = nullptr;
+  std::size_t map_size_ = 0;
+  int fd_ = -1;
+
+  std::span<const std::byte> bytes_;
+  std::uint32_t version_ = 0;
+  std::uint32_t page_size_ = 0;
+  std::uint32_t flags_ = 0;
+  std::vector<SectionInfo> sections_;
+  std::span<const std::byte> strings_, index_, face_;
+  std::uint64_t fragments_offset_ = 0, fragments_size_ = 0, fragments_checksum_ = 0;
+
+  Skeleton skeleton_;
+  std::vector<std::uint8_t> animated_translation_;
+  std::string unit_;
+  std::array<std::vector<std::uint16_t>, kBodyPartCount> part_joints_;
+  std::array<std::vector<std::uint16_t>, kBodyPartCount> part_translated_;
+
+  std::uint32_t fragment_frames_ = 0;
+  std::vector<SequenceInfo> sequences_;
+  std::vector<FragmentInfo> fragments_;
+};
+
+}  // namespace signcom::pack
