@@ -1,0 +1,325 @@
+// Loading tests/data/corpus (two hand-made takes) into MotionIDs; part assignment; annotation
+// mapping, field attachment and the errors of load_corpus.
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include "signcom/corpus/corpus.h"
+
+namespace signcom::corpus {
+namespace {
+
+const std::filesystem::path kDir = std::filesystem::path(SIGNCOM_TEST_DATA) / "corpus";
+constexpr PartMask kRight = part_bit(BodyPart::RightUpper) | part_bit(BodyPart::RightFingers);
+constexpr PartMask kLeft = part_bit(BodyPart::LeftUpper) | part_bit(BodyPart::LeftFingers);
+
+Manifest tiny_manifest() {
+  auto m = load_manifest(kDir / "corpus.toml");
+  EXPECT_TRUE(m.has_value()) << m.error().to_string();
+  return m ? *m : Manifest{};
+}
+
+const index::IndexEntry* find_entry(const Corpus& c, std::string_view gloss, std::uint32_t seq) {
+  for (const auto& e : c.entries)
+    if (e.gloss == gloss && e.sequence == seq) return &e;
+  return nullptr;
+}
+
+std::string field(const index::IndexEntry& e, std::string_view key) {
+  for (const auto& [k, v] : e.fields)
+    if (k == key) return v;
+  return "";
+}
+
+TEST(Corpus, TinyCorpusLoadsToTheExpectedMotionIds) {
+  const auto c = load_corpus(tiny_manifest());
+  ASSERT_TRUE(c.has_value()) << c.error().to_string();
+  ASSERT_EQ(c->takes.size(), 2u);
+  EXPECT_EQ(c->takes[0].name, "take01");
+  EXPECT_EQ(c->takes[0].motion.frame_count, 100u);
+  EXPECT_EQ(c->takes[1].motion.frame_count, 50u);
+  EXPECT_FALSE(c->takes[0].markers.has_value());
+  EXPECT_EQ(c->skeleton.joint_count(), 17u);
+  ASSERT_EQ(c->entries.size(), 5u);
+
+  // take01 (no offset, 100 Hz): RH BONJOUR 100-400 ms, MERCI 500-900 ms, LH POINT 700-1000 ms;
+  // phonetic on RH-phon (REF_ANNOTATION children), grammatical "question" 600-800 ms overlaps
+  // MERCI and POINT. Times as pympi-ling 1.70 reads the EAF files.
+  const auto* bonjour = find_entry(*c, "BONJOUR", 0);
+  ASSERT_NE(bonjour, nullptr);
+  EXPECT_EQ(bonjour->frame_in, 10u);
+  EXPECT_EQ(bonjour->frame_out, 40u);
+  EXPECT_EQ(bonjour->parts, kRight);
+  EXPECT_EQ(bonjour->tier, "RH-gloss");
+  EXPECT_EQ(field(*bonjour, "phonetic"), "flat-B");
+  EXPECT_EQ(field(*bonjour, "grammatical"), "");
+
+  const auto* merci = find_entry(*c, "MERCI", 0);
+  ASSERT_NE(merci, nullptr);
+  EXPECT_EQ(merci->frame_in, 50u);
+  EXPECT_EQ(merci->frame_out, 90u);
+  EXPECT_EQ(field(*merci, "phonetic"), "B-hand");
+  EXPECT_EQ(field(*merci, "grammatical"), "question");
+
+  const auto* point = find_entry(*c, "POINT", 0);
+  ASSERT_NE(point, nullptr);
+  EXPECT_EQ(point->frame_in, 70u);
+  EXPECT_EQ(point->frame_out, 100u);
+  EXPECT_EQ(point->parts, kLeft);
+  EXPECT_EQ(point->tier, "LH-gloss");
+  EXPECT_EQ(field(*point, "grammatical"), "question");
+  EXPECT_EQ(field(*point, "phonetic"), "");  // RH-phon hangs under RH-gloss only
+
+  // take02, eaf_offset 0.1 s: BONJOUR 0-200 ms -> frames [10, 30); MERCI 300-450 ms -> [40, 55),
+  // clamped to the take's 50 frames with a warning.
+  const auto* b2 = find_entry(*c, "BONJOUR", 1);
+  ASSERT_NE(b2, nullptr);
+  EXPECT_EQ(b2->frame_in, 10u);
+  EXPECT_EQ(b2->frame_out, 30u);
+  EXPECT_EQ(field(*b2, "phonetic"), "flat-B");
+  const auto* m2 = find_entry(*c, "MERCI", 1);
+  ASSERT_NE(m2, nullptr);
+  EXPECT_EQ(m2->frame_in, 40u);
+  EXPECT_EQ(m2->frame_out, 50u);
+  ASSERT_EQ(c->warnings.size(), 1u);
+  EXPECT_EQ(c->warnings[0].code, ErrorCode::out_of_bounds);
+  EXPECT_NE(c->warnings[0].where.find("take02.eaf (annotation b2)"), std::string::npos);
+
+  // The index built from the corpus answers the co-occurrence query.
+  const auto idx = build_index(*c);
+  ASSERT_TRUE(idx.has_value()) << idx.error().to_string();
+  EXPECT_EQ(idx->gloss_count(), 3u);
+  EXPECT_EQ(idx->find("BONJOUR").size(), 2u);
+  const std::string_view q[] = {"MERCI", "POINT"};
+  const auto both = idx->all_of(q);
+  ASSERT_EQ(both.size(), 2u);
+  EXPECT_EQ(both[0].sequence, 0u);
+  EXPECT_EQ(idx->field_value(both[1], "grammatical"), "question");
+}
+
+TEST(Corpus, PartsFollowTheFirstMatchingPattern) {
+  const auto c = load_corpus(tiny_manifest());
+  ASSERT_TRUE(c.has_value()) << c.error().to_string();
+  const Skeleton& s = c->skeleton;
+  auto part = [&](std::string_view joint) {
+    const int j = s.find(joint);
+    EXPECT_GE(j, 0) << joint;
+    return j >= 0 ? s.parts[j] : BodyPart::Count;
+  };
+  EXPECT_EQ(part("Hips"), BodyPart::LowerBody);
+  EXPECT_EQ(part("RightUpLeg"), BodyPart::LowerBody);  // "*UpLeg" comes before "Right*"
+  EXPECT_EQ(part("Spine1"), BodyPart::Spine);
+  EXPECT_EQ(part("Neck"), BodyPart::Head);
+  EXPECT_EQ(part("RightShoulder"), BodyPart::RightUpper);
+  EXPECT_EQ(part("RightHand"), BodyPart::RightUpper);  // "RightHand?*" needs one more character
+  EXPECT_EQ(part("RightHandIndex1"), BodyPart::RightFingers);
+  EXPECT_EQ(part("LeftHandIndex1"), BodyPart::LeftFingers);
+  EXPECT_EQ(part("LeftForeArm"), BodyPart::LeftUpper);
+  for (const Take& t : c->takes) EXPECT_EQ(t.motion.skeleton.parts, s.parts);
+}
+
+TEST(Corpus, UnmatchedJointsAreAllNamed) {
+  Manifest m = tiny_manifest();
+  m.joint_rules = {{"Right*", BodyPart::RightUpper, {}}, {"Hips", BodyPart::LowerBody, {}}};
+  Skeleton s;
+  s.names = {"Hips", "Spine", "RightArm", "Head"};
+  const auto r = assign_parts(s, m);
+  ASSERT_FALSE(r.has_value());
+  EXPECT_EQ(r.error().code, ErrorCode::not_found);
+  EXPECT_NE(r.error().message.find("2 joint(s) match no [[parts]] pattern: 'Spine', 'Head'"), std::string::npos)
+      << r.error().message;
+  EXPECT_TRUE(r.error().where.ends_with("corpus.toml"));
+}
+
+// Writes `text` as corpus.toml in a fresh folder under the test's temporary directory.
+std::filesystem::path write_manifest(std::string_view name, const std::string& text) {
+  const auto dir = std::filesystem::temp_directory_path() / ("signcom_corpus_" + std::string(name));
+  std::filesystem::create_directories(dir);
+  std::ofstream(dir / "corpus.toml") << text;
+  return dir / "corpus.toml";
+}
+
+std::string manifest_text(const std::string& takes, const std::string& extra_tiers = "") {
+  return "[corpus]\nname = \"t\"\nrate = 100\n" + takes +
+         "[[parts]]\npart = \"Spine\"\njoints = [\"*\"]\n"
+         "[[tiers.gloss]]\ntier = \"RH-gloss\"\nparts = [\"RightUpper\"]\n" + extra_tiers;
+}
+
+std::string take(std::string_view name, std::string_view bvh, std::string_view eaf, std::string_view extra = "") {
+  return "[[take]]\nname = \"" + std::string(name) + "\"\nbvh = \"" + (kDir / bvh).string() + "\"\neaf = \"" +
+         (kDir / eaf).string() + "\"\n" + std::string(extra);
+}
+
+TEST(Corpus, DifferentHierarchyNamesTakeAndJoint) {
+  // A copy of take02.bvh with one joint renamed.
+  std::ifstream in(kDir / "take02.bvh");
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  text.replace(text.find("JOINT Neck"), 10, "JOINT Nape");
+  const auto dir = std::filesystem::temp_directory_path() / "signcom_corpus_hier";
+  std::filesystem::create_directories(dir);
+  std::ofstream(dir / "other.bvh") << text;
+  const std::string takes = take("a", "take01.bvh", "take01.eaf") + "[[take]]\nname = \"b\"\nbvh = \"other.bvh\"\neaf = \"" +
+                            (kDir / "take02.eaf").string() + "\"\n";
+  std::ofstream(dir / "corpus.toml") << manifest_text(takes);
+  const auto m = load_manifest(dir / "corpus.toml");
+  ASSERT_TRUE(m.has_value()) << m.error().to_string();
+  const auto c = load_corpus(*m);
+  ASSERT_FALSE(c.has_value());
+  EXPECT_EQ(c.error().code, ErrorCode::mismatch);
+  EXPECT_NE(c.error().message.find("take 'b'"), std::string::npos) << c.error().message;
+  EXPECT_NE(c.error().message.find("is 'Nape', expected 'Neck'"), std::string::npos) << c.error().message;
+  EXPECT_TRUE(c.error().where.ends_with("other.bvh"));
+}
+
+TEST(Corpus, WrongRateIsAMismatch) {
+  auto text = manifest_text(take("a", "take01.bvh", "take01.eaf"));
+  text.replace(text.find("rate = 100"), 10, "rate = 120");
+  const auto m = load_manifest(write_manifest("rate", text));
+  ASSERT_TRUE(m.has_value()) << m.error().to_string();
+  const auto c = load_corpus(*m);
+  ASSERT_FALSE(c.has_value());
+  EXPECT_EQ(c.error().code, ErrorCode::mismatch);
+  EXPECT_NE(c.error().message.find("[corpus] rate"), std::string::npos);
+}
+
+TEST(Corpus, MissingTierIsNamed) {
+  const auto m = load_manifest(write_manifest(
+      "tier", manifest_text(take("a", "take01.bvh", "take01.eaf"),
+                            "[[tiers.field]]\ntier = \"Mouthing\"\nfield = \"mouthing\"\n")));
+  ASSERT_TRUE(m.has_value()) << m.error().to_string();
+  const auto c = load_corpus(*m);
+  ASSERT_FALSE(c.has_value());
+  EXPECT_EQ(c.error().code, ErrorCode::not_found);
+  EXPECT_NE(c.error().message.find("no tier 'Mouthing' (named at "), std::string::npos) << c.error().message;
+  EXPECT_NE(c.error().message.find("corpus.toml:14:1"), std::string::npos) << c.error().message;
+  EXPECT_NE(c.error().message.find("'RH-gloss', 'LH-gloss'"), std::string::npos) << c.error().message;
+}
+
+TEST(Corpus, MissingFilePassesTheImporterError) {
+  const auto m = load_manifest(write_manifest("missing", manifest_text(take("a", "nope.bvh", "take01.eaf"))));
+  ASSERT_TRUE(m.has_value());
+  const auto c = load_corpus(*m);
+  ASSERT_FALSE(c.has_value());
+  EXPECT_EQ(c.error().code, ErrorCode::io);
+}
+
+// ---- index_entries on hand-built EAF data (no file).
+
+import::EafFile eaf_with(std::vector<import::EafTier> tiers) {
+  import::EafFile f;
+  f.tiers = std::move(tiers);
+  return f;
+}
+
+import::EafAnnotation ann(std::string id, std::int64_t s, std::int64_t e, std::string v, std::string ref = "") {
+  import::EafAnnotation a;
+  a.id = std::move(id);
+  a.start_ms = s;
+  a.end_ms = e;
+  a.value = std::move(v);
+  a.is_ref = !ref.empty();
+  a.ref = std::move(ref);
+  return a;
+}
+
+Manifest two_tier_manifest() {
+  Manifest m;
+  m.path = "corpus.toml";
+  m.gloss_tiers = {{"RH", kRight, {3, 1}}, {"LH", kLeft, {6, 1}}};
+  return m;
+}
+
+TEST(IndexEntries, RoundsToTheNearestFrameAndKeepsOneFrame) {
+  const Manifest m = two_tier_manifest();
+  const auto eaf = eaf_with({{"RH", "", "", "", {ann("a", 14, 16, "A"), ann("b", 1234, 1236, "B")}},
+                             {"LH", "", "", "", {}}});
+  std::vector<Error> warnings;
+  const auto e = index_entries(eaf, "x.eaf", m, 7, 0.0, 0.01, 200, warnings);
+  ASSERT_TRUE(e.has_value()) << e.error().to_string();
+  ASSERT_EQ(e->size(), 2u);
+  EXPECT_EQ((*e)[0].frame_in, 1u);  // 1.4 -> 1
+  EXPECT_EQ((*e)[0].frame_out, 2u);  // 1.6 -> 2
+  EXPECT_EQ((*e)[1].frame_in, 123u);  // 123.4 -> 123
+  EXPECT_EQ((*e)[1].frame_out, 124u);  // 123.6 -> 124
+  EXPECT_EQ((*e)[1].sequence, 7u);
+  EXPECT_TRUE(warnings.empty());
+
+  const auto tiny = eaf_with({{"RH", "", "", "", {ann("a", 100, 101, "A")}}, {"LH", "", "", "", {}}});
+  const auto e2 = index_entries(tiny, "x.eaf", m, 0, 0.0, 0.01, 200, warnings);
+  ASSERT_TRUE(e2.has_value());
+  EXPECT_EQ((*e2)[0].frame_in, 10u);
+  EXPECT_EQ((*e2)[0].frame_out, 11u);
+}
+
+TEST(IndexEntries, WhollyOutsideIsAnError) {
+  const Manifest m = two_tier_manifest();
+  const auto eaf = eaf_with({{"RH", "", "", "", {ann("a9", 3000, 3500, "LATE")}}, {"LH", "", "", "", {}}});
+  std::vector<Error> warnings;
+  const auto e = index_entries(eaf, "x.eaf", m, 0, 0.0, 0.01, 200, warnings);
+  ASSERT_FALSE(e.has_value());
+  EXPECT_EQ(e.error().code, ErrorCode::out_of_bounds);
+  EXPECT_EQ(e.error().where, "x.eaf (annotation a9)");
+  EXPECT_NE(e.error().message.find("'LATE' on tier 'RH' covers frames [300, 350)"), std::string::npos);
+
+  // A negative offset pushes the start before frame 0: clamped, warned.
+  const auto early = eaf_with({{"RH", "", "", "", {ann("a1", 0, 500, "EARLY")}}, {"LH", "", "", "", {}}});
+  const auto e2 = index_entries(early, "x.eaf", m, 0, -0.2, 0.01, 200, warnings);
+  ASSERT_TRUE(e2.has_value());
+  EXPECT_EQ((*e2)[0].frame_in, 0u);
+  EXPECT_EQ((*e2)[0].frame_out, 30u);
+  ASSERT_EQ(warnings.size(), 1u);
+  EXPECT_NE(warnings[0].message.find("clamped"), std::string::npos);
+}
+
+TEST(IndexEntries, EmptyGlossesAreSkippedWithAWarning) {
+  const Manifest m = two_tier_manifest();
+  const auto eaf = eaf_with({{"RH", "", "", "", {ann("a", 0, 100, ""), ann("b", 100, 200, "B")}},
+                             {"LH", "", "", "", {}}});
+  std::vector<Error> warnings;
+  const auto e = index_entries(eaf, "x.eaf", m, 0, 0.0, 0.01, 200, warnings);
+  ASSERT_TRUE(e.has_value());
+  ASSERT_EQ(e->size(), 1u);
+  EXPECT_EQ((*e)[0].gloss, "B");
+  ASSERT_EQ(warnings.size(), 1u);
+  EXPECT_EQ(warnings[0].where, "x.eaf (annotation a)");
+}
+
+TEST(IndexEntries, FieldsAttachByReferenceThenByOverlap) {
+  Manifest m = two_tier_manifest();
+  m.field_tiers = {{"phon", "phonetic", "", {}}, {"mouth", "mouthing", "LH", {}}, {"gram", "grammatical", "", {}}};
+  const auto eaf = eaf_with({
+      {"RH", "", "", "", {ann("r1", 0, 400, "X"), ann("r2", 500, 900, "Y")}},
+      {"LH", "", "", "", {ann("l1", 300, 700, "Z")}},
+      // A chain: phon -> sub -> RH (the reference passes an intermediate tier).
+      {"sub", "", "RH", "", {ann("s1", 500, 900, "sub-of-Y", "r2")}},
+      {"phon", "", "sub", "", {ann("p1", 500, 900, "hand-5", "s1")}},
+      // Alignable on a restricted tier: only LH's l1, though it overlaps r1 too.
+      {"mouth", "", "", "", {ann("m1", 350, 380, "o")}},
+      // Alignable, unrestricted: every overlapping gloss; one that overlaps nothing is dropped.
+      {"gram", "", "", "", {ann("g1", 390, 510, "neg"), ann("g2", 950, 990, "lost")}},
+  });
+  std::vector<Error> warnings;
+  const auto e = index_entries(eaf, "x.eaf", m, 0, 0.0, 0.01, 200, warnings);
+  ASSERT_TRUE(e.has_value()) << e.error().to_string();
+  ASSERT_EQ(e->size(), 3u);
+  const auto& x = (*e)[0];
+  const auto& y = (*e)[1];
+  const auto& z = (*e)[2];
+  EXPECT_EQ(x.gloss, "X");
+  EXPECT_EQ(field(x, "phonetic"), "");
+  EXPECT_EQ(field(x, "mouthing"), "");
+  EXPECT_EQ(field(x, "grammatical"), "neg");
+  EXPECT_EQ(field(y, "phonetic"), "hand-5");
+  EXPECT_EQ(field(y, "grammatical"), "neg");
+  EXPECT_EQ(z.gloss, "Z");
+  EXPECT_EQ(field(z, "mouthing"), "o");
+  EXPECT_EQ(field(z, "grammatical"), "neg");
+  ASSERT_EQ(warnings.size(), 1u);
+  EXPECT_EQ(warnings[0].where, "x.eaf (annotation g2)");
+}
+
+}  // namespace
+}  // namespace signcom::corpus
