@@ -206,6 +206,35 @@ TEST(Corpus, MissingFilePassesTheImporterError) {
   EXPECT_EQ(c.error().code, ErrorCode::io);
 }
 
+TEST(Corpus, FaceMarkersMapOntoTheBvhGrid) {
+  // Eb015pi.c3d (c3d.org sample, 50 Hz; labels as the python c3d 0.5 reader lists them) stands in
+  // for a face capture: markers "RFT*" are the face markers, "RFT1" the reference.
+  const std::string c3d = (std::filesystem::path(SIGNCOM_TEST_DATA) / "c3d" / "Eb015pi.c3d").string();
+  auto text = manifest_text(take("a", "take01.bvh", "take01.eaf", "c3d = \"" + c3d + "\"\nc3d_offset = 0.2\n"));
+  text += "[[parts]]\npart = \"Face\"\nmarkers = [\"RFT*\"]\n[face]\nreference_marker = \"RFT1\"\n";
+  const auto m = load_manifest(write_manifest("c3d", text));
+  ASSERT_TRUE(m.has_value()) << m.error().to_string();
+  const auto c = load_corpus(*m);
+  ASSERT_TRUE(c.has_value()) << c.error().to_string();
+  const Take& t = c->takes[0];
+  ASSERT_TRUE(t.markers.has_value());
+  EXPECT_EQ(t.markers->rate, 50.0);
+  ASSERT_EQ(t.face_markers.size(), 3u);  // RFT1..RFT3
+  EXPECT_EQ(t.markers->labels[t.face_markers[0]], "RFT1");
+  EXPECT_DOUBLE_EQ(t.marker_first_frame, 20.0);  // 0.2 s at 100 Hz
+  EXPECT_DOUBLE_EQ(t.marker_frame_step, 2.0);    // 100 Hz BVH / 50 Hz C3D
+  EXPECT_FALSE(c->warnings.empty());             // the other markers are not face markers
+
+  auto bad = text;
+  bad.replace(bad.find("reference_marker = \"RFT1\""), 25, "reference_marker = \"Nose\"");
+  const auto m2 = load_manifest(write_manifest("c3d_ref", bad));
+  ASSERT_TRUE(m2.has_value()) << m2.error().to_string();
+  const auto c2 = load_corpus(*m2);
+  ASSERT_FALSE(c2.has_value());
+  EXPECT_EQ(c2.error().code, ErrorCode::not_found);
+  EXPECT_NE(c2.error().message.find("no face marker 'Nose'"), std::string::npos) << c2.error().message;
+}
+
 // ---- index_entries on hand-built EAF data (no file).
 
 import::EafFile eaf_with(std::vector<import::EafTier> tiers) {
