@@ -23,6 +23,11 @@ namespace codec = signcom::pack::codec;
 // fragment: rebuilding it then amplifies the others' quantisation error by at most sqrt(3).
 constexpr float kDropComponentMinimum = 0.5f;
 
+// Precision follows lever^kLeverExponent: below 1, joints near the tips get a little more than
+// equal shares, which measured better on pirouette and smooth motion (errors along a chain do
+// not all peak together).
+constexpr float kLeverExponent = 0.8f;
+
 class Writer {
  public:
   void u8(std::uint8_t v) { bytes_.push_back(std::byte{v}); }
@@ -143,8 +148,9 @@ float component(const glm::quat& q, int k) {
 Result<void> encode_rotations(Writer& w, const FragmentSource& src, int bits) {
   const std::uint32_t frames = src.frame_count;
   const std::size_t joints = src.joint_count;
-  const float scale = static_cast<float>(codec::rotation_scale(bits));
+  const int max_scale = codec::rotation_scale(bits);
   std::vector<std::uint8_t> modes(joints);
+  std::vector<std::uint16_t> scales(joints);
   std::vector<std::int16_t> firsts;
   Channels sections[2];
   sections[0].components = 3;
@@ -153,6 +159,11 @@ Result<void> encode_rotations(Writer& w, const FragmentSource& src, int bits) {
   std::vector<glm::quat> track(frames);
   std::vector<std::int32_t> quantised(std::size_t{frames} * 4);
   for (std::size_t j = 0; j < joints; ++j) {
+    const float precision = src.rotation_precision.empty() ? 1.0f : std::clamp(src.rotation_precision[j], 0.0f, 1.0f);
+    const int joint_scale = std::min(
+        max_scale, std::max(kMinRotationScale, static_cast<int>(std::lround(static_cast<float>(max_scale) * precision))));
+    scales[j] = static_cast<std::uint16_t>(joint_scale);
+    const float scale = static_cast<float>(joint_scale);
     // Hemisphere continuity along time.
     for (std::uint32_t t = 0; t < frames; ++t) {
       glm::quat q = glm::normalize(src.rotations[std::size_t{t} * joints + j]);
@@ -201,6 +212,7 @@ Result<void> encode_rotations(Writer& w, const FragmentSource& src, int bits) {
     }
   }
   for (auto m : modes) w.u8(m);
+  for (auto v : scales) w.u16(v);
   for (auto v : firsts) w.u16(static_cast<std::uint16_t>(v));
   for (const auto& s : sections) {
     if (auto ok = write_section(w, s); !ok) return ok;
@@ -294,7 +306,8 @@ Result<std::vector<std::byte>> encode_fragment(const FragmentSource& source, con
   if (f == 0) return fail(ErrorCode::bad_value, "fragment source", "fragment has no frames");
   if (source.rotations.size() < f * source.joint_count || source.translations.size() < f * source.translated_count ||
       source.markers.size() < f * source.marker_count ||
-      (!source.marker_valid.empty() && source.marker_valid.size() < f * source.marker_count)) {
+      (!source.marker_valid.empty() && source.marker_valid.size() < f * source.marker_count) ||
+      (!source.rotation_precision.empty() && source.rotation_precision.size() < source.joint_count)) {
     return fail(ErrorCode::mismatch, "fragment source", "spans are smaller than frame_count x counts");
   }
   if (options.rotation_bits < codec::kMinBits || options.rotation_bits > codec::kMaxBits ||
@@ -346,6 +359,30 @@ Result<std::vector<std::byte>> encode_fragment(const FragmentSource& source, con
     (void)write_section(w, empty);
   }
   return std::move(w.bytes());
+}
+
+std::vector<float> rotation_precision_from_skeleton(const Skeleton& skeleton) {
+  const std::size_t n = skeleton.joint_count();
+  // Longest bone path from each joint down to a descendant joint or end site; children come
+  // after their parents, so one backward pass accumulates it.
+  std::vector<float> lever(n, 0.0f);
+  for (const auto& site : skeleton.end_sites) {
+    if (site.parent >= 0 && static_cast<std::size_t>(site.parent) < n) {
+      auto& l = lever[static_cast<std::size_t>(site.parent)];
+      l = std::max(l, glm::length(site.offset));
+    }
+  }
+  for (std::size_t j = n; j-- > 1;) {
+    const std::int16_t parent = skeleton.parents[j];
+    if (parent < 0 || static_cast<std::size_t>(parent) >= j) continue;
+    auto& l = lever[static_cast<std::size_t>(parent)];
+    l = std::max(l, lever[j] + glm::length(skeleton.offsets[j]));
+  }
+  const float largest = n == 0 ? 0.0f : *std::max_element(lever.begin(), lever.end());
+  std::vector<float> precision(n, 1.0f);
+  if (largest <= 0.0f) return precision;
+  for (std::size_t j = 0; j < n; ++j) precision[j] = std::clamp(std::pow(lever[j] / largest, kLeverExponent), 0.01f, 1.0f);
+  return precision;
 }
 
 }  // namespace signcom::packer

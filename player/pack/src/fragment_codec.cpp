@@ -237,13 +237,28 @@ Result<void> decode_rotations(Reader& r, std::uint32_t frames, std::uint16_t joi
     first_count += static_cast<std::size_t>(n);
     if ((m & kModeConstant) == 0) ++moving[n == 4 ? 1 : 0];
   }
-  if (!r.has(first_count * 2)) return truncated(r, first_count * 2, "rotation first frames");
-  const std::int64_t scale = codec::rotation_scale(bits);
+  if (!r.has(std::size_t{joints} * 2 + first_count * 2)) {
+    return truncated(r, std::size_t{joints} * 2 + first_count * 2, "rotation scales and first frames");
+  }
+  const std::int32_t max_scale = codec::rotation_scale(bits);
+  std::vector<std::int32_t> scales(joints);
+  for (auto& v : scales) {
+    v = r.u16();
+    if (v < 1 || v > max_scale) {
+      return fail(ErrorCode::bad_value, at(r.offset() - 2),
+                  "rotation scale " + std::to_string(v) + ", expected 1 .. " + std::to_string(max_scale));
+    }
+  }
   std::vector<std::int32_t> first(first_count);
-  for (auto& v : first) {
-    v = static_cast<std::int16_t>(r.u16());
-    if (v > scale || v < -scale) {
-      return fail(ErrorCode::bad_value, at(r.offset() - 2), "rotation value exceeds its bits");
+  {
+    std::size_t i = 0;
+    for (std::size_t j = 0; j < joints; ++j) {
+      for (int k = 0; k < component_count(modes[j]); ++k, ++i) {
+        first[i] = static_cast<std::int16_t>(r.u16());
+        if (first[i] > scales[j] || first[i] < -scales[j]) {
+          return fail(ErrorCode::bad_value, at(r.offset() - 2), "rotation value exceeds its scale");
+        }
+      }
     }
   }
   const std::size_t start = r.offset();
@@ -257,8 +272,9 @@ Result<void> decode_rotations(Reader& r, std::uint32_t frames, std::uint16_t joi
   std::vector<std::int32_t> track(frames);
   std::size_t slot[2] = {0, 0};
   std::size_t first_at = 0;
-  const float inv = 1.0f / static_cast<float>(scale);
   for (std::size_t j = 0; j < joints; ++j) {
+    const std::int64_t scale = scales[j];
+    const float inv = 1.0f / static_cast<float>(scale);
     const std::uint8_t mode = modes[j];
     const int n = component_count(mode);
     const int s = n == 4 ? 1 : 0;

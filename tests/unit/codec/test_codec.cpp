@@ -88,7 +88,7 @@ TEST(FragmentCodec, RotationsRoundTripWithinBitTolerance) {
     const std::uint32_t frames = 64;
     const std::uint16_t joints = 9;
     const auto rot = smooth_rotations(frames, joints);
-    FragmentSource src{frames, joints, 0, 0, rot, {}, {}, {}};
+    FragmentSource src{frames, joints, 0, 0, rot, {}, {}, {}, {}};
     auto bytes = encode_fragment(src, CodecOptions{bits, 16});
     ASSERT_TRUE(bytes) << bytes.error().to_string();
     Decoded out = make_output(src);
@@ -107,7 +107,7 @@ TEST(FragmentCodec, ConstantAndSingleFrameFragments) {
   for (std::uint32_t frames : {1u, 2u, 3u, 100u}) {
     std::vector<glm::quat> rot(std::size_t{frames} * 3, glm::angleAxis(0.4f, glm::normalize(glm::vec3(1, 2, 3))));
     std::vector<glm::vec3> tr(frames, glm::vec3(1.0f, 2.0f, 3.0f));
-    FragmentSource src{frames, 3, 1, 0, rot, tr, {}, {}};
+    FragmentSource src{frames, 3, 1, 0, rot, tr, {}, {}, {}};
     auto bytes = encode_fragment(src, CodecOptions{});
     ASSERT_TRUE(bytes) << bytes.error().to_string();
     Decoded out = make_output(src);
@@ -124,7 +124,7 @@ TEST(FragmentCodec, TranslationsRoundTripWithinBitTolerance) {
   const std::uint32_t frames = 128;
   const auto tr = smooth_positions(frames, 2, 150.0f);
   const auto rot = smooth_rotations(frames, 2);
-  FragmentSource src{frames, 2, 2, 0, rot, tr, {}, {}};
+  FragmentSource src{frames, 2, 2, 0, rot, tr, {}, {}, {}};
   for (int bits : {10, 16}) {
     auto bytes = encode_fragment(src, CodecOptions{14, bits});
     ASSERT_TRUE(bytes) << bytes.error().to_string();
@@ -159,7 +159,7 @@ TEST(FragmentCodec, MarkersKeepValidityAndValues) {
   for (std::uint32_t f = 0; f < frames; ++f) valid[std::size_t{f} * markers + 5] = 0;
   for (std::uint32_t f = 0; f < 10; ++f) valid[std::size_t{f} * markers + 6] = 0;
   for (std::uint32_t f = 90; f < frames; ++f) valid[std::size_t{f} * markers + 7] = 0;
-  FragmentSource src{frames, 0, 0, markers, {}, {}, pos, valid};
+  FragmentSource src{frames, 0, 0, markers, {}, {}, pos, valid, {}};
   auto bytes = encode_fragment(src, CodecOptions{14, 16});
   ASSERT_TRUE(bytes) << bytes.error().to_string();
   Decoded out = make_output(src);
@@ -185,7 +185,7 @@ std::vector<std::byte> sample_payload(std::uint32_t frames = 64) {
   static const auto tr = smooth_positions(256, 1, 100.0f);
   static const auto mk = smooth_positions(256, 5, 3.0f);
   static const std::vector<std::uint8_t> valid(256 * 5, 1);
-  FragmentSource src{frames, 4, 1, 5, rot, tr, mk, valid};
+  FragmentSource src{frames, 4, 1, 5, rot, tr, mk, valid, {}};
   return encode_fragment(src, CodecOptions{}).value();
 }
 
@@ -193,7 +193,7 @@ Decoded sample_output(std::uint32_t frames = 64) {
   static const auto rot = smooth_rotations(256, 4);
   static const auto tr = smooth_positions(256, 1, 100.0f);
   static const auto mk = smooth_positions(256, 5, 3.0f);
-  FragmentSource src{frames, 4, 1, 5, rot, tr, mk, {}};
+  FragmentSource src{frames, 4, 1, 5, rot, tr, mk, {}, {}};
   return make_output(src);
 }
 

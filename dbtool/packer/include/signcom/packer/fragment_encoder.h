@@ -13,6 +13,7 @@
 #include <glm/vec3.hpp>
 
 #include "signcom/core/error.h"
+#include "signcom/core/skeleton.h"
 
 namespace signcom::packer {
 
@@ -24,14 +25,31 @@ struct FragmentSource {
   std::span<const glm::quat> rotations;      // [f * joint_count + j]
   std::span<const glm::vec3> translations;   // [f * translated_count + k]
   std::span<const glm::vec3> markers;        // [f * marker_count + m]
-  std::span<const std::uint8_t> marker_valid;
+  std::span<const std::uint8_t> marker_valid;  // empty: all valid
+  // Per joint of the part, in (0, 1]: the joint's rotations are quantised with
+  // rotation_scale(rotation_bits) x precision steps per unit (at least kMinRotationScale). Empty:
+  // all 1. rotation_precision_from_skeleton gives values that make every joint contribute alike
+  // to the model-space error.
+  std::span<const float> rotation_precision;
 };
 
 struct CodecOptions {
-  int rotation_bits = 14;  // quantisation of rotation components
+  int rotation_bits = 15;  // quantisation of rotation components (scale of the most precise joint)
   int position_bits = 16;  // quantisation of translations and markers
 };
 
+// Encodes one fragment. Errors: mismatch (spans shorter than the counts say), bad_value (bits out
+// of [4, 16], no frames, a non-finite position), decode (Draco refused to encode).
 Result<std::vector<std::byte>> encode_fragment(const FragmentSource& source, const CodecOptions& options);
+
+// Smallest per-joint rotation scale the encoder uses (about 7 bits).
+inline constexpr int kMinRotationScale = 63;
+
+// Per-joint rotation precision for `skeleton` (indexed like its joints): a rotation error of a
+// joint moves the points below it by at most the angle times the joint's lever, the longest
+// bone path from the joint to a descendant joint or end site. precision = lever / largest lever,
+// so that each joint contributes alike to the model-space error. Joints with no descendant get
+// the lever of one centimetre-scale bone (0.01 of the largest lever).
+std::vector<float> rotation_precision_from_skeleton(const Skeleton& skeleton);
 
 }  // namespace signcom::packer

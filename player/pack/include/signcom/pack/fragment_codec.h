@@ -47,7 +47,8 @@ Result<void> decode_fragment(std::span<const std::byte> payload, const FragmentV
 //   fixed header (kFixedHeaderSize bytes): magic "SCFC", u8 version, u8 rotation_bits,
 //     u8 position_bits, u8 reserved 0, u32 frame_count, u16 joint_count, u16 translated_count,
 //     u16 marker_count, u16 reserved 0;
-//   rotations: if joint_count > 0, joint_count mode bytes, then per joint its frame-0 quantised
+//   rotations: if joint_count > 0, joint_count mode bytes, then joint_count u16 quantisation scales
+//     (1 .. rotation_scale(rotation_bits)), then per joint its frame-0 quantised
 //     components (3 or 4 x i16, the dropped one skipped); then two sections: the joints that drop a
 //     component (3 components), the joints that keep all four;
 //   translations: if translated_count > 0, a position table; then one section;
@@ -56,11 +57,11 @@ Result<void> decode_fragment(std::span<const std::byte> payload, const FragmentV
 //     then one section. Invalid samples decode to values interpolated from their valid neighbours.
 //   A position table: f32 origin x, y, z, f32 step, one mode byte per channel (0 or
 //     kModeConstant), then per channel its frame-0 quantised x, y, z (3 x u16).
-// Rotations are quantised as round(c * rotation_scale(bits)); positions as
+// Rotations are quantised as round(c * scale_j), scale_j <= rotation_scale(bits); positions as
 // round((v - origin) / step) in [0, 2^bits - 1].
 namespace codec {
 inline constexpr std::uint8_t kMagic[4] = {'S', 'C', 'F', 'C'};
-inline constexpr std::uint8_t kVersion = 1;
+inline constexpr std::uint8_t kVersion = 2;
 inline constexpr std::size_t kFixedHeaderSize = 20;
 inline constexpr int kSectionCount = 4;
 inline constexpr int kMinBits = 4;
