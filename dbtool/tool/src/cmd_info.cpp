@@ -1,0 +1,101 @@
+// `info PACK [--json]`: sections, counts, sizes, compression ratio, padding.
+
+#include <cstdio>
+#include <iostream>
+
+#include <nlohmann/json.hpp>
+
+#include "args.h"
+#include "commands.h"
+#include "report.h"
+#include "signcom/index/gloss_index.h"
+#include "signcom/pack/pack_reader.h"
+
+namespace signcom::tool {
+namespace {
+
+// Raw float32 size of a sequence, as the packer counts it: per frame 12 bytes of root position and
+// 16 per joint, plus 12 per face marker.
+std::uint64_t raw_bytes(const pack::PackReader& r, const pack::SequenceInfo& s) {
+  return std::uint64_t{s.frame_count} *
+         (12 + 16 * r.skeleton().joint_count() + 12 * s.marker_labels.size());
+}
+
+std::uint64_t padded(std::uint64_t size, std::uint64_t page) { return (size + page - 1) / page * page; }
+
+}  // namespace
+
+int cmd_info(const Argv& argv) {
+  auto args = Args::parse(argv, {"json"}, {});
+  if (!args) return print_error(args.error()), 2;
+  if (args->positionals().size() != 1) return usage_error("info", "PACK [--json]");
+  auto reader = pack::PackReader::open(args->positionals()[0]);
+  if (!reader) return print_error(reader.error()), 1;
+  auto index = index::GlossIndex::parse(reader->index_section());
+  if (!index) return print_error(index.error()), 1;
+
+  std::uint64_t raw = 0, packed = 0, padding = 0;
+  const std::uint64_t page = reader->page_size();
+  nlohmann::json sequences = nlohmann::json::array();
+  for (std::uint32_t s = 0; s < reader->sequences().size(); ++s) {
+    const pack::SequenceInfo& seq = reader->sequences()[s];
+    raw += raw_bytes(*reader, seq);
+    nlohmann::json parts = nlohmann::json::array();
+    for (int p = 0; p < kBodyPartCount; ++p) {
+      const auto part = static_cast<BodyPart>(p);
+      const auto table = reader->fragments(s, part);
+      if (table.empty()) continue;
+      nlohmann::json frags = nlohmann::json::array();
+      for (const pack::FragmentInfo& f : table) {
+        packed += f.size;
+        padding += padded(f.size, page) - f.size;
+        frags.push_back({{"offset", f.offset}, {"size", f.size}, {"first_frame", f.first_frame},
+                         {"frames", f.frame_count}});
+      }
+      parts.push_back({{"part", std::string(to_string(part))}, {"fragments", frags}});
+    }
+    sequences.push_back({{"name", seq.name}, {"frames", seq.frame_count}, {"rate", seq.rate},
+                         {"markers", seq.marker_labels.size()}, {"parts", parts}});
+  }
+  nlohmann::json sections = nlohmann::json::array();
+  for (const pack::SectionInfo& sec : reader->sections())
+    sections.push_back({{"name", std::string(pack::format::section_name(sec.id))}, {"offset", sec.offset}, {"size", sec.size}});
+  const double ratio = packed ? static_cast<double>(raw) / static_cast<double>(packed) : 0.0;
+  const std::uint64_t file_bytes = reader->bytes().size();
+
+  if (args->has("json")) {
+    nlohmann::json j = {{"format_version", reader->format_version()},
+                        {"page_size", reader->page_size()},
+                        {"unit", std::string(reader->unit())},
+                        {"joints", reader->skeleton().joint_count()},
+                        {"fragment_frames", reader->fragment_frames()},
+                        {"raw_bytes", raw},
+                        {"packed_bytes", packed},
+                        {"padding_bytes", padding},
+                        {"file_bytes", file_bytes},
+                        {"compression_ratio", ratio},
+                        {"glosses", index->gloss_count()},
+                        {"motion_ids", index->motion_count()},
+                        {"fragments", reader->fragments().size()},
+                        {"sections", sections},
+                        {"sequences", sequences}};
+    std::cout << j.dump(2) << "\n";
+    return 0;
+  }
+  std::printf("pack format %u, page %u B, %zu joints (%s), %u frames per fragment\n", reader->format_version(),
+              reader->page_size(), reader->skeleton().joint_count(), std::string(reader->unit()).c_str(),
+              reader->fragment_frames());
+  std::printf("%zu glosses, %zu MotionIDs, %zu sequences, %zu fragments\n", index->gloss_count(),
+              index->motion_count(), reader->sequences().size(), reader->fragments().size());
+  std::printf("raw %llu B, packed %llu B (%.1f:1), padding %llu B (%.1f%% of the file), file %llu B\n",
+              static_cast<unsigned long long>(raw), static_cast<unsigned long long>(packed), ratio,
+              static_cast<unsigned long long>(padding),
+              file_bytes ? 100.0 * static_cast<double>(padding) / static_cast<double>(file_bytes) : 0.0,
+              static_cast<unsigned long long>(file_bytes));
+  for (const pack::SequenceInfo& seq : reader->sequences())
+    std::printf("  %-20s %6u frames at %.0f Hz, %zu face markers\n", seq.name.c_str(), seq.frame_count, seq.rate,
+                seq.marker_labels.size());
+  return 0;
+}
+
+}  // namespace signcom::tool
