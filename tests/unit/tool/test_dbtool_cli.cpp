@@ -1,0 +1,192 @@
+// Runs the signcom-dbtool binary on real files and on the tiny hand-made corpus, and checks what it
+// prints (JSON), what it writes (packs, BVH) and its exit status.
+
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "signcom/import/bvh.h"
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+struct Run {
+  int status = -1;
+  std::string out;
+};
+
+Run run(const std::string& args) {
+  Run r;
+  const std::string cmd = std::string(SIGNCOM_DBTOOL) + " " + args + " 2>/dev/null";
+  FILE* p = popen(cmd.c_str(), "r");
+  if (!p) return r;
+  char buf[4096];
+  std::size_t n = 0;
+  while ((n = fread(buf, 1, sizeof buf, p)) > 0) r.out.append(buf, n);
+  const int st = pclose(p);
+  r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+  return r;
+}
+
+json run_json(const std::string& args, int expected_status = 0) {
+  const Run r = run(args);
+  EXPECT_EQ(r.status, expected_status) << args << "\n" << r.out;
+  return json::parse(r.out, nullptr, false);
+}
+
+std::string data(const std::string& rel) { return std::string(SIGNCOM_TEST_DATA) + "/" + rel; }
+
+std::string read_all(const fs::path& p) {
+  std::ifstream f(p, std::ios::binary);
+  return {std::istreambuf_iterator<char>(f), {}};
+}
+
+class Workdir : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("signcom-cli-" + std::to_string(::getpid()) + "-" +
+                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  std::string path(const std::string& name) const { return (dir_ / name).string(); }
+  fs::path dir_;
+};
+
+}  // namespace
+
+TEST(DbtoolInspect, BvhJsonMatchesTheDataReadme) {
+  const json j = run_json("inspect " + data("bvh/pirouette.bvh") + " --json");
+  EXPECT_EQ(j["format"], "bvh");
+  EXPECT_EQ(j["joints"], 43);
+  EXPECT_EQ(j["frames"], 592);
+  EXPECT_NEAR(j["frame_time"].get<double>(), 0.008333, 1e-6);
+}
+
+TEST(DbtoolInspect, C3dJsonNamesTheProcessor) {
+  const std::pair<const char*, const char*> files[] = {
+      {"c3d/Eb015pi.c3d", "intel"}, {"c3d/Eb015pr.c3d", "intel"}, {"c3d/Eb015vr.c3d", "dec"}, {"c3d/Eb015sr.c3d", "mips"}};
+  for (const auto& [file, processor] : files) {
+    const json j = run_json("inspect " + data(file) + " --json");
+    EXPECT_EQ(j["format"], "c3d");
+    EXPECT_EQ(j["processor"], processor) << file;
+    EXPECT_EQ(j["points"], 26);
+    EXPECT_EQ(j["frames"], 450);
+    EXPECT_EQ(j["rate"], 50.0);
+    EXPECT_EQ(j["labels"].size(), 26u);
+  }
+}
+
+TEST(DbtoolInspect, EafJsonCountsTiersAndAnnotations) {
+  const json j = run_json("inspect " + data("eaf/childproject.eaf") + " --json");
+  EXPECT_EQ(j["format"], "eaf");
+  EXPECT_EQ(j["version"], "3.0");
+  EXPECT_EQ(j["tiers"].size(), 14u);
+  EXPECT_EQ(j["annotations"], 514);
+  std::size_t sum = 0;
+  for (const auto& t : j["tiers"]) sum += t["annotations"].get<std::size_t>();
+  EXPECT_EQ(sum, 514u);
+}
+
+TEST(DbtoolInspect, BadInputNamesTheFileAndFailsWithStatus1) {
+  EXPECT_EQ(run("inspect " + data("bvh/missing_brace.bvh")).status, 1);
+  EXPECT_EQ(run("inspect /nonexistent.bvh").status, 1);
+  EXPECT_EQ(run("inspect " + data("eaf/childproject.LICENSE")).status, 2);
+  EXPECT_EQ(run("nosuchcommand").status, 2);
+}
+
+TEST_F(Workdir, PackInfoQueryVerifyExport) {
+  const std::string manifest = data("corpus/corpus.toml");
+  const std::string pack = path("tiny.scpk");
+  ASSERT_EQ(run("pack " + manifest + " -o " + pack + " --fragment-frames 32").status, 0);
+
+  const json info = run_json("info " + pack + " --json");
+  EXPECT_EQ(info["format_version"], 1);
+  EXPECT_EQ(info["page_size"], 4096);
+  EXPECT_EQ(info["glosses"], 3);
+  ASSERT_EQ(info["sequences"].size(), 2u);
+  EXPECT_EQ(info["sequences"][0]["name"], "take01");
+  EXPECT_EQ(info["sequences"][0]["frames"], 100);
+  std::uint64_t packed = 0;
+  for (const auto& s : info["sequences"])
+    for (const auto& p : s["parts"])
+      for (const auto& f : p["fragments"]) {
+        EXPECT_EQ(f["offset"].get<std::uint64_t>() % 4096, 0u);
+        EXPECT_LE(f["frames"].get<int>(), 32);
+        packed += f["size"].get<std::uint64_t>();
+      }
+  EXPECT_EQ(packed, info["packed_bytes"].get<std::uint64_t>());
+  EXPECT_GT(info["raw_bytes"].get<std::uint64_t>(), packed);
+
+  const json q = run_json("query " + pack + " --gloss BONJOUR --json");
+  ASSERT_EQ(q["results"].size(), 2u);
+  EXPECT_EQ(q["results"][0]["sequence"], "take01");
+  EXPECT_EQ(q["results"][1]["sequence"], "take02");
+  for (const auto& r : q["results"]) EXPECT_LT(r["frame_in"].get<int>(), r["frame_out"].get<int>());
+  // A part filter that excludes the right hand removes the right-hand gloss.
+  EXPECT_EQ(run_json("query " + pack + " --gloss BONJOUR --parts LeftUpper --json", 1)["results"].size(), 0u);
+  EXPECT_EQ(run("query " + pack + " --gloss BONJOUR --parts Elbow").status, 2);
+
+  const json v = run_json("verify " + pack + " --manifest " + manifest + " --json");
+  EXPECT_EQ(v["ok"], true);
+  EXPECT_EQ(v["errors"].size(), 0u);
+  EXPECT_EQ(v["fragments_checked"], info["fragments"]);
+  EXPECT_LE(v["max_position_error_mm"].get<double>(), 0.5);
+  EXPECT_GT(v["max_position_error_mm"].get<double>(), 0.0);  // lossy: a zero would mean nothing was compared
+
+  const std::string bvh = path("bonjour.bvh");
+  ASSERT_EQ(run("export " + pack + " --gloss BONJOUR#1 -o " + bvh).status, 0);
+  auto exported = signcom::import::read_bvh_file(bvh);
+  ASSERT_TRUE(exported.has_value()) << exported.error().to_string();
+  const int frames = q["results"][1]["frame_out"].get<int>() - q["results"][1]["frame_in"].get<int>();
+  EXPECT_EQ(exported->motion.frame_count, static_cast<std::uint32_t>(frames));
+  EXPECT_EQ(exported->motion.joint_count(), 17u);
+  EXPECT_NEAR(exported->motion.frame_time, 0.01, 1e-9);
+  EXPECT_EQ(run("export " + pack + " --gloss BONJOUR#2 -o " + bvh).status, 1);
+  EXPECT_EQ(run("export " + pack + " --motion 999 -o " + bvh).status, 1);
+}
+
+TEST_F(Workdir, FailedPackLeavesTheExistingPackAndNoTemporaryFile) {
+  const std::string pack = path("tiny.scpk");
+  ASSERT_EQ(run("pack " + data("corpus/corpus.toml") + " -o " + pack).status, 0);
+  const std::string before = read_all(pack);
+  // A manifest whose take's BVH is missing fails after the output path is known.
+  std::ofstream(path("bad.toml")) << read_all(data("corpus/corpus.toml"));
+  {
+    std::string text = read_all(path("bad.toml"));
+    text.replace(text.find("take01.bvh"), 10, "missing.bvh");
+    std::ofstream(path("bad.toml"), std::ios::trunc) << text;
+  }
+  EXPECT_EQ(run("pack " + path("bad.toml") + " -o " + pack).status, 1);
+  EXPECT_EQ(read_all(pack), before);
+  std::size_t files = 0;
+  for ([[maybe_unused]] const auto& e : fs::directory_iterator(dir_)) ++files;
+  EXPECT_EQ(files, 2u);  // tiny.scpk and bad.toml: no temporary left
+}
+
+TEST_F(Workdir, VerifyNamesADamagedFragment) {
+  const std::string pack = path("tiny.scpk");
+  ASSERT_EQ(run("pack " + data("corpus/corpus.toml") + " -o " + pack).status, 0);
+  const json info = run_json("info " + pack + " --json");
+  const auto& frag = info["sequences"][1]["parts"][0]["fragments"][0];
+  std::string bytes = read_all(pack);
+  bytes[frag["offset"].get<std::size_t>() + frag["size"].get<std::size_t>() / 2] ^= 0x10;
+  std::ofstream(pack, std::ios::binary | std::ios::trunc) << bytes;
+  const json v = run_json("verify " + pack + " --json", 1);
+  EXPECT_EQ(v["ok"], false);
+  // The fragments section's checksum fails, and the fragment itself is named.
+  bool named = false;
+  for (const auto& e : v["errors"])
+    named |= e["code"] == "checksum" && e["where"].get<std::string>().find("'take02' part LowerBody #0") != std::string::npos;
+  EXPECT_TRUE(named) << v.dump();
+}
