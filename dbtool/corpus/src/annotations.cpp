@@ -22,6 +22,13 @@ std::string tier_list(const import::EafFile& eaf) {
   return s.empty() ? "none" : s;
 }
 
+// "[a, b)", appended piecewise (g++ 12 at -O3 warns falsely on chains of operator+ here, PR 105329).
+std::string frames_text(std::int64_t a, std::int64_t b) {
+  std::string s("[");
+  s.append(std::to_string(a)).append(", ").append(std::to_string(b)).append(")");
+  return s;
+}
+
 std::string ann_where(std::string_view source, const import::EafAnnotation& a) {
   return std::string(source) + " (annotation " + a.id + ")";
 }
@@ -57,16 +64,16 @@ Result<std::vector<index::IndexEntry>> index_entries(const import::EafFile& eaf,
       const auto f_in = static_cast<std::int64_t>(std::llround(t_in / frame_time));
       auto f_out = static_cast<std::int64_t>(std::llround(t_out / frame_time));
       if (f_out <= f_in) f_out = f_in + 1;
-      const std::string range = "[" + std::to_string(f_in) + ", " + std::to_string(f_out) + ")";
+      const std::string range = frames_text(f_in, f_out);
       const auto n = static_cast<std::int64_t>(frame_count);
       if (f_out <= 0 || f_in >= n)
         return fail(ErrorCode::out_of_bounds, ann_where(eaf_source, a),
                     "gloss '" + a.value + "' on tier '" + spec.tier + "' covers frames " + range +
-                        ", outside the take's frames [0, " + std::to_string(n) + ")");
+                        ", outside the take's frames " + frames_text(0, n));
       if (f_in < 0 || f_out > n)
         warnings.push_back({ErrorCode::out_of_bounds, ann_where(eaf_source, a),
                             "gloss '" + a.value + "' on tier '" + spec.tier + "' covers frames " + range +
-                                ", clamped to the take's frames [0, " + std::to_string(n) + ")"});
+                                ", clamped to the take's frames " + frames_text(0, n)});
       index::IndexEntry e;
       e.gloss = a.value;
       e.sequence = sequence;

@@ -5,6 +5,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 #include <string>
 
 #include "signcom/corpus/corpus.h"
@@ -156,7 +157,9 @@ std::string take(std::string_view name, std::string_view bvh, std::string_view e
 TEST(Corpus, DifferentHierarchyNamesTakeAndJoint) {
   // A copy of take02.bvh with one joint renamed.
   std::ifstream in(kDir / "take02.bvh");
-  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  std::string text = ss.str();
   text.replace(text.find("JOINT Neck"), 10, "JOINT Nape");
   const auto dir = std::filesystem::temp_directory_path() / "signcom_corpus_hier";
   std::filesystem::create_directories(dir);
