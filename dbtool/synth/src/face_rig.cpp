@@ -320,6 +320,8 @@ glm::vec3 deform(const glm::vec3& p, const Weights& w) {
     const float upper_tight = bump(p, {0.0f, 3.75f, 8.6f}, {2.6f, 1.1f, 1.7f}) * upp;
     const float angle = kJawOpenAngle * (open * jaw_region - 0.6f * close * lower_tight + 0.4f * close * upper_tight);
     q = rotate_about(q, kJawHinge, kX, angle);
+    // mouthClose on its own presses the lips into each other (as ARKit's target does).
+    q += w[kMouthClose] * 0.12f * glm::vec3(0.0f, lower_tight - upper_tight, 0.0f);
     const float swing = 0.12f * (w[kJawLeft] - w[kJawRight]) * jaw_region;
     q = rotate_about(q, {0.0f, 0.0f, 1.0f}, kY, swing);
     q += jaw_region * w[kJawForward] * glm::vec3(0.0f, 0.05f, 0.7f);

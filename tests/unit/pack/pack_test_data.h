@@ -63,7 +63,11 @@ inline MarkerSet synthetic_markers(std::size_t count, std::uint32_t frames, doub
   MarkerSet s;
   s.rate = rate;
   s.frame_count = frames;
-  for (std::size_t m = 0; m < count; ++m) s.labels.push_back("M" + std::to_string(m));
+  for (std::size_t m = 0; m < count; ++m) {
+    std::string label = "M";  // appended, not "M" + ...: g++ 12 warns falsely (-Wrestrict) on that
+    label += std::to_string(m);
+    s.labels.push_back(std::move(label));
+  }
   for (std::uint32_t f = 0; f < frames; ++f) {
     for (std::size_t m = 0; m < count; ++m) {
       const bool ok = synthetic_marker_valid(m, f);
@@ -100,7 +104,9 @@ inline Skeleton wide_skeleton(std::size_t joints = 70) {
     const auto count = std::max<std::size_t>(1, static_cast<std::size_t>(share[p] * static_cast<double>(joints)));
     for (std::size_t i = 0; i < count; ++i) {
       const std::size_t j = k.names.size();
-      k.names.push_back(std::string(to_string(order[p])) + std::to_string(i));
+      std::string name(to_string(order[p]));
+      name += std::to_string(i);
+      k.names.push_back(std::move(name));
       k.parents.push_back(j == 0 ? kNoParent : static_cast<std::int16_t>(i == 0 ? 0 : j - 1));
       k.offsets.push_back(glm::vec3(1.0f, 2.0f, 0.5f));
       k.parts.push_back(order[p]);

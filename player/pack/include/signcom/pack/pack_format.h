@@ -123,6 +123,8 @@ T load(std::span<const std::byte> bytes, std::size_t at) {
 
 template <class T>
 void store(std::span<std::byte> bytes, std::size_t at, T v) {
+  // A store outside `bytes` is a programming error of the writer: it is dropped, never made.
+  if (bytes.data() == nullptr || at > bytes.size() || bytes.size() - at < sizeof(T)) return;
   if constexpr (std::endian::native == std::endian::big && sizeof(T) > 1) {
     if constexpr (std::is_floating_point_v<T>) {
       using U = std::conditional_t<sizeof(T) == 4, std::uint32_t, std::uint64_t>;
