@@ -37,4 +37,10 @@ constexpr float codec_position(float range, int bits, float magnitude) {
 // frame) at the given maximum model-space joint error.
 inline constexpr double kCodecMinRatio = 15.0;
 inline constexpr float kCodecMaxModelErrorMm = 0.5f;
+
+// --- synth avatar (engineer avatar) ---
+// Face markers are bisected onto the skin's distance field to float precision (cm).
+inline constexpr float kFaceSurfaceCm = 1e-3f;
+// glTF skin weights are normalised in float; readers accept 1e-3 around 1.
+inline constexpr float kSkinWeightSum = 1e-3f;
 }  // namespace signcom::test
