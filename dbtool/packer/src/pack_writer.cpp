@@ -6,16 +6,16 @@
 #include <xxhash.h>
 
 #include <algorithm>
-#include <bit>
 #include <array>
+#include <bit>
 #include <cassert>
 #include <cerrno>
 #include <cmath>
 #include <cstring>
-#include "signcom/pack/detail/strfmt.h"
 #include <memory>
 #include <unordered_map>
 
+#include "signcom/pack/detail/strfmt.h"
 #include "signcom/pack/pack_format.h"
 
 namespace signcom::packer {
@@ -62,7 +62,7 @@ class FileSink final : public Sink {
       if (n <= 0)
         return fail(ErrorCode::io, where_,
                     strfmt("cannot write {} bytes at byte {}: {}", bytes.size(), offset,
-                                n < 0 ? std::strerror(errno) : "nothing written"));
+                           n < 0 ? std::strerror(errno) : "nothing written"));
       bytes = bytes.subspan(static_cast<std::size_t>(n));
       offset += static_cast<std::uint64_t>(n);
     }
@@ -112,12 +112,15 @@ PartMask joint_parts(const Skeleton& k) {
   return m;
 }
 
-std::size_t marker_count(const SequenceInput& s) { return s.face != nullptr ? s.face->marker_count() : 0; }
+std::size_t marker_count(const SequenceInput& s) {
+  return s.face != nullptr ? s.face->marker_count() : 0;
+}
 
 Result<void> validate(const PackInput& in) {
   const Skeleton& k = in.skeleton;
   const std::string where = "pack input skeleton";
-  if (!k.is_valid()) return fail(ErrorCode::bad_value, where, "arrays disagree in size or parents are not ordered");
+  if (!k.is_valid())
+    return fail(ErrorCode::bad_value, where, "arrays disagree in size or parents are not ordered");
   if (k.joint_count() == 0 || k.joint_count() > fmt::kMaxJoints)
     return fail(ErrorCode::bad_value, where,
                 strfmt("{} joints, expected 1 to {}", k.joint_count(), fmt::kMaxJoints));
@@ -125,7 +128,7 @@ Result<void> validate(const PackInput& in) {
     if (static_cast<int>(k.parts[j]) >= static_cast<int>(BodyPart::Face))
       return fail(ErrorCode::bad_value, where,
                   strfmt("joint {} '{}' has part {}, expected a leaf part with joints", j, k.names[j],
-                              static_cast<int>(k.parts[j])));
+                         static_cast<int>(k.parts[j])));
   if (in.fragment_frames == 0) return fail(ErrorCode::bad_value, "pack input", "fragment_frames is 0");
   const std::vector<std::uint8_t>* animated = nullptr;
   for (std::size_t i = 0; i < in.sequences.size(); ++i) {
@@ -141,12 +144,13 @@ Result<void> validate(const PackInput& in) {
       return fail(ErrorCode::mismatch, w, "the motion's skeleton differs from the pack's (names or parents)");
     const std::size_t n = std::size_t{m.frame_count} * k.joint_count();
     if (m.frame_count == 0) return fail(ErrorCode::bad_value, w, "the motion has no frames");
-    if (m.rotations.size() != n || m.translations.size() != n || m.animated_translation.size() != k.joint_count())
+    if (m.rotations.size() != n || m.translations.size() != n ||
+        m.animated_translation.size() != k.joint_count())
       return fail(ErrorCode::mismatch, w,
                   strfmt("{} rotations, {} translations, {} animated flags; {} frames of {} joints need {}, "
-                              "{}, {}",
-                              m.rotations.size(), m.translations.size(), m.animated_translation.size(),
-                              m.frame_count, k.joint_count(), n, n, k.joint_count()));
+                         "{}, {}",
+                         m.rotations.size(), m.translations.size(), m.animated_translation.size(),
+                         m.frame_count, k.joint_count(), n, n, k.joint_count()));
     if (!std::isfinite(m.frame_time) || m.frame_time <= 0.0)
       return fail(ErrorCode::bad_value, w, strfmt("frame time {}, expected a positive number", m.frame_time));
     if (animated != nullptr && *animated != m.animated_translation)
@@ -155,18 +159,20 @@ Result<void> validate(const PackInput& in) {
     if (s.face != nullptr) {
       const MarkerSet& f = *s.face;
       if (f.marker_count() > fmt::kMaxMarkers)
-        return fail(ErrorCode::bad_value, w, strfmt("{} face markers, at most {}", f.marker_count(), fmt::kMaxMarkers));
+        return fail(ErrorCode::bad_value, w,
+                    strfmt("{} face markers, at most {}", f.marker_count(), fmt::kMaxMarkers));
       if (f.frame_count != m.frame_count)
         return fail(ErrorCode::mismatch, w,
                     strfmt("face markers have {} frames, the motion {}", f.frame_count, m.frame_count));
       const double rate = 1.0 / m.frame_time;
       if (!(std::abs(f.rate - rate) <= 1e-6 * rate))
-        return fail(ErrorCode::mismatch, w, strfmt("face markers at {} Hz, the motion at {} Hz", f.rate, rate));
+        return fail(ErrorCode::mismatch, w,
+                    strfmt("face markers at {} Hz, the motion at {} Hz", f.rate, rate));
       const std::size_t fm = std::size_t{f.frame_count} * f.marker_count();
       if (f.positions.size() != fm || f.valid.size() != fm)
         return fail(ErrorCode::mismatch, w,
                     strfmt("{} marker positions and {} valid flags, {} frames of {} markers need {}",
-                                f.positions.size(), f.valid.size(), f.frame_count, f.marker_count(), fm));
+                           f.positions.size(), f.valid.size(), f.frame_count, f.marker_count(), fm));
     }
   }
   return {};
@@ -174,14 +180,15 @@ Result<void> validate(const PackInput& in) {
 
 // Copies one fragment's source out of the motion into reused buffers.
 struct SourceBuffers {
+  std::vector<float> precision;
   std::vector<glm::quat> rotations;
   std::vector<glm::vec3> translations, markers;
   std::vector<std::uint8_t> valid;
 };
 
 FragmentSource gather(const SequenceInput& s, BodyPart part, std::span<const std::uint16_t> joints,
-                      std::span<const std::uint16_t> translated, std::uint32_t first, std::uint32_t frames,
-                      SourceBuffers& b) {
+                      std::span<const std::uint16_t> translated, std::span<const float> precision,
+                      std::uint32_t first, std::uint32_t frames, SourceBuffers& b) {
   FragmentSource src;
   src.frame_count = frames;
   b.rotations.clear();
@@ -200,6 +207,9 @@ FragmentSource gather(const SequenceInput& s, BodyPart part, std::span<const std
     const Motion& m = *s.motion;
     src.joint_count = static_cast<std::uint16_t>(joints.size());
     src.translated_count = static_cast<std::uint16_t>(translated.size());
+    b.precision.clear();
+    for (std::uint16_t j : joints) b.precision.push_back(precision[j]);
+    src.rotation_precision = b.precision;
     for (std::uint32_t f = first; f < first + frames; ++f) {
       const auto r = m.frame_rotations(f);
       const auto t = m.frame_translations(f);
@@ -222,13 +232,16 @@ struct XxhState {
   XXH3_state_t* s;
 };
 
-std::uint64_t hash(std::span<const std::byte> b) { return XXH3_64bits(b.data(), b.size()); }
+std::uint64_t hash(std::span<const std::byte> b) {
+  return XXH3_64bits(b.data(), b.size());
+}
 
 Result<PackStats> write_to(const PackInput& in, Sink& sink, const ProgressFn& progress) {
   const Skeleton& k = in.skeleton;
   const std::uint32_t ff = in.fragment_frames;
-  const std::vector<std::uint8_t> animated =
-      in.sequences.empty() ? std::vector<std::uint8_t>(k.joint_count(), 0) : in.sequences[0].motion->animated_translation;
+  const std::vector<std::uint8_t> animated = in.sequences.empty()
+                                                 ? std::vector<std::uint8_t>(k.joint_count(), 0)
+                                                 : in.sequences[0].motion->animated_translation;
 
   // Part layouts: the part's joints in index order and those with animated translation.
   std::array<std::vector<std::uint16_t>, kBodyPartCount> part_joints, part_translated;
@@ -238,6 +251,8 @@ Result<PackStats> write_to(const PackInput& in, Sink& sink, const ProgressFn& pr
     if (animated[j] != 0) part_translated[p].push_back(static_cast<std::uint16_t>(j));
   }
   const PartMask jparts = joint_parts(k);
+  // Each joint's rotations are quantised in proportion to its lever (its effect on model space).
+  const std::vector<float> precision = rotation_precision_from_skeleton(k);
 
   // Strings and counts, then the layout: every metadata size is known before any fragment is encoded.
   StringTable strings;
@@ -258,7 +273,8 @@ Result<PackStats> write_to(const PackInput& in, Sink& sink, const ProgressFn& pr
     st.raw_face_bytes += std::uint64_t{s.motion->frame_count} * 12 * marker_count(s);
   }
   if (fragment_count > 0xFFFFFFFEu || label_refs.size() > 0xFFFFFFFFu || strings.bytes.size() > 0xFFFFFFFFu)
-    return fail(ErrorCode::unsupported, "pack input", "more fragments, labels or string bytes than 32 bits count");
+    return fail(ErrorCode::unsupported, "pack input",
+                "more fragments, labels or string bytes than 32 bits count");
   st.raw_bytes = st.raw_motion_bytes + st.raw_face_bytes;
   st.sequences = in.sequences.size();
   st.fragments = fragment_count;
@@ -286,7 +302,8 @@ Result<PackStats> write_to(const PackInput& in, Sink& sink, const ProgressFn& pr
   store(std::span(seqs), 4, ff);
   store(std::span(seqs), 8, static_cast<std::uint32_t>(fragment_count));
   store(std::span(seqs), 12, static_cast<std::uint32_t>(label_refs.size()));
-  for (std::size_t i = 0; i < label_refs.size(); ++i) store_ref(seqs, labels_at + i * fmt::kStringRefSize, label_refs[i]);
+  for (std::size_t i = 0; i < label_refs.size(); ++i)
+    store_ref(seqs, labels_at + i * fmt::kStringRefSize, label_refs[i]);
   XxhState frag_hash;
   static constexpr std::array<std::byte, fmt::kPageSize> kZeros{};
   SourceBuffers buffers;
@@ -313,7 +330,8 @@ Result<PackStats> write_to(const PackInput& in, Sink& sink, const ProgressFn& pr
       for (std::uint32_t b = 0; b < blocks; ++b, ++fragment) {
         const std::uint32_t first = b * ff;
         const std::uint32_t count = std::min(ff, frames - first);
-        const FragmentSource src = gather(s, part, part_joints[p], part_translated[p], first, count, buffers);
+        const FragmentSource src =
+            gather(s, part, part_joints[p], part_translated[p], precision, first, count, buffers);
         const std::string fw = strfmt("{}: fragment part {} #{}", seq_where(i, s), to_string(part), b);
         auto payload = encode_fragment(src, in.codec);
         if (!payload) {
@@ -361,17 +379,21 @@ Result<PackStats> write_to(const PackInput& in, Sink& sink, const ProgressFn& pr
     store_ref(skel, r, joint_refs[j]);
     store(std::span(skel), r + 8, k.parents[j]);
     store(std::span(skel), r + 10, static_cast<std::uint8_t>(k.parts[j]));
-    store(std::span(skel), r + 11, static_cast<std::uint8_t>(animated[j] != 0 ? fmt::kJointAnimatedTranslation : 0));
-    for (int c = 0; c < 3; ++c) store(std::span(skel), r + 12 + 4 * static_cast<std::size_t>(c), k.offsets[j][c]);
+    store(std::span(skel), r + 11,
+          static_cast<std::uint8_t>(animated[j] != 0 ? fmt::kJointAnimatedTranslation : 0));
+    for (int c = 0; c < 3; ++c)
+      store(std::span(skel), r + 12 + 4 * static_cast<std::size_t>(c), k.offsets[j][c]);
   }
   for (std::size_t e = 0; e < k.end_sites.size(); ++e) {
-    const std::size_t r = fmt::kSkeletonHeaderSize + k.joint_count() * fmt::kJointRecordSize + e * fmt::kEndSiteRecordSize;
+    const std::size_t r =
+        fmt::kSkeletonHeaderSize + k.joint_count() * fmt::kJointRecordSize + e * fmt::kEndSiteRecordSize;
     store(std::span(skel), r, k.end_sites[e].parent);
     for (int c = 0; c < 3; ++c)
       store(std::span(skel), r + 4 + 4 * static_cast<std::size_t>(c), k.end_sites[e].offset[c]);
   }
 
-  const std::array<std::span<const std::byte>, 5> meta = {strings.bytes, skel, in.index_section, seqs, in.face_section};
+  const std::array<std::span<const std::byte>, 5> meta = {strings.bytes, skel, in.index_section, seqs,
+                                                          in.face_section};
   for (std::size_t i = 0; i < 5; ++i) {
     assert(meta[i].size() == size[i]);
     sum[i] = hash(meta[i]);
@@ -422,20 +444,22 @@ Result<PackStats> write_pack(const PackInput& input, const std::filesystem::path
   FileSink sink(fd, tmp);
   auto st = write_to(input, sink, progress);
   if (!st) return failed(std::move(st.error()), true);
-  if (::fsync(fd) != 0) return failed(Error{ErrorCode::io, tmp, strfmt("cannot fsync: {}", std::strerror(errno))}, true);
-  if (::close(fd) != 0) return failed(Error{ErrorCode::io, tmp, strfmt("cannot close: {}", std::strerror(errno))}, false);
+  if (::fsync(fd) != 0)
+    return failed(Error{ErrorCode::io, tmp, strfmt("cannot fsync: {}", std::strerror(errno))}, true);
+  if (::close(fd) != 0)
+    return failed(Error{ErrorCode::io, tmp, strfmt("cannot close: {}", std::strerror(errno))}, false);
   if (::rename(tmp.c_str(), out.c_str()) != 0)
-    return failed(Error{ErrorCode::io, out.string(),
-                        strfmt("cannot rename {} over it: {}", tmp, std::strerror(errno))},
-                  false);
+    return failed(
+        Error{ErrorCode::io, out.string(), strfmt("cannot rename {} over it: {}", tmp, std::strerror(errno))},
+        false);
   const std::filesystem::path dir = out.has_parent_path() ? out.parent_path() : std::filesystem::path(".");
   const int dfd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
   if (dfd < 0 || ::fsync(dfd) != 0) {
     const int err = errno;
     if (dfd >= 0) ::close(dfd);
-    return fail(ErrorCode::io, dir.string(),
-                strfmt("the pack was renamed into place but the folder could not be synced: {}",
-                            std::strerror(err)));
+    return fail(
+        ErrorCode::io, dir.string(),
+        strfmt("the pack was renamed into place but the folder could not be synced: {}", std::strerror(err)));
   }
   ::close(dfd);
   return st;

@@ -11,8 +11,9 @@
 #include <cerrno>
 #include <cmath>
 #include <cstring>
-#include "signcom/pack/detail/strfmt.h"
 #include <utility>
+
+#include "signcom/pack/detail/strfmt.h"
 
 namespace signcom::pack {
 
@@ -30,9 +31,13 @@ bool in_bounds(std::uint64_t offset, std::uint64_t size, std::uint64_t limit) {
   return offset <= limit && size <= limit - offset;
 }
 
-std::uint64_t hash(std::span<const std::byte> bytes) { return XXH3_64bits(bytes.data(), bytes.size()); }
+std::uint64_t hash(std::span<const std::byte> bytes) {
+  return XXH3_64bits(bytes.data(), bytes.size());
+}
 
-std::string hex(std::uint64_t v) { return strfmt("0x{:016x}", v); }
+std::string hex(std::uint64_t v) {
+  return strfmt("0x{:016x}", v);
+}
 
 std::string versions_text() {
   std::string s;
@@ -42,9 +47,13 @@ std::string versions_text() {
 
 }  // namespace
 
-std::span<const std::uint32_t> PackReader::supported_versions() { return kSupportedVersions; }
+std::span<const std::uint32_t> PackReader::supported_versions() {
+  return kSupportedVersions;
+}
 
-PackReader::PackReader(PackReader&& other) noexcept { *this = std::move(other); }
+PackReader::PackReader(PackReader&& other) noexcept {
+  *this = std::move(other);
+}
 
 PackReader& PackReader::operator=(PackReader&& other) noexcept {
   if (this != &other) {
@@ -76,7 +85,9 @@ PackReader& PackReader::operator=(PackReader&& other) noexcept {
   return *this;
 }
 
-PackReader::~PackReader() { release(); }
+PackReader::~PackReader() {
+  release();
+}
 
 void PackReader::release() {
   if (map_ != nullptr) ::munmap(map_, map_size_);
@@ -127,18 +138,16 @@ Result<void> PackReader::parse(std::span<const std::byte> bytes) {
   const std::string where = source_.empty() ? "pack header" : source_ + ": pack header";
   if (bytes.size() < kHeaderFixedSize)
     return fail(ErrorCode::truncated, where,
-                strfmt("file has {} bytes, a pack header needs at least {}", bytes.size(),
-                            kHeaderFixedSize));
+                strfmt("file has {} bytes, a pack header needs at least {}", bytes.size(), kHeaderFixedSize));
   if (std::memcmp(bytes.data(), kMagic, 4) != 0)
     return fail(ErrorCode::bad_magic, where,
                 strfmt("found magic {:02x} {:02x} {:02x} {:02x}, expected \"SCPK\"",
-                            std::to_integer<unsigned>(bytes[0]), std::to_integer<unsigned>(bytes[1]),
-                            std::to_integer<unsigned>(bytes[2]), std::to_integer<unsigned>(bytes[3])));
+                       std::to_integer<unsigned>(bytes[0]), std::to_integer<unsigned>(bytes[1]),
+                       std::to_integer<unsigned>(bytes[2]), std::to_integer<unsigned>(bytes[3])));
   version_ = load<std::uint32_t>(bytes, header::kVersionAt);
   if (std::ranges::find(kSupportedVersions, version_) == std::end(kSupportedVersions))
     return fail(ErrorCode::bad_version, where,
-                strfmt("pack format version {}, this reader supports version {}", version_,
-                            versions_text()));
+                strfmt("pack format version {}, this reader supports version {}", version_, versions_text()));
   page_size_ = load<std::uint32_t>(bytes, header::kPageSizeAt);
   if (page_size_ != kPageSize)
     return fail(ErrorCode::unsupported, where,
@@ -152,8 +161,7 @@ Result<void> PackReader::parse(std::span<const std::byte> bytes) {
                 strfmt("{} sections, version 1 has {}", section_count, kSectionCount));
   if (bytes.size() < kHeaderSize)
     return fail(ErrorCode::truncated, where,
-                strfmt("file has {} bytes, the header and directory need {}", bytes.size(),
-                            kHeaderSize));
+                strfmt("file has {} bytes, the header and directory need {}", bytes.size(), kHeaderSize));
   std::array<std::byte, kHeaderSize> h;
   std::memcpy(h.data(), bytes.data(), kHeaderSize);
   std::memset(h.data() + header::kHeaderChecksumAt, 0, 8);
@@ -162,7 +170,8 @@ Result<void> PackReader::parse(std::span<const std::byte> bytes) {
   if (stored != computed)
     return fail(ErrorCode::checksum, where,
                 strfmt("header checksum {} stored, {} computed", hex(stored), hex(computed)));
-  if (load<std::uint32_t>(bytes, header::kReserved0At) != 0 || load<std::uint64_t>(bytes, header::kReserved1At) != 0)
+  if (load<std::uint32_t>(bytes, header::kReserved0At) != 0 ||
+      load<std::uint64_t>(bytes, header::kReserved1At) != 0)
     return fail(ErrorCode::bad_value, where, "reserved header fields are not zero");
   const auto file_size = load<std::uint64_t>(bytes, header::kFileSizeAt);
   if (bytes.size() < file_size)
@@ -170,8 +179,7 @@ Result<void> PackReader::parse(std::span<const std::byte> bytes) {
                 strfmt("file has {} bytes, the header says {}", bytes.size(), file_size));
   if (bytes.size() > file_size)
     return fail(ErrorCode::bad_value, where,
-                strfmt("file has {} bytes, the header says {}: trailing bytes", bytes.size(),
-                            file_size));
+                strfmt("file has {} bytes, the header says {}: trailing bytes", bytes.size(), file_size));
   if (auto ok = parse_directory(); !ok) return ok;
   if (auto ok = parse_skeleton(bytes.subspan(sections_[1].offset, sections_[1].size)); !ok) return ok;
   return parse_sequences(bytes.subspan(sections_[3].offset, sections_[3].size));
@@ -201,13 +209,13 @@ Result<void> PackReader::parse_directory() {
       return fail(ErrorCode::bad_value, where,
                   strfmt("section starts at byte {}, expected {}", s.offset, expected));
     if (!in_bounds(s.offset, s.size, file_size))
-      return fail(ErrorCode::out_of_bounds, where,
-                  strfmt("section [{}, +{}) ends past the end of the file ({} bytes)", s.offset,
-                              s.size, file_size));
+      return fail(
+          ErrorCode::out_of_bounds, where,
+          strfmt("section [{}, +{}) ends past the end of the file ({} bytes)", s.offset, s.size, file_size));
     if (is_fragments && s.offset + s.size != file_size)
-      return fail(ErrorCode::bad_value, where,
-                  strfmt("section ends at byte {}, expected the end of the file ({})",
-                              s.offset + s.size, file_size));
+      return fail(
+          ErrorCode::bad_value, where,
+          strfmt("section ends at byte {}, expected the end of the file ({})", s.offset + s.size, file_size));
     for (std::uint64_t b = prev_end; b < s.offset; ++b)
       if (bytes_[b] != std::byte{0})
         return fail(ErrorCode::bad_value, where,
@@ -233,18 +241,21 @@ Result<void> PackReader::parse_directory() {
 namespace {
 
 // Reads a StringRef at `at` of `s` from `strings`.
-Result<std::string> string_at(std::span<const std::byte> s, std::size_t at, std::span<const std::byte> strings,
-                              const std::string& where, std::string_view what) {
+Result<std::string> string_at(std::span<const std::byte> s, std::size_t at,
+                              std::span<const std::byte> strings, const std::string& where,
+                              std::string_view what) {
   const auto off = load<std::uint32_t>(s, at);
   const auto len = load<std::uint32_t>(s, at + 4);
   if (!in_bounds(off, len, strings.size()))
     return fail(ErrorCode::out_of_bounds, where,
-                strfmt("{} string [{}, +{}) lies outside the strings section ({} bytes) @byte {}", what,
-                            off, len, strings.size(), at));
+                strfmt("{} string [{}, +{}) lies outside the strings section ({} bytes) @byte {}", what, off,
+                       len, strings.size(), at));
   return std::string(reinterpret_cast<const char*>(strings.data()) + off, len);
 }
 
-bool finite(const glm::vec3& v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); }
+bool finite(const glm::vec3& v) {
+  return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z);
+}
 
 glm::vec3 load_vec3(std::span<const std::byte> s, std::size_t at) {
   return {load<float>(s, at), load<float>(s, at + 4), load<float>(s, at + 8)};
@@ -262,12 +273,12 @@ Result<void> PackReader::parse_skeleton(std::span<const std::byte> s) {
   const auto ends = load<std::uint32_t>(s, 4);
   if (joints == 0 || joints > kMaxJoints)
     return fail(ErrorCode::bad_value, where, strfmt("{} joints, expected 1 to {}", joints, kMaxJoints));
-  const std::uint64_t expected =
-      kSkeletonHeaderSize + std::uint64_t{joints} * kJointRecordSize + std::uint64_t{ends} * kEndSiteRecordSize;
+  const std::uint64_t expected = kSkeletonHeaderSize + std::uint64_t{joints} * kJointRecordSize +
+                                 std::uint64_t{ends} * kEndSiteRecordSize;
   if (s.size() != expected)
-    return fail(ErrorCode::bad_value, where,
-                strfmt("section has {} bytes, {} joints and {} end sites need {}", s.size(), joints,
-                            ends, expected));
+    return fail(
+        ErrorCode::bad_value, where,
+        strfmt("section has {} bytes, {} joints and {} end sites need {}", s.size(), joints, ends, expected));
   auto unit = string_at(s, 8, strings_, where, "unit");
   if (!unit) return std::unexpected(unit.error());
   unit_ = std::move(*unit);
@@ -282,19 +293,22 @@ Result<void> PackReader::parse_skeleton(std::span<const std::byte> s) {
     const auto part = load<std::uint8_t>(s, at + 10);
     const auto flags = load<std::uint8_t>(s, at + 11);
     const glm::vec3 offset = load_vec3(s, at + 12);
-    const bool parent_ok = j == 0 ? parent == kNoParent : parent >= 0 && static_cast<std::uint32_t>(parent) < j;
+    const bool parent_ok =
+        j == 0 ? parent == kNoParent : parent >= 0 && static_cast<std::uint32_t>(parent) < j;
     if (!parent_ok)
       return fail(ErrorCode::bad_value, where,
                   strfmt("joint {} '{}' has parent {}, expected {}", j, *name, parent,
-                              j == 0 ? "-1" : "a smaller joint index"));
+                         j == 0 ? "-1" : "a smaller joint index"));
     if (part >= static_cast<std::uint8_t>(BodyPart::Face))
       return fail(ErrorCode::bad_value, where,
                   strfmt("joint {} '{}' has body part {}, expected a leaf part with joints (0 to {})", j,
-                              *name, part, static_cast<int>(BodyPart::Face) - 1));
+                         *name, part, static_cast<int>(BodyPart::Face) - 1));
     if ((flags & ~kJointAnimatedTranslation) != 0)
-      return fail(ErrorCode::bad_value, where, strfmt("joint {} '{}' has unknown flags {:#x}", j, *name, flags));
+      return fail(ErrorCode::bad_value, where,
+                  strfmt("joint {} '{}' has unknown flags {:#x}", j, *name, flags));
     if (!finite(offset))
-      return fail(ErrorCode::bad_value, where, strfmt("joint {} '{}' has a non-finite bind offset", j, *name));
+      return fail(ErrorCode::bad_value, where,
+                  strfmt("joint {} '{}' has a non-finite bind offset", j, *name));
     k.names.push_back(std::move(*name));
     k.parents.push_back(parent);
     k.parts.push_back(static_cast<BodyPart>(part));
@@ -302,8 +316,8 @@ Result<void> PackReader::parse_skeleton(std::span<const std::byte> s) {
     animated_translation_[j] = flags & kJointAnimatedTranslation;
   }
   for (std::uint32_t e = 0; e < ends; ++e) {
-    const std::size_t at = kSkeletonHeaderSize + std::size_t{joints} * kJointRecordSize +
-                           std::size_t{e} * kEndSiteRecordSize;
+    const std::size_t at =
+        kSkeletonHeaderSize + std::size_t{joints} * kJointRecordSize + std::size_t{e} * kEndSiteRecordSize;
     const auto parent = load<std::int16_t>(s, at);
     const glm::vec3 offset = load_vec3(s, at + 4);
     if (parent < 0 || static_cast<std::uint32_t>(parent) >= joints)
@@ -336,14 +350,15 @@ Result<void> PackReader::parse_sequences(std::span<const std::byte> s) {
   fragment_frames_ = load<std::uint32_t>(s, 4);
   const auto frag_count = load<std::uint32_t>(s, 8);
   const auto label_count = load<std::uint32_t>(s, 12);
-  if (fragment_frames_ == 0) return fail(ErrorCode::bad_value, where, "fragment_frames is 0, expected at least 1");
+  if (fragment_frames_ == 0)
+    return fail(ErrorCode::bad_value, where, "fragment_frames is 0, expected at least 1");
   const std::uint64_t labels_at = kSequencesHeaderSize + std::uint64_t{seq_count} * kSequenceRecordSize;
   const std::uint64_t frags_at = labels_at + std::uint64_t{label_count} * kStringRefSize;
   const std::uint64_t expected = frags_at + std::uint64_t{frag_count} * kFragmentRecordSize;
   if (s.size() != expected)
     return fail(ErrorCode::bad_value, where,
                 strfmt("section has {} bytes, {} sequences, {} marker labels and {} fragments need {}",
-                            s.size(), seq_count, label_count, frag_count, expected));
+                       s.size(), seq_count, label_count, frag_count, expected));
   PartMask joint_parts = 0;
   for (std::size_t p = 0; p < kBodyPartCount; ++p)
     if (!part_joints_[p].empty()) joint_parts |= part_bit(static_cast<BodyPart>(p));
@@ -366,18 +381,20 @@ Result<void> PackReader::parse_sequences(std::span<const std::byte> s) {
     q.block_count = load<std::uint32_t>(s, at + seq::kBlockCountAt);
     if (q.frame_count == 0) return fail(ErrorCode::bad_value, where, sw + " has no frames");
     if (!std::isfinite(q.rate) || q.rate <= 0.0)
-      return fail(ErrorCode::bad_value, where, strfmt("{} has rate {}, expected a positive number", sw, q.rate));
+      return fail(ErrorCode::bad_value, where,
+                  strfmt("{} has rate {}, expected a positive number", sw, q.rate));
     if (markers > kMaxMarkers)
-      return fail(ErrorCode::bad_value, where, strfmt("{} has {} markers, at most {}", sw, markers, kMaxMarkers));
+      return fail(ErrorCode::bad_value, where,
+                  strfmt("{} has {} markers, at most {}", sw, markers, kMaxMarkers));
     const std::uint32_t blocks = (q.frame_count - 1) / fragment_frames_ + 1;
     if (q.block_count != blocks)
       return fail(ErrorCode::bad_value, where,
-                  strfmt("{} has {} fragments per part, {} frames in blocks of {} need {}", sw,
-                              q.block_count, q.frame_count, fragment_frames_, blocks));
+                  strfmt("{} has {} fragments per part, {} frames in blocks of {} need {}", sw, q.block_count,
+                         q.frame_count, fragment_frames_, blocks));
     if (label_first != next_label || markers > label_count - next_label)
       return fail(ErrorCode::bad_value, where,
                   strfmt("{} marker labels [{}, +{}), expected to start at {} within {} labels", sw,
-                              label_first, markers, next_label, label_count));
+                         label_first, markers, next_label, label_count));
     for (std::uint32_t m = 0; m < markers; ++m) {
       auto label = string_at(s, labels_at + std::size_t{label_first + m} * kStringRefSize, strings_, where,
                              "marker label");
@@ -397,13 +414,13 @@ Result<void> PackReader::parse_sequences(std::span<const std::byte> s) {
       if (present && first != next_fragment)
         return fail(ErrorCode::bad_value, where,
                     strfmt("{} part {} starts at fragment {}, expected {}", sw, to_string(part), first,
-                                next_fragment));
+                           next_fragment));
       if (present) {
         next_fragment += blocks;
         if (next_fragment > frag_count)
           return fail(ErrorCode::bad_value, where,
-                      strfmt("{} part {} needs fragments up to {}, the table has {}", sw,
-                                  to_string(part), next_fragment, frag_count));
+                      strfmt("{} part {} needs fragments up to {}, the table has {}", sw, to_string(part),
+                             next_fragment, frag_count));
       }
       q.part_first[p] = first;
     }
@@ -412,7 +429,7 @@ Result<void> PackReader::parse_sequences(std::span<const std::byte> s) {
   if (next_label != label_count || next_fragment != frag_count)
     return fail(ErrorCode::bad_value, where,
                 strfmt("sequences use {} marker labels and {} fragments, the section has {} and {}",
-                            next_label, next_fragment, label_count, frag_count));
+                       next_label, next_fragment, label_count, frag_count));
 
   fragments_.clear();
   fragments_.reserve(frag_count);
@@ -439,22 +456,23 @@ Result<void> PackReader::parse_sequences(std::span<const std::byte> s) {
         const std::uint32_t first_frame = b * fragment_frames_;
         const std::uint32_t frames = std::min(fragment_frames_, q.frame_count - first_frame);
         fragments_.push_back(f);
-        const std::string fw = (source_.empty() ? "" : source_ + ": ") + fragment_where(static_cast<std::uint32_t>(index));
+        const std::string fw =
+            (source_.empty() ? "" : source_ + ": ") + fragment_where(static_cast<std::uint32_t>(index));
         if (part != p || !reserved_zero)
           return fail(ErrorCode::bad_value, fw,
                       strfmt("record says part {} (reserved bytes {}), expected part {}", part,
-                                  reserved_zero ? "zero" : "not zero", p));
+                             reserved_zero ? "zero" : "not zero", p));
         if (f.first_frame != first_frame || f.frame_count != frames)
           return fail(ErrorCode::bad_value, fw,
                       strfmt("frames [{}, +{}), expected [{}, +{})", f.first_frame, f.frame_count,
-                                  first_frame, frames));
+                             first_frame, frames));
         if (f.offset != next_offset)
           return fail(ErrorCode::bad_value, fw,
                       strfmt("payload at byte {}, expected {}", f.offset, next_offset));
         if (f.size == 0 || !in_bounds(f.offset, f.size, end))
           return fail(ErrorCode::out_of_bounds, fw,
                       strfmt("payload [{}, +{}) is empty or ends past the fragments section (byte {})",
-                                  f.offset, f.size, end));
+                             f.offset, f.size, end));
         next_offset = align_up(f.offset + f.size, page_size_);
       }
     }
@@ -467,7 +485,8 @@ Result<void> PackReader::parse_sequences(std::span<const std::byte> s) {
 
 std::span<const std::uint16_t> PackReader::part_joints(BodyPart part) const {
   const auto p = static_cast<std::size_t>(part);
-  return p < kBodyPartCount ? std::span<const std::uint16_t>(part_joints_[p]) : std::span<const std::uint16_t>{};
+  return p < kBodyPartCount ? std::span<const std::uint16_t>(part_joints_[p])
+                            : std::span<const std::uint16_t>{};
 }
 
 std::span<const std::uint16_t> PackReader::part_translated_joints(BodyPart part) const {
@@ -530,7 +549,7 @@ std::string PackReader::fragment_where(std::uint32_t index) const {
   const FragmentInfo& f = fragments_[index];
   const SequenceInfo& q = sequences_[f.sequence];
   return strfmt("fragment seq {} '{}' part {} #{} @byte {}", f.sequence, q.name, to_string(f.part),
-                     f.first_frame / fragment_frames_, f.offset);
+                f.first_frame / fragment_frames_, f.offset);
 }
 
 Result<std::span<const std::byte>> PackReader::fragment_payload(std::uint32_t sequence, BodyPart part,
@@ -538,8 +557,8 @@ Result<std::span<const std::byte>> PackReader::fragment_payload(std::uint32_t se
   const auto table = fragments(sequence, part);
   if (k >= table.size())
     return fail(ErrorCode::not_found, section_where(format::SectionId::sequences),
-                strfmt("no fragment #{} of sequence {} part {} ({} fragments)", k, sequence,
-                            to_string(part), table.size()));
+                strfmt("no fragment #{} of sequence {} part {} ({} fragments)", k, sequence, to_string(part),
+                       table.size()));
   return fragment_payload(sequences_[sequence].part_first[static_cast<std::size_t>(part)] + k);
 }
 
@@ -575,8 +594,8 @@ Result<void> PackReader::decode_fragment(std::uint32_t sequence, BodyPart part, 
   const auto table = fragments(sequence, part);
   if (k >= table.size())
     return fail(ErrorCode::not_found, section_where(format::SectionId::sequences),
-                strfmt("no fragment #{} of sequence {} part {} ({} fragments)", k, sequence,
-                            to_string(part), table.size()));
+                strfmt("no fragment #{} of sequence {} part {} ({} fragments)", k, sequence, to_string(part),
+                       table.size()));
   return decode_fragment(sequences_[sequence].part_first[static_cast<std::size_t>(part)] + k, out);
 }
 
@@ -594,9 +613,9 @@ Result<void> PackReader::decode_payload(std::uint32_t index, std::span<const std
       out.translated_count != shape.translated_count || out.marker_count != shape.marker_count)
     return fail(ErrorCode::mismatch, fragment_where(index),
                 strfmt("caller expects {} frames, {} joints, {} translated, {} markers; the fragment "
-                            "holds {}, {}, {}, {}",
-                            out.frame_count, out.joint_count, out.translated_count, out.marker_count,
-                            shape.frame_count, shape.joint_count, shape.translated_count, shape.marker_count));
+                       "holds {}, {}, {}, {}",
+                       out.frame_count, out.joint_count, out.translated_count, out.marker_count,
+                       shape.frame_count, shape.joint_count, shape.translated_count, shape.marker_count));
   auto ok = pack::decode_fragment(payload, out);
   if (!ok) {
     Error e = std::move(ok.error());
@@ -620,7 +639,8 @@ std::vector<VerifyIssue> PackReader::verify() const {
   std::vector<std::uint8_t> valid(m.markers);
   for (std::uint32_t i = 0; i < fragments_.size(); ++i) {
     const FragmentInfo& f = fragments_[i];
-    const std::uint64_t pad_end = std::min<std::uint64_t>(format::align_up(f.offset + f.size, page_size_), bytes_.size());
+    const std::uint64_t pad_end =
+        std::min<std::uint64_t>(format::align_up(f.offset + f.size, page_size_), bytes_.size());
     for (std::uint64_t b = f.offset + f.size; b < pad_end; ++b) {
       if (bytes_[b] != std::byte{0}) {
         issues.push_back({ErrorCode::bad_value, fragment_where(i),
@@ -633,7 +653,8 @@ std::vector<VerifyIssue> PackReader::verify() const {
     v.translations = std::span(translations).first(std::size_t{v.frame_count} * v.translated_count);
     v.markers = std::span(markers).first(std::size_t{v.frame_count} * v.marker_count);
     v.marker_valid = std::span(valid).first(std::size_t{v.frame_count} * v.marker_count);
-    if (auto ok = decode_fragment(i, v); !ok) issues.push_back({ok.error().code, ok.error().where, ok.error().message});
+    if (auto ok = decode_fragment(i, v); !ok)
+      issues.push_back({ok.error().code, ok.error().where, ok.error().message});
   }
   return issues;
 }

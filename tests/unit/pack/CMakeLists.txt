@@ -1,2 +1,9 @@
 # The pack reader: the committed golden pack, damage and truncation of every byte and page.
-signcom_test(NAME test_pack_reader SOURCES test_pack_reader.cpp LIBS signcom::pack signcom::core)
+signcom_test(NAME test_pack_reader SOURCES test_pack_reader.cpp LIBS signcom::pack signcom::core
+  signcom::packer)  # packer only for rotation_precision_from_skeleton (tolerances)
+
+# The golden pack through an independent Python reader written from docs/pack-format.md.
+set(SIGNCOM_PYTHON ${PROJECT_SOURCE_DIR}/build/pyenv/bin/python)
+add_test(NAME test_pack_python_oracle
+  COMMAND ${SIGNCOM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/read_pack.py
+          ${PROJECT_SOURCE_DIR}/tests/data/pack/golden-v1.scpk --expect-golden)

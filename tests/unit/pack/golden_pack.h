@@ -20,8 +20,8 @@ inline constexpr std::string_view kSeq1Name = "take02";
 inline constexpr std::uint32_t kSeq1Frames = 6;
 inline constexpr double kSeq1FrameTime = 1.0 / 120.0;
 inline constexpr std::string_view kUnit = "cm";
-// Codec options used: rotation_bits 14, position_bits 16.
-inline constexpr int kRotationBits = 14;
+// Codec options used: rotation_bits 15, position_bits 16.
+inline constexpr int kRotationBits = 15;
 inline constexpr int kPositionBits = 16;
 
 // The opaque index and face blobs.

@@ -6,11 +6,10 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
-#include <string>
-#include <vector>
-
 #include <glm/gtc/quaternion.hpp>
 #include <glm/vec3.hpp>
+#include <string>
+#include <vector>
 
 #include "signcom/core/motion.h"
 #include "signcom/core/skeleton.h"
@@ -39,7 +38,9 @@ inline glm::vec3 synthetic_marker(std::size_t m, std::uint32_t f) {
   return {3.0f * std::cos(a) + 0.2f * std::sin(4.0f * t + a), 2.0f * std::sin(a) + 0.1f * std::cos(5.0f * t),
           8.0f + 0.05f * a};
 }
-inline bool synthetic_marker_valid(std::size_t m, std::uint32_t f) { return !(m == 1 && f % 4 == 0); }
+inline bool synthetic_marker_valid(std::size_t m, std::uint32_t f) {
+  return !(m == 1 && f % 4 == 0);
+}
 
 // A motion over `skeleton`: joint 0 has animated translation, the others keep their bind offsets.
 inline Motion synthetic_motion(const Skeleton& skeleton, std::uint32_t frames, double frame_time = 0.01) {
@@ -96,12 +97,13 @@ inline Skeleton small_skeleton() {
 // and spine, many in the fingers), as a chain per part hung from the root.
 inline Skeleton wide_skeleton(std::size_t joints = 70) {
   Skeleton k;
-  const BodyPart order[] = {BodyPart::LowerBody,  BodyPart::Spine,     BodyPart::Head,
+  const BodyPart order[] = {BodyPart::LowerBody,  BodyPart::Spine,        BodyPart::Head,
                             BodyPart::RightUpper, BodyPart::RightFingers, BodyPart::LeftUpper,
                             BodyPart::LeftFingers};
   const double share[] = {0.12, 0.06, 0.06, 0.06, 0.32, 0.06, 0.32};
   for (std::size_t p = 0; p < 7; ++p) {
-    const auto count = std::max<std::size_t>(1, static_cast<std::size_t>(share[p] * static_cast<double>(joints)));
+    const auto count =
+        std::max<std::size_t>(1, static_cast<std::size_t>(share[p] * static_cast<double>(joints)));
     for (std::size_t i = 0; i < count; ++i) {
       const std::size_t j = k.names.size();
       std::string name(to_string(order[p]));

@@ -17,7 +17,9 @@
 
 #include "golden_pack.h"
 #include "pack_test_data.h"
+#include "pack_tolerances.h"
 #include "signcom/pack/pack_reader.h"
+#include "signcom/packer/fragment_encoder.h"  // rotation_precision_from_skeleton, for tolerances
 #include "tolerances.h"
 
 namespace {
@@ -38,9 +40,11 @@ std::vector<std::byte> golden_bytes() {
   return b;
 }
 
+// Rotation angle from a to b, computed in double from the relative rotation (a dot product near 1
+// in float cannot resolve angles under about 7e-4 rad).
 float angle_between(const glm::quat& a, const glm::quat& b) {
-  const float d = std::min(1.0f, std::abs(glm::dot(glm::normalize(a), glm::normalize(b))));
-  return 2.0f * std::acos(d);
+  const glm::dquat r = glm::conjugate(glm::normalize(glm::dquat(a))) * glm::normalize(glm::dquat(b));
+  return static_cast<float>(2.0 * std::atan2(glm::length(glm::dvec3(r.x, r.y, r.z)), std::abs(r.w)));
 }
 
 // Decodes fragment `index` into freshly sized buffers.
@@ -100,7 +104,7 @@ TEST(PackReader, GoldenV1LoadsAndMatchesItsDefinition) {
   EXPECT_TRUE(r.sequences()[1].marker_labels.empty());
   EXPECT_EQ(r.fragments().size(), 2u * 5 + 1u * 4);
 
-  const float rot_tol = signcom::test::codec_rotation_angle(g::kRotationBits);
+  const auto precision = signcom::packer::rotation_precision_from_skeleton(want);
   for (std::uint32_t i = 0; i < r.fragments().size(); ++i) {
     const auto& f = r.fragments()[i];
     const Decoded d = decode(r, i);
@@ -108,8 +112,9 @@ TEST(PackReader, GoldenV1LoadsAndMatchesItsDefinition) {
     for (std::uint32_t t = 0; t < f.frame_count; ++t) {
       const std::uint32_t frame = f.first_frame + t;
       for (std::size_t j = 0; j < joints.size(); ++j)
-        EXPECT_LE(angle_between(d.rotations[t * joints.size() + j], signcom::test::synthetic_rotation(joints[j], frame)),
-                  rot_tol);
+        EXPECT_LE(angle_between(d.rotations[t * joints.size() + j],
+                                signcom::test::synthetic_rotation(joints[j], frame)),
+                  signcom::test::pack_rotation_angle(g::kRotationBits, precision[joints[j]]));
       for (std::size_t k = 0; k < d.view.translated_count; ++k)
         for (int c = 0; c < 3; ++c)
           EXPECT_NEAR(d.translations[t][c], signcom::test::synthetic_root(frame)[c],
@@ -237,7 +242,8 @@ TEST(PackReader, ErrorsNameTheSectionOrFragment) {
   EXPECT_EQ(r.error().where, "pack section 'index'");
 
   // A damaged payload: the table still opens, the fragment is refused by name.
-  const auto& f = good->fragments()[good->sequences()[1].part_first[static_cast<int>(BodyPart::RightFingers)]];
+  const auto& f =
+      good->fragments()[good->sequences()[1].part_first[static_cast<int>(BodyPart::RightFingers)]];
   damaged = bytes;
   damaged[f.offset + 1] ^= std::byte{1};
   auto p = PackReader::from_bytes(damaged);

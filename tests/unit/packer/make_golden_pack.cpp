@@ -15,7 +15,8 @@ int main(int argc, char** argv) {
   }
   const signcom::Skeleton skeleton = signcom::test::small_skeleton();
   const signcom::Motion m0 = signcom::test::synthetic_motion(skeleton, g::kSeq0Frames, g::kSeq0FrameTime);
-  const signcom::MarkerSet f0 = signcom::test::synthetic_markers(g::kSeq0Markers, g::kSeq0Frames, 1.0 / g::kSeq0FrameTime);
+  const signcom::MarkerSet f0 =
+      signcom::test::synthetic_markers(g::kSeq0Markers, g::kSeq0Frames, 1.0 / g::kSeq0FrameTime);
   const signcom::Motion m1 = signcom::test::synthetic_motion(skeleton, g::kSeq1Frames, g::kSeq1FrameTime);
   signcom::packer::PackInput in;
   in.skeleton = skeleton;

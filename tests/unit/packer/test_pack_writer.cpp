@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "pack_test_data.h"
+#include "pack_tolerances.h"
 #include "signcom/pack/pack_reader.h"
 #include "signcom/packer/pack_writer.h"
 #include "tolerances.h"
@@ -70,9 +71,11 @@ std::vector<std::string> dir_entries(const fs::path& d) {
   return names;
 }
 
+// Rotation angle from a to b, computed in double from the relative rotation (a dot product near 1
+// in float cannot resolve angles under about 7e-4 rad).
 float angle_between(const glm::quat& a, const glm::quat& b) {
-  const float d = std::min(1.0f, std::abs(glm::dot(glm::normalize(a), glm::normalize(b))));
-  return 2.0f * std::acos(d);
+  const glm::dquat r = glm::conjugate(glm::normalize(glm::dquat(a))) * glm::normalize(glm::dquat(b));
+  return static_cast<float>(2.0 * std::atan2(glm::length(glm::dvec3(r.x, r.y, r.z)), std::abs(r.w)));
 }
 
 TEST(PackWriter, RoundTripWithinQuantisationTolerance) {
@@ -122,7 +125,8 @@ TEST(PackWriter, RoundTripWithinQuantisationTolerance) {
   EXPECT_EQ(st.metadata_bytes + st.packed_bytes + st.padding_bytes, st.file_bytes);
 
   // Every fragment decodes to the source within the codec's bit tolerances.
-  const float rot_tol = signcom::test::codec_rotation_angle(14);
+  const auto precision = signcom::packer::rotation_precision_from_skeleton(fx.skeleton);
+  const int bits = signcom::packer::CodecOptions{}.rotation_bits;
   for (std::uint32_t s = 0; s < 2; ++s) {
     const signcom::Motion& m = s == 0 ? fx.a : fx.b;
     for (int p = 0; p < signcom::kBodyPartCount; ++p) {
@@ -148,7 +152,8 @@ TEST(PackWriter, RoundTripWithinQuantisationTolerance) {
         for (std::uint32_t i = 0; i < v.frame_count; ++i) {
           const std::uint32_t frame = f.first_frame + i;
           for (std::size_t j = 0; j < joints_of.size(); ++j)
-            EXPECT_LE(angle_between(rot[i * joints_of.size() + j], m.frame_rotations(frame)[joints_of[j]]), rot_tol)
+            EXPECT_LE(angle_between(rot[i * joints_of.size() + j], m.frame_rotations(frame)[joints_of[j]]),
+                      signcom::test::pack_rotation_angle(bits, precision[joints_of[j]]))
                 << "seq " << s << " part " << p << " frame " << frame << " joint " << joints_of[j];
           if (v.translated_count == 1) {
             // The root moves by about 20 cm over these frames; 200 cm bounds the magnitude.

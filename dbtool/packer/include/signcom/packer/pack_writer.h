@@ -19,9 +19,9 @@
 namespace signcom::packer {
 
 struct SequenceInput {
-  std::string name;                  // unique within the pack, not empty
-  const Motion* motion = nullptr;    // required; its skeleton has PackInput::skeleton's hierarchy
-  const MarkerSet* face = nullptr;   // optional; same frame count and rate as the motion
+  std::string name;                 // unique within the pack, not empty
+  const Motion* motion = nullptr;   // required; its skeleton has PackInput::skeleton's hierarchy
+  const MarkerSet* face = nullptr;  // optional; same frame count and rate as the motion
 };
 
 struct PackInput {
@@ -35,13 +35,13 @@ struct PackInput {
 };
 
 struct PackStats {
-  std::uint64_t raw_bytes = 0;       // raw_motion_bytes + raw_face_bytes
-  std::uint64_t raw_motion_bytes = 0;  // per frame: 12 (root position) + 16 per joint (float32 quaternion)
-  std::uint64_t raw_face_bytes = 0;    // per frame: 12 per face marker
-  std::uint64_t packed_bytes = 0;      // all fragment payloads
-  std::uint64_t packed_face_bytes = 0; // Face fragment payloads
-  std::uint64_t padding_bytes = 0;     // zero bytes after payloads up to page boundaries
-  std::uint64_t metadata_bytes = 0;    // header and metadata sections, with their padding
+  std::uint64_t raw_bytes = 0;          // raw_motion_bytes + raw_face_bytes
+  std::uint64_t raw_motion_bytes = 0;   // per frame: 12 (root position) + 16 per joint (float32 quaternion)
+  std::uint64_t raw_face_bytes = 0;     // per frame: 12 per face marker
+  std::uint64_t packed_bytes = 0;       // all fragment payloads
+  std::uint64_t packed_face_bytes = 0;  // Face fragment payloads
+  std::uint64_t padding_bytes = 0;      // zero bytes after payloads up to page boundaries
+  std::uint64_t metadata_bytes = 0;     // header and metadata sections, with their padding
   std::uint64_t file_bytes = 0;
   std::uint64_t fragments = 0;
   std::uint64_t sequences = 0;
@@ -58,7 +58,8 @@ using ProgressFn = std::function<bool(const PackProgress&)>;
 
 // Writes "<out>.tmp-<pid>" in out's folder, fsyncs it, renames it over `out` and fsyncs the folder.
 // On any error the temporary file is removed and an existing `out` is left untouched.
-Result<PackStats> write_pack(const PackInput& input, const std::filesystem::path& out, ProgressFn progress = {});
+Result<PackStats> write_pack(const PackInput& input, const std::filesystem::path& out,
+                             ProgressFn progress = {});
 
 // The same pack in memory (for tests and tools that post-process it).
 Result<std::vector<std::byte>> build_pack_bytes(const PackInput& input, PackStats* stats = nullptr);

@@ -21,22 +21,22 @@ inline constexpr std::uint32_t kPageSize = 4096;
 inline constexpr std::size_t kHeaderFixedSize = 48;
 inline constexpr std::size_t kDirectoryEntrySize = 32;
 namespace header {
-inline constexpr std::size_t kMagicAt = 0;           // char[4] "SCPK"
-inline constexpr std::size_t kVersionAt = 4;         // u32
-inline constexpr std::size_t kPageSizeAt = 8;        // u32
-inline constexpr std::size_t kFlagsAt = 12;          // u32, 0 in version 1
-inline constexpr std::size_t kFileSizeAt = 16;       // u64
-inline constexpr std::size_t kSectionCountAt = 24;   // u32
-inline constexpr std::size_t kReserved0At = 28;      // u32, 0
-inline constexpr std::size_t kHeaderChecksumAt = 32; // u64, XXH3-64 of the header with this field zero
-inline constexpr std::size_t kReserved1At = 40;      // u64, 0
+inline constexpr std::size_t kMagicAt = 0;            // char[4] "SCPK"
+inline constexpr std::size_t kVersionAt = 4;          // u32
+inline constexpr std::size_t kPageSizeAt = 8;         // u32
+inline constexpr std::size_t kFlagsAt = 12;           // u32, 0 in version 1
+inline constexpr std::size_t kFileSizeAt = 16;        // u64
+inline constexpr std::size_t kSectionCountAt = 24;    // u32
+inline constexpr std::size_t kReserved0At = 28;       // u32, 0
+inline constexpr std::size_t kHeaderChecksumAt = 32;  // u64, XXH3-64 of the header with this field zero
+inline constexpr std::size_t kReserved1At = 40;       // u64, 0
 }  // namespace header
 namespace dir {
-inline constexpr std::size_t kIdAt = 0;        // u32 SectionId
-inline constexpr std::size_t kReservedAt = 4;  // u32, 0
-inline constexpr std::size_t kOffsetAt = 8;    // u64, from the start of the file
-inline constexpr std::size_t kSizeAt = 16;     // u64
-inline constexpr std::size_t kChecksumAt = 24; // u64, XXH3-64 of the section's bytes
+inline constexpr std::size_t kIdAt = 0;         // u32 SectionId
+inline constexpr std::size_t kReservedAt = 4;   // u32, 0
+inline constexpr std::size_t kOffsetAt = 8;     // u64, from the start of the file
+inline constexpr std::size_t kSizeAt = 16;      // u64
+inline constexpr std::size_t kChecksumAt = 24;  // u64, XXH3-64 of the section's bytes
 }  // namespace dir
 
 // Sections, stored in this order, each exactly once.
@@ -55,12 +55,18 @@ inline constexpr std::size_t kSectionAlignment = 8;
 
 constexpr std::string_view section_name(SectionId id) {
   switch (id) {
-    case SectionId::strings: return "strings";
-    case SectionId::skeleton: return "skeleton";
-    case SectionId::index: return "index";
-    case SectionId::sequences: return "sequences";
-    case SectionId::face: return "face";
-    case SectionId::fragments: return "fragments";
+    case SectionId::strings:
+      return "strings";
+    case SectionId::skeleton:
+      return "skeleton";
+    case SectionId::index:
+      return "index";
+    case SectionId::sequences:
+      return "sequences";
+    case SectionId::face:
+      return "face";
+    case SectionId::fragments:
+      return "fragments";
   }
   return "unknown";
 }
@@ -81,29 +87,31 @@ inline constexpr std::size_t kSequencesHeaderSize = 16;  // u32 sequences, u32 f
                                                          // u32 fragments, u32 marker labels
 inline constexpr std::size_t kSequenceRecordSize = 64;
 namespace seq {
-inline constexpr std::size_t kNameAt = 0;              // StringRef
-inline constexpr std::size_t kFrameCountAt = 8;        // u32
-inline constexpr std::size_t kMarkerCountAt = 12;      // u32
-inline constexpr std::size_t kRateAt = 16;             // f64 frames per second
-inline constexpr std::size_t kMarkerLabelFirstAt = 24; // u32 index into the marker-label refs
-inline constexpr std::size_t kBlockCountAt = 28;       // u32 fragments per part
-inline constexpr std::size_t kPartFirstAt = 32;        // u32[8] first fragment per BodyPart, or kNoFragment
+inline constexpr std::size_t kNameAt = 0;               // StringRef
+inline constexpr std::size_t kFrameCountAt = 8;         // u32
+inline constexpr std::size_t kMarkerCountAt = 12;       // u32
+inline constexpr std::size_t kRateAt = 16;              // f64 frames per second
+inline constexpr std::size_t kMarkerLabelFirstAt = 24;  // u32 index into the marker-label refs
+inline constexpr std::size_t kBlockCountAt = 28;        // u32 fragments per part
+inline constexpr std::size_t kPartFirstAt = 32;         // u32[8] first fragment per BodyPart, or kNoFragment
 }  // namespace seq
 inline constexpr std::uint32_t kNoFragment = 0xFFFFFFFFu;
 inline constexpr std::uint32_t kMaxMarkers = 65535;
 
 inline constexpr std::size_t kFragmentRecordSize = 32;
 namespace frag {
-inline constexpr std::size_t kOffsetAt = 0;      // u64 absolute, page-aligned
-inline constexpr std::size_t kSizeAt = 8;        // u32 payload bytes, > 0
-inline constexpr std::size_t kFirstFrameAt = 12; // u32
-inline constexpr std::size_t kFrameCountAt = 16; // u32
-inline constexpr std::size_t kPartAt = 20;       // u8 BodyPart
-inline constexpr std::size_t kReservedAt = 21;   // u8[3], 0
-inline constexpr std::size_t kChecksumAt = 24;   // u64 XXH3-64 of the payload
+inline constexpr std::size_t kOffsetAt = 0;       // u64 absolute, page-aligned
+inline constexpr std::size_t kSizeAt = 8;         // u32 payload bytes, > 0
+inline constexpr std::size_t kFirstFrameAt = 12;  // u32
+inline constexpr std::size_t kFrameCountAt = 16;  // u32
+inline constexpr std::size_t kPartAt = 20;        // u8 BodyPart
+inline constexpr std::size_t kReservedAt = 21;    // u8[3], 0
+inline constexpr std::size_t kChecksumAt = 24;    // u64 XXH3-64 of the payload
 }  // namespace frag
 
-constexpr std::uint64_t align_up(std::uint64_t v, std::uint64_t a) { return (v + a - 1) / a * a; }
+constexpr std::uint64_t align_up(std::uint64_t v, std::uint64_t a) {
+  return (v + a - 1) / a * a;
+}
 
 // Little-endian loads and stores at a byte offset. The caller has checked the bounds.
 template <class T>

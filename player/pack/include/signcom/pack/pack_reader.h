@@ -44,10 +44,10 @@ struct FragmentInfo {
 struct SequenceInfo {
   std::string name;
   std::uint32_t frame_count = 0;
-  double rate = 0.0;  // frames per second
+  double rate = 0.0;                       // frames per second
   std::vector<std::string> marker_labels;  // face markers, empty when the sequence has none
-  PartMask parts = 0;                       // parts that have fragments
-  std::uint32_t block_count = 0;            // fragments per part: ceil(frame_count / fragment_frames)
+  PartMask parts = 0;                      // parts that have fragments
+  std::uint32_t block_count = 0;           // fragments per part: ceil(frame_count / fragment_frames)
   // Index into fragments() of each part's first fragment, format::kNoFragment when absent.
   std::array<std::uint32_t, kBodyPartCount> part_first{};
 };

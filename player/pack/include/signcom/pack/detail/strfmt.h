@@ -37,7 +37,9 @@ void strfmt_put(std::ostringstream& os, std::string_view spec, const T& v) {
   os << v;
 }
 
-inline void strfmt_rest(std::ostringstream& os, std::string_view pattern) { os << pattern; }
+inline void strfmt_rest(std::ostringstream& os, std::string_view pattern) {
+  os << pattern;
+}
 
 template <class T, class... Rest>
 void strfmt_rest(std::ostringstream& os, std::string_view pattern, const T& first, const Rest&... rest) {

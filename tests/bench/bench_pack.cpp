@@ -1,0 +1,188 @@
+// Pack budgets (docs/pack-format.md, "Figures"): reading and decoding one 64-frame gloss, all parts,
+// with pread into a pool buffer, from the page cache and cold (POSIX_FADV_DONTNEED before each
+// iteration); packing throughput; size and padding overhead against fragment_frames.
+// The corpus is synthetic: ~70 joints over the seven leaf parts, 43 face markers, 8 sequences of
+// 20 to 55 s at 100 Hz (tests/unit/pack/pack_test_data.h).
+
+#include <benchmark/benchmark.h>
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "../unit/pack/pack_test_data.h"
+#include "signcom/pack/pack_reader.h"
+#include "signcom/packer/pack_writer.h"
+
+namespace {
+
+namespace fs = std::filesystem;
+using signcom::BodyPart;
+using signcom::pack::FragmentView;
+using signcom::pack::PackReader;
+
+struct Corpus {
+  signcom::Skeleton skeleton = signcom::test::wide_skeleton(70);
+  std::vector<signcom::Motion> motions;
+  std::vector<signcom::MarkerSet> faces;
+  Corpus() {
+    for (int s = 0; s < 8; ++s) {
+      const auto frames = static_cast<std::uint32_t>(2000 + 500 * s + 37 * s * s);
+      motions.push_back(signcom::test::synthetic_motion(skeleton, frames));
+      faces.push_back(signcom::test::synthetic_markers(43, frames));
+    }
+  }
+  signcom::packer::PackInput input(std::uint32_t fragment_frames) const {
+    signcom::packer::PackInput in;
+    in.skeleton = skeleton;
+    for (std::size_t s = 0; s < motions.size(); ++s) {
+      std::string name = "take";
+      name += std::to_string(s);
+      in.sequences.push_back({std::move(name), &motions[s], &faces[s]});
+    }
+    in.fragment_frames = fragment_frames;
+    return in;
+  }
+  std::uint64_t frames() const {
+    std::uint64_t n = 0;
+    for (const auto& m : motions) n += m.frame_count;
+    return n;
+  }
+};
+
+const Corpus& corpus() {
+  static const Corpus c;
+  return c;
+}
+
+fs::path bench_dir() {
+  static const fs::path d = [] {
+    fs::path p = fs::temp_directory_path() / ("signcom_bench_pack_" + std::to_string(::getpid()));
+    fs::create_directories(p);
+    std::atexit([] {
+      fs::remove_all(fs::temp_directory_path() / ("signcom_bench_pack_" + std::to_string(::getpid())));
+    });
+    return p;
+  }();
+  return d;
+}
+
+// One written pack per fragment_frames, opened once.
+const PackReader& pack_for(std::uint32_t fragment_frames) {
+  static std::map<std::uint32_t, std::unique_ptr<PackReader>> packs;
+  auto& slot = packs[fragment_frames];
+  if (!slot) {
+    const fs::path out = bench_dir() / ("ff" + std::to_string(fragment_frames) + ".scpk");
+    auto st = signcom::packer::write_pack(corpus().input(fragment_frames), out);
+    if (!st) {
+      std::fprintf(stderr, "%s\n", st.error().to_string().c_str());
+      std::abort();
+    }
+    auto r = PackReader::open(out);
+    if (!r) std::abort();
+    slot = std::make_unique<PackReader>(std::move(*r));
+  }
+  return *slot;
+}
+
+// The streaming thread's pool: one page-rounded read buffer and decoded outputs, sized at load.
+struct Pool {
+  std::vector<std::byte> read;
+  std::vector<glm::quat> rotations;
+  std::vector<glm::vec3> translations, markers;
+  std::vector<std::uint8_t> valid;
+  explicit Pool(const PackReader& r) {
+    const auto m = r.max_fragment_shape();
+    read.resize(signcom::pack::format::align_up(m.payload_bytes, 4096));
+    rotations.resize(m.rotations);
+    translations.resize(m.translations);
+    markers.resize(m.markers);
+    valid.resize(m.markers);
+  }
+};
+
+// Reads and decodes frames [first, first + 64) of sequence 3, every part: pread of each fragment
+// the gloss touches into the pool buffer, checksum, decode.
+void read_decode_gloss(const PackReader& r, Pool& pool, std::uint32_t first) {
+  const std::uint32_t seq = 3;
+  for (int p = 0; p < signcom::kBodyPartCount; ++p) {
+    const auto part = static_cast<BodyPart>(p);
+    const auto a = r.fragment_index(seq, part, first);
+    const auto b = r.fragment_index(seq, part, first + 63);
+    if (!a || !b) continue;
+    for (std::uint32_t i = *a; i <= *b; ++i) {
+      const auto& f = r.fragments()[i];
+      const auto want = static_cast<std::size_t>(signcom::pack::format::align_up(f.size, 4096));
+      const ssize_t n = ::pread(r.native_handle(), pool.read.data(), want, static_cast<off_t>(f.offset));
+      if (n < static_cast<ssize_t>(f.size)) std::abort();
+      FragmentView v = r.fragment_shape(i);
+      v.rotations = std::span(pool.rotations).first(std::size_t{v.frame_count} * v.joint_count);
+      v.translations = std::span(pool.translations).first(std::size_t{v.frame_count} * v.translated_count);
+      v.markers = std::span(pool.markers).first(std::size_t{v.frame_count} * v.marker_count);
+      v.marker_valid = std::span(pool.valid).first(std::size_t{v.frame_count} * v.marker_count);
+      if (!r.decode_payload(i, std::span(pool.read).first(f.size), v)) std::abort();
+      benchmark::DoNotOptimize(pool.rotations.data());
+    }
+  }
+}
+
+// A gloss at frame 1000 (not fragment-aligned: it spans two fragments per part for 64-frame blocks).
+constexpr std::uint32_t kGlossFirst = 1000;
+
+void BM_GlossReadDecodeWarm(benchmark::State& state) {
+  const PackReader& r = pack_for(static_cast<std::uint32_t>(state.range(0)));
+  Pool pool(r);
+  read_decode_gloss(r, pool, kGlossFirst);  // warm the page cache
+  for (auto _ : state) read_decode_gloss(r, pool, kGlossFirst);
+}
+BENCHMARK(BM_GlossReadDecodeWarm)->Arg(32)->Arg(64)->Arg(128)->Arg(256)->Unit(benchmark::kMicrosecond);
+
+void BM_GlossReadDecodeCold(benchmark::State& state) {
+  const PackReader& r = pack_for(static_cast<std::uint32_t>(state.range(0)));
+  Pool pool(r);
+  for (auto _ : state) {
+    state.PauseTiming();
+    ::posix_fadvise(r.native_handle(), 0, 0, POSIX_FADV_DONTNEED);
+    state.ResumeTiming();
+    read_decode_gloss(r, pool, kGlossFirst);
+  }
+}
+BENCHMARK(BM_GlossReadDecodeCold)->Arg(32)->Arg(64)->Arg(128)->Arg(256)->Unit(benchmark::kMicrosecond);
+
+// Packing (encode + layout, in memory) with the size figures as counters.
+void BM_PackThroughput(benchmark::State& state) {
+  const auto ff = static_cast<std::uint32_t>(state.range(0));
+  const auto input = corpus().input(ff);
+  signcom::packer::PackStats st;
+  for (auto _ : state) {
+    auto bytes = signcom::packer::build_pack_bytes(input, &st);
+    if (!bytes) std::abort();
+    benchmark::DoNotOptimize(bytes->data());
+  }
+  const auto frames = static_cast<double>(corpus().frames());
+  state.counters["frames_per_s"] = benchmark::Counter(frames, benchmark::Counter::kIsIterationInvariantRate);
+  state.counters["file_MiB"] = static_cast<double>(st.file_bytes) / (1024.0 * 1024.0);
+  state.counters["padding_pct"] =
+      100.0 * static_cast<double>(st.padding_bytes) / static_cast<double>(st.file_bytes);
+  state.counters["raw_to_packed"] = static_cast<double>(st.raw_bytes) / static_cast<double>(st.packed_bytes);
+  state.counters["raw_to_file"] = static_cast<double>(st.raw_bytes) / static_cast<double>(st.file_bytes);
+  state.counters["motion_ratio"] =
+      static_cast<double>(st.raw_motion_bytes) / static_cast<double>(st.packed_bytes - st.packed_face_bytes);
+  state.counters["fragments"] = static_cast<double>(st.fragments);
+}
+BENCHMARK(BM_PackThroughput)
+    ->Arg(32)
+    ->Arg(64)
+    ->Arg(128)
+    ->Arg(256)
+    ->Arg(512)
+    ->Arg(1024)
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(1);
+
+}  // namespace
