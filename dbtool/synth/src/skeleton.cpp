@@ -85,11 +85,12 @@ Skeleton make_signer_skeleton() {
   const std::int16_t spine2 = add_joint(s, "Spine2", spine1, {0.0f, 10.0f, 0.0f}, BodyPart::Spine);
   const std::int16_t neck = add_joint(s, "Neck", spine2, {0.0f, 16.0f, 0.0f}, BodyPart::Head);
   const std::int16_t head = add_joint(s, "Head", neck, {0.0f, 10.0f, 1.0f}, BodyPart::Head);
-  add_end_site(s, head, {0.0f, 18.0f, 0.0f});
   const std::int16_t leye = add_joint(s, "LeftEye", head, {3.2f, 8.0f, 8.5f}, BodyPart::Head);
   add_end_site(s, leye, {0.0f, 0.0f, 1.2f});
   const std::int16_t reye = add_joint(s, "RightEye", head, {-3.2f, 8.0f, 8.5f}, BodyPart::Head);
   add_end_site(s, reye, {0.0f, 0.0f, 1.2f});
+  // End sites are listed in the order a depth-first BVH writes them (a joint's children first).
+  add_end_site(s, head, {0.0f, 18.0f, 0.0f});
   add_arm(s, spine2, true);
   add_arm(s, spine2, false);
   add_leg(s, hips, true);
