@@ -113,8 +113,8 @@ mesh::Primitive mouth_cavity() {
   const glm::vec3 along{0.0f, std::sin(em), std::cos(em)};
   const glm::vec3 up{0.0f, std::cos(em), -std::sin(em)};
   const float lip_distance = glm::length(skin_point(0.0f, em) - layout.ray_centre);
-  const glm::vec3 centre = layout.ray_centre + along * (lip_distance - 2.2f);
-  mesh::Primitive bag = mesh::superellipsoid(glm::vec3(0.0f), {2.0f, 1.2f, 1.9f}, 2.0f, 12, 24);
+  const glm::vec3 centre = layout.ray_centre + along * (lip_distance - 2.8f);
+  mesh::Primitive bag = mesh::superellipsoid(glm::vec3(0.0f), {2.6f, 1.6f, 2.5f}, 2.0f, 12, 24);
   for (glm::vec3& p : bag.positions) p = centre + glm::vec3(1.0f, 0.0f, 0.0f) * p.x + up * p.y + along * p.z;
   bag.flip_winding();
   mesh::compute_normals(bag.positions, bag.indices, bag.normals);
