@@ -129,7 +129,13 @@ Result<void> validate(const PackInput& in) {
       return fail(ErrorCode::bad_value, where,
                   strfmt("joint {} '{}' has part {}, expected a leaf part with joints", j, k.names[j],
                          static_cast<int>(k.parts[j])));
-  if (in.fragment_frames == 0) return fail(ErrorCode::bad_value, "pack input", "fragment_frames is 0");
+  if (in.fragment_frames == 0 || in.fragment_frames > fmt::kMaxFragmentFrames)
+    return fail(
+        ErrorCode::bad_value, "pack input",
+        strfmt("fragment_frames is {}, expected 1 to {}", in.fragment_frames, fmt::kMaxFragmentFrames));
+  std::array<std::size_t, kBodyPartCount> part_sizes{};
+  for (BodyPart p : k.parts) ++part_sizes[static_cast<std::size_t>(p)];
+  const std::size_t max_part_joints = *std::max_element(part_sizes.begin(), part_sizes.end());
   const std::vector<std::uint8_t>* animated = nullptr;
   for (std::size_t i = 0; i < in.sequences.size(); ++i) {
     const SequenceInput& s = in.sequences[i];
@@ -156,6 +162,12 @@ Result<void> validate(const PackInput& in) {
     if (animated != nullptr && *animated != m.animated_translation)
       return fail(ErrorCode::mismatch, w, "animated translations differ from the first sequence's");
     animated = &m.animated_translation;
+    const std::uint64_t block_frames = std::min(in.fragment_frames, m.frame_count);
+    const std::uint64_t channels = std::max(max_part_joints, marker_count(s));
+    if (block_frames * channels > fmt::kMaxFragmentSamples)
+      return fail(ErrorCode::unsupported, w,
+                  strfmt("fragments of {} frames x {} channels exceed {} samples: lower fragment_frames",
+                         block_frames, channels, fmt::kMaxFragmentSamples));
     if (s.face != nullptr) {
       const MarkerSet& f = *s.face;
       if (f.marker_count() > fmt::kMaxMarkers)

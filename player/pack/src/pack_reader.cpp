@@ -350,8 +350,9 @@ Result<void> PackReader::parse_sequences(std::span<const std::byte> s) {
   fragment_frames_ = load<std::uint32_t>(s, 4);
   const auto frag_count = load<std::uint32_t>(s, 8);
   const auto label_count = load<std::uint32_t>(s, 12);
-  if (fragment_frames_ == 0)
-    return fail(ErrorCode::bad_value, where, "fragment_frames is 0, expected at least 1");
+  if (fragment_frames_ == 0 || fragment_frames_ > kMaxFragmentFrames)
+    return fail(ErrorCode::bad_value, where,
+                strfmt("fragment_frames is {}, expected 1 to {}", fragment_frames_, kMaxFragmentFrames));
   const std::uint64_t labels_at = kSequencesHeaderSize + std::uint64_t{seq_count} * kSequenceRecordSize;
   const std::uint64_t frags_at = labels_at + std::uint64_t{label_count} * kStringRefSize;
   const std::uint64_t expected = frags_at + std::uint64_t{frag_count} * kFragmentRecordSize;
@@ -360,8 +361,11 @@ Result<void> PackReader::parse_sequences(std::span<const std::byte> s) {
                 strfmt("section has {} bytes, {} sequences, {} marker labels and {} fragments need {}",
                        s.size(), seq_count, label_count, frag_count, expected));
   PartMask joint_parts = 0;
-  for (std::size_t p = 0; p < kBodyPartCount; ++p)
+  std::size_t max_part_joints = 0;
+  for (std::size_t p = 0; p < kBodyPartCount; ++p) {
     if (!part_joints_[p].empty()) joint_parts |= part_bit(static_cast<BodyPart>(p));
+    max_part_joints = std::max(max_part_joints, part_joints_[p].size());
+  }
 
   sequences_.clear();
   sequences_.reserve(seq_count);
@@ -386,6 +390,12 @@ Result<void> PackReader::parse_sequences(std::span<const std::byte> s) {
     if (markers > kMaxMarkers)
       return fail(ErrorCode::bad_value, where,
                   strfmt("{} has {} markers, at most {}", sw, markers, kMaxMarkers));
+    const std::uint64_t block_frames = std::min(fragment_frames_, q.frame_count);
+    const std::uint64_t channels = std::max<std::uint64_t>(max_part_joints, markers);
+    if (block_frames * channels > kMaxFragmentSamples)
+      return fail(ErrorCode::bad_value, where,
+                  strfmt("{}: fragments of {} frames x {} channels exceed {} samples", sw, block_frames,
+                         channels, kMaxFragmentSamples));
     const std::uint32_t blocks = (q.frame_count - 1) / fragment_frames_ + 1;
     if (q.block_count != blocks)
       return fail(ErrorCode::bad_value, where,

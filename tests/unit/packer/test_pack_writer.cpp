@@ -282,6 +282,8 @@ TEST(PackWriter, BadInputIsRefusedBeforeWriting) {
   PackInput in = fx.input();
   in.fragment_frames = 0;
   expect_refused(in, ErrorCode::bad_value);
+  in.fragment_frames = signcom::pack::format::kMaxFragmentFrames + 1;
+  expect_refused(in, ErrorCode::bad_value);
   in = fx.input();
   in.sequences[1].name = "seqA";
   expect_refused(in, ErrorCode::bad_value);

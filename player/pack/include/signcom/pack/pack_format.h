@@ -96,6 +96,11 @@ inline constexpr std::size_t kBlockCountAt = 28;        // u32 fragments per par
 inline constexpr std::size_t kPartFirstAt = 32;         // u32[8] first fragment per BodyPart, or kNoFragment
 }  // namespace seq
 inline constexpr std::uint32_t kNoFragment = 0xFFFFFFFFu;
+// Limits that keep a fragment's decoded size bounded (readers size buffers from the tables):
+// fragment_frames at most kMaxFragmentFrames, and frames x joints of a part (or frames x markers)
+// of one fragment at most kMaxFragmentSamples.
+inline constexpr std::uint32_t kMaxFragmentFrames = 65536;
+inline constexpr std::uint64_t kMaxFragmentSamples = std::uint64_t{1} << 22;
 inline constexpr std::uint32_t kMaxMarkers = 65535;
 
 inline constexpr std::size_t kFragmentRecordSize = 32;
