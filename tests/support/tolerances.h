@@ -44,3 +44,14 @@ inline constexpr float kFaceSurfaceCm = 1e-3f;
 // glTF skin weights are normalised in float; readers accept 1e-3 around 1.
 inline constexpr float kSkinWeightSum = 1e-3f;
 }  // namespace signcom::test
+
+// --- stream (engineer stream) ---
+namespace signcom::test {
+// The streamer copies decoded floats and interpolates in float: at integer frames it must equal the
+// reader's decode up to float rounding of the copy (exact, in practice).
+inline constexpr float kStreamFloat = 1e-6f;
+// Slerp against glm::slerp and the split of the arc: two float implementations of sin/acos over
+// angles of about 0.2 rad.
+inline constexpr float kStreamSlerp = 2e-5f;
+}  // namespace signcom::test
+// --- end stream ---
