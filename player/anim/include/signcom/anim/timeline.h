@@ -1,0 +1,144 @@
+#pragma once
+// A Timeline: controllers at absolute times under a tree of blenders, evaluated at any time into a
+// local pose and face markers. Built by the script parser (script.h) or by code (the planner).
+//
+// Evaluation at time t: each blender, from the leaves up, blends its active children in order
+// (priority, higher first; then later start first; then later added first) by Algorithm 1
+// (blend_job.h); the root's result is completed by the rest pose. IK controllers then run on the
+// blended pose in start order. Playback controllers sample a MotionSource; when it underruns, the
+// controller keeps its last good pose (a controller that never had one takes no weight) and the
+// underrun is counted.
+//
+// Building (add_*) allocates; evaluate() allocates only the first time after a change (prepare()),
+// never afterwards.
+
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include <glm/gtc/quaternion.hpp>
+#include <glm/vec3.hpp>
+
+#include "signcom/anim/controller.h"
+#include "signcom/anim/motion_source.h"
+#include "signcom/anim/skeleton_mask.h"
+#include "signcom/core/error.h"
+#include "signcom/core/skeleton.h"
+
+namespace signcom::anim {
+
+// Blenders and controllers are numbered apart, each from 0 in the order added (the root blender is 0).
+using BlenderId = std::uint32_t;
+using ControllerId = std::uint32_t;
+
+// Face-marker output (caller-owned): one position and validity per marker.
+struct MarkerView {
+  std::span<glm::vec3> positions;
+  std::span<std::uint8_t> valid;
+};
+
+struct TimelineOptions {
+  // Face markers per frame (the marker count of the corpus's sequences); 0 for none.
+  std::size_t marker_count = 0;
+  // Marker positions when nothing drives the face (empty: such markers are output invalid).
+  std::vector<glm::vec3> neutral_markers;
+  // Rest pose (local), completing what the controllers leave; empty: identity rotations and the
+  // skeleton's offsets.
+  std::vector<glm::quat> rest_rotations;
+  std::vector<glm::vec3> rest_translations;
+  // Playback controllers starting within this many seconds ask the source to prefetch.
+  double prefetch_ahead = 0.5;
+};
+
+// What one evaluate() did.
+struct FrameInfo {
+  std::uint32_t underruns = 0;  // controllers whose source sample failed this frame
+  std::uint32_t active = 0;     // controllers with non-zero weight
+  float blink = 0.0f;           // eyelid closure from idle controllers, in [0, 1]
+};
+
+// Read-only view of a controller, for planners, plans and tests.
+struct ControllerInfo {
+  const ControllerSpec* spec = nullptr;
+  BlenderId parent = 0;
+  double start = 0.0;
+  double end = 0.0;  // start + effective duration (kForever for endless controllers)
+};
+
+class Timeline {
+ public:
+  static constexpr BlenderId kRoot = 0;
+
+  // `skeleton` must be valid, with parts assigned; the timeline keeps a copy.
+  explicit Timeline(Skeleton skeleton, TimelineOptions options = {});
+
+  Timeline(Timeline&&) noexcept;
+  Timeline& operator=(Timeline&&) noexcept;
+  Timeline(const Timeline&) = delete;
+  Timeline& operator=(const Timeline&) = delete;
+  ~Timeline();
+
+  // Adds a blender under blender `parent`. Errors: not_found (no such blender), bad_value (weight
+  // outside [0, 1]).
+  Result<BlenderId> add_blender(BlenderId parent, BlenderSpec spec);
+  // Adds a controller under blender `parent`. Errors (where = the label): not_found (parent), bad_value
+  // (no parts or parts outside kAllPartsMask, a time, fade or weight negative or not finite, invalid
+  // playback range, speed or trim, unordered keys, a joint index outside the skeleton), not_found
+  // (IK arm joints missing from the skeleton).
+  Result<ControllerId> add_controller(BlenderId parent, ControllerSpec spec);
+
+  // Playback controllers sample `source` (not owned; may be null: they then underrun).
+  void set_source(MotionSource* source) { source_ = source; }
+  MotionSource* source() const { return source_; }
+
+  const Skeleton& skeleton() const { return skeleton_; }
+  const SkeletonMasks& masks() const { return masks_; }
+  const TimelineOptions& options() const { return options_; }
+
+  std::size_t controller_count() const { return controllers_.size(); }
+  // Controller i in the order added (i < controller_count()).
+  ControllerInfo controller(ControllerId i) const;
+  std::size_t blender_count() const { return nodes_.size(); }
+  const BlenderSpec& blender(BlenderId b) const;
+  // The latest end of the controllers with a finite end (0 when none).
+  double end_time() const;
+
+  // Sizes the evaluation buffers and orders the children; evaluate() calls it after any change.
+  void prepare();
+
+  // Runs every controller and blender for time `t` (seconds) and writes the local pose (out: one
+  // rotation and translation per joint) and the markers (markers: marker_count entries each, or
+  // empty spans to skip). Returns what happened this frame.
+  FrameInfo evaluate(double t, const PoseView& out, const MarkerView& markers = {});
+
+  // Underruns counted by evaluate() since construction.
+  std::uint64_t underrun_count() const { return underrun_total_; }
+
+ private:
+  struct Node;
+  struct Ctrl;
+  void eval_blender(BlenderId node, double t, FrameInfo& info);
+  bool eval_controller(Ctrl& c, double t, FrameInfo& info);
+  void apply_ik(double t, const PoseView& out, FrameInfo& info);
+
+  Skeleton skeleton_;
+  SkeletonMasks masks_;
+  TimelineOptions options_;
+  MotionSource* source_ = nullptr;
+  std::vector<Node> nodes_;
+  std::vector<Ctrl> controllers_;
+  bool prepared_ = false;
+  std::uint64_t underrun_total_ = 0;
+  // Scratch, sized by prepare().
+  std::vector<float> weights_;
+  std::vector<float> ones_;
+  std::vector<float> marker_weights_;
+  std::vector<std::uint8_t> marker_valid_;
+  std::vector<glm::quat> model_rot_;
+  std::vector<glm::vec3> model_pos_;
+  std::vector<std::uint32_t> ik_order_;
+  std::vector<std::uint16_t> spine_joints_;
+  int hips_ = -1, head_ = -1;
+};
+
+}  // namespace signcom::anim

@@ -1,0 +1,194 @@
+// Evaluating a Timeline at a time: controllers, blenders (Algorithm 1), the rest pose, then IK.
+// Nothing here allocates once prepare() has run.
+
+#include <algorithm>
+#include <cmath>
+
+#include "signcom/anim/blend_job.h"
+#include "signcom/anim/local_to_model_job.h"
+#include "signcom/anim/marker_blend_job.h"
+#include "signcom/anim/timeline.h"
+#include "signcom/anim/two_bone_ik_job.h"
+#include "timeline_internal.h"
+
+namespace signcom::anim {
+namespace {
+
+constexpr PartMask kJointParts = static_cast<PartMask>(kAllPartsMask & ~part_bit(BodyPart::Face));
+
+float controller_weight(const ControllerSpec& s, double start, double end, double t) {
+  return fade_weight(t, start, end, s.fade_in, s.fade_out, s.curve) * s.weight;
+}
+
+}  // namespace
+
+bool Timeline::eval_controller(Ctrl& c, double t, FrameInfo& info) {
+  const double local = t - c.start;
+  if (const auto* p = std::get_if<PlaybackParams>(&c.spec.params)) {
+    const double frame = playback_frame(*p, local);
+    bool underrun = false;
+    if ((c.spec.parts & kJointParts) != 0) {
+      if (source_ && source_->sample(p->motion.sequence, frame, c.spec.parts & kJointParts, PoseView{c.rot, c.trans}))
+        c.has_pose = true;
+      else
+        underrun = true;
+    }
+    if ((c.spec.parts & part_bit(BodyPart::Face)) != 0 && options_.marker_count > 0) {
+      if (source_ && source_->sample_markers(p->motion.sequence, frame, c.mpos, c.mvalid))
+        c.has_markers = true;
+      else
+        underrun = true;
+    }
+    if (underrun) ++info.underruns;
+  } else if (std::get_if<KeyframeParams>(&c.spec.params)) {
+    KeyframeJob job;
+    job.times = c.key_times;
+    job.key_rotations = c.key_rot;
+    job.joints = c.key_joints;
+    job.interp = std::get<KeyframeParams>(c.spec.params).interp;
+    job.time = local;
+    job.rotations = c.rot;
+    c.has_pose = job.Run();
+  } else if (const auto* idle = std::get_if<IdleControl>(&c.spec.params)) {
+    if (idle->base && !c.has_base) {
+      if (source_ && source_->sample(idle->base->sequence, idle->base->frame_in, c.spec.parts & kJointParts,
+                                     PoseView{c.base_rot, c.base_trans}))
+        c.has_base = true;
+      else
+        ++info.underruns;
+    }
+    std::copy(c.base_rot.begin(), c.base_rot.end(), c.rot.begin());
+    std::copy(c.base_trans.begin(), c.base_trans.end(), c.trans.begin());
+    IdleJob job;
+    job.params = &idle->params;
+    job.time = t;
+    if ((c.spec.parts & part_bit(BodyPart::Spine)) != 0) job.spine_joints = spine_joints_;
+    job.hips = (c.spec.parts & part_bit(BodyPart::LowerBody)) != 0 ? hips_ : -1;
+    job.head = (c.spec.parts & part_bit(BodyPart::Head)) != 0 ? head_ : -1;
+    job.rotations = c.rot;
+    job.translations = c.trans;
+    c.has_pose = job.Run();
+    if ((c.spec.parts & part_bit(BodyPart::Face)) != 0)
+      info.blink = std::max(info.blink, idle_blink(idle->params, t) * controller_weight(c.spec, c.start, c.end, t));
+  }
+  return c.has_pose || c.has_markers;
+}
+
+void Timeline::eval_blender(BlenderId id, double t, FrameInfo& info) {
+  Node& node = nodes_[id];
+  reset_accumulation(node.acc, node.rem);
+  reset_accumulation(node.macc, node.mrem);
+  for (const TimelineChild& child : node.children) {
+    std::span<const glm::quat> rot;
+    std::span<const glm::vec3> trans;
+    std::span<const glm::vec3> mpos;
+    std::span<const std::uint8_t> mvalid;
+    bool joints = false, markers = false;
+    if (child.blender) {
+      eval_blender(child.index, t, info);
+      const Node& sub = nodes_[child.index];
+      for (std::size_t j = 0; j < weights_.size(); ++j) weights_[j] = sub.acc[j] * sub.spec.weight;
+      for (std::size_t m = 0; m < marker_weights_.size(); ++m) marker_weights_[m] = sub.macc[m] * sub.spec.weight;
+      rot = sub.rot;
+      trans = sub.trans;
+      mpos = sub.mpos;
+      mvalid = marker_valid_;
+      joints = markers = true;
+    } else {
+      Ctrl& c = controllers_[child.index];
+      const float w = controller_weight(c.spec, c.start, c.end, t);
+      if (!(w > 0.0f)) continue;
+      if (!eval_controller(c, t, info)) continue;
+      ++info.active;
+      for (std::size_t j = 0; j < weights_.size(); ++j) weights_[j] = c.joint_weights[j] * w;
+      std::fill(marker_weights_.begin(), marker_weights_.end(), w);
+      rot = c.rot;
+      trans = c.trans;
+      mpos = c.mpos;
+      mvalid = c.mvalid;
+      joints = c.has_pose;
+      markers = c.has_markers && (c.spec.parts & part_bit(BodyPart::Face)) != 0;
+    }
+    if (joints && !node.rot.empty()) {
+      BlendLayerJob job{rot, trans, weights_, node.rot, node.trans, node.acc, node.rem};
+      job.Run();
+    }
+    if (markers && !node.mpos.empty()) {
+      MarkerBlendJob job{mpos, mvalid, marker_weights_, node.mpos, node.macc, node.mrem};
+      job.Run();
+    }
+  }
+}
+
+void Timeline::apply_ik(double t, const PoseView& out, FrameInfo& info) {
+  bool fk_current = false;
+  for (std::uint32_t i : ik_order_) {
+    Ctrl& c = controllers_[i];
+    const float w = controller_weight(c.spec, c.start, c.end, t) * c.joint_weights[static_cast<std::size_t>(c.elbow)];
+    if (!(w > 0.0f)) continue;
+    if (!fk_current) {
+      LocalToModelJob fk{skeleton_.parents, out.rotations, out.translations, model_rot_, model_pos_, {}};
+      fk.Run();
+      fk_current = true;
+    }
+    const auto& ik = std::get<IkParams>(c.spec.params);
+    const auto s = static_cast<std::size_t>(c.shoulder), e = static_cast<std::size_t>(c.elbow),
+               h = static_cast<std::size_t>(c.wrist);
+    const auto parent = static_cast<std::size_t>(skeleton_.parents[s]);
+    TwoBoneIkJob job;
+    job.shoulder = model_pos_[s];
+    job.elbow = model_pos_[e];
+    job.wrist = model_pos_[h];
+    job.parent_model = model_rot_[parent];
+    job.shoulder_model = model_rot_[s];
+    job.elbow_model = model_rot_[e];
+    job.target = ik.target;
+    const float out_side = ik.side == Side::right ? -1.0f : 1.0f;
+    job.pole = ik.pole ? *ik.pole : glm::vec3(0.6f * out_side, -1.0f, -0.3f);
+    job.weight = std::min(w, 1.0f);
+    job.shoulder_local = &out.rotations[s];
+    job.elbow_local = &out.rotations[e];
+    fk_current = !job.Run();
+    ++info.active;
+  }
+}
+
+FrameInfo Timeline::evaluate(double t, const PoseView& out, const MarkerView& markers) {
+  if (!prepared_) prepare();
+  FrameInfo info;
+  const std::size_t n = skeleton_.joint_count();
+  if (out.rotations.size() != n || out.translations.size() != n) return info;
+
+  if (source_) {
+    for (const Ctrl& c : controllers_) {
+      const auto* p = std::get_if<PlaybackParams>(&c.spec.params);
+      if (p && t >= c.start - options_.prefetch_ahead && t <= c.end)
+        source_->prefetch(p->motion.sequence, p->motion.frame_in, p->motion.frame_out, c.spec.parts);
+    }
+  }
+
+  eval_blender(kRoot, t, info);
+  Node& root = nodes_[kRoot];
+  BlendLayerJob rest{options_.rest_rotations, options_.rest_translations, ones_, root.rot, root.trans, root.acc, root.rem};
+  rest.Run();
+  std::copy(root.rot.begin(), root.rot.end(), out.rotations.begin());
+  std::copy(root.trans.begin(), root.trans.end(), out.translations.begin());
+  apply_ik(t, out, info);
+
+  const std::size_t m = options_.marker_count;
+  if (m > 0 && markers.positions.size() == m && markers.valid.size() == m) {
+    if (!options_.neutral_markers.empty()) {
+      std::fill(marker_weights_.begin(), marker_weights_.end(), 1.0f);
+      MarkerBlendJob neutral{options_.neutral_markers, marker_valid_, marker_weights_, root.mpos, root.macc, root.mrem};
+      neutral.Run();
+    }
+    for (std::size_t i = 0; i < m; ++i) {
+      markers.positions[i] = root.mpos[i];
+      markers.valid[i] = root.macc[i] > 0.0f ? 1 : 0;
+    }
+  }
+  underrun_total_ += info.underruns;
+  return info;
+}
+
+}  // namespace signcom::anim
