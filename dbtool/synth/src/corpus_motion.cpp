@@ -585,6 +585,10 @@ Result<TakeData> synthesize_take(const SignLexicon& lex, const std::string& name
     return std::size_t{0};
   };
   const std::size_t blink_l = bs("eyeBlinkLeft"), blink_r = bs("eyeBlinkRight"), jaw = bs("jawOpen");
+  const struct {
+    std::size_t down_l, down_r, up_l, up_r, in_l, in_r, out_l, out_r;
+  } look{bs("eyeLookDownLeft"), bs("eyeLookDownRight"), bs("eyeLookUpLeft"), bs("eyeLookUpRight"),
+         bs("eyeLookInLeft"),   bs("eyeLookInRight"),   bs("eyeLookOutLeft"), bs("eyeLookOutRight")};
   float jaw_noise = 0.0f;
 
   for (std::uint32_t f = 0; f < frames; ++f) {
@@ -670,6 +674,17 @@ Result<TakeData> synthesize_take(const SignLexicon& lex, const std::string& name
     if (tt >= next_blink) next_blink = tt + 2.2 + 3.0 * rng.uniform_d();
     const double since = tt - (next_blink - 0.0);
     (void)since;
+    // ARKit's eye-look weights follow the eye joints' gaze (pitch down > 0, yaw toward +X > 0).
+    const float down = std::clamp(gz.current.x / 25.0f, -1.0f, 1.0f);
+    const float yaw = std::clamp(gz.current.y / 25.0f, -1.0f, 1.0f);
+    w[look.down_l] += std::max(0.0f, down);
+    w[look.down_r] += std::max(0.0f, down);
+    w[look.up_l] += std::max(0.0f, -down);
+    w[look.up_r] += std::max(0.0f, -down);
+    w[look.out_l] += std::max(0.0f, yaw);
+    w[look.in_r] += std::max(0.0f, yaw);
+    w[look.in_l] += std::max(0.0f, -yaw);
+    w[look.out_r] += std::max(0.0f, -yaw);
     jaw_noise = 0.9f * jaw_noise + 0.1f * rng.gauss() * 0.05f;
     w[jaw] += std::max(0.0f, jaw_noise);
     for (float& x : w) x = std::clamp(x, 0.0f, 1.0f);

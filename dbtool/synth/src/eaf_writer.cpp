@@ -31,10 +31,6 @@ std::vector<std::string> gram_classes() {
 
 std::string eaf_text(const std::vector<TakeAnnotation>& annotations, const std::string& media) {
   // Time slots: one per distinct (annotation, bound), in time order.
-  struct Slot {
-    std::int64_t ms;
-    std::size_t order;
-  };
   std::vector<std::int64_t> times;
   for (const TakeAnnotation& a : annotations) {
     times.push_back(a.start_ms);

@@ -12,6 +12,8 @@
 #include <sstream>
 #include <string>
 
+#include <glm/geometric.hpp>
+
 #include "signcom/import/bvh.h"
 #include "signcom/import/c3d.h"
 #include "signcom/import/eaf.h"
@@ -160,6 +162,31 @@ TEST(SynthCorpus, EveryGlossTwiceInDifferentTakesAndSentences) {
     EXPECT_GE(sentences_of[gloss].size(), 2u) << gloss;
     EXPECT_GE(g.report.gloss_instances.at(gloss), 2u) << gloss;
   }
+}
+
+// The arm IK reaches the sign's location: in the middle of every fingerspelled letter (a hold in
+// fingerspelling space) the right wrist, computed by forward kinematics from the BVH as read back,
+// is within a few centimetres of the "spell" location of assets/synth/signs.toml.
+TEST(SynthCorpus, RightWristReachesFingerspellingSpace) {
+  const Generated& g = full_corpus();
+  const glm::vec3 spell(-18.0f, 128.0f, 30.0f);  // [locations] spell
+  auto bvh = signcom::import::read_bvh_file(g.dir / "take01.bvh");
+  auto eaf = signcom::import::read_eaf_file(g.dir / "take01.eaf");
+  ASSERT_TRUE(bvh && eaf);
+  const signcom::Motion& mo = bvh->motion;
+  const int hand = mo.skeleton.find("RightHand");
+  ASSERT_GE(hand, 0);
+  std::vector<glm::vec3> pos(mo.joint_count() + mo.skeleton.end_sites.size());
+  int letters = 0;
+  for (const auto& a : eaf->find_tier("RH-gloss")->annotations) {
+    if (a.value.size() != 1 || a.value == "J" || a.value == "Z") continue;  // J and Z move
+    const auto f = static_cast<std::uint32_t>((a.start_ms + a.end_ms) / 20);
+    ASSERT_LT(f, mo.frame_count);
+    signcom::model_space_positions(mo.skeleton, mo.frame_rotations(f), mo.frame_translations(f), pos);
+    EXPECT_LT(glm::length(pos[static_cast<std::size_t>(hand)] - spell), 4.0f) << a.value << " at " << a.start_ms << " ms";
+    ++letters;
+  }
+  EXPECT_GE(letters, 20);
 }
 
 TEST(SynthCorpus, SameSeedGivesByteIdenticalFiles) {
