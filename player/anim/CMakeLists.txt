@@ -4,4 +4,5 @@ signcom_library(NAME anim
   SOURCES src/skeleton_mask.cpp src/blend_job.cpp src/marker_blend_job.cpp src/local_to_model_job.cpp
           src/two_bone_ik_job.cpp src/keyframe_job.cpp src/idle_job.cpp src/playback.cpp
           src/timeline.cpp src/timeline_eval.cpp src/memory_motion_source.cpp
-  PUBLIC_DEPS signcom::core glm::glm)
+          src/script_lexer.cpp src/script_parser.cpp
+  PUBLIC_DEPS signcom::core signcom::index glm::glm)

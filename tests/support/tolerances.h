@@ -55,3 +55,36 @@ inline constexpr float kStreamFloat = 1e-6f;
 inline constexpr float kStreamSlerp = 2e-5f;
 }  // namespace signcom::test
 // --- end stream ---
+
+// --- anim (owner: anim) ---
+namespace signcom::test {
+// Float slerp/FK of a few joints: angles in degrees, positions in cm (values up to ~200 cm).
+inline constexpr float kAnimAngleDeg = 1e-3f;
+inline constexpr float kAnimPosition = 1e-3f;
+// Two-bone IK: the wrist within this of a reachable target (issue 4: 1e-3).
+inline constexpr float kIkReachCm = 1e-3f;
+}  // namespace signcom::test
+// --- end anim ---
+
+// --- face (engineer face) ---
+namespace signcom::test {
+// Online GP without deletion vs the batch posterior (both double, Cholesky vs rank-one updates).
+inline constexpr double kFaceGpBatchEquality = 1e-7;
+// Float evaluation (signcom::face, polynomial exp) vs the double GP, in blendshape-weight units.
+inline constexpr float kFaceFloatEval = 2e-4f;
+// Exact GP vs scikit-learn (tests/python/face_exact_gp.py).
+inline constexpr double kFaceSklearn = 1e-6;
+}  // namespace signcom::test
+// --- end face ---
+
+// --- render (engineer render) ---
+namespace signcom::test {
+// Golden images on Mesa llvmpipe: minimum PSNR (dB, RGB) of a render against its reference PNG.
+// Identical Mesa builds give infinity; other llvmpipe versions differ by edge pixels (> 40 dB).
+inline constexpr double kGoldenPsnrDb = 32.0;
+// Joint matrices vs pygltflib + numpy (tests/unit/render/gltf_oracle.py), relative to the scale.
+inline constexpr double kJointMatrixRelative = 1e-4;
+// Retargeting the bundled signer's own skeleton: quaternion components.
+inline constexpr float kRetargetIdentity = 1e-5f;
+}  // namespace signcom::test
+// --- end render ---

@@ -182,6 +182,9 @@ Result<ControllerId> Timeline::add_controller(BlenderId parent, ControllerSpec s
   return id;
 }
 
+std::size_t Timeline::controller_count() const { return controllers_.size(); }
+std::size_t Timeline::blender_count() const { return nodes_.size(); }
+
 ControllerInfo Timeline::controller(ControllerId i) const {
   assert(i < controllers_.size());
   const Ctrl& c = controllers_[i];

@@ -95,10 +95,10 @@ class Timeline {
   const SkeletonMasks& masks() const { return masks_; }
   const TimelineOptions& options() const { return options_; }
 
-  std::size_t controller_count() const { return controllers_.size(); }
+  std::size_t controller_count() const;
   // Controller i in the order added (i < controller_count()).
   ControllerInfo controller(ControllerId i) const;
-  std::size_t blender_count() const { return nodes_.size(); }
+  std::size_t blender_count() const;
   const BlenderSpec& blender(BlenderId b) const;
   // The latest end of the controllers with a finite end (0 when none).
   double end_time() const;

@@ -1,0 +1,343 @@
+// The jobs on their own against hand-computed poses: masks, Algorithm 1 layers, FK, IK, keyframes,
+// playback frame mapping, fades and idle motion.
+
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "anim_fixtures.h"
+#include "signcom/anim/blend_job.h"
+#include "signcom/anim/controller.h"
+#include "signcom/anim/idle_job.h"
+#include "signcom/anim/keyframe_job.h"
+#include "signcom/anim/local_to_model_job.h"
+#include "signcom/anim/marker_blend_job.h"
+#include "signcom/anim/playback.h"
+#include "signcom/anim/skeleton_mask.h"
+#include "signcom/anim/two_bone_ik_job.h"
+#include "signcom/synth/skeleton.h"
+#include "tolerances.h"
+
+namespace signcom::anim {
+namespace {
+
+using test::angle_between;
+using test::rot_x;
+using test::rot_z;
+using signcom::test::kAnimAngleDeg;
+using signcom::test::kAnimPosition;
+using signcom::test::kIkReachCm;
+
+TEST(SkeletonMasks, ListsJointsPerPartAndFillsWeights) {
+  const SkeletonMasks masks(test::tiny_skeleton());
+  ASSERT_EQ(masks.joints(BodyPart::RightUpper).size(), 1u);
+  EXPECT_EQ(masks.joints(BodyPart::RightUpper)[0], 2);
+  EXPECT_TRUE(masks.joints(BodyPart::Face).empty());
+  EXPECT_EQ(masks.joint_count(kUpperBodyMask), 3u);
+  std::vector<float> w(4);
+  masks.fill_weights(part_bit(BodyPart::Spine) | part_bit(BodyPart::RightFingers), 0.5f, w);
+  EXPECT_EQ(w, (std::vector<float>{0.0f, 0.5f, 0.0f, 0.5f}));
+}
+
+TEST(SkeletonMasks, SignerSkeletonCoversEveryJointOnce) {
+  const Skeleton s = synth::make_signer_skeleton();
+  const SkeletonMasks masks(s);
+  EXPECT_EQ(masks.joint_count(kAllPartsMask), s.joint_count());
+  EXPECT_GT(masks.joints(BodyPart::RightFingers).size(), 10u);
+  EXPECT_GT(default_priority(part_bit(BodyPart::RightFingers)), default_priority(kUpperBodyMask));
+  EXPECT_GT(default_priority(kUpperBodyMask), default_priority(kAllPartsMask));
+}
+
+struct Accum {
+  explicit Accum(std::size_t n) : rot(n, glm::quat(1, 0, 0, 0)), trans(n, glm::vec3(0)), acc(n), rem(n) {
+    reset_accumulation(acc, rem);
+  }
+  void blend(const std::vector<glm::quat>& r, const std::vector<glm::vec3>& t, const std::vector<float>& w) {
+    BlendLayerJob job{r, t, w, rot, trans, acc, rem};
+    ASSERT_TRUE(job.Run());
+  }
+  std::vector<glm::quat> rot;
+  std::vector<glm::vec3> trans;
+  std::vector<float> acc, rem;
+};
+
+TEST(BlendLayerJob, HigherLayerTakesItsWeightTheNextGetsTheRest) {
+  // Layer 1: 90 deg, weight 0.5 -> take 0.5. Layer 2: 0 deg, weight 1 -> take 0.5 of the remaining.
+  // Pose = slerp(90, 0, 0.5 / 1.0) = 45 deg; nothing remains for the rest pose.
+  Accum a(1);
+  a.blend({rot_z(90)}, {{2, 0, 0}}, {0.5f});
+  EXPECT_FLOAT_EQ(a.acc[0], 0.5f);
+  EXPECT_FLOAT_EQ(a.rem[0], 0.5f);
+  a.blend({rot_z(0)}, {{0, 0, 0}}, {1.0f});
+  EXPECT_LT(angle_between(a.rot[0], rot_z(45)), kAnimAngleDeg);
+  EXPECT_NEAR(a.trans[0].x, 1.0f, kAnimPosition);
+  EXPECT_FLOAT_EQ(a.rem[0], 0.0f);
+  // A third layer changes nothing.
+  a.blend({rot_z(-60)}, {{9, 9, 9}}, {1.0f});
+  EXPECT_LT(angle_between(a.rot[0], rot_z(45)), kAnimAngleDeg);
+}
+
+TEST(BlendLayerJob, RestPoseReceivesTheRemainder) {
+  // One layer of weight 0.25 at 80 deg, then the rest pose (0 deg) with weight 1: take 0.75 of 1.
+  // Pose = slerp(80, 0, 0.75) = 20 deg; translation 0.25 * 4 = 1.
+  Accum a(2);
+  a.blend({rot_z(80), rot_z(30)}, {{4, 0, 0}, {0, 0, 0}}, {0.25f, 0.0f});
+  a.blend({rot_z(0), rot_z(0)}, {{0, 0, 0}, {0, 0, 0}}, {1.0f, 1.0f});
+  EXPECT_LT(angle_between(a.rot[0], rot_z(20)), kAnimAngleDeg);
+  EXPECT_NEAR(a.trans[0].x, 1.0f, kAnimPosition);
+  EXPECT_LT(angle_between(a.rot[1], rot_z(0)), kAnimAngleDeg);  // weight 0: only the rest pose
+}
+
+TEST(BlendLayerJob, ThreeLayersWeightedMean) {
+  // Weights 0.5, 0.5, 1 at 0, 60, 120 deg: takes 0.5, 0.25, 0.25. After two: slerp(0, 60, 0.25/0.75)
+  // = 20; after three: slerp(20, 120, 0.25/1) = 45 (same axis, so angles average linearly).
+  Accum a(1);
+  a.blend({rot_z(0)}, {{0, 0, 0}}, {0.5f});
+  a.blend({rot_z(60)}, {{0, 0, 0}}, {0.5f});
+  EXPECT_LT(angle_between(a.rot[0], rot_z(20)), kAnimAngleDeg);
+  a.blend({rot_z(120)}, {{0, 0, 0}}, {1.0f});
+  EXPECT_LT(angle_between(a.rot[0], rot_z(45)), kAnimAngleDeg);
+}
+
+TEST(BlendLayerJob, RejectsMismatchedSpans) {
+  Accum a(2);
+  std::vector<glm::quat> r(1);
+  std::vector<glm::vec3> t(2);
+  std::vector<float> w(2, 1.0f);
+  BlendLayerJob job{r, t, w, a.rot, a.trans, a.acc, a.rem};
+  EXPECT_FALSE(job.Validate());
+  EXPECT_FALSE(job.Run());
+}
+
+TEST(MarkerBlendJob, SkipsInvalidMarkers) {
+  std::vector<glm::vec3> pos(2, glm::vec3(0)), layer = {{2, 0, 0}, {4, 0, 0}};
+  std::vector<float> acc(2), rem(2), w = {0.5f, 0.5f};
+  std::vector<std::uint8_t> valid = {1, 0};
+  reset_accumulation(acc, rem);
+  MarkerBlendJob job{layer, valid, w, pos, acc, rem};
+  ASSERT_TRUE(job.Run());
+  EXPECT_FLOAT_EQ(pos[0].x, 2.0f);
+  EXPECT_FLOAT_EQ(acc[0], 0.5f);
+  EXPECT_FLOAT_EQ(acc[1], 0.0f);
+}
+
+TEST(LocalToModelJob, HandComputedChainAndAgreesWithCore) {
+  const Skeleton s = test::tiny_skeleton();
+  std::vector<glm::quat> local = {rot_z(90), rot_z(0), rot_z(90), rot_z(0)};
+  std::vector<glm::vec3> trans = s.offsets;
+  std::vector<glm::quat> mr(4);
+  std::vector<glm::vec3> mp(4);
+  std::vector<glm::mat4> mats(4);
+  LocalToModelJob job{s.parents, local, trans, mr, mp, mats};
+  ASSERT_TRUE(job.Run());
+  // Hips at (0,100,0) turned 90 deg about Z: Spine's (0,10,0) goes to (-10,0,0).
+  EXPECT_NEAR(mp[1].x, -10.0f, kAnimPosition);
+  EXPECT_NEAR(mp[1].y, 100.0f, kAnimPosition);
+  // RightArm: (-10,0,0) under 90 deg -> (0,-10,0): at (-10, 90, 0); then 180 deg: (-10,0,0) -> (10,0,0).
+  EXPECT_NEAR(mp[2].x, -10.0f, kAnimPosition);
+  EXPECT_NEAR(mp[2].y, 90.0f, kAnimPosition);
+  EXPECT_NEAR(mp[3].x, 0.0f, kAnimPosition);
+  EXPECT_NEAR(mp[3].y, 90.0f, kAnimPosition);
+  EXPECT_NEAR(mats[3][3].x, mp[3].x, kAnimPosition);
+  std::vector<glm::vec3> core(4);
+  model_space_positions(s, local, trans, core);
+  for (std::size_t j = 0; j < 4; ++j) EXPECT_LT(glm::length(core[j] - mp[j]), kAnimPosition);
+  std::vector<std::int16_t> bad = {-1, 2, 1, 2};
+  job.parents = bad;
+  EXPECT_FALSE(job.Validate());
+}
+
+// The signer's right arm from a pose: model positions and rotations through FK.
+struct ArmFixture {
+  ArmFixture() : s(synth::make_signer_skeleton()) {
+    const std::size_t n = s.joint_count();
+    rot.assign(n, glm::quat(1, 0, 0, 0));
+    trans = s.offsets;
+    mr.resize(n);
+    mp.resize(n);
+    shoulder = static_cast<std::size_t>(s.find("RightArm"));
+    elbow = static_cast<std::size_t>(s.find("RightForeArm"));
+    wrist = static_cast<std::size_t>(s.find("RightHand"));
+    fk();
+  }
+  void fk() { ASSERT_TRUE((LocalToModelJob{s.parents, rot, trans, mr, mp, {}}.Run())); }
+  bool solve(glm::vec3 target, glm::vec3 pole, float weight) {
+    bool reached = false;
+    TwoBoneIkJob job;
+    job.shoulder = mp[shoulder];
+    job.elbow = mp[elbow];
+    job.wrist = mp[wrist];
+    job.parent_model = mr[static_cast<std::size_t>(s.parents[shoulder])];
+    job.shoulder_model = mr[shoulder];
+    job.elbow_model = mr[elbow];
+    job.target = target;
+    job.pole = pole;
+    job.weight = weight;
+    job.shoulder_local = &rot[shoulder];
+    job.elbow_local = &rot[elbow];
+    job.reached = &reached;
+    EXPECT_TRUE(job.Run());
+    fk();
+    return reached;
+  }
+  Skeleton s;
+  std::vector<glm::quat> rot, mr;
+  std::vector<glm::vec3> trans, mp;
+  std::size_t shoulder = 0, elbow = 0, wrist = 0;
+};
+
+TEST(TwoBoneIkJob, ReachesReachableTargetWithElbowTowardPole) {
+  ArmFixture a;
+  const glm::vec3 target(-20.0f, 130.0f, 30.0f);  // in front of the right chest
+  const glm::vec3 pole(-0.6f, -1.0f, -0.3f);
+  const float l1 = glm::length(a.mp[a.elbow] - a.mp[a.shoulder]);
+  ASSERT_LT(glm::length(target - a.mp[a.shoulder]), l1 + glm::length(a.mp[a.wrist] - a.mp[a.elbow]));
+  EXPECT_TRUE(a.solve(target, pole, 1.0f));
+  EXPECT_LT(glm::length(a.mp[a.wrist] - target), kIkReachCm);
+  EXPECT_NEAR(glm::length(a.mp[a.elbow] - a.mp[a.shoulder]), l1, kIkReachCm);
+  // The elbow lies on the pole's side of the shoulder-target axis.
+  const glm::vec3 u = glm::normalize(target - a.mp[a.shoulder]);
+  const glm::vec3 e = a.mp[a.elbow] - a.mp[a.shoulder];
+  EXPECT_GT(glm::dot(e - u * glm::dot(e, u), pole), 0.0f);
+}
+
+TEST(TwoBoneIkJob, UnreachableTargetGetsStraightArmToward) {
+  ArmFixture a;
+  const glm::vec3 target(-200.0f, 200.0f, 150.0f);
+  const float reach = glm::length(a.mp[a.elbow] - a.mp[a.shoulder]) + glm::length(a.mp[a.wrist] - a.mp[a.elbow]);
+  EXPECT_FALSE(a.solve(target, glm::vec3(0, -1, 0), 1.0f));
+  const glm::vec3 dir = glm::normalize(target - a.mp[a.shoulder]);
+  EXPECT_LT(glm::length(a.mp[a.wrist] - (a.mp[a.shoulder] + dir * reach)), kIkReachCm);
+  const glm::vec3 e = glm::normalize(a.mp[a.elbow] - a.mp[a.shoulder]);
+  EXPECT_GT(glm::dot(e, dir), 1.0f - 1e-5f);
+}
+
+TEST(TwoBoneIkJob, WeightZeroKeepsPoseAndHalfBlends) {
+  ArmFixture a;
+  const glm::vec3 before = a.mp[a.wrist];
+  a.solve(glm::vec3(-20, 130, 30), glm::vec3(0, -1, 0), 0.0f);
+  EXPECT_LT(glm::length(a.mp[a.wrist] - before), kAnimPosition);
+  ArmFixture full, half;
+  full.solve(glm::vec3(-20, 130, 30), glm::vec3(0, -1, 0), 1.0f);
+  half.solve(glm::vec3(-20, 130, 30), glm::vec3(0, -1, 0), 0.5f);
+  const float a_full = angle_between(full.rot[full.shoulder], glm::quat(1, 0, 0, 0));
+  const float a_half = angle_between(half.rot[half.shoulder], glm::quat(1, 0, 0, 0));
+  EXPECT_NEAR(a_half, 0.5f * a_full, 0.01f);
+}
+
+TEST(KeyframeJob, SlerpBetweenKeysAndClampOutside) {
+  const std::vector<double> times = {0.0, 1.0};
+  const std::vector<glm::quat> keys = {rot_x(0), rot_x(90)};
+  const std::vector<std::uint16_t> joints = {1};
+  std::vector<glm::quat> out(2, rot_z(7));
+  KeyframeJob job{times, keys, joints, KeyInterp::slerp, 0.5, out};
+  ASSERT_TRUE(job.Run());
+  EXPECT_LT(angle_between(out[1], rot_x(45)), kAnimAngleDeg);
+  EXPECT_LT(angle_between(out[0], rot_z(7)), kAnimAngleDeg);  // not listed: untouched
+  job.time = 3.0;
+  ASSERT_TRUE(job.Run());
+  EXPECT_LT(angle_between(out[1], rot_x(90)), kAnimAngleDeg);
+}
+
+TEST(KeyframeJob, SquadThroughKeysAndEvenForEvenKeys) {
+  // Keys 0, 40, 80 deg about one axis at 0, 1, 2 s: squad's control points equal the keys, so the
+  // angle grows linearly: 10 deg at 0.25 s, 60 deg at 1.5 s, 40 deg exactly at the middle key.
+  const std::vector<double> times = {0.0, 1.0, 2.0};
+  const std::vector<glm::quat> keys = {rot_x(0), rot_x(40), rot_x(80)};
+  const std::vector<std::uint16_t> joints = {0};
+  std::vector<glm::quat> out(1);
+  KeyframeJob job{times, keys, joints, KeyInterp::squad, 0.25, out};
+  ASSERT_TRUE(job.Run());
+  EXPECT_LT(angle_between(out[0], rot_x(10)), 1e-2f);
+  job.time = 1.5;
+  ASSERT_TRUE(job.Run());
+  EXPECT_LT(angle_between(out[0], rot_x(60)), 1e-2f);
+  job.time = 1.0;
+  ASSERT_TRUE(job.Run());
+  EXPECT_LT(angle_between(out[0], rot_x(40)), kAnimAngleDeg);
+}
+
+TEST(KeyframeJob, SquadIsSmoothAcrossAKey) {
+  // Uneven keys about two axes: the angular velocity just before and after the middle key agree.
+  const std::vector<double> times = {0.0, 1.0, 2.0};
+  const std::vector<glm::quat> keys = {rot_x(0), rot_x(40) * rot_z(30), rot_z(90)};
+  const std::vector<std::uint16_t> joints = {0};
+  auto at = [&](double t) {
+    std::vector<glm::quat> out(1);
+    KeyframeJob job{times, keys, joints, KeyInterp::squad, t, out};
+    EXPECT_TRUE(job.Run());
+    return out[0];
+  };
+  const double h = 1e-3;
+  const float before = angle_between(at(1.0 - h), at(1.0));
+  const float after = angle_between(at(1.0), at(1.0 + h));
+  EXPECT_NEAR(before, after, 0.2f * before);
+  EXPECT_FALSE((KeyframeJob{std::vector<double>{1.0, 1.0}, keys, joints, KeyInterp::slerp, 0.0, {}}.Validate()));
+}
+
+TEST(Playback, StylesMapLocalTimeToFrames) {
+  PlaybackParams p;
+  p.motion = {3, 10, 20, 100.0, 0};  // frames 10..19
+  EXPECT_NEAR(play_length(p), 0.09, 1e-12);
+  EXPECT_DOUBLE_EQ(playback_frame(p, 0.0), 10.0);
+  EXPECT_NEAR(playback_frame(p, 0.05), 15.0, 1e-9);
+  EXPECT_DOUBLE_EQ(playback_frame(p, 1.0), 19.0);  // held
+  p.style = PlayStyle::reverse;
+  EXPECT_DOUBLE_EQ(playback_frame(p, 0.0), 19.0);
+  EXPECT_NEAR(playback_frame(p, 0.03), 16.0, 1e-9);
+  EXPECT_DOUBLE_EQ(playback_frame(p, 1.0), 10.0);
+  p.style = PlayStyle::repeat;
+  p.repeat_count = 3;
+  EXPECT_NEAR(play_length(p), 0.30, 1e-12);
+  EXPECT_NEAR(playback_frame(p, 0.12), 12.0, 1e-9);
+  p.style = PlayStyle::once;
+  p.speed = 2.0;
+  p.trim_in = 0.02;
+  p.trim_out = 0.03;  // frames 12..16
+  EXPECT_NEAR(play_length(p), 0.02, 1e-12);
+  EXPECT_NEAR(playback_frame(p, 0.01), 14.0, 1e-9);
+  EXPECT_TRUE(playback_valid(p));
+  p.trim_out = 0.09;
+  EXPECT_FALSE(playback_valid(p));
+}
+
+TEST(Fade, LinearAndSmoothRamps) {
+  EXPECT_FLOAT_EQ(fade_weight(0.5, 0.0, 10.0, 1.0, 2.0, FadeCurve::linear), 0.5f);
+  EXPECT_FLOAT_EQ(fade_weight(9.5, 0.0, 10.0, 1.0, 2.0, FadeCurve::linear), 0.25f);
+  EXPECT_FLOAT_EQ(fade_weight(5.0, 0.0, 10.0, 1.0, 2.0, FadeCurve::linear), 1.0f);
+  EXPECT_FLOAT_EQ(fade_weight(0.25, 0.0, 10.0, 1.0, 2.0, FadeCurve::smooth), 0.15625f);  // 3/16 - 2/64
+  EXPECT_FLOAT_EQ(fade_weight(-0.1, 0.0, 10.0, 1.0, 2.0, FadeCurve::linear), 0.0f);
+  EXPECT_FLOAT_EQ(fade_weight(10.1, 0.0, 10.0, 1.0, 2.0, FadeCurve::linear), 0.0f);
+  // Fades longer than the controller meet in the middle: 1 s with fades 1 + 1 -> 0.5 + 0.5.
+  EXPECT_FLOAT_EQ(fade_weight(0.5, 0.0, 1.0, 1.0, 1.0, FadeCurve::linear), 1.0f);
+  EXPECT_FLOAT_EQ(fade_weight(0.25, 0.0, 1.0, 1.0, 1.0, FadeCurve::linear), 0.5f);
+  EXPECT_FLOAT_EQ(fade_weight(100.0, 0.0, kForever, 1.0, 1.0, FadeCurve::linear), 1.0f);
+}
+
+TEST(Idle, DeterministicBreathingAndBlinks) {
+  IdleParams p;
+  p.seed = 42;
+  EXPECT_EQ(idle_noise(7, 3.25), idle_noise(7, 3.25));
+  EXPECT_NE(idle_noise(7, 3.25), idle_noise(8, 3.25));
+  float max_blink = 0.0f;
+  for (int i = 0; i < 400; ++i) {
+    const float b = idle_blink(p, i * 0.01);
+    EXPECT_GE(b, 0.0f);
+    EXPECT_LE(b, 1.0f);
+    max_blink = std::max(max_blink, b);
+  }
+  EXPECT_GT(max_blink, 0.9f);  // one blink per 4 s interval, sampled at 100 Hz
+  const Skeleton s = test::tiny_skeleton();
+  std::vector<glm::quat> rot(4, glm::quat(1, 0, 0, 0));
+  std::vector<glm::vec3> trans = s.offsets;
+  const std::vector<std::uint16_t> spine = {1};
+  IdleJob job{&p, 1.0, spine, 0, -1, rot, trans};
+  ASSERT_TRUE(job.Run());
+  // Breathing at t = 1 s of a 4 s period: sin(pi / 2) = 1, the whole 1 deg on the one spine joint.
+  EXPECT_NEAR(angle_between(rot[1], glm::quat(1, 0, 0, 0)), p.breath_degrees, 1e-3f);
+  EXPECT_LE(std::abs(trans[0].x), p.sway_cm);
+  EXPECT_LT(angle_between(rot[2], glm::quat(1, 0, 0, 0)), kAnimAngleDeg);
+}
+
+}  // namespace
+}  // namespace signcom::anim
