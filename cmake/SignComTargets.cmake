@@ -4,10 +4,12 @@
 # signcom_library(NAME name SOURCES ... [PUBLIC_DEPS ...] [PRIVATE_DEPS ...])
 # defines target signcom_<name> and alias signcom::<name>.
 
+# -Wnull-dereference and -Wrestrict are left out: with g++ 12 at -O2 they fire inside libstdc++'s own
+# std::string and std::vector code (GCC bugs 105329, 105651 and relatives), not on ours.
 function(signcom_warnings target)
   target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic -Wshadow -Wconversion
-    -Wno-sign-conversion -Wnon-virtual-dtor -Wold-style-cast -Wcast-align -Wnull-dereference
-    -Wdouble-promotion -Wformat=2 -Wimplicit-fallthrough)
+    -Wno-sign-conversion -Wnon-virtual-dtor -Wold-style-cast -Wcast-align
+    -Wdouble-promotion -Wformat=2 -Wimplicit-fallthrough -Wno-restrict)
   if(SIGNCOM_WERROR)
     target_compile_options(${target} PRIVATE -Werror)
   endif()
