@@ -207,7 +207,7 @@ class Parser {
         gap = *g;
       }
       if (!std::isfinite(last_end_))
-        return error_at(head, ErrorCode::bad_value, "'after' needs a previous controller with a finite end");
+        return error_at(head, ErrorCode::bad_value, "'after' needs a previous play controller with a finite end");
       start = last_end_ + gap;
     }
     if (std::abs(start) > 1e7) return error_at(head, ErrorCode::bad_value, "start time beyond 1e7 s");
@@ -265,8 +265,12 @@ class Parser {
     if (spec.parts == 0) return error_at(kind, ErrorCode::bad_value, "the controller drives no body part: give parts=");
     auto id = timeline_.add_controller(parent, std::move(spec));
     if (!id) return error_at(kind, id.error().code, id.error().message);
-    last_start_ = timeline_.controller(*id).start;
-    last_end_ = timeline_.controller(*id).end;
+    // 'after' and 'at +' count from the previous play controller: the signs form the stream, IK,
+    // keys and idle are laid over it.
+    if (std::holds_alternative<PlaybackParams>(timeline_.controller(*id).spec->params)) {
+      last_start_ = timeline_.controller(*id).start;
+      last_end_ = timeline_.controller(*id).end;
+    }
     return {};
   }
 
