@@ -16,8 +16,6 @@
 namespace signcom::synth {
 namespace {
 
-constexpr float kFaceTrainingSeconds = 20.0f;
-
 Result<void> write_file(const std::filesystem::path& path, std::string_view bytes, SynthCorpusReport& report) {
   std::ofstream out(path, std::ios::binary | std::ios::trunc);
   if (!out) return fail(ErrorCode::io, path.string(), "cannot open for writing");
@@ -107,7 +105,7 @@ Result<SynthCorpusReport> write_sample_corpus(const std::filesystem::path& outdi
     if (auto r = write_take(outdir, *take, rng, report); !r) return std::unexpected(r.error());
   }
   CorpusRng face_rng = master.fork();
-  TakeData face = synthesize_face_training_take("face_training", kFaceTrainingSeconds, face_rng);
+  TakeData face = synthesize_face_training_take("face_training", lex->face_training_seconds, face_rng);
   if (auto r = write_take(outdir, face, face_rng, report); !r) return std::unexpected(r.error());
   if (auto r = write_file(outdir / "corpus.toml", manifest_text(report.takes), report); !r) return std::unexpected(r.error());
   return report;

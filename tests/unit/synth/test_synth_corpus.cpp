@@ -64,7 +64,8 @@ const Generated& full_corpus() {
 // The sign file with its takes replaced by one short take (for the determinism test).
 fs::path small_signs_file(const fs::path& dir) {
   std::string text = slurp(kSigns);
-  text = text.substr(0, text.find("[[takes]]"));
+  text = text.substr(0, text.find("[face_training]"));
+  text += "[face_training]\nseconds = 2.0\n";
   text += "[[takes]]\nname = \"mini\"\nutterances = [\"MOI DEMANDER AMI : TOI VOULOIR QUOI ?\", \"NOM #ZOE .\"]\n";
   const fs::path p = dir / "signs_small.toml";
   std::ofstream(p, std::ios::binary) << text;
