@@ -1,0 +1,82 @@
+#pragma once
+// Display backends: an OpenGL ES 3 context current on the calling thread and a framebuffer to draw
+// into, presented once per frame. One file per backend (src/display_*.cpp, chosen in CMake); the
+// registry (src/display_registry.cpp) is the only place that knows which were built.
+//
+//   headless  surfaceless EGL (EGL_MESA_platform_surfaceless) + an FBO; deterministic frame clock
+//   x11       EGL window surface on an X11 window (development)
+//   kms       GBM buffers scanned out with DRM/KMS (atomic with TEST_ONLY, legacy fallback)
+//   none      no display at all (motion only): open_display fails with ErrorCode::unsupported
+
+#include <cstdint>
+#include <memory>
+#include <span>
+#include <string>
+#include <string_view>
+
+#include "signcom/core/error.h"
+
+namespace signcom::platform {
+
+enum class DisplayKind : std::uint8_t { none, headless, x11, kms };
+
+std::string_view to_string(DisplayKind kind);
+// Parses "none", "headless", "x11" or "kms" (ErrorCode::bad_value names the accepted values).
+Result<DisplayKind> parse_display_kind(std::string_view text);
+
+struct DisplayOptions {
+  int width = 320;
+  int height = 240;
+  double frame_rate = 60.0;  // the headless clock's rate; ignored where the display paces frames
+  std::string title = "SignCom Player";  // x11 window title
+  std::string drm_device = "/dev/dri/card0";  // kms
+};
+
+// EGL and GL extension facts probed once when the display is opened.
+struct GlInfo {
+  std::string vendor;
+  std::string renderer;
+  std::string version;
+  int max_samples = 0;            // GL_MAX_SAMPLES (0: no multisampling)
+  int max_texture_size = 0;
+  bool egl_khr_surfaceless = false;
+  bool egl_khr_gl_colorspace = false;
+  bool egl_khr_no_config = false;
+  bool gl_ext_color_buffer_float = false;
+};
+
+// When a frame reached the screen: `present_ns` is CLOCK_MONOTONIC nanoseconds of the page flip
+// (kms), of the return from eglSwapBuffers (x11), or index * period of the deterministic clock
+// (headless, starting at 0).
+struct FrameTiming {
+  std::uint64_t index = 0;
+  std::int64_t present_ns = 0;
+};
+
+class Display {
+ public:
+  virtual ~Display() = default;
+  Display() = default;
+  Display(const Display&) = delete;
+  Display& operator=(const Display&) = delete;
+
+  virtual DisplayKind kind() const = 0;
+  virtual int width() const = 0;
+  virtual int height() const = 0;
+  // The GL framebuffer object that the frame must end up in (0 for a window surface). The context is
+  // current on the thread that opened the display.
+  virtual unsigned framebuffer() const = 0;
+  virtual const GlInfo& gl_info() const = 0;
+  // Shows the frame drawn into framebuffer() and returns its timing. kms waits for the previous flip
+  // (at most one in flight); headless only advances its clock.
+  virtual Result<FrameTiming> present() = 0;
+};
+
+// Opens a display of `kind`. ErrorCode::unsupported when the backend was not built or is `none`,
+// io when the device, server or EGL refuses (the message names the call and the EGL error).
+Result<std::unique_ptr<Display>> open_display(DisplayKind kind, const DisplayOptions& options);
+
+// The backends this build contains, in the registry's order.
+std::span<const DisplayKind> built_displays();
+
+}  // namespace signcom::platform

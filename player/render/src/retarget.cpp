@@ -1,0 +1,225 @@
+#include "signcom/render/retarget.h"
+
+#include <algorithm>
+#include <cassert>
+#include "text_format.h"
+
+#include <glm/gtc/matrix_inverse.hpp>
+
+namespace signcom::render {
+namespace {
+
+glm::quat rotation_of(const glm::mat4& m) {
+  glm::mat3 r(m);
+  for (int i = 0; i < 3; ++i) {
+    const float len = glm::length(r[i]);
+    if (len > 0.0f) r[i] /= len;
+  }
+  return glm::normalize(glm::quat_cast(r));
+}
+
+// Shortest rotation taking unit vector a onto unit vector b.
+glm::quat rotation_between(glm::vec3 a, glm::vec3 b) {
+  const float d = glm::dot(a, b);
+  if (d > 0.99999f) return glm::quat(1.0f, 0.0f, 0.0f, 0.0f);
+  if (d < -0.99999f) {
+    glm::vec3 axis = glm::cross(glm::vec3(1, 0, 0), a);
+    if (glm::dot(axis, axis) < 1e-6f) axis = glm::cross(glm::vec3(0, 1, 0), a);
+    return glm::angleAxis(glm::pi<float>(), glm::normalize(axis));
+  }
+  const glm::vec3 c = glm::cross(a, b);
+  return glm::normalize(glm::quat(1.0f + d, c.x, c.y, c.z));
+}
+
+}  // namespace
+
+RigMap RigMap::same_names(const Skeleton& corpus) {
+  RigMap m;
+  for (const std::string& n : corpus.names) m.entries.push_back({n, n});
+  return m;
+}
+
+RigMap RigMap::robot_expressive() {
+  RigMap m;
+  m.entries = {{"Hips", "Body"},           {"Spine", "Hips"},           {"Spine1", "Abdomen"},
+               {"Spine2", "Torso"},        {"Neck", "Neck"},            {"Head", "Head"},
+               {"LeftUpLeg", "UpperLeg.L"}, {"LeftLeg", "LowerLeg.L"},  {"RightUpLeg", "UpperLeg.R"},
+               {"RightLeg", "LowerLeg.R"}};
+  for (const char* side : {"Left", "Right"}) {
+    const std::string s = side;
+    const std::string r = s == "Left" ? ".L" : ".R";
+    const std::vector<RigMapEntry> arm = {
+        {s + "Shoulder", "Shoulder" + r},     {s + "Arm", "UpperArm" + r},          {s + "ForeArm", "LowerArm" + r},
+        {s + "HandThumb1", "Thumb" + r},      {s + "HandThumb2", "Thumb2" + r},     {s + "HandIndex0", "Palm1" + r},
+        {s + "HandIndex1", "Index" + r},      {s + "HandIndex2", "Index2" + r},     {s + "HandMiddle0", "Palm2" + r},
+        {s + "HandMiddle1", "Middle1" + r},   {s + "HandMiddle2", "Middle2" + r},   {s + "HandRing0", "Palm3" + r},
+        {s + "HandRing1", "Ring1" + r},       {s + "HandRing2", "Ring2" + r}};
+    m.entries.insert(m.entries.end(), arm.begin(), arm.end());
+  }
+  return m;
+}
+
+Result<RigMap> RigMap::guess(const Skeleton& corpus, const Avatar& avatar) {
+  std::size_t same = 0;
+  for (const std::string& n : corpus.names) same += avatar.find_node(n) != kNone ? 1 : 0;
+  if (corpus.joint_count() > 0 && same * 2 >= corpus.joint_count()) return same_names(corpus);
+  if (avatar.find_node("UpperArm.L") != kNone && avatar.find_node("LowerArm.R") != kNone) return robot_expressive();
+  return fail(ErrorCode::not_found, avatar.source,
+              detail::format("only {} of the corpus's {} joint names exist in the avatar and it is not RobotExpressive: "
+                          "give a rig map",
+                          same, corpus.joint_count()));
+}
+
+Result<Retargeter> Retargeter::create(const Skeleton& corpus, const Avatar& avatar, const RigMap& map,
+                                      const RetargetOptions& options) {
+  if (!corpus.is_valid() || corpus.joint_count() == 0) {
+    return fail(ErrorCode::mismatch, "retarget", "the corpus skeleton is empty or not parents-first");
+  }
+  Retargeter r;
+  r.avatar_ = &avatar;
+  r.options_ = options;
+  r.corpus_parents_ = corpus.parents;
+  r.corpus_bind_offsets_ = corpus.offsets;
+  const std::size_t nj = corpus.joint_count();
+  const std::size_t nn = avatar.nodes.size();
+  r.node_source_.assign(nn, -1);
+  std::vector<int> joint_node(nj, kNone);
+  for (const RigMapEntry& e : map.entries) {
+    const int j = corpus.find(e.corpus);
+    const int n = avatar.find_node(e.avatar);
+    if (n == kNone) {
+      r.report_.missing_in_avatar.push_back(e.avatar);
+      continue;
+    }
+    if (j < 0) continue;
+    joint_node[static_cast<std::size_t>(j)] = n;
+    r.node_source_[static_cast<std::size_t>(n)] = j;
+    r.report_.mapped.push_back(e.corpus + " -> " + e.avatar);
+  }
+  for (std::size_t j = 0; j < nj; ++j)
+    if (joint_node[j] == kNone) r.report_.corpus_unmapped.push_back(corpus.names[j]);
+  if (r.report_.mapped.empty()) return fail(ErrorCode::not_found, avatar.source, "no corpus joint maps to an avatar node");
+  r.root_node_ = joint_node[0];
+
+  // Rest world transforms of the avatar, bind world positions of the corpus.
+  AvatarPose rest = AvatarPose::rest(avatar);
+  std::vector<glm::mat4> world(nn);
+  world_matrices(avatar, rest, world);
+  std::vector<glm::vec3> corpus_pos(nj);
+  for (std::size_t j = 0; j < nj; ++j) {
+    const int p = corpus.parents[j];
+    corpus_pos[j] = corpus.offsets[j] + (p < 0 ? glm::vec3(0.0f) : corpus_pos[static_cast<std::size_t>(p)]);
+  }
+  // C * Ga per mapped node; bone directions from the mean of the nearest mapped descendants.
+  r.correction_.assign(nn, glm::quat(1.0f, 0.0f, 0.0f, 0.0f));
+  std::vector<glm::quat> joint_c(nj, glm::quat(1.0f, 0.0f, 0.0f, 0.0f));
+  std::vector<std::uint8_t> has_c(nj, 0);
+  for (std::size_t j = 0; j < nj; ++j) {
+    const int n = joint_node[j];
+    if (n == kNone) continue;
+    glm::quat c(1.0f, 0.0f, 0.0f, 0.0f);
+    bool found = false;
+    if (options.align_rest_directions) {
+      // Breadth-first over descendants: stop at the first depth with mapped joints.
+      std::vector<std::size_t> level{j};
+      while (!level.empty() && !found) {
+        std::vector<std::size_t> next;
+        for (std::size_t k = j + 1; k < nj; ++k) {
+          const int p = corpus.parents[k];
+          if (p >= 0 && std::find(level.begin(), level.end(), static_cast<std::size_t>(p)) != level.end()) next.push_back(k);
+        }
+        glm::vec3 dc(0.0f);
+        glm::vec3 da(0.0f);
+        int count = 0;
+        for (std::size_t k : next) {
+          if (joint_node[k] == kNone) continue;
+          dc += corpus_pos[k] - corpus_pos[j];
+          da += glm::vec3(world[static_cast<std::size_t>(joint_node[k])][3]) - glm::vec3(world[static_cast<std::size_t>(n)][3]);
+          ++count;
+        }
+        if (count > 0 && glm::length(dc) > 1e-6f && glm::length(da) > 1e-9f) {
+          c = rotation_between(glm::normalize(da), glm::normalize(dc));
+          found = true;
+        }
+        level = std::move(next);
+      }
+    }
+    if (!found) {
+      // A leaf: keep the correction of the nearest mapped ancestor, so that it stays rigid with it.
+      for (int p = corpus.parents[j]; p >= 0; p = corpus.parents[static_cast<std::size_t>(p)]) {
+        if (has_c[static_cast<std::size_t>(p)] != 0) {
+          c = joint_c[static_cast<std::size_t>(p)];
+          break;
+        }
+      }
+    }
+    joint_c[j] = c;
+    has_c[j] = 1;
+    r.correction_[static_cast<std::size_t>(n)] = c * rotation_of(world[static_cast<std::size_t>(n)]);
+  }
+  // Root translation: world displacement -> the root's parent space; scaled by hip heights.
+  if (r.root_node_ != kNone) {
+    const int parent = avatar.nodes[static_cast<std::size_t>(r.root_node_)].parent;
+    if (parent != kNone) r.root_parent_inverse_ = glm::inverse(glm::mat3(world[static_cast<std::size_t>(parent)]));
+    const float avatar_height = world[static_cast<std::size_t>(r.root_node_)][3].y;
+    const float corpus_height = corpus_pos[0].y * options.corpus_unit_in_metres;
+    r.root_scale_ = options.corpus_unit_in_metres *
+                    ((avatar_height > 1e-4f && corpus_height > 1e-4f) ? avatar_height / corpus_height : 1.0f);
+  }
+  r.corpus_world_.resize(nj);
+  r.avatar_world_.resize(nn);
+  return r;
+}
+
+void Retargeter::apply(std::span<const glm::quat> rotations, std::span<const glm::vec3> translations, AvatarPose& pose) {
+  assert(rotations.size() == corpus_parents_.size() && translations.size() == corpus_parents_.size());
+  const Avatar& a = *avatar_;
+  for (std::size_t j = 0; j < corpus_parents_.size(); ++j) {
+    const int p = corpus_parents_[j];
+    corpus_world_[j] = p < 0 ? rotations[j] : corpus_world_[static_cast<std::size_t>(p)] * rotations[j];
+  }
+  for (std::size_t n = 0; n < a.nodes.size(); ++n) {
+    const int parent = a.nodes[n].parent;
+    const glm::quat parent_world = parent == kNone ? glm::quat(1.0f, 0.0f, 0.0f, 0.0f) : avatar_world_[static_cast<std::size_t>(parent)];
+    const int j = node_source_[n];
+    if (j < 0) {
+      pose.locals[n].rotation = a.nodes[n].rest.rotation;
+      avatar_world_[n] = parent_world * pose.locals[n].rotation;
+      continue;
+    }
+    const glm::quat target = corpus_world_[static_cast<std::size_t>(j)] * correction_[n];
+    avatar_world_[n] = target;
+    pose.locals[n].rotation = glm::normalize(glm::inverse(parent_world) * target);
+  }
+  if (options_.root_translation && root_node_ != kNone) {
+    const glm::vec3 delta = (translations[0] - corpus_bind_offsets_[0]) * root_scale_;
+    pose.locals[static_cast<std::size_t>(root_node_)].translation =
+        a.nodes[static_cast<std::size_t>(root_node_)].rest.translation + root_parent_inverse_ * delta;
+  }
+}
+
+FaceBinding FaceBinding::create(const Avatar& avatar, std::span<const std::string> names) {
+  FaceBinding b;
+  for (std::size_t i = 0; i < names.size(); ++i) {
+    bool found = false;
+    for (std::size_t m = 0; m < avatar.meshes.size(); ++m) {
+      const auto& tn = avatar.meshes[m].target_names;
+      for (std::size_t t = 0; t < tn.size(); ++t) {
+        if (tn[t] == names[i]) {
+          b.targets_.push_back({static_cast<std::uint32_t>(i), static_cast<std::uint32_t>(m), static_cast<std::uint32_t>(t)});
+          found = true;
+        }
+      }
+    }
+    if (!found) b.missing_.push_back(names[i]);
+  }
+  return b;
+}
+
+void FaceBinding::apply(std::span<const float> weights, AvatarPose& pose) const {
+  for (const Target& t : targets_) {
+    if (t.input < weights.size()) pose.weights[t.mesh][t.target] = weights[t.input];
+  }
+}
+
+}  // namespace signcom::render

@@ -1,0 +1,186 @@
+// Golden images of the GLES renderer on the headless display (Mesa llvmpipe), compared with
+// committed reference PNGs (tests/golden/) by PSNR. SIGNCOM_UPDATE_GOLDEN=1 rewrites the references.
+// Skips when no headless EGL display can be opened.
+
+#include <cstdlib>
+#include <filesystem>
+#include <new>
+#include <string>
+
+#include <gtest/gtest.h>
+#include <glm/gtc/quaternion.hpp>
+
+#include "signcom/platform/display.h"
+#include "signcom/render/avatar.h"
+#include "signcom/render/image.h"
+#include "signcom/render/pose.h"
+#include "signcom/render/renderer.h"
+#include "signcom/render/retarget.h"
+#include "signcom/synth/skeleton.h"
+#include "tolerances.h"
+
+// Counts C++ allocations of this process (Mesa allocates with malloc, not counted).
+static std::size_t g_allocations = 0;
+void* operator new(std::size_t n) {
+  ++g_allocations;
+  if (void* p = std::malloc(n == 0 ? 1 : n)) return p;
+  throw std::bad_alloc();
+}
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+
+namespace signcom::render {
+namespace {
+
+// SIGNCOM_SIGNER_GLB overrides the bundled avatar (to regenerate references from a given version).
+const std::string kSigner = std::getenv("SIGNCOM_SIGNER_GLB") != nullptr
+                                ? std::string(std::getenv("SIGNCOM_SIGNER_GLB"))
+                                : std::string(SIGNCOM_SOURCE_DIR) + "/assets/avatar/signer.glb";
+const std::string kRobot = std::string(SIGNCOM_TEST_DATA) + "/gltf/RobotExpressive.glb";
+constexpr int kW = 320;
+constexpr int kH = 240;
+
+class RenderGolden : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    setenv("LIBGL_ALWAYS_SOFTWARE", "1", 0);
+    platform::DisplayOptions o;
+    o.width = kW;
+    o.height = kH;
+    auto d = platform::open_display(platform::DisplayKind::headless, o);
+    if (!d) GTEST_SKIP() << "no headless EGL display: " << d.error().to_string();
+    display_ = std::move(*d);
+  }
+
+  Image render(const Avatar& a, const AvatarPose& pose, const RenderOptions& options, FrameStats* stats = nullptr) {
+    auto r = Renderer::create(a, kW, kH, options);
+    EXPECT_TRUE(r) << r.error().to_string();
+    Image img;
+    if (!r) return img;
+    r->draw(pose, display_->framebuffer());
+    r->read_back(display_->framebuffer(), img);
+    if (stats != nullptr) *stats = r->last_frame();
+    return img;
+  }
+
+  void expect_golden(const Image& img, const std::string& name) {
+    const std::filesystem::path ref = std::filesystem::path(SIGNCOM_SOURCE_DIR) / "tests/golden" / (name + ".png");
+    const std::filesystem::path got = std::filesystem::path(SIGNCOM_BINARY_DIR) / ("golden_" + name + ".png");
+    ASSERT_TRUE(write_png(got, img));
+    if (const char* u = std::getenv("SIGNCOM_UPDATE_GOLDEN"); u != nullptr && std::string(u) == "1") {
+      ASSERT_TRUE(write_png(ref, img));
+    }
+    auto expected = read_png(ref);
+    ASSERT_TRUE(expected) << expected.error().to_string() << " (run with SIGNCOM_UPDATE_GOLDEN=1 to create it)";
+    auto p = psnr(img, *expected);
+    ASSERT_TRUE(p);
+    EXPECT_GE(*p, test::kGoldenPsnrDb) << name << ": render in " << got;
+  }
+
+  std::unique_ptr<platform::Display> display_;
+};
+
+TEST_F(RenderGolden, SignerBindPose) {
+  auto a = load_avatar(kSigner);
+  ASSERT_TRUE(a);
+  const Image img = render(*a, AvatarPose::rest(*a), RenderOptions{});
+  expect_golden(img, "signer_bind");
+  // Sanity on the picture itself: the background corner, the shirt in the middle.
+  EXPECT_NEAR(img.rgba[0], 204, 2);
+  const std::size_t mid = (static_cast<std::size_t>(kH) * 2 / 3 * kW + kW / 2) * 4;
+  EXPECT_LT(img.rgba[mid], 100);
+}
+
+// A handshape (index pointing, other fingers curled, thumb across) through the retargeter, framed
+// on the right hand.
+TEST_F(RenderGolden, SignerHandshapeCloseUp) {
+  const Skeleton corpus = synth::make_signer_skeleton();
+  auto a = load_avatar(kSigner);
+  ASSERT_TRUE(a);
+  auto r = Retargeter::create(corpus, *a, RigMap::same_names(corpus));
+  ASSERT_TRUE(r);
+  std::vector<glm::quat> rot(corpus.joint_count(), glm::quat(1, 0, 0, 0));
+  for (const char* f : {"Middle", "Ring", "Pinky"}) {
+    for (int k = 1; k <= 3; ++k) {
+      rot[static_cast<std::size_t>(corpus.find(std::string("RightHand") + f + std::to_string(k)))] =
+          glm::angleAxis(glm::radians(k == 1 ? 80.0f : 70.0f), glm::vec3(0, 0, 1));
+    }
+  }
+  rot[static_cast<std::size_t>(corpus.find("RightHandThumb1"))] = glm::angleAxis(glm::radians(35.0f), glm::vec3(0, 1, 0));
+  rot[static_cast<std::size_t>(corpus.find("RightHandThumb2"))] = glm::angleAxis(glm::radians(40.0f), glm::vec3(0, 0, 1));
+  rot[static_cast<std::size_t>(corpus.find("RightHand"))] = glm::angleAxis(glm::radians(-60.0f), glm::vec3(1, 0, 0));
+  AvatarPose pose = AvatarPose::rest(*a);
+  r->apply(rot, corpus.offsets, pose);
+  RenderOptions o;
+  o.camera.framing = CameraOptions::Framing::node;
+  o.camera.node = "RightHand";
+  o.camera.node_half_height = 0.12f;
+  expect_golden(render(*a, pose, o), "signer_handshape");
+}
+
+TEST_F(RenderGolden, SignerFaceWithStrongMorphWeights) {
+  auto a = load_avatar(kSigner);
+  ASSERT_TRUE(a);
+  AvatarPose pose = AvatarPose::rest(*a);
+  const Mesh& head = a->meshes[1];
+  int set = 0;
+  for (std::size_t t = 0; t < head.target_count(); ++t) {
+    const std::string& n = head.target_names[t];
+    if (n == "jawOpen" || n == "browInnerUp" || n == "eyeBlinkLeft" || n == "mouthSmileLeft" ||
+        n == "mouthSmileRight" || n == "cheekPuff" || n == "noseSneerRight") {
+      pose.weights[1][t] = n == "jawOpen" ? 0.7f : 1.0f;
+      ++set;
+    }
+  }
+  ASSERT_EQ(set, 7);
+  RenderOptions o;
+  o.camera.framing = CameraOptions::Framing::face;
+  FrameStats stats;
+  const Image img = render(*a, pose, o, &stats);
+  expect_golden(img, "signer_face_morphs");
+  // Only the active weights cost: 7 targets on each of the head's 3 primitives.
+  EXPECT_EQ(stats.active_morph_targets, 21u);
+  // The neutral face differs from it.
+  const Image neutral = render(*a, AvatarPose::rest(*a), o);
+  EXPECT_LT(*psnr(img, neutral), 30.0);
+}
+
+// RobotExpressive's own "Wave" at 1.25 s; its joint matrices are checked against pygltflib + numpy
+// by the ctest RenderWaveJointsMatchPygltflib.
+TEST_F(RenderGolden, RobotExpressiveWave) {
+  auto a = load_avatar(kRobot);
+  ASSERT_TRUE(a);
+  AvatarPose pose = AvatarPose::rest(*a);
+  sample_animation(*a, a->find_animation("Wave"), 1.25f, pose);
+  RenderOptions o;
+  o.camera.framing = CameraOptions::Framing::full_body;
+  expect_golden(render(*a, pose, o), "robot_wave");
+}
+
+TEST_F(RenderGolden, FrameLoopAllocatesNothingAfterWarmUp) {
+  const Skeleton corpus = synth::make_signer_skeleton();
+  auto a = load_avatar(kSigner);
+  ASSERT_TRUE(a);
+  auto rt = Retargeter::create(corpus, *a, RigMap::same_names(corpus));
+  ASSERT_TRUE(rt);
+  auto r = Renderer::create(*a, kW, kH, RenderOptions{});
+  ASSERT_TRUE(r);
+  std::vector<glm::quat> rot(corpus.joint_count(), glm::quat(1, 0, 0, 0));
+  AvatarPose pose = AvatarPose::rest(*a);
+  Image img;
+  auto frame = [&](int i) {
+    rot[5] = glm::angleAxis(0.01f * static_cast<float>(i), glm::vec3(0, 1, 0));
+    pose.weights[1][24] = 0.5f;
+    rt->apply(rot, corpus.offsets, pose);
+    r->draw(pose, display_->framebuffer());
+    r->read_back(display_->framebuffer(), img);
+    (void)display_->present();
+  };
+  frame(0);
+  const std::size_t before = g_allocations;
+  for (int i = 1; i < 5; ++i) frame(i);
+  EXPECT_EQ(g_allocations, before);
+}
+
+}  // namespace
+}  // namespace signcom::render
