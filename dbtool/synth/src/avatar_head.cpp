@@ -106,6 +106,48 @@ mesh::Primitive face_skin() {
   return skin;
 }
 
+// Upper eyelids: for each eye a skin-coloured shell on a sphere just inside the eyeball (hidden by
+// it in the neutral face, whichever way the eye turns), over the upper part of the eye. The face
+// rig's blink pushes points near the eye onto its lid sphere outside the eyeball and rotates them
+// down about the eye's horizontal axis, so at eyeBlink = 1 the shell covers the eye in one smooth
+// curve down to the raised lower lid (without it the skin above the eye, which hugs the eyeball,
+// leaves the outer part of the eye open under a crumpled fold). Under the linear morph target the
+// shell stays hidden inside the eyeball until the weight nears 1 (about 0.9), then closes the eye.
+mesh::Primitive eyelids() {
+  const FaceLayout& layout = face_layout();
+  constexpr int kAcross = 24;          // columns across the eye
+  constexpr int kUp = 24;              // rows from the lid's edge up to its top
+  constexpr float kInset = 0.05f;      // eyeball radius minus shell radius (cm)
+  constexpr float kHalfWidth = 1.15f;  // columns span +-kHalfWidth radians around the eye's +Z axis
+  constexpr float kEdge = 0.35f;       // elevation of the lid's edge (radians): the rig's full rotation
+  constexpr float kTop = 1.5f;         // elevation of the shell's top row, where the rig stops rotating
+  const float radius = layout.eye_radius - kInset;
+  mesh::Primitive out;
+  out.material = "skin";
+  for (const glm::vec3& eye : {layout.left_eye, layout.right_eye}) {
+    const auto base = static_cast<std::uint32_t>(out.positions.size());
+    for (int i = 0; i <= kAcross; ++i) {
+      const float lon = kHalfWidth * (-1.0f + 2.0f * static_cast<float>(i) / kAcross);
+      for (int j = 0; j <= kUp; ++j) {
+        const float t = static_cast<float>(j) / kUp;
+        // Rows denser toward the top, where the rig's rotation falls off and stretches the lid.
+        out.add_vertex(eye + radius * direction(lon, kEdge + (kTop - kEdge) * (1.0f - (1.0f - t) * (1.0f - t))));
+      }
+    }
+    const auto rows = static_cast<std::uint32_t>(kUp + 1);
+    for (std::uint32_t i = 0; i < static_cast<std::uint32_t>(kAcross); ++i) {
+      for (std::uint32_t j = 0; j < static_cast<std::uint32_t>(kUp); ++j) {
+        const std::uint32_t a = base + i * rows + j;
+        const std::uint32_t b = a + rows;
+        out.add_triangle(a, b, a + 1);
+        out.add_triangle(b, b + 1, a + 1);
+      }
+    }
+  }
+  mesh::compute_normals(out.positions, out.indices, out.normals);
+  return out;
+}
+
 // The mouth cavity: an ellipsoid around the mouth line's ray, seen from inside.
 mesh::Primitive mouth_cavity() {
   const FaceLayout& layout = face_layout();
@@ -205,7 +247,9 @@ MeshPart build_head(const Skeleton& skeleton, const mesh::Bones& bones) {
   const glm::vec3 origin = bones.head[head];
   MeshPart part;
   part.name = "SignerHead";
-  for (mesh::Primitive prim : {face_skin(), mouth_cavity(), brows()}) {
+  mesh::Primitive skin = face_skin();
+  skin.append(eyelids());
+  for (mesh::Primitive prim : {std::move(skin), mouth_cavity(), brows()}) {
     MorphPrimitive m = with_targets(std::move(prim));
     for (glm::vec3& p : m.prim.positions) p += origin;
     mesh::skin_rigid(m.prim, head);
@@ -275,12 +319,13 @@ MeshPart build_hair(const Skeleton& skeleton, const mesh::Bones& bones) {
       const float e = e0 + (0.5f * kPi - e0) * f;
       const glm::vec3 d = direction(a, e);
       const glm::vec3 p = face_surface_point(centre + d);
-      const float thickness = 0.25f + 0.6f * (f < 0.3f ? f / 0.3f : 1.0f) + 0.35f * f;
+      // A full, rounded volume of hair (it makes the head read larger, as in a stylised figure).
+      const float thickness = 0.3f + 1.8f * (f < 0.25f ? f / 0.25f : 1.0f) + 1.6f * std::sin(0.5f * kPi * f);
       hair.add_vertex(p + d * thickness + origin);
     }
   }
   const glm::vec3 top = face_surface_point(centre + glm::vec3(0.0f, 1.0f, 0.0f));
-  const std::uint32_t pole = hair.add_vertex(top + glm::vec3(0.0f, 1.2f, 0.0f) + origin);
+  const std::uint32_t pole = hair.add_vertex(top + glm::vec3(0.0f, 3.7f, 0.0f) + origin);
   const auto n = static_cast<std::uint32_t>(kAround);
   for (std::uint32_t j = 0; j + 1 < kUp; ++j) {
     for (std::uint32_t i = 0; i < n; ++i) {

@@ -13,6 +13,7 @@
 #include <limits>
 #include <set>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <glm/geometric.hpp>
@@ -280,6 +281,100 @@ TEST_F(Avatar, EyesTurnWithTheEyeJoints) {
         const auto j = static_cast<float>(joints[4 * v]);
         ASSERT_TRUE(j == left || j == right);
         ASSERT_EQ(w[4 * v], 1.0f);
+      }
+    }
+  }
+}
+
+TEST_F(Avatar, BlinkClosesTheUpperLidOverTheWholeEye) {
+  // Rays along -Z toward the left eye (metres): in the neutral face the first thing hit at the eye's
+  // centre is the eyeball (no skin in front of it); at eyeBlinkLeft = 1 every ray across the eye's
+  // opening meets skin in front of the eyeball's surface.
+  const tinygltf::Mesh* head = nullptr;
+  for (const tinygltf::Mesh& mesh : model_->meshes) {
+    if (mesh.name == "SignerHead") head = &mesh;
+  }
+  ASSERT_NE(head, nullptr);
+  const tinygltf::Primitive& skin = head->primitives[0];
+  const std::vector<float> pos = floats(skin.attributes.at("POSITION"));
+  const auto blink_target = static_cast<std::size_t>(shape("eyeBlinkLeft"));
+  const std::vector<float> blink = floats(skin.targets[blink_target].at("POSITION"));
+  const tinygltf::Accessor& ia = model_->accessors.at(static_cast<std::size_t>(skin.indices));
+  ASSERT_EQ(ia.componentType, TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT);
+  const tinygltf::BufferView& iv = model_->bufferViews.at(static_cast<std::size_t>(ia.bufferView));
+  const std::uint8_t* index_bytes = model_->buffers[0].data.data() + iv.byteOffset + ia.byteOffset;
+  const auto* idx = reinterpret_cast<const std::uint32_t*>(index_bytes);
+  const Skeleton skeleton = make_signer_skeleton();
+  glm::vec3 eye(0.0f);
+  for (int j = skeleton.find("LeftEye"); j != kNoParent; j = skeleton.parents[static_cast<std::size_t>(j)]) {
+    eye += skeleton.offsets[static_cast<std::size_t>(j)] * 0.01f;
+  }
+  const float eye_front = eye.z + face_layout().eye_radius * 0.01f;
+  // Largest z where the ray (x, y, +inf) -> -Z crosses the skin (-inf when it misses).
+  auto skin_z = [&](float x, float y, float weight) {
+    float best = -std::numeric_limits<float>::infinity();
+    auto vertex = [&](std::uint32_t v) {
+      return glm::vec3(pos[3 * v] + weight * blink[3 * v], pos[3 * v + 1] + weight * blink[3 * v + 1],
+                       pos[3 * v + 2] + weight * blink[3 * v + 2]);
+    };
+    for (std::size_t t = 0; t + 2 < ia.count; t += 3) {
+      const glm::vec3 a = vertex(idx[t]), b = vertex(idx[t + 1]), c = vertex(idx[t + 2]);
+      // Barycentric coordinates of (x, y) in the triangle's XY projection.
+      const float det = (b.x - a.x) * (c.y - a.y) - (c.x - a.x) * (b.y - a.y);
+      if (std::abs(det) < 1e-12f) continue;
+      const float u = ((x - a.x) * (c.y - a.y) - (c.x - a.x) * (y - a.y)) / det;
+      const float v = ((b.x - a.x) * (y - a.y) - (x - a.x) * (b.y - a.y)) / det;
+      if (u < 0.0f || v < 0.0f || u + v > 1.0f) continue;
+      best = std::max(best, a.z + u * (b.z - a.z) + v * (c.z - a.z));
+    }
+    return best;
+  };
+  EXPECT_LT(skin_z(eye.x, eye.y, 0.0f), eye_front) << "the open eye is covered";
+  for (const auto& [dx, dy] : {std::pair{0.0f, 0.0f}, {0.006f, 0.0f}, {-0.006f, 0.0f}, {0.0f, 0.006f},
+                               {0.0f, -0.005f}, {0.005f, -0.004f}, {-0.005f, 0.004f}}) {
+    const float r = face_layout().eye_radius * 0.01f;
+    const float eyeball_z = eye.z + std::sqrt(r * r - dx * dx - dy * dy);  // the eyeball's surface there
+    EXPECT_GT(skin_z(eye.x + dx, eye.y + dy, 1.0f), eyeball_z) << "open at " << dx << ", " << dy;
+  }
+}
+
+TEST_F(Avatar, FingersAreClearlySeparate) {
+  // The phalanx capsules of neighbouring fingers (rigid to their joints) keep a gap (cm -> m).
+  const Skeleton skeleton = make_signer_skeleton();
+  std::vector<std::vector<glm::vec3>> by_joint(skeleton.joint_count());
+  for (const tinygltf::Mesh& mesh : model_->meshes) {
+    if (mesh.name != "SignerBody") continue;
+    for (const tinygltf::Primitive& prim : mesh.primitives) {
+      const std::vector<float> p = floats(prim.attributes.at("POSITION"));
+      const std::vector<float> w = floats(prim.attributes.at("WEIGHTS_0"));
+      const auto joints_accessor = static_cast<std::size_t>(prim.attributes.at("JOINTS_0"));
+      const tinygltf::Accessor& ja = model_->accessors.at(joints_accessor);
+      const tinygltf::BufferView& jv = model_->bufferViews.at(static_cast<std::size_t>(ja.bufferView));
+      const std::uint8_t* joint_bytes = model_->buffers[0].data.data() + jv.byteOffset + ja.byteOffset;
+      const auto* joints = reinterpret_cast<const std::uint16_t*>(joint_bytes);
+      for (std::size_t v = 0; v < ja.count; ++v) {
+        if (w[4 * v] == 1.0f && joints[4 * v] < by_joint.size()) {
+          by_joint[joints[4 * v]].push_back({p[3 * v], p[3 * v + 1], p[3 * v + 2]});
+        }
+      }
+    }
+  }
+  const char* fingers[] = {"Index", "Middle", "Ring", "Pinky"};
+  for (const char* side : {"Left", "Right"}) {
+    for (int f = 0; f + 1 < 4; ++f) {
+      for (int k = 1; k <= 3; ++k) {
+        auto phalanx = [&](int finger) -> const std::vector<glm::vec3>& {
+          const std::string name = std::string(side) + "Hand" + fingers[finger] + std::to_string(k);
+          return by_joint[static_cast<std::size_t>(skeleton.find(name))];
+        };
+        const auto& a = phalanx(f);
+        const auto& b = phalanx(f + 1);
+        ASSERT_FALSE(a.empty() || b.empty());
+        float gap = std::numeric_limits<float>::infinity();
+        for (const glm::vec3& p : a) {
+          for (const glm::vec3& q : b) gap = std::min(gap, glm::length(p - q));
+        }
+        EXPECT_GT(gap, 0.001f) << side << fingers[f] << k << " touches its neighbour";
       }
     }
   }
