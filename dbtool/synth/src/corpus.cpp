@@ -56,6 +56,9 @@ std::string manifest_text(const std::vector<SynthTakeReport>& takes) {
 }
 
 Result<void> write_take(const std::filesystem::path& outdir, TakeData& take, CorpusRng& rng, SynthCorpusReport& report) {
+  if (take.motion.frame_count == 0 || take.motion.frame_count >= 32768)
+    return fail(ErrorCode::bad_value, "take " + take.name,
+                std::to_string(take.motion.frame_count) + " frames, expected 1 to 32767 (C3D 16-bit frame numbers)");
   add_face_markers(take, rng);
   const std::string& n = take.name;
   if (auto r = write_file(outdir / (n + ".bvh"), corpus_bvh_text(take.motion), report); !r) return r;

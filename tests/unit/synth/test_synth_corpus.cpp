@@ -225,5 +225,18 @@ TEST(SynthCorpus, BadSignFileIsAnError) {
   r = signcom::synth::write_sample_corpus(d / "out", o);
   ASSERT_FALSE(r.has_value());
   EXPECT_EQ(r.error().code, signcom::ErrorCode::not_found);
+  // A take script with an unknown modifier or an unknown gloss.
+  std::string text = slurp(kSigns);
+  text = text.substr(0, text.find("[[takes]]"));
+  std::ofstream(d / "mod.toml") << text << "[[takes]]\nname = \"t\"\nutterances = [\"MOI AIMER(bogus) .\"]\n";
+  o.signs_file = d / "mod.toml";
+  r = signcom::synth::write_sample_corpus(d / "out", o);
+  ASSERT_FALSE(r.has_value());
+  EXPECT_EQ(r.error().code, signcom::ErrorCode::syntax);
+  std::ofstream(d / "gloss.toml") << text << "[[takes]]\nname = \"t\"\nutterances = [\"MOI XYZZY .\"]\n";
+  o.signs_file = d / "gloss.toml";
+  r = signcom::synth::write_sample_corpus(d / "out", o);
+  ASSERT_FALSE(r.has_value());
+  EXPECT_EQ(r.error().code, signcom::ErrorCode::not_found);
   fs::remove_all(d);
 }
