@@ -15,6 +15,7 @@
 #include "signcom/import/bvh.h"
 #include "signcom/pack/fragment_codec.h"
 #include "signcom/packer/fragment_encoder.h"
+#include "signcom/packer/pack_writer.h"
 #include "signcom/synth/skeleton.h"
 #include "tolerances.h"
 
@@ -156,8 +157,8 @@ const Motion& smooth_motion() {
   return motion;
 }
 
-// The configuration the packer uses by default (CodecOptions{}) at the pack's block length.
-constexpr std::uint32_t kFloorBlock = 256;
+// The configuration the packer uses by default: CodecOptions{} at the pack's default block length.
+const std::uint32_t kFloorBlock = signcom::packer::PackInput{}.fragment_frames;
 
 TEST(FragmentCodecRatio, PirouetteMeetsTheFloor) {
   const Motion& m = pirouette();

@@ -132,9 +132,9 @@ TEST(Manifest, DefaultsForOptionalTables) {
   EXPECT_EQ(m->rate, 50.5);
   EXPECT_EQ(m->reference_marker, "UpperNose");
   EXPECT_TRUE(m->marker_rules.empty());
-  EXPECT_EQ(m->quantisation.rot_bits, 14);
+  EXPECT_EQ(m->quantisation.rot_bits, 15);
   EXPECT_EQ(m->quantisation.pos_bits, 16);
-  EXPECT_EQ(m->quantisation.fragment_frames, 64);
+  EXPECT_EQ(m->quantisation.fragment_frames, 128);
   EXPECT_EQ(m->gloss_tiers[0].parts, kAllPartsMask);
   EXPECT_EQ(m->dir, std::filesystem::path(""));
   EXPECT_EQ(m->takes[0].bvh, std::filesystem::path("t.bvh"));

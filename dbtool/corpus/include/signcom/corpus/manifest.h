@@ -61,9 +61,9 @@ struct FieldTierSpec {
 };
 
 struct Quantisation {
-  int rot_bits = 14;         // 4..30
-  int pos_bits = 16;         // 4..30
-  int fragment_frames = 64;  // 1..65535
+  int rot_bits = 15;          // 4..30
+  int pos_bits = 16;          // 4..30
+  int fragment_frames = 128;  // 1..65535
 };
 
 struct Manifest {

@@ -30,7 +30,7 @@ struct PackInput {
   std::vector<std::byte> index_section;  // signcom::index's blob, stored as given
   std::vector<std::byte> face_section;   // the face model's blob, stored as given (may be empty)
   CodecOptions codec;
-  std::uint32_t fragment_frames = 64;  // frames per fragment (the last of a sequence may be shorter)
+  std::uint32_t fragment_frames = 128;  // frames per fragment (the last of a sequence may be shorter)
   std::string unit = "cm";             // length unit of offsets and translations
 };
 
