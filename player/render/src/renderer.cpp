@@ -34,6 +34,10 @@ struct GpuPrimitive {
   int morph_width = 1;
   int material = kNone;
   bool skinned = false;
+  // Active morph targets of the frame being drawn (prepare() fills them).
+  int morph_count = 0;
+  int morph_index[detail::kMaxActiveMorphs] = {};
+  float morph_weight[detail::kMaxActiveMorphs] = {};
 };
 
 // One node that carries a mesh; its primitives are the mesh's.
@@ -97,8 +101,6 @@ struct Renderer::State {
   glm::mat4 view_proj{1.0f};
   glm::vec3 camera_pos{0.0f};
   FrameStats stats;
-  int morph_index[detail::kMaxActiveMorphs] = {};
-  float morph_weight[detail::kMaxActiveMorphs] = {};
 
   ~State() {
     if (program == 0) return;
@@ -379,20 +381,22 @@ struct Renderer::State {
     }
   }
 
-  // Selects the active morph weights of mesh `m` into morph_index/morph_weight; returns the count.
-  int active_morphs(const std::vector<float>& weights) {
+  // Selects the active morph weights (|w| > 1e-4, the first kMaxActiveMorphs) into `g`.
+  static void select_morphs(GpuPrimitive& g, const std::vector<float>& weights) {
     int n = 0;
-    for (std::size_t t = 0; t < weights.size() && n < detail::kMaxActiveMorphs; ++t) {
-      if (std::abs(weights[t]) > 1e-4f) {
-        morph_index[n] = static_cast<int>(t);
-        morph_weight[n] = weights[t];
-        ++n;
+    if (g.morph_tex != 0) {
+      for (std::size_t t = 0; t < weights.size() && n < detail::kMaxActiveMorphs; ++t) {
+        if (std::abs(weights[t]) > 1e-4f) {
+          g.morph_index[n] = static_cast<int>(t);
+          g.morph_weight[n] = weights[t];
+          ++n;
+        }
       }
     }
-    return n;
+    g.morph_count = n;
   }
 
-  void draw_primitive(const GpuPrimitive& g, bool blend_pass, const std::vector<float>* weights, bool skinned) {
+  void draw_primitive(const GpuPrimitive& g, bool blend_pass, bool skinned) {
     const Avatar& a = *avatar;
     static const Material kDefault{};
     const Material& mat = g.material == kNone ? kDefault : a.materials[static_cast<std::size_t>(g.material)];
@@ -411,17 +415,15 @@ struct Renderer::State {
     glUniform1f(u.alpha_cutoff, mat.alpha_cutoff);
     glUniform1f(u.roughness, mat.roughness);
     glUniform1i(u.skinned, skinned && g.skinned ? 1 : 0);
-    int n = 0;
-    if (g.morph_tex != 0 && weights != nullptr) n = active_morphs(*weights);
+    const int n = g.morph_count;
     glUniform1i(u.morph_count, n);
     glActiveTexture(GL_TEXTURE2);
     glBindTexture(GL_TEXTURE_2D, n > 0 ? g.morph_tex : zero_tex);
     if (n > 0) {
       glUniform1i(u.vertex_count, g.vertex_count);
       glUniform1i(u.morph_width, g.morph_width);
-      glUniform4iv(u.morph_targets, (n + 3) / 4, morph_index);
-      glUniform4fv(u.morph_weights, (n + 3) / 4, morph_weight);
-      stats.active_morph_targets += static_cast<std::uint32_t>(n);
+      glUniform4iv(u.morph_targets, (n + 3) / 4, g.morph_index);
+      glUniform4fv(u.morph_weights, (n + 3) / 4, g.morph_weight);
     }
     glBindVertexArray(g.vao);
     glDrawElements(GL_TRIANGLES, g.index_count, GL_UNSIGNED_INT, nullptr);
@@ -486,6 +488,11 @@ const FrameStats& Renderer::last_frame() const { return state_->stats; }
 int Renderer::samples() const { return state_->samples; }
 
 void Renderer::draw(const AvatarPose& pose, unsigned target) {
+  prepare(pose);
+  submit(target);
+}
+
+void Renderer::prepare(const AvatarPose& pose) {
   State& s = *state_;
   const Avatar& a = *s.avatar;
   s.stats = FrameStats{};
@@ -494,14 +501,31 @@ void Renderer::draw(const AvatarPose& pose, unsigned target) {
     const int n = a.find_node(s.options.camera.node);
     if (n != kNone) s.frame(glm::vec3(s.world[static_cast<std::size_t>(n)][3]), s.options.camera.node_half_height);
   }
+  for (std::size_t k = 0; k < a.skins.size(); ++k) {
+    if (a.skins[k].joints.empty()) continue;
+    joint_matrices(a, static_cast<int>(k), s.world, s.joint_scratch[k]);
+    s.stats.skinned_joints += static_cast<std::uint32_t>(a.skins[k].joints.size());
+  }
+  for (const DrawNode& d : s.draws) {
+    const std::vector<float>& w = pose.weights[static_cast<std::size_t>(d.mesh)];
+    for (std::size_t p = 0; p < d.primitive_count; ++p) {
+      GpuPrimitive& g = s.primitives[d.first_primitive + p];
+      State::select_morphs(g, w);
+      s.stats.active_morph_targets += static_cast<std::uint32_t>(g.morph_count);
+    }
+  }
+}
+
+void Renderer::submit(unsigned target) {
+  State& s = *state_;
+  const Avatar& a = *s.avatar;
+  s.stats.draw_calls = 0;
   glActiveTexture(GL_TEXTURE1);
   for (std::size_t k = 0; k < a.skins.size(); ++k) {
-    std::vector<glm::mat4>& jm = s.joint_scratch[k];
+    const std::vector<glm::mat4>& jm = s.joint_scratch[k];
     if (a.skins[k].joints.empty()) continue;
-    joint_matrices(a, static_cast<int>(k), s.world, jm);
     glBindTexture(GL_TEXTURE_2D, s.joint_tex[k]);
     glTexSubImage2D(GL_TEXTURE_2D, 0, 0, 0, 4, static_cast<GLsizei>(jm.size()), GL_RGBA, GL_FLOAT, jm.data());
-    s.stats.skinned_joints += static_cast<std::uint32_t>(jm.size());
   }
   glBindFramebuffer(GL_FRAMEBUFFER, s.fbo);
   glViewport(0, 0, s.width, s.height);
@@ -531,8 +555,7 @@ void Renderer::draw(const AvatarPose& pose, unsigned target) {
       glUniformMatrix4fv(s.u.model, 1, GL_FALSE, glm::value_ptr(s.world[static_cast<std::size_t>(d.node)]));
       glActiveTexture(GL_TEXTURE1);
       glBindTexture(GL_TEXTURE_2D, skinned ? s.joint_tex[static_cast<std::size_t>(d.skin)] : s.zero_tex);
-      const std::vector<float>* w = &pose.weights[static_cast<std::size_t>(d.mesh)];
-      for (std::size_t p = 0; p < d.primitive_count; ++p) s.draw_primitive(s.primitives[d.first_primitive + p], blend, w, skinned);
+      for (std::size_t p = 0; p < d.primitive_count; ++p) s.draw_primitive(s.primitives[d.first_primitive + p], blend, skinned);
     }
   }
   glDepthMask(GL_TRUE);

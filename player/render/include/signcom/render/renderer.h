@@ -68,8 +68,14 @@ class Renderer {
   // `width` x `height`. ErrorCode::unsupported names what the GL lacks (shader log included).
   static Result<Renderer> create(const Avatar& avatar, int width, int height, const RenderOptions& options);
 
-  // Draws `pose` into framebuffer `target` (the display's), resolving MSAA into it.
+  // Draws `pose` into framebuffer `target` (the display's), resolving MSAA into it:
+  // prepare(pose) then submit(target).
   void draw(const AvatarPose& pose, unsigned target);
+  // The CPU part of a frame, no GL call: world and joint matrices, the active morph targets of each
+  // primitive, the camera when it follows a node.
+  void prepare(const AvatarPose& pose);
+  // The GL part: uploads the joint matrices, draws, resolves into `target`.
+  void submit(unsigned target);
 
   // Reads `target` back as RGBA8, rows top first, into `out` (resized once).
   void read_back(unsigned target, Image& out) const;
