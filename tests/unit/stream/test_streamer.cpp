@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <chrono>
 #include <cmath>
 #include <fstream>
 #include <random>
@@ -466,9 +467,13 @@ TEST(Streamer, ConcurrentEvictionNeverHandsOutAnotherFragmentsData) {
   Pose p(r.skeleton().joint_count());
   int ok = 0;
   const auto lb = part_bit(BodyPart::LowerBody);
-  for (int i = 0; i < 20000; ++i) {
+  // At least 20000 samples, and then on until 200 have succeeded (an optimised build can finish the
+  // 20000 before the streaming thread is first scheduled), within a generous deadline.
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(20);
+  for (int i = 0; i < 20000 || (ok < 200 && std::chrono::steady_clock::now() < deadline); ++i) {
     const auto f = static_cast<std::uint32_t>(rng() % StreamFixture::kSlowFrames);
     if (i % 3 == 0) s->prefetch(kSlow, f, f, lb);
+    if (i >= 20000) std::this_thread::yield();
     if (s->sample(kSlow, f, lb, p.view())) {
       ++ok;
       for (int k = 0; k < 4; ++k) ASSERT_NEAR(p.rotations[0][k], want[f].rotations[0][k], tol::kStreamFloat) << i;
