@@ -51,7 +51,7 @@ std::string manifest_text(const std::vector<SynthTakeReport>& takes) {
       "[[tiers.field]]\ntier = \"Face\"\nfield = \"face\"\ngloss_tier = \"RH-gloss\"\n\n"
       "[[tiers.field]]\ntier = \"Gaze\"\nfield = \"gaze\"\ngloss_tier = \"RH-gloss\"\n\n"
       "[[tiers.field]]\ntier = \"Sentence\"\nfield = \"sentence\"\ngloss_tier = \"RH-gloss\"\n\n"
-      "[quantisation]\nrot_bits = 14\npos_bits = 16\nfragment_frames = 64\n";
+      "[quantisation]\nrot_bits = 15\npos_bits = 16\nfragment_frames = 128\n";
   return s;
 }
 

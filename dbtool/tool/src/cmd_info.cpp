@@ -14,11 +14,17 @@
 namespace signcom::tool {
 namespace {
 
-// Raw float32 size of a sequence, as the packer counts it: per frame 12 bytes of root position and
-// 16 per joint, plus 12 per face marker.
-std::uint64_t raw_bytes(const pack::PackReader& r, const pack::SequenceInfo& s) {
-  return std::uint64_t{s.frame_count} *
-         (12 + 16 * r.skeleton().joint_count() + 12 * s.marker_labels.size());
+// Raw float32 sizes of a sequence, as the packer counts them: per frame 12 bytes of root position and
+// 16 per joint (motion), 12 per face marker (face).
+std::uint64_t raw_motion_bytes(const pack::PackReader& r, const pack::SequenceInfo& s) {
+  return std::uint64_t{s.frame_count} * (12 + 16 * r.skeleton().joint_count());
+}
+std::uint64_t raw_face_bytes(const pack::SequenceInfo& s) {
+  return std::uint64_t{s.frame_count} * 12 * s.marker_labels.size();
+}
+
+double ratio(std::uint64_t raw, std::uint64_t packed) {
+  return packed ? static_cast<double>(raw) / static_cast<double>(packed) : 0.0;
 }
 
 std::uint64_t padded(std::uint64_t size, std::uint64_t page) { return (size + page - 1) / page * page; }
@@ -34,12 +40,13 @@ int cmd_info(const Argv& argv) {
   auto index = index::GlossIndex::parse(reader->index_section());
   if (!index) return print_error(index.error()), 1;
 
-  std::uint64_t raw = 0, packed = 0, padding = 0;
+  std::uint64_t raw_motion = 0, raw_face = 0, packed_motion = 0, packed_face = 0, padding = 0;
   const std::uint64_t page = reader->page_size();
   nlohmann::json sequences = nlohmann::json::array();
   for (std::uint32_t s = 0; s < reader->sequences().size(); ++s) {
     const pack::SequenceInfo& seq = reader->sequences()[s];
-    raw += raw_bytes(*reader, seq);
+    raw_motion += raw_motion_bytes(*reader, seq);
+    raw_face += raw_face_bytes(seq);
     nlohmann::json parts = nlohmann::json::array();
     for (int p = 0; p < kBodyPartCount; ++p) {
       const auto part = static_cast<BodyPart>(p);
@@ -47,7 +54,7 @@ int cmd_info(const Argv& argv) {
       if (table.empty()) continue;
       nlohmann::json frags = nlohmann::json::array();
       for (const pack::FragmentInfo& f : table) {
-        packed += f.size;
+        (part == BodyPart::Face ? packed_face : packed_motion) += f.size;
         padding += padded(f.size, page) - f.size;
         frags.push_back({{"offset", f.offset}, {"size", f.size}, {"first_frame", f.first_frame},
                          {"frames", f.frame_count}});
@@ -60,7 +67,7 @@ int cmd_info(const Argv& argv) {
   nlohmann::json sections = nlohmann::json::array();
   for (const pack::SectionInfo& sec : reader->sections())
     sections.push_back({{"name", std::string(pack::format::section_name(sec.id))}, {"offset", sec.offset}, {"size", sec.size}});
-  const double ratio = packed ? static_cast<double>(raw) / static_cast<double>(packed) : 0.0;
+  const std::uint64_t raw = raw_motion + raw_face, packed = packed_motion + packed_face;
   const std::uint64_t file_bytes = reader->bytes().size();
 
   if (args->has("json")) {
@@ -73,7 +80,11 @@ int cmd_info(const Argv& argv) {
                         {"packed_bytes", packed},
                         {"padding_bytes", padding},
                         {"file_bytes", file_bytes},
-                        {"compression_ratio", ratio},
+                        {"compression_ratio", ratio(raw, packed)},
+                        {"motion", {{"raw_bytes", raw_motion}, {"packed_bytes", packed_motion},
+                                    {"compression_ratio", ratio(raw_motion, packed_motion)}}},
+                        {"face", {{"raw_bytes", raw_face}, {"packed_bytes", packed_face},
+                                  {"compression_ratio", ratio(raw_face, packed_face)}}},
                         {"glosses", index->gloss_count()},
                         {"motion_ids", index->motion_count()},
                         {"fragments", reader->fragments().size()},
@@ -87,8 +98,13 @@ int cmd_info(const Argv& argv) {
               reader->fragment_frames());
   std::printf("%zu glosses, %zu MotionIDs, %zu sequences, %zu fragments\n", index->gloss_count(),
               index->motion_count(), reader->sequences().size(), reader->fragments().size());
-  std::printf("raw %llu B, packed %llu B (%.1f:1), padding %llu B (%.1f%% of the file), file %llu B\n",
-              static_cast<unsigned long long>(raw), static_cast<unsigned long long>(packed), ratio,
+  std::printf("motion: raw %llu B (float32 root position + quaternion per joint), packed %llu B (%.1f:1)\n",
+              static_cast<unsigned long long>(raw_motion), static_cast<unsigned long long>(packed_motion),
+              ratio(raw_motion, packed_motion));
+  std::printf("face markers: raw %llu B, packed %llu B (%.1f:1)\n", static_cast<unsigned long long>(raw_face),
+              static_cast<unsigned long long>(packed_face), ratio(raw_face, packed_face));
+  std::printf("all: raw %llu B, packed %llu B (%.1f:1), padding %llu B (%.1f%% of the file), file %llu B\n",
+              static_cast<unsigned long long>(raw), static_cast<unsigned long long>(packed), ratio(raw, packed),
               static_cast<unsigned long long>(padding),
               file_bytes ? 100.0 * static_cast<double>(padding) / static_cast<double>(file_bytes) : 0.0,
               static_cast<unsigned long long>(file_bytes));

@@ -54,15 +54,20 @@ int cmd_pack(const Argv& argv) {
   if (tty) std::fprintf(stderr, "\n");
   if (!stats) return print_error(stats.error()), 1;
 
-  const double ratio = stats->packed_bytes ? static_cast<double>(stats->raw_bytes) / static_cast<double>(stats->packed_bytes) : 0.0;
-  std::printf("%s: %llu sequences, %llu frames, %zu MotionIDs, %llu fragments; raw %llu B -> packed %llu B "
-              "(%.1f:1), padding %llu B, file %llu B\n",
-              out->c_str(), static_cast<unsigned long long>(stats->sequences),
-              static_cast<unsigned long long>(stats->frames), corpus->entries.size(),
-              static_cast<unsigned long long>(stats->fragments), static_cast<unsigned long long>(stats->raw_bytes),
-              static_cast<unsigned long long>(stats->packed_bytes), ratio,
-              static_cast<unsigned long long>(stats->padding_bytes),
-              static_cast<unsigned long long>(stats->file_bytes));
+  const auto ratio = [](std::uint64_t raw, std::uint64_t packed) {
+    return packed ? static_cast<double>(raw) / static_cast<double>(packed) : 0.0;
+  };
+  const std::uint64_t packed_motion = stats->packed_bytes - stats->packed_face_bytes;
+  std::printf("%s: %llu sequences, %llu frames, %zu MotionIDs, %llu fragments\n", out->c_str(),
+              static_cast<unsigned long long>(stats->sequences), static_cast<unsigned long long>(stats->frames),
+              corpus->entries.size(), static_cast<unsigned long long>(stats->fragments));
+  std::printf("  motion %llu B -> %llu B (%.1f:1), face markers %llu B -> %llu B (%.1f:1), padding %llu B, "
+              "file %llu B\n",
+              static_cast<unsigned long long>(stats->raw_motion_bytes), static_cast<unsigned long long>(packed_motion),
+              ratio(stats->raw_motion_bytes, packed_motion), static_cast<unsigned long long>(stats->raw_face_bytes),
+              static_cast<unsigned long long>(stats->packed_face_bytes),
+              ratio(stats->raw_face_bytes, stats->packed_face_bytes),
+              static_cast<unsigned long long>(stats->padding_bytes), static_cast<unsigned long long>(stats->file_bytes));
   return 0;
 }
 
