@@ -1,3 +1,26 @@
 # Unit tests mirror the libraries: tests/unit/<library>/.
 signcom_add_subdirectories(unit/core unit/codec unit/import unit/pack unit/index unit/corpus unit/packer
                            unit/synth unit/anim unit/stream unit/face unit/facetrain unit/tool unit/ipc unit/render unit/platform)
+
+# Every public header compiles on its own (a missing include fails the build), as ACL checks.
+file(GLOB_RECURSE _public_headers CONFIGURE_DEPENDS
+  ${PROJECT_SOURCE_DIR}/player/*/include/signcom/*.h
+  ${PROJECT_SOURCE_DIR}/dbtool/*/include/signcom/*.h
+  ${PROJECT_SOURCE_DIR}/platform/include/signcom/*.h)
+set(_header_sources)
+foreach(_h ${_public_headers})
+  file(RELATIVE_PATH _rel ${PROJECT_SOURCE_DIR} ${_h})
+  string(MAKE_C_IDENTIFIER ${_rel} _id)
+  set(_src ${CMAKE_CURRENT_BINARY_DIR}/header_check/${_id}.cpp)
+  if(NOT EXISTS ${_src})
+    file(WRITE ${_src} "#include \"${_h}\"\n")
+  endif()
+  list(APPEND _header_sources ${_src})
+endforeach()
+add_library(signcom_header_check OBJECT ${_header_sources})
+foreach(_lib core platform pack index anim stream plan face render ipc import corpus packer synth facetrain)
+  if(TARGET signcom::${_lib})
+    target_link_libraries(signcom_header_check PRIVATE signcom::${_lib})
+  endif()
+endforeach()
+signcom_warnings(signcom_header_check)

@@ -8,6 +8,8 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <set>
+#include <sstream>
 #include <string>
 
 #include <nlohmann/json.hpp>
@@ -189,4 +191,42 @@ TEST_F(Workdir, VerifyNamesADamagedFragment) {
   for (const auto& e : v["errors"])
     named |= e["code"] == "checksum" && e["where"].get<std::string>().find("'take02' part LowerBody #0") != std::string::npos;
   EXPECT_TRUE(named) << v.dump();
+}
+
+// The bundled sample corpus: it packs, COCKTAIL has instances in several takes, every gloss of both
+// stories is found, and the pack's error against the sources stays under the compression floor.
+TEST_F(Workdir, SampleCorpusPacksAndHoldsBothStories) {
+  const std::string src = SIGNCOM_SOURCE_DIR;
+  const std::string pack = path("sample.scpk");
+  ASSERT_EQ(run("pack " + src + "/assets/corpus/corpus.toml -o " + pack).status, 0);
+
+  const json cocktail = run_json("query " + pack + " --gloss COCKTAIL --json");
+  std::set<std::string> takes;
+  for (const auto& r : cocktail["results"]) takes.insert(r["sequence"].get<std::string>());
+  EXPECT_GE(cocktail["results"].size(), 2u);
+  EXPECT_GE(takes.size(), 2u);
+
+  for (const char* story : {"cocktail.txt", "dialogue.txt"}) {
+    std::ifstream in(src + "/assets/stories/" + story);
+    std::string line;
+    std::size_t glosses = 0;
+    while (std::getline(in, line)) {
+      if (line.rfind("#", 0) == 0) continue;
+      std::istringstream words(line);
+      std::string w;
+      while (words >> w) {
+        w = w.substr(0, w.find('('));
+        if (w.empty() || !std::isupper(static_cast<unsigned char>(w[0]))) continue;
+        ++glosses;
+        EXPECT_GE(run_json("query " + pack + " --gloss " + w + " --json")["results"].size(), 1u) << story << ": " << w;
+      }
+    }
+    EXPECT_GT(glosses, 10u) << story;
+  }
+
+  const json info = run_json("info " + pack + " --json");
+  EXPECT_GE(info["motion"]["compression_ratio"].get<double>(), 15.0);
+  const json v = run_json("verify " + pack + " --manifest " + src + "/assets/corpus/corpus.toml --json");
+  EXPECT_EQ(v["ok"], true);
+  EXPECT_LE(v["max_position_error_mm"].get<double>(), 0.5);
 }
