@@ -10,7 +10,7 @@ packages=(
   nlohmann-json3-dev libpng-dev libeigen3-dev
   libgtest-dev libbenchmark-dev
   python3 python3-venv python3-pip
-  libegl-dev libgles-dev libegl-mesa0 libgl1-mesa-dri libgbm-dev libdrm-dev libx11-dev xvfb xauth
+  libegl-dev libgles-dev libegl-mesa0 libgl1-mesa-dri libgbm-dev libdrm-dev libx11-dev xvfb xauth libstb-dev
   socat
 )
 

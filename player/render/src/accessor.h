@@ -5,7 +5,7 @@
 #include <string>
 #include <vector>
 
-#include <tiny_gltf.h>
+#include "gltf.h"
 
 #include "signcom/core/error.h"
 

@@ -6,12 +6,14 @@
 #include "text_format.h"
 #include <fstream>
 #include <iterator>
+#include <optional>
 
 #include <glm/gtc/matrix_transform.hpp>
 #include <glm/gtc/type_ptr.hpp>
-#include <tiny_gltf.h>
+#include "gltf.h"
 
 #include "accessor.h"
+#include "draco_primitive.h"
 #include "signcom/render/avatar.h"
 
 namespace signcom::render {
@@ -119,18 +121,24 @@ std::vector<std::string> target_names(const tinygltf::Mesh& mesh, std::size_t co
 }
 
 template <class V>
-Result<std::vector<V>> read_vecs(const tinygltf::Model& model, int accessor, const std::string& what,
-                                 std::size_t expect_count) {
+Result<std::vector<V>> to_vecs(const std::vector<float>& f, const std::string& what, std::size_t expect_count) {
   constexpr int kComps = V::length();
-  auto f = read_floats(model, accessor, kComps, what);
-  if (!f) return std::unexpected(f.error());
-  const std::size_t count = f->size() / kComps;
+  const std::size_t count = f.size() / kComps;
   if (expect_count != 0 && count != expect_count) {
     return fail(ErrorCode::mismatch, what, detail::format("has {} elements, POSITION has {}", count, expect_count));
   }
   std::vector<V> out(count);
-  if (count != 0) std::memcpy(out.data(), f->data(), f->size() * sizeof(float));
+  for (std::size_t i = 0; i < count; ++i)
+    for (int c = 0; c < kComps; ++c) out[i][c] = f[i * kComps + static_cast<std::size_t>(c)];
   return out;
+}
+
+template <class V>
+Result<std::vector<V>> read_vecs(const tinygltf::Model& model, int accessor, const std::string& what,
+                                 std::size_t expect_count) {
+  auto f = read_floats(model, accessor, V::length(), what);
+  if (!f) return std::unexpected(f.error());
+  return to_vecs<V>(*f, what, expect_count);
 }
 
 int attribute(const tinygltf::Primitive& p, const char* name) {
@@ -138,21 +146,44 @@ int attribute(const tinygltf::Primitive& p, const char* name) {
   return it == p.attributes.end() ? -1 : it->second;
 }
 
+// Floats of attribute `name` (components `comps`): from the Draco data when it holds the attribute,
+// else from the accessor; empty when the primitive has no such attribute.
+Result<std::vector<float>> attribute_floats(const tinygltf::Model& model, const tinygltf::Primitive& src,
+                                            const detail::DracoPrimitive* draco, const char* name, int comps,
+                                            const std::string& what) {
+  if (draco != nullptr) {
+    const auto it = draco->attributes.find(name);
+    if (it != draco->attributes.end()) {
+      if (draco->components.at(name) != comps) {
+        return fail(ErrorCode::bad_value, what, detail::format("Draco attribute has {} components, expected {}",
+                                                               draco->components.at(name), comps));
+      }
+      return it->second;
+    }
+  }
+  const int a = attribute(src, name);
+  if (a < 0) return std::vector<float>{};
+  return read_floats(model, a, comps, what);
+}
+
 Result<Primitive> load_primitive(const tinygltf::Model& model, const tinygltf::Primitive& src,
                                  const std::string& where, std::size_t target_count, const AvatarLimits& limits) {
-  if (src.extensions.count("KHR_draco_mesh_compression") != 0) {
-    return fail(ErrorCode::unsupported, where,
-                "uses KHR_draco_mesh_compression, which this build's tinygltf does not decode; re-export "
-                "without Draco (e.g. gltf-transform copy)");
-  }
   if (src.mode != -1 && src.mode != TINYGLTF_MODE_TRIANGLES) {
     return fail(ErrorCode::unsupported, where,
                 detail::format("primitive mode {} (only TRIANGLES, mode 4, is supported)", src.mode));
   }
-  const int pos = attribute(src, "POSITION");
-  if (pos < 0) return fail(ErrorCode::unsupported, where, "primitive without POSITION");
+  std::optional<detail::DracoPrimitive> draco;
+  if (const auto ext = src.extensions.find("KHR_draco_mesh_compression"); ext != src.extensions.end()) {
+    auto d = detail::decode_draco_primitive(model, ext->second, where);
+    if (!d) return std::unexpected(d.error());
+    draco = std::move(*d);
+  }
+  const detail::DracoPrimitive* dp = draco ? &*draco : nullptr;
   Primitive p;
-  auto positions = read_vecs<glm::vec3>(model, pos, where + " POSITION", 0);
+  auto pos = attribute_floats(model, src, dp, "POSITION", 3, where + " POSITION");
+  if (!pos) return std::unexpected(pos.error());
+  if (pos->empty()) return fail(ErrorCode::unsupported, where, "primitive without POSITION");
+  auto positions = to_vecs<glm::vec3>(*pos, where + " POSITION", 0);
   if (!positions) return std::unexpected(positions.error());
   p.positions = std::move(*positions);
   const std::size_t nv = p.positions.size();
@@ -160,37 +191,49 @@ Result<Primitive> load_primitive(const tinygltf::Model& model, const tinygltf::P
     return fail(ErrorCode::bad_value, where, detail::format("{} vertices exceed the limit {}", nv,
                                                          limits.max_vertices_per_primitive));
   }
-  if (const int a = attribute(src, "NORMAL"); a >= 0) {
-    auto v = read_vecs<glm::vec3>(model, a, where + " NORMAL", nv);
+  auto normals = attribute_floats(model, src, dp, "NORMAL", 3, where + " NORMAL");
+  if (!normals) return std::unexpected(normals.error());
+  if (!normals->empty()) {
+    auto v = to_vecs<glm::vec3>(*normals, where + " NORMAL", nv);
     if (!v) return std::unexpected(v.error());
     p.normals = std::move(*v);
   } else {
     p.normals.assign(nv, glm::vec3(0.0f, 0.0f, 1.0f));
   }
-  if (const int a = attribute(src, "TEXCOORD_0"); a >= 0) {
-    auto v = read_vecs<glm::vec2>(model, a, where + " TEXCOORD_0", nv);
+  auto uvs = attribute_floats(model, src, dp, "TEXCOORD_0", 2, where + " TEXCOORD_0");
+  if (!uvs) return std::unexpected(uvs.error());
+  if (!uvs->empty()) {
+    auto v = to_vecs<glm::vec2>(*uvs, where + " TEXCOORD_0", nv);
     if (!v) return std::unexpected(v.error());
     p.uvs = std::move(*v);
   } else {
     p.uvs.assign(nv, glm::vec2(0.0f));
   }
-  const int ja = attribute(src, "JOINTS_0");
-  const int wa = attribute(src, "WEIGHTS_0");
-  p.skinned = ja >= 0 && wa >= 0;
+  std::vector<std::uint32_t> joints;
+  if (dp != nullptr && dp->attributes.count("JOINTS_0") != 0) {
+    auto j = attribute_floats(model, src, dp, "JOINTS_0", 4, where + " JOINTS_0");
+    if (!j) return std::unexpected(j.error());
+    for (float v : *j) joints.push_back(v >= 0.0f && v <= 65535.0f ? static_cast<std::uint32_t>(v) : 0x10000u);
+  } else if (const int ja = attribute(src, "JOINTS_0"); ja >= 0) {
+    auto j = read_uints(model, ja, 4, where + " JOINTS_0");
+    if (!j) return std::unexpected(j.error());
+    joints = std::move(*j);
+  }
+  auto weights = attribute_floats(model, src, dp, "WEIGHTS_0", 4, where + " WEIGHTS_0");
+  if (!weights) return std::unexpected(weights.error());
+  p.skinned = !joints.empty() && !weights->empty();
   p.joints.assign(nv, glm::u16vec4(0));
   p.weights.assign(nv, glm::vec4(1.0f, 0.0f, 0.0f, 0.0f));
   if (p.skinned) {
-    auto j = read_uints(model, ja, 4, where + " JOINTS_0");
-    if (!j) return std::unexpected(j.error());
-    auto w = read_vecs<glm::vec4>(model, wa, where + " WEIGHTS_0", nv);
+    auto w = to_vecs<glm::vec4>(*weights, where + " WEIGHTS_0", nv);
     if (!w) return std::unexpected(w.error());
-    if (j->size() != nv * 4) {
+    if (joints.size() != nv * 4) {
       return fail(ErrorCode::mismatch, where + " JOINTS_0", detail::format("has {} elements, POSITION has {}",
-                                                                         j->size() / 4, nv));
+                                                                         joints.size() / 4, nv));
     }
     for (std::size_t v = 0; v < nv; ++v) {
       for (int c = 0; c < 4; ++c) {
-        const std::uint32_t idx = (*j)[v * 4 + static_cast<std::size_t>(c)];
+        const std::uint32_t idx = joints[v * 4 + static_cast<std::size_t>(c)];
         if (idx > 0xffffu) {
           return fail(ErrorCode::bad_value, where + " JOINTS_0", detail::format("joint index {} > 65535", idx));
         }
@@ -201,7 +244,9 @@ Result<Primitive> load_primitive(const tinygltf::Model& model, const tinygltf::P
       p.weights[v] = sum > 1e-6f ? wv / sum : glm::vec4(1.0f, 0.0f, 0.0f, 0.0f);
     }
   }
-  if (src.indices >= 0) {
+  if (dp != nullptr) {
+    p.indices = dp->indices;
+  } else if (src.indices >= 0) {
     auto idx = read_uints(model, src.indices, 1, where + " indices");
     if (!idx) return std::unexpected(idx.error());
     p.indices = std::move(*idx);
@@ -446,6 +491,7 @@ Result<Avatar> convert(const tinygltf::Model& model, std::string source, const A
   Avatar out;
   out.source = std::move(source);
   for (const std::string& ext : model.extensionsRequired) {
+    if (ext == "KHR_draco_mesh_compression") continue;  // decoded with libdraco (draco_primitive.cpp)
     return fail(ErrorCode::unsupported, out.source, detail::format("requires extension '{}', which is not supported", ext));
   }
   std::vector<int> gltf_to_avatar;
@@ -481,6 +527,8 @@ Result<Avatar> load_bytes(std::span<const std::uint8_t> bytes, std::string_view 
   std::string warn;
   const std::string source(name);
   if (bytes.size() > 0xffffffffu) return fail(ErrorCode::bad_value, source, "file larger than 4 GiB");
+  const std::optional<std::vector<std::uint8_t>> stripped = detail::strip_draco_indices(bytes);
+  if (stripped) bytes = *stripped;
   bool ok = false;
   if (bytes.size() >= 4 && std::memcmp(bytes.data(), "glTF", 4) == 0) {
     ok = loader.LoadBinaryFromMemory(&model, &err, &warn, bytes.data(), static_cast<unsigned int>(bytes.size()), base_dir);

@@ -7,7 +7,14 @@
 #include <iterator>
 #include <string>
 
+#include <algorithm>
+#include <array>
+#include <sstream>
+
+#include <draco/compression/encode.h>
+#include <draco/mesh/triangle_soup_mesh_builder.h>
 #include <gtest/gtest.h>
+#include "gltf.h"  // player/render/src: tinygltf under the render library's private namespace
 #include <glm/gtc/quaternion.hpp>
 
 #include "signcom/render/avatar.h"
@@ -106,11 +113,11 @@ TEST(AvatarLoad, ErrorsNameWhatIsUnsupported) {
   ASSERT_FALSE(base.empty());
   {
     std::string t = base;
-    t.insert(t.find('{') + 1, "\"extensionsRequired\":[\"KHR_draco_mesh_compression\"],");
+    t.insert(t.find('{') + 1, "\"extensionsRequired\":[\"KHR_texture_basisu\"],");
     auto a = load_text(t);
     ASSERT_FALSE(a);
     EXPECT_EQ(a.error().code, ErrorCode::unsupported);
-    EXPECT_NE(a.error().message.find("KHR_draco_mesh_compression"), std::string::npos);
+    EXPECT_NE(a.error().message.find("KHR_texture_basisu"), std::string::npos);
   }
   {
     std::string t = base;
@@ -132,6 +139,96 @@ TEST(AvatarLoad, ErrorsNameWhatIsUnsupported) {
     ASSERT_FALSE(a);
     EXPECT_EQ(a.error().code, ErrorCode::io);
   }
+}
+
+// SimpleSkin re-encoded with KHR_draco_mesh_compression (libdraco encoder, lossless floats): the
+// decoded triangles carry the same positions, joints and weights corner by corner.
+TEST(AvatarLoad, DracoCompressedPrimitiveDecodes) {
+  auto plain = load_avatar(kData + "/gltf/SimpleSkin.gltf");
+  ASSERT_TRUE(plain);
+  const Primitive& ref = plain->meshes[0].primitives[0];
+  tinygltf::TinyGLTF io;
+  tinygltf::Model m;
+  std::string err;
+  std::string warn;
+  ASSERT_TRUE(io.LoadASCIIFromFile(&m, &err, &warn, kData + "/gltf/SimpleSkin.gltf")) << err;
+  const int faces = static_cast<int>(ref.indices.size() / 3);
+  draco::TriangleSoupMeshBuilder b;
+  b.Start(faces);
+  const int pa = b.AddAttribute(draco::GeometryAttribute::POSITION, 3, draco::DT_FLOAT32);
+  const int ja = b.AddAttribute(draco::GeometryAttribute::GENERIC, 4, draco::DT_UINT16);
+  const int wa = b.AddAttribute(draco::GeometryAttribute::GENERIC, 4, draco::DT_FLOAT32);
+  for (int f = 0; f < faces; ++f) {
+    const std::uint32_t* c = &ref.indices[static_cast<std::size_t>(f) * 3];
+    const draco::FaceIndex fi(static_cast<std::uint32_t>(f));
+    b.SetAttributeValuesForFace(pa, fi, &ref.positions[c[0]], &ref.positions[c[1]], &ref.positions[c[2]]);
+    b.SetAttributeValuesForFace(ja, fi, &ref.joints[c[0]], &ref.joints[c[1]], &ref.joints[c[2]]);
+    b.SetAttributeValuesForFace(wa, fi, &ref.weights[c[0]], &ref.weights[c[1]], &ref.weights[c[2]]);
+  }
+  std::unique_ptr<draco::Mesh> mesh = b.Finalize();
+  ASSERT_NE(mesh, nullptr);
+  draco::Encoder enc;
+  draco::EncoderBuffer encoded;
+  ASSERT_TRUE(enc.EncodeMeshToBuffer(*mesh, &encoded).ok());
+  std::vector<unsigned char>& buf = m.buffers[0].data;
+  while (buf.size() % 4 != 0) buf.push_back(0);
+  tinygltf::BufferView bv;
+  bv.buffer = 0;
+  bv.byteOffset = buf.size();
+  bv.byteLength = encoded.size();
+  buf.insert(buf.end(), encoded.data(), encoded.data() + encoded.size());
+  m.bufferViews.push_back(bv);
+  tinygltf::Primitive& prim = m.meshes[0].primitives[0];
+  tinygltf::Value::Object attrs;
+  attrs["POSITION"] = tinygltf::Value(static_cast<int>(mesh->attribute(pa)->unique_id()));
+  attrs["JOINTS_0"] = tinygltf::Value(static_cast<int>(mesh->attribute(ja)->unique_id()));
+  attrs["WEIGHTS_0"] = tinygltf::Value(static_cast<int>(mesh->attribute(wa)->unique_id()));
+  tinygltf::Value::Object ext;
+  ext["bufferView"] = tinygltf::Value(static_cast<int>(m.bufferViews.size() - 1));
+  ext["attributes"] = tinygltf::Value(attrs);
+  prim.extensions["KHR_draco_mesh_compression"] = tinygltf::Value(ext);
+  for (const char* a : {"POSITION", "JOINTS_0", "WEIGHTS_0"}) {
+    m.accessors[static_cast<std::size_t>(prim.attributes[a])].bufferView = -1;
+    m.accessors[static_cast<std::size_t>(prim.attributes[a])].count = mesh->num_points();
+  }
+  m.accessors[static_cast<std::size_t>(prim.indices)].bufferView = -1;
+  m.extensionsUsed.push_back("KHR_draco_mesh_compression");
+  m.extensionsRequired.push_back("KHR_draco_mesh_compression");
+  std::ostringstream glb;
+  ASSERT_TRUE(io.WriteGltfSceneToStream(&m, glb, false, true));
+  const std::string bytes = glb.str();
+  auto a = load_avatar_from_memory(std::span(reinterpret_cast<const std::uint8_t*>(bytes.data()), bytes.size()), "draco");
+  ASSERT_TRUE(a) << a.error().to_string();
+  const Primitive& got = a->meshes[0].primitives[0];
+  ASSERT_EQ(got.indices.size(), ref.indices.size());
+  EXPECT_TRUE(got.skinned);
+  // Draco reorders faces and rotates corners: compare triangles as a sorted list, each rotated so
+  // that its smallest corner comes first (the winding is kept).
+  auto triangles = [](const Primitive& p) {
+    using Corner = std::array<float, 11>;
+    std::vector<std::array<Corner, 3>> out;
+    for (std::size_t f = 0; f + 2 < p.indices.size(); f += 3) {
+      std::array<Corner, 3> t;
+      for (std::size_t c = 0; c < 3; ++c) {
+        const std::uint32_t v = p.indices[f + c];
+        t[c] = {p.positions[v].x, p.positions[v].y, p.positions[v].z, float(p.joints[v].x), float(p.joints[v].y),
+                float(p.joints[v].z), float(p.joints[v].w), p.weights[v].x, p.weights[v].y, p.weights[v].z, p.weights[v].w};
+      }
+      std::rotate(t.begin(), std::min_element(t.begin(), t.end()), t.end());
+      out.push_back(t);
+    }
+    std::sort(out.begin(), out.end());
+    return out;
+  };
+  EXPECT_EQ(triangles(got), triangles(ref));
+  // Damaged Draco bytes: a decode error, not a crash.
+  for (std::size_t i = bv.byteOffset + 5; i < bv.byteOffset + std::min<std::size_t>(bv.byteLength, 40); ++i) buf[i] ^= 0x33;
+  std::ostringstream damaged;
+  ASSERT_TRUE(io.WriteGltfSceneToStream(&m, damaged, false, true));
+  const std::string dbytes = damaged.str();
+  auto bad = load_avatar_from_memory(std::span(reinterpret_cast<const std::uint8_t*>(dbytes.data()), dbytes.size()), "draco");
+  ASSERT_FALSE(bad);
+  EXPECT_EQ(bad.error().code, ErrorCode::decode) << bad.error().to_string();
 }
 
 TEST(AvatarLoad, TruncatedAndDamagedGlbNeverCrash) {
