@@ -5,11 +5,13 @@
 #include <cstdlib>
 #include <filesystem>
 #include <new>
+#include <sstream>
 #include <string>
 
 #include <gtest/gtest.h>
 #include <glm/gtc/quaternion.hpp>
 
+#include "gltf.h"  // player/render/src: tinygltf under the render library's private namespace
 #include "signcom/platform/display.h"
 #include "signcom/render/avatar.h"
 #include "signcom/render/image.h"
@@ -155,6 +157,125 @@ TEST_F(RenderGolden, RobotExpressiveWave) {
   RenderOptions o;
   o.camera.framing = CameraOptions::Framing::full_body;
   expect_golden(render(*a, pose, o), "robot_wave");
+}
+
+// A synthetic glTF with a 300-joint skin (a chain of quads, one joint each) and one mesh with 80
+// morph targets: loads, draws, and only the active target costs.
+std::vector<std::uint8_t> big_rig_glb(int joints, int targets) {
+  namespace tg = tinygltf;
+  tg::Model m;
+  std::vector<float> pos, wts, ibm, deltas;
+  std::vector<std::uint16_t> jts;
+  std::vector<std::uint32_t> idx;
+  for (int j = 0; j < joints; ++j) {
+    const float y = 0.01f * static_cast<float>(j);
+    for (int k = 0; k < 4; ++k) {
+      pos.insert(pos.end(), {k % 2 == 0 ? -0.05f : 0.05f, y + (k < 2 ? 0.0f : 0.009f), 0.0f});
+      jts.insert(jts.end(), {static_cast<std::uint16_t>(j), 0, 0, 0});
+      wts.insert(wts.end(), {1.0f, 0.0f, 0.0f, 0.0f});
+    }
+    const std::uint32_t b = static_cast<std::uint32_t>(j) * 4;
+    idx.insert(idx.end(), {b, b + 1, b + 2, b + 1, b + 3, b + 2});
+    const float inv[16] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, -y, 0, 1};
+    ibm.insert(ibm.end(), inv, inv + 16);
+  }
+  const std::size_t nv = pos.size() / 3;
+  for (int t = 0; t < targets; ++t)
+    for (std::size_t v = 0; v < nv; ++v) deltas.insert(deltas.end(), {t == 70 ? 0.05f : 0.0f, 0.0f, 0.0f});
+  tg::Buffer buffer;
+  auto add_view = [&](const void* data, std::size_t bytes) {
+    while (buffer.data.size() % 4 != 0) buffer.data.push_back(0);
+    tg::BufferView v;
+    v.buffer = 0;
+    v.byteOffset = buffer.data.size();
+    v.byteLength = bytes;
+    const auto* p = static_cast<const unsigned char*>(data);
+    buffer.data.insert(buffer.data.end(), p, p + bytes);
+    m.bufferViews.push_back(v);
+    return static_cast<int>(m.bufferViews.size() - 1);
+  };
+  auto add_accessor = [&](int view, int ctype, int type, std::size_t count, std::size_t offset = 0) {
+    tg::Accessor a;
+    a.bufferView = view;
+    a.byteOffset = offset;
+    a.componentType = ctype;
+    a.type = type;
+    a.count = count;
+    m.accessors.push_back(a);
+    return static_cast<int>(m.accessors.size() - 1);
+  };
+  tg::Primitive prim;
+  prim.mode = TINYGLTF_MODE_TRIANGLES;
+  const int pa = add_accessor(add_view(pos.data(), pos.size() * 4), TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC3, nv);
+  m.accessors[static_cast<std::size_t>(pa)].minValues = {-0.05, 0.0, 0.0};
+  m.accessors[static_cast<std::size_t>(pa)].maxValues = {0.05, 0.01 * joints, 0.0};
+  prim.attributes["POSITION"] = pa;
+  prim.attributes["JOINTS_0"] = add_accessor(add_view(jts.data(), jts.size() * 2), TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT, TINYGLTF_TYPE_VEC4, nv);
+  prim.attributes["WEIGHTS_0"] = add_accessor(add_view(wts.data(), wts.size() * 4), TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC4, nv);
+  prim.indices = add_accessor(add_view(idx.data(), idx.size() * 4), TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT, TINYGLTF_TYPE_SCALAR, idx.size());
+  const int dview = add_view(deltas.data(), deltas.size() * 4);
+  for (int t = 0; t < targets; ++t) {
+    const int acc = add_accessor(dview, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC3, nv, static_cast<std::size_t>(t) * nv * 12);
+    m.accessors[static_cast<std::size_t>(acc)].minValues = {0.0, 0.0, 0.0};
+    m.accessors[static_cast<std::size_t>(acc)].maxValues = {t == 70 ? 0.05 : 0.0, 0.0, 0.0};
+    prim.targets.push_back({{"POSITION", acc}});
+  }
+  tg::Mesh mesh;
+  mesh.name = "Strip";
+  mesh.primitives.push_back(prim);
+  mesh.weights.assign(static_cast<std::size_t>(targets), 0.0);
+  m.meshes.push_back(mesh);
+  tg::Skin skin;
+  skin.inverseBindMatrices = add_accessor(add_view(ibm.data(), ibm.size() * 4), TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_MAT4, static_cast<std::size_t>(joints));
+  for (int j = 0; j < joints; ++j) {
+    tg::Node n;
+    n.name = "J" + std::to_string(j);
+    n.translation = {0.0, j == 0 ? 0.0 : 0.01, 0.0};
+    if (j + 1 < joints) n.children = {j + 1};
+    m.nodes.push_back(n);
+    skin.joints.push_back(j);
+  }
+  m.skins.push_back(skin);
+  tg::Node holder;
+  holder.mesh = 0;
+  holder.skin = 0;
+  m.nodes.push_back(holder);
+  tg::Scene scene;
+  scene.nodes = {0, joints};
+  m.scenes.push_back(scene);
+  m.buffers.push_back(buffer);
+  m.asset.version = "2.0";
+  std::ostringstream out;
+  tg::TinyGLTF io;
+  io.WriteGltfSceneToStream(&m, out, false, true);
+  const std::string s = out.str();
+  return std::vector<std::uint8_t>(s.begin(), s.end());
+}
+
+TEST_F(RenderGolden, SkinOf300JointsAndMeshOf80MorphTargets) {
+  const std::vector<std::uint8_t> glb = big_rig_glb(300, 80);
+  auto a = load_avatar_from_memory(glb, "big rig");
+  ASSERT_TRUE(a) << a.error().to_string();
+  ASSERT_EQ(a->skins[0].joints.size(), 300u);
+  ASSERT_EQ(a->meshes[0].target_count(), 80u);
+  RenderOptions o;
+  o.camera.framing = CameraOptions::Framing::full_body;
+  AvatarPose pose = AvatarPose::rest(*a);
+  const Image rest = render(*a, pose, o);
+  for (int j = 150; j < 300; ++j) pose.locals[static_cast<std::size_t>(a->find_node("J" + std::to_string(j)))].rotation =
+      glm::angleAxis(0.02f, glm::vec3(0, 0, 1));
+  pose.weights[0][70] = 1.0f;
+  FrameStats stats;
+  const Image bent = render(*a, pose, o, &stats);
+  EXPECT_EQ(stats.skinned_joints, 300u);
+  EXPECT_EQ(stats.active_morph_targets, 1u);
+  // The upper half of the strip bends (joint matrices 150..299 reach the shader) and shifts 5 cm
+  // (target 70): many pixels change.
+  std::size_t changed = 0;
+  for (std::size_t i = 0; i < rest.rgba.size(); i += 4) changed += rest.rgba[i] != bent.rgba[i] ? 1 : 0;
+  EXPECT_GT(changed, 500u);
+  (void)write_png(std::filesystem::path(SIGNCOM_BINARY_DIR) / "big_rig_rest.png", rest);
+  (void)write_png(std::filesystem::path(SIGNCOM_BINARY_DIR) / "big_rig_bent.png", bent);
 }
 
 TEST_F(RenderGolden, FrameLoopAllocatesNothingAfterWarmUp) {
