@@ -16,5 +16,6 @@ int cmd_query(const Argv& args);
 int cmd_verify(const Argv& args);
 int cmd_export(const Argv& args);
 int cmd_synth(const Argv& args);
+int cmd_face_eval(const Argv& args);
 
 }  // namespace signcom::tool

@@ -23,6 +23,7 @@ constexpr Command kCommands[] = {
     {"verify", signcom::tool::cmd_verify, "verify PACK [--manifest corpus.toml] [--json]"},
     {"export", signcom::tool::cmd_export, "export PACK (--motion ID | --gloss G[#k]) -o out.bvh"},
     {"inspect", signcom::tool::cmd_inspect, "inspect FILE.{bvh,c3d,eaf} [--json]"},
+    {"face-eval", signcom::tool::cmd_face_eval, "face-eval PACK [--manifest corpus.toml] [--json] [--trace OUT.csv] [--sweep M1,M2,...]"},
     {"synth", signcom::tool::cmd_synth, "synth corpus OUTDIR [--seed N] | synth avatar OUT.glb"},
 };
 

@@ -113,7 +113,7 @@ TEST(FaceTrain, SampleCorpusSparseGpAgainstTheBaselines) {
   EXPECT_EQ(rep->training_take, "face_training");
   EXPECT_EQ(rep->held_out_takes.size(), 3u);
   const MethodScore *sparse = rep->find("sparse_gp"), *exact = rep->find("exact_gp"), *rbf = rep->find("rbf");
-  EXPECT_LE(sparse->basis, 100u);
+  EXPECT_LE(sparse->basis, 200u);
   EXPECT_LE(sparse->rmse, 1.10 * exact->rmse);
   EXPECT_LE(sparse->take_rmse, 1.10 * exact->take_rmse);
   EXPECT_LT(sparse->rmse, rbf->rmse);

@@ -18,7 +18,7 @@ namespace signcom::facetrain {
 
 struct FaceTrainOptions {
   std::string training_take;      // empty: "face_training", else the first take with weights
-  std::size_t max_basis = 100;    // M (default measured: docs/face.md, RMSE against M)
+  std::size_t max_basis = 200;    // M (default measured: docs/face.md, RMSE against M)
   std::size_t passes = 1;         // online passes over the training frames (shuffled order)
   double novelty_tolerance = 1e-6;
   // Held-out frames of the training take: 1-second blocks (100 frames at 100 Hz), every
@@ -31,8 +31,8 @@ struct FaceTrainOptions {
   GpHyper hyper{0.0, 0.0, 0.0, 0.0};      // length_scale > 0: use these instead of the search
   face::ConditioningParams conditioning;  // swap_neighbours = 0 turns the swap fix off
   // Whether the hyperparameter search may add the linear kernel part (c > 0); false: SE only
-  // (the default, measured: on the sample corpus the linear part raises the held-out-take RMSE
-  // from 0.103 to 0.117; docs/face.md).
+  // (the default, measured on the first sample corpus: the linear part raised the held-out-take
+  // RMSE from 0.103 to 0.117; docs/face.md).
   bool linear_kernel = false;
   std::uint64_t seed = 1;                 // order of the online pass
 };
