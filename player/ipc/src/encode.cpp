@@ -12,7 +12,7 @@
 namespace signcom::ipc {
 namespace {
 
-using json = nlohmann::json;
+using json = nlohmann::ordered_json;  // members in the order written
 
 void append_int(std::string& out, std::int64_t v) {
   char buf[24];

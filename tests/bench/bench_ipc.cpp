@@ -1,0 +1,147 @@
+// The recognizer socket's costs: parsing a say line, parse + dispatch + reply, encoding an event, and
+// the round trip over a real Unix socket to a server polled by its own thread (as the frame thread
+// would, but without a frame period, so the figure is the socket layer's own latency).
+//   build/<dir>/tests/bench/bench_ipc
+
+#include <benchmark/benchmark.h>
+
+#include <sys/socket.h>
+#include <sys/un.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <cstdlib>
+#include <memory>
+#include <string>
+#include <thread>
+
+#include "signcom/ipc/server.h"
+#include "signcom/platform/clock.h"
+
+namespace {
+
+using namespace signcom;
+using namespace signcom::ipc;
+
+const std::string kSayLine =
+    R"({"command":"say","request_id":12,"glosses":["MOI",{"gloss":"DEMANDER","speed":1.2},"AMI"],"priority":"queue"})";
+
+// Plans three fixed signs: the dispatcher's own cost is not what is measured.
+class FixedPlanner final : public Dispatcher {
+ public:
+  Result<PlanSummary> say(const SayRequest& r) override {
+    PlanSummary p;
+    p.utterance = ++next_;
+    for (const auto& item : r.glosses) p.signs.push_back({item.gloss, false, 3, 100, 164, 0, 640'000'000});
+    p.expected_duration_ns = 640'000'000 * static_cast<std::int64_t>(r.glosses.size());
+    p.planned_ns = platform::monotonic_ns();
+    return p;
+  }
+  Result<PlanSummary> replace(UtteranceId, const SayRequest& r) override { return say(r); }
+  Result<std::vector<UtteranceId>> cancel(std::optional<UtteranceId>) override { return std::vector<UtteranceId>{}; }
+  Result<std::vector<GlossCount>> list_glosses() override { return std::vector<GlossCount>{}; }
+  Result<PropertyValue> get_property(Property) override { return PropertyValue(1.0); }
+  Result<void> set_property(Property, const PropertyValue&) override { return {}; }
+
+ private:
+  UtteranceId next_ = 0;
+};
+
+void BM_ParseSayLine(benchmark::State& state) {
+  for (auto _ : state) {
+    auto r = parse_request(kSayLine);
+    benchmark::DoNotOptimize(r);
+  }
+}
+BENCHMARK(BM_ParseSayLine);
+
+// What the server does for one say line: parse, dispatch, reply and accepted-event encoding.
+void BM_ParseDispatchSay(benchmark::State& state) {
+  FixedPlanner planner;
+  std::string out;
+  out.reserve(8192);
+  for (auto _ : state) {
+    out.clear();
+    auto r = parse_request(kSayLine);
+    auto& say = std::get<SayCommand>(r->command).say;
+    auto plan = planner.say(say);
+    append_success_reply(out, r->request_id, plan_json(*plan));
+    append_accepted_event(out, *plan, say.received_ns, r->request_id);
+    benchmark::DoNotOptimize(out.data());
+  }
+}
+BENCHMARK(BM_ParseDispatchSay);
+
+void BM_EncodeSignStartEvent(benchmark::State& state) {
+  std::string out;
+  out.reserve(512);
+  Event e;
+  e.kind = EventKind::sign_start;
+  e.utterance = 42;
+  e.sign_index = 1;
+  e.gloss = "DEMANDER";
+  e.received_ns = 1'000'000'000;
+  e.planned_ns = 1'000'200'000;
+  e.shown_ns = 1'016'000'000;
+  for (auto _ : state) {
+    out.clear();
+    append_event(out, e);
+    benchmark::DoNotOptimize(out.data());
+  }
+}
+BENCHMARK(BM_EncodeSignStartEvent);
+
+// A server on its own thread (poll with a 1 ms timeout, like a frame loop that wakes on input), one
+// blocking client: write a line, read until `lines` newlines came back.
+void round_trip(benchmark::State& state, const std::string& line, int lines) {
+  FixedPlanner planner;
+  ServerConfig config;
+  char dir_template[] = "/tmp/signcom-bench-ipc-XXXXXX";
+  const std::string dir = mkdtemp(dir_template);
+  config.socket_path = dir + "/bench.sock";
+  config.use_socket_activation = false;
+  auto server = Server::open(config, planner);
+  if (!server) {
+    state.SkipWithError(server.error().to_string().c_str());
+    return;
+  }
+  std::atomic<bool> stop{false};
+  std::thread loop([&] {
+    while (!stop.load(std::memory_order_relaxed)) (*server)->poll(1);
+  });
+  const int fd = socket(AF_UNIX, SOCK_STREAM, 0);
+  sockaddr_un addr{};
+  addr.sun_family = AF_UNIX;
+  config.socket_path.copy(addr.sun_path, sizeof addr.sun_path - 1);
+  if (connect(fd, reinterpret_cast<const sockaddr*>(&addr), sizeof addr) != 0) {
+    state.SkipWithError("connect failed");
+  } else {
+    const std::string wire = line + "\n";
+    char buf[65536];
+    for (auto _ : state) {
+      if (send(fd, wire.data(), wire.size(), MSG_NOSIGNAL) != static_cast<ssize_t>(wire.size())) break;
+      int seen = 0;
+      while (seen < lines) {
+        const ssize_t n = recv(fd, buf, sizeof buf, 0);
+        if (n <= 0) break;
+        for (ssize_t i = 0; i < n; ++i) seen += buf[i] == '\n';
+      }
+    }
+  }
+  close(fd);
+  stop = true;
+  loop.join();
+  server->reset();
+  rmdir(dir.c_str());
+}
+
+void BM_SocketRoundTripPing(benchmark::State& state) {
+  round_trip(state, R"({"command":"ping","request_id":1})", 1);
+}
+BENCHMARK(BM_SocketRoundTripPing)->UseRealTime();
+
+// Reply and accepted event: two lines back.
+void BM_SocketRoundTripSay(benchmark::State& state) { round_trip(state, kSayLine, 2); }
+BENCHMARK(BM_SocketRoundTripSay)->UseRealTime();
+
+}  // namespace
