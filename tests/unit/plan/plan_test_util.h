@@ -15,13 +15,18 @@
 
 #include "signcom/pack/pack_reader.h"
 
+#ifndef SIGNCOM_SAMPLE_PACK_NAME
+#define SIGNCOM_SAMPLE_PACK_NAME "plan_sample.scpk"
+#endif
+
 namespace signcom::test {
 
-// Packs assets/corpus into the build tree once per process; empty path when the corpus is missing.
+// Packs assets/corpus into the build tree once per process (one file name per test binary, so that
+// binaries running side by side do not write the same file); empty path when the corpus is missing.
 inline std::filesystem::path sample_pack_path() {
   static const std::filesystem::path path = [] {
     const std::filesystem::path src(SIGNCOM_SOURCE_DIR);
-    const std::filesystem::path out = std::filesystem::path(SIGNCOM_BINARY_DIR) / "plan_sample.scpk";
+    const std::filesystem::path out = std::filesystem::path(SIGNCOM_BINARY_DIR) / SIGNCOM_SAMPLE_PACK_NAME;
     if (!std::filesystem::exists(src / "assets/corpus/corpus.toml")) return std::filesystem::path();
     const std::string cmd = std::string("\"") + SIGNCOM_DBTOOL + "\" pack \"" + (src / "assets/corpus/corpus.toml").string() +
                             "\" -o \"" + out.string() + "\" > /dev/null";

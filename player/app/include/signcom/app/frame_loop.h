@@ -1,0 +1,85 @@
+#pragma once
+// The frame loop: per frame, evaluate the timeline (sample, blend, IK), hand the result to the
+// FrameSink, pace. Frames run at 1/fps steps of timeline time, either paced by CLOCK_MONOTONIC
+// (realtime) or as fast as possible on a simulated clock; with a simulated clock the loop waits,
+// after each frame, until the streamer has handled the prefetch requests that frame issued (the
+// streamer's share of a real frame period), so that prefetch works as it would in real time.
+// Before the first frame, preroll() evaluates t = 0 once (sizing the timeline's buffers) and waits
+// for the streamer to be idle. No allocation in step() after the first frame (issue 4).
+
+#include <cstdint>
+#include <functional>
+#include <vector>
+
+#include "signcom/anim/timeline.h"
+#include "signcom/app/frame_sink.h"
+#include "signcom/core/error.h"
+#include "signcom/stream/streamer.h"
+
+namespace signcom::app {
+
+struct FrameLoopConfig {
+  double fps = 60.0;
+  double duration = 1.0;  // seconds of timeline time; frames = floor(duration x fps) + 1
+  bool realtime = false;
+};
+
+struct LoopStats {
+  std::uint64_t frames = 0;
+  std::uint64_t underruns = 0;         // controller samples that found data missing (Timeline)
+  std::uint64_t stream_underruns = 0;  // streamer sample calls that found a fragment not decoded
+  std::uint64_t damaged = 0;           // fragments the streamer found damaged
+  std::uint64_t late_frames = 0;       // realtime: frames that ended after their deadline
+  double anim_us_p50 = 0.0;            // Timeline::evaluate per frame, microseconds
+  double anim_us_p99 = 0.0;
+  double anim_us_max = 0.0;
+  std::uint64_t commands = 0;          // utterances taken from the CommandSource
+};
+
+// Turns a command into the timeline that replaces the current one (allocates: called only when a
+// command arrives).
+using Replanner = std::function<Result<anim::Timeline>(const Command&)>;
+
+class FrameLoop {
+ public:
+  // `timeline`, `sink` and `streamer` (may be null: the timeline's source is then whatever it was
+  // given) must outlive the loop.
+  FrameLoop(anim::Timeline& timeline, FrameSink& sink, stream::Streamer* streamer, FrameLoopConfig config);
+
+  // Incoming utterances: polled once per frame; a new timeline replaces the current one from the
+  // next frame, its time 0 at that frame.
+  void set_commands(CommandSource* source, Replanner replan);
+
+  // Evaluates t = 0 once and waits (at most `timeout_ms`) for the streamer to be idle.
+  void preroll(int timeout_ms = 5000);
+  // One frame; false once the duration is over.
+  bool step();
+  // preroll() then step() until done; returns the statistics.
+  LoopStats run();
+  LoopStats stats();
+
+  std::uint64_t frame() const { return frame_; }
+  std::uint64_t frame_count() const { return frame_total_; }
+
+ private:
+  anim::Timeline* timeline_;
+  FrameSink& sink_;
+  stream::Streamer* streamer_;
+  FrameLoopConfig config_;
+  CommandSource* commands_ = nullptr;
+  Replanner replan_;
+  std::optional<anim::Timeline> replaced_;  // owns a timeline made from a command
+  Command command_;
+  double time_origin_ = 0.0;
+  std::uint64_t frame_ = 0, frame_total_ = 0, command_count_ = 0, late_ = 0;
+  std::int64_t start_ns_ = 0;
+  std::uint64_t preroll_underruns_ = 0;
+  std::vector<glm::quat> rot_;
+  std::vector<glm::vec3> trans_;
+  std::vector<glm::vec3> markers_;
+  std::vector<std::uint8_t> valid_;
+  std::vector<float> anim_us_;
+  std::vector<float> sorted_;
+};
+
+}  // namespace signcom::app

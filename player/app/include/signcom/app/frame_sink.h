@@ -1,0 +1,60 @@
+#pragma once
+// The seams of the frame loop toward the outside: where each frame's pose goes (FrameSink: the
+// renderer plugs in here) and where new utterances come from (CommandSource: the socket server
+// plugs in here). Both are called on the frame thread only.
+
+#include <cstdint>
+#include <span>
+
+#include <glm/gtc/quaternion.hpp>
+#include <glm/vec3.hpp>
+
+#include "signcom/plan/planner.h"
+#include "signcom/plan/utterance.h"
+
+namespace signcom::app {
+
+// One frame's output: the composed local pose, face markers and eyelid closure. Views into the
+// loop's buffers, valid during present() only.
+struct FrameOutput {
+  std::uint64_t index = 0;
+  double time = 0.0;  // seconds on the timeline
+  std::span<const glm::quat> rotations;
+  std::span<const glm::vec3> translations;
+  std::span<const glm::vec3> markers;
+  std::span<const std::uint8_t> marker_valid;
+  float blink = 0.0f;
+};
+
+class FrameSink {
+ public:
+  virtual ~FrameSink() = default;
+  // Shows the frame (face model, skinning, draw, swap for a renderer). Must not allocate after its
+  // first call and should return within the frame period.
+  virtual void present(const FrameOutput& frame) = 0;
+};
+
+// --display none: motion only.
+class NullSink final : public FrameSink {
+ public:
+  void present(const FrameOutput&) override { ++frames_; }
+  std::uint64_t frames() const { return frames_; }
+
+ private:
+  std::uint64_t frames_ = 0;
+};
+
+// A new utterance to say, as the socket's `say` delivers it.
+struct Command {
+  plan::Utterance utterance;
+  plan::PlanOptions options;
+};
+
+class CommandSource {
+ public:
+  virtual ~CommandSource() = default;
+  // Non-blocking: true and `out` filled when a command arrived since the last call.
+  virtual bool poll(Command& out) = 0;
+};
+
+}  // namespace signcom::app

@@ -1,0 +1,125 @@
+#include "signcom/app/frame_loop.h"
+
+#include <time.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+namespace signcom::app {
+namespace {
+
+std::int64_t monotonic_ns() {
+  timespec ts{};
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return static_cast<std::int64_t>(ts.tv_sec) * 1000000000 + ts.tv_nsec;
+}
+
+void sleep_until_ns(std::int64_t ns) {
+  timespec ts{};
+  ts.tv_sec = static_cast<time_t>(ns / 1000000000);
+  ts.tv_nsec = static_cast<long>(ns % 1000000000);
+  while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) != 0) {
+  }
+}
+
+double percentile(std::vector<float>& v, double q) {
+  if (v.empty()) return 0.0;
+  const auto k = static_cast<std::size_t>(std::min<double>(static_cast<double>(v.size() - 1), std::floor(q * static_cast<double>(v.size() - 1) + 0.5)));
+  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(k), v.end());
+  return static_cast<double>(v[k]);
+}
+
+}  // namespace
+
+FrameLoop::FrameLoop(anim::Timeline& timeline, FrameSink& sink, stream::Streamer* streamer, FrameLoopConfig config)
+    : timeline_(&timeline), sink_(sink), streamer_(streamer), config_(config) {
+  const std::size_t n = timeline.skeleton().joint_count();
+  rot_.resize(n);
+  trans_.resize(n);
+  markers_.resize(timeline.options().marker_count);
+  valid_.resize(timeline.options().marker_count);
+  frame_total_ = static_cast<std::uint64_t>(std::floor(std::max(0.0, config_.duration) * config_.fps)) + 1;
+  anim_us_.reserve(frame_total_);
+  sorted_.reserve(frame_total_);
+}
+
+void FrameLoop::set_commands(CommandSource* source, Replanner replan) {
+  commands_ = source;
+  replan_ = std::move(replan);
+}
+
+void FrameLoop::preroll(int timeout_ms) {
+  timeline_->prepare();
+  timeline_->evaluate(0.0, anim::PoseView{rot_, trans_}, anim::MarkerView{markers_, valid_});
+  if (streamer_) streamer_->wait_idle(std::chrono::milliseconds(timeout_ms));
+  preroll_underruns_ = timeline_->underrun_count();
+  start_ns_ = monotonic_ns();
+}
+
+bool FrameLoop::step() {
+  if (frame_ >= frame_total_) return false;
+  const double t_abs = static_cast<double>(frame_) / config_.fps;
+  if (commands_ && commands_->poll(command_)) {
+    if (auto tl = replan_(command_)) {
+      tl->set_source(timeline_->source());
+      replaced_.emplace(std::move(*tl));
+      timeline_ = &*replaced_;
+      time_origin_ = t_abs;
+      ++command_count_;
+    }
+  }
+  if (streamer_) streamer_->begin_frame();
+  const auto a = std::chrono::steady_clock::now();
+  const anim::FrameInfo info =
+      timeline_->evaluate(t_abs - time_origin_, anim::PoseView{rot_, trans_}, anim::MarkerView{markers_, valid_});
+  const auto b = std::chrono::steady_clock::now();
+  if (anim_us_.size() < anim_us_.capacity())
+    anim_us_.push_back(std::chrono::duration<float, std::micro>(b - a).count());
+  FrameOutput out;
+  out.index = frame_;
+  out.time = t_abs - time_origin_;
+  out.rotations = rot_;
+  out.translations = trans_;
+  out.markers = markers_;
+  out.marker_valid = valid_;
+  out.blink = info.blink;
+  sink_.present(out);
+  ++frame_;
+  if (config_.realtime) {
+    const auto deadline = start_ns_ + static_cast<std::int64_t>(static_cast<double>(frame_) / config_.fps * 1e9);
+    if (monotonic_ns() > deadline) ++late_;
+    sleep_until_ns(deadline);
+  } else if (streamer_) {
+    // Simulated clock: the streamer gets the time it would have had during a real frame period.
+    streamer_->wait_idle(std::chrono::milliseconds(1000));
+  }
+  return frame_ < frame_total_;
+}
+
+LoopStats FrameLoop::run() {
+  preroll();
+  while (step()) {
+  }
+  return stats();
+}
+
+LoopStats FrameLoop::stats() {
+  LoopStats s;
+  s.frames = frame_;
+  s.underruns = timeline_->underrun_count() - (replaced_ ? 0 : preroll_underruns_);
+  if (streamer_) {
+    const stream::StreamStats st = streamer_->stats();
+    s.stream_underruns = st.underruns;
+    s.damaged = st.damaged;
+  }
+  s.late_frames = late_;
+  s.commands = command_count_;
+  sorted_.assign(anim_us_.begin(), anim_us_.end());
+  s.anim_us_p50 = percentile(sorted_, 0.5);
+  s.anim_us_p99 = percentile(sorted_, 0.99);
+  s.anim_us_max = sorted_.empty() ? 0.0 : static_cast<double>(*std::max_element(sorted_.begin(), sorted_.end()));
+  return s;
+}
+
+}  // namespace signcom::app

@@ -1,0 +1,77 @@
+#include "signcom/app/options.h"
+
+#include <charconv>
+#include <cmath>
+
+namespace signcom::app {
+namespace {
+
+std::optional<double> number(std::string_view s) {
+  double v = 0.0;
+  const auto r = std::from_chars(s.data(), s.data() + s.size(), v);
+  if (r.ec != std::errc() || r.ptr != s.data() + s.size() || !std::isfinite(v)) return std::nullopt;
+  return v;
+}
+
+}  // namespace
+
+std::string_view usage() {
+  return "usage: signcom-player --pack P (--say \"G1 G2 ...\" | --script FILE) [--display none] [--fps N]\n"
+         "                      [--duration S] [--stats-json FILE] [--plan-json FILE] [--fingerspell]\n"
+         "                      [--realtime]\n";
+}
+
+Result<PlayerOptions> parse_options(std::span<const std::string_view> args) {
+  PlayerOptions o;
+  for (std::size_t i = 0; i < args.size(); ++i) {
+    const std::string_view a = args[i];
+    auto value = [&]() -> Result<std::string_view> {
+      if (i + 1 >= args.size()) return fail(ErrorCode::bad_value, std::string(a), "expected a value after " + std::string(a));
+      return args[++i];
+    };
+    auto positive = [&](double max) -> Result<double> {
+      auto v = value();
+      if (!v) return std::unexpected(v.error());
+      const auto n = number(*v);
+      if (!n || !(*n > 0.0) || *n > max)
+        return fail(ErrorCode::bad_value, std::string(a),
+                    "found '" + std::string(*v) + "', expected a number in (0, " + std::to_string(static_cast<int>(max)) + "]");
+      return *n;
+    };
+    if (a == "--help" || a == "-h") {
+      o.help = true;
+      return o;
+    } else if (a == "--fingerspell") {
+      o.fingerspell = true;
+    } else if (a == "--realtime") {
+      o.realtime = true;
+    } else if (a == "--fps") {
+      auto v = positive(1000.0);
+      if (!v) return std::unexpected(v.error());
+      o.fps = *v;
+    } else if (a == "--duration") {
+      auto v = positive(86400.0);
+      if (!v) return std::unexpected(v.error());
+      o.duration = *v;
+    } else if (a == "--pack" || a == "--say" || a == "--script" || a == "--display" || a == "--stats-json" ||
+               a == "--plan-json") {
+      auto v = value();
+      if (!v) return std::unexpected(v.error());
+      const std::string s(*v);
+      if (a == "--pack") o.pack = s;
+      else if (a == "--say") o.say = s;
+      else if (a == "--script") o.script = s;
+      else if (a == "--display") o.display = s;
+      else if (a == "--stats-json") o.stats_json = s;
+      else o.plan_json = s;
+    } else {
+      return fail(ErrorCode::bad_value, std::string(a), "unknown option '" + std::string(a) + "'");
+    }
+  }
+  if (o.pack.empty()) return fail(ErrorCode::bad_value, "--pack", "expected --pack P");
+  if (o.say.has_value() == o.script.has_value())
+    return fail(ErrorCode::bad_value, o.say ? "--script" : "--say", "expected exactly one of --say and --script");
+  return o;
+}
+
+}  // namespace signcom::app

@@ -1,0 +1,155 @@
+#include "signcom/app/player.h"
+
+#include <cstdio>
+#include <fstream>
+#include <ostream>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+#include "signcom/anim/script.h"
+#include "signcom/plan/plan_json.h"
+
+namespace signcom::app {
+namespace {
+
+Result<std::string> read_text(const std::string& path) {
+  std::ifstream f(path, std::ios::binary);
+  if (!f) return fail(ErrorCode::io, path, "cannot open the file for reading");
+  std::ostringstream s;
+  s << f.rdbuf();
+  return s.str();
+}
+
+Result<void> write_text(const std::string& path, const std::string& text) {
+  std::ofstream f(path, std::ios::binary | std::ios::trunc);
+  if (!f) return fail(ErrorCode::io, path, "cannot open the file for writing");
+  f << text << '\n';
+  if (!f) return fail(ErrorCode::io, path, "write failed");
+  return {};
+}
+
+}  // namespace
+
+std::uint64_t resident_bytes_max() {
+  std::ifstream f("/proc/self/status");
+  std::string line;
+  while (std::getline(f, line)) {
+    if (line.rfind("VmHWM:", 0) == 0) {
+      std::istringstream s(line.substr(6));
+      std::uint64_t kb = 0;
+      s >> kb;
+      return kb * 1024;
+    }
+  }
+  return 0;
+}
+
+Result<Session> open_session(const PlayerOptions& options, std::ostream& log) {
+  if (options.display != "none")
+    return fail(ErrorCode::unsupported, "--display", "display " + options.display + " not built yet");
+  Session s;
+  auto pack = pack::PackReader::open(options.pack);
+  if (!pack) return std::unexpected(pack.error());
+  s.pack = std::make_unique<pack::PackReader>(std::move(*pack));
+  auto planner = plan::Planner::create(*s.pack);
+  if (!planner) return std::unexpected(planner.error());
+  s.planner = std::make_unique<plan::Planner>(std::move(*planner));
+  for (const std::string& w : s.planner->warnings()) log << "signcom-player: warning: " << w << '\n';
+
+  if (options.say) {
+    auto u = plan::parse_utterance(*options.say, "--say");
+    if (!u) return std::unexpected(u.error());
+    plan::PlanOptions po;
+    po.fingerspell = options.fingerspell;
+    auto p = s.planner->plan(*u, po);
+    if (!p) return std::unexpected(p.error());
+    for (const std::string& w : p->fingerspelled) log << "signcom-player: fingerspelling '" << w << "'\n";
+    auto tl = s.planner->build_timeline(*p);
+    if (!tl) return std::unexpected(tl.error());
+    s.timeline = std::make_unique<anim::Timeline>(std::move(*tl));
+    s.duration = p->duration + 0.5;
+    s.plan = std::move(*p);
+  } else {
+    auto text = read_text(*options.script);
+    if (!text) return std::unexpected(text.error());
+    anim::ScriptOptions so;
+    so.name = *options.script;
+    so.lookup = anim::index_lookup(s.planner->index(), s.pack->sequences().empty() ? 100.0 : s.pack->sequences()[0].rate);
+    so.timeline = s.planner->timeline_options();
+    auto tl = anim::parse_script(*text, s.pack->skeleton(), so);
+    if (!tl) return std::unexpected(tl.error());
+    s.timeline = std::make_unique<anim::Timeline>(std::move(*tl));
+    s.duration = s.timeline->end_time() + 0.5;
+  }
+  if (options.duration) s.duration = *options.duration;
+
+  stream::StreamerConfig sc;
+  auto damaged = s.damaged_events;
+  sc.on_event = [damaged](const stream::StreamEvent& e) {
+    // Damaged fragments are reported on the streaming thread (it may allocate); underruns come on
+    // the frame thread and are only counted (stats).
+    if (e.kind == stream::StreamEventKind::damaged) {
+      damaged->fetch_add(1, std::memory_order_relaxed);
+      std::fprintf(stderr, "signcom-player: damaged fragment: %s (holding the last pose)\n",
+                   e.error ? e.error->to_string().c_str() : "unknown");
+    }
+  };
+  auto streamer = stream::Streamer::create(*s.pack, std::move(sc));
+  if (!streamer) return std::unexpected(streamer.error());
+  s.streamer = std::move(*streamer);
+  s.timeline->set_source(s.streamer.get());
+  return s;
+}
+
+std::string stats_to_json(const LoopStats& st, const PlayerOptions& options, double duration) {
+  const nlohmann::json j = {{"frames", st.frames},
+                            {"underruns", st.underruns},
+                            {"stream_underruns", st.stream_underruns},
+                            {"damaged", st.damaged},
+                            {"late_frames", st.late_frames},
+                            {"anim_us_p50", st.anim_us_p50},
+                            {"anim_us_p99", st.anim_us_p99},
+                            {"anim_us_max", st.anim_us_max},
+                            {"resident_bytes_max", resident_bytes_max()},
+                            {"fps", options.fps},
+                            {"duration_s", duration},
+                            {"realtime", options.realtime},
+                            {"display", options.display}};
+  return j.dump(2);
+}
+
+int run_player(const PlayerOptions& options, std::ostream& out, std::ostream& err) {
+  auto session = open_session(options, err);
+  if (!session) {
+    err << "signcom-player: " << session.error().to_string() << '\n';
+    return 1;
+  }
+  Session& s = *session;
+  if (!options.plan_json.empty()) {
+    const std::string text = s.plan ? plan::plan_to_json(*s.plan, *s.planner)
+                                    : std::string("{\"script\": true, \"signs\": []}");
+    if (auto w = write_text(options.plan_json, text); !w) {
+      err << "signcom-player: " << w.error().to_string() << '\n';
+      return 1;
+    }
+  }
+  NullSink sink;
+  FrameLoopConfig fc;
+  fc.fps = options.fps;
+  fc.duration = s.duration;
+  fc.realtime = options.realtime;
+  FrameLoop loop(*s.timeline, sink, s.streamer.get(), fc);
+  const LoopStats st = loop.run();
+  out << "signcom-player: " << st.frames << " frames, " << st.underruns << " underruns, anim p50 " << st.anim_us_p50
+      << " us, p99 " << st.anim_us_p99 << " us\n";
+  if (!options.stats_json.empty()) {
+    if (auto w = write_text(options.stats_json, stats_to_json(st, options, s.duration)); !w) {
+      err << "signcom-player: " << w.error().to_string() << '\n';
+      return 1;
+    }
+  }
+  return 0;
+}
+
+}  // namespace signcom::app
