@@ -39,6 +39,9 @@ function(signcom_test)
     SIGNCOM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     SIGNCOM_BINARY_DIR="${PROJECT_BINARY_DIR}")
   signcom_warnings(${T_NAME})
+  # Tests that count allocations replace operator new/delete next to their callers; g++ 12 then
+  # pairs the malloc inside with the replaced delete and warns, wrongly (the pair is consistent).
+  target_compile_options(${T_NAME} PRIVATE -Wno-mismatched-new-delete)
   if(NOT T_TIMEOUT)
     set(T_TIMEOUT 300)
   endif()
