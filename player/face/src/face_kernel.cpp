@@ -36,6 +36,36 @@ inline float exp_nonpositive(float v) {
   return p * scale;
 }
 
+// The kernel sum over padded arrays. On x86-64 GCC builds an AVX2+FMA clone next to the baseline
+// (SSE2) one and picks at load time (ifunc); elsewhere one build at the target's width.
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+#define SIGNCOM_FACE_CLONES __attribute__((target_clones("arch=x86-64-v3", "default")))
+#else
+#define SIGNCOM_FACE_CLONES
+#endif
+
+SIGNCOM_FACE_CLONES
+void kernel_sum(const float* __restrict x, std::size_t d, const float* __restrict bt, std::size_t mp,
+                const float* __restrict al, std::size_t kp, float c, float sv, float* __restrict dist,
+                float* __restrict acc) {
+  for (std::size_t i = 0; i < mp; ++i) dist[i] = 0.0f;
+  for (std::size_t j = 0; j < d; ++j) {
+    const float xj = x[j];
+    const float* __restrict row = bt + j * mp;
+    for (std::size_t i = 0; i < mp; ++i) {
+      const float e = row[i] - xj;
+      dist[i] += e * e;
+    }
+  }
+  for (std::size_t i = 0; i < mp; ++i) dist[i] = sv * exp_nonpositive(c * dist[i]);
+  for (std::size_t q = 0; q < kp; ++q) acc[q] = 0.0f;
+  for (std::size_t i = 0; i < mp; ++i) {
+    const float ki = dist[i];
+    const float* __restrict arow = al + i * kp;
+    for (std::size_t q = 0; q < kp; ++q) acc[q] += ki * arow[q];
+  }
+}
+
 }  // namespace
 
 GpBasis::GpBasis(std::span<const float> basis, std::span<const float> alpha, std::size_t m, std::size_t d,
@@ -54,28 +84,9 @@ GpBasis::GpBasis(std::span<const float> basis, std::span<const float> alpha, std
 
 void GpBasis::predict(std::span<const float> x, std::span<float> scratch, std::span<float> out) const {
   assert(x.size() == d_ && scratch.size() >= mp_ + kp_ && out.size() >= k_);
-  const std::size_t mp = mp_, kp = kp_;
-  float* __restrict dist = scratch.data();
-  float* __restrict acc = scratch.data() + mp;
-  const float* __restrict bt = basis_t_.data();
-  const float* __restrict al = alpha_.data();
-  for (std::size_t i = 0; i < mp; ++i) dist[i] = 0.0f;
-  for (std::size_t j = 0; j < d_; ++j) {
-    const float xj = x[j];
-    const float* __restrict row = bt + j * mp;
-    for (std::size_t i = 0; i < mp; ++i) {
-      const float e = row[i] - xj;
-      dist[i] += e * e;
-    }
-  }
-  const float c = neg_half_inv_l2_, sv = signal_variance_;
-  for (std::size_t i = 0; i < mp; ++i) dist[i] = sv * exp_nonpositive(c * dist[i]);
-  for (std::size_t q = 0; q < kp; ++q) acc[q] = 0.0f;
-  for (std::size_t i = 0; i < mp; ++i) {
-    const float ki = dist[i];
-    const float* __restrict arow = al + i * kp;
-    for (std::size_t q = 0; q < kp; ++q) acc[q] += ki * arow[q];
-  }
+  float* dist = scratch.data();
+  float* acc = scratch.data() + mp_;
+  kernel_sum(x.data(), d_, basis_t_.data(), mp_, alpha_.data(), kp_, neg_half_inv_l2_, signal_variance_, dist, acc);
   for (std::size_t q = 0; q < k_; ++q) out[q] = acc[q];
 }
 
