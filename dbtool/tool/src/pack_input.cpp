@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "signcom/facetrain/face_train.h"
+
 namespace signcom::tool {
 
 double millimetres_per_unit(std::string_view unit) {
@@ -54,6 +56,12 @@ Result<PreparedPack> prepare_pack(const corpus::Corpus& corpus, const Quantisati
   auto blob = builder.serialise();
   if (!blob) return std::unexpected(blob.error());
   p.input.index_section = std::move(*blob);
+
+  // The face model, trained on the take that holds both markers and blendshape weights (none: the
+  // pack's face section stays empty and the player drives no morph targets from markers).
+  auto face = facetrain::train_face_section(corpus, facetrain::FaceTrainOptions{});
+  if (!face) return std::unexpected(face.error());
+  p.input.face_section = std::move(*face);
 
   // Reserve first: SequenceInput keeps pointers into p.face.
   p.face.reserve(corpus.takes.size());
