@@ -31,3 +31,22 @@ endif()
 signcom_library(NAME platform SOURCES ${_platform_sources}
   PUBLIC_DEPS signcom::core ${_platform_deps})
 target_compile_definitions(signcom_platform PRIVATE ${_platform_defs})
+
+# GPIO and camera backends for latency measurement (owner: latency). One file per backend: gpiod
+# with libgpiod 1.6, else none; v4l2 with libjpeg (MJPEG to luminance), else none. Files and
+# synthetic cameras are always built.
+pkg_check_modules(LIBGPIOD IMPORTED_TARGET GLOBAL libgpiod>=1.6)
+find_package(JPEG)
+if(LIBGPIOD_FOUND)
+  target_sources(signcom_platform PRIVATE src/gpio_gpiod.cpp)
+  target_link_libraries(signcom_platform PRIVATE PkgConfig::LIBGPIOD)
+else()
+  target_sources(signcom_platform PRIVATE src/gpio_none.cpp)
+endif()
+target_sources(signcom_platform PRIVATE src/camera_file.cpp)
+if(JPEG_FOUND)
+  target_sources(signcom_platform PRIVATE src/camera_v4l2.cpp)
+  target_link_libraries(signcom_platform PRIVATE JPEG::JPEG)
+else()
+  target_sources(signcom_platform PRIVATE src/camera_none.cpp)
+endif()

@@ -12,6 +12,7 @@ packages=(
   python3 python3-venv python3-pip
   libegl-dev libgles-dev libegl-mesa0 libgl1-mesa-dri libgbm-dev libdrm-dev libx11-dev xvfb xauth libstb-dev
   socat
+  libgpiod-dev libjpeg62-turbo-dev v4l-utils gpiod
 )
 
 missing=()
