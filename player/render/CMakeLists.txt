@@ -1,15 +1,14 @@
-# signcom::render: glTF avatar loading (tinygltf, compiled here under a private namespace: src/gltf.h), retargeting of corpus poses, the OpenGL ES 3.0
+# signcom::render: glTF avatar loading (tinygltf through signcom::gltf, under a private namespace), retargeting of corpus poses, the OpenGL ES 3.0
 # renderer and frame outputs (PNG, y4m, contact sheets). Built only where EGL/GLES were found
 # (platform/CMakeLists.txt sets SIGNCOM_HAVE_GLES).
 if(NOT SIGNCOM_HAVE_GLES)
   return()
 endif()
-pkg_check_modules(STB REQUIRED IMPORTED_TARGET GLOBAL stb)
 signcom_library(NAME render
-  SOURCES src/tinygltf_impl.cpp src/accessor.cpp src/draco_primitive.cpp src/avatar_load.cpp src/pose.cpp src/retarget.cpp src/shaders.cpp src/renderer.cpp
+  SOURCES src/accessor.cpp src/draco_primitive.cpp src/avatar_load.cpp src/pose.cpp src/retarget.cpp src/shaders.cpp src/renderer.cpp
           src/image_png.cpp src/image_y4m.cpp
   PUBLIC_DEPS signcom::core glm::glm
-  PRIVATE_DEPS PkgConfig::STB draco::draco nlohmann_json::nlohmann_json PNG::PNG PkgConfig::GLESV2)
+  PRIVATE_DEPS signcom::gltf draco::draco nlohmann_json::nlohmann_json PNG::PNG PkgConfig::GLESV2)
 
 # signcom-render-check: renders a glb at a pose or animation time to PNG (tests, the lead's tools).
 add_executable(signcom-render-check tools/render_check.cpp)

@@ -1,5 +1,5 @@
 // `synth avatar`: assembles the sample signer's parts into a skinned, morphing binary glTF 2.0
-// (metres, Y up, facing +Z) with tinygltf (Debian ships its implementation as libtinygltf).
+// (metres, Y up, facing +Z) with tinygltf (signcom::gltf: Debian's header under a private namespace).
 
 #include "signcom/synth/avatar.h"
 
@@ -10,7 +10,7 @@
 #include <sstream>
 #include <string>
 
-#include <tiny_gltf.h>
+#include <signcom/gltf/tiny_gltf.h>
 
 #include <glm/geometric.hpp>
 

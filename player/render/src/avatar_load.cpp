@@ -10,7 +10,7 @@
 
 #include <glm/gtc/matrix_transform.hpp>
 #include <glm/gtc/type_ptr.hpp>
-#include "gltf.h"
+#include <signcom/gltf/tiny_gltf.h>
 
 #include "accessor.h"
 #include "draco_primitive.h"

@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "gltf.h"
+#include <signcom/gltf/tiny_gltf.h>
 
 #include "signcom/core/error.h"
 

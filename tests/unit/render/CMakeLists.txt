@@ -4,11 +4,9 @@ if(NOT TARGET signcom::render)
   return()
 endif()
 signcom_test(NAME test_render_load SOURCES test_render_load.cpp
-  LIBS signcom::render signcom::synth draco::draco PkgConfig::STB)
-target_include_directories(test_render_load PRIVATE ${PROJECT_SOURCE_DIR}/player/render/src)
-signcom_test(NAME test_render_gl SOURCES test_render_gl.cpp LIBS signcom::render signcom::platform signcom::synth)
-target_include_directories(test_render_gl PRIVATE ${PROJECT_SOURCE_DIR}/player/render/src)
-target_link_libraries(test_render_gl PRIVATE PkgConfig::STB)
+  LIBS signcom::render signcom::gltf signcom::synth draco::draco)
+signcom_test(NAME test_render_gl SOURCES test_render_gl.cpp
+  LIBS signcom::render signcom::gltf signcom::platform signcom::synth)
 set_tests_properties(test_render_gl PROPERTIES ENVIRONMENT "LIBGL_ALWAYS_SOFTWARE=1")
 
 set(SIGNCOM_PYTHON ${PROJECT_SOURCE_DIR}/build/pyenv/bin/python)

@@ -11,7 +11,7 @@
 #include <gtest/gtest.h>
 #include <glm/gtc/quaternion.hpp>
 
-#include "gltf.h"  // player/render/src: tinygltf under the render library's private namespace
+#include <signcom/gltf/tiny_gltf.h>  // tinygltf under the project's private namespace (signcom::gltf)
 #include "signcom/platform/display.h"
 #include "signcom/render/avatar.h"
 #include "signcom/render/image.h"

@@ -14,7 +14,7 @@
 #include <draco/compression/encode.h>
 #include <draco/mesh/triangle_soup_mesh_builder.h>
 #include <gtest/gtest.h>
-#include "gltf.h"  // player/render/src: tinygltf under the render library's private namespace
+#include <signcom/gltf/tiny_gltf.h>  // tinygltf under the project's private namespace (signcom::gltf)
 #include <glm/gtc/quaternion.hpp>
 
 #include "signcom/render/avatar.h"

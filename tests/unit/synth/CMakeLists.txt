@@ -2,7 +2,7 @@
 set(SIGNCOM_PYTHON ${PROJECT_SOURCE_DIR}/build/pyenv/bin/python)
 foreach(_t synth_corpus synth_avatar)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/test_${_t}.cpp)
-    signcom_test(NAME test_${_t} SOURCES test_${_t}.cpp LIBS signcom::synth signcom::import)
+    signcom_test(NAME test_${_t} SOURCES test_${_t}.cpp LIBS signcom::synth signcom::import signcom::gltf)
   endif()
 endforeach()
 # Python oracle scripts: each test_<x>.py is run with the test-only virtual environment; its first

@@ -2,7 +2,7 @@
 // the face rig's deformation is nonlinear and its markers lie on the skin, bytes are deterministic.
 
 #include <gtest/gtest.h>
-#include <tiny_gltf.h>
+#include <signcom/gltf/tiny_gltf.h>
 
 #include <algorithm>
 #include <cmath>
