@@ -13,3 +13,19 @@ foreach(_py ${_py_tests})
   add_test(NAME py_${_name} COMMAND ${SIGNCOM_PYTHON} ${_py} ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
   set_tests_properties(py_${_name} PROPERTIES TIMEOUT 300)
 endforeach()
+# The programs that link Draco (through signcom::pack / signcom::packer) and glTF code import no
+# `tinygltf::` symbol: libdraco.so exports a clashing copy of tinygltf under those names.
+if(TARGET signcom-dbtool)
+  set(_gltf_programs $<TARGET_FILE:signcom-dbtool>)
+  foreach(_p signcom-render-check signcom-player)
+    if(TARGET ${_p})
+      list(APPEND _gltf_programs $<TARGET_FILE:${_p}>)
+    endif()
+  endforeach()
+  list(JOIN _gltf_programs "|" _gltf_programs_arg)
+  add_test(NAME NoTinygltfSymbolsImported
+    COMMAND ${CMAKE_COMMAND} -DNM=${CMAKE_NM} "-DPROGRAMS=${_gltf_programs_arg}"
+            -DREQUIRE_DEFINED=$<TARGET_FILE:signcom-dbtool>
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/check_tinygltf_symbols.cmake)
+  set_tests_properties(NoTinygltfSymbolsImported PROPERTIES TIMEOUT 120)
+endif()
