@@ -225,11 +225,11 @@ std::string report_text(const Report& report) {
 
 namespace {
 
-// 1, 2 or 5 times a power of ten, at least `v`.
+// 1, 1.5, 2, 2.5, 3, 4, 5, 6 or 8 times a power of ten, at least `v`: ten ticks stay round numbers.
 double nice_ceiling(double v) {
   if (v <= 0) return 1.0;
   const double p = std::pow(10.0, std::floor(std::log10(v)));
-  for (const double m : {1.0, 2.0, 5.0, 10.0}) {
+  for (const double m : {1.0, 1.5, 2.0, 2.5, 3.0, 4.0, 5.0, 6.0, 8.0, 10.0}) {
     if (m * p >= v) return m * p;
   }
   return 10.0 * p;
@@ -271,12 +271,12 @@ Result<void> write_histogram_png(const Report& report, const std::string& path) 
     const int top = kHeader + static_cast<int>(i) * kPanel;
     const int plot_top = top + 22, plot_bottom = top + kPanel - 24;
     char title[160];
-    std::snprintf(title, sizeof title, "%s  N=%zu  P50=%.2f  P95=%.2f  P99=%.2f  MAX=%.2f", to_string(st.stage).data(),
+    std::snprintf(title, sizeof title, "%s N=%zu P50=%.2f P95=%.2f P99=%.2f MAX=%.2f", to_string(st.stage).data(),
                   st.n, ms(st.p50_ns), ms(st.p95_ns), ms(st.p99_ns), ms(st.max_ns));
     std::string text = title;
     if (st.error_bound_ns > 0) {
       char bound[48];
-      std::snprintf(bound, sizeof bound, "  +/-%.2f", ms(st.error_bound_ns));
+      std::snprintf(bound, sizeof bound, " +/-%.2f", ms(st.error_bound_ns));
       text += bound;
     }
     canvas.draw_text(kLeft, top + 6, text, 2, black);

@@ -25,6 +25,21 @@ if(TARGET PkgConfig::LIBGPIOD)
   add_dependencies(test_gpiod_fake_gpiochip signcom_fake_gpiochip)
   set_tests_properties(test_gpiod_fake_gpiochip PROPERTIES
     ENVIRONMENT "LD_PRELOAD=$<TARGET_FILE:signcom_fake_gpiochip>")
+
+  # A simulated measurement through the probe, the gpiod backend on the fake gpiochip and the
+  # camera detector; the report tool must fill every stage from its log.
+  add_executable(latency_sim latency_sim.cpp)
+  target_link_libraries(latency_sim PRIVATE signcom::latency signcom::platform ${CMAKE_DL_LIBS})
+  target_include_directories(latency_sim PRIVATE ${_fakes})
+  signcom_warnings(latency_sim)
+  add_dependencies(latency_sim signcom_fake_gpiochip)
+  add_test(NAME latency_sim_run COMMAND latency_sim ${CMAKE_CURRENT_BINARY_DIR}/sim_run.ndjson 50)
+  set_tests_properties(latency_sim_run PROPERTIES
+    ENVIRONMENT "LD_PRELOAD=$<TARGET_FILE:signcom_fake_gpiochip>" FIXTURES_SETUP latency_sim)
+  add_test(NAME latency_sim_report COMMAND ${CMAKE_COMMAND}
+    -DREPORT=$<TARGET_FILE:signcom-latency-report> -DLOG=${CMAKE_CURRENT_BINARY_DIR}/sim_run.ndjson
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/check_sim_report.cmake)
+  set_tests_properties(latency_sim_report PROPERTIES FIXTURES_REQUIRED latency_sim)
 endif()
 
 find_package(JPEG)

@@ -1,0 +1,16 @@
+# Runs signcom-latency-report --json on the simulated log and checks that every stage has N = 50
+# (one per gloss) and that nothing was left unmatched.
+execute_process(COMMAND ${REPORT} ${LOG} --json OUTPUT_VARIABLE out RESULT_VARIABLE rc)
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "signcom-latency-report failed (${rc})")
+endif()
+foreach(stage plan sample present photon display_rise display_fall camera)
+  string(JSON n GET "${out}" stages ${stage} n)
+  if(NOT n EQUAL 50)
+    message(FATAL_ERROR "stage ${stage}: N = ${n}, expected 50\n${out}")
+  endif()
+endforeach()
+string(JSON unmatched GET "${out}" unmatched_edges)
+if(NOT unmatched EQUAL 0)
+  message(FATAL_ERROR "${unmatched} unmatched edges, expected 0 (camera falls are not stages, see below)")
+endif()
