@@ -88,3 +88,12 @@ inline constexpr double kJointMatrixRelative = 1e-4;
 inline constexpr float kRetargetIdentity = 1e-5f;
 }  // namespace signcom::test
 // --- end render ---
+
+// ---- latency (owner: latency) ----
+namespace signcom::test {
+// A flat grey image through libjpeg at quality 90 and back: the DC coefficient's quantisation step
+// is 3 (the luminance table's 16 x 20%), 3/16 of a level on the mean, and the IFAST IDCT rounds;
+// 2 levels bound every pixel with room.
+inline constexpr int kJpegFlatLuma = 2;
+}  // namespace signcom::test
+// ---- end latency ----
