@@ -41,6 +41,12 @@ int xioctl(int fd, unsigned long request, void* arg) {
 
 std::string errno_text() { return std::strerror(errno); }
 
+std::string hex(std::uint32_t value) {
+  char text[16];
+  std::snprintf(text, sizeof text, "0x%08x", value);
+  return text;
+}
+
 std::uint32_t fourcc_of(PixelFormat format) {
   return format == PixelFormat::mjpeg ? V4L2_PIX_FMT_MJPEG : V4L2_PIX_FMT_YUYV;
 }
@@ -66,6 +72,16 @@ struct JpegError {
 }
 
 void jpeg_silent(j_common_ptr, int) {}
+
+// jpeg_create_decompress reports an allocation failure through error_exit too.
+bool create_decompressor(jpeg_decompress_struct* cinfo, JpegError* err) {
+  cinfo->err = jpeg_std_error(&err->mgr);
+  err->mgr.error_exit = jpeg_error_exit;
+  err->mgr.emit_message = jpeg_silent;
+  if (setjmp(err->jump) != 0) return false;
+  jpeg_create_decompress(cinfo);
+  return true;
+}
 
 // Decodes `jpeg` to grayscale into `out` (width x height). Returns false for a corrupt image or one
 // of another size. Kept free of C++ objects with destructors because of longjmp.
@@ -103,10 +119,7 @@ struct MappedBuffer {
 class V4l2Camera final : public Camera {
  public:
   explicit V4l2Camera(int fd, std::string device) : fd_(fd), device_(std::move(device)) {
-    jpeg_.err = jpeg_std_error(&jpeg_error_.mgr);
-    jpeg_error_.mgr.error_exit = jpeg_error_exit;
-    jpeg_error_.mgr.emit_message = jpeg_silent;
-    jpeg_create_decompress(&jpeg_);
+    jpeg_ready_ = create_decompressor(&jpeg_, &jpeg_error_);
   }
 
   ~V4l2Camera() override {
@@ -124,11 +137,12 @@ class V4l2Camera final : public Camera {
       req.memory = V4L2_MEMORY_MMAP;
       xioctl(fd_, VIDIOC_REQBUFS, &req);
     }
-    jpeg_destroy_decompress(&jpeg_);
+    if (jpeg_ready_) jpeg_destroy_decompress(&jpeg_);
     close(fd_);
   }
 
   Result<void> start(const CameraConfig& config) {
+    if (!jpeg_ready_) return fail(ErrorCode::io, device_, "libjpeg could not allocate its decompressor");
     if (auto r = check_caps(); !r) return r;
     auto chosen = choose_format(config.format);
     if (!chosen) return std::unexpected(chosen.error());
@@ -202,8 +216,8 @@ class V4l2Camera final : public Camera {
     const std::uint32_t caps = (cap.capabilities & V4L2_CAP_DEVICE_CAPS) != 0 ? cap.device_caps : cap.capabilities;
     if ((caps & V4L2_CAP_VIDEO_CAPTURE) == 0 || (caps & V4L2_CAP_STREAMING) == 0) {
       return fail(ErrorCode::unsupported, device_,
-                  "the device has no single-planar video capture with streaming I/O (caps 0x" +
-                      std::to_string(caps) + ")");
+                  "the device has no single-planar video capture with streaming I/O (caps " +
+                      hex(caps) + ")");
     }
     return {};
   }
@@ -351,6 +365,7 @@ class V4l2Camera final : public Camera {
   std::vector<std::uint8_t> luma_;
   jpeg_decompress_struct jpeg_{};
   JpegError jpeg_error_{};
+  bool jpeg_ready_ = false;
 };
 
 }  // namespace
