@@ -1,0 +1,52 @@
+// libFuzzer target: a whole .scpk pack from bytes. PackReader::from_bytes either refuses the bytes with
+// an Error or gives a reader; verify() then checks every fragment, and every fragment is decoded once
+// more through decode_fragment() into buffers sized by fragment_shape(). Nothing may crash.
+// Seeds: tests/data/pack/*.scpk.
+
+#include <cstddef>
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "signcom/pack/pack_reader.h"
+
+namespace {
+// Bounds the buffers one input may make the target allocate (libFuzzer's RSS limit is 2 GiB).
+constexpr std::size_t kMaxElements = std::size_t{1} << 22;
+constexpr std::uint32_t kMaxDecodedFragments = 256;
+}  // namespace
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  using namespace signcom::pack;
+  const std::span<const std::byte> bytes(reinterpret_cast<const std::byte*>(data), size);
+  auto reader = PackReader::from_bytes(bytes);
+  if (!reader) return 0;
+  (void)reader->verify();
+  (void)reader->find_sequence("take01");
+  (void)reader->max_fragment_shape();
+  std::vector<glm::quat> rotations;
+  std::vector<glm::vec3> translations, markers;
+  std::vector<std::uint8_t> valid;
+  const auto fragments = reader->fragments();
+  const auto count = static_cast<std::uint32_t>(std::min<std::size_t>(fragments.size(), kMaxDecodedFragments));
+  for (std::uint32_t i = 0; i < count; ++i) {
+    FragmentView view = reader->fragment_shape(i);
+    const std::size_t frames = view.frame_count;
+    const std::size_t r = frames * view.joint_count, t = frames * view.translated_count,
+                      m = frames * view.marker_count;
+    if (r > kMaxElements || t > kMaxElements || m > kMaxElements) continue;
+    rotations.resize(r);
+    translations.resize(t);
+    markers.resize(m);
+    valid.resize(m);
+    view.rotations = rotations;
+    view.translations = translations;
+    view.markers = markers;
+    view.marker_valid = valid;
+    (void)reader->decode_fragment(i, view);
+    (void)reader->fragment_where(i);
+    const FragmentInfo& f = fragments[i];
+    (void)reader->fragment_index(f.sequence, f.part, f.first_frame);
+  }
+  return 0;
+}
