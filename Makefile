@@ -30,11 +30,24 @@ test: deps
 	@bash scripts/test-python-env.sh
 	@ctest --test-dir $(TEST_BUILD) -j $(JOBS) --output-on-failure
 
+# The suite under ASan + UBSan (g++ 12; docs/reliability.md): any report fails its test, leaks included.
+ASAN_OPTIONS ?= detect_leaks=1:halt_on_error=1:abort_on_error=1:strict_string_checks=1:check_initialization_order=1
+UBSAN_OPTIONS ?= halt_on_error=1:print_stacktrace=1
 test-asan:
-	@$(MAKE) --no-print-directory test TEST_PRESET=asan-ubsan
+	@ASAN_OPTIONS=$(ASAN_OPTIONS) UBSAN_OPTIONS=$(UBSAN_OPTIONS) $(MAKE) --no-print-directory test TEST_PRESET=asan-ubsan
 
 bench: build
 	@bash scripts/bench.sh $(BUILD)
 
 clean:
 	rm -rf build
+
+# libFuzzer targets (clang 16, ASan + UBSan): each runs FUZZ_SECONDS seconds from its seeds
+# (docs/reliability.md); fails when one crashes. `scripts/fuzz.sh SECONDS TARGET...` runs some.
+FUZZ_SECONDS ?= 60
+.PHONY: fuzz
+fuzz:
+	@bash scripts/install-deps.sh fuzz
+	@cmake --preset fuzz >/dev/null
+	@cmake --build build/fuzz -j $(JOBS) --target fuzz_targets
+	@bash scripts/fuzz.sh $(FUZZ_SECONDS)

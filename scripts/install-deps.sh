@@ -2,7 +2,10 @@
 # Installs the Debian 12 packages that the build, the tests and the benchmarks need.
 # Idempotent: packages already present are left alone and apt is not called at all.
 # Nothing is fetched from anywhere but Debian's archive.
+# Optional group argument: `install-deps.sh fuzz` also installs clang 16 and its runtime libraries
+# (libFuzzer, ASan, UBSan) for `make fuzz`; with no argument only the packages below are installed.
 set -euo pipefail
+group="${1:-}"
 
 packages=(
   build-essential cmake ninja-build pkg-config git
@@ -14,6 +17,11 @@ packages=(
   socat
   libgpiod-dev libjpeg62-turbo-dev v4l-utils gpiod
 )
+case "$group" in
+  "") ;;
+  fuzz) packages+=(clang-16 libclang-rt-16-dev) ;;  # clang 14 lacks what libstdc++ 12's <expected> needs
+  *) echo "install-deps: unknown group '$group' (known: fuzz)" >&2; exit 2 ;;
+esac
 
 missing=()
 for p in "${packages[@]}"; do
