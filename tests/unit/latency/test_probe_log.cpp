@@ -1,5 +1,6 @@
 // The probe log format: formatting, parsing back, and parse errors with their line numbers.
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 
@@ -140,6 +141,31 @@ TEST(ProbeLog, FileWriterAndReader) {
   auto bad = ProbeLog::create("/nonexistent-dir/x.ndjson", 0);
   ASSERT_FALSE(bad);
   EXPECT_EQ(bad.error().code, ErrorCode::io);
+}
+
+TEST(ProbeLog, EveryPrefixOfALogParsesOrNamesItsLastLine) {
+  // Untrusted input: a log cut anywhere (a crashed player) never crashes the reader; either the cut
+  // fell between lines or the error names the cut line.
+  std::string text;
+  for (int i = 0; i < 4; ++i) {
+    ProbeEvent g = make(EventKind::gloss, 1000 * i, static_cast<std::uint64_t>(i));
+    g.set_gloss("GLOSS");
+    text += line_of(g);
+    ProbeEvent p = make(EventKind::present, 1000 * i + 500, static_cast<std::uint64_t>(i));
+    p.marker = Marker::on;
+    text += line_of(p);
+  }
+  for (std::size_t n = 0; n <= text.size(); ++n) {
+    const std::string_view prefix(text.data(), n);
+    auto r = parse_probe_log(prefix, "cut");
+    const std::size_t lines = static_cast<std::size_t>(std::count(prefix.begin(), prefix.end(), '\n'));
+    if (n == 0 || text[n - 1] == '\n') {
+      ASSERT_TRUE(r) << n;
+      EXPECT_EQ(r->size(), lines);
+    } else if (!r) {
+      EXPECT_EQ(r.error().where, "cut:" + std::to_string(lines + 1)) << n;
+    }
+  }
 }
 
 }  // namespace
