@@ -35,3 +35,21 @@ echo "== signcom-dbtool verify $pack --manifest assets/corpus/corpus.toml"
 echo
 echo "== signcom-dbtool export $pack --gloss COCKTAIL#1 -o $out/cocktail-1.bvh"
 "$dbtool" export "$pack" --gloss COCKTAIL#1 -o "$out/cocktail-1.bvh"
+echo
+# Story 1, first sentence, rendered headless with the bundled avatar (Mesa llvmpipe unless a GPU
+# driver is asked for): a y4m video, a contact-sheet strip and the frame-time figures.
+player=$build/player/app/signcom-player
+story1=$(sed -e 's/#.*//' assets/stories/cocktail.txt | grep -v '^[[:space:]]*$' | head -1)
+echo "== signcom-player --display headless --say \"$story1\" --size 320x240 --fps 25 (assets/avatar/signer.glb)"
+if [ ! -x "$build/player/render/signcom-render-check" ]; then
+  echo "(skipped: this build has no renderer, EGL / GLESv2 were not found)"
+  exit 0
+fi
+LIBGL_ALWAYS_SOFTWARE=${LIBGL_ALWAYS_SOFTWARE:-1} "$player" --pack "$pack" --say "$story1" --display headless \
+  --size 320x240 --fps 25 --avatar assets/avatar/signer.glb --camera upper_body \
+  --out "$out/cocktail.y4m" --strip "$out/cocktail-strip.png" --strip-frames 8 \
+  --stats-json "$out/cocktail-stats.json" --plan-json "$out/cocktail-plan.json"
+echo "wrote $out/cocktail.y4m ($(du -h "$out/cocktail.y4m" | cut -f1)), $out/cocktail-strip.png"
+echo "frame times ($out/cocktail-stats.json):"
+grep -E '"(frames|rendered_frames|frame_ms_p50|frame_ms_p99|frame_ms_max|render_cpu_us_p50|render_cpu_us_p99|anim_us_p50|anim_us_p99|underruns|resident_bytes_max)"' \
+  "$out/cocktail-stats.json" | sed -e 's/^ */  /' -e 's/,$//'

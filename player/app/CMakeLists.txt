@@ -5,6 +5,17 @@ signcom_library(NAME app
   SOURCES src/options.cpp src/frame_loop.cpp src/player.cpp
   PUBLIC_DEPS signcom::plan signcom::stream signcom::anim signcom::core
   PRIVATE_DEPS nlohmann_json::nlohmann_json)
+# Rendering sink (render_sink.h): the GL one where signcom::render was built, else a stub that
+# refuses every display but none.
+target_sources(signcom_app PRIVATE src/render_run.cpp)
+if(TARGET signcom::render)
+  target_sources(signcom_app PRIVATE src/render_sink.cpp)
+  target_link_libraries(signcom_app PRIVATE signcom::render signcom::platform signcom::face PkgConfig::GLESV2)
+  set_source_files_properties(src/render_sink.cpp PROPERTIES
+    COMPILE_DEFINITIONS "SIGNCOM_INSTALL_PREFIX=\"${CMAKE_INSTALL_PREFIX}\"")
+else()
+  target_sources(signcom_app PRIVATE src/render_sink_none.cpp)
+endif()
 add_executable(signcom-player src/main.cpp)
 target_link_libraries(signcom-player PRIVATE signcom::app)
 signcom_warnings(signcom-player)

@@ -18,7 +18,11 @@ std::optional<double> number(std::string_view s) {
 std::string_view usage() {
   return "usage: signcom-player --pack P (--say \"G1 G2 ...\" | --script FILE) [--display none] [--fps N]\n"
          "                      [--duration S] [--stats-json FILE] [--plan-json FILE] [--fingerspell]\n"
-         "                      [--realtime]\n";
+         "                      [--realtime]\n"
+         "       rendering: [--display headless|x11|kms|none] [--size WxH] [--avatar FILE.glb]\n"
+         "                      [--camera upper_body|face|full_body] [--out FILE.y4m] [--strip FILE.png]\n"
+         "                      [--strip-frames N] [--snapshot-at SECONDS FILE.png]\n"
+         "                      [--gltf-animation NAME|INDEX (no --pack needed)]\n";
 }
 
 Result<PlayerOptions> parse_options(std::span<const std::string_view> args) {
@@ -64,10 +68,49 @@ Result<PlayerOptions> parse_options(std::span<const std::string_view> args) {
       else if (a == "--display") o.display = s;
       else if (a == "--stats-json") o.stats_json = s;
       else o.plan_json = s;
+    } else if (a == "--size") {
+      auto v = value();
+      if (!v) return std::unexpected(v.error());
+      const auto x = v->find('x');
+      const auto w = x == std::string_view::npos ? std::nullopt : number(v->substr(0, x));
+      const auto h = x == std::string_view::npos ? std::nullopt : number(v->substr(x + 1));
+      if (!w || !h || *w < 16 || *h < 16 || *w > 8192 || *h > 8192 || *w != std::floor(*w) || *h != std::floor(*h))
+        return fail(ErrorCode::bad_value, "--size", "found '" + std::string(*v) + "', expected WxH with integers in [16, 8192]");
+      o.width = static_cast<int>(*w);
+      o.height = static_cast<int>(*h);
+    } else if (a == "--strip-frames") {
+      auto v = positive(64.0);
+      if (!v) return std::unexpected(v.error());
+      if (*v != std::floor(*v)) return fail(ErrorCode::bad_value, "--strip-frames", "expected an integer in [1, 64]");
+      o.strip_frames = static_cast<int>(*v);
+    } else if (a == "--snapshot-at") {
+      auto v = value();
+      if (!v) return std::unexpected(v.error());
+      const auto n = number(*v);
+      if (!n || *n < 0.0) return fail(ErrorCode::bad_value, "--snapshot-at", "found '" + std::string(*v) + "', expected seconds >= 0");
+      auto f = value();
+      if (!f) return std::unexpected(f.error());
+      o.snapshot_at = *n;
+      o.snapshot = std::string(*f);
+    } else if (a == "--camera") {
+      auto v = value();
+      if (!v) return std::unexpected(v.error());
+      if (*v != "upper_body" && *v != "face" && *v != "full_body")
+        return fail(ErrorCode::bad_value, "--camera", "found '" + std::string(*v) + "', expected upper_body, face or full_body");
+      o.camera = std::string(*v);
+    } else if (a == "--avatar" || a == "--out" || a == "--strip" || a == "--gltf-animation") {
+      auto v = value();
+      if (!v) return std::unexpected(v.error());
+      const std::string s(*v);
+      if (a == "--avatar") o.avatar = s;
+      else if (a == "--out") o.out_y4m = s;
+      else if (a == "--strip") o.strip = s;
+      else o.gltf_animation = s;
     } else {
       return fail(ErrorCode::bad_value, std::string(a), "unknown option '" + std::string(a) + "'");
     }
   }
+  if (o.gltf_animation) return o;  // the avatar's own animation: no pack, no utterance
   if (o.pack.empty()) return fail(ErrorCode::bad_value, "--pack", "expected --pack P");
   if (o.say.has_value() == o.script.has_value())
     return fail(ErrorCode::bad_value, o.say ? "--script" : "--say", "expected exactly one of --say and --script");

@@ -1,5 +1,6 @@
 #include "signcom/app/player.h"
 
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <ostream>
@@ -8,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "signcom/anim/script.h"
+#include "signcom/app/render_sink.h"
 #include "signcom/plan/plan_json.h"
 
 namespace signcom::app {
@@ -46,8 +48,10 @@ std::uint64_t resident_bytes_max() {
 }
 
 Result<Session> open_session(const PlayerOptions& options, std::ostream& log) {
-  if (options.display != "none")
-    return fail(ErrorCode::unsupported, "--display", "display " + options.display + " not built yet");
+  if (options.display != "none" && options.display != "headless" && options.display != "x11" && options.display != "kms")
+    return fail(ErrorCode::bad_value, "--display", "found '" + options.display + "', expected headless, x11, kms or none");
+  if (options.display == "none" && (!options.out_y4m.empty() || !options.strip.empty() || options.snapshot_at))
+    return fail(ErrorCode::bad_value, "--display", "--out, --strip and --snapshot-at need --display headless, x11 or kms");
   Session s;
   auto pack = pack::PackReader::open(options.pack);
   if (!pack) return std::unexpected(pack.error());
@@ -103,7 +107,7 @@ Result<Session> open_session(const PlayerOptions& options, std::ostream& log) {
 }
 
 std::string stats_to_json(const LoopStats& st, const PlayerOptions& options, double duration) {
-  const nlohmann::json j = {{"frames", st.frames},
+  nlohmann::json j = {{"frames", st.frames},
                             {"underruns", st.underruns},
                             {"stream_underruns", st.stream_underruns},
                             {"damaged", st.damaged},
@@ -116,10 +120,21 @@ std::string stats_to_json(const LoopStats& st, const PlayerOptions& options, dou
                             {"duration_s", duration},
                             {"realtime", options.realtime},
                             {"display", options.display}};
+  if (options.display != "none") {
+    j["rendered_frames"] = st.rendered_frames;
+    j["frame_ms_p50"] = st.frame_ms_p50;
+    j["frame_ms_p99"] = st.frame_ms_p99;
+    j["frame_ms_max"] = st.frame_ms_max;
+    j["render_cpu_us_p50"] = st.render_cpu_us_p50;
+    j["render_cpu_us_p99"] = st.render_cpu_us_p99;
+    j["present_interval_ms_p50"] = st.present_interval_ms_p50;
+    j["present_interval_ms_p99"] = st.present_interval_ms_p99;
+  }
   return j.dump(2);
 }
 
 int run_player(const PlayerOptions& options, std::ostream& out, std::ostream& err) {
+  if (options.gltf_animation) return run_gltf_animation(options, out, err);
   auto session = open_session(options, err);
   if (!session) {
     err << "signcom-player: " << session.error().to_string() << '\n';
@@ -134,13 +149,32 @@ int run_player(const PlayerOptions& options, std::ostream& out, std::ostream& er
       return 1;
     }
   }
-  NullSink sink;
+  NullSink null_sink;
+  std::unique_ptr<RenderSink> render_sink;
+  if (options.display != "none") {
+    const auto frames = static_cast<std::uint64_t>(std::floor(std::max(0.0, s.duration) * options.fps)) + 1;
+    auto r = RenderSink::open(options, s.pack.get(), frames, err);
+    if (!r) {
+      err << "signcom-player: " << r.error().to_string() << '\n';
+      return 1;
+    }
+    render_sink = std::move(*r);
+  }
+  FrameSink& sink = render_sink ? static_cast<FrameSink&>(*render_sink) : null_sink;
   FrameLoopConfig fc;
   fc.fps = options.fps;
   fc.duration = s.duration;
   fc.realtime = options.realtime;
   FrameLoop loop(*s.timeline, sink, s.streamer.get(), fc);
-  const LoopStats st = loop.run();
+  LoopStats st = loop.run();
+  if (render_sink) {
+    if (auto f = render_sink->finish(); !f) {
+      err << "signcom-player: " << f.error().to_string() << '\n';
+      return 1;
+    }
+    add_render_stats(st, render_sink->stats());
+    out << render_summary(render_sink->stats()) << '\n';
+  }
   out << "signcom-player: " << st.frames << " frames, " << st.underruns << " underruns, anim p50 " << st.anim_us_p50
       << " us, p99 " << st.anim_us_p99 << " us\n";
   if (!options.stats_json.empty()) {

@@ -115,9 +115,9 @@ TEST_F(PlayerSample, ErrorsExitOne) {
   err = run("--pack \"" + pack_.string() + "\" --say \"MOI PARIS\" --fingerspell --duration 0.5", status);
   EXPECT_EQ(status, 0) << err;
   EXPECT_NE(err.find("fingerspelling 'PARIS'"), std::string::npos) << err;
-  err = run("--pack \"" + pack_.string() + "\" --say MOI --display x11", status);
+  err = run("--pack \"" + pack_.string() + "\" --say MOI --display bogus", status);
   EXPECT_EQ(status, 1);
-  EXPECT_NE(err.find("display x11 not built yet"), std::string::npos) << err;
+  EXPECT_NE(err.find("found 'bogus'"), std::string::npos) << err;
   err = run("--pack /nonexistent.scpk --say MOI", status);
   EXPECT_EQ(status, 1);
   EXPECT_NE(err.find("nonexistent"), std::string::npos) << err;

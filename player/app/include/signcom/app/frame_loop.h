@@ -34,6 +34,17 @@ struct LoopStats {
   double anim_us_p99 = 0.0;
   double anim_us_max = 0.0;
   std::uint64_t commands = 0;          // utterances taken from the CommandSource
+  // Rendering (display other than none; filled from RenderSink::stats, render_sink.h): wall time
+  // of FrameSink::present per frame (draw, read-back, swap / flip), its part outside the GL driver,
+  // and the interval between successive present timestamps (FrameTiming::present_ns).
+  std::uint64_t rendered_frames = 0;
+  double frame_ms_p50 = 0.0;
+  double frame_ms_p99 = 0.0;
+  double frame_ms_max = 0.0;
+  double render_cpu_us_p50 = 0.0;
+  double render_cpu_us_p99 = 0.0;
+  double present_interval_ms_p50 = 0.0;
+  double present_interval_ms_p99 = 0.0;
 };
 
 // Turns a command into the timeline that replaces the current one (allocates: called only when a

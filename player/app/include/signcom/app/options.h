@@ -22,10 +22,22 @@ struct PlayerOptions {
   bool fingerspell = false;           // --fingerspell
   bool realtime = false;              // --realtime: pace frames by CLOCK_MONOTONIC
   bool help = false;                  // --help
+  // Rendering (display other than none; docs/player.md "Rendering").
+  int width = 640;                    // --size WxH
+  int height = 480;
+  std::string avatar;                 // --avatar FILE.glb (empty: default_avatar_path())
+  std::string out_y4m;                // --out FILE.y4m: every frame
+  std::string strip;                  // --strip FILE.png: a contact sheet of --strip-frames frames
+  int strip_frames = 8;               // --strip-frames N, in [1, 64]
+  std::optional<double> snapshot_at;  // --snapshot-at SECONDS FILE.png
+  std::string snapshot;
+  std::optional<std::string> gltf_animation;  // --gltf-animation NAME|INDEX: no pack needed
+  std::string camera = "upper_body";  // --camera upper_body|face|full_body
 };
 
 // Parses the arguments after the program name. Errors (bad_value, where = "--option"): unknown
-// option, missing or malformed value, neither or both of --say and --script, no --pack.
+// option, missing or malformed value, neither or both of --say and --script, no --pack (neither
+// is needed with --gltf-animation).
 Result<PlayerOptions> parse_options(std::span<const std::string_view> args);
 
 std::string_view usage();

@@ -1,0 +1,78 @@
+#pragma once
+// The rendering FrameSink of signcom-player (--display headless|x11|kms): per frame, the corpus
+// pose retargeted onto the avatar (RigMap::guess), the face model's blendshape weights from the
+// frame's markers (pack face section, signcom::face) bound to morph targets by ARKit name, the eye
+// joints from the pose, Renderer::draw into the display's framebuffer, Display::present; the
+// present timestamps and frame times recorded. Outputs: every frame into a y4m file, a contact
+// sheet of frames evenly spread over the run, one snapshot PNG. No GL type in this header: built
+// without GLES, open() fails with ErrorCode::unsupported (src/render_sink_none.cpp).
+
+#include <cstdint>
+#include <filesystem>
+#include <iosfwd>
+#include <memory>
+#include <string>
+
+#include "signcom/app/frame_loop.h"
+#include "signcom/app/frame_sink.h"
+#include "signcom/app/options.h"
+#include "signcom/core/error.h"
+#include "signcom/pack/pack_reader.h"
+
+namespace signcom::app {
+
+// Timing of the rendered frames (percentiles over every presented frame).
+struct RenderStats {
+  std::uint64_t frames = 0;
+  double frame_ms_p50 = 0.0;  // wall time of present(): retarget, face, draw, read-back, swap / flip
+  double frame_ms_p99 = 0.0;
+  double frame_ms_max = 0.0;
+  double cpu_us_p50 = 0.0;  // the part outside the GL driver: retarget + face + Renderer::prepare
+  double cpu_us_p99 = 0.0;
+  double present_interval_ms_p50 = 0.0;  // between successive FrameTiming::present_ns
+  double present_interval_ms_p99 = 0.0;
+  std::string gl_renderer;  // GL_RENDERER of the display's context
+};
+
+class RenderSink : public FrameSink {
+ public:
+  // Opens the display named by options.display (not "none"), loads the avatar (options.avatar or
+  // default_avatar_path()), binds it to `pack`'s skeleton and face model (`pack` may be null with
+  // --gltf-animation) and opens the outputs. `frame_count` is the number of frames the run will
+  // present (the strip's and the snapshot's frame indices and the timing buffers depend on it); 0
+  // with --gltf-animation: --duration, else the animation's length, at --fps.
+  // Errors: display (unsupported / io), avatar (io, syntax, unsupported: named by the loader), no
+  // rig map (not_found), odd size with --out (bad_value), outputs not writable (io). Warnings
+  // (what the avatar lacks) go to `log`.
+  static Result<std::unique_ptr<RenderSink>> open(const PlayerOptions& options, const pack::PackReader* pack,
+                                                  std::uint64_t frame_count, std::ostream& log);
+
+  // Draws frame `index` of the avatar's own animation (options.gltf_animation) at `time` seconds.
+  virtual void present_animation(std::uint64_t index, double time) = 0;
+  // Closes the y4m file and writes the strip and the snapshot; the first error met while
+  // presenting (a write or a present that failed) is returned here.
+  virtual Result<void> finish() = 0;
+  virtual RenderStats stats() const = 0;
+  // The duration of options.gltf_animation in seconds (0 when not playing one).
+  virtual double animation_duration() const = 0;
+  // The frames the run presents (frame_count given to open(), or computed for an animation).
+  virtual std::uint64_t frame_count() const = 0;
+};
+
+// Copies the render timings into the loop's statistics (stats_to_json writes them).
+void add_render_stats(LoopStats& stats, const RenderStats& render);
+
+// One line for the console: frames, GL renderer, frame_ms p50 / p99, CPU time outside GL.
+std::string render_summary(const RenderStats& render);
+
+// assets/avatar/signer.glb under the working directory if it exists, else
+// <executable dir>/../share/signcom/avatar/signer.glb, else the same under the configured install
+// prefix (CMAKE_INSTALL_PREFIX); the working-directory path when none exists (so the error names it).
+std::filesystem::path default_avatar_path();
+
+// --gltf-animation: plays the avatar's own animation (no pack) on the chosen display for
+// --duration seconds (default: the animation's duration) at --fps; writes the outputs and the
+// stats. Returns the exit status (0, or 1 after printing the error to `err`).
+int run_gltf_animation(const PlayerOptions& options, std::ostream& out, std::ostream& err);
+
+}  // namespace signcom::app
