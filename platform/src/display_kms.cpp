@@ -16,7 +16,7 @@
 #include "egl_common.h"
 #include "kms_output.h"
 #include "signcom/platform/clock.h"
-#include "text_format.h"
+#include "signcom/core/strfmt.h"
 
 namespace signcom::platform::detail {
 namespace {
@@ -42,7 +42,7 @@ class KmsDisplay final : public Display {
   Result<void> open(const DisplayOptions& options) {
     const std::string where = "display kms " + options.drm_device;
     fd_ = ::open(options.drm_device.c_str(), O_RDWR | O_CLOEXEC);
-    if (fd_ < 0) return fail(ErrorCode::io, where, detail::format("open failed: {}", std::strerror(errno)));
+    if (fd_ < 0) return fail(ErrorCode::io, where, strfmt("open failed: {}", std::strerror(errno)));
     auto out = KmsOutput::open(fd_);
     if (!out) return std::unexpected(out.error());
     output_ = std::move(*out);
@@ -62,10 +62,10 @@ class KmsDisplay final : public Display {
     egl_ = *setup;
     surface_ = eglCreateWindowSurface(egl_.display, egl_.config, reinterpret_cast<EGLNativeWindowType>(gbm_surface_), nullptr);
     if (surface_ == EGL_NO_SURFACE) {
-      return fail(ErrorCode::io, where, detail::format("eglCreateWindowSurface failed: {}", egl_error_name(eglGetError())));
+      return fail(ErrorCode::io, where, strfmt("eglCreateWindowSurface failed: {}", egl_error_name(eglGetError())));
     }
     if (eglMakeCurrent(egl_.display, surface_, surface_, egl_.context) != EGL_TRUE) {
-      return fail(ErrorCode::io, where, detail::format("eglMakeCurrent failed: {}", egl_error_name(eglGetError())));
+      return fail(ErrorCode::io, where, strfmt("eglMakeCurrent failed: {}", egl_error_name(eglGetError())));
     }
     query_gl_info(egl_.display, info_);
     glViewport(0, 0, width_, height_);
@@ -80,7 +80,7 @@ class KmsDisplay final : public Display {
 
   Result<FrameTiming> present() override {
     if (eglSwapBuffers(egl_.display, surface_) != EGL_TRUE) {
-      return fail(ErrorCode::io, "display kms", detail::format("eglSwapBuffers failed: {}", egl_error_name(eglGetError())));
+      return fail(ErrorCode::io, "display kms", strfmt("eglSwapBuffers failed: {}", egl_error_name(eglGetError())));
     }
     gbm_bo* bo = gbm_surface_lock_front_buffer(gbm_surface_);
     if (bo == nullptr) return fail(ErrorCode::io, "display kms", "gbm_surface_lock_front_buffer failed");

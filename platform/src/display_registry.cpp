@@ -2,7 +2,7 @@
 // (SIGNCOM_HAVE_* are set by platform/CMakeLists.txt).
 
 #include <array>
-#include "text_format.h"
+#include "signcom/core/strfmt.h"
 
 #include "display_backends.h"
 
@@ -46,7 +46,7 @@ Result<DisplayKind> parse_display_kind(std::string_view text) {
   for (DisplayKind k : {DisplayKind::none, DisplayKind::headless, DisplayKind::x11, DisplayKind::kms}) {
     if (text == to_string(k)) return k;
   }
-  return fail(ErrorCode::bad_value, "--display", detail::format("'{}' (expected headless, x11, kms or none)", text));
+  return fail(ErrorCode::bad_value, "--display", strfmt("'{}' (expected headless, x11, kms or none)", text));
 }
 
 std::span<const DisplayKind> built_displays() { return kBuiltKinds; }
@@ -58,7 +58,7 @@ Result<std::unique_ptr<Display>> open_display(DisplayKind kind, const DisplayOpt
   for (std::size_t i = 0; i < kBuilt; ++i) {
     if (kBackends[i]->kind == kind) return kBackends[i]->open(options);
   }
-  return fail(ErrorCode::unsupported, detail::format("display {}", to_string(kind)), "this backend was not built");
+  return fail(ErrorCode::unsupported, strfmt("display {}", to_string(kind)), "this backend was not built");
 }
 
 }  // namespace signcom::platform

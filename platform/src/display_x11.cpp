@@ -1,7 +1,7 @@
 // X11 display: an EGL window surface on a plain X11 window (development). The frame is drawn into
 // the default framebuffer (0); present() swaps and stamps CLOCK_MONOTONIC after the swap returns.
 
-#include "text_format.h"
+#include "signcom/core/strfmt.h"
 
 #include <X11/Xlib.h>
 #include <X11/Xutil.h>
@@ -31,7 +31,7 @@ class X11Display final : public Display {
   Result<void> open(const DisplayOptions& options) {
     const char* where = "display x11";
     if (options.width <= 0 || options.height <= 0 || options.width > 16384 || options.height > 16384) {
-      return fail(ErrorCode::bad_value, where, detail::format("size {}x{} (expected 1..16384)", options.width, options.height));
+      return fail(ErrorCode::bad_value, where, strfmt("size {}x{} (expected 1..16384)", options.width, options.height));
     }
     width_ = options.width;
     height_ = options.height;
@@ -50,7 +50,7 @@ class X11Display final : public Display {
     templ.visualid = static_cast<VisualID>(visual_id);
     int count = 0;
     XVisualInfo* vi = XGetVisualInfo(x_, VisualIDMask, &templ, &count);
-    if (vi == nullptr || count == 0) return fail(ErrorCode::unsupported, where, detail::format("no X visual 0x{:x}", visual_id));
+    if (vi == nullptr || count == 0) return fail(ErrorCode::unsupported, where, strfmt("no X visual 0x{:x}", visual_id));
     const Window root = RootWindow(x_, vi->screen);
     XSetWindowAttributes attrs{};
     attrs.colormap = XCreateColormap(x_, root, vi->visual, AllocNone);
@@ -63,10 +63,10 @@ class X11Display final : public Display {
     XSync(x_, False);
     surface_ = eglCreateWindowSurface(egl_.display, egl_.config, static_cast<EGLNativeWindowType>(window_), nullptr);
     if (surface_ == EGL_NO_SURFACE) {
-      return fail(ErrorCode::io, where, detail::format("eglCreateWindowSurface failed: {}", egl_error_name(eglGetError())));
+      return fail(ErrorCode::io, where, strfmt("eglCreateWindowSurface failed: {}", egl_error_name(eglGetError())));
     }
     if (eglMakeCurrent(egl_.display, surface_, surface_, egl_.context) != EGL_TRUE) {
-      return fail(ErrorCode::io, where, detail::format("eglMakeCurrent failed: {}", egl_error_name(eglGetError())));
+      return fail(ErrorCode::io, where, strfmt("eglMakeCurrent failed: {}", egl_error_name(eglGetError())));
     }
     eglSwapInterval(egl_.display, 1);
     query_gl_info(egl_.display, info_);
@@ -86,7 +86,7 @@ class X11Display final : public Display {
       XNextEvent(x_, &e);
     }
     if (eglSwapBuffers(egl_.display, surface_) != EGL_TRUE) {
-      return fail(ErrorCode::io, "display x11", detail::format("eglSwapBuffers failed: {}", egl_error_name(eglGetError())));
+      return fail(ErrorCode::io, "display x11", strfmt("eglSwapBuffers failed: {}", egl_error_name(eglGetError())));
     }
     return FrameTiming{index_++, monotonic_ns()};
   }

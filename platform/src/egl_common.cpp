@@ -1,7 +1,7 @@
 #include "egl_common.h"
 
 #include <cstring>
-#include "text_format.h"
+#include "signcom/core/strfmt.h"
 
 #include <GLES3/gl3.h>
 
@@ -55,7 +55,7 @@ std::string egl_error_name(EGLint error) {
     case EGL_BAD_PARAMETER: return "EGL_BAD_PARAMETER";
     case EGL_BAD_SURFACE: return "EGL_BAD_SURFACE";
     case EGL_CONTEXT_LOST: return "EGL_CONTEXT_LOST";
-    default: return detail::format("EGL error 0x{:x}", error);
+    default: return strfmt("EGL error 0x{:x}", error);
   }
 }
 
@@ -64,7 +64,7 @@ Result<EglSetup> create_context(EGLDisplay display, EGLint surface_type, EGLint 
   EGLint major = 0;
   EGLint minor = 0;
   if (display == EGL_NO_DISPLAY || eglInitialize(display, &major, &minor) != EGL_TRUE) {
-    return fail(ErrorCode::io, where, detail::format("eglInitialize failed: {}", egl_error_name(eglGetError())));
+    return fail(ErrorCode::io, where, strfmt("eglInitialize failed: {}", egl_error_name(eglGetError())));
   }
   s.display = display;
   if (eglBindAPI(EGL_OPENGL_ES_API) != EGL_TRUE) {
@@ -79,7 +79,7 @@ Result<EglSetup> create_context(EGLDisplay display, EGLint surface_type, EGLint 
   if (eglChooseConfig(display, attribs, configs, 64, &count) != EGL_TRUE || count == 0) {
     destroy_context(s);
     return fail(ErrorCode::unsupported, where,
-                detail::format("no EGL config with OpenGL ES 3 and RGB888 (EGL {}.{}): {}", major, minor,
+                strfmt("no EGL config with OpenGL ES 3 and RGB888 (EGL {}.{}): {}", major, minor,
                             egl_error_name(eglGetError())));
   }
   s.config = configs[0];
@@ -95,7 +95,7 @@ Result<EglSetup> create_context(EGLDisplay display, EGLint surface_type, EGLint 
     }
     if (!found) {
       destroy_context(s);
-      return fail(ErrorCode::unsupported, where, detail::format("no EGL config matches native visual 0x{:x}", visual_id));
+      return fail(ErrorCode::unsupported, where, strfmt("no EGL config matches native visual 0x{:x}", visual_id));
     }
   }
   const EGLint ctx_attribs[] = {EGL_CONTEXT_MAJOR_VERSION, 3, EGL_CONTEXT_MINOR_VERSION, 0, EGL_NONE};
@@ -103,7 +103,7 @@ Result<EglSetup> create_context(EGLDisplay display, EGLint surface_type, EGLint 
   if (s.context == EGL_NO_CONTEXT) {
     const EGLint err = eglGetError();
     destroy_context(s);
-    return fail(ErrorCode::unsupported, where, detail::format("eglCreateContext (ES 3.0) failed: {}", egl_error_name(err)));
+    return fail(ErrorCode::unsupported, where, strfmt("eglCreateContext (ES 3.0) failed: {}", egl_error_name(err)));
   }
   return s;
 }

@@ -10,7 +10,7 @@
 #include <xf86drmMode.h>
 
 #include "signcom/platform/clock.h"
-#include "text_format.h"
+#include "signcom/core/strfmt.h"
 
 namespace signcom::platform::detail {
 namespace {
@@ -18,7 +18,7 @@ namespace {
 static_assert(sizeof(drmModeModeInfo) == 68, "drmModeModeInfo layout");
 
 std::unexpected<Error> ioctl_error(const char* call) {
-  return fail(ErrorCode::io, "kms", detail::format("{} failed: {}", call, std::strerror(errno)));
+  return fail(ErrorCode::io, "kms", strfmt("{} failed: {}", call, std::strerror(errno)));
 }
 
 // Property id named `name` on object `id` of `type`, or 0.
@@ -256,7 +256,7 @@ Result<std::int64_t> KmsOutput::wait_for_flip(int timeout_ms) {
   const std::int64_t deadline = monotonic_ns() + static_cast<std::int64_t>(timeout_ms) * 1000000;
   while (pending_) {
     const std::int64_t left_ms = (deadline - monotonic_ns()) / 1000000;
-    if (left_ms < 0) return fail(ErrorCode::io, "kms", detail::format("no page-flip event within {} ms", timeout_ms));
+    if (left_ms < 0) return fail(ErrorCode::io, "kms", strfmt("no page-flip event within {} ms", timeout_ms));
     pollfd pfd{fd_, POLLIN, 0};
     const int rc = poll(&pfd, 1, static_cast<int>(left_ms) + 1);
     if (rc < 0 && errno != EINTR) return ioctl_error("poll on the DRM fd");

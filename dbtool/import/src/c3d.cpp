@@ -20,7 +20,6 @@ using c3d_detail::C3dBytes;
 using c3d_detail::C3dParameter;
 using c3d_detail::C3dParameters;
 using c3d_detail::c3d_where;
-using c3d_detail::fmt;
 
 std::string_view to_string(C3dProcessor p) {
   switch (p) {
@@ -111,11 +110,11 @@ Result<Layout> read_layout(const C3dBytes& b, const Header& h, const C3dParamete
   }
   if (!std::isfinite(l.scale) || l.scale == 0.0f) {
     return fail(ErrorCode::bad_value, c3d_where(source, 12),
-                fmt("POINT:SCALE is {}, expected a finite non-zero number", l.scale));
+                strfmt("POINT:SCALE is {}, expected a finite non-zero number", l.scale));
   }
   if (!std::isfinite(l.rate) || !(l.rate > 0.0f)) {
     return fail(ErrorCode::bad_value, c3d_where(source, 20),
-                fmt("POINT:RATE is {}, expected a positive frame rate", l.rate));
+                strfmt("POINT:RATE is {}, expected a positive frame rate", l.rate));
   }
   if (l.data_start == 0) {
     return fail(ErrorCode::bad_value, c3d_where(source, 16),
@@ -135,7 +134,7 @@ Result<Layout> read_layout(const C3dBytes& b, const Header& h, const C3dParamete
       const double q = static_cast<double>(*r) / static_cast<double>(l.rate);
       if (!(q >= 0.0) || q > 65535.0 || std::abs(q - std::round(q)) > 1e-3) {
         return fail(ErrorCode::unsupported, c3d_where(source, analog_rate->data_offset),
-                    fmt("ANALOG:RATE {} over POINT:RATE {} is {}, expected a whole number of analog "
+                    strfmt("ANALOG:RATE {} over POINT:RATE {} is {}, expected a whole number of analog "
                                 "samples per frame",
                                 *r, l.rate, q));
       }
@@ -167,7 +166,7 @@ Result<void> read_points(const C3dBytes& b, const Layout& l, std::string_view so
     const std::uint64_t complete = available / frame_bytes;
     if (complete < l.frames) {
       return fail(ErrorCode::truncated, c3d_where(source, data_offset + complete * frame_bytes),
-                  fmt("found the end of the file (size {}) in frame {} of {} ({} bytes per frame from "
+                  strfmt("found the end of the file (size {}) in frame {} of {} ({} bytes per frame from "
                               "DATA_START block {}), expected {} bytes",
                               size, complete + 1, l.frames, frame_bytes, l.data_start,
                               data_offset + l.frames * frame_bytes));
@@ -209,7 +208,7 @@ Result<std::vector<std::string>> read_labels(const C3dBytes& b, const C3dParamet
                                              std::uint32_t points, std::string_view source) {
   std::vector<std::string> labels;
   for (int k = 1; labels.size() < points; ++k) {
-    const std::string name = k == 1 ? std::string("LABELS") : fmt("LABELS{}", k);
+    const std::string name = k == 1 ? std::string("LABELS") : strfmt("LABELS{}", k);
     const C3dParameter* p = params.find("POINT", name);
     if (p == nullptr) break;
     auto more = c3d_detail::c3d_parameter_strings(b, *p, source);
@@ -218,7 +217,7 @@ Result<std::vector<std::string>> read_labels(const C3dBytes& b, const C3dParamet
   }
   if (labels.size() > points) labels.resize(points);
   // Points without a label get "POINT<n>" (n from 1), so that every marker has a name.
-  while (labels.size() < points) labels.push_back(fmt("POINT{}", labels.size() + 1));
+  while (labels.size() < points) labels.push_back(strfmt("POINT{}", labels.size() + 1));
   return labels;
 }
 
@@ -228,11 +227,11 @@ Result<C3dFile> read_c3d(std::span<const std::byte> bytes, std::string_view sour
   C3dBytes b(bytes, C3dProcessor::intel);
   if (!b.has(0, kBlock)) {
     return fail(ErrorCode::truncated, c3d_where(source, 0),
-                fmt("found {} bytes, expected at least the 512-byte header block", bytes.size()));
+                strfmt("found {} bytes, expected at least the 512-byte header block", bytes.size()));
   }
   if (b.u8(1) != kKey) {
     return fail(ErrorCode::bad_magic, c3d_where(source, 1),
-                fmt("found key byte {}, expected 80 (0x50, C3D)", b.u8(1)));
+                strfmt("found key byte {}, expected 80 (0x50, C3D)", b.u8(1)));
   }
   const std::uint8_t param_block = b.u8(0);
   if (param_block == 0) {
@@ -242,7 +241,7 @@ Result<C3dFile> read_c3d(std::span<const std::byte> bytes, std::string_view sour
   const std::size_t param_offset = (std::size_t{param_block} - 1u) * kBlock;
   if (!b.has(param_offset, 4)) {
     return fail(ErrorCode::out_of_bounds, c3d_where(source, 0),
-                fmt("parameter block {} starts at byte {}, past the end of the file (size {})", param_block,
+                strfmt("parameter block {} starts at byte {}, past the end of the file (size {})", param_block,
                             param_offset, bytes.size()));
   }
   C3dFile out;
@@ -252,7 +251,7 @@ Result<C3dFile> read_c3d(std::span<const std::byte> bytes, std::string_view sour
     case 86: out.processor = C3dProcessor::mips; break;
     default:
       return fail(ErrorCode::bad_value, c3d_where(source, param_offset + 3),
-                  fmt("found processor type {}, expected 84 (Intel), 85 (DEC) or 86 (SGI/MIPS)",
+                  strfmt("found processor type {}, expected 84 (Intel), 85 (DEC) or 86 (SGI/MIPS)",
                               b.u8(param_offset + 3)));
   }
   b.set_processor(out.processor);
@@ -272,7 +271,7 @@ Result<C3dFile> read_c3d(std::span<const std::byte> bytes, std::string_view sour
       static_cast<std::uint32_t>(std::min<std::uint64_t>(last, std::numeric_limits<std::uint32_t>::max()));
   if (layout->analog_per_frame > std::numeric_limits<std::uint32_t>::max()) {
     return fail(ErrorCode::bad_value, c3d_where(source, 4),
-                fmt("found {} analog samples per frame, expected at most 2^32-1", layout->analog_per_frame));
+                strfmt("found {} analog samples per frame, expected at most 2^32-1", layout->analog_per_frame));
   }
   out.analog_per_frame = static_cast<std::uint32_t>(layout->analog_per_frame);
   if (const C3dParameter* p = params->find("POINT", "UNITS"); p != nullptr && p->type == -1) {
@@ -297,7 +296,7 @@ Result<C3dFile> read_c3d_file(const std::filesystem::path& path) {
   in.seekg(0, std::ios::beg);
   bytes.resize(static_cast<std::size_t>(end));
   if (!in.read(reinterpret_cast<char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()))) {
-    return fail(ErrorCode::io, path.string(), fmt("read fewer than {} bytes", bytes.size()));
+    return fail(ErrorCode::io, path.string(), strfmt("read fewer than {} bytes", bytes.size()));
   }
   return read_c3d(bytes, path.string());
 }

@@ -34,7 +34,7 @@ std::string_view trim_right(std::string_view s) {
 std::unexpected<Error> truncated_at(std::string_view source, std::size_t offset, std::string_view what,
                                     std::size_t need, std::size_t size) {
   return fail(ErrorCode::truncated, c3d_where(source, offset),
-              fmt("found the end of the file (size {}) inside {}, expected {} more bytes", size, what,
+              strfmt("found the end of the file (size {}) inside {}, expected {} more bytes", size, what,
                           need));
 }
 
@@ -44,14 +44,14 @@ std::string type_name(std::int8_t type) {
     case 1: return "byte";
     case 2: return "int16";
     case 4: return "float";
-    default: return fmt("type {}", type);
+    default: return strfmt("type {}", type);
   }
 }
 
 }  // namespace
 
 std::string c3d_where(std::string_view source, std::size_t offset) {
-  return fmt("{}@byte {}", source, offset);
+  return strfmt("{}@byte {}", source, offset);
 }
 
 const C3dParameter* C3dParameters::find(std::string_view group, std::string_view name) const {
@@ -82,13 +82,13 @@ Result<C3dParameters> parse_c3d_parameters(const C3dBytes& bytes, std::size_t of
     const std::size_t body = link_at + 2;
     if (link != 0 && link < 2) {
       return fail(ErrorCode::bad_value, c3d_where(source, link_at),
-                  fmt("record '{}' has offset to next {}, expected 0 (last) or at least 2", name, link));
+                  strfmt("record '{}' has offset to next {}, expected 0 (last) or at least 2", name, link));
     }
     if (id < 0) {
       groups[static_cast<std::int8_t>(-id)] = name;
     } else {
       if (!bytes.has(body, 2)) {
-        return truncated_at(source, body, fmt("parameter '{}'", name), 2, bytes.size());
+        return truncated_at(source, body, strfmt("parameter '{}'", name), 2, bytes.size());
       }
       C3dParameter p;
       p.name = name;
@@ -98,12 +98,12 @@ Result<C3dParameters> parse_c3d_parameters(const C3dBytes& bytes, std::size_t of
       p.type = bytes.i8(body);
       if (p.type != -1 && p.type != 1 && p.type != 2 && p.type != 4) {
         return fail(ErrorCode::bad_value, c3d_where(source, body),
-                    fmt("parameter '{}' has type {}, expected -1 (char), 1 (byte), 2 (int16) or 4 (float)",
+                    strfmt("parameter '{}' has type {}, expected -1 (char), 1 (byte), 2 (int16) or 4 (float)",
                                 name, p.type));
       }
       const std::size_t dim_count = bytes.u8(body + 1);
       if (!bytes.has(body + 2, dim_count)) {
-        return truncated_at(source, body + 2, fmt("the dimensions of parameter '{}'", name), dim_count,
+        return truncated_at(source, body + 2, strfmt("the dimensions of parameter '{}'", name), dim_count,
                             bytes.size());
       }
       p.data_offset = body + 2 + dim_count;
@@ -117,12 +117,12 @@ Result<C3dParameters> parse_c3d_parameters(const C3dBytes& bytes, std::size_t of
         // Products stay small: each step is checked against the bytes left before the next multiply.
         if (data_size > available) {
           return truncated_at(source, p.data_offset,
-                              fmt("the data of parameter '{}' ({} dimensions)", name, dim_count),
+                              strfmt("the data of parameter '{}' ({} dimensions)", name, dim_count),
                               data_size, bytes.size());
         }
       }
       if (data_size > available) {
-        return truncated_at(source, p.data_offset, fmt("the data of parameter '{}'", name), data_size,
+        return truncated_at(source, p.data_offset, strfmt("the data of parameter '{}'", name), data_size,
                             bytes.size());
       }
       out.parameters.push_back(std::move(p));
@@ -140,7 +140,7 @@ Result<std::uint32_t> c3d_parameter_count(const C3dBytes& bytes, const C3dParame
                                           std::string_view source) {
   if (p.element_count == 0) {
     return fail(ErrorCode::bad_value, c3d_where(source, p.data_offset),
-                fmt("parameter {}:{} has no elements, expected a number", p.group, p.name));
+                strfmt("parameter {}:{} has no elements, expected a number", p.group, p.name));
   }
   switch (p.type) {
     case 1: return bytes.u8(p.data_offset);
@@ -149,20 +149,20 @@ Result<std::uint32_t> c3d_parameter_count(const C3dBytes& bytes, const C3dParame
       const float v = bytes.f32(p.data_offset);
       if (!(v >= 0.0f) || !(v <= 4294967295.0f)) {
         return fail(ErrorCode::bad_value, c3d_where(source, p.data_offset),
-                    fmt("parameter {}:{} is {}, expected a count from 0 to 2^32-1", p.group, p.name, v));
+                    strfmt("parameter {}:{} is {}, expected a count from 0 to 2^32-1", p.group, p.name, v));
       }
       return static_cast<std::uint32_t>(std::lround(static_cast<double>(v)));
     }
     default:
       return fail(ErrorCode::bad_value, c3d_where(source, p.record_offset),
-                  fmt("parameter {}:{} is {}, expected a number", p.group, p.name, type_name(p.type)));
+                  strfmt("parameter {}:{} is {}, expected a number", p.group, p.name, type_name(p.type)));
   }
 }
 
 Result<float> c3d_parameter_float(const C3dBytes& bytes, const C3dParameter& p, std::string_view source) {
   if (p.element_count == 0) {
     return fail(ErrorCode::bad_value, c3d_where(source, p.data_offset),
-                fmt("parameter {}:{} has no elements, expected a number", p.group, p.name));
+                strfmt("parameter {}:{} has no elements, expected a number", p.group, p.name));
   }
   switch (p.type) {
     case 1: return static_cast<float>(bytes.u8(p.data_offset));
@@ -171,13 +171,13 @@ Result<float> c3d_parameter_float(const C3dBytes& bytes, const C3dParameter& p, 
       const float v = bytes.f32(p.data_offset);
       if (!std::isfinite(v)) {
         return fail(ErrorCode::bad_value, c3d_where(source, p.data_offset),
-                    fmt("parameter {}:{} is {}, expected a finite number", p.group, p.name, v));
+                    strfmt("parameter {}:{} is {}, expected a finite number", p.group, p.name, v));
       }
       return v;
     }
     default:
       return fail(ErrorCode::bad_value, c3d_where(source, p.record_offset),
-                  fmt("parameter {}:{} is {}, expected a number", p.group, p.name, type_name(p.type)));
+                  strfmt("parameter {}:{} is {}, expected a number", p.group, p.name, type_name(p.type)));
   }
 }
 
@@ -185,7 +185,7 @@ Result<std::vector<std::string>> c3d_parameter_strings(const C3dBytes& bytes, co
                                                        std::string_view source) {
   if (p.type != -1) {
     return fail(ErrorCode::bad_value, c3d_where(source, p.record_offset),
-                fmt("parameter {}:{} is {}, expected char", p.group, p.name, type_name(p.type)));
+                strfmt("parameter {}:{} is {}, expected char", p.group, p.name, type_name(p.type)));
   }
   std::vector<std::string> out;
   const std::size_t length = p.dimensions.empty() ? 1 : p.dimensions[0];

@@ -5,14 +5,13 @@
 #include <cstddef>
 #include <cstdint>
 #include <optional>
-#include <sstream>
 #include <string>
 #include <string_view>
-#include <type_traits>
 #include <vector>
 
 #include "c3d_bytes.h"
 #include "signcom/core/error.h"
+#include "signcom/core/strfmt.h"
 
 namespace signcom::import::c3d_detail {
 
@@ -56,28 +55,6 @@ Result<float> c3d_parameter_float(const C3dBytes& bytes, const C3dParameter& p, 
 // an error.
 Result<std::vector<std::string>> c3d_parameter_strings(const C3dBytes& bytes, const C3dParameter& p,
                                                        std::string_view source);
-
-// Formats `pattern`, replacing each "{}" in turn with the next argument as an ostream prints it
-// (g++ 12 has no <format>). Extra "{}" stay as they are; extra arguments are dropped.
-template <class... Args>
-std::string fmt(std::string_view pattern, const Args&... args) {
-  std::ostringstream out;
-  auto put = [&](const auto& arg) {
-    const std::size_t at = pattern.find("{}");
-    if (at == std::string_view::npos) return;
-    out << pattern.substr(0, at);
-    if constexpr (std::is_same_v<std::decay_t<decltype(arg)>, std::int8_t> ||
-                  std::is_same_v<std::decay_t<decltype(arg)>, std::uint8_t>) {
-      out << static_cast<int>(arg);
-    } else {
-      out << arg;
-    }
-    pattern.remove_prefix(at + 2);
-  };
-  (put(args), ...);
-  out << pattern;
-  return out.str();
-}
 
 // "<source>@byte N".
 std::string c3d_where(std::string_view source, std::size_t offset);

@@ -15,12 +15,10 @@
 #include <memory>
 #include <unordered_map>
 
-#include "signcom/pack/detail/strfmt.h"
+#include "signcom/core/strfmt.h"
 #include "signcom/pack/pack_format.h"
 
 namespace signcom::packer {
-
-using pack::detail::strfmt;
 
 namespace {
 

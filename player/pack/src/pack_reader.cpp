@@ -13,11 +13,9 @@
 #include <cstring>
 #include <utility>
 
-#include "signcom/pack/detail/strfmt.h"
+#include "signcom/core/strfmt.h"
 
 namespace signcom::pack {
-
-using detail::strfmt;
 
 namespace {
 

@@ -1,7 +1,7 @@
 #include "accessor.h"
 
 #include <cstring>
-#include "text_format.h"
+#include "signcom/core/strfmt.h"
 
 namespace signcom::render::detail {
 namespace {
@@ -56,23 +56,23 @@ Result<const unsigned char*> view_range(const tinygltf::Model& model, int view, 
                                         std::size_t count, std::size_t elem_bytes, std::size_t stride,
                                         const std::string& what) {
   if (view < 0 || static_cast<std::size_t>(view) >= model.bufferViews.size()) {
-    return fail(ErrorCode::out_of_bounds, what, detail::format("bufferView {} does not exist", view));
+    return fail(ErrorCode::out_of_bounds, what, strfmt("bufferView {} does not exist", view));
   }
   const tinygltf::BufferView& bv = model.bufferViews[static_cast<std::size_t>(view)];
   if (bv.buffer < 0 || static_cast<std::size_t>(bv.buffer) >= model.buffers.size()) {
-    return fail(ErrorCode::out_of_bounds, what, detail::format("buffer {} does not exist", bv.buffer));
+    return fail(ErrorCode::out_of_bounds, what, strfmt("buffer {} does not exist", bv.buffer));
   }
   const std::vector<unsigned char>& data = model.buffers[static_cast<std::size_t>(bv.buffer)].data;
   if (bv.byteOffset > data.size() || bv.byteLength > data.size() - bv.byteOffset) {
     return fail(ErrorCode::out_of_bounds, what,
-                detail::format("bufferView {} spans bytes {}..{} of a {}-byte buffer", view, bv.byteOffset,
+                strfmt("bufferView {} spans bytes {}..{} of a {}-byte buffer", view, bv.byteOffset,
                             bv.byteOffset + bv.byteLength, data.size()));
   }
   if (count > 0) {
     const std::size_t last = offset + (count - 1) * stride + elem_bytes;
     if (offset > bv.byteLength || stride > 256 || last > bv.byteLength) {
       return fail(ErrorCode::out_of_bounds, what,
-                  detail::format("{} elements of {} bytes (stride {}) from offset {} need {} bytes, the view "
+                  strfmt("{} elements of {} bytes (stride {}) from offset {} need {} bytes, the view "
                               "has {}",
                               count, elem_bytes, stride, offset, last, bv.byteLength));
     }
@@ -84,24 +84,24 @@ Result<const unsigned char*> view_range(const tinygltf::Model& model, int view, 
 Result<std::vector<double>> read_values(const tinygltf::Model& model, int index, int want_components,
                                         const std::string& what) {
   if (index < 0 || static_cast<std::size_t>(index) >= model.accessors.size()) {
-    return fail(ErrorCode::out_of_bounds, what, detail::format("accessor {} does not exist", index));
+    return fail(ErrorCode::out_of_bounds, what, strfmt("accessor {} does not exist", index));
   }
   const tinygltf::Accessor& acc = model.accessors[static_cast<std::size_t>(index)];
-  const std::string where = detail::format("{} (accessor {})", what, index);
+  const std::string where = strfmt("{} (accessor {})", what, index);
   const int comps = type_components(acc.type);
   const int cbytes = component_bytes(acc.componentType);
   if (comps == 0 || cbytes == 0) {
     return fail(ErrorCode::unsupported, where,
-                detail::format("type {} / componentType {} is not a glTF accessor type", acc.type,
+                strfmt("type {} / componentType {} is not a glTF accessor type", acc.type,
                             acc.componentType));
   }
   if (want_components > 0 && comps != want_components) {
     return fail(ErrorCode::bad_value, where,
-                detail::format("has {} components per element, expected {}", comps, want_components));
+                strfmt("has {} components per element, expected {}", comps, want_components));
   }
   constexpr std::size_t kMaxCount = std::size_t{1} << 26;
   if (acc.count > kMaxCount) {
-    return fail(ErrorCode::bad_value, where, detail::format("count {} exceeds {}", acc.count, kMaxCount));
+    return fail(ErrorCode::bad_value, where, strfmt("count {} exceeds {}", acc.count, kMaxCount));
   }
   const std::size_t n = acc.count * static_cast<std::size_t>(comps);
   std::vector<double> out(n, 0.0);
@@ -114,7 +114,7 @@ Result<std::vector<double>> read_values(const tinygltf::Model& model, int index,
     if (bv.byteStride != 0) {
       if (bv.byteStride < elem || bv.byteStride > 252) {
         return fail(ErrorCode::bad_value, where,
-                    detail::format("byteStride {} outside [element size {}, 252]", bv.byteStride, elem));
+                    strfmt("byteStride {} outside [element size {}, 252]", bv.byteStride, elem));
       }
       stride = bv.byteStride;
     }
@@ -131,14 +131,14 @@ Result<std::vector<double>> read_values(const tinygltf::Model& model, int index,
     const std::size_t sc = static_cast<std::size_t>(std::max(sp.count, 0));
     if (sc > acc.count) {
       return fail(ErrorCode::bad_value, where,
-                  detail::format("sparse.count {} exceeds count {}", sp.count, acc.count));
+                  strfmt("sparse.count {} exceeds count {}", sp.count, acc.count));
     }
     const int icbytes = component_bytes(sp.indices.componentType);
     if (icbytes == 0 || sp.indices.componentType == TINYGLTF_COMPONENT_TYPE_FLOAT ||
         sp.indices.componentType == TINYGLTF_COMPONENT_TYPE_BYTE ||
         sp.indices.componentType == TINYGLTF_COMPONENT_TYPE_SHORT) {
       return fail(ErrorCode::unsupported, where,
-                  detail::format("sparse.indices componentType {} is not an unsigned integer type",
+                  strfmt("sparse.indices componentType {} is not an unsigned integer type",
                               sp.indices.componentType));
     }
     auto ib = view_range(model, sp.indices.bufferView, static_cast<std::size_t>(sp.indices.byteOffset), sc,
@@ -152,7 +152,7 @@ Result<std::vector<double>> read_values(const tinygltf::Model& model, int index,
           static_cast<std::size_t>(load_component(*ib + i * icbytes, sp.indices.componentType, false));
       if (target >= acc.count) {
         return fail(ErrorCode::out_of_bounds, where,
-                    detail::format("sparse index {} is outside the accessor's {} elements", target, acc.count));
+                    strfmt("sparse index {} is outside the accessor's {} elements", target, acc.count));
       }
       for (int c = 0; c < comps; ++c) {
         out[target * comps + c] = load_component(*vb + i * elem + c * cbytes, acc.componentType, acc.normalized);
@@ -192,8 +192,8 @@ Result<std::vector<std::uint32_t>> read_uints(const tinygltf::Model& model, int 
     const int ct = model.accessors[static_cast<std::size_t>(index)].componentType;
     if (ct != TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE && ct != TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT &&
         ct != TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT) {
-      return fail(ErrorCode::unsupported, detail::format("{} (accessor {})", what, index),
-                  detail::format("componentType {} where an unsigned integer type is required", ct));
+      return fail(ErrorCode::unsupported, strfmt("{} (accessor {})", what, index),
+                  strfmt("componentType {} where an unsigned integer type is required", ct));
     }
   }
   auto v = read_values(model, index, want_components, what);

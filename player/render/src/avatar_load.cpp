@@ -3,7 +3,7 @@
 
 #include <algorithm>
 #include <cstring>
-#include "text_format.h"
+#include "signcom/core/strfmt.h"
 #include <fstream>
 #include <iterator>
 #include <optional>
@@ -25,7 +25,7 @@ using detail::read_uints;
 bool valid_index(int i, std::size_t size) { return i >= 0 && static_cast<std::size_t>(i) < size; }
 
 std::string node_where(const std::string& src, const tinygltf::Node& n, std::size_t i) {
-  return detail::format("{} node {} '{}'", src, i, n.name);
+  return strfmt("{} node {} '{}'", src, i, n.name);
 }
 
 Transform decompose(const std::vector<double>& m16) {
@@ -51,11 +51,11 @@ Result<void> load_nodes(const tinygltf::Model& model, Avatar& out, std::vector<i
     for (int c : model.nodes[i].children) {
       if (!valid_index(c, n) || static_cast<std::size_t>(c) == i) {
         return fail(ErrorCode::out_of_bounds, node_where(out.source, model.nodes[i], i),
-                    detail::format("child {} is not a node of the file's {}", c, n));
+                    strfmt("child {} is not a node of the file's {}", c, n));
       }
       if (parent[static_cast<std::size_t>(c)] != kNone) {
         return fail(ErrorCode::bad_value, node_where(out.source, model.nodes[i], i),
-                    detail::format("child {} already has parent {}: glTF nodes form a forest", c,
+                    strfmt("child {} already has parent {}: glTF nodes form a forest", c,
                                 parent[static_cast<std::size_t>(c)]));
       }
       parent[static_cast<std::size_t>(c)] = static_cast<int>(i);
@@ -82,11 +82,11 @@ Result<void> load_nodes(const tinygltf::Model& model, Avatar& out, std::vector<i
     dst.parent = parent[order[k]] == kNone ? kNone : gltf_to_avatar[static_cast<std::size_t>(parent[order[k]])];
     if (src.mesh != -1 && !valid_index(src.mesh, model.meshes.size())) {
       return fail(ErrorCode::out_of_bounds, node_where(out.source, src, order[k]),
-                  detail::format("mesh {} does not exist", src.mesh));
+                  strfmt("mesh {} does not exist", src.mesh));
     }
     if (src.skin != -1 && !valid_index(src.skin, model.skins.size())) {
       return fail(ErrorCode::out_of_bounds, node_where(out.source, src, order[k]),
-                  detail::format("skin {} does not exist", src.skin));
+                  strfmt("skin {} does not exist", src.skin));
     }
     dst.mesh = src.mesh;
     dst.skin = src.skin;
@@ -108,7 +108,7 @@ Result<void> load_nodes(const tinygltf::Model& model, Avatar& out, std::vector<i
 
 std::vector<std::string> target_names(const tinygltf::Mesh& mesh, std::size_t count) {
   std::vector<std::string> names(count);
-  for (std::size_t k = 0; k < count; ++k) names[k] = detail::format("target{}", k);
+  for (std::size_t k = 0; k < count; ++k) names[k] = strfmt("target{}", k);
   if (mesh.extras.Has("targetNames")) {
     const tinygltf::Value& v = mesh.extras.Get("targetNames");
     if (v.IsArray()) {
@@ -125,7 +125,7 @@ Result<std::vector<V>> to_vecs(const std::vector<float>& f, const std::string& w
   constexpr int kComps = V::length();
   const std::size_t count = f.size() / kComps;
   if (expect_count != 0 && count != expect_count) {
-    return fail(ErrorCode::mismatch, what, detail::format("has {} elements, POSITION has {}", count, expect_count));
+    return fail(ErrorCode::mismatch, what, strfmt("has {} elements, POSITION has {}", count, expect_count));
   }
   std::vector<V> out(count);
   for (std::size_t i = 0; i < count; ++i)
@@ -155,7 +155,7 @@ Result<std::vector<float>> attribute_floats(const tinygltf::Model& model, const 
     const auto it = draco->attributes.find(name);
     if (it != draco->attributes.end()) {
       if (draco->components.at(name) != comps) {
-        return fail(ErrorCode::bad_value, what, detail::format("Draco attribute has {} components, expected {}",
+        return fail(ErrorCode::bad_value, what, strfmt("Draco attribute has {} components, expected {}",
                                                                draco->components.at(name), comps));
       }
       return it->second;
@@ -170,7 +170,7 @@ Result<Primitive> load_primitive(const tinygltf::Model& model, const tinygltf::P
                                  const std::string& where, std::size_t target_count, const AvatarLimits& limits) {
   if (src.mode != -1 && src.mode != TINYGLTF_MODE_TRIANGLES) {
     return fail(ErrorCode::unsupported, where,
-                detail::format("primitive mode {} (only TRIANGLES, mode 4, is supported)", src.mode));
+                strfmt("primitive mode {} (only TRIANGLES, mode 4, is supported)", src.mode));
   }
   std::optional<detail::DracoPrimitive> draco;
   if (const auto ext = src.extensions.find("KHR_draco_mesh_compression"); ext != src.extensions.end()) {
@@ -188,7 +188,7 @@ Result<Primitive> load_primitive(const tinygltf::Model& model, const tinygltf::P
   p.positions = std::move(*positions);
   const std::size_t nv = p.positions.size();
   if (nv > limits.max_vertices_per_primitive) {
-    return fail(ErrorCode::bad_value, where, detail::format("{} vertices exceed the limit {}", nv,
+    return fail(ErrorCode::bad_value, where, strfmt("{} vertices exceed the limit {}", nv,
                                                          limits.max_vertices_per_primitive));
   }
   auto normals = attribute_floats(model, src, dp, "NORMAL", 3, where + " NORMAL");
@@ -228,14 +228,14 @@ Result<Primitive> load_primitive(const tinygltf::Model& model, const tinygltf::P
     auto w = to_vecs<glm::vec4>(*weights, where + " WEIGHTS_0", nv);
     if (!w) return std::unexpected(w.error());
     if (joints.size() != nv * 4) {
-      return fail(ErrorCode::mismatch, where + " JOINTS_0", detail::format("has {} elements, POSITION has {}",
+      return fail(ErrorCode::mismatch, where + " JOINTS_0", strfmt("has {} elements, POSITION has {}",
                                                                          joints.size() / 4, nv));
     }
     for (std::size_t v = 0; v < nv; ++v) {
       for (int c = 0; c < 4; ++c) {
         const std::uint32_t idx = joints[v * 4 + static_cast<std::size_t>(c)];
         if (idx > 0xffffu) {
-          return fail(ErrorCode::bad_value, where + " JOINTS_0", detail::format("joint index {} > 65535", idx));
+          return fail(ErrorCode::bad_value, where + " JOINTS_0", strfmt("joint index {} > 65535", idx));
         }
         p.joints[v][c] = static_cast<std::uint16_t>(idx);
       }
@@ -256,17 +256,17 @@ Result<Primitive> load_primitive(const tinygltf::Model& model, const tinygltf::P
   }
   if (p.indices.size() % 3 != 0) {
     return fail(ErrorCode::bad_value, where + " indices",
-                detail::format("{} indices is not a multiple of 3", p.indices.size()));
+                strfmt("{} indices is not a multiple of 3", p.indices.size()));
   }
   for (std::uint32_t i : p.indices) {
     if (i >= nv) {
       return fail(ErrorCode::out_of_bounds, where + " indices",
-                  detail::format("index {} refers past the primitive's {} vertices", i, nv));
+                  strfmt("index {} refers past the primitive's {} vertices", i, nv));
     }
   }
   if (src.targets.size() != target_count) {
     return fail(ErrorCode::mismatch, where,
-                detail::format("has {} morph targets, the mesh's first primitive has {}", src.targets.size(),
+                strfmt("has {} morph targets, the mesh's first primitive has {}", src.targets.size(),
                             target_count));
   }
   p.morph_positions.assign(target_count * nv, glm::vec3(0.0f));
@@ -277,13 +277,13 @@ Result<Primitive> load_primitive(const tinygltf::Model& model, const tinygltf::P
                                     : attr == "NORMAL" ? &p.morph_normals
                                                        : nullptr;
       if (dst == nullptr) continue;  // TANGENT deltas are not used by this renderer.
-      auto v = read_vecs<glm::vec3>(model, acc, detail::format("{} target {} {}", where, t, attr), nv);
+      auto v = read_vecs<glm::vec3>(model, acc, strfmt("{} target {} {}", where, t, attr), nv);
       if (!v) return std::unexpected(v.error());
       std::copy(v->begin(), v->end(), dst->begin() + static_cast<std::ptrdiff_t>(t * nv));
     }
   }
   if (src.material != -1 && !valid_index(src.material, model.materials.size())) {
-    return fail(ErrorCode::out_of_bounds, where, detail::format("material {} does not exist", src.material));
+    return fail(ErrorCode::out_of_bounds, where, strfmt("material {} does not exist", src.material));
   }
   p.material = src.material;
   return p;
@@ -296,17 +296,17 @@ Result<void> load_meshes(const tinygltf::Model& model, Avatar& out, const Avatar
     Mesh& dst = out.meshes[m];
     dst.name = src.name;
     const std::size_t targets = src.primitives.empty() ? 0 : src.primitives[0].targets.size();
-    const std::string where = detail::format("{} mesh {} '{}'", out.source, m, src.name);
+    const std::string where = strfmt("{} mesh {} '{}'", out.source, m, src.name);
     if (targets > limits.max_targets_per_mesh) {
       return fail(ErrorCode::bad_value, where,
-                  detail::format("{} morph targets exceed the limit {}", targets, limits.max_targets_per_mesh));
+                  strfmt("{} morph targets exceed the limit {}", targets, limits.max_targets_per_mesh));
     }
     dst.target_names = target_names(src, targets);
     dst.default_weights.assign(targets, 0.0f);
     for (std::size_t k = 0; k < std::min(targets, src.weights.size()); ++k)
       dst.default_weights[k] = static_cast<float>(src.weights[k]);
     for (std::size_t p = 0; p < src.primitives.size(); ++p) {
-      auto prim = load_primitive(model, src.primitives[p], detail::format("{} primitive {}", where, p), targets, limits);
+      auto prim = load_primitive(model, src.primitives[p], strfmt("{} primitive {}", where, p), targets, limits);
       if (!prim) return std::unexpected(prim.error());
       dst.primitives.push_back(std::move(*prim));
     }
@@ -318,16 +318,16 @@ Result<void> load_skins(const tinygltf::Model& model, Avatar& out, const std::ve
                         const AvatarLimits& limits) {
   for (std::size_t s = 0; s < model.skins.size(); ++s) {
     const tinygltf::Skin& src = model.skins[s];
-    const std::string where = detail::format("{} skin {} '{}'", out.source, s, src.name);
+    const std::string where = strfmt("{} skin {} '{}'", out.source, s, src.name);
     if (src.joints.size() > limits.max_joints_per_skin) {
-      return fail(ErrorCode::bad_value, where, detail::format("{} joints exceed the limit {}", src.joints.size(),
+      return fail(ErrorCode::bad_value, where, strfmt("{} joints exceed the limit {}", src.joints.size(),
                                                            limits.max_joints_per_skin));
     }
     Skin dst;
     dst.name = src.name;
     for (int j : src.joints) {
       if (!valid_index(j, model.nodes.size())) {
-        return fail(ErrorCode::out_of_bounds, where, detail::format("joint {} is not a node", j));
+        return fail(ErrorCode::out_of_bounds, where, strfmt("joint {} is not a node", j));
       }
       dst.joints.push_back(gltf_to_avatar[static_cast<std::size_t>(j)]);
     }
@@ -336,7 +336,7 @@ Result<void> load_skins(const tinygltf::Model& model, Avatar& out, const std::ve
       auto m = read_floats(model, src.inverseBindMatrices, 16, where + " inverseBindMatrices");
       if (!m) return std::unexpected(m.error());
       if (m->size() != 16 * dst.joints.size()) {
-        return fail(ErrorCode::mismatch, where, detail::format("{} inverse bind matrices for {} joints",
+        return fail(ErrorCode::mismatch, where, strfmt("{} inverse bind matrices for {} joints",
                                                             m->size() / 16, dst.joints.size()));
       }
       for (std::size_t j = 0; j < dst.joints.size(); ++j) dst.inverse_bind[j] = glm::make_mat4(m->data() + j * 16);
@@ -352,8 +352,8 @@ Result<void> load_skins(const tinygltf::Model& model, Avatar& out, const std::ve
       if (!p.skinned || node.skin == kNone) continue;
       for (const auto& j : p.joints) {
         if (j.x >= joints || j.y >= joints || j.z >= joints || j.w >= joints) {
-          return fail(ErrorCode::out_of_bounds, detail::format("{} mesh '{}'", out.source, mesh.name),
-                      detail::format("JOINTS_0 refers past the skin's {} joints", joints));
+          return fail(ErrorCode::out_of_bounds, strfmt("{} mesh '{}'", out.source, mesh.name),
+                      strfmt("JOINTS_0 refers past the skin's {} joints", joints));
         }
       }
     }
@@ -369,8 +369,8 @@ Result<void> load_materials_and_images(const tinygltf::Model& model, Avatar& out
     const int comps = src.component;
     const int bytes = src.bits == 16 ? 2 : 1;
     if (px == 0 || comps < 1 || comps > 4 || src.image.size() < px * static_cast<std::size_t>(comps * bytes)) {
-      return fail(ErrorCode::unsupported, detail::format("{} image {} '{}'", out.source, i, src.name),
-                  detail::format("could not decode ({}x{}, {} components, {} bits): only PNG and JPEG are read",
+      return fail(ErrorCode::unsupported, strfmt("{} image {} '{}'", out.source, i, src.name),
+                  strfmt("could not decode ({}x{}, {} components, {} bits): only PNG and JPEG are read",
                               src.width, src.height, comps, src.bits));
     }
     dst.width = src.width;
@@ -390,7 +390,7 @@ Result<void> load_materials_and_images(const tinygltf::Model& model, Avatar& out
   }
   for (std::size_t m = 0; m < model.materials.size(); ++m) {
     const tinygltf::Material& src = model.materials[m];
-    const std::string where = detail::format("{} material {} '{}'", out.source, m, src.name);
+    const std::string where = strfmt("{} material {} '{}'", out.source, m, src.name);
     Material dst;
     dst.name = src.name;
     const auto& f = src.pbrMetallicRoughness.baseColorFactor;
@@ -400,7 +400,7 @@ Result<void> load_materials_and_images(const tinygltf::Model& model, Avatar& out
     if (const int t = src.pbrMetallicRoughness.baseColorTexture.index; t >= 0) {
       if (!valid_index(t, model.textures.size()) ||
           !valid_index(model.textures[static_cast<std::size_t>(t)].source, out.images.size())) {
-        return fail(ErrorCode::out_of_bounds, where, detail::format("baseColorTexture {} has no image", t));
+        return fail(ErrorCode::out_of_bounds, where, strfmt("baseColorTexture {} has no image", t));
       }
       if (src.pbrMetallicRoughness.baseColorTexture.texCoord != 0) {
         return fail(ErrorCode::unsupported, where, "baseColorTexture uses TEXCOORD_1 (only TEXCOORD_0 is read)");
@@ -412,7 +412,7 @@ Result<void> load_materials_and_images(const tinygltf::Model& model, Avatar& out
     } else if (src.alphaMode == "BLEND") {
       dst.alpha_mode = AlphaMode::blend;
     } else if (!src.alphaMode.empty() && src.alphaMode != "OPAQUE") {
-      return fail(ErrorCode::bad_value, where, detail::format("alphaMode '{}' (expected OPAQUE, MASK or BLEND)", src.alphaMode));
+      return fail(ErrorCode::bad_value, where, strfmt("alphaMode '{}' (expected OPAQUE, MASK or BLEND)", src.alphaMode));
     }
     dst.alpha_cutoff = static_cast<float>(src.alphaCutoff);
     dst.double_sided = src.doubleSided;
@@ -424,15 +424,15 @@ Result<void> load_materials_and_images(const tinygltf::Model& model, Avatar& out
 Result<void> load_animations(const tinygltf::Model& model, Avatar& out, const std::vector<int>& gltf_to_avatar) {
   for (std::size_t a = 0; a < model.animations.size(); ++a) {
     const tinygltf::Animation& src = model.animations[a];
-    const std::string where = detail::format("{} animation {} '{}'", out.source, a, src.name);
+    const std::string where = strfmt("{} animation {} '{}'", out.source, a, src.name);
     Animation dst;
     dst.name = src.name;
     for (std::size_t c = 0; c < src.channels.size(); ++c) {
       const tinygltf::AnimationChannel& ch = src.channels[c];
-      const std::string cw = detail::format("{} channel {}", where, c);
+      const std::string cw = strfmt("{} channel {}", where, c);
       if (!valid_index(ch.target_node, model.nodes.size())) continue;  // glTF allows channels without a node
       if (!valid_index(ch.sampler, src.samplers.size())) {
-        return fail(ErrorCode::out_of_bounds, cw, detail::format("sampler {} does not exist", ch.sampler));
+        return fail(ErrorCode::out_of_bounds, cw, strfmt("sampler {} does not exist", ch.sampler));
       }
       const tinygltf::AnimationSampler& s = src.samplers[static_cast<std::size_t>(ch.sampler)];
       AnimationChannel out_ch;
@@ -453,14 +453,14 @@ Result<void> load_animations(const tinygltf::Model& model, Avatar& out, const st
         comps = mesh >= 0 ? out.meshes[static_cast<std::size_t>(mesh)].target_count() : 0;
         if (comps == 0) return fail(ErrorCode::bad_value, cw, "animates weights of a node without morph targets");
       } else {
-        return fail(ErrorCode::unsupported, cw, detail::format("target path '{}'", ch.target_path));
+        return fail(ErrorCode::unsupported, cw, strfmt("target path '{}'", ch.target_path));
       }
       if (s.interpolation == "STEP") {
         out_ch.interpolation = AnimationChannel::Interpolation::step;
       } else if (s.interpolation == "CUBICSPLINE") {
         out_ch.interpolation = AnimationChannel::Interpolation::cubic_spline;
       } else if (!s.interpolation.empty() && s.interpolation != "LINEAR") {
-        return fail(ErrorCode::bad_value, cw, detail::format("interpolation '{}'", s.interpolation));
+        return fail(ErrorCode::bad_value, cw, strfmt("interpolation '{}'", s.interpolation));
       }
       auto times = read_floats(model, s.input, 1, cw + " input");
       if (!times) return std::unexpected(times.error());
@@ -468,12 +468,12 @@ Result<void> load_animations(const tinygltf::Model& model, Avatar& out, const st
       if (!values) return std::unexpected(values.error());
       const std::size_t per_key = comps * (out_ch.interpolation == AnimationChannel::Interpolation::cubic_spline ? 3 : 1);
       if (times->empty() || values->size() != times->size() * per_key) {
-        return fail(ErrorCode::mismatch, cw, detail::format("{} keys but {} output values (expected {} per key)",
+        return fail(ErrorCode::mismatch, cw, strfmt("{} keys but {} output values (expected {} per key)",
                                                          times->size(), values->size(), per_key));
       }
       for (std::size_t k = 1; k < times->size(); ++k) {
         if (!((*times)[k] >= (*times)[k - 1])) {
-          return fail(ErrorCode::bad_value, cw + " input", detail::format("key times decrease at key {}", k));
+          return fail(ErrorCode::bad_value, cw + " input", strfmt("key times decrease at key {}", k));
         }
       }
       dst.duration = std::max(dst.duration, times->back());
@@ -492,7 +492,7 @@ Result<Avatar> convert(const tinygltf::Model& model, std::string source, const A
   out.source = std::move(source);
   for (const std::string& ext : model.extensionsRequired) {
     if (ext == "KHR_draco_mesh_compression") continue;  // decoded with libdraco (draco_primitive.cpp)
-    return fail(ErrorCode::unsupported, out.source, detail::format("requires extension '{}', which is not supported", ext));
+    return fail(ErrorCode::unsupported, out.source, strfmt("requires extension '{}', which is not supported", ext));
   }
   std::vector<int> gltf_to_avatar;
   if (auto r = load_nodes(model, out, gltf_to_avatar); !r) return std::unexpected(r.error());
@@ -537,7 +537,7 @@ Result<Avatar> load_bytes(std::span<const std::uint8_t> bytes, std::string_view 
                                     static_cast<unsigned int>(bytes.size()), base_dir);
   }
   if (!ok) {
-    return fail(ErrorCode::syntax, source, detail::format("not a readable glTF 2.0 file: {}", err.empty() ? warn : err));
+    return fail(ErrorCode::syntax, source, strfmt("not a readable glTF 2.0 file: {}", err.empty() ? warn : err));
   }
   return convert(model, source, limits);
 }

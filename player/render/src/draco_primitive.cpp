@@ -4,7 +4,7 @@
 #include <draco/mesh/mesh.h>
 #include <nlohmann/json.hpp>
 
-#include "text_format.h"
+#include "signcom/core/strfmt.h"
 
 namespace signcom::render::detail {
 
@@ -17,22 +17,22 @@ Result<DracoPrimitive> decode_draco_primitive(const tinygltf::Model& model, cons
   }
   const int view = extension.Get("bufferView").GetNumberAsInt();
   if (view < 0 || static_cast<std::size_t>(view) >= model.bufferViews.size()) {
-    return fail(ErrorCode::out_of_bounds, w, detail::format("bufferView {} does not exist", view));
+    return fail(ErrorCode::out_of_bounds, w, strfmt("bufferView {} does not exist", view));
   }
   const tinygltf::BufferView& bv = model.bufferViews[static_cast<std::size_t>(view)];
   if (bv.buffer < 0 || static_cast<std::size_t>(bv.buffer) >= model.buffers.size()) {
-    return fail(ErrorCode::out_of_bounds, w, detail::format("buffer {} does not exist", bv.buffer));
+    return fail(ErrorCode::out_of_bounds, w, strfmt("buffer {} does not exist", bv.buffer));
   }
   const std::vector<unsigned char>& data = model.buffers[static_cast<std::size_t>(bv.buffer)].data;
   if (bv.byteOffset > data.size() || bv.byteLength > data.size() - bv.byteOffset) {
-    return fail(ErrorCode::out_of_bounds, w, detail::format("bufferView {} lies outside its buffer", view));
+    return fail(ErrorCode::out_of_bounds, w, strfmt("bufferView {} lies outside its buffer", view));
   }
   draco::DecoderBuffer buffer;
   buffer.Init(reinterpret_cast<const char*>(data.data() + bv.byteOffset), bv.byteLength);
   draco::Decoder decoder;
   auto decoded = decoder.DecodeMeshFromBuffer(&buffer);
   if (!decoded.ok() || decoded.value() == nullptr) {
-    return fail(ErrorCode::decode, w, detail::format("Draco refused the mesh: {}", decoded.status().error_msg_string()));
+    return fail(ErrorCode::decode, w, strfmt("Draco refused the mesh: {}", decoded.status().error_msg_string()));
   }
   const draco::Mesh& mesh = *decoded.value();
   DracoPrimitive out;
@@ -40,19 +40,19 @@ Result<DracoPrimitive> decode_draco_primitive(const tinygltf::Model& model, cons
   const tinygltf::Value& attrs = extension.Get("attributes");
   for (const std::string& name : attrs.Keys()) {
     const tinygltf::Value& id = attrs.Get(name);
-    if (!id.IsInt()) return fail(ErrorCode::bad_value, w, detail::format("attribute {} has no integer id", name));
+    if (!id.IsInt()) return fail(ErrorCode::bad_value, w, strfmt("attribute {} has no integer id", name));
     const draco::PointAttribute* a = mesh.GetAttributeByUniqueId(static_cast<std::uint32_t>(id.GetNumberAsInt()));
     if (a == nullptr) {
-      return fail(ErrorCode::decode, w, detail::format("attribute {} (id {}) is not in the Draco mesh", name, id.GetNumberAsInt()));
+      return fail(ErrorCode::decode, w, strfmt("attribute {} (id {}) is not in the Draco mesh", name, id.GetNumberAsInt()));
     }
     const int comps = a->num_components();
-    if (comps < 1 || comps > 4) return fail(ErrorCode::unsupported, w, detail::format("attribute {} has {} components", name, comps));
+    if (comps < 1 || comps > 4) return fail(ErrorCode::unsupported, w, strfmt("attribute {} has {} components", name, comps));
     std::vector<float>& values = out.attributes[name];
     values.resize(out.points * static_cast<std::size_t>(comps));
     for (std::size_t p = 0; p < out.points; ++p) {
       const draco::AttributeValueIndex v = a->mapped_index(draco::PointIndex(static_cast<std::uint32_t>(p)));
       if (!a->ConvertValue<float>(v, static_cast<std::int8_t>(comps), &values[p * static_cast<std::size_t>(comps)])) {
-        return fail(ErrorCode::decode, w, detail::format("attribute {} value {} does not convert to float", name, p));
+        return fail(ErrorCode::decode, w, strfmt("attribute {} value {} does not convert to float", name, p));
       }
     }
     out.components[name] = comps;

@@ -1,7 +1,7 @@
 // PNG in and out with libpng's simplified API; PSNR for golden-image comparisons.
 
 #include <cmath>
-#include "text_format.h"
+#include "signcom/core/strfmt.h"
 #include <limits>
 
 #include <png.h>
@@ -13,7 +13,7 @@ namespace signcom::render {
 Result<void> write_png(const std::filesystem::path& file, const Image& image) {
   if (image.width <= 0 || image.height <= 0 ||
       image.rgba.size() != static_cast<std::size_t>(image.width) * static_cast<std::size_t>(image.height) * 4) {
-    return fail(ErrorCode::bad_value, file.string(), detail::format("image {}x{} with {} bytes", image.width, image.height,
+    return fail(ErrorCode::bad_value, file.string(), strfmt("image {}x{} with {} bytes", image.width, image.height,
                                                                  image.rgba.size()));
   }
   png_image png{};
@@ -22,7 +22,7 @@ Result<void> write_png(const std::filesystem::path& file, const Image& image) {
   png.height = static_cast<png_uint_32>(image.height);
   png.format = PNG_FORMAT_RGBA;
   if (png_image_write_to_file(&png, file.c_str(), 0, image.rgba.data(), 0, nullptr) == 0) {
-    return fail(ErrorCode::io, file.string(), detail::format("cannot write PNG: {}", png.message));
+    return fail(ErrorCode::io, file.string(), strfmt("cannot write PNG: {}", png.message));
   }
   return {};
 }
@@ -31,26 +31,26 @@ Result<Image> read_png(const std::filesystem::path& file) {
   png_image png{};
   png.version = PNG_IMAGE_VERSION;
   if (png_image_begin_read_from_file(&png, file.c_str()) == 0) {
-    return fail(ErrorCode::io, file.string(), detail::format("cannot read PNG: {}", png.message));
+    return fail(ErrorCode::io, file.string(), strfmt("cannot read PNG: {}", png.message));
   }
   png.format = PNG_FORMAT_RGBA;
   if (png.width == 0 || png.height == 0 || png.width > 16384 || png.height > 16384) {
     png_image_free(&png);
-    return fail(ErrorCode::bad_value, file.string(), detail::format("PNG size {}x{}", png.width, png.height));
+    return fail(ErrorCode::bad_value, file.string(), strfmt("PNG size {}x{}", png.width, png.height));
   }
   Image out;
   out.width = static_cast<int>(png.width);
   out.height = static_cast<int>(png.height);
   out.rgba.resize(PNG_IMAGE_SIZE(png));
   if (png_image_finish_read(&png, nullptr, out.rgba.data(), 0, nullptr) == 0) {
-    return fail(ErrorCode::decode, file.string(), detail::format("PNG decode failed: {}", png.message));
+    return fail(ErrorCode::decode, file.string(), strfmt("PNG decode failed: {}", png.message));
   }
   return out;
 }
 
 Result<double> psnr(const Image& a, const Image& b) {
   if (a.width != b.width || a.height != b.height || a.rgba.size() != b.rgba.size()) {
-    return fail(ErrorCode::mismatch, "psnr", detail::format("{}x{} against {}x{}", a.width, a.height, b.width, b.height));
+    return fail(ErrorCode::mismatch, "psnr", strfmt("{}x{} against {}x{}", a.width, a.height, b.width, b.height));
   }
   double se = 0.0;
   std::size_t n = 0;
@@ -72,7 +72,7 @@ Result<Image> contact_sheet(std::span<const Image> frames, int columns, int gap,
   const int h = frames[0].height;
   for (const Image& f : frames) {
     if (f.width != w || f.height != h || f.rgba.size() != static_cast<std::size_t>(w) * static_cast<std::size_t>(h) * 4) {
-      return fail(ErrorCode::mismatch, "contact sheet", detail::format("a {}x{} frame among {}x{} frames", f.width, f.height, w, h));
+      return fail(ErrorCode::mismatch, "contact sheet", strfmt("a {}x{} frame among {}x{} frames", f.width, f.height, w, h));
     }
   }
   const int n = static_cast<int>(frames.size());

@@ -2,7 +2,7 @@
 // limited range: Y = 16 + (65.481 R + 128.553 G + 24.966 B), Cb/Cr = 128 + ... on R, G, B in [0, 1].
 
 #include <cmath>
-#include "text_format.h"
+#include "signcom/core/strfmt.h"
 #include <utility>
 
 #include "signcom/render/image.h"
@@ -48,7 +48,7 @@ Y4mWriter& Y4mWriter::operator=(Y4mWriter&& o) noexcept {
 Result<Y4mWriter> Y4mWriter::open(const std::filesystem::path& file, int width, int height, int fps_num, int fps_den) {
   if (width <= 0 || height <= 0 || width % 2 != 0 || height % 2 != 0 || fps_num <= 0 || fps_den <= 0) {
     return fail(ErrorCode::bad_value, file.string(),
-                detail::format("y4m needs an even size and a positive rate, got {}x{} at {}/{}", width, height, fps_num, fps_den));
+                strfmt("y4m needs an even size and a positive rate, got {}x{} at {}/{}", width, height, fps_num, fps_den));
   }
   Y4mWriter w;
   w.file_ = std::fopen(file.c_str(), "wb");
@@ -58,7 +58,7 @@ Result<Y4mWriter> Y4mWriter::open(const std::filesystem::path& file, int width, 
   w.path_ = file;
   const std::size_t luma = static_cast<std::size_t>(width) * static_cast<std::size_t>(height);
   w.planes_.resize(luma + luma / 2);
-  const std::string header = detail::format("YUV4MPEG2 W{} H{} F{}:{} Ip A1:1 C420jpeg\n", width, height, fps_num, fps_den);
+  const std::string header = strfmt("YUV4MPEG2 W{} H{} F{}:{} Ip A1:1 C420jpeg\n", width, height, fps_num, fps_den);
   if (std::fwrite(header.data(), 1, header.size(), w.file_) != header.size()) {
     return fail(ErrorCode::io, file.string(), "write of the stream header failed");
   }
@@ -70,7 +70,7 @@ Result<void> Y4mWriter::write(const Image& frame) {
   if (frame.width != width_ || frame.height != height_ ||
       frame.rgba.size() != static_cast<std::size_t>(width_) * static_cast<std::size_t>(height_) * 4) {
     return fail(ErrorCode::mismatch, path_.string(),
-                detail::format("frame {}x{} in a {}x{} stream", frame.width, frame.height, width_, height_));
+                strfmt("frame {}x{} in a {}x{} stream", frame.width, frame.height, width_, height_));
   }
   const std::size_t w = static_cast<std::size_t>(width_);
   const std::size_t h = static_cast<std::size_t>(height_);
@@ -97,7 +97,7 @@ Result<void> Y4mWriter::write(const Image& frame) {
   }
   static constexpr char kFrame[] = "FRAME\n";
   if (std::fwrite(kFrame, 1, 6, file_) != 6 || std::fwrite(planes_.data(), 1, planes_.size(), file_) != planes_.size()) {
-    return fail(ErrorCode::io, path_.string(), detail::format("write of frame {} failed", frames_));
+    return fail(ErrorCode::io, path_.string(), strfmt("write of frame {} failed", frames_));
   }
   ++frames_;
   return {};

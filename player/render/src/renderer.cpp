@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
-#include "text_format.h"
+#include "signcom/core/strfmt.h"
 #include <limits>
 #include <vector>
 
@@ -65,7 +65,7 @@ Result<GLuint> compile(GLenum type, const char* source) {
     glGetShaderInfoLog(s, sizeof(log), nullptr, log);
     glDeleteShader(s);
     return fail(ErrorCode::unsupported, type == GL_VERTEX_SHADER ? "vertex shader" : "fragment shader",
-                detail::format("does not compile: {}", log));
+                strfmt("does not compile: {}", log));
   }
   return s;
 }
@@ -141,7 +141,7 @@ struct Renderer::State {
     if (ok != GL_TRUE) {
       char log[2048] = {};
       glGetProgramInfoLog(program, sizeof(log), nullptr, log);
-      return fail(ErrorCode::unsupported, "avatar program", detail::format("does not link: {}", log));
+      return fail(ErrorCode::unsupported, "avatar program", strfmt("does not link: {}", log));
     }
     auto loc = [&](const char* n) { return glGetUniformLocation(program, n); };
     u = Uniforms{loc("u_model"),         loc("u_view_proj"),      loc("u_skinned"),       loc("u_joint_tex"),
@@ -170,7 +170,7 @@ struct Renderer::State {
     glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, color_rbo);
     glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_STENCIL_ATTACHMENT, GL_RENDERBUFFER, depth_rbo);
     if (const GLenum st = glCheckFramebufferStatus(GL_FRAMEBUFFER); st != GL_FRAMEBUFFER_COMPLETE) {
-      return fail(ErrorCode::unsupported, "renderer", detail::format("{}-sample RGBA8 FBO incomplete (0x{:x})", samples, st));
+      return fail(ErrorCode::unsupported, "renderer", strfmt("{}-sample RGBA8 FBO incomplete (0x{:x})", samples, st));
     }
     glGenFramebuffers(1, &resolve_fbo);
     glGenRenderbuffers(1, &resolve_rbo);
@@ -201,7 +201,7 @@ struct Renderer::State {
     zero_tex = make_texture(GL_RGBA32F, 1, 1, GL_RGBA, GL_FLOAT, zero, false);
     for (const ImageRgba8& img : a.images) {
       if (img.width > caps.max_texture_size || img.height > caps.max_texture_size) {
-        return fail(ErrorCode::unsupported, a.source, detail::format("a {}x{} texture exceeds GL_MAX_TEXTURE_SIZE {}",
+        return fail(ErrorCode::unsupported, a.source, strfmt("a {}x{} texture exceeds GL_MAX_TEXTURE_SIZE {}",
                                                                   img.width, img.height, caps.max_texture_size));
       }
       image_tex.push_back(make_texture(GL_SRGB8_ALPHA8, img.width, img.height, GL_RGBA, GL_UNSIGNED_BYTE,
@@ -209,7 +209,7 @@ struct Renderer::State {
     }
     for (const Skin& s : a.skins) {
       if (static_cast<int>(s.joints.size()) > caps.max_texture_size) {
-        return fail(ErrorCode::unsupported, a.source, detail::format("skin '{}' has {} joints, the joint texture holds {}",
+        return fail(ErrorCode::unsupported, a.source, strfmt("skin '{}' has {} joints, the joint texture holds {}",
                                                                   s.name, s.joints.size(), caps.max_texture_size));
       }
       joint_scratch.emplace_back(std::max<std::size_t>(s.joints.size(), 1), glm::mat4(1.0f));
@@ -280,8 +280,8 @@ struct Renderer::State {
       const std::size_t tex_w = static_cast<std::size_t>(std::min(caps.max_texture_size, 4096));
       const std::size_t tex_h = (texels + tex_w - 1) / tex_w;
       if (tex_h > static_cast<std::size_t>(caps.max_texture_size)) {
-        return fail(ErrorCode::unsupported, detail::format("{} mesh '{}'", avatar->source, mesh.name),
-                    detail::format("{} targets x {} vertices do not fit one {}-texel-wide morph texture", targets, nv, tex_w));
+        return fail(ErrorCode::unsupported, strfmt("{} mesh '{}'", avatar->source, mesh.name),
+                    strfmt("{} targets x {} vertices do not fit one {}-texel-wide morph texture", targets, nv, tex_w));
       }
       std::vector<float> data(tex_w * tex_h * 4, 0.0f);
       for (std::size_t t = 0; t < targets; ++t) {
@@ -438,7 +438,7 @@ Renderer& Renderer::operator=(Renderer&&) noexcept = default;
 
 Result<Renderer> Renderer::create(const Avatar& avatar, int width, int height, const RenderOptions& options) {
   if (width <= 0 || height <= 0 || width > 16384 || height > 16384) {
-    return fail(ErrorCode::bad_value, "renderer", detail::format("size {}x{} (expected 1..16384)", width, height));
+    return fail(ErrorCode::bad_value, "renderer", strfmt("size {}x{} (expected 1..16384)", width, height));
   }
   auto s = std::make_unique<State>();
   s->avatar = &avatar;
@@ -460,7 +460,7 @@ Result<Renderer> Renderer::create(const Avatar& avatar, int width, int height, c
     return fail(ErrorCode::unsupported, "renderer", "no current OpenGL ES context (GL_MAX_TEXTURE_SIZE is 0)");
   }
   if (s->caps.max_vertex_texture_units < 2) {
-    return fail(ErrorCode::unsupported, "renderer", detail::format("{} vertex texture units (2 needed for skinning and morphs)",
+    return fail(ErrorCode::unsupported, "renderer", strfmt("{} vertex texture units (2 needed for skinning and morphs)",
                                                                 s->caps.max_vertex_texture_units));
   }
   if (auto r = s->build_program(); !r) {
@@ -472,7 +472,7 @@ Result<Renderer> Renderer::create(const Avatar& avatar, int width, int height, c
   s->compute_bounds();
   s->frame_rest();
   if (const GLenum e = glGetError(); e != GL_NO_ERROR) {
-    return fail(ErrorCode::unsupported, "renderer", detail::format("GL error 0x{:x} while uploading the avatar", e));
+    return fail(ErrorCode::unsupported, "renderer", strfmt("GL error 0x{:x} while uploading the avatar", e));
   }
   return Renderer(std::move(s));
 }

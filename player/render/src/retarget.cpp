@@ -2,7 +2,7 @@
 
 #include <algorithm>
 #include <cassert>
-#include "text_format.h"
+#include "signcom/core/strfmt.h"
 
 #include <glm/gtc/matrix_inverse.hpp>
 
@@ -65,7 +65,7 @@ Result<RigMap> RigMap::guess(const Skeleton& corpus, const Avatar& avatar) {
   if (corpus.joint_count() > 0 && same * 2 >= corpus.joint_count()) return same_names(corpus);
   if (avatar.find_node("UpperArm.L") != kNone && avatar.find_node("LowerArm.R") != kNone) return robot_expressive();
   return fail(ErrorCode::not_found, avatar.source,
-              detail::format("only {} of the corpus's {} joint names exist in the avatar and it is not RobotExpressive: "
+              strfmt("only {} of the corpus's {} joint names exist in the avatar and it is not RobotExpressive: "
                           "give a rig map",
                           same, corpus.joint_count()));
 }
