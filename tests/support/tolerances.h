@@ -97,3 +97,16 @@ namespace signcom::test {
 inline constexpr int kJpegFlatLuma = 2;
 }  // namespace signcom::test
 // ---- end latency ----
+
+// --- gaze (engineer gaze) ---
+namespace signcom::test {
+// Eye directions are composed in float from a few quaternion products: well under 0.05 degree.
+inline constexpr float kGazeDirDeg = 0.05f;
+// An eye "holds" a fixation when its local rotation moves less than this between frames (degrees).
+inline constexpr float kGazeHoldDeg = 1e-3f;
+// The two eyes' rays meet within this distance (cm) of each other and of their target.
+inline constexpr float kGazeVergenceCm = 0.05f;
+// Onset of a rotation: the first frame it has turned more than this from its start (degrees).
+inline constexpr float kGazeOnsetDeg = 0.5f;
+}  // namespace signcom::test
+// --- end gaze ---

@@ -250,6 +250,7 @@ void Timeline::prepare() {
   marker_valid_.assign(m, 1);
   model_rot_.assign(n, glm::quat(1, 0, 0, 0));
   model_pos_.assign(n, glm::vec3(0.0f));
+  prepare_gaze();
   prepared_ = true;
 }
 

@@ -15,6 +15,10 @@ namespace signcom::anim {
 namespace {
 
 constexpr PartMask kJointParts = static_cast<PartMask>(kAllPartsMask & ~part_bit(BodyPart::Face));
+// The parts gaze's look-ahead evaluates: the head's and both arms' chains (not the fingers or the face).
+constexpr PartMask kGazeParts = static_cast<PartMask>(part_bit(BodyPart::LowerBody) | part_bit(BodyPart::Spine) |
+                                                      part_bit(BodyPart::Head) | part_bit(BodyPart::RightUpper) |
+                                                      part_bit(BodyPart::LeftUpper));
 
 float controller_weight(const ControllerSpec& s, double start, double end, double t) {
   return fade_weight(t, start, end, s.fade_in, s.fade_out, s.curve) * s.weight;
@@ -24,9 +28,17 @@ float controller_weight(const ControllerSpec& s, double start, double end, doubl
 
 bool Timeline::eval_controller(Ctrl& c, double t, FrameInfo& info) {
   const double local = t - c.start;
+  la_sampled_ = false;
   if (const auto* p = std::get_if<PlaybackParams>(&c.spec.params)) {
     const double frame = playback_frame(*p, local);
     bool underrun = false;
+    if (lookahead_) {
+      // Gaze's look-ahead: only the parts that carry the head and the hand, into scratch, so that the
+      // controller's held pose and the underrun count stay the playhead's.
+      const PartMask parts = c.spec.parts & kGazeParts;
+      la_sampled_ = parts != 0 && source_ && source_->sample(p->motion.sequence, frame, parts, PoseView{la_rot_, la_trans_});
+      return c.has_pose || la_sampled_;
+    }
     if ((c.spec.parts & kJointParts) != 0) {
       if (source_ && source_->sample(p->motion.sequence, frame, c.spec.parts & kJointParts, PoseView{c.rot, c.trans}))
         c.has_pose = true;
@@ -108,7 +120,13 @@ void Timeline::eval_blender(BlenderId id, double t, FrameInfo& info) {
       mvalid = c.mvalid;
       joints = c.has_pose;
       markers = c.has_markers && (c.spec.parts & part_bit(BodyPart::Face)) != 0;
+      if (la_sampled_) {
+        rot = la_rot_;
+        trans = la_trans_;
+        joints = true;
+      }
     }
+    if (lookahead_) markers = false;
     if (joints && !node.rot.empty()) {
       BlendLayerJob job{rot, trans, weights_, node.rot, node.trans, node.acc, node.rem};
       job.Run();
@@ -187,6 +205,7 @@ FrameInfo Timeline::evaluate(double t, const PoseView& out, const MarkerView& ma
       markers.valid[i] = root.macc[i] > 0.0f ? 1 : 0;
     }
   }
+  if (gaze_ready_ && options_.gaze_enabled) apply_gaze(t, out);
   underrun_total_ += info.underruns;
   return info;
 }

@@ -4,3 +4,4 @@ signcom_test(NAME test_anim_noalloc SOURCES test_anim_noalloc.cpp LIBS signcom::
 signcom_test(NAME test_script SOURCES test_script.cpp LIBS signcom::anim signcom::synth signcom::pack)
 target_compile_definitions(test_script PRIVATE SIGNCOM_DBTOOL="$<TARGET_FILE:signcom-dbtool>")
 add_dependencies(test_script signcom-dbtool)
+signcom_test(NAME test_gaze SOURCES test_gaze.cpp LIBS signcom::anim signcom::synth)

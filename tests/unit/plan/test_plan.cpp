@@ -264,6 +264,7 @@ TEST_F(PlannerSample, ReproducesATakeFromItsOwnOccurrences) {
     auto tl = planner_->build_timeline(*plan);
     ASSERT_TRUE(tl.has_value());
     tl->set_source(s->get());
+    tl->set_gaze(false);  // the eyes are generated (gaze_job.h), not the take's: compare recorded motion
     std::vector<glm::quat> rot(n);
     std::vector<glm::vec3> trans(n);
     float worst = 0.0f;

@@ -20,6 +20,7 @@
 #include <glm/vec3.hpp>
 
 #include "signcom/anim/controller.h"
+#include "signcom/anim/gaze_job.h"
 #include "signcom/anim/motion_source.h"
 #include "signcom/anim/skeleton_mask.h"
 #include "signcom/core/error.h"
@@ -48,6 +49,10 @@ struct TimelineOptions {
   std::vector<glm::vec3> rest_translations;
   // Playback controllers starting within this many seconds ask the source to prefetch.
   double prefetch_ahead = 0.5;
+  // Generated gaze (gaze_job.h): after the blend and IK, evaluate() writes the local rotations of the
+  // LeftEye and RightEye joints (children of Head) and nothing else. Inert on skeletons without them.
+  bool gaze_enabled = true;
+  GazeParams gaze;  // invalid parameters (gaze_params_valid) leave gaze off
 };
 
 // What one evaluate() did.
@@ -111,6 +116,14 @@ class Timeline {
   // empty spans to skip). Returns what happened this frame.
   FrameInfo evaluate(double t, const PoseView& out, const MarkerView& markers = {});
 
+  // Gaze on or off (TimelineOptions::gaze_enabled at construction); turning it on starts afresh.
+  void set_gaze(bool on);
+  bool gaze_enabled() const { return options_.gaze_enabled; }
+  // New gaze parameters (taken at the next prepare(); invalid ones leave gaze off).
+  void set_gaze_params(const GazeParams& params);
+  // What the gaze did at the last evaluate().
+  const GazeState& gaze_state() const { return gaze_.state(); }
+
   // Underruns counted by evaluate() since construction.
   std::uint64_t underrun_count() const { return underrun_total_; }
 
@@ -120,6 +133,9 @@ class Timeline {
   void eval_blender(BlenderId node, double t, FrameInfo& info);
   bool eval_controller(Ctrl& c, double t, FrameInfo& info);
   void apply_ik(double t, const PoseView& out, FrameInfo& info);
+  void apply_gaze(double t, const PoseView& out);
+  void gaze_sample(double tau);
+  void prepare_gaze();
 
   Skeleton skeleton_;
   SkeletonMasks masks_;
@@ -139,6 +155,17 @@ class Timeline {
   std::vector<std::uint32_t> ik_order_;
   std::vector<std::uint16_t> spine_joints_;
   int hips_ = -1, head_ = -1;
+  // Gaze (timeline_gaze.cpp): the tracker, the look-ahead pose and the joints it needs.
+  GazeTracker gaze_;
+  bool gaze_ready_ = false;  // prepare() found the eye joints and valid parameters
+  bool lookahead_ = false;   // eval_blender() is evaluating the look-ahead pose
+  bool la_sampled_ = false;  // the last playback controller sampled into la_rot_ / la_trans_
+  double gaze_last_t_ = 0.0;
+  int left_eye_ = -1, right_eye_ = -1, gaze_hand_ = -1;
+  glm::quat head_rest_model_{1, 0, 0, 0};
+  glm::vec3 eye_center_rest_{0.0f};  // the point between the eyes minus the head, rest model space
+  std::vector<glm::quat> la_rot_, gaze_rot_;
+  std::vector<glm::vec3> la_trans_, gaze_trans_;
 };
 
 }  // namespace signcom::anim

@@ -1,0 +1,109 @@
+// The Timeline's gaze: the look-ahead pose that feeds the GazeTracker and the eye joints it writes.
+// Nothing here allocates once prepare() has run.
+
+#include <algorithm>
+#include <cmath>
+
+#include "signcom/anim/blend_job.h"
+#include "signcom/anim/gaze_job.h"
+#include "signcom/anim/timeline.h"
+#include "timeline_internal.h"
+
+namespace signcom::anim {
+namespace {
+
+// A jump of the playhead longer than this (or backwards) restarts the gaze, as after a seek.
+constexpr double kSeekGap = 0.25;
+
+}  // namespace
+
+void Timeline::set_gaze(bool on) {
+  if (on && !options_.gaze_enabled) gaze_.reset();
+  options_.gaze_enabled = on;
+}
+
+void Timeline::set_gaze_params(const GazeParams& params) {
+  options_.gaze = params;
+  prepared_ = false;
+}
+
+void Timeline::prepare_gaze() {
+  const std::size_t n = skeleton_.joint_count();
+  gaze_ready_ = false;
+  left_eye_ = skeleton_.find("LeftEye");
+  right_eye_ = skeleton_.find("RightEye");
+  gaze_hand_ = skeleton_.find(options_.gaze.right_dominant ? "RightHand" : "LeftHand");
+  if (head_ < 0 || left_eye_ < 0 || right_eye_ < 0 || gaze_hand_ < 0 || !gaze_params_valid(options_.gaze) ||
+      skeleton_.parents[static_cast<std::size_t>(left_eye_)] != head_ ||
+      skeleton_.parents[static_cast<std::size_t>(right_eye_)] != head_)
+    return;
+  glm::vec3 head_pos, left, right;
+  glm::quat r;
+  if (!joint_to_model(skeleton_.parents, options_.rest_rotations, options_.rest_translations, head_,
+                      head_rest_model_, head_pos) ||
+      !joint_to_model(skeleton_.parents, options_.rest_rotations, options_.rest_translations, left_eye_, r, left) ||
+      !joint_to_model(skeleton_.parents, options_.rest_rotations, options_.rest_translations, right_eye_, r, right))
+    return;
+  eye_center_rest_ = 0.5f * (left + right) - head_pos;
+  la_rot_ = options_.rest_rotations;
+  la_trans_ = options_.rest_translations;
+  gaze_rot_.assign(n, glm::quat(1, 0, 0, 0));
+  gaze_trans_.assign(n, glm::vec3(0.0f));
+  gaze_.prepare(options_.gaze);
+  gaze_ready_ = true;
+}
+
+// Evaluates the blend tree and IK at `tau` into the look-ahead pose (no markers, no prefetch, no
+// underrun counted, the controllers' held poses untouched) and gives the tracker the head and hand.
+void Timeline::gaze_sample(double tau) {
+  FrameInfo scratch;
+  lookahead_ = true;
+  eval_blender(kRoot, tau, scratch);
+  lookahead_ = false;
+  Node& root = nodes_[kRoot];
+  BlendLayerJob rest{options_.rest_rotations, options_.rest_translations, ones_, root.rot, root.trans, root.acc, root.rem};
+  rest.Run();
+  std::copy(root.rot.begin(), root.rot.end(), gaze_rot_.begin());
+  std::copy(root.trans.begin(), root.trans.end(), gaze_trans_.begin());
+  apply_ik(tau, PoseView{gaze_rot_, gaze_trans_}, scratch);
+  glm::quat head, hand_rot;
+  glm::vec3 head_pos, hand;
+  if (!joint_to_model(skeleton_.parents, gaze_rot_, gaze_trans_, head_, head, head_pos) ||
+      !joint_to_model(skeleton_.parents, gaze_rot_, gaze_trans_, gaze_hand_, hand_rot, hand))
+    return;
+  const glm::quat frame = glm::normalize(head * glm::inverse(head_rest_model_));
+  gaze_.push(tau, frame, head_pos + frame * eye_center_rest_, hand);
+}
+
+void Timeline::apply_gaze(double t, const PoseView& out) {
+  const double horizon = gaze_.horizon(), step = gaze_.sample_step();
+  if (!gaze_.empty() && (t < gaze_last_t_ || t - gaze_last_t_ > kSeekGap)) gaze_.reset();
+  if (gaze_.empty()) {
+    // Fill the window ahead: from one step before t + lead to t + horizon.
+    const auto k = static_cast<int>(std::ceil((horizon - static_cast<double>(gaze_.params().lead)) / step)) + 1;
+    for (int i = k; i >= 0; --i) gaze_sample(t + horizon - i * step);
+  } else if (t + horizon - gaze_.newest_time() >= step - 1e-9) {
+    gaze_sample(t + horizon);
+  }
+  gaze_last_t_ = t;
+  const glm::vec3 target = gaze_.update(t);
+
+  glm::quat head;
+  glm::vec3 head_pos;
+  if (!joint_to_model(skeleton_.parents, out.rotations, out.translations, head_, head, head_pos)) return;
+  for (const int eye : {left_eye_, right_eye_}) {
+    const auto e = static_cast<std::size_t>(eye);
+    EyeAimJob job;
+    job.head_model = head;
+    job.head_rest_model = head_rest_model_;
+    job.eye_rest_local = options_.rest_rotations[e];
+    job.eye_position = head_pos + head * out.translations[e];
+    job.target = target;
+    job.yaw_limit = options_.gaze.yaw_limit;
+    job.pitch_limit = options_.gaze.pitch_limit;
+    job.eye_local = &out.rotations[e];
+    job.Run();
+  }
+}
+
+}  // namespace signcom::anim
