@@ -19,3 +19,6 @@ endif()
 add_executable(signcom-player src/main.cpp)
 target_link_libraries(signcom-player PRIVATE signcom::app)
 signcom_warnings(signcom-player)
+# The recognizer socket (--socket, src/ipc_player.h): Dispatcher, CommandSource and frame observer.
+target_sources(signcom_app PRIVATE src/ipc_player.cpp)
+target_link_libraries(signcom_app PRIVATE signcom::ipc)

@@ -85,6 +85,7 @@ bool FrameLoop::step() {
   out.marker_valid = valid_;
   out.blink = info.blink;
   sink_.present(out);
+  if (observer_) observer_(out);
   ++frame_;
   if (config_.realtime) {
     const auto deadline = start_ns_ + static_cast<std::int64_t>(static_cast<double>(frame_) / config_.fps * 1e9);

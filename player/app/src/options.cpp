@@ -22,7 +22,8 @@ std::string_view usage() {
          "       rendering: [--display headless|x11|kms|none] [--size WxH] [--avatar FILE.glb]\n"
          "                      [--camera upper_body|face|full_body] [--out FILE.y4m] [--strip FILE.png]\n"
          "                      [--strip-frames N] [--snapshot-at SECONDS FILE.png]\n"
-         "                      [--gltf-animation NAME|INDEX (no --pack needed)]\n";
+         "                      [--gltf-animation NAME|INDEX (no --pack needed)]\n"
+         "       recognizer socket: [--socket PATH] (then --say / --script optional)\n";
 }
 
 Result<PlayerOptions> parse_options(std::span<const std::string_view> args) {
@@ -106,12 +107,17 @@ Result<PlayerOptions> parse_options(std::span<const std::string_view> args) {
       else if (a == "--out") o.out_y4m = s;
       else if (a == "--strip") o.strip = s;
       else o.gltf_animation = s;
+    } else if (a == "--socket") {
+      auto v = value();
+      if (!v) return std::unexpected(v.error());
+      o.socket = std::string(*v);
     } else {
       return fail(ErrorCode::bad_value, std::string(a), "unknown option '" + std::string(a) + "'");
     }
   }
   if (o.gltf_animation) return o;  // the avatar's own animation: no pack, no utterance
   if (o.pack.empty()) return fail(ErrorCode::bad_value, "--pack", "expected --pack P");
+  if (o.socket && !o.say && !o.script) return o;  // utterances come from the socket
   if (o.say.has_value() == o.script.has_value())
     return fail(ErrorCode::bad_value, o.say ? "--script" : "--say", "expected exactly one of --say and --script");
   return o;

@@ -10,6 +10,7 @@
 
 #include "signcom/anim/script.h"
 #include "signcom/app/render_sink.h"
+#include "ipc_player.h"
 #include "signcom/plan/plan_json.h"
 
 namespace signcom::app {
@@ -61,6 +62,12 @@ Result<Session> open_session(const PlayerOptions& options, std::ostream& log) {
   s.planner = std::make_unique<plan::Planner>(std::move(*planner));
   for (const std::string& w : s.planner->warnings()) log << "signcom-player: warning: " << w << '\n';
 
+  if (options.socket && !options.say && !options.script) {
+    // --socket alone: idle until the first utterance arrives (ipc_player.h).
+    auto tl = s.planner->build_timeline(plan::Plan{});
+    if (!tl) return std::unexpected(tl.error());
+    s.timeline = std::make_unique<anim::Timeline>(std::move(*tl));
+  } else
   if (options.say) {
     auto u = plan::parse_utterance(*options.say, "--say");
     if (!u) return std::unexpected(u.error());
@@ -87,6 +94,7 @@ Result<Session> open_session(const PlayerOptions& options, std::ostream& log) {
     s.duration = s.timeline->end_time() + 0.5;
   }
   if (options.duration) s.duration = *options.duration;
+  if (options.socket && !options.duration) s.duration = kSocketSessionSeconds;
 
   stream::StreamerConfig sc;
   auto damaged = s.damaged_events;
@@ -166,6 +174,15 @@ int run_player(const PlayerOptions& options, std::ostream& out, std::ostream& er
   fc.duration = s.duration;
   fc.realtime = options.realtime;
   FrameLoop loop(*s.timeline, sink, s.streamer.get(), fc);
+  std::unique_ptr<IpcPlayer> socket;  // --socket: served from the frame loop until SIGTERM
+  if (options.socket) {
+    auto r = start_socket(options, s, loop, err);
+    if (!r) {
+      err << "signcom-player: " << r.error().to_string() << '\n';
+      return 1;
+    }
+    socket = std::move(*r);
+  }
   LoopStats st = loop.run();
   if (render_sink) {
     if (auto f = render_sink->finish(); !f) {

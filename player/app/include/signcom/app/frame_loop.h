@@ -60,6 +60,10 @@ class FrameLoop {
   // Incoming utterances: polled once per frame; a new timeline replaces the current one from the
   // next frame, its time 0 at that frame.
   void set_commands(CommandSource* source, Replanner replan);
+  // Called after each frame's present() with that frame (the socket's events, issue 7).
+  void set_observer(std::function<void(const FrameOutput&)> observer) { observer_ = std::move(observer); }
+  // Ends the run after the current frame (step() then returns false).
+  void stop() { frame_total_ = std::min(frame_total_, frame_ + 1); }
 
   // Evaluates t = 0 once and waits (at most `timeout_ms`) for the streamer to be idle.
   void preroll(int timeout_ms = 5000);
@@ -79,6 +83,7 @@ class FrameLoop {
   FrameLoopConfig config_;
   CommandSource* commands_ = nullptr;
   Replanner replan_;
+  std::function<void(const FrameOutput&)> observer_;
   std::optional<anim::Timeline> replaced_;  // owns a timeline made from a command
   Command command_;
   double time_origin_ = 0.0;

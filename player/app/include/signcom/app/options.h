@@ -33,6 +33,8 @@ struct PlayerOptions {
   std::string snapshot;
   std::optional<std::string> gltf_animation;  // --gltf-animation NAME|INDEX: no pack needed
   std::string camera = "upper_body";  // --camera upper_body|face|full_body
+  std::optional<std::string> socket;  // --socket PATH: the recognizer socket (docs/protocol.md); then
+                                      // --say and --script are optional
 };
 
 // Parses the arguments after the program name. Errors (bad_value, where = "--option"): unknown
