@@ -108,7 +108,7 @@ Result<SynthCorpusReport> write_sample_corpus(const std::filesystem::path& outdi
     if (auto r = write_take(outdir, *take, rng, report); !r) return std::unexpected(r.error());
   }
   CorpusRng face_rng = master.fork();
-  TakeData face = synthesize_face_training_take("face_training", lex->face_training_seconds, face_rng);
+  TakeData face = synthesize_face_training_take(*lex, "face_training", lex->face_training_seconds, face_rng);
   if (auto r = write_take(outdir, face, face_rng, report); !r) return std::unexpected(r.error());
   if (auto r = write_file(outdir / "corpus.toml", manifest_text(report.takes), report); !r) return std::unexpected(r.error());
   return report;

@@ -706,7 +706,7 @@ Result<TakeData> synthesize_take(const SignLexicon& lex, const std::string& name
   return take;
 }
 
-TakeData synthesize_face_training_take(const std::string& name, float seconds, CorpusRng& rng) {
+TakeData synthesize_face_training_take(const SignLexicon& lex, const std::string& name, float seconds, CorpusRng& rng) {
   TakeData take;
   take.name = name;
   const std::uint32_t frames = static_cast<std::uint32_t>(std::ceil(static_cast<double>(seconds) * kCorpusRate));
@@ -747,24 +747,87 @@ TakeData synthesize_face_training_take(const std::string& name, float seconds, C
       finger_rotations(r.shape, bj.fingers[s], s == 0, rest_rot);
     }
   }
-  // Expression keys: every 0.5-1.1 s a new random combination of 1-5 blendshapes, blended smoothly.
+  // Expression keys, blended smoothly (minimum jerk) from one to the next. First a solo pass: each
+  // of the 52 blendshapes in turn rises alone to a peak in [0.6, 1] (0.22-0.30 s) and falls back to
+  // neutral (0.15-0.22 s), so the face model sees every blendshape's own deformation at high weight.
+  // Then, every 0.4-0.9 s, a new combination like the signing takes': one or two of the sign file's
+  // expressions (question, negation, big, ...) at gain 0.7-1.2 with up to 3 random blendshapes
+  // (60 %), or 1-5 random blendshapes at random weights (40 %); an eye-look direction half of the
+  // time; neutral sometimes. Blinks are added over everything afterwards.
+  std::vector<const Expression*> expressions;
+  for (const auto& entry : lex.expressions) expressions.push_back(&entry.second);
+  const auto names = arkit_blendshape_names();
+  auto bs = [&](std::string_view n) {
+    for (std::size_t i = 0; i < names.size(); ++i)
+      if (names[i] == n) return i;
+    return std::size_t{0};
+  };
+  const std::size_t blink_l = bs("eyeBlinkLeft"), blink_r = bs("eyeBlinkRight");
+  const std::size_t look_down[2] = {bs("eyeLookDownLeft"), bs("eyeLookDownRight")};
+  const std::size_t look_up[2] = {bs("eyeLookUpLeft"), bs("eyeLookUpRight")};
+  const std::size_t look_in[2] = {bs("eyeLookInLeft"), bs("eyeLookInRight")};
+  const std::size_t look_out[2] = {bs("eyeLookOutLeft"), bs("eyeLookOutRight")};
+  constexpr std::uint32_t kSoloKeys = 2 * static_cast<std::uint32_t>(kArkitBlendshapeCount);
   std::vector<float> from(kArkitBlendshapeCount, 0.0f), to(kArkitBlendshapeCount, 0.0f);
-  double key_t0 = 0.0, key_t1 = 0.4;
+  std::uint32_t key = 0;
+  double key_t0 = 0.0, key_t1 = 0.3;
+  double solo_end = -1.0;  // when the solo pass ended (-1: the take is shorter than it)
+  auto next_key = [&](double tt) {
+    if (key == kSoloKeys) solo_end = tt;
+    from = to;
+    std::fill(to.begin(), to.end(), 0.0f);
+    double length = 0.0;
+    if (key < kSoloKeys) {
+      if (key % 2 == 0) {
+        to[key / 2] = rng.range(0.6f, 1.0f);
+        length = rng.range_d(0.22, 0.30);
+      } else {
+        length = rng.range_d(0.15, 0.22);
+      }
+    } else if (rng.uniform() >= 0.1f) {
+      if (!expressions.empty() && rng.uniform() < 0.6f) {
+        const std::uint32_t ne = 1 + rng.below(2);
+        for (std::uint32_t k = 0; k < ne; ++k) {
+          const Expression& e = *expressions[rng.below(static_cast<std::uint32_t>(expressions.size()))];
+          const float gain = rng.range(0.7f, 1.2f);
+          for (const auto& [idx, weight] : e) to[static_cast<std::size_t>(idx)] += weight * gain;
+        }
+        const std::uint32_t extra = rng.below(4);
+        for (std::uint32_t k = 0; k < extra; ++k) {
+          const std::uint32_t i = rng.below(kArkitBlendshapeCount);
+          to[i] = std::max(to[i], rng.range(0.2f, 1.0f));
+        }
+      } else {
+        const std::uint32_t count = 1 + rng.below(5);
+        for (std::uint32_t k = 0; k < count; ++k) {
+          const std::uint32_t i = rng.below(kArkitBlendshapeCount);
+          to[i] = std::max(to[i], rng.range(0.2f, 1.0f));
+        }
+      }
+      if (rng.uniform() < 0.5f) {
+        // A gaze direction as the signing takes write it: both eyes, pitch and yaw in [-0.7, 0.7].
+        const float down = rng.range(-0.7f, 0.7f), yaw = rng.range(-0.7f, 0.7f);
+        for (int s = 0; s < 2; ++s) {
+          to[look_down[s]] += std::max(0.0f, down);
+          to[look_up[s]] += std::max(0.0f, -down);
+        }
+        to[look_out[0]] += std::max(0.0f, yaw);
+        to[look_in[1]] += std::max(0.0f, yaw);
+        to[look_in[0]] += std::max(0.0f, -yaw);
+        to[look_out[1]] += std::max(0.0f, -yaw);
+      }
+    }
+    if (length == 0.0) length = rng.range_d(0.4, 0.9);
+    for (float& x : to) x = std::clamp(x, 0.0f, 1.0f);
+    ++key;
+    key_t0 = tt;
+    key_t1 = tt + length;
+  };
+  next_key(0.0);
   for (std::uint32_t f = 0; f < frames; ++f) {
     const double tt = static_cast<double>(f) / kCorpusRate;
     const float tf = static_cast<float>(tt);
-    if (tt >= key_t1) {
-      from = to;
-      std::fill(to.begin(), to.end(), 0.0f);
-      const std::uint32_t count = 1 + rng.below(5);
-      for (std::uint32_t k = 0; k < count; ++k) {
-        const std::uint32_t i = rng.below(kArkitBlendshapeCount);
-        to[i] = std::max(to[i], rng.range(0.2f, 1.0f));
-      }
-      if (rng.uniform() < 0.15f) std::fill(to.begin(), to.end(), 0.0f);  // back to neutral sometimes
-      key_t0 = tt;
-      key_t1 = tt + 0.5 + 0.6 * rng.uniform_d();
-    }
+    if (tt >= key_t1) next_key(tt);
     const float u = min_jerk(static_cast<float>((tt - key_t0) / (key_t1 - key_t0)));
     float* w = take.weights.data() + std::size_t{f} * kArkitBlendshapeCount;
     for (std::size_t i = 0; i < static_cast<std::size_t>(kArkitBlendshapeCount); ++i)
@@ -782,6 +845,20 @@ TakeData synthesize_face_training_take(const std::string& name, float seconds, C
                                              ry(8.0f * kDeg * std::sin(2.0f * kPi * tf / 9.0f));
     jitter.step(rng, rot);
     for (std::size_t j = 0; j < nj; ++j) rot[j] = glm::normalize(rot[j]);
+  }
+  // Blinks after the solo pass: 160 ms closures every 2.2-5.2 s over whatever expression is on.
+  if (solo_end >= 0.0) {
+    double tb = solo_end + 0.5 + 2.0 * rng.uniform_d();
+    while (tb * kCorpusRate + 16 < frames) {
+      const std::uint32_t f0 = static_cast<std::uint32_t>(tb * kCorpusRate);
+      for (std::uint32_t k = 0; k < 16; ++k) {
+        const float v = std::sin(kPi * static_cast<float>(k) / 16.0f);
+        float* w = take.weights.data() + std::size_t{f0 + k} * kArkitBlendshapeCount;
+        w[blink_l] = std::max(w[blink_l], v);
+        w[blink_r] = std::max(w[blink_r], v * 0.97f);
+      }
+      tb += 2.2 + 3.0 * rng.uniform_d();
+    }
   }
   return take;
 }

@@ -39,8 +39,9 @@ struct TakeData {
 Result<TakeData> synthesize_take(const SignLexicon& lex, const std::string& name,
                                  const std::vector<StoryUtterance>& utterances, CorpusRng& rng);
 
-// Synthesizes the face-training take: idle body, varied expressions (many blendshape combinations).
-TakeData synthesize_face_training_take(const std::string& name, float seconds, CorpusRng& rng);
+// Synthesizes the face-training take: idle body; a solo pass (each blendshape alone to a peak in
+// [0.6, 1] and back) then varied combinations, including `lex`'s expressions, eye looks and blinks.
+TakeData synthesize_face_training_take(const SignLexicon& lex, const std::string& name, float seconds, CorpusRng& rng);
 
 // Face markers of `take` from its motion and weights: the face rig's nonlinear deformation, the
 // head's transform, then capture artefacts (noise, dropouts, label swaps).

@@ -262,7 +262,7 @@ Result<SignLexicon> parse_sign_lexicon(std::string_view toml_text, std::string_v
     }
   }
   if (const toml::table* ft = root["face_training"].as_table()) {
-    const double secs = (*ft)["seconds"].value_or(20.0);
+    const double secs = (*ft)["seconds"].value_or(40.0);
     if (!(secs >= 1.0 && secs <= 120.0))
       return fail(ErrorCode::bad_value, where_of(source, *ft), "[face_training] seconds: expected a number in [1, 120]");
     lex.face_training_seconds = static_cast<float>(secs);

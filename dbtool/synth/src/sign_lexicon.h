@@ -64,7 +64,7 @@ struct SignLexicon {
   std::map<std::string, SignDescription> signs;
   std::vector<std::string> sign_order;  // glosses in file order
   std::vector<SignTake> takes;
-  float face_training_seconds = 20.0f;  // [face_training] seconds: length of the face-training take
+  float face_training_seconds = 40.0f;  // [face_training] seconds: length of the face-training take
 };
 
 // Direction words ("up", "out+contra") to a unit vector in the right hand's frame (contra = +x).

@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -11,6 +12,7 @@
 #include <set>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include <glm/geometric.hpp>
 
@@ -188,6 +190,55 @@ TEST(SynthCorpus, RightWristReachesFingerspellingSpace) {
     ++letters;
   }
   EXPECT_GE(letters, 20);
+}
+
+namespace {
+
+// Per-column maxima of a weights CSV (`frame,time,<names>`); `names` receives the header's names.
+std::vector<float> weights_csv_max(const fs::path& p, std::vector<std::string>& names) {
+  std::istringstream in(slurp(p));
+  std::string line;
+  std::vector<float> mx;
+  names.clear();
+  if (!std::getline(in, line)) return mx;
+  std::istringstream header(line);
+  for (std::string cell; std::getline(header, cell, ',');) names.push_back(cell);
+  if (names.size() < 2) return mx;
+  names.erase(names.begin(), names.begin() + 2);
+  mx.assign(names.size(), 0.0f);
+  while (std::getline(in, line)) {
+    std::istringstream row(line);
+    std::string cell;
+    for (std::size_t c = 0; std::getline(row, cell, ','); ++c)
+      if (c >= 2 && c - 2 < mx.size()) mx[c - 2] = std::max(mx[c - 2], std::strtof(cell.c_str(), nullptr));
+  }
+  return mx;
+}
+
+}  // namespace
+
+// Every blendshape a signing take uses above 0.2 reaches 0.5 in the face-training take (its
+// weights are the face model's only ground truth), and the solo pass brings all 52 to 0.6.
+TEST(SynthCorpus, FaceTrainingCoversTheSigningTakesBlendshapes) {
+  const Generated& g = full_corpus();
+  std::vector<std::string> names;
+  const std::vector<float> training = weights_csv_max(g.dir / "face_training_weights.csv", names);
+  ASSERT_EQ(training.size(), 52u);
+  for (std::size_t i = 0; i < training.size(); ++i) EXPECT_GE(training[i], 0.6f) << names[i];
+  std::size_t signing = 0;
+  for (const auto& take : g.report.takes) {
+    if (take.name == "face_training") continue;
+    ++signing;
+    std::vector<std::string> take_names;
+    const std::vector<float> used = weights_csv_max(g.dir / (take.name + "_weights.csv"), take_names);
+    ASSERT_EQ(take_names, names) << take.name;
+    for (std::size_t i = 0; i < used.size(); ++i) {
+      if (used[i] > 0.2f) {
+        EXPECT_GE(training[i], 0.5f) << take.name << " uses " << names[i] << " at " << used[i];
+      }
+    }
+  }
+  EXPECT_EQ(signing, 3u);
 }
 
 TEST(SynthCorpus, SameSeedGivesByteIdenticalFiles) {

@@ -50,6 +50,8 @@ def main():
 
     gloss_takes = collections.defaultdict(set)
     gloss_count = collections.Counter()
+    weight_max = {}  # take name -> per-blendshape maximum weight
+    weight_names = []
     for t in takes:
         name = t["name"]
         # BVH: hierarchy with the bvh package, frames with numpy.
@@ -133,6 +135,21 @@ def main():
         rows = open(os.path.join(corpus, t["face_weights"])).read().splitlines()
         check(len(rows) == mocap.nframes + 1, f"{name}: weights rows")
         check(len(rows[0].split(",")) == 54 and "jawOpen" in rows[0], f"{name}: weights header")
+        weight_names = rows[0].split(",")[2:]
+        weight_max[name] = np.loadtxt(rows[1:], delimiter=",", ndmin=2)[:, 2:].max(axis=0)
+
+    # Face-training coverage: every blendshape that a signing take uses (above 0.2) reaches 0.5 in
+    # the face-training take, so a face model trained on it has seen that blendshape's deformation.
+    training = weight_max.get("face_training")
+    check(training is not None, "face_training weights")
+    if training is not None:
+        for take, wmax in weight_max.items():
+            if take == "face_training":
+                continue
+            for i, n in enumerate(weight_names):
+                if wmax[i] > 0.2:
+                    check(training[i] >= 0.5, f"face_training reaches {n} >= 0.5 (max {training[i]:.3f}; {take} uses {wmax[i]:.3f})")
+        print(f"face_training: {int((training >= 0.5).sum())} of {len(training)} blendshapes reach 0.5")
 
     check(len(gloss_takes) >= 40 + 26, f"vocabulary of 66+ glosses (found {len(gloss_takes)})")
     for g, ts in gloss_takes.items():
