@@ -55,6 +55,10 @@ extra() {
   esac
 }
 
+# Symbolised reports when an llvm-symbolizer is installed (clang-16 alone ships none).
+for s in llvm-symbolizer-16 llvm-symbolizer llvm-symbolizer-14; do
+  if command -v "$s" >/dev/null; then export ASAN_SYMBOLIZER_PATH="${ASAN_SYMBOLIZER_PATH:-$(command -v "$s")}"; break; fi
+done
 export ASAN_OPTIONS="${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=1:halt_on_error=1:symbolize=1}"
 export UBSAN_OPTIONS="${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}"
 
