@@ -8,3 +8,4 @@ target_compile_definitions(test_app PRIVATE SIGNCOM_DBTOOL="$<TARGET_FILE:signco
 add_dependencies(test_app signcom-dbtool signcom-player)
 include(${CMAKE_CURRENT_SOURCE_DIR}/test_app_render.cmake)
 add_test(NAME ipc_player_socket COMMAND ${PROJECT_SOURCE_DIR}/build/pyenv/bin/python ${PROJECT_SOURCE_DIR}/tests/python/ipc_player_socket.py $<TARGET_FILE:signcom-dbtool> $<TARGET_FILE:signcom-player> ${PROJECT_SOURCE_DIR}/assets/corpus/corpus.toml ${PROJECT_SOURCE_DIR}/player/clients/python ${CMAKE_CURRENT_BINARY_DIR}/ipc_player_socket)
+signcom_test(NAME test_app_socket SOURCES test_app_socket.cpp LIBS signcom::app signcom::ipc signcom::plan)
