@@ -173,7 +173,7 @@ TEST(Gaze, StillNeckFixatesThenGlancesAtTheViewer) {
   Rig r(g);
   r.hold_neck(20.0f);  // still, turned: the viewer lies 20 degrees to the eyes' right
   bool held = false, glanced = false;
-  glm::quat last[2];
+  glm::quat last[2] = {glm::quat(1, 0, 0, 0), glm::quat(1, 0, 0, 0)};
   int hold_frames = 0;
   for (int f = 0; f <= 500; ++f) {
     const double t = f * kDt;
