@@ -54,6 +54,9 @@ void FrameLoop::preroll(int timeout_ms) {
   timeline_->evaluate(0.0, anim::PoseView{rot_, trans_}, anim::MarkerView{markers_, valid_});
   if (streamer_) streamer_->wait_idle(std::chrono::milliseconds(timeout_ms));
   preroll_underruns_ = timeline_->underrun_count();
+  // The preroll asks for the first fragments and samples before they are decoded (the timeline's
+  // gaze look-ahead too): those misses are the preroll's, not the run's.
+  preroll_stream_underruns_ = streamer_ ? streamer_->stats().underruns : 0;
   start_ns_ = monotonic_ns();
 }
 
@@ -111,7 +114,7 @@ LoopStats FrameLoop::stats() {
   s.underruns = timeline_->underrun_count() - (replaced_ ? 0 : preroll_underruns_);
   if (streamer_) {
     const stream::StreamStats st = streamer_->stats();
-    s.stream_underruns = st.underruns;
+    s.stream_underruns = st.underruns - (replaced_ ? 0 : preroll_stream_underruns_);
     s.damaged = st.damaged;
   }
   s.late_frames = late_;

@@ -90,6 +90,7 @@ class FrameLoop {
   std::uint64_t frame_ = 0, frame_total_ = 0, command_count_ = 0, late_ = 0;
   std::int64_t start_ns_ = 0;
   std::uint64_t preroll_underruns_ = 0;
+  std::uint64_t preroll_stream_underruns_ = 0;
   std::vector<glm::quat> rot_;
   std::vector<glm::vec3> trans_;
   std::vector<glm::vec3> markers_;
