@@ -1,27 +1,14 @@
-// No allocation in Timeline::evaluate after warm-up: a counting global operator new in this binary.
+// No allocation in Timeline::evaluate after warm-up: a counting global operator new in this binary
+// (tests/support/alloc_counter.cpp).
 
-#include <atomic>
-#include <cstdlib>
-#include <new>
 #include <vector>
 
 #include <gtest/gtest.h>
 
 #include "signcom/anim/memory_motion_source.h"
 #include "signcom/anim/timeline.h"
+#include "alloc_counter.h"
 #include "signcom/synth/skeleton.h"
-
-namespace {
-std::atomic<long> g_allocations{0};
-}
-
-void* operator new(std::size_t size) {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(size ? size : 1)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 
 namespace signcom::anim {
 namespace {
@@ -84,9 +71,9 @@ TEST(TimelineNoAlloc, EvaluateAllocatesNothingAfterWarmUp) {
   std::vector<glm::quat> rot(s.joint_count());
   std::vector<glm::vec3> trans(s.joint_count());
   tl.evaluate(0.0, PoseView{rot, trans});  // warm-up: prepare() sizes the buffers
-  const long before = g_allocations.load();
+  const test::AllocationScope allocations;
   for (int f = 0; f < 400; ++f) tl.evaluate(f / 60.0, PoseView{rot, trans});
-  EXPECT_EQ(g_allocations.load() - before, 0);
+  EXPECT_EQ(allocations.total_count(), 0u);
 }
 
 }  // namespace

@@ -2,32 +2,17 @@
 // viewer, no new fixation while the neck turns, the eyes leading a recorded head turn, limits,
 // vergence, determinism, and no allocation in Timeline::evaluate with gaze on.
 
-#include <atomic>
 #include <cmath>
-#include <cstdlib>
-#include <new>
 #include <vector>
 
 #include <gtest/gtest.h>
 
+#include "alloc_counter.h"
 #include "signcom/anim/gaze_job.h"
 #include "signcom/anim/memory_motion_source.h"
 #include "signcom/anim/timeline.h"
 #include "signcom/synth/skeleton.h"
 #include "tolerances.h"
-
-namespace {
-std::atomic<long> g_allocations{0};
-}
-
-// Counting allocator for this binary (the pattern of test_anim_noalloc.cpp).
-void* operator new(std::size_t size) {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(size ? size : 1)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 
 namespace signcom::anim {
 namespace {
@@ -412,11 +397,11 @@ TEST(Gaze, EvaluateAllocatesNothingWithGazeOn) {
   ASSERT_TRUE(r.timeline.add_controller(Timeline::kRoot, ik));
   ASSERT_TRUE(r.timeline.gaze_enabled());
   r.at(0.0);  // warm-up: prepare() sizes the buffers
-  const long before = g_allocations.load();
+  const test::AllocationScope allocations;
   for (int f = 0; f < 400; ++f) r.at(f / 60.0);
   r.at(1.0);  // a seek back restarts the gaze
   for (int f = 0; f < 60; ++f) r.at(1.0 + f / 60.0);
-  EXPECT_EQ(g_allocations.load() - before, 0);
+  EXPECT_EQ(allocations.total_count(), 0u);
   EXPECT_GE(r.timeline.gaze_state().fixations, 1u);
 }
 

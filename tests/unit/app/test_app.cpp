@@ -11,13 +11,10 @@
 #include <nlohmann/json.hpp>
 
 #include "../plan/plan_test_util.h"
+#include "alloc_counter.h"
 #include "signcom/app/frame_loop.h"
 #include "signcom/app/options.h"
 #include "signcom/app/player.h"
-
-namespace signcom::test {
-std::size_t thread_allocations();
-}
 
 namespace signcom::app {
 namespace {

@@ -4,31 +4,17 @@
 
 #include <gtest/gtest.h>
 
-#include <atomic>
 #include <cmath>
-#include <cstdlib>
-#include <new>
 #include <random>
 
 #include <glm/gtc/quaternion.hpp>
 
+#include "alloc_counter.h"
 #include "face_test_model.h"
 #include "signcom/face/face_evaluator.h"
 #include "signcom/face/gp_kernel.h"
 #include "signcom/face/marker_conditioner.h"
 #include "tolerances.h"
-
-// Counts every allocation of the test program (checked around the per-frame calls).
-namespace {
-std::atomic<std::size_t> g_allocations{0};
-}
-void* operator new(std::size_t n) {
-  ++g_allocations;
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 
 namespace signcom::face {
 namespace {
@@ -197,12 +183,12 @@ TEST(FaceEvaluator, NoAllocationPerFrame) {
   std::vector<std::uint8_t> valid(frame.size(), 1);
   valid[3] = 0;
   std::swap(frame[10], frame[11]);
-  const std::size_t before = g_allocations.load();
+  const test::AllocationScope allocations;
   for (int f = 0; f < 100; ++f) {
     frame[5].x += 0.01f;
     ev->evaluate(frame, valid, morph);
   }
-  EXPECT_EQ(g_allocations.load(), before);
+  EXPECT_EQ(allocations.total_count(), 0u);
 }
 
 }  // namespace

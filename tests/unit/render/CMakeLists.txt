@@ -5,7 +5,7 @@ if(NOT TARGET signcom::render)
 endif()
 signcom_test(NAME test_render_load SOURCES test_render_load.cpp
   LIBS signcom::render signcom::gltf signcom::synth draco::draco)
-signcom_test(NAME test_render_gl SOURCES test_render_gl.cpp
+signcom_test(NAME test_render_gl SOURCES test_render_gl.cpp ${PROJECT_SOURCE_DIR}/tests/support/alloc_counter.cpp
   LIBS signcom::render signcom::gltf signcom::platform signcom::synth)
 set_tests_properties(test_render_gl PROPERTIES ENVIRONMENT "LIBGL_ALWAYS_SOFTWARE=1")
 

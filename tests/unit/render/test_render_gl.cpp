@@ -4,7 +4,6 @@
 
 #include <cstdlib>
 #include <filesystem>
-#include <new>
 #include <sstream>
 #include <string>
 
@@ -12,6 +11,7 @@
 #include <glm/gtc/quaternion.hpp>
 
 #include <signcom/gltf/tiny_gltf.h>  // tinygltf under the project's private namespace (signcom::gltf)
+#include "alloc_counter.h"
 #include "signcom/platform/display.h"
 #include "signcom/render/avatar.h"
 #include "signcom/render/image.h"
@@ -20,16 +20,6 @@
 #include "signcom/render/retarget.h"
 #include "signcom/synth/skeleton.h"
 #include "tolerances.h"
-
-// Counts C++ allocations of this process (Mesa allocates with malloc, not counted).
-static std::size_t g_allocations = 0;
-void* operator new(std::size_t n) {
-  ++g_allocations;
-  if (void* p = std::malloc(n == 0 ? 1 : n)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 
 namespace signcom::render {
 namespace {
@@ -298,9 +288,10 @@ TEST_F(RenderGolden, FrameLoopAllocatesNothingAfterWarmUp) {
     (void)display_->present();
   };
   frame(0);
-  const std::size_t before = g_allocations;
+  // Counts C++ allocations of the whole process (Mesa allocates with malloc, not counted).
+  const test::AllocationScope allocations;
   for (int i = 1; i < 5; ++i) frame(i);
-  EXPECT_EQ(g_allocations, before);
+  EXPECT_EQ(allocations.total_count(), 0u);
 }
 
 }  // namespace
