@@ -238,7 +238,12 @@ class HostileInput(ServerTest):
         data = b""
         deaf.settimeout(5)
         while True:
-            part = deaf.recv(1 << 20)
+            # The server closes a dropped client with its unread requests still queued: Linux then
+            # ends the stream with ECONNRESET instead of EOF, after every byte the server sent.
+            try:
+                part = deaf.recv(1 << 20)
+            except ConnectionResetError:
+                break
             if not part:
                 break
             data += part
