@@ -391,6 +391,23 @@ void add_expression(const SignLexicon* lex, const std::string& name, float gain,
   for (const auto& [idx, weight] : it->second) w[static_cast<std::size_t>(idx)] += weight * gain;
 }
 
+// Blinks: 160 ms closures (16 frames) at irregular intervals, the first 0-2 s after `first`, then every
+// 2.2-5.2 s, laid over whatever the eyelid weights already hold (the larger value wins).
+void add_blinks(std::vector<float>& weights, std::uint32_t frames, double first, std::size_t blink_l,
+                std::size_t blink_r, CorpusRng& rng) {
+  double tb = first + 2.0 * rng.uniform_d();
+  while (tb * kCorpusRate + 16 < frames) {
+    const std::uint32_t f0 = static_cast<std::uint32_t>(tb * kCorpusRate);
+    for (std::uint32_t k = 0; k < 16; ++k) {
+      const float v = std::sin(kPi * static_cast<float>(k) / 16.0f);
+      float* w = weights.data() + std::size_t{f0 + k} * kArkitBlendshapeCount;
+      w[blink_l] = std::max(w[blink_l], v);
+      w[blink_r] = std::max(w[blink_r], v * 0.97f);
+    }
+    tb += 2.2 + 3.0 * rng.uniform_d();
+  }
+}
+
 struct GazeState {
   glm::vec2 current{0.0f}, target{0.0f};
   double next_saccade = 0.5;
@@ -689,20 +706,8 @@ Result<TakeData> synthesize_take(const SignLexicon& lex, const std::string& name
     w[jaw] += std::max(0.0f, jaw_noise);
     for (float& x : w) x = std::clamp(x, 0.0f, 1.0f);
   }
-  // Blinks: 160 ms closures at irregular intervals (second pass so the schedule is simple).
-  {
-    double tb = 1.2 + 2.0 * rng.uniform_d();
-    while (tb * kCorpusRate + 16 < frames) {
-      const std::uint32_t f0 = static_cast<std::uint32_t>(tb * kCorpusRate);
-      for (std::uint32_t k = 0; k < 16; ++k) {
-        const float v = std::sin(kPi * static_cast<float>(k) / 16.0f);
-        float* w = take.weights.data() + std::size_t{f0 + k} * kArkitBlendshapeCount;
-        w[blink_l] = std::max(w[blink_l], v);
-        w[blink_r] = std::max(w[blink_r], v * 0.97f);
-      }
-      tb += 2.2 + 3.0 * rng.uniform_d();
-    }
-  }
+  // Blinks in a second pass, so that the schedule stays simple.
+  add_blinks(take.weights, frames, 1.2, blink_l, blink_r, rng);
   return take;
 }
 
@@ -847,19 +852,7 @@ TakeData synthesize_face_training_take(const SignLexicon& lex, const std::string
     for (std::size_t j = 0; j < nj; ++j) rot[j] = glm::normalize(rot[j]);
   }
   // Blinks after the solo pass: 160 ms closures every 2.2-5.2 s over whatever expression is on.
-  if (solo_end >= 0.0) {
-    double tb = solo_end + 0.5 + 2.0 * rng.uniform_d();
-    while (tb * kCorpusRate + 16 < frames) {
-      const std::uint32_t f0 = static_cast<std::uint32_t>(tb * kCorpusRate);
-      for (std::uint32_t k = 0; k < 16; ++k) {
-        const float v = std::sin(kPi * static_cast<float>(k) / 16.0f);
-        float* w = take.weights.data() + std::size_t{f0 + k} * kArkitBlendshapeCount;
-        w[blink_l] = std::max(w[blink_l], v);
-        w[blink_r] = std::max(w[blink_r], v * 0.97f);
-      }
-      tb += 2.2 + 3.0 * rng.uniform_d();
-    }
-  }
+  if (solo_end >= 0.0) add_blinks(take.weights, frames, solo_end + 0.5, blink_l, blink_r, rng);
   return take;
 }
 
