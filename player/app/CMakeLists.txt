@@ -17,7 +17,7 @@ else()
   target_sources(signcom_app PRIVATE src/render_sink_none.cpp)
 endif()
 add_executable(signcom-player src/main.cpp)
-target_link_libraries(signcom-player PRIVATE signcom::app)
+target_link_libraries(signcom-player PRIVATE signcom::app signcom::latency)
 signcom_warnings(signcom-player)
 # The recognizer socket (--socket, src/ipc_player.h): Dispatcher, CommandSource and frame observer.
 target_sources(signcom_app PRIVATE src/ipc_player.cpp)

@@ -407,6 +407,10 @@ Result<std::unique_ptr<IpcPlayer>> start_socket(const PlayerOptions& options, Se
   ipc->set_camera(options.camera);
   ipc::ServerConfig config;
   config.socket_path = options.socket.value_or("");
+  config.max_clients = options.socket_max_clients;
+  config.allowed_uids.assign(options.socket_allow_uids.begin(), options.socket_allow_uids.end());
+  config.allowed_gids.assign(options.socket_allow_gids.begin(), options.socket_allow_gids.end());
+  config.allow_own_uid = options.socket_allow_own_uid;
   if (auto r = ipc->open(config); !r) return std::unexpected(r.error());
   ipc->attach(loop);
   const std::string& path = ipc->server()->socket_path();

@@ -5,9 +5,12 @@
 #include <vector>
 
 #include "signcom/app/player.h"
+#include "signcom/latency/report.h"
 
 int main(int argc, char** argv) {
   std::vector<std::string_view> args(argv + 1, argv + argc);
+  if (!args.empty() && args[0] == "latency-report")
+    return signcom::latency::report_cli(std::span<const std::string_view>(args).subspan(1));
   auto options = signcom::app::parse_options(args);
   if (!options) {
     std::cerr << "signcom-player: " << options.error().to_string() << '\n' << signcom::app::usage();

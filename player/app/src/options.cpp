@@ -23,7 +23,15 @@ std::string_view usage() {
          "                      [--camera upper_body|face|full_body] [--out FILE.y4m] [--strip FILE.png]\n"
          "                      [--strip-frames N] [--snapshot-at SECONDS FILE.png]\n"
          "                      [--gltf-animation NAME|INDEX (no --pack needed)]\n"
-         "       recognizer socket: [--socket PATH] (then --say / --script optional)\n";
+         "       recognizer socket: [--socket PATH] (then --say / --script optional)\n"
+         "                      [--socket-max-clients N] [--socket-allow-uid N]... [--socket-allow-gid N]...\n"
+         "                      [--socket-deny-own-uid]\n"
+         "       latency probe: [--probe-log FILE] [--marker-frames N] [--marker-rect X,Y,W,H]\n"
+         "                      [--gpio-chip NAME] [--gpio-marker-line N] [--gpio-photodiode-line N]\n"
+         "                      [--gpio-photodiode-active-low] [--gpio-pulse-us N]\n"
+         "                      [--probe-camera DEVICE] [--self-view DEVICE]\n"
+         "       device: [--stream-pool-mb N] [--watchdog-timeout S] [--config FILE] [--print-config]\n"
+         "       signcom-player latency-report LOG [--json] [--png FILE] [--csv FILE]\n";
 }
 
 Result<PlayerOptions> parse_options(std::span<const std::string_view> args) {
@@ -107,6 +115,75 @@ Result<PlayerOptions> parse_options(std::span<const std::string_view> args) {
       else if (a == "--out") o.out_y4m = s;
       else if (a == "--strip") o.strip = s;
       else o.gltf_animation = s;
+    } else if (a == "--socket-max-clients" || a == "--stream-pool-mb" || a == "--marker-frames" ||
+               a == "--gpio-marker-line" || a == "--gpio-photodiode-line" || a == "--gpio-pulse-us" ||
+               a == "--socket-allow-uid" || a == "--socket-allow-gid") {
+      auto v = value();
+      if (!v) return std::unexpected(v.error());
+      const auto n = number(*v);
+      const bool line = a == "--gpio-marker-line" || a == "--gpio-photodiode-line";
+      const bool id = a == "--socket-allow-uid" || a == "--socket-allow-gid";
+      const double lo = line ? -1.0 : id ? 0.0 : 1.0;
+      const double hi = a == "--socket-max-clients" ? 1024.0
+                        : a == "--stream-pool-mb"   ? 4096.0
+                        : a == "--marker-frames"    ? 60.0
+                        : a == "--gpio-pulse-us"    ? 1e6
+                        : line                      ? 4095.0
+                                                    : 4294967294.0;
+      if (!n || *n != std::floor(*n) || *n < lo || *n > hi)
+        return fail(ErrorCode::bad_value, std::string(a),
+                    "found '" + std::string(*v) + "', expected an integer in [" + std::to_string(static_cast<long long>(lo)) +
+                        ", " + std::to_string(static_cast<long long>(hi)) + "]");
+      if (a == "--socket-max-clients") o.socket_max_clients = static_cast<std::size_t>(*n);
+      else if (a == "--stream-pool-mb") o.stream_pool_mb = static_cast<std::size_t>(*n);
+      else if (a == "--marker-frames") o.marker_frames = static_cast<int>(*n);
+      else if (a == "--gpio-marker-line") o.gpio_marker_line = static_cast<int>(*n);
+      else if (a == "--gpio-photodiode-line") o.gpio_photodiode_line = static_cast<int>(*n);
+      else if (a == "--gpio-pulse-us") o.gpio_pulse_us = static_cast<int>(*n);
+      else if (a == "--socket-allow-uid") o.socket_allow_uids.push_back(static_cast<std::uint32_t>(*n));
+      else o.socket_allow_gids.push_back(static_cast<std::uint32_t>(*n));
+    } else if (a == "--socket-deny-own-uid") {
+      o.socket_allow_own_uid = false;
+    } else if (a == "--gpio-photodiode-active-low") {
+      o.gpio_photodiode_active_low = true;
+    } else if (a == "--print-config") {
+      o.print_config = true;
+    } else if (a == "--watchdog-timeout") {
+      auto v = value();
+      if (!v) return std::unexpected(v.error());
+      const auto n = number(*v);
+      if (!n || *n < 0.0 || *n > 3600.0)
+        return fail(ErrorCode::bad_value, "--watchdog-timeout", "found '" + std::string(*v) + "', expected seconds in [0, 3600]");
+      o.watchdog_s = *n;
+    } else if (a == "--marker-rect") {
+      auto v = value();
+      if (!v) return std::unexpected(v.error());
+      std::array<int, 4> r{};
+      std::string_view rest = *v;
+      bool ok = true;
+      for (std::size_t k = 0; k < 4 && ok; ++k) {
+        const auto comma = rest.find(',');
+        const std::string_view item = rest.substr(0, comma);
+        const auto n = number(item);
+        ok = n && *n == std::floor(*n) && *n >= 0.0 && *n <= 8192.0 && (k < 2 || *n >= 1.0) &&
+             ((k == 3) == (comma == std::string_view::npos));
+        if (ok) r[k] = static_cast<int>(*n);
+        rest = comma == std::string_view::npos ? std::string_view{} : rest.substr(comma + 1);
+      }
+      if (!ok)
+        return fail(ErrorCode::bad_value, "--marker-rect",
+                    "found '" + std::string(*v) + "', expected X,Y,W,H: integers in [0, 8192], W and H >= 1");
+      o.marker_rect = r;
+    } else if (a == "--probe-log" || a == "--gpio-chip" || a == "--probe-camera" || a == "--self-view" ||
+               a == "--config") {
+      auto v = value();
+      if (!v) return std::unexpected(v.error());
+      const std::string s(*v);
+      if (a == "--probe-log") o.probe_log = s;
+      else if (a == "--gpio-chip") o.gpio_chip = s;
+      else if (a == "--probe-camera") o.probe_camera = s;
+      else if (a == "--self-view") o.self_view = s;
+      else o.config = s;
     } else if (a == "--socket") {
       auto v = value();
       if (!v) return std::unexpected(v.error());
@@ -115,7 +192,7 @@ Result<PlayerOptions> parse_options(std::span<const std::string_view> args) {
       return fail(ErrorCode::bad_value, std::string(a), "unknown option '" + std::string(a) + "'");
     }
   }
-  if (o.gltf_animation) return o;  // the avatar's own animation: no pack, no utterance
+  if (o.print_config || o.gltf_animation) return o;  // the avatar's own animation: no pack, no utterance
   if (o.pack.empty()) return fail(ErrorCode::bad_value, "--pack", "expected --pack P");
   if (o.socket && !o.say && !o.script) return o;  // utterances come from the socket
   if (o.say.has_value() == o.script.has_value())

@@ -97,6 +97,7 @@ Result<Session> open_session(const PlayerOptions& options, std::ostream& log) {
   if (options.socket && !options.duration) s.duration = kSocketSessionSeconds;
 
   stream::StreamerConfig sc;
+  sc.pool_budget_bytes = options.stream_pool_mb << 20;
   auto damaged = s.damaged_events;
   sc.on_event = [damaged](const stream::StreamEvent& e) {
     // Damaged fragments are reported on the streaming thread (it may allocate); underruns come on

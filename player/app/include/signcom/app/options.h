@@ -1,10 +1,13 @@
 #pragma once
 // Command-line options of signcom-player (docs/player.md).
 
+#include <array>
+#include <cstdint>
 #include <optional>
 #include <span>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "signcom/core/error.h"
 
@@ -35,6 +38,30 @@ struct PlayerOptions {
   std::string camera = "upper_body";  // --camera upper_body|face|full_body
   std::optional<std::string> socket;  // --socket PATH: the recognizer socket (docs/protocol.md); then
                                       // --say and --script are optional
+  // Recognizer socket limits and peers (docs/protocol.md "Limits and security").
+  std::size_t socket_max_clients = 16;           // --socket-max-clients N, in [1, 1024]
+  std::vector<std::uint32_t> socket_allow_uids;  // --socket-allow-uid N (repeatable)
+  std::vector<std::uint32_t> socket_allow_gids;  // --socket-allow-gid N (repeatable)
+  bool socket_allow_own_uid = true;              // --socket-deny-own-uid clears it
+  // Streaming (docs/streaming.md).
+  std::size_t stream_pool_mb = 16;               // --stream-pool-mb N, in [1, 4096]
+  // Watchdog (docs/reliability.md "Watchdog"): a frame loop stuck this long makes the process exit
+  // with a log line (systemd restarts it). 0 disables the internal watchdog.
+  double watchdog_s = 5.0;                       // --watchdog-timeout S, in [0, 3600]
+  // Latency probe (docs/latency.md): enabled by --probe-log.
+  std::string probe_log;                         // --probe-log FILE
+  int marker_frames = 3;                         // --marker-frames N, in [1, 60]
+  std::array<int, 4> marker_rect{0, 0, 64, 64};  // --marker-rect X,Y,W,H: pixels from the top left
+  std::string gpio_chip = "gpiochip0";           // --gpio-chip NAME|PATH|LABEL|NUMBER
+  int gpio_marker_line = -1;                     // --gpio-marker-line N: pulsed at gloss receipt
+  int gpio_photodiode_line = -1;                 // --gpio-photodiode-line N: both-edge input
+  bool gpio_photodiode_active_low = false;       // --gpio-photodiode-active-low
+  int gpio_pulse_us = 2000;                      // --gpio-pulse-us N, in [1, 1000000]
+  std::string probe_camera;                      // --probe-camera DEVICE: a V4L2 camera on the screen
+  std::string self_view;                         // --self-view DEVICE: a V4L2 camera on the user
+  // Configuration file (docs/kiosk.md "Configuration"): read first, flags override it.
+  std::optional<std::string> config;             // --config FILE
+  bool print_config = false;                     // --print-config: print every setting and exit
 };
 
 // Parses the arguments after the program name. Errors (bad_value, where = "--option"): unknown

@@ -77,4 +77,9 @@ std::string report_text(const Report& report);
 // One histogram panel per observed stage on a shared millisecond axis, labelled with a 5x7 font.
 Result<void> write_histogram_png(const Report& report, const std::string& path);
 
+// The report command line: LOG [--json] [--png FILE] [--csv FILE]. Reads the probe log, prints the
+// per-stage table (or the JSON report with --json) to stdout, writes the histogram PNG and the
+// per-gloss CSV. Returns the exit status: 0, 1 (an error, printed to stderr) or 2 (usage).
+int report_cli(std::span<const std::string_view> args);
+
 }  // namespace signcom::latency
