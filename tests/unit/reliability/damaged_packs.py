@@ -1,0 +1,290 @@
+"""Damaged packs during playback, with the REAL binaries (issue 9, docs/reliability.md).
+
+Usage: damaged_packs.py DBTOOL PLAYER FAULT_IO_SO CORPUS_TOML WORKDIR
+
+Packs the tiny test corpus with signcom-dbtool, then damages copies of it and runs
+`signcom-player --display none --say ...` and `signcom-dbtool verify` on each:
+
+- structured damage: truncation (inside the header, the directory, the metadata, the fragments,
+  the last byte), bit flips in the header (magic, version field, flags, file size, checksum), the
+  directory, the strings, skeleton, index and sequences sections, a wrong version (with a valid
+  header checksum), a fragment record pointing past the end and a fragment record with a wrong
+  offset (with every checksum made valid again, so that the reader's bounds checks are what
+  refuses them), fragment payloads with a bad checksum, and a fragment whose bytes are garbage but
+  whose checksum was recomputed (so that the codec refuses it);
+- random damage: RANDOM_CASES packs with 1 to 8 random bit flips anywhere, or a random truncation
+  (fixed seed);
+- read errors: EIO from pread on the pack during playback (fault_io.cpp as LD_PRELOAD).
+
+Expected: where the metadata is damaged, the player exits 1 with one line naming the pack
+header, section or fragment record; where only fragment payloads are damaged or unreadable, it
+reports each damaged fragment on stderr (sequence, part, block, byte), holds the last pose of that
+part, runs every frame and exits 0. Never a signal, a sanitizer report or another status. verify
+exits 1 and names the same place for every damaged pack (random ones included: every byte of a
+pack is covered by a checksum or must be zero).
+"""
+
+import json
+import os
+import random
+import re
+import struct
+import subprocess
+import sys
+
+import xxhash
+
+DBTOOL, PLAYER, FAULT_SO, CORPUS, WORKDIR = sys.argv[1:6]
+SAY = "BONJOUR MERCI POINT"
+RANDOM_CASES = int(os.environ.get("SIGNCOM_RANDOM_DAMAGE_CASES", "40"))
+HEADER_SIZE = 48 + 6 * 32
+SECTIONS = ["strings", "skeleton", "index", "sequences", "face", "fragments"]
+FAILURES = []
+SANITIZER = re.compile(r"ERROR: (Address|Leak|Undefined)Sanitizer|runtime error:")
+
+
+def check(cond, what):
+    if not cond:
+        FAILURES.append(what)
+        print("FAIL:", what, flush=True)
+
+
+def run(cmd, env=None, timeout=120):
+    p = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, env=env, timeout=timeout)
+    return p.returncode, p.stdout.decode(errors="replace"), p.stderr.decode(errors="replace")
+
+
+def sections(b):
+    out = {}
+    for i, name in enumerate(SECTIONS):
+        _, _, off, size, _ = struct.unpack_from("<IIQQQ", b, 48 + i * 32)
+        out[name] = (off, size)
+    return out
+
+
+def fix_checksums(b):
+    """Recomputes every metadata section checksum, then the header checksum (pack_format.h)."""
+    for i, name in enumerate(SECTIONS):
+        off, size = sections(b)[name]
+        if name != "fragments":
+            struct.pack_into("<Q", b, 48 + i * 32 + 24, xxhash.xxh3_64_intdigest(bytes(b[off:off + size])))
+    h = bytearray(b[:HEADER_SIZE])
+    h[32:40] = b"\0" * 8
+    struct.pack_into("<Q", b, 32, xxhash.xxh3_64_intdigest(bytes(h)))
+    return b
+
+
+def fragment_records(b):
+    """(absolute byte of each fragment record, offset, size) from the sequences section."""
+    off, _ = sections(b)["sequences"]
+    seqs, _, frags, labels = struct.unpack_from("<IIII", b, off)
+    at = off + 16 + seqs * 64 + labels * 8
+    recs = []
+    for k in range(frags):
+        o, s = struct.unpack_from("<QI", b, at + k * 32)
+        recs.append((at + k * 32, o, s))
+    return recs
+
+
+def flip(b, at, bit=0):
+    c = bytearray(b)
+    c[at] ^= 1 << bit
+    return c
+
+
+def play(path, env=None):
+    stats = path + ".stats.json"
+    if os.path.exists(stats):
+        os.unlink(stats)
+    rc, out, err = run([PLAYER, "--pack", path, "--say", SAY, "--display", "none", "--stats-json", stats], env=env)
+    st = json.load(open(stats)) if rc == 0 and os.path.exists(stats) else None
+    return rc, out, err, st
+
+
+def ran_to_end(st):
+    """Frames of a run that went to its end (frame_loop.h). The plan, so the duration, may differ
+    from the undamaged pack's: the planner measures the fragments it can read."""
+    return int(st["duration_s"] * st["fps"] + 1e-9) + 1
+
+
+def verify(path):
+    return run([DBTOOL, "verify", path])
+
+
+def no_crash(label, rc, err):
+    check(rc >= 0, f"{label}: killed by signal {-rc}")
+    check(not SANITIZER.search(err), f"{label}: sanitizer report:\n{err[-3000:]}")
+
+
+def expect_refused(label, data, where, frames):
+    """The player exits 1 with one error line containing `where`; verify names it too."""
+    path = os.path.join(WORKDIR, label + ".scpk")
+    open(path, "wb").write(data)
+    rc, _, err, _ = play(path)
+    no_crash(label, rc, err)
+    lines = [l for l in err.splitlines() if l.startswith("signcom-player:") and "warning" not in l]
+    check(rc == 1, f"{label}: player exit {rc}, expected 1 (stderr: {err.strip()[-400:]})")
+    check(len(lines) == 1 and where in lines[0], f"{label}: player's error names '{where}': {lines}")
+    vrc, vout, verr = verify(path)
+    no_crash(label + " verify", vrc, verr)
+    check(vrc == 1 and where in (vout + verr), f"{label}: verify exit {vrc} naming '{where}': {(vout + verr)[-400:]}")
+    print(f"ok {label}: refused, '{lines[0] if lines else ''}'", flush=True)
+
+
+def expect_played(label, data, fragments, frames, env=None, damaged_min=1, verify_too=True):
+    """The player reports each damaged fragment and runs every frame; verify names each one."""
+    path = os.path.join(WORKDIR, label + ".scpk")
+    open(path, "wb").write(data)
+    rc, _, err, st = play(path, env)
+    no_crash(label, rc, err)
+    check(rc == 0, f"{label}: player exit {rc}, expected 0 (stderr: {err.strip()[-400:]})")
+    if st is None:
+        return
+    check(st["frames"] == ran_to_end(st), f"{label}: {st['frames']} frames played, expected {ran_to_end(st)}")
+    check(st["damaged"] >= damaged_min, f"{label}: damaged {st['damaged']}, expected >= {damaged_min}")
+    reported = re.findall(r"signcom-player: damaged fragment: (fragment seq \d+ '[^']*' part \w+ #\d+ @byte \d+)", err)
+    check(len(reported) == st["damaged"], f"{label}: {len(reported)} damage lines, stats say {st['damaged']}")
+    for w in reported:
+        check(any(w.endswith(f"@byte {o}") for o in fragments), f"{label}: reported {w}, damaged {fragments}")
+    if verify_too:
+        vrc, vout, verr = verify(path)
+        no_crash(label + " verify", vrc, verr)
+        check(vrc == 1, f"{label}: verify exit {vrc}, expected 1")
+        for o in fragments:
+            check(f"@byte {o}:" in vout + verr, f"{label}: verify names the fragment @byte {o}")
+    print(f"ok {label}: {st['frames']} frames, {st['damaged']} damaged fragments reported", flush=True)
+
+
+def main():
+    os.makedirs(WORKDIR, exist_ok=True)
+    good_path = os.path.join(WORKDIR, "good.scpk")
+    rc, _, err = run([DBTOOL, "pack", CORPUS, "-o", good_path])
+    check(rc == 0, f"pack: {err}")
+    good = bytearray(open(good_path, "rb").read())
+    rc, _, err, st = play(good_path)
+    check(rc == 0 and st is not None and st["damaged"] == 0, f"the undamaged pack plays: {rc} {err}")
+    frames = st["frames"]
+    vrc, _, _ = verify(good_path)
+    check(vrc == 0, "the undamaged pack verifies")
+    sec = sections(good)
+    recs = fragment_records(good)
+    n = len(good)
+
+    # Truncation: every one is refused at open (the header states the file size).
+    for label, at in [("trunc-in-header", 40), ("trunc-in-directory", 200), ("trunc-in-metadata", sec["sequences"][0] + 8),
+                      ("trunc-in-fragments", recs[len(recs) // 2][1] + 100), ("trunc-last-byte", n - 1)]:
+        expect_refused(label, good[:at], "pack header", frames)
+
+    # The header and directory.
+    expect_refused("flip-magic", flip(good, 1), "pack header", frames)
+    wrong = bytearray(good)
+    struct.pack_into("<I", wrong, 4, 2)
+    expect_refused("wrong-version", fix_checksums(wrong), "pack format version 2, this reader supports version 1", frames)
+    expect_refused("flip-version", flip(good, 4, 3), "pack header", frames)
+    expect_refused("flip-flags", flip(good, 12, 0), "pack header", frames)
+    expect_refused("flip-file-size", flip(good, 17, 2), "pack header", frames)
+    expect_refused("flip-header-checksum", flip(good, 33, 5), "pack header", frames)
+    expect_refused("flip-directory-offset", flip(good, 48 + 5 * 32 + 9, 1), "pack header", frames)
+    fixed = fix_checksums(flip(good, 48 + 2 * 32 + 9, 0))  # the index section's offset, checksums valid
+    expect_refused("directory-index-offset", fixed, "pack section 'index'", frames)
+
+    # Each metadata section: a flipped bit fails its checksum.
+    for name in ["strings", "skeleton", "index", "sequences"]:
+        off, size = sec[name]
+        expect_refused(f"flip-{name}", flip(good, off + size // 2, 4), f"pack section '{name}'", frames)
+
+    # Fragment records that lie, with every checksum valid again: the reader's bounds checks refuse.
+    last_at, last_off, last_size = recs[-1]
+    past = bytearray(good)
+    struct.pack_into("<I", past, last_at + 8, last_size + 10 * 4096)
+    expect_refused("fragment-past-the-end", fix_checksums(past), f"@byte {last_off}: payload", frames)
+    moved = bytearray(good)
+    mid_at, mid_off, _ = recs[len(recs) // 2]
+    struct.pack_into("<Q", moved, mid_at, n + 4096)
+    expect_refused("fragment-offset-past-the-end", fix_checksums(moved), f"@byte {n + 4096}: payload at byte", frames)
+
+    # Fragment payloads: flipped bits (checksum fails) in every fourth fragment.
+    bad = bytearray(good)
+    hit = []
+    for _, o, s in recs[::4]:
+        bad[o + s // 2] ^= 0x20
+        hit.append(o)
+    expect_played("flip-fragments", bad, hit, frames)
+    # Garbage with a recomputed checksum: the codec refuses it. Which fragments the utterance plays
+    # is the planner's choice, so every fragment is garbled.
+    garbage = bytearray(good)
+    rnd = random.Random(9)
+    for at, o, s in recs:
+        garbage[o:o + s] = bytes(rnd.randrange(256) for _ in range(s))
+        struct.pack_into("<Q", garbage, at + 24, xxhash.xxh3_64_intdigest(bytes(garbage[o:o + s])))
+    expect_played("garbage-fragments-valid-checksum", fix_checksums(garbage), [o for _, o, _ in recs], frames)
+
+    # Read errors during playback: EIO from the streamer's pread of the pack (calls 2 to 5).
+    env = dict(os.environ)
+    env.update({"LD_PRELOAD": FAULT_SO, "SIGNCOM_FAULT_CALL": "pread", "SIGNCOM_FAULT_PATH": "pread-eio.scpk",
+                "SIGNCOM_FAULT_NTH": "2", "SIGNCOM_FAULT_COUNT": "4", "SIGNCOM_FAULT_ERRNO": "EIO",
+                "ASAN_OPTIONS": env.get("ASAN_OPTIONS", "") + ":verify_asan_link_order=0"})
+    path = os.path.join(WORKDIR, "pread-eio.scpk")
+    open(path, "wb").write(good)
+    rc, _, err, st = play(path, env)
+    no_crash("pread-eio", rc, err)
+    check(rc == 0 and st is not None, f"pread-eio: exit {rc}: {err[-400:]}")
+    if st is not None:
+        check(st["frames"] == ran_to_end(st), f"pread-eio: {st['frames']} frames, expected {ran_to_end(st)}")
+        check(st["damaged"] == 4, f"pread-eio: {st['damaged']} damaged, expected the 4 failed reads")
+        check(err.count("Input/output error (holding the last pose)") == 4,
+              f"pread-eio: 4 lines naming the read error: {err[-800:]}")
+        print(f"ok pread-eio: {st['frames']} frames, {st['damaged']} fragments unreadable, reported", flush=True)
+
+    # Random damage: every case is detected by verify; the player never crashes, and either plays
+    # every frame (exit 0) or refuses at open with one line naming where (exit 1).
+    rnd = random.Random(20261214)
+    outcomes = {"refused": 0, "played": 0, "played-with-damage": 0}
+    for i in range(RANDOM_CASES):
+        c = bytearray(good)
+        if rnd.random() < 0.2:
+            c = c[:rnd.randrange(n)]
+            what = f"truncated to {len(c)}"
+        else:
+            # Most of a pack is page padding: a third of the flips land anywhere, a third in the
+            # metadata (the first page), a third in fragment payloads.
+            def spot():
+                r = rnd.random()
+                if r < 1 / 3:
+                    return rnd.randrange(n)
+                if r < 2 / 3:
+                    return rnd.randrange(sec["fragments"][0])
+                _, o, s = recs[rnd.randrange(len(recs))]
+                return o + rnd.randrange(s)
+            spots = [spot() for _ in range(rnd.randint(1, 8))]
+            for at in spots:
+                c[at] ^= 1 << rnd.randrange(8)
+            what = f"bits flipped at {spots}"
+        label = f"random-{i:02d}"
+        path = os.path.join(WORKDIR, label + ".scpk")
+        open(path, "wb").write(c)
+        rc, _, err, st = play(path)
+        no_crash(label, rc, err)
+        check(rc in (0, 1), f"{label} ({what}): exit {rc}")
+        if rc == 1:
+            lines = [l for l in err.splitlines() if l.startswith("signcom-player:") and "warning" not in l]
+            check(len(lines) == 1 and re.search(r"pack header|pack section '\w+'|fragment seq \d+", lines[0]),
+                  f"{label} ({what}): the error names the place: {lines}")
+            outcomes["refused"] += 1
+        elif st is not None:
+            check(st["frames"] == ran_to_end(st), f"{label} ({what}): {st['frames']} frames, expected {ran_to_end(st)}")
+            outcomes["played-with-damage" if st["damaged"] else "played"] += 1
+        vrc, vout, verr = verify(path)
+        no_crash(label + " verify", vrc, verr)
+        check(vrc == 1, f"{label} ({what}): verify exit {vrc}, expected 1 (every byte is checked)")
+    print(f"random damage: {RANDOM_CASES} cases, {outcomes}", flush=True)
+
+    if FAILURES:
+        print(f"{len(FAILURES)} checks failed", flush=True)
+        return 1
+    print("all damaged-pack checks passed", flush=True)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
