@@ -5,6 +5,11 @@ signcom_library(NAME app
   SOURCES src/options.cpp src/frame_loop.cpp src/player.cpp
   PUBLIC_DEPS signcom::plan signcom::stream signcom::anim signcom::core
   PRIVATE_DEPS nlohmann_json::nlohmann_json)
+# The configuration file (--config, --print-config; signcom/app/config.h) and its settings table.
+target_sources(signcom_app PRIVATE src/config.cpp)
+target_link_libraries(signcom_app PRIVATE tomlplusplus::tomlplusplus)
+set_source_files_properties(src/config.cpp PROPERTIES
+  COMPILE_DEFINITIONS "SIGNCOM_INSTALL_PREFIX=\"${CMAKE_INSTALL_PREFIX}\"")
 # Rendering sink (render_sink.h): the GL one where signcom::render was built, else a stub that
 # refuses every display but none.
 target_sources(signcom_app PRIVATE src/render_run.cpp)

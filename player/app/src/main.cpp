@@ -1,9 +1,10 @@
-// signcom-player: options in options.cpp, the frame loop in frame_loop.cpp, assembly in player.cpp.
+// signcom-player: options in options.cpp (the configuration file in config.cpp), the frame loop in frame_loop.cpp, assembly in player.cpp.
 
 #include <iostream>
 #include <string_view>
 #include <vector>
 
+#include "signcom/app/config.h"
 #include "signcom/app/player.h"
 #include "signcom/latency/report.h"
 
@@ -18,6 +19,10 @@ int main(int argc, char** argv) {
   }
   if (options->help) {
     std::cout << signcom::app::usage();
+    return 0;
+  }
+  if (options->print_config) {  // the effective configuration (file, then flags) as TOML
+    std::cout << signcom::app::config_to_toml(*options);
     return 0;
   }
   return signcom::app::run_player(*options, std::cout, std::cerr);

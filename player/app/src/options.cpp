@@ -1,16 +1,104 @@
 #include "signcom/app/options.h"
 
-#include <charconv>
+// Flags are parsed through the settings table of config.cpp (setting_table.h): one entry per
+// setting names its flag, TOML key, range and description.
+
+#include <algorithm>
+#include <cassert>
 #include <cmath>
+
+#include "setting_table.h"
+#include "signcom/app/config.h"
 
 namespace signcom::app {
 namespace {
 
-std::optional<double> number(std::string_view s) {
-  double v = 0.0;
-  const auto r = std::from_chars(s.data(), s.data() + s.size(), v);
-  if (r.ec != std::errc() || r.ptr != s.data() + s.size() || !std::isfinite(v)) return std::nullopt;
-  return v;
+using detail::Setting;
+
+// The table's entry for `[table] key`; every caller names one that exists.
+const Setting& setting(std::string_view table, std::string_view key) {
+  for (const Setting& s : detail::setting_table())
+    if (s.table == table && s.key == key) return s;
+  assert(false && "setting missing from the table");
+  return detail::setting_table().front();
+}
+
+// What the command line gave, for the rules that combine flags with the configuration file.
+struct FlagsSeen {
+  bool say = false;
+  bool script = false;
+  std::vector<const Setting*> lists;  // repeatable flags met: their first use replaces the file's list
+};
+
+// Applies the flags in `args` onto `o`. Stops at --help (o.help set).
+Result<void> apply_flags(std::span<const std::string_view> args, PlayerOptions& o, FlagsSeen& seen) {
+  for (std::size_t i = 0; i < args.size(); ++i) {
+    const std::string_view a = args[i];
+    auto value = [&]() -> Result<std::string_view> {
+      if (i + 1 >= args.size()) return fail(ErrorCode::bad_value, std::string(a), "expected a value after " + std::string(a));
+      return args[++i];
+    };
+    if (a == "--help" || a == "-h") {
+      o.help = true;
+      return {};
+    }
+    if (a == "--print-config") {
+      o.print_config = true;
+      continue;
+    }
+    if (a == "--config") {
+      auto v = value();
+      if (!v) return std::unexpected(v.error());
+      o.config = std::string(*v);
+      continue;
+    }
+    if (a == "--size") {
+      auto v = value();
+      if (!v) return std::unexpected(v.error());
+      const Setting& ws = setting("display", "width");
+      const auto x = v->find('x');
+      const auto w = x == std::string_view::npos ? std::nullopt : detail::parse_number(v->substr(0, x));
+      const auto h = x == std::string_view::npos ? std::nullopt : detail::parse_number(v->substr(x + 1));
+      if (!w || !h || *w < ws.lo || *h < ws.lo || *w > ws.hi || *h > ws.hi || *w != std::floor(*w) || *h != std::floor(*h))
+        return fail(ErrorCode::bad_value, "--size",
+                    "found '" + std::string(*v) + "', expected WxH with integers in [" + std::to_string(static_cast<int>(ws.lo)) +
+                        ", " + std::to_string(static_cast<int>(ws.hi)) + "]");
+      o.width = static_cast<int>(*w);
+      o.height = static_cast<int>(*h);
+      continue;
+    }
+    if (a == "--snapshot-at") {
+      auto v = value();
+      if (!v) return std::unexpected(v.error());
+      const auto n = detail::parse_number(*v);
+      const Setting& ss = setting("render", "snapshot_at");
+      if (!n || *n < ss.lo)
+        return fail(ErrorCode::bad_value, "--snapshot-at", "found '" + std::string(*v) + "', expected " + detail::expectation(ss));
+      auto f = value();
+      if (!f) return std::unexpected(f.error());
+      o.snapshot_at = *n;
+      o.snapshot = std::string(*f);
+      continue;
+    }
+    const Setting* s = detail::find_flag(a);
+    if (!s) return fail(ErrorCode::bad_value, std::string(a), "unknown option '" + std::string(a) + "'");
+    if (const auto* m = std::get_if<bool PlayerOptions::*>(&s->member)) {
+      o.**m = s->flag_sets;
+      continue;
+    }
+    if (const auto* m = std::get_if<std::vector<std::uint32_t> PlayerOptions::*>(&s->member)) {
+      if (std::find(seen.lists.begin(), seen.lists.end(), s) == seen.lists.end()) {
+        (o.**m).clear();
+        seen.lists.push_back(s);
+      }
+    }
+    auto v = value();
+    if (!v) return std::unexpected(v.error());
+    if (auto r = detail::set_from_text(*s, *v, o); !r) return r;
+    seen.say = seen.say || a == "--say";
+    seen.script = seen.script || a == "--script";
+  }
+  return {};
 }
 
 }  // namespace
@@ -30,170 +118,35 @@ std::string_view usage() {
          "                      [--gpio-chip NAME] [--gpio-marker-line N] [--gpio-photodiode-line N]\n"
          "                      [--gpio-photodiode-active-low] [--gpio-pulse-us N]\n"
          "                      [--probe-camera DEVICE] [--self-view DEVICE]\n"
-         "       device: [--stream-pool-mb N] [--watchdog-timeout S] [--config FILE] [--print-config]\n"
+         "       device: [--stream-pool-mb N] [--watchdog-timeout S]\n"
+         "       configuration: [--config FILE.toml] (read first; flags override it) [--print-config]\n"
          "       signcom-player latency-report LOG [--json] [--png FILE] [--csv FILE]\n";
 }
 
 Result<PlayerOptions> parse_options(std::span<const std::string_view> args) {
+  // Pass 1 finds --config (and reports bad flags before any file is read); pass 2 lays the flags
+  // over the file's values.
   PlayerOptions o;
-  for (std::size_t i = 0; i < args.size(); ++i) {
-    const std::string_view a = args[i];
-    auto value = [&]() -> Result<std::string_view> {
-      if (i + 1 >= args.size()) return fail(ErrorCode::bad_value, std::string(a), "expected a value after " + std::string(a));
-      return args[++i];
-    };
-    auto positive = [&](double max) -> Result<double> {
-      auto v = value();
-      if (!v) return std::unexpected(v.error());
-      const auto n = number(*v);
-      if (!n || !(*n > 0.0) || *n > max)
-        return fail(ErrorCode::bad_value, std::string(a),
-                    "found '" + std::string(*v) + "', expected a number in (0, " + std::to_string(static_cast<int>(max)) + "]");
-      return *n;
-    };
-    if (a == "--help" || a == "-h") {
-      o.help = true;
-      return o;
-    } else if (a == "--fingerspell") {
-      o.fingerspell = true;
-    } else if (a == "--realtime") {
-      o.realtime = true;
-    } else if (a == "--fps") {
-      auto v = positive(1000.0);
-      if (!v) return std::unexpected(v.error());
-      o.fps = *v;
-    } else if (a == "--duration") {
-      auto v = positive(86400.0);
-      if (!v) return std::unexpected(v.error());
-      o.duration = *v;
-    } else if (a == "--pack" || a == "--say" || a == "--script" || a == "--display" || a == "--stats-json" ||
-               a == "--plan-json") {
-      auto v = value();
-      if (!v) return std::unexpected(v.error());
-      const std::string s(*v);
-      if (a == "--pack") o.pack = s;
-      else if (a == "--say") o.say = s;
-      else if (a == "--script") o.script = s;
-      else if (a == "--display") o.display = s;
-      else if (a == "--stats-json") o.stats_json = s;
-      else o.plan_json = s;
-    } else if (a == "--size") {
-      auto v = value();
-      if (!v) return std::unexpected(v.error());
-      const auto x = v->find('x');
-      const auto w = x == std::string_view::npos ? std::nullopt : number(v->substr(0, x));
-      const auto h = x == std::string_view::npos ? std::nullopt : number(v->substr(x + 1));
-      if (!w || !h || *w < 16 || *h < 16 || *w > 8192 || *h > 8192 || *w != std::floor(*w) || *h != std::floor(*h))
-        return fail(ErrorCode::bad_value, "--size", "found '" + std::string(*v) + "', expected WxH with integers in [16, 8192]");
-      o.width = static_cast<int>(*w);
-      o.height = static_cast<int>(*h);
-    } else if (a == "--strip-frames") {
-      auto v = positive(64.0);
-      if (!v) return std::unexpected(v.error());
-      if (*v != std::floor(*v)) return fail(ErrorCode::bad_value, "--strip-frames", "expected an integer in [1, 64]");
-      o.strip_frames = static_cast<int>(*v);
-    } else if (a == "--snapshot-at") {
-      auto v = value();
-      if (!v) return std::unexpected(v.error());
-      const auto n = number(*v);
-      if (!n || *n < 0.0) return fail(ErrorCode::bad_value, "--snapshot-at", "found '" + std::string(*v) + "', expected seconds >= 0");
-      auto f = value();
-      if (!f) return std::unexpected(f.error());
-      o.snapshot_at = *n;
-      o.snapshot = std::string(*f);
-    } else if (a == "--camera") {
-      auto v = value();
-      if (!v) return std::unexpected(v.error());
-      if (*v != "upper_body" && *v != "face" && *v != "full_body")
-        return fail(ErrorCode::bad_value, "--camera", "found '" + std::string(*v) + "', expected upper_body, face or full_body");
-      o.camera = std::string(*v);
-    } else if (a == "--avatar" || a == "--out" || a == "--strip" || a == "--gltf-animation") {
-      auto v = value();
-      if (!v) return std::unexpected(v.error());
-      const std::string s(*v);
-      if (a == "--avatar") o.avatar = s;
-      else if (a == "--out") o.out_y4m = s;
-      else if (a == "--strip") o.strip = s;
-      else o.gltf_animation = s;
-    } else if (a == "--socket-max-clients" || a == "--stream-pool-mb" || a == "--marker-frames" ||
-               a == "--gpio-marker-line" || a == "--gpio-photodiode-line" || a == "--gpio-pulse-us" ||
-               a == "--socket-allow-uid" || a == "--socket-allow-gid") {
-      auto v = value();
-      if (!v) return std::unexpected(v.error());
-      const auto n = number(*v);
-      const bool line = a == "--gpio-marker-line" || a == "--gpio-photodiode-line";
-      const bool id = a == "--socket-allow-uid" || a == "--socket-allow-gid";
-      const double lo = line ? -1.0 : id ? 0.0 : 1.0;
-      const double hi = a == "--socket-max-clients" ? 1024.0
-                        : a == "--stream-pool-mb"   ? 4096.0
-                        : a == "--marker-frames"    ? 60.0
-                        : a == "--gpio-pulse-us"    ? 1e6
-                        : line                      ? 4095.0
-                                                    : 4294967294.0;
-      if (!n || *n != std::floor(*n) || *n < lo || *n > hi)
-        return fail(ErrorCode::bad_value, std::string(a),
-                    "found '" + std::string(*v) + "', expected an integer in [" + std::to_string(static_cast<long long>(lo)) +
-                        ", " + std::to_string(static_cast<long long>(hi)) + "]");
-      if (a == "--socket-max-clients") o.socket_max_clients = static_cast<std::size_t>(*n);
-      else if (a == "--stream-pool-mb") o.stream_pool_mb = static_cast<std::size_t>(*n);
-      else if (a == "--marker-frames") o.marker_frames = static_cast<int>(*n);
-      else if (a == "--gpio-marker-line") o.gpio_marker_line = static_cast<int>(*n);
-      else if (a == "--gpio-photodiode-line") o.gpio_photodiode_line = static_cast<int>(*n);
-      else if (a == "--gpio-pulse-us") o.gpio_pulse_us = static_cast<int>(*n);
-      else if (a == "--socket-allow-uid") o.socket_allow_uids.push_back(static_cast<std::uint32_t>(*n));
-      else o.socket_allow_gids.push_back(static_cast<std::uint32_t>(*n));
-    } else if (a == "--socket-deny-own-uid") {
-      o.socket_allow_own_uid = false;
-    } else if (a == "--gpio-photodiode-active-low") {
-      o.gpio_photodiode_active_low = true;
-    } else if (a == "--print-config") {
-      o.print_config = true;
-    } else if (a == "--watchdog-timeout") {
-      auto v = value();
-      if (!v) return std::unexpected(v.error());
-      const auto n = number(*v);
-      if (!n || *n < 0.0 || *n > 3600.0)
-        return fail(ErrorCode::bad_value, "--watchdog-timeout", "found '" + std::string(*v) + "', expected seconds in [0, 3600]");
-      o.watchdog_s = *n;
-    } else if (a == "--marker-rect") {
-      auto v = value();
-      if (!v) return std::unexpected(v.error());
-      std::array<int, 4> r{};
-      std::string_view rest = *v;
-      bool ok = true;
-      for (std::size_t k = 0; k < 4 && ok; ++k) {
-        const auto comma = rest.find(',');
-        const std::string_view item = rest.substr(0, comma);
-        const auto n = number(item);
-        ok = n && *n == std::floor(*n) && *n >= 0.0 && *n <= 8192.0 && (k < 2 || *n >= 1.0) &&
-             ((k == 3) == (comma == std::string_view::npos));
-        if (ok) r[k] = static_cast<int>(*n);
-        rest = comma == std::string_view::npos ? std::string_view{} : rest.substr(comma + 1);
-      }
-      if (!ok)
-        return fail(ErrorCode::bad_value, "--marker-rect",
-                    "found '" + std::string(*v) + "', expected X,Y,W,H: integers in [0, 8192], W and H >= 1");
-      o.marker_rect = r;
-    } else if (a == "--probe-log" || a == "--gpio-chip" || a == "--probe-camera" || a == "--self-view" ||
-               a == "--config") {
-      auto v = value();
-      if (!v) return std::unexpected(v.error());
-      const std::string s(*v);
-      if (a == "--probe-log") o.probe_log = s;
-      else if (a == "--gpio-chip") o.gpio_chip = s;
-      else if (a == "--probe-camera") o.probe_camera = s;
-      else if (a == "--self-view") o.self_view = s;
-      else o.config = s;
-    } else if (a == "--socket") {
-      auto v = value();
-      if (!v) return std::unexpected(v.error());
-      o.socket = std::string(*v);
-    } else {
-      return fail(ErrorCode::bad_value, std::string(a), "unknown option '" + std::string(a) + "'");
-    }
+  FlagsSeen seen;
+  if (auto r = apply_flags(args, o, seen); !r) return std::unexpected(r.error());
+  if (o.help) return o;
+  if (o.config) {
+    PlayerOptions base;
+    if (auto r = load_config(*o.config, base); !r) return std::unexpected(r.error());
+    seen = FlagsSeen{};
+    if (auto r = apply_flags(args, base, seen); !r) return std::unexpected(r.error());
+    // A --say or --script on the command line replaces the file's say or script.
+    if (seen.say && !seen.script) base.script.reset();
+    if (seen.script && !seen.say) base.say.reset();
+    o = std::move(base);
   }
   if (o.print_config || o.gltf_animation) return o;  // the avatar's own animation: no pack, no utterance
-  if (o.pack.empty()) return fail(ErrorCode::bad_value, "--pack", "expected --pack P");
+  if (o.pack.empty()) {
+    const auto installed = default_pack_path();
+    if (installed.empty())
+      return fail(ErrorCode::bad_value, "--pack", "expected --pack P ([pack] path; no default pack is installed)");
+    o.pack = installed.string();
+  }
   if (o.socket && !o.say && !o.script) return o;  // utterances come from the socket
   if (o.say.has_value() == o.script.has_value())
     return fail(ErrorCode::bad_value, o.say ? "--script" : "--say", "expected exactly one of --say and --script");

@@ -9,3 +9,8 @@ add_dependencies(test_app signcom-dbtool signcom-player)
 include(${CMAKE_CURRENT_SOURCE_DIR}/test_app_render.cmake)
 add_test(NAME ipc_player_socket COMMAND ${PROJECT_SOURCE_DIR}/build/pyenv/bin/python ${PROJECT_SOURCE_DIR}/tests/python/ipc_player_socket.py $<TARGET_FILE:signcom-dbtool> $<TARGET_FILE:signcom-player> ${PROJECT_SOURCE_DIR}/assets/corpus/corpus.toml ${PROJECT_SOURCE_DIR}/player/clients/python ${CMAKE_CURRENT_BINARY_DIR}/ipc_player_socket)
 signcom_test(NAME test_app_socket SOURCES test_app_socket.cpp LIBS signcom::app signcom::ipc signcom::plan)
+# The configuration file: TOML onto PlayerOptions, flags over it, file:line:col errors, --print-config
+# round trip, the packaged conffile equal to the defaults.
+signcom_test(NAME test_config SOURCES test_config.cpp LIBS signcom::app)
+target_compile_definitions(test_config PRIVATE SIGNCOM_PLAYER="$<TARGET_FILE:signcom-player>")
+add_dependencies(test_config signcom-player)
