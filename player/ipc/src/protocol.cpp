@@ -338,9 +338,19 @@ std::expected<Command, Error> parse_command(const json& root, std::string_view n
     if (auto s = fields({"command", "request_id"}); !s) return std::unexpected(s.error());
     return PingCommand{};
   }
+  if (name == "stats") {
+    if (auto s = fields({"command", "request_id", "reset"}); !s) return std::unexpected(s.error());
+    StatsCommand c;
+    if (auto r = root.find("reset"); r != root.end()) {
+      auto b = get_bool(*r, "reset");
+      if (!b) return std::unexpected(b.error());
+      c.reset = *b;
+    }
+    return c;
+  }
   return field_error("command",
                      "unknown command \"" + std::string(name) +
-                         "\"; expected say, cancel, replace, list-glosses, get, set, subscribe, unsubscribe or ping",
+                         "\"; expected say, cancel, replace, list-glosses, get, set, subscribe, unsubscribe, ping or stats",
                      ErrorCode::unsupported);
 }
 

@@ -5,6 +5,8 @@
 
 #include <fcntl.h>
 #include <poll.h>
+#include <signal.h>
+#include <time.h>
 #include <sys/socket.h>
 #include <sys/stat.h>
 #include <sys/un.h>
@@ -271,6 +273,16 @@ struct Server::Impl {
     }
   }
 
+  std::string stats_json(std::string_view player) const {
+    std::string s = "{\"server\":{\"clients\":" + std::to_string(connected);
+    s += ",\"accepted\":" + std::to_string(stats.accepted) + ",\"refused\":" + std::to_string(stats.refused);
+    s += ",\"dropped\":" + std::to_string(stats.dropped) + ",\"requests\":" + std::to_string(stats.requests);
+    s += ",\"request_errors\":" + std::to_string(stats.request_errors);
+    s += ",\"events_published\":" + std::to_string(stats.events_published) + "},\"player\":";
+    s += player;
+    return s + "}";
+  }
+
   static std::string mask_json(EventMask mask) {
     std::string s = "{\"events\":[";
     bool first = true;
@@ -327,6 +339,10 @@ struct Server::Impl {
           } else if constexpr (std::is_same_v<T, UnsubscribeCommand>) {
             c.events &= ~cmd.events;
             reply_ok(c, id, mask_json(c.events));
+          } else if constexpr (std::is_same_v<T, StatsCommand>) {
+            auto player = dispatcher.stats(cmd.reset);
+            if (!player) return reply_error(c, id, player.error());
+            reply_ok(c, id, stats_json(*player));
           } else {
             reply_ok(c, id, "{\"now_ns\":" + std::to_string(platform::monotonic_ns()) + "}");
           }
@@ -427,7 +443,8 @@ struct Server::Impl {
     return handled;
   }
 
-  std::size_t poll_once(int timeout_ms) {
+  // timeout: null waits without limit, {0, 0} never blocks.
+  std::size_t poll_once(const timespec* timeout) {
     pollfds.clear();
     slot_of.clear();
     pollfds.push_back({listen_fd, POLLIN, 0});
@@ -441,7 +458,8 @@ struct Server::Impl {
       pollfds.push_back({c.fd, events, 0});
       slot_of.push_back(i);
     }
-    const int ready = ::poll(pollfds.data(), pollfds.size(), pending ? 0 : timeout_ms);
+    static constexpr timespec kNow{0, 0};
+    const int ready = ::ppoll(pollfds.data(), pollfds.size(), pending ? &kNow : timeout, nullptr);
     if (ready < 0) return 0;  // EINTR: nothing done, the next frame retries
     std::size_t handled = 0;
     for (std::size_t k = 1; k < pollfds.size(); ++k) {
@@ -492,7 +510,17 @@ Result<std::unique_ptr<Server>> Server::open(const ServerConfig& config, Dispatc
 Server::Server(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
 Server::~Server() = default;
 
-std::size_t Server::poll(int timeout_ms) { return impl_->poll_once(timeout_ms); }
+std::size_t Server::poll(int timeout_ms) {
+  if (timeout_ms < 0) return impl_->poll_once(nullptr);
+  const timespec ts{timeout_ms / 1000, static_cast<long>(timeout_ms % 1000) * 1'000'000};
+  return impl_->poll_once(&ts);
+}
+
+std::size_t Server::poll_until(std::int64_t deadline_ns) {
+  const std::int64_t left = std::max<std::int64_t>(0, deadline_ns - platform::monotonic_ns());
+  const timespec ts{static_cast<time_t>(left / 1'000'000'000), static_cast<long>(left % 1'000'000'000)};
+  return impl_->poll_once(&ts);
+}
 
 void Server::publish(const Event& event) {
   ++impl_->stats.events_published;

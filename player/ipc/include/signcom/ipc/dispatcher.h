@@ -7,6 +7,7 @@
 
 #include <cstdint>
 #include <optional>
+#include <string>
 #include <vector>
 
 #include "signcom/core/error.h"
@@ -39,6 +40,14 @@ class Dispatcher {
   // ranges before set_property() is called.
   virtual Result<PropertyValue> get_property(Property property) = 0;
   virtual Result<void> set_property(Property property, const PropertyValue& value) = 0;
+
+  // The `stats` command's "player" member: a JSON object (text) of the implementation's own
+  // figures (the player: its frame times since the last reset). `reset` starts a new window after
+  // these figures are taken. Default: an empty object.
+  virtual Result<std::string> stats(bool reset) {
+    (void)reset;
+    return std::string("{}");
+  }
 };
 
 }  // namespace signcom::ipc

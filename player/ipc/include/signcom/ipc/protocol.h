@@ -104,9 +104,12 @@ struct SetCommand { Property property = Property::speed; PropertyValue value; };
 struct SubscribeCommand { EventMask events = kAllEvents; };
 struct UnsubscribeCommand { EventMask events = kAllEvents; };
 struct PingCommand {};
+// Counters of the server and the player's frame times (docs/protocol.md "stats"); `reset` starts a
+// new frame-time window after this reply.
+struct StatsCommand { bool reset = false; };
 
 using Command = std::variant<SayCommand, ReplaceCommand, CancelCommand, ListGlossesCommand, GetCommand,
-                             SetCommand, SubscribeCommand, UnsubscribeCommand, PingCommand>;
+                             SetCommand, SubscribeCommand, UnsubscribeCommand, PingCommand, StatsCommand>;
 
 struct Request {
   std::optional<std::int64_t> request_id;  // absent: the reply's request_id is null

@@ -1,6 +1,7 @@
 #pragma once
 // The recognizer socket: a Unix stream socket speaking newline-delimited JSON (docs/protocol.md).
-// Threading: the server has no thread. The player's frame thread calls poll(0) once per frame; it
+// Threading: the server has no thread. The player's frame thread calls poll(0) once per frame, and
+// poll_until() while it waits for the next frame's deadline; it
 // accepts connections, reads what is there, dispatches complete lines to the Dispatcher and writes
 // what it can, all non-blocking, with bounded work per call (a flooding client cannot stall the
 // frame). publish() queues an event to every subscribed client and writes it at once when the socket
@@ -66,6 +67,10 @@ class Server {
   // Waits at most timeout_ms (0: never blocks) for activity, then does the bounded work described
   // above. Returns the number of request lines handled.
   std::size_t poll(int timeout_ms = 0);
+  // The same, waiting at most until CLOCK_MONOTONIC `deadline_ns` (nanosecond resolution: the frame
+  // loop serves the socket while it waits for its next frame, IpcPlayer::wait_until). One call does
+  // the bounded work of poll() and returns; call it again to keep serving until the deadline.
+  std::size_t poll_until(std::int64_t deadline_ns);
 
   // Queues `event` to every connected client subscribed to its kind, and writes it where the socket
   // takes it now. A client whose queue would overflow gets an overflow event and is dropped.
