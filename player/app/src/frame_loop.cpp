@@ -68,7 +68,10 @@ bool FrameLoop::step() {
       tl->set_source(timeline_->source());
       replaced_.emplace(std::move(*tl));
       timeline_ = &*replaced_;
-      time_origin_ = t_abs;
+      // The new timeline's t = 0 is the previous frame (whose pose its handover hold keeps), so this
+      // frame already samples one period into it: its first sign's transition has begun (non-zero
+      // weight) in the very frame that takes it over, instead of one frame later.
+      time_origin_ = t_abs - 1.0 / config_.fps;
       ++command_count_;
     }
   }
@@ -93,7 +96,11 @@ bool FrameLoop::step() {
   if (config_.realtime) {
     const auto deadline = start_ns_ + static_cast<std::int64_t>(static_cast<double>(frame_) / config_.fps * 1e9);
     if (monotonic_ns() > deadline) ++late_;
-    sleep_until_ns(deadline);
+    if (idle_wait_) {
+      idle_wait_(deadline);
+    } else {
+      sleep_until_ns(deadline);
+    }
   } else if (streamer_) {
     // Simulated clock: the streamer gets the time it would have had during a real frame period.
     streamer_->wait_idle(std::chrono::milliseconds(1000));

@@ -63,6 +63,8 @@ IpcPlayer::IpcPlayer(const plan::Planner& planner, stream::Streamer* streamer, d
     : planner_(planner), streamer_(streamer), fps_(fps), watchdog_(ipc::Watchdog::from_environment()) {
   last_rotations_.assign(planner.pack().skeleton().joint_count(), glm::quat(1.0f, 0.0f, 0.0f, 0.0f));
   deferred_.reserve(64);
+  frame_ms_.assign(kFrameTimeWindow, 0.0f);
+  interval_ms_.assign(kFrameTimeWindow, 0.0f);
   if (streamer_) stream_underruns_ = streamer_->stats().underruns;
 }
 
@@ -77,6 +79,7 @@ void IpcPlayer::attach(FrameLoop& loop) {
   loop_ = &loop;
   loop.set_commands(this, [this](const Command&) { return handover(); });
   loop.set_observer([this](const FrameOutput& frame) { observe(frame); });
+  loop.set_idle_wait([this](std::int64_t deadline_ns) { wait_until(deadline_ns); });
 }
 
 Result<IpcPlayer::Utterance> IpcPlayer::make_utterance(const ipc::SayRequest& request) {
@@ -93,7 +96,23 @@ Result<IpcPlayer::Utterance> IpcPlayer::make_utterance(const ipc::SayRequest& re
   out.times.reserve(out.plan.signs.size());
   for (const plan::PlannedSign& s : out.plan.signs) out.times.push_back({s.start - s.transition_in, s.end});
   out.planned_ns = monotonic_ns();
+  auto tl = planner_.build_timeline(out.plan);
+  if (!tl) return std::unexpected(tl.error());
+  out.timeline.emplace(std::move(*tl));
+  prefetch_start(out);
   return out;
+}
+
+void IpcPlayer::prefetch_start(const Utterance& u) {
+  if (!streamer_ || !u.timeline) return;
+  const anim::Timeline& tl = *u.timeline;
+  const double ahead = tl.options().prefetch_ahead;
+  for (std::size_t i = 0; i < tl.controller_count(); ++i) {
+    const anim::ControllerInfo c = tl.controller(static_cast<anim::ControllerId>(i));
+    const auto* p = c.spec ? std::get_if<anim::PlaybackParams>(&c.spec->params) : nullptr;
+    if (p && c.start <= ahead)
+      streamer_->prefetch(p->motion.sequence, p->motion.frame_in, p->motion.frame_out, c.spec->parts);
+  }
 }
 
 ipc::PlanSummary IpcPlayer::summary(const Utterance& u, std::int64_t expected_start_ns) const {
@@ -271,8 +290,17 @@ bool IpcPlayer::poll(Command&) {
     (void)ipc::notify("READY=1");
   }
   if (g_stop != 0 && loop_) loop_->stop();
+  frame_start_ns_ = monotonic_ns();
   if (server_) server_->poll(0);
-  watchdog_.tick(monotonic_ns());
+  watchdog_.tick(frame_start_ns_);
+  // A queued utterance about to take over: its first fragments again, in case they were evicted
+  // while it waited.
+  if (!pending_.empty() && !pending_.front().prefetched_near && pending_.front().timeline && !next_ &&
+      (!current_ || current_->times.empty() ||
+       current_->times.back().end - last_time_ <= pending_.front().timeline->options().prefetch_ahead)) {
+    pending_.front().prefetched_near = true;
+    prefetch_start(pending_.front());
+  }
   // The next queued utterance takes over once the playing one's last sign has ended.
   if (!switch_ && !pending_.empty() && (!current_ || current_->next_end == current_->times.size())) {
     if (current_) done(*current_, ipc::DoneReason::finished);
@@ -289,7 +317,9 @@ bool IpcPlayer::poll(Command&) {
 
 Result<anim::Timeline> IpcPlayer::handover() {
   static const plan::Plan kIdle;
-  auto tl = planner_.build_timeline(next_ ? next_->plan : kIdle);
+  Result<anim::Timeline> tl = next_ && next_->timeline ? Result<anim::Timeline>(std::move(*next_->timeline))
+                                                       : planner_.build_timeline(next_ ? next_->plan : kIdle);
+  if (next_) next_->timeline.reset();
   if (tl && have_pose_) {
     anim::KeyPose key;
     key.time = 0.0;
@@ -356,6 +386,13 @@ void IpcPlayer::emit_sign_events(Utterance& u, double t, std::int64_t shown_ns) 
 
 void IpcPlayer::observe(const FrameOutput& frame) {
   const std::int64_t shown = monotonic_ns();
+  if (frame_start_ns_ != 0) {
+    frame_ms_[frames_timed_++ % kFrameTimeWindow] = static_cast<float>(static_cast<double>(shown - frame_start_ns_) * 1e-6);
+  }
+  if (last_shown_ns_ != 0) {
+    interval_ms_[intervals_timed_++ % kFrameTimeWindow] =
+        static_cast<float>(static_cast<double>(shown - last_shown_ns_) * 1e-6);
+  }
   const std::size_t n = std::min(last_rotations_.size(), frame.rotations.size());
   std::copy_n(frame.rotations.begin(), n, last_rotations_.begin());
   have_pose_ = true;
@@ -389,6 +426,48 @@ void IpcPlayer::observe(const FrameOutput& frame) {
       last_underrun_event_ns_ = shown;
     }
   }
+}
+
+void IpcPlayer::wait_until(std::int64_t deadline_ns) {
+  if (!server_) {
+    const timespec ts{static_cast<time_t>(deadline_ns / 1000000000), static_cast<long>(deadline_ns % 1000000000)};
+    while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) != 0) {
+    }
+    return;
+  }
+  // Each poll_until() call does bounded work, so the frame starts at most that much after its deadline.
+  while (monotonic_ns() < deadline_ns) {
+    server_->poll_until(deadline_ns);
+    publish_deferred();
+    if (g_stop != 0) break;
+  }
+}
+
+Result<std::string> IpcPlayer::stats(bool reset) {
+  auto summary_of = [](const std::vector<float>& ring, std::uint64_t count, std::string_view name) {
+    const std::size_t n = static_cast<std::size_t>(std::min<std::uint64_t>(count, ring.size()));
+    std::vector<float> v(ring.begin(), ring.begin() + static_cast<std::ptrdiff_t>(n));
+    std::sort(v.begin(), v.end());
+    auto q = [&](double p) {
+      if (v.empty()) return 0.0;
+      const auto k = static_cast<std::size_t>(std::floor(p * static_cast<double>(v.size() - 1) + 0.5));
+      return static_cast<double>(v[std::min(k, v.size() - 1)]);
+    };
+    std::string s;
+    const std::string key(name);
+    s += "\"" + key + "_ms_p50\":" + std::to_string(q(0.5));
+    s += ",\"" + key + "_ms_p99\":" + std::to_string(q(0.99));
+    s += ",\"" + key + "_ms_max\":" + std::to_string(v.empty() ? 0.0 : static_cast<double>(v.back()));
+    return s;
+  };
+  std::string out = "{\"frames\":" + std::to_string(frames_timed_) + "," + summary_of(frame_ms_, frames_timed_, "frame") +
+                    "," + summary_of(interval_ms_, intervals_timed_, "interval");
+  out += "}";
+  if (reset) {
+    frames_timed_ = 0;
+    intervals_timed_ = 0;
+  }
+  return out;
 }
 
 Result<std::unique_ptr<IpcPlayer>> start_socket(const PlayerOptions& options, Session& session, FrameLoop& loop,

@@ -44,6 +44,8 @@ namespace signcom::app {
 inline constexpr double kHandoverFade = 0.3;
 // Priority of the hold controller: above the idle layer (-100), below every sign layer.
 inline constexpr int kHoldPriority = -50;
+// Frames whose times `stats` reports (the last ones since its last reset).
+inline constexpr std::size_t kFrameTimeWindow = 8192;
 // Minimum seconds between two underrun events (frames are accumulated meanwhile).
 inline constexpr double kUnderrunEventPeriod = 1.0;
 // Seconds a socket session runs when --duration is not given (then exits 0; systemd restarts it).
@@ -82,6 +84,9 @@ class IpcPlayer final : public ipc::Dispatcher, public CommandSource {
   Result<std::vector<ipc::GlossCount>> list_glosses() override;
   Result<ipc::PropertyValue> get_property(ipc::Property property) override;
   Result<void> set_property(ipc::Property property, const ipc::PropertyValue& value) override;
+  // The frame times since the last reset: frames, frame_ms_p50/p99/max (poll() at the start of the
+  // frame to the return of present()), interval_ms_p50/p99/max (present to present), in JSON.
+  Result<std::string> stats(bool reset) override;
 
   // CommandSource: serves the socket; true when a timeline must take over at this frame.
   bool poll(Command& out) override;
@@ -89,6 +94,10 @@ class IpcPlayer final : public ipc::Dispatcher, public CommandSource {
   Result<anim::Timeline> handover();
   // After each frame's present(): events of that frame.
   void observe(const FrameOutput& frame);
+  // The loop's idle wait (realtime): serves the socket until `deadline_ns` (CLOCK_MONOTONIC), so
+  // that a request is answered, planned and its first fragments prefetched as soon as it arrives;
+  // the timeline change itself still happens in the next frame's poll().
+  void wait_until(std::int64_t deadline_ns);
 
  private:
   struct SignTimes {
@@ -103,6 +112,10 @@ class IpcPlayer final : public ipc::Dispatcher, public CommandSource {
     std::int64_t planned_ns = 0;
     std::size_t next_start = 0;  // signs [0, next_start) had sign-start
     std::size_t next_end = 0;    // signs [0, next_end) had sign-end
+    // Built when accepted (so that its first fragments can be prefetched at once); the handover
+    // adds the hold and plays it.
+    std::optional<anim::Timeline> timeline;
+    bool prefetched_near = false;  // queued: prefetched again just before it takes over
   };
 
   Result<Utterance> make_utterance(const ipc::SayRequest& request);
@@ -112,6 +125,9 @@ class IpcPlayer final : public ipc::Dispatcher, public CommandSource {
   void done(const Utterance& u, ipc::DoneReason reason);
   void publish_deferred();
   void emit_sign_events(Utterance& u, double t, std::int64_t shown_ns);
+  // Asks the streamer for the fragments that `u`'s timeline samples in its first
+  // TimelineOptions::prefetch_ahead seconds (what the timeline itself would ask at its first frame).
+  void prefetch_start(const Utterance& u);
 
   const plan::Planner& planner_;
   stream::Streamer* streamer_;
@@ -142,6 +158,11 @@ class IpcPlayer final : public ipc::Dispatcher, public CommandSource {
   bool have_pose_ = false;
   double last_time_ = 0.0;
   std::int64_t last_shown_ns_ = 0;
+
+  // Frame times (ring buffers of kFrameTimeWindow, milliseconds): work and present-to-present.
+  std::int64_t frame_start_ns_ = 0;
+  std::vector<float> frame_ms_, interval_ms_;
+  std::uint64_t frames_timed_ = 0, intervals_timed_ = 0;
 
   // Streamer underrun counter at the last event, frames with underruns since.
   std::uint64_t stream_underruns_ = 0;

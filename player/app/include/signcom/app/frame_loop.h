@@ -57,11 +57,16 @@ class FrameLoop {
   // given) must outlive the loop.
   FrameLoop(anim::Timeline& timeline, FrameSink& sink, stream::Streamer* streamer, FrameLoopConfig config);
 
-  // Incoming utterances: polled once per frame; a new timeline replaces the current one from the
-  // next frame, its time 0 at that frame.
+  // Incoming utterances: polled once per frame, before the timeline is sampled; a new timeline
+  // replaces the current one at that frame, which samples it at t = one frame period (its t = 0 is
+  // the previous frame, whose pose a handover hold can keep).
   void set_commands(CommandSource* source, Replanner replan);
   // Called after each frame's present() with that frame (the socket's events, issue 7).
   void set_observer(std::function<void(const FrameOutput&)> observer) { observer_ = std::move(observer); }
+  // Realtime only: called after each frame instead of sleeping until the next frame's deadline
+  // (CLOCK_MONOTONIC ns); it must return at (or just after) that deadline and may do bounded work
+  // meanwhile (the socket, issue 7). Default: clock_nanosleep until the deadline.
+  void set_idle_wait(std::function<void(std::int64_t deadline_ns)> wait) { idle_wait_ = std::move(wait); }
   // Ends the run after the current frame (step() then returns false).
   void stop() { frame_total_ = std::min(frame_total_, frame_ + 1); }
 
@@ -84,6 +89,7 @@ class FrameLoop {
   CommandSource* commands_ = nullptr;
   Replanner replan_;
   std::function<void(const FrameOutput&)> observer_;
+  std::function<void(std::int64_t)> idle_wait_;
   std::optional<anim::Timeline> replaced_;  // owns a timeline made from a command
   Command command_;
   double time_origin_ = 0.0;
