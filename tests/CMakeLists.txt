@@ -1,7 +1,8 @@
 # Unit tests mirror the libraries: tests/unit/<library>/.
 signcom_add_subdirectories(unit/core unit/codec unit/import unit/pack unit/index unit/corpus unit/packer
                            unit/synth unit/anim unit/stream unit/face unit/facetrain unit/tool unit/ipc unit/render unit/platform
-                           unit/plan unit/app unit/latency)
+                           unit/plan unit/app unit/latency
+                           unit/reliability)
 
 # Every public header compiles on its own (a missing include fails the build), as ACL checks.
 file(GLOB_RECURSE _public_headers CONFIGURE_DEPENDS

@@ -27,3 +27,5 @@ signcom_warnings(signcom-player)
 # The recognizer socket (--socket, src/ipc_player.h): Dispatcher, CommandSource and frame observer.
 target_sources(signcom_app PRIVATE src/ipc_player.cpp)
 target_link_libraries(signcom_app PRIVATE signcom::ipc)
+# The internal watchdog (--watchdog-timeout, src/watchdog.h, docs/reliability.md).
+target_sources(signcom_app PRIVATE src/watchdog.cpp)

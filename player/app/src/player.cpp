@@ -11,6 +11,7 @@
 #include "signcom/anim/script.h"
 #include "signcom/app/render_sink.h"
 #include "ipc_player.h"
+#include "watchdog.h"
 #include "signcom/plan/plan_json.h"
 
 namespace signcom::app {
@@ -170,11 +171,21 @@ int run_player(const PlayerOptions& options, std::ostream& out, std::ostream& er
     render_sink = std::move(*r);
   }
   FrameSink& sink = render_sink ? static_cast<FrameSink&>(*render_sink) : null_sink;
+  std::unique_ptr<FrameWatchdog> watchdog;  // --watchdog-timeout: a stuck frame loop exits (watchdog.h)
+  if (options.watchdog_s > 0) {
+    auto w = FrameWatchdog::start(options.watchdog_s);
+    if (!w) {
+      err << "signcom-player: " << w.error().to_string() << '\n';
+      return 1;
+    }
+    watchdog = std::move(*w);
+  }
+  WatchdogSink watched(sink, watchdog.get());
   FrameLoopConfig fc;
   fc.fps = options.fps;
   fc.duration = s.duration;
   fc.realtime = options.realtime;
-  FrameLoop loop(*s.timeline, sink, s.streamer.get(), fc);
+  FrameLoop loop(*s.timeline, watched, s.streamer.get(), fc);
   std::unique_ptr<IpcPlayer> socket;  // --socket: served from the frame loop until SIGTERM
   if (options.socket) {
     auto r = start_socket(options, s, loop, err);
@@ -185,6 +196,7 @@ int run_player(const PlayerOptions& options, std::ostream& out, std::ostream& er
     socket = std::move(*r);
   }
   LoopStats st = loop.run();
+  watchdog.reset();  // finishing the outputs is not a frame
   if (render_sink) {
     if (auto f = render_sink->finish(); !f) {
       err << "signcom-player: " << f.error().to_string() << '\n';
