@@ -51,3 +51,14 @@ fuzz:
 	@cmake --preset fuzz >/dev/null
 	@cmake --build build/fuzz -j $(JOBS) --target fuzz_targets
 	@bash scripts/fuzz.sh $(FUZZ_SECONDS)
+
+# Debian package (docs/kiosk.md "Installing"): `make package` builds build/package/signcom-player_*.deb
+# (Release, prefix /usr, no tests); `make package-check` also installs it here with dpkg -i (root),
+# runs the installed binaries, checks the units with systemd-analyze, purges it and checks that
+# nothing is left (scripts/package-check.sh).
+PACKAGE_BUILD ?= build/package
+.PHONY: package package-check
+package:
+	@JOBS=$(JOBS) bash scripts/package-check.sh --build-only $(PACKAGE_BUILD)
+package-check:
+	@JOBS=$(JOBS) bash scripts/package-check.sh $(PACKAGE_BUILD)

@@ -3,7 +3,8 @@
 # Idempotent: packages already present are left alone and apt is not called at all.
 # Nothing is fetched from anywhere but Debian's archive.
 # Optional group argument: `install-deps.sh fuzz` also installs clang 16 and its runtime libraries
-# (libFuzzer, ASan, UBSan) for `make fuzz`; with no argument only the packages below are installed.
+# (libFuzzer, ASan, UBSan) for `make fuzz`; `install-deps.sh package` the tools of `make package-check`
+# (dpkg-shlibdeps, systemd-analyze); with no argument only the packages below are installed.
 set -euo pipefail
 group="${1:-}"
 
@@ -20,7 +21,8 @@ packages=(
 case "$group" in
   "") ;;
   fuzz) packages+=(clang-16 libclang-rt-16-dev) ;;  # clang 14 lacks what libstdc++ 12's <expected> needs
-  *) echo "install-deps: unknown group '$group' (known: fuzz)" >&2; exit 2 ;;
+  package) packages+=(dpkg-dev systemd adduser init-system-helpers) ;;  # make package-check: shlibdeps, systemd-analyze
+  *) echo "install-deps: unknown group '$group' (known: fuzz, package)" >&2; exit 2 ;;
 esac
 
 missing=()
