@@ -27,5 +27,8 @@ signcom_warnings(signcom-player)
 # The recognizer socket (--socket, src/ipc_player.h): Dispatcher, CommandSource and frame observer.
 target_sources(signcom_app PRIVATE src/ipc_player.cpp)
 target_link_libraries(signcom_app PRIVATE signcom::ipc)
+# The latency probe (--probe-log, src/probe_run.h, docs/latency.md).
+target_sources(signcom_app PRIVATE src/probe_run.cpp)
+target_link_libraries(signcom_app PRIVATE signcom::latency signcom::platform)
 # The internal watchdog (--watchdog-timeout, src/watchdog.h, docs/reliability.md).
 target_sources(signcom_app PRIVATE src/watchdog.cpp)

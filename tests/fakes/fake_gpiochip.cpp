@@ -10,6 +10,10 @@
 //
 // An output line is wired to an input line (GPIO17 -> GPIO27 by default): setting the output
 // changes the input's level and queues edges. It checks OUR USE of the uAPI, not a kernel.
+//
+// Another process may drive input lines (a test-side "photodiode", fake_gpiochip.h): when
+// FAKE_GPIOCHIP_CONTROL names a FIFO, the first open of the chip starts a thread that reads lines
+// "LINE LEVEL TIMESTAMP_NS\n" from it and applies each as fake_gpiochip_drive does, until EOF.
 
 #include <dlfcn.h>
 #include <fcntl.h>
@@ -29,7 +33,11 @@
 #include <cstring>
 #include <deque>
 #include <map>
+#include <cstdio>
+#include <cstdlib>
 #include <mutex>
+#include <string>
+#include <thread>
 
 #include "fake_gpiochip.h"
 
@@ -284,7 +292,32 @@ void release(int fd) {
   g_fds.erase(it);
 }
 
+// Reads drive commands from the FIFO named by FAKE_GPIOCHIP_CONTROL (see the top of this file).
+void control_thread(std::string path) {
+  std::FILE* f = std::fopen(path.c_str(), "r");
+  if (f == nullptr) return;
+  unsigned line = 0;
+  int level = 0;
+  unsigned long long stamp = 0;
+  char text[128];
+  while (std::fgets(text, sizeof text, f) != nullptr) {
+    if (std::sscanf(text, "%u %d %llu", &line, &level, &stamp) != 3 || line >= kFakeGpiochipLines) continue;
+    std::lock_guard lock(g_mutex);
+    set_level(line, level != 0 ? 1 : 0, stamp);
+  }
+  std::fclose(f);
+}
+
+void start_control() {
+  static std::once_flag once;
+  std::call_once(once, [] {
+    const char* path = std::getenv("FAKE_GPIOCHIP_CONTROL");
+    if (path != nullptr && *path != '\0') std::thread(control_thread, std::string(path)).detach();
+  });
+}
+
 int open_chip() {
+  start_control();
   std::lock_guard lock(g_mutex);
   const int fd = new_fd();
   g_fds[fd].kind = FdKind::chip;

@@ -40,6 +40,8 @@ using FakeGpiochipConfigFn = FakeGpiochipConfig* (*)();
 // Drives an input line's physical level at `timestamp_ns` (0: now, on the configured clock), as a
 // photodiode circuit would; edge events are queued for a line requested with matching edge flags.
 using FakeGpiochipDriveFn = int (*)(unsigned line, int level, std::uint64_t timestamp_ns);
+// Out of process: FAKE_GPIOCHIP_CONTROL=FIFO makes the fake read "LINE LEVEL TIMESTAMP_NS" lines
+// from that FIFO and drive the lines so (TIMESTAMP_NS on the configured clock, 0: now).
 // Number of events waiting in the FIFO of the event request on `line` (-1: none requested).
 using FakeGpiochipPendingFn = int (*)(unsigned line);
 }

@@ -76,6 +76,7 @@ bool FrameLoop::step() {
     }
   }
   if (streamer_) streamer_->begin_frame();
+  const std::int64_t sampled_ns = monotonic_ns();
   const auto a = std::chrono::steady_clock::now();
   const anim::FrameInfo info =
       timeline_->evaluate(t_abs - time_origin_, anim::PoseView{rot_, trans_}, anim::MarkerView{markers_, valid_});
@@ -90,6 +91,7 @@ bool FrameLoop::step() {
   out.markers = markers_;
   out.marker_valid = valid_;
   out.blink = info.blink;
+  out.sampled_ns = sampled_ns;
   sink_.present(out);
   if (observer_) observer_(out);
   ++frame_;

@@ -96,6 +96,7 @@ Result<IpcPlayer::Utterance> IpcPlayer::make_utterance(const ipc::SayRequest& re
   out.times.reserve(out.plan.signs.size());
   for (const plan::PlannedSign& s : out.plan.signs) out.times.push_back({s.start - s.transition_in, s.end});
   out.planned_ns = monotonic_ns();
+  if (planned_hook_) planned_hook_(out.id, out.plan, out.received_ns, out.planned_ns);
   auto tl = planner_.build_timeline(out.plan);
   if (!tl) return std::unexpected(tl.error());
   out.timeline.emplace(std::move(*tl));
@@ -355,6 +356,30 @@ Result<anim::Timeline> IpcPlayer::handover() {
   return tl;
 }
 
+std::optional<ipc::EventKind> IpcPlayer::next_sign_event(const Utterance& u, double t, std::size_t& start,
+                                                         std::size_t& end) {
+  if (end < start) {
+    if (!(t >= u.times[end].end)) return std::nullopt;
+    ++end;
+    return ipc::EventKind::sign_end;
+  }
+  if (start >= u.times.size()) return std::nullopt;
+  const plan::PlannedSign& p = u.plan.signs[start];
+  // Its first controller takes weight just after its start (a fade in), at its start without one.
+  const double v = u.times[start].visible;
+  if (!(t > v || (p.transition_in <= 0.0 && t >= v))) return std::nullopt;
+  ++start;
+  return ipc::EventKind::sign_start;
+}
+
+std::optional<IpcPlayer::SignRef> IpcPlayer::sign_starting(double t) const {
+  if (!current_) return std::nullopt;
+  std::size_t start = current_->next_start, end = current_->next_end;
+  while (auto kind = next_sign_event(*current_, t, start, end))
+    if (*kind == ipc::EventKind::sign_start) return SignRef{current_->id, start - 1};
+  return std::nullopt;
+}
+
 void IpcPlayer::emit_sign_events(Utterance& u, double t, std::int64_t shown_ns) {
   auto publish = [&](ipc::EventKind kind, std::size_t i) {
     ipc::Event e;
@@ -367,21 +392,8 @@ void IpcPlayer::emit_sign_events(Utterance& u, double t, std::int64_t shown_ns) 
     e.shown_ns = shown_ns;
     server_->publish(e);
   };
-  const std::size_t n = u.times.size();
-  for (;;) {
-    if (u.next_end < u.next_start) {
-      if (!(t >= u.times[u.next_end].end)) break;
-      publish(ipc::EventKind::sign_end, u.next_end++);
-    } else if (u.next_start < n) {
-      const plan::PlannedSign& p = u.plan.signs[u.next_start];
-      // Its first controller takes weight just after its start (a fade in), at its start without one.
-      const double v = u.times[u.next_start].visible;
-      if (!(t > v || (p.transition_in <= 0.0 && t >= v))) break;
-      publish(ipc::EventKind::sign_start, u.next_start++);
-    } else {
-      break;
-    }
-  }
+  while (auto kind = next_sign_event(u, t, u.next_start, u.next_end))
+    publish(*kind, *kind == ipc::EventKind::sign_end ? u.next_end - 1 : u.next_start - 1);
 }
 
 void IpcPlayer::observe(const FrameOutput& frame) {

@@ -88,6 +88,19 @@ class IpcPlayer final : public ipc::Dispatcher, public CommandSource {
   // frame to the return of present()), interval_ms_p50/p99/max (present to present), in JSON.
   Result<std::string> stats(bool reset) override;
 
+  // Latency probe (probe_run.h): called inside say / replace with each planned utterance: its id,
+  // plan, socket receipt and plan-ready times (CLOCK_MONOTONIC ns).
+  using PlannedHook =
+      std::function<void(ipc::UtteranceId, const plan::Plan&, std::int64_t received_ns, std::int64_t planned_ns)>;
+  void set_planned_hook(PlannedHook hook) { planned_hook_ = std::move(hook); }
+  struct SignRef {
+    ipc::UtteranceId utterance = 0;
+    std::size_t sign = 0;
+  };
+  // Before present (the probe's marker decision): the first sign whose sign-start observe() will
+  // publish for the frame at timeline time `t`, if any. Changes nothing; allocation-free.
+  std::optional<SignRef> sign_starting(double t) const;
+
   // CommandSource: serves the socket; true when a timeline must take over at this frame.
   bool poll(Command& out) override;
   // The timeline taking over (the Replanner).
@@ -128,6 +141,10 @@ class IpcPlayer final : public ipc::Dispatcher, public CommandSource {
   // Asks the streamer for the fragments that `u`'s timeline samples in its first
   // TimelineOptions::prefetch_ahead seconds (what the timeline itself would ask at its first frame).
   void prefetch_start(const Utterance& u);
+  // The sign event due at timeline time `t` after the events [0, start) / [0, end) (advancing that
+  // counter), or none: one rule for observe() and sign_starting().
+  static std::optional<ipc::EventKind> next_sign_event(const Utterance& u, double t, std::size_t& start,
+                                                       std::size_t& end);
 
   const plan::Planner& planner_;
   stream::Streamer* streamer_;
@@ -137,6 +154,7 @@ class IpcPlayer final : public ipc::Dispatcher, public CommandSource {
   std::unique_ptr<ipc::Server> server_;
   ipc::Watchdog watchdog_;
   std::function<void(const std::string&)> camera_hook_;
+  PlannedHook planned_hook_;
 
   ipc::UtteranceId next_id_ = 1;
   std::optional<Utterance> current_;  // on the loop's timeline

@@ -12,6 +12,7 @@
 #include "signcom/app/render_sink.h"
 #include "ipc_player.h"
 #include "watchdog.h"
+#include "probe_run.h"
 #include "signcom/plan/plan_json.h"
 
 namespace signcom::app {
@@ -170,7 +171,17 @@ int run_player(const PlayerOptions& options, std::ostream& out, std::ostream& er
     }
     render_sink = std::move(*r);
   }
-  FrameSink& sink = render_sink ? static_cast<FrameSink&>(*render_sink) : null_sink;
+  FrameSink& display_sink = render_sink ? static_cast<FrameSink&>(*render_sink) : null_sink;
+  std::unique_ptr<ProbeRun> probe;  // --probe-log: between the loop and the display (probe_run.h)
+  if (!options.probe_log.empty()) {
+    auto p = ProbeRun::open(options, display_sink, err);
+    if (!p) {
+      err << "signcom-player: " << p.error().to_string() << '\n';
+      return 1;
+    }
+    probe = std::move(*p);
+  }
+  FrameSink& sink = probe ? static_cast<FrameSink&>(*probe) : display_sink;
   std::unique_ptr<FrameWatchdog> watchdog;  // --watchdog-timeout: a stuck frame loop exits (watchdog.h)
   if (options.watchdog_s > 0) {
     auto w = FrameWatchdog::start(options.watchdog_s);
@@ -194,9 +205,11 @@ int run_player(const PlayerOptions& options, std::ostream& out, std::ostream& er
       return 1;
     }
     socket = std::move(*r);
+    if (probe) probe->attach(*socket);
   }
   LoopStats st = loop.run();
   watchdog.reset();  // finishing the outputs is not a frame
+  if (probe) out << probe->summary() << '\n';
   if (render_sink) {
     if (auto f = render_sink->finish(); !f) {
       err << "signcom-player: " << f.error().to_string() << '\n';

@@ -4,6 +4,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <array>
 #include <charconv>
 #include <chrono>
 #include <cmath>
@@ -13,6 +14,7 @@
 
 #include "signcom/face/face_evaluator.h"
 #include "signcom/face/face_model.h"
+#include "signcom/platform/clock.h"
 #include "signcom/platform/display.h"
 #include "signcom/render/avatar.h"
 #include "signcom/render/image.h"
@@ -72,14 +74,16 @@ class RenderSinkImpl final : public RenderSink {
         if (b >= 0) face_weights_[static_cast<std::size_t>(b)] = std::max(face_weights_[static_cast<std::size_t>(b)], frame.blink);
       binding_.apply(face_weights_, pose_);
     }
-    draw_and_present(frame.index, t0);
+    draw_and_present(frame.index, t0, frame.marker);
   }
 
   void present_animation(std::uint64_t index, double time) override {
     const auto t0 = Clock::now();
     if (animation_ >= 0) render::sample_animation(*avatar_, animation_, static_cast<float>(time), pose_);
-    draw_and_present(index, t0);
+    draw_and_present(index, t0, false);
   }
+
+  PresentStamp last_present() const override { return last_stamp_; }
 
   Result<void> finish() override {
     if (y4m_) {
@@ -124,18 +128,33 @@ class RenderSinkImpl final : public RenderSink {
   Result<void> init(const PlayerOptions& o, const pack::PackReader* pack, std::uint64_t frame_count, std::ostream& log);
 
  private:
-  void draw_and_present(std::uint64_t index, Clock::time_point t0) {
+  // Latency probe mode: the marker rectangle (top-left origin) cleared to white when `lit`, else to
+  // black, over the rendered frame in framebuffer `fb` (bound by Renderer::submit).
+  void draw_marker(unsigned fb, bool lit) {
+    const int w = display_->width(), h = display_->height();
+    const int x0 = std::clamp(marker_rect_[0], 0, w), y0 = std::clamp(marker_rect_[1], 0, h);
+    const int x1 = std::clamp(marker_rect_[0] + marker_rect_[2], 0, w);
+    const int y1 = std::clamp(marker_rect_[1] + marker_rect_[3], 0, h);
+    if (x1 <= x0 || y1 <= y0) return;
+    glBindFramebuffer(GL_FRAMEBUFFER, fb);
+    glEnable(GL_SCISSOR_TEST);
+    glScissor(x0, h - y1, x1 - x0, y1 - y0);  // GL's origin is the bottom left
+    const float v = lit ? 1.0f : 0.0f;
+    glClearColor(v, v, v, 1.0f);
+    glClear(GL_COLOR_BUFFER_BIT);
+    glDisable(GL_SCISSOR_TEST);
+  }
+
+  void draw_and_present(std::uint64_t index, Clock::time_point t0, bool marker) {
     renderer_->prepare(pose_);
     const auto t1 = Clock::now();
     const unsigned fb = display_->framebuffer();
     renderer_->submit(fb);
+    if (marker_enabled_) draw_marker(fb, marker);
     const bool to_strip = strip_next_ < strip_index_.size() && strip_index_[strip_next_] == index;
     const bool to_snapshot = !snapshot_path_.empty() && index == snapshot_index_;
     if (y4m_ || to_strip || to_snapshot) {
       renderer_->read_back(fb, frame_);
-      if (y4m_ && !error_) {
-        if (auto w = y4m_->write(frame_); !w) error_ = w.error();
-      }
       if (to_strip) std::copy(frame_.rgba.begin(), frame_.rgba.end(), strip_[strip_next_++].rgba.begin());
       if (to_snapshot) {
         std::copy(frame_.rgba.begin(), frame_.rgba.end(), snapshot_.rgba.begin());
@@ -148,7 +167,15 @@ class RenderSinkImpl final : public RenderSink {
     const auto t2 = Clock::now();
     if (!timing) {
       if (!error_) error_ = timing.error();
+      last_stamp_ = PresentStamp{};
     } else {
+      // Headless: no scan-out, its FrameTiming is a frame clock; the frame is complete when
+      // present() returns (read back or glFinish before it), stamped here on CLOCK_MONOTONIC.
+      switch (display_->kind()) {
+        case platform::DisplayKind::headless: last_stamp_ = PresentStamp{platform::monotonic_ns(), false, 0}; break;
+        case platform::DisplayKind::kms: last_stamp_ = PresentStamp{timing->present_ns, true, 1}; break;
+        default: last_stamp_ = PresentStamp{timing->present_ns, false, 0}; break;
+      }
       if (presented_ > 0 && interval_ms_.size() < interval_ms_.capacity())
         interval_ms_.push_back(static_cast<float>(static_cast<double>(timing->present_ns - last_present_ns_) * 1e-6));
       last_present_ns_ = timing->present_ns;
@@ -158,6 +185,11 @@ class RenderSinkImpl final : public RenderSink {
       frame_ms_.push_back(std::chrono::duration<float, std::milli>(t2 - t0).count());
     if (cpu_us_.size() < cpu_us_.capacity())
       cpu_us_.push_back(std::chrono::duration<float, std::micro>(t1 - t0).count());
+    // The y4m output is written after present (and its stamp): it is this frame leaving the display,
+    // which a reader of --out (a FIFO) may time as the frame's appearance.
+    if (y4m_ && !error_) {
+      if (auto w = y4m_->write(frame_); !w) error_ = w.error();
+    }
   }
 
   // Declared first: destroyed last, after the GL objects below (the context must still exist).
@@ -189,6 +221,9 @@ class RenderSinkImpl final : public RenderSink {
   std::uint64_t presented_ = 0;
   std::uint64_t frame_count_ = 0;
   std::optional<Error> error_;
+  bool marker_enabled_ = false;  // --probe-log: the marker patch is drawn (lit or dark) every frame
+  std::array<int, 4> marker_rect_{};
+  PresentStamp last_stamp_;
 };
 
 Result<void> RenderSinkImpl::init(const PlayerOptions& o, const pack::PackReader* pack, std::uint64_t frame_count,
@@ -303,6 +338,8 @@ Result<void> RenderSinkImpl::init(const PlayerOptions& o, const pack::PackReader
                                               frame_count > 0 ? frame_count - 1 : 0);
     snapshot_ = frame_;
   }
+  marker_enabled_ = !o.probe_log.empty();
+  marker_rect_ = o.marker_rect;
   frame_count_ = frame_count;
   frame_ms_.reserve(frame_count);
   cpu_us_.reserve(frame_count);

@@ -48,12 +48,13 @@ void LatencyProbe::on_frame_sampled(std::uint64_t id, std::int64_t t_ns) {
 }
 
 bool LatencyProbe::begin_frame(std::optional<std::uint64_t> sign_started) {
-  frame_marker_ = Marker::none;
+  begun_[1] = begun_[0];
+  begun_[0] = Begun{};
   if (sign_started) {
     if (marker_left_ > 0) ++stats_.merged_markers;
     marker_left_ = config_.marker_frames;
     marker_id_ = *sign_started;
-    frame_marker_ = Marker::on;
+    begun_[0] = Begun{Marker::on, marker_id_};
     off_next_ = false;
   }
   if (marker_left_ > 0) {
@@ -62,22 +63,24 @@ bool LatencyProbe::begin_frame(std::optional<std::uint64_t> sign_started) {
     return true;
   }
   if (off_next_) {
-    frame_marker_ = Marker::off;
+    begun_[0] = Begun{Marker::off, marker_id_};
     off_next_ = false;
   }
   return false;
 }
 
-void LatencyProbe::on_present(std::int64_t t_ns, PresentSource source) {
-  if (frame_marker_ == Marker::none) return;
+void LatencyProbe::on_present(std::int64_t t_ns, PresentSource source, int frames_behind) {
+  assert(frames_behind == 0 || frames_behind == 1);
+  Begun& b = begun_[frames_behind == 1 ? 1 : 0];
+  if (b.marker == Marker::none) return;
   ProbeEvent e;
   e.kind = EventKind::present;
   e.t_ns = t_ns;
-  e.id = marker_id_;
-  e.marker = frame_marker_;
+  e.id = b.id;
+  e.marker = b.marker;
   e.source = source;
   log(e);
-  frame_marker_ = Marker::none;
+  b.marker = Marker::none;
 }
 
 void LatencyProbe::poll(std::int64_t now_ns) {

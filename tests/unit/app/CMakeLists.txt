@@ -14,3 +14,4 @@ signcom_test(NAME test_app_socket SOURCES test_app_socket.cpp LIBS signcom::app 
 signcom_test(NAME test_config SOURCES test_config.cpp LIBS signcom::app)
 target_compile_definitions(test_config PRIVATE SIGNCOM_PLAYER="$<TARGET_FILE:signcom-player>")
 add_dependencies(test_config signcom-player)
+include(${CMAKE_CURRENT_SOURCE_DIR}/test_app_probe.cmake)

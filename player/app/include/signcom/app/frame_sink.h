@@ -24,6 +24,20 @@ struct FrameOutput {
   std::span<const glm::vec3> markers;
   std::span<const std::uint8_t> marker_valid;
   float blink = 0.0f;
+  // CLOCK_MONOTONIC nanoseconds read just before the timeline was evaluated for this frame (the
+  // latency probe's "first frame sampled", docs/latency.md).
+  std::int64_t sampled_ns = 0;
+  // Latency probe mode: the sink draws the marker patch (--marker-rect) lit in this frame, and dark
+  // in every other frame, so that a photodiode or a camera on the patch sees the transition.
+  bool marker = false;
+};
+
+// When the frame presented last reached the display, on CLOCK_MONOTONIC (the latency probe's
+// "present"). `ns` 0: the sink does not know (the caller then reads the clock after present()).
+struct PresentStamp {
+  std::int64_t ns = 0;
+  bool page_flip = false;     // a page-flip event's time (kms), else the return from the swap
+  int frames_behind = 0;      // the stamp belongs to the frame presented this many calls before
 };
 
 class FrameSink {
@@ -32,6 +46,8 @@ class FrameSink {
   // Shows the frame (face model, skinning, draw, swap for a renderer). Must not allocate after its
   // first call and should return within the frame period.
   virtual void present(const FrameOutput& frame) = 0;
+  // The present time of the last present() call (see PresentStamp); none by default.
+  virtual PresentStamp last_present() const { return {}; }
 };
 
 // --display none: motion only.

@@ -9,8 +9,9 @@
 //                              gloss id whose sign's first frame was sampled in this frame (or none);
 //                              returns whether to draw the marker patch in this frame
 //   on_frame_sampled(id, t)    is called by begin_frame's caller with the sampling time of that frame
-//   on_present(t, source)      after the frame begun last was presented (t: page-flip event time,
-//                              or the return from eglSwapBuffers)
+//   on_present(t, source, k)   after a present (t: page-flip event time, or the return from
+//                              eglSwapBuffers) for the frame begun k frames before the last one
+//                              (k = 1 on kms, whose present() returns the previous frame's flip)
 //   poll(now)                  once per frame (or when gpio()->event_fd() is readable): ends the
 //                              marker pulse and logs every queued photodiode edge
 //
@@ -48,7 +49,8 @@ class LatencyProbe {
   void on_frame_sampled(std::uint64_t id, std::int64_t t_ns);
   // Returns whether this frame draws the marker patch.
   bool begin_frame(std::optional<std::uint64_t> sign_started);
-  void on_present(std::int64_t t_ns, PresentSource source);
+  // `frames_behind` (0 or 1): the stamp is that of the frame begun this many frames before the last.
+  void on_present(std::int64_t t_ns, PresentSource source, int frames_behind = 0);
   void poll(std::int64_t now_ns);
   // Logs a camera detection or any other event made elsewhere.
   void log(const ProbeEvent& event);
@@ -64,7 +66,11 @@ class LatencyProbe {
   int marker_left_ = 0;             // frames still to draw with the marker
   std::uint64_t marker_id_ = 0;
   bool off_next_ = false;           // the next frame is the first without the marker
-  Marker frame_marker_ = Marker::none;  // what the frame begun last means for the log
+  struct Begun {
+    Marker marker = Marker::none;  // what the frame means for the log
+    std::uint64_t id = 0;
+  };
+  std::array<Begun, 2> begun_{};  // [0]: the frame begun last, [1]: the one before
   std::array<platform::GpioEdgeEvent, 64> edges_{};
 };
 

@@ -1,0 +1,14 @@
+# The latency probe end to end (issue 8, tests/unit/app/test_app_probe.py): signcom-player headless
+# with --socket and --probe-log against the fake gpiochip (LD_PRELOAD, tests/fakes), a test-side
+# photodiode driven by the marker patch as rendered (read from the --out y4m FIFO), and
+# `signcom-player latency-report` on the log. Needs the renderer and libgpiod (the fake's target is
+# made in tests/unit/latency).
+if(NOT TARGET signcom::render OR NOT TARGET PkgConfig::LIBGPIOD)
+  return()
+endif()
+add_test(NAME app_probe_e2e COMMAND ${PROJECT_SOURCE_DIR}/build/pyenv/bin/python
+  ${CMAKE_CURRENT_SOURCE_DIR}/test_app_probe.py $<TARGET_FILE:signcom-dbtool> $<TARGET_FILE:signcom-player>
+  ${PROJECT_SOURCE_DIR}/assets/corpus/corpus.toml ${PROJECT_SOURCE_DIR}/player/clients/python
+  ${PROJECT_SOURCE_DIR}/assets/avatar/signer.glb $<TARGET_FILE:signcom_fake_gpiochip>
+  ${CMAKE_CURRENT_BINARY_DIR}/app_probe_e2e 8)
+set_tests_properties(app_probe_e2e PROPERTIES TIMEOUT 180)
