@@ -8,6 +8,13 @@
 // when dequeued: frame k of a stream is stamped STREAMON time + k / fps with the configured clock
 // flags, and holds the painted luminance as YUYV (U = V = 128) or as a baseline YCbCr JPEG made
 // with libjpeg. It checks OUR USE of the uAPI, not a driver.
+//
+// Feed mode (FAKE_V4L2_FEED=FIFO): frames come from another process instead of the painter, as a
+// camera watching a screen would capture them. The first open starts a thread reading records from
+// that FIFO: u32 width, u32 height, i64 CLOCK_MONOTONIC stamp (little-endian), then width x height
+// luminance bytes. Each record becomes one frame (scaled to the negotiated size by nearest
+// neighbour), stamped with the record's time; DQBUF gives EAGAIN (and poll() waits) until one is
+// pending; more than kMaxBuffers pending drops the oldest, which shows as a sequence gap.
 
 #include <dlfcn.h>
 #include <fcntl.h>
@@ -29,7 +36,10 @@
 #include <cerrno>
 #include <cstdarg>
 #include <cstring>
+#include <deque>
 #include <mutex>
+#include <string>
+#include <thread>
 #include <vector>
 
 #include "fake_v4l2.h"
@@ -60,7 +70,15 @@ struct Device {
   std::vector<std::uint8_t> luma;
 };
 
+struct FedFrame {
+  std::uint32_t width = 0, height = 0;
+  std::int64_t t_ns = 0;
+  std::vector<std::uint8_t> luma;
+};
+
 std::recursive_mutex g_mutex;
+bool g_feed = false;             // feed mode (FAKE_V4L2_FEED)
+std::deque<FedFrame> g_fed;      // pending fed frames, oldest first
 Device g_dev;
 FakeV4l2Config g_config;
 FakeV4l2Stats g_stats;
@@ -94,6 +112,7 @@ void update_ready() {
   [[maybe_unused]] const ssize_t r = next_fn<ReadFn>("read")(g_dev.fd, &value, sizeof value);
   bool ready = false;
   for (std::uint32_t i = 0; i < g_dev.count; ++i) ready = ready || g_dev.buffers[i].queued;
+  if (g_feed && g_fed.empty()) ready = false;
   if (g_dev.streaming && ready) {
     value = 1;
     [[maybe_unused]] const ssize_t w = write(g_dev.fd, &value, sizeof value);
@@ -154,7 +173,18 @@ void fill(std::uint32_t index, v4l2_buffer* buf) {
   const std::uint32_t w = g_dev.pix.width, h = g_dev.pix.height;
   g_dev.luma.resize(std::size_t{w} * h);
   const std::uint32_t seq = g_dev.sequence;
-  (g_config.paint != nullptr ? g_config.paint : default_paint)(seq, g_dev.luma.data(), w, h);
+  std::int64_t fed_ns = -1;
+  if (g_feed && !g_fed.empty()) {
+    const FedFrame& f = g_fed.front();
+    for (std::uint32_t y = 0; y < h; ++y)
+      for (std::uint32_t x = 0; x < w; ++x)
+        g_dev.luma[std::size_t{y} * w + x] =
+            f.luma[std::size_t{y * f.height / h} * f.width + x * f.width / w];
+    fed_ns = f.t_ns;
+    g_fed.pop_front();
+  } else {
+    (g_config.paint != nullptr ? g_config.paint : default_paint)(seq, g_dev.luma.data(), w, h);
+  }
   std::uint8_t* dst = g_dev.memory + g_dev.buffers[index].offset;
   std::uint32_t used = 0;
   if (g_dev.pix.pixelformat == V4L2_PIX_FMT_YUYV) {
@@ -170,7 +200,8 @@ void fill(std::uint32_t index, v4l2_buffer* buf) {
     used = encode_jpeg(g_dev.luma.data(), w, h, dst, g_dev.buffer_size);
   }
   const std::uint32_t fps = g_config.fps == 0 ? 30 : g_config.fps;
-  const std::int64_t stamp = g_dev.stream_start_ns + std::int64_t{g_dev.frame} * 1'000'000'000 / fps;
+  const std::int64_t stamp =
+      fed_ns >= 0 ? fed_ns : g_dev.stream_start_ns + std::int64_t{g_dev.frame} * 1'000'000'000 / fps;
   buf->bytesused = used;
   buf->flags = (g_config.timestamp_flags != 0 ? g_config.timestamp_flags
                                                : V4L2_BUF_FLAG_TIMESTAMP_MONOTONIC | V4L2_BUF_FLAG_TSTAMP_SRC_EOF) |
@@ -338,6 +369,7 @@ int handle(unsigned long request, void* arg) {
       for (std::uint32_t k = 0; k < g_dev.count; ++k) {
         const std::uint32_t i = (next + k) % g_dev.count;
         if (!g_dev.buffers[i].queued) continue;
+        if (g_feed && g_fed.empty()) break;
         g_dev.buffers[i].queued = false;
         query(i, buf);
         fill(i, buf);
@@ -374,7 +406,42 @@ int handle(unsigned long request, void* arg) {
   }
 }
 
+bool read_all(std::FILE* f, void* out, std::size_t n) { return std::fread(out, 1, n, f) == n; }
+
+// Feed mode: reads fed frames until EOF (see the top of this file).
+void feed_thread(std::string path) {
+  std::FILE* f = std::fopen(path.c_str(), "rb");
+  if (f == nullptr) return;
+  for (;;) {
+    FedFrame frame;
+    if (!read_all(f, &frame.width, 4) || !read_all(f, &frame.height, 4) || !read_all(f, &frame.t_ns, 8)) break;
+    if (frame.width == 0 || frame.height == 0 || frame.width > 4096 || frame.height > 4096) break;
+    frame.luma.resize(std::size_t{frame.width} * frame.height);
+    if (!read_all(f, frame.luma.data(), frame.luma.size())) break;
+    std::lock_guard lock(g_mutex);
+    if (!g_dev.streaming) continue;
+    if (g_fed.size() >= kMaxBuffers) {
+      g_fed.pop_front();
+      ++g_dev.sequence;  // a frame the "camera" missed
+    }
+    g_fed.push_back(std::move(frame));
+    if (g_dev.fd >= 0) update_ready();
+  }
+  std::fclose(f);
+}
+
+void start_feed() {
+  static std::once_flag once;
+  std::call_once(once, [] {
+    const char* path = std::getenv("FAKE_V4L2_FEED");
+    if (path == nullptr || *path == '\0') return;
+    g_feed = true;
+    std::thread(feed_thread, std::string(path)).detach();
+  });
+}
+
 int open_fake() {
+  start_feed();
   std::lock_guard lock(g_mutex);
   if (g_dev.fd >= 0) {
     errno = EBUSY;

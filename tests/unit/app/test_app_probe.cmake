@@ -6,9 +6,16 @@
 if(NOT TARGET signcom::render OR NOT TARGET PkgConfig::LIBGPIOD)
   return()
 endif()
+# The fake V4L2 device (its target, too, is made in tests/unit/latency) needs libjpeg.
+find_package(JPEG)
+set(_probe_fake_v4l2 -)
+if(JPEG_FOUND)
+  set(_probe_fake_v4l2 $<TARGET_FILE:signcom_fake_v4l2>)
+endif()
 add_test(NAME app_probe_e2e COMMAND ${PROJECT_SOURCE_DIR}/build/pyenv/bin/python
   ${CMAKE_CURRENT_SOURCE_DIR}/test_app_probe.py $<TARGET_FILE:signcom-dbtool> $<TARGET_FILE:signcom-player>
   ${PROJECT_SOURCE_DIR}/assets/corpus/corpus.toml ${PROJECT_SOURCE_DIR}/player/clients/python
   ${PROJECT_SOURCE_DIR}/assets/avatar/signer.glb $<TARGET_FILE:signcom_fake_gpiochip>
+  ${_probe_fake_v4l2}
   ${CMAKE_CURRENT_BINARY_DIR}/app_probe_e2e 8)
 set_tests_properties(app_probe_e2e PROPERTIES TIMEOUT 180)

@@ -1,6 +1,8 @@
 """End-to-end latency measurement on the host (issue 8): the REAL player, headless, against uAPI fakes.
 
-Usage: test_app_probe.py DBTOOL PLAYER CORPUS_TOML CLIENT_DIR AVATAR FAKE_GPIOCHIP WORKDIR [N] [KEEP_DIR]
+Usage: test_app_probe.py DBTOOL PLAYER CORPUS_TOML CLIENT_DIR AVATAR FAKE_GPIOCHIP FAKE_V4L2 WORKDIR [N] [KEEP_DIR]
+
+FAKE_V4L2 may be "-": then the camera stage is not exercised.
 
 Builds the sample pack with signcom-dbtool and starts
 
@@ -15,7 +17,13 @@ lit -> dark transition drives the fake's input line 27 through its control FIFO
 probe reads those edges back through libgpiod from the fake's event FIFO. A client says N glosses,
 one `say` each, waiting for each to finish; then `signcom-player latency-report LOG --json --png
 --csv` must give every GPIO stage N values, ordered per gloss (receipt <= plan <= sample <= present
-<= photodiode rise) and plausible. The camera stage is not exercised here (see docs/latency.md).
+<= photodiode rise) and plausible.
+
+The camera: with the fake V4L2 device (tests/fakes/fake_v4l2.cpp) also LD_PRELOADed and
+--probe-camera on it, this process feeds it each rendered frame's Y plane (FAKE_V4L2_FEED), stamped
+with the same arrival time, as a camera locked to the display would capture it; the player's marker
+detector must then find N rises, each equal to the photodiode's (to the V4L2 stamp's microsecond),
+reported with a bound of one camera frame period (the fake's 30 fps).
 With KEEP_DIR, the log, JSON, CSV and PNG are copied there (docs/latency_example.*).
 """
 
@@ -23,14 +31,17 @@ import json
 import os
 import shutil
 import signal
+import struct
 import subprocess
 import sys
 import threading
 import time
 
-DBTOOL, PLAYER, CORPUS, CLIENT_DIR, AVATAR, FAKE_GPIOCHIP, WORKDIR = sys.argv[1:8]
-N = int(sys.argv[8]) if len(sys.argv) > 8 else 8
-KEEP = sys.argv[9] if len(sys.argv) > 9 else ""
+DBTOOL, PLAYER, CORPUS, CLIENT_DIR, AVATAR, FAKE_GPIOCHIP, FAKE_V4L2, WORKDIR = sys.argv[1:9]
+N = int(sys.argv[9]) if len(sys.argv) > 9 else 8
+KEEP = sys.argv[10] if len(sys.argv) > 10 else ""
+CAMERA = FAKE_V4L2 != "-"
+FAKE_CAMERA_PATH = "/dev/video-signcom-fake"  # kFakeV4l2Path
 sys.path.insert(0, CLIENT_DIR)
 from signcom_client import Client  # noqa: E402
 
@@ -63,10 +74,11 @@ def read_exact(f, n):
 class Photodiode(threading.Thread):
     """Reads the y4m FIFO; drives the fake gpiochip's line on each patch transition."""
 
-    def __init__(self, y4m_path, control_fd):
+    def __init__(self, y4m_path, control_fd, feed_fd):
         super().__init__(daemon=True)
         self.y4m_path = y4m_path
         self.control_fd = control_fd
+        self.feed_fd = feed_fd
         self.frames = 0
         self.edges = []  # (t_ns, level)
         self.means = []
@@ -110,8 +122,12 @@ class Photodiode(threading.Thread):
                         lit = now_lit
                         self.edges.append((t, 1 if lit else 0))
                         os.write(self.control_fd, f"{PD_LINE} {1 if lit else 0} {t}\n".encode())
-                    if read_exact(f, frame_bytes - patch_rows * w) is None:
+                    rest = read_exact(f, frame_bytes - patch_rows * w)
+                    if rest is None:
                         return
+                    if self.feed_fd is not None:
+                        luma = top + rest[:w * h - patch_rows * w]
+                        os.write(self.feed_fd, struct.pack("<IIq", w, h, t) + luma)
                     self.frames += 1
         except Exception as e:  # reported by the main thread
             self.error = e
@@ -129,16 +145,24 @@ def main():
     stats_path = os.path.join(WORKDIR, "stats.json")
     os.mkfifo(y4m)
     os.mkfifo(control)
+    feed = os.path.join(WORKDIR, "camera.feed")
+    if CAMERA:
+        os.mkfifo(feed)
     subprocess.run([DBTOOL, "pack", CORPUS, "-o", pack], check=True, stdout=subprocess.DEVNULL)
     # O_RDWR: opening never blocks, and the FIFO stays open until the fake's thread reads it.
     control_fd = os.open(control, os.O_RDWR)
-    pd = Photodiode(y4m, control_fd)
+    feed_fd = os.open(feed, os.O_RDWR) if CAMERA else None
+    pd = Photodiode(y4m, control_fd, feed_fd)
     pd.start()
-    env = dict(os.environ, LD_PRELOAD=FAKE_GPIOCHIP, FAKE_GPIOCHIP_CONTROL=control, LIBGL_ALWAYS_SOFTWARE="1")
+    preload = FAKE_GPIOCHIP + (" " + FAKE_V4L2 if CAMERA else "")
+    env = dict(os.environ, LD_PRELOAD=preload, FAKE_GPIOCHIP_CONTROL=control, FAKE_V4L2_FEED=feed,
+               LIBGL_ALWAYS_SOFTWARE="1")
     cmd = [PLAYER, "--pack", pack, "--display", "headless", "--realtime", "--fps", str(FPS), "--size", f"{W}x{H}",
            "--avatar", AVATAR, "--socket", sock, "--duration", "120", "--out", y4m, "--stats-json", stats_path,
            "--probe-log", log_path, "--marker-frames", str(MARKER_FRAMES), "--marker-rect", ",".join(map(str, RECT)),
            "--gpio-chip", "gpiochip0", "--gpio-marker-line", "22", "--gpio-photodiode-line", str(PD_LINE)]
+    if CAMERA:
+        cmd += ["--probe-camera", FAKE_CAMERA_PATH]
     print(" ".join(cmd), flush=True)
     out = open(os.path.join(WORKDIR, "player.log"), "w")
     player = subprocess.Popen(cmd, env=env, stdout=out, stderr=out)
@@ -171,6 +195,8 @@ def main():
         out.close()
         pd.join(timeout=10)
         os.close(control_fd)
+        if feed_fd is not None:
+            os.close(feed_fd)
     print(open(os.path.join(WORKDIR, "player.log")).read(), flush=True)
     check(rc == 0, f"player exits 0 on SIGTERM (got {rc})")
     check(pd.error is None, f"y4m reader: {pd.error}")
@@ -223,6 +249,18 @@ def main():
         v = [float(row[col[s]]) for s in ("plan", "sample", "present", "photon")]
         check(0 <= v[0] <= v[1] <= v[2] <= v[3], f"gloss {row[0]} {row[1]}: stages ordered {v}")
         check(v[2] - v[1] < SLOW_MS, f"gloss {row[0]}: present - sample {v[2] - v[1]:.2f} ms")
+    if CAMERA:
+        cam = stages["camera"]
+        check(cam["n"] == N, f"stage camera: n = {cam['n']}, expected {N}")
+        check(abs(cam.get("error_bound_ms", 0) - 1000.0 / 30) < 0.01, f"camera bound one 30 fps period: {cam}")
+        c_cam = head.index("camera_ms")
+        for row in rows[1:]:
+            if row[c_cam] and row[col["photon"]]:
+                d = float(row[c_cam]) - float(row[col["photon"]])
+                check(-0.002 <= d <= 0.0, f"gloss {row[0]}: camera - photon {d:.4f} ms (same frame, us stamp)")
+        cam_events = [e for e in events if e["ev"] == "cam"]
+        check(sum(1 for e in cam_events if e["edge"] == "rise") == N and
+              sum(1 for e in cam_events if e["edge"] == "fall") == N, f"camera edges: {len(cam_events)}")
     check(os.path.getsize(png) > 1000, "histogram PNG written")
     if KEEP:
         os.makedirs(KEEP, exist_ok=True)
