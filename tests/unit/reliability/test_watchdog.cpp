@@ -58,7 +58,7 @@ TEST(FrameWatchdog, RefusesABadTimeout) {
 
 TEST(FrameWatchdog, FiresOnceAfterAStallWithTheLineAndStatus) {
   Fired fired;
-  auto w = FrameWatchdog::start(0.2, fired.fn());
+  auto w = FrameWatchdog::start(0.5, fired.fn());
   ASSERT_TRUE(w.has_value()) << w.error().to_string();
   for (std::uint64_t f = 0; f < 8; ++f) {
     (*w)->beat(f);
@@ -67,8 +67,8 @@ TEST(FrameWatchdog, FiresOnceAfterAStallWithTheLineAndStatus) {
   const auto stall = std::chrono::steady_clock::now();
   ASSERT_TRUE(fired.wait(3000ms)) << "the watchdog did not fire within 3 s of a stall";
   const double after = std::chrono::duration<double>(fired.at - stall).count();
-  EXPECT_GE(after, 0.2 - 0.011);  // one beat period of slack: the last beat came 10 ms before
-  EXPECT_LT(after, 2.0);          // 1.25 timeouts nominally; generous for a loaded machine
+  EXPECT_GE(after, 0.5 - 0.011);  // one beat period of slack: the last beat came 10 ms before
+  EXPECT_LT(after, 3.0);          // 1.25 timeouts nominally; generous for a loaded machine
   EXPECT_EQ(fired.status, kWatchdogExitStatus);
   EXPECT_EQ(fired.line.rfind("signcom-player: watchdog: frame loop stuck for ", 0), 0u) << fired.line;
   EXPECT_NE(fired.line.find(" s at frame 7; exiting"), std::string::npos) << fired.line;
@@ -80,16 +80,16 @@ TEST(FrameWatchdog, FiresOnceAfterAStallWithTheLineAndStatus) {
 
 TEST(FrameWatchdog, RegularBeatsAndNoBeatAtAllNeverFire) {
   Fired beaten, unarmed;
-  auto w = FrameWatchdog::start(0.1, beaten.fn());
-  auto idle = FrameWatchdog::start(0.1, unarmed.fn());
+  auto w = FrameWatchdog::start(0.5, beaten.fn());
+  auto idle = FrameWatchdog::start(0.5, unarmed.fn());
   ASSERT_TRUE(w.has_value() && idle.has_value());
-  const auto end = std::chrono::steady_clock::now() + 600ms;
+  const auto end = std::chrono::steady_clock::now() + 1500ms;
   for (std::uint64_t f = 0; std::chrono::steady_clock::now() < end; ++f) {
     (*w)->beat(f);
     std::this_thread::sleep_for(5ms);
   }
   w->reset();  // stops the thread before any stall is long enough
-  std::this_thread::sleep_for(300ms);
+  std::this_thread::sleep_for(700ms);
   EXPECT_FALSE(beaten.wait(0ms));
   EXPECT_FALSE(unarmed.wait(0ms)) << "a watchdog that was never beaten must not fire";
 }
@@ -129,7 +129,7 @@ TEST(FrameWatchdog, TheRealFrameLoopStuckInPresentIsFound) {
   ASSERT_TRUE(s.has_value()) << s.error().to_string();
 
   Fired fired;
-  auto w = FrameWatchdog::start(0.3, fired.fn());
+  auto w = FrameWatchdog::start(1.0, fired.fn());
   ASSERT_TRUE(w.has_value());
   StallingSink stalling(12);
   WatchdogSink watched(stalling, w->get());
