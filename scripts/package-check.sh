@@ -88,6 +88,32 @@ LIBGL_ALWAYS_SOFTWARE=1 signcom-player --display headless --size 160x120 --say B
   --snapshot-at 0.25 snap.png
 [ -s snap.png ] || fail "no snapshot from the headless run"
 
+step "the service's command line as user signcom under socket activation (systemd-socket-activate)"
+# The unit's ExecStart, run as the service's user with an inherited listening socket (LISTEN_FDS),
+# NOTIFY_SOCKET and WATCHDOG_USEC as systemd would set them; a client says two glosses. The client
+# runs as root, so its uid is allowed with one more flag (docs/kiosk.md "Connecting a recognizer").
+chmod 755 "$work"
+exec_start=$(sed -n 's/^ExecStart=//p' /usr/lib/systemd/system/signcom-player.service)
+read -r -a cmdline <<< "$exec_start"
+socat -u UNIX-RECV:"$work/notify.sock",mode=0777 - > notify.txt &
+notify_pid=$!
+sleep 0.3
+systemd-socket-activate -l "$work/player.sock" -E NOTIFY_SOCKET="$work/notify.sock" -E WATCHDOG_USEC=1000000 \
+  setpriv --reuid=signcom --regid=signcom --init-groups "${cmdline[@]}" --duration 4 --socket-allow-uid 0 \
+  > activated.txt 2>&1 &
+player_pid=$!
+sleep 1.5
+echo '{"command":"say","request_id":1,"glosses":["MOI","AMI"]}' | socat -t 2 - UNIX-CONNECT:"$work/player.sock" > client.txt
+wait "$player_pid" || fail "the activated player exited $?: $(cat activated.txt)"
+kill "$notify_pid" 2>/dev/null || true
+wait "$notify_pid" 2>/dev/null || true
+cat activated.txt
+grep -q '"error":"success"' client.txt || fail "no successful reply: $(head -c 300 client.txt)"
+grep -q '"event":"utterance-done"' client.txt || fail "no utterance-done event"
+grep -q 'READY=1' notify.txt || fail "no READY=1 on NOTIFY_SOCKET"
+grep -q 'WATCHDOG=1' notify.txt || fail "no WATCHDOG=1 on NOTIFY_SOCKET"
+echo "reply success, $(grep -c '"event"' client.txt) events; notify: READY=1, $(grep -o 'WATCHDOG=1' notify.txt | wc -l) x WATCHDOG=1 (socat writes the datagrams without separators)"
+
 step "systemd-analyze verify (installed units)"
 systemd-analyze verify /usr/lib/systemd/system/signcom-player.socket /usr/lib/systemd/system/signcom-player.service
 echo "systemd-analyze verify: OK"
