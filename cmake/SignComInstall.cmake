@@ -62,8 +62,21 @@ set(CPACK_DEBIAN_PACKAGE_PRIORITY optional)
 set(CPACK_DEBIAN_PACKAGE_RELEASE 1)
 # Library dependencies from dpkg-shlibdeps; the scripts' tools by name; Mesa's drivers are loaded
 # by libEGL at run time, so shlibdeps cannot see them.
-set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
 set(CPACK_DEBIAN_PACKAGE_DEPENDS "adduser, init-system-helpers (>= 1.54)")
+if(NOT CMAKE_CROSSCOMPILING)
+  set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
+else()
+  # A cross build (docs/arm64.md): dpkg-shlibdeps cannot see the target's libraries (a sysroot, not
+  # dpkg's database), so the list it gives natively on Debian 12 is written out; the architecture
+  # is the target's, not the build machine's.
+  string(APPEND CPACK_DEBIAN_PACKAGE_DEPENDS ", libc6 (>= 2.35), libdraco7 (>= 1.5.5+dfsg), libdrm2 (>= 2.4.62), "
+         "libegl1, libgbm1 (>= 8.1~0), libgcc-s1 (>= 3.4), libgles2, libgpiod2 (>= 1.5.1), libjpeg62-turbo (>= 1.3.1), "
+         "libpng16-16 (>= 1.6.2-1), libpugixml1v5 (>= 1.6), libstb0, libstdc++6 (>= 11), libtomlplusplus3 (>= 3.2.0), "
+         "libx11-6, libxxhash0 (>= 0.7.1)")
+  if(CMAKE_SYSTEM_PROCESSOR MATCHES "^(aarch64|arm64)$")
+    set(CPACK_DEBIAN_PACKAGE_ARCHITECTURE arm64)
+  endif()
+endif()
 set(CPACK_DEBIAN_PACKAGE_RECOMMENDS "libegl-mesa0, libgl1-mesa-dri")
 set(CPACK_DEBIAN_PACKAGE_SUGGESTS "gpiod, v4l-utils")
 set(CPACK_DEBIAN_PACKAGE_CONTROL_EXTRA
