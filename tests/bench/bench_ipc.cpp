@@ -55,6 +55,27 @@ void BM_ParseSayLine(benchmark::State& state) {
 }
 BENCHMARK(BM_ParseSayLine);
 
+// The flood's lines (tests/bench/bench_ipc_socket.py flood): parse + error reply encoding, per line.
+void BM_MalformedLineErrorReply(benchmark::State& state) {
+  const std::string bad_bytes = [] {
+    std::string b;
+    for (char c = 1; c < 40; ++c)
+      if (c != '\n') b += c;
+    return b;
+  }();
+  const std::string lines[] = {"{not json", bad_bytes, R"({"command":"say","request_id":1,"glosses":"MOI"})",
+                               R"({"command":"dance"})"};
+  std::string out;
+  std::size_t i = 0;
+  for (auto _ : state) {
+    auto r = parse_request(lines[i++ % 4]);
+    out.clear();
+    if (!r) append_error_reply(out, r.error().request_id, r.error().error);
+    benchmark::DoNotOptimize(out);
+  }
+}
+BENCHMARK(BM_MalformedLineErrorReply);
+
 // What the server does for one say line: parse, dispatch, reply and accepted-event encoding.
 void BM_ParseDispatchSay(benchmark::State& state) {
   FixedPlanner planner;

@@ -292,7 +292,7 @@ bool IpcPlayer::poll(Command&) {
   }
   if (g_stop != 0 && loop_) loop_->stop();
   frame_start_ns_ = monotonic_ns();
-  if (server_) server_->poll(0);
+  if (server_) server_->poll(0, kFrameStartLinesPerClient);
   watchdog_.tick(frame_start_ns_);
   // A queued utterance about to take over: its first fragments again, in case they were evicted
   // while it waited.

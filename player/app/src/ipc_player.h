@@ -44,6 +44,10 @@ namespace signcom::app {
 inline constexpr double kHandoverFade = 0.3;
 // Priority of the hold controller: above the idle layer (-100), below every sign layer.
 inline constexpr int kHoldPriority = -50;
+// Request lines per client handled by the poll at the start of a frame, just before sampling (the
+// socket is served without this bound while the loop waits for the frame's deadline: a flooding
+// client costs the frame itself at most this many lines).
+inline constexpr std::size_t kFrameStartLinesPerClient = 4;
 // Frames whose times `stats` reports (the last ones since its last reset).
 inline constexpr std::size_t kFrameTimeWindow = 8192;
 // Minimum seconds between two underrun events (frames are accumulated meanwhile).

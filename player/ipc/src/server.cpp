@@ -398,11 +398,11 @@ struct Server::Impl {
     c.in.append(bytes);
   }
 
-  std::size_t serve(Client& c, short revents) {
+  std::size_t serve(Client& c, short revents, std::size_t max_lines) {
     std::size_t handled = 0;
     const std::int64_t now = platform::monotonic_ns();
     // Lines left over from an earlier poll go first.
-    handled += handle_lines(c, config.max_lines_per_poll, now);
+    handled += handle_lines(c, max_lines, now);
     if (c.overflowed) {
       flush(c);
       if (platform::monotonic_ns() > c.overflow_deadline_ns) c.drop = true;
@@ -411,7 +411,7 @@ struct Server::Impl {
     if ((revents & (POLLIN | POLLHUP | POLLERR)) != 0 && !c.read_closed) {
       char buf[kReadChunk];
       std::size_t read_total = 0;
-      while (!c.drop && handled < config.max_lines_per_poll && read_total < config.max_read_per_poll) {
+      while (!c.drop && handled < max_lines && read_total < config.max_read_per_poll) {
         const ssize_t n = recv(c.fd, buf, sizeof buf, MSG_DONTWAIT);
         if (n < 0) {
           if (errno == EINTR) continue;
@@ -424,7 +424,7 @@ struct Server::Impl {
         }
         read_total += static_cast<std::size_t>(n);
         take(c, std::string_view(buf, static_cast<std::size_t>(n)));
-        handled += handle_lines(c, config.max_lines_per_poll - handled, platform::monotonic_ns());
+        handled += handle_lines(c, max_lines - handled, platform::monotonic_ns());
       }
     }
     if (c.read_closed && !c.has_line() && !c.in.empty() && !c.drop) {
@@ -444,7 +444,7 @@ struct Server::Impl {
   }
 
   // timeout: null waits without limit, {0, 0} never blocks.
-  std::size_t poll_once(const timespec* timeout) {
+  std::size_t poll_once(const timespec* timeout, std::size_t max_lines) {
     pollfds.clear();
     slot_of.clear();
     pollfds.push_back({listen_fd, POLLIN, 0});
@@ -468,7 +468,7 @@ struct Server::Impl {
       if ((rev & POLLNVAL) != 0) {
         c.drop = true;
       } else if (rev != 0 || c.has_line() || c.overflowed) {
-        handled += serve(c, rev);
+        handled += serve(c, rev, max_lines);
       }
     }
     for (auto& c : clients) {
@@ -510,16 +510,17 @@ Result<std::unique_ptr<Server>> Server::open(const ServerConfig& config, Dispatc
 Server::Server(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
 Server::~Server() = default;
 
-std::size_t Server::poll(int timeout_ms) {
-  if (timeout_ms < 0) return impl_->poll_once(nullptr);
+std::size_t Server::poll(int timeout_ms, std::size_t max_lines_per_client) {
+  const std::size_t budget = max_lines_per_client > 0 ? max_lines_per_client : impl_->config.max_lines_per_poll;
+  if (timeout_ms < 0) return impl_->poll_once(nullptr, budget);
   const timespec ts{timeout_ms / 1000, static_cast<long>(timeout_ms % 1000) * 1'000'000};
-  return impl_->poll_once(&ts);
+  return impl_->poll_once(&ts, budget);
 }
 
 std::size_t Server::poll_until(std::int64_t deadline_ns) {
   const std::int64_t left = std::max<std::int64_t>(0, deadline_ns - platform::monotonic_ns());
   const timespec ts{static_cast<time_t>(left / 1'000'000'000), static_cast<long>(left % 1'000'000'000)};
-  return impl_->poll_once(&ts);
+  return impl_->poll_once(&ts, impl_->config.max_lines_per_poll);
 }
 
 void Server::publish(const Event& event) {

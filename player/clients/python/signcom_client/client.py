@@ -164,6 +164,11 @@ class Client:
         """The player's CLOCK_MONOTONIC time in nanoseconds."""
         return self.request("ping")["now_ns"]
 
+    def stats(self, reset=False):
+        """{"server": counters, "player": frame times since the last reset}; reset=True starts a new
+        frame-time window after this reply (docs/protocol.md, "stats")."""
+        return self.request("stats", reset=True) if reset else self.request("stats")
+
     # Events.
     def next_event(self, timeout=None):
         """The next event (kept ones first); raises TimeoutError after `timeout` seconds."""

@@ -31,7 +31,7 @@ struct ServerConfig {
   std::size_t max_outbound_bytes = 256 * 1024;  // per client, queued and not yet taken by the socket
   ParseLimits limits;
   // Per client and poll() call: at most this many lines handled and bytes read (bounded frame work).
-  std::size_t max_lines_per_poll = 64;
+  std::size_t max_lines_per_poll = 16;
   std::size_t max_read_per_poll = 128 * 1024;
   // Peers (SO_PEERCRED) accepted: uid in allowed_uids, or primary gid in allowed_gids, or (when
   // allow_own_uid) the server's own effective uid. Others get an error event and are closed.
@@ -65,8 +65,10 @@ class Server {
   Server& operator=(const Server&) = delete;
 
   // Waits at most timeout_ms (0: never blocks) for activity, then does the bounded work described
-  // above. Returns the number of request lines handled.
-  std::size_t poll(int timeout_ms = 0);
+  // above. Returns the number of request lines handled. max_lines_per_client > 0 replaces
+  // ServerConfig::max_lines_per_poll for this call (the frame loop's poll just before sampling keeps
+  // it small: the rest is served while the loop waits, poll_until).
+  std::size_t poll(int timeout_ms = 0, std::size_t max_lines_per_client = 0);
   // The same, waiting at most until CLOCK_MONOTONIC `deadline_ns` (nanosecond resolution: the frame
   // loop serves the socket while it waits for its next frame, IpcPlayer::wait_until). One call does
   // the bounded work of poll() and returns; call it again to keep serving until the deadline.
