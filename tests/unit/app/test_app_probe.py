@@ -29,6 +29,7 @@ With KEEP_DIR, the log, JSON, CSV and PNG are copied there (docs/latency_example
 
 import json
 import os
+import random
 import shutil
 import signal
 import struct
@@ -177,12 +178,15 @@ def main():
         glosses = sorted(client.list_glosses())
         check(len(glosses) >= 2, f"the sample pack has glosses: {glosses}")
         time.sleep(0.5)  # idle frames first: the patch is dark
+        # Idle gaps between glosses, each marker flash alone; their lengths vary (fixed seed) so that
+        # receipts fall at every phase of the frame period, as a recognizer's would.
+        gaps = random.Random(20261214)
         for i in range(N):
             g = glosses[i % len(glosses)]
             plan = client.say([g])
             client.wait_done(plan["utterance"], timeout=30)
             said.append(g)
-            time.sleep(0.3)  # idle between glosses: each marker flash stands alone
+            time.sleep(gaps.uniform(0.3, 0.6))
         client.close()
     finally:
         if player.poll() is None:
