@@ -105,7 +105,7 @@ Result<IpcPlayer::Utterance> IpcPlayer::make_utterance(const ipc::SayRequest& re
 }
 
 void IpcPlayer::prefetch_start(const Utterance& u) {
-  if (!streamer_ || !u.timeline) return;
+  if (!streamer_ || !u.timeline || !prefetch_accepted_) return;
   const anim::Timeline& tl = *u.timeline;
   const double ahead = tl.options().prefetch_ahead;
   for (std::size_t i = 0; i < tl.controller_count(); ++i) {

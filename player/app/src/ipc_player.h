@@ -76,6 +76,9 @@ class IpcPlayer final : public ipc::Dispatcher, public CommandSource {
   // SIGTERM or SIGINT.
   void attach(FrameLoop& loop);
   void set_camera(std::string camera) { camera_ = std::move(camera); }
+  // On by default: an accepted utterance's first fragments are prefetched at once (prefetch_start).
+  // Off only to measure or test what that prefetch buys.
+  void set_prefetch_accepted(bool on) { prefetch_accepted_ = on; }
 
   // The render sink's camera: called with the preset on each successful `set camera` (none yet:
   // the value is stored and reported by `get`).
@@ -154,6 +157,7 @@ class IpcPlayer final : public ipc::Dispatcher, public CommandSource {
   stream::Streamer* streamer_;
   FrameLoop* loop_ = nullptr;
   bool ready_sent_ = false;
+  bool prefetch_accepted_ = true;
   double fps_;
   std::unique_ptr<ipc::Server> server_;
   ipc::Watchdog watchdog_;

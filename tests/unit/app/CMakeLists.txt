@@ -25,3 +25,9 @@ foreach(_mode flood peers)
             --work ${CMAKE_CURRENT_BINARY_DIR}/ipc_socket_${_mode})
   set_tests_properties(ipc_socket_${_mode} PROPERTIES TIMEOUT 120)
 endforeach()
+# The socket's prefetch of accepted plans on the simulated clock (sample pack by the real dbtool).
+signcom_test(NAME test_app_socket_prefetch SOURCES test_app_socket_prefetch.cpp
+  LIBS signcom::app signcom::ipc signcom::plan signcom::stream)
+target_compile_definitions(test_app_socket_prefetch PRIVATE SIGNCOM_DBTOOL="$<TARGET_FILE:signcom-dbtool>"
+                                                            SIGNCOM_SAMPLE_PACK_NAME="app_socket_prefetch.scpk")
+add_dependencies(test_app_socket_prefetch signcom-dbtool)
