@@ -1,7 +1,7 @@
 // A simulated latency measurement run, end to end through the probe API, the libgpiod backend (on
 // the LD_PRELOAD fake gpiochip) and the camera marker detector (on a synthetic camera). It makes the
-// committed example log (tests/data/latency/sim_probe.ndjson) and docs/img/latency_example.png (docs/latency_example.*
-// come from the end-to-end host run, tests/unit/app/test_app_probe.py).
+// committed example log (tests/data/latency/sim_probe.ndjson) and docs/img/latency_example.png
+// (docs/latency_example.* come from the end-to-end host run, tests/unit/app/test_app_probe.py).
 //
 // Model (all on a virtual CLOCK_MONOTONIC from 1000 s, seeded, so the log is reproducible):
 //   glosses every 1.2 s + U(0, 50) ms; plan 2 ms + Exp(mean 1.5 ms) after receipt;
