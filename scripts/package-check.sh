@@ -42,8 +42,8 @@ if dpkg-query -W -f='${Status}' signcom-player 2>/dev/null | grep -q installed; 
   echo "package-check: signcom-player was installed before the check: purging it first"
   dpkg --purge signcom-player >/dev/null
 fi
-had_gpio=no
-if getent group gpio >/dev/null; then had_gpio=yes; fi
+missing_groups=()
+for g in video render gpio; do getent group "$g" >/dev/null || missing_groups+=("$g"); done
 getent passwd signcom >/dev/null && fail "a user signcom exists before the install"
 
 work=$(mktemp -d /tmp/signcom-package-check.XXXXXX)
@@ -63,7 +63,7 @@ dpkg-deb -c "$deb" | awk '{print $6}' | sed -e 's|^\./|/|' -e 's|/$||' | grep -v
 step "dpkg -i"
 dpkg -i "$deb"
 getent passwd signcom >/dev/null || fail "postinst did not create the user signcom"
-getent group gpio >/dev/null || fail "postinst did not create the group gpio"
+for g in video render gpio; do getent group "$g" >/dev/null || fail "postinst did not create the group $g"; done
 [ -L /etc/systemd/system/sockets.target.wants/signcom-player.socket ] || fail "signcom-player.socket is not enabled"
 echo "user: $(getent passwd signcom); groups: $(id -nG signcom)"
 
@@ -89,17 +89,19 @@ LIBGL_ALWAYS_SOFTWARE=1 signcom-player --display headless --size 160x120 --say B
 [ -s snap.png ] || fail "no snapshot from the headless run"
 
 step "the service's command line as user signcom under socket activation (systemd-socket-activate)"
-# The unit's ExecStart, run as the service's user with an inherited listening socket (LISTEN_FDS),
+# The unit's ExecStart, run as the service's user and SupplementaryGroups, with an inherited
+# listening socket (LISTEN_FDS),
 # NOTIFY_SOCKET and WATCHDOG_USEC as systemd would set them; a client says two glosses. The client
 # runs as root, so its uid is allowed with one more flag (docs/kiosk.md "Connecting a recognizer").
 chmod 755 "$work"
 exec_start=$(sed -n 's/^ExecStart=//p' /usr/lib/systemd/system/signcom-player.service)
 read -r -a cmdline <<< "$exec_start"
+groups=$(sed -n 's/^SupplementaryGroups=//p' /usr/lib/systemd/system/signcom-player.service | tr ' ' ',')
 socat -u UNIX-RECV:"$work/notify.sock",mode=0777 - > notify.txt &
 notify_pid=$!
 sleep 0.3
 systemd-socket-activate -l "$work/player.sock" -E NOTIFY_SOCKET="$work/notify.sock" -E WATCHDOG_USEC=1000000 \
-  setpriv --reuid=signcom --regid=signcom --init-groups "${cmdline[@]}" --duration 4 --socket-allow-uid 0 \
+  setpriv --reuid=signcom --regid=signcom --groups="$groups" "${cmdline[@]}" --duration 4 --socket-allow-uid 0 \
   > activated.txt 2>&1 &
 player_pid=$!
 sleep 1.5
@@ -137,6 +139,8 @@ getent passwd signcom >/dev/null && left+=("user signcom")
 getent group signcom >/dev/null && left+=("group signcom")
 [ ${#left[@]} -eq 0 ] || fail "left after purge: ${left[*]}"
 echo "nothing left (files, /etc/signcom, unit links, deb-systemd-helper state, user and group signcom)"
-if [ "$had_gpio" = no ]; then echo "note: group gpio was created by the postinst and is kept after purge"; fi
+if [ ${#missing_groups[@]} -gt 0 ]; then
+  echo "note: groups ${missing_groups[*]} were created by the postinst and are kept after purge"
+fi
 
 step "package-check: OK"
