@@ -52,6 +52,17 @@ fuzz:
 	@cmake --build build/fuzz -j $(JOBS) --target fuzz_targets
 	@bash scripts/fuzz.sh $(FUZZ_SECONDS)
 
+# aarch64 (docs/arm64.md): installs the cross toolchain and qemu-user (install-deps.sh arm64), makes
+# the arm64 sysroot (scripts/arm64-sysroot.sh), configures and builds the cross-arm64 preset, and
+# runs the arm64 binaries under qemu-user (scripts/smoke-arm64.sh; SMOKE_RENDER=0 skips the frames).
+.PHONY: cross-arm64
+cross-arm64:
+	@bash scripts/install-deps.sh arm64
+	@bash scripts/arm64-sysroot.sh build/sysroot-arm64
+	@cmake --preset cross-arm64 >/dev/null
+	@cmake --build build/cross-arm64 -j $(JOBS)
+	@bash scripts/smoke-arm64.sh build/cross-arm64 build/sysroot-arm64
+
 # Debian package (docs/kiosk.md "Installing"): `make package` builds build/package/signcom-player_*.deb
 # (Release, prefix /usr, no tests); `make package-check` also installs it here with dpkg -i (root),
 # runs the installed binaries, checks the units with systemd-analyze, purges it and checks that

@@ -4,7 +4,9 @@
 # Nothing is fetched from anywhere but Debian's archive.
 # Optional group argument: `install-deps.sh fuzz` also installs clang 16 and its runtime libraries
 # (libFuzzer, ASan, UBSan) for `make fuzz`; `install-deps.sh package` the tools of `make package-check`
-# (dpkg-shlibdeps, systemd-analyze); with no argument only the packages below are installed.
+# (dpkg-shlibdeps, systemd-analyze); `install-deps.sh arm64` the aarch64 cross compiler, qemu-user and
+# mmdebstrap for `make cross-arm64` (the arm64 libraries go into a sysroot, scripts/arm64-sysroot.sh);
+# with no argument only the packages below are installed.
 set -euo pipefail
 group="${1:-}"
 
@@ -22,7 +24,8 @@ case "$group" in
   "") ;;
   fuzz) packages+=(clang-16 libclang-rt-16-dev) ;;  # clang 14 lacks what libstdc++ 12's <expected> needs
   package) packages+=(dpkg-dev systemd adduser init-system-helpers) ;;  # make package-check: shlibdeps, systemd-analyze
-  *) echo "install-deps: unknown group '$group' (known: fuzz, package)" >&2; exit 2 ;;
+  arm64) packages+=(g++-aarch64-linux-gnu qemu-user mmdebstrap file) ;;  # make cross-arm64; sysroot: arm64-sysroot.sh
+  *) echo "install-deps: unknown group '$group' (known: fuzz, package, arm64)" >&2; exit 2 ;;
 esac
 
 missing=()
