@@ -66,10 +66,21 @@ cross-arm64:
 # Debian package (docs/kiosk.md "Installing"): `make package` builds build/package/signcom-player_*.deb
 # (Release, prefix /usr, no tests); `make package-check` also installs it here with dpkg -i (root),
 # runs the installed binaries, checks the units with systemd-analyze, purges it and checks that
-# nothing is left (scripts/package-check.sh).
+# nothing is left (scripts/package-check.sh). `make package-arm64`: the same package for the boards.
 PACKAGE_BUILD ?= build/package
 .PHONY: package package-check
 package:
 	@JOBS=$(JOBS) bash scripts/package-check.sh --build-only $(PACKAGE_BUILD)
 package-check:
 	@JOBS=$(JOBS) bash scripts/package-check.sh $(PACKAGE_BUILD)
+# The arm64 package (build/package-arm64/signcom-player_*_arm64.deb): the cross-arm64 preset's
+# toolchain and sysroot (docs/arm64.md) with prefix /usr; the default pack is made by the arm64
+# signcom-dbtool under qemu-user (CMAKE_CROSSCOMPILING_EMULATOR).
+CCACHE_FLAGS := $(if $(shell command -v ccache),-DCMAKE_CXX_COMPILER_LAUNCHER=ccache -DCMAKE_C_COMPILER_LAUNCHER=ccache)
+.PHONY: package-arm64
+package-arm64:
+	@bash scripts/install-deps.sh arm64
+	@bash scripts/install-deps.sh package
+	@bash scripts/arm64-sysroot.sh build/sysroot-arm64
+	@cmake --preset cross-arm64 -B build/package-arm64 -DCMAKE_INSTALL_PREFIX=/usr $(CCACHE_FLAGS) >/dev/null
+	@cmake --build build/package-arm64 -j $(JOBS) --target package
