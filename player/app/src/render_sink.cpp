@@ -14,6 +14,7 @@
 
 #include "signcom/face/face_evaluator.h"
 #include "signcom/face/face_model.h"
+#include "signcom/platform/camera.h"
 #include "signcom/platform/clock.h"
 #include "signcom/platform/display.h"
 #include "signcom/render/avatar.h"
@@ -51,6 +52,59 @@ Result<int> find_animation(const render::Avatar& avatar, const std::string& spec
   return fail(ErrorCode::not_found, "--gltf-animation",
               "found no animation '" + spec + "' in " + avatar.source + ", expected a name or an index < " +
                   std::to_string(avatar.animations.size()) + (names.empty() ? std::string(" (it has none)") : " (" + names + ")"));
+}
+
+// --self-view: the user's V4L2 camera, mirrored, in the bottom-right corner of the screen, a quarter
+// of its width (8 px margin). One frame is dequeued per rendered frame without waiting; the panel
+// keeps the last frame until a new one comes. Owns GL objects: destroyed while the context exists.
+constexpr int kSelfViewDivisor = 4;  // the panel is 1/4 of the screen's width
+constexpr int kSelfViewMargin = 8;   // pixels from the right and bottom edges
+
+struct SelfView {
+  std::unique_ptr<platform::Camera> camera;
+  GLuint texture = 0, fbo = 0;
+  int width = 0, height = 0;  // of the camera's frames
+  std::vector<std::uint8_t> rgba;
+  bool have_frame = false;
+  std::uint64_t frames = 0, errors = 0;
+  SelfView() = default;
+  SelfView(const SelfView&) = delete;
+  SelfView& operator=(const SelfView&) = delete;
+  ~SelfView() {
+    if (fbo != 0) glDeleteFramebuffers(1, &fbo);
+    if (texture != 0) glDeleteTextures(1, &texture);
+  }
+};
+
+Result<std::unique_ptr<SelfView>> open_self_view(const std::string& device) {
+  platform::CameraConfig cc;
+  cc.device = device;
+  auto camera = platform::open_v4l2_camera(cc);
+  if (!camera) return std::unexpected(camera.error());
+  auto v = std::make_unique<SelfView>();
+  v->camera = std::move(*camera);
+  const platform::CameraFormat f = v->camera->format();
+  if (f.width == 0 || f.height == 0 || f.width > 8192 || f.height > 8192)
+    return fail(ErrorCode::unsupported, "--self-view", device + ": camera frame size " + std::to_string(f.width) + "x" +
+                                                           std::to_string(f.height) + " out of range");
+  v->width = static_cast<int>(f.width);
+  v->height = static_cast<int>(f.height);
+  v->rgba.assign(static_cast<std::size_t>(v->width) * static_cast<std::size_t>(v->height) * 4, 255);
+  glActiveTexture(GL_TEXTURE3);
+  glGenTextures(1, &v->texture);
+  glBindTexture(GL_TEXTURE_2D, v->texture);
+  glTexStorage2D(GL_TEXTURE_2D, 1, GL_RGBA8, v->width, v->height);
+  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
+  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+  glGenFramebuffers(1, &v->fbo);
+  glBindFramebuffer(GL_FRAMEBUFFER, v->fbo);
+  glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, v->texture, 0);
+  const GLenum status = glCheckFramebufferStatus(GL_FRAMEBUFFER);
+  glBindFramebuffer(GL_FRAMEBUFFER, 0);
+  glActiveTexture(GL_TEXTURE0);
+  if (status != GL_FRAMEBUFFER_COMPLETE)
+    return fail(ErrorCode::unsupported, "--self-view", "the camera texture's framebuffer is incomplete");
+  return v;
 }
 
 class RenderSinkImpl final : public RenderSink {
@@ -145,11 +199,45 @@ class RenderSinkImpl final : public RenderSink {
     glDisable(GL_SCISSOR_TEST);
   }
 
+  // --self-view: uploads the camera's next frame (if one is ready) and blits the last one, mirrored
+  // left-right and upright, into the bottom-right corner of framebuffer `fb`.
+  void draw_self_view(unsigned fb) {
+    SelfView& v = *self_view_;
+    auto f = v.camera->capture(0);
+    if (!f) {
+      ++v.errors;
+    } else if (*f && !(*f)->corrupt && static_cast<int>((*f)->width) == v.width &&
+               static_cast<int>((*f)->height) == v.height && (*f)->luma.size() * 4 == v.rgba.size()) {
+      const auto luma = (*f)->luma;
+      for (std::size_t i = 0; i < luma.size(); ++i) {
+        std::uint8_t* p = v.rgba.data() + 4 * i;
+        p[0] = p[1] = p[2] = luma[i];
+      }
+      glActiveTexture(GL_TEXTURE3);
+      glBindTexture(GL_TEXTURE_2D, v.texture);
+      glTexSubImage2D(GL_TEXTURE_2D, 0, 0, 0, v.width, v.height, GL_RGBA, GL_UNSIGNED_BYTE, v.rgba.data());
+      glActiveTexture(GL_TEXTURE0);
+      v.have_frame = true;
+      ++v.frames;
+    }
+    if (!v.have_frame) return;
+    const int w = display_->width(), h = display_->height();
+    const int pw = w / kSelfViewDivisor, ph = pw * v.height / v.width;
+    const int x0 = w - pw - kSelfViewMargin, y0 = kSelfViewMargin;  // GL: y from the bottom
+    if (pw <= 0 || ph <= 0 || x0 < 0 || y0 + ph > h) return;
+    glBindFramebuffer(GL_READ_FRAMEBUFFER, v.fbo);
+    glBindFramebuffer(GL_DRAW_FRAMEBUFFER, fb);
+    // The texture's row 0 is the image's top: reversing both source axes gives upright and mirrored.
+    glBlitFramebuffer(v.width, v.height, 0, 0, x0, y0, x0 + pw, y0 + ph, GL_COLOR_BUFFER_BIT, GL_LINEAR);
+    glBindFramebuffer(GL_FRAMEBUFFER, fb);
+  }
+
   void draw_and_present(std::uint64_t index, Clock::time_point t0, bool marker) {
     renderer_->prepare(pose_);
     const auto t1 = Clock::now();
     const unsigned fb = display_->framebuffer();
     renderer_->submit(fb);
+    if (self_view_) draw_self_view(fb);
     if (marker_enabled_) draw_marker(fb, marker);
     const bool to_strip = strip_next_ < strip_index_.size() && strip_index_[strip_next_] == index;
     const bool to_snapshot = !snapshot_path_.empty() && index == snapshot_index_;
@@ -194,6 +282,7 @@ class RenderSinkImpl final : public RenderSink {
 
   // Declared first: destroyed last, after the GL objects below (the context must still exist).
   std::unique_ptr<platform::Display> display_;
+  std::unique_ptr<SelfView> self_view_;  // --self-view (GL objects: destroyed before the display)
   std::unique_ptr<render::Avatar> avatar_;
   std::optional<render::Renderer> renderer_;
   std::optional<render::Retargeter> retarget_;
@@ -337,6 +426,13 @@ Result<void> RenderSinkImpl::init(const PlayerOptions& o, const pack::PackReader
     snapshot_index_ = std::min<std::uint64_t>(static_cast<std::uint64_t>(std::llround(*o.snapshot_at * o.fps)),
                                               frame_count > 0 ? frame_count - 1 : 0);
     snapshot_ = frame_;
+  }
+  if (!o.self_view.empty()) {
+    auto v = open_self_view(o.self_view);
+    if (!v) return std::unexpected(v.error());
+    self_view_ = std::move(*v);
+    log << "signcom-player: self-view " << o.self_view << ": " << self_view_->width << "x" << self_view_->height
+        << ", mirrored in the bottom-right corner\n";
   }
   marker_enabled_ = !o.probe_log.empty();
   marker_rect_ = o.marker_rect;

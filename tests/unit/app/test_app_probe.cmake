@@ -19,3 +19,12 @@ add_test(NAME app_probe_e2e COMMAND ${PROJECT_SOURCE_DIR}/build/pyenv/bin/python
   ${_probe_fake_v4l2}
   ${CMAKE_CURRENT_BINARY_DIR}/app_probe_e2e 8)
 set_tests_properties(app_probe_e2e PROPERTIES TIMEOUT 180)
+# --self-view on the fake V4L2 device fed a quadrant pattern: the panel mirrored and upright in the
+# bottom-right corner of the rendered frames (tests/unit/app/test_app_probe_selfview.py).
+if(JPEG_FOUND)
+  add_test(NAME app_probe_self_view COMMAND ${PROJECT_SOURCE_DIR}/build/pyenv/bin/python
+    ${CMAKE_CURRENT_SOURCE_DIR}/test_app_probe_selfview.py $<TARGET_FILE:signcom-dbtool> $<TARGET_FILE:signcom-player>
+    ${PROJECT_SOURCE_DIR}/assets/corpus/corpus.toml ${PROJECT_SOURCE_DIR}/assets/avatar/signer.glb
+    $<TARGET_FILE:signcom_fake_v4l2> ${CMAKE_CURRENT_BINARY_DIR}/app_probe_self_view)
+  set_tests_properties(app_probe_self_view PROPERTIES TIMEOUT 120)
+endif()

@@ -3,7 +3,12 @@
 // pose retargeted onto the avatar (RigMap::guess), the face model's blendshape weights from the
 // frame's markers (pack face section, signcom::face) bound to morph targets by ARKit name, the eye
 // joints from the pose, Renderer::draw into the display's framebuffer, Display::present; the
-// present timestamps and frame times recorded. Outputs: every frame into a y4m file, a contact
+// present timestamps and frame times recorded (FrameSink::last_present: the swap's return for x11,
+// the previous frame's page flip for kms, CLOCK_MONOTONIC at present()'s return for headless).
+// Latency probe (--probe-log, docs/latency.md): the --marker-rect patch is cleared white in frames
+// with FrameOutput::marker and black in the others. --self-view DEVICE: a V4L2 camera's frames,
+// mirrored, in the bottom-right corner (a quarter of the width). Outputs: every frame into a y4m
+// file (written after present, so a FIFO reader sees each frame once it was presented), a contact
 // sheet of frames evenly spread over the run, one snapshot PNG. No GL type in this header: built
 // without GLES, open() fails with ErrorCode::unsupported (src/render_sink_none.cpp).
 
