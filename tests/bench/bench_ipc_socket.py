@@ -104,23 +104,31 @@ def ensure_pack(args):
 
 
 # ---------------------------------------------------------------------------------------------
-# The good client: interrupting one-gloss says at spread phases; latencies and event order.
+# The flood runs in slots: slot k of `slot_s` seconds from a common CLOCK_MONOTONIC origin t0 has
+# the flood on when k is odd (off, on, off, ..., off), so that the unloaded and the flooded figures
+# come from the same minutes of a machine whose background load varies.
 
-def good_client_run(path, gloss, seconds, label, record):
-    """Says `gloss` (priority interrupt) every 80-160 ms for `seconds`. Returns the samples and
-    appends every event of its utterances to record[utterance]."""
+def slot_of(t_ns, t0_ns, slot_ns):
+    return (t_ns - t0_ns) // slot_ns
+
+
+def good_client_run(path, gloss, t0_ns, slot_ns, nslots, record):
+    """Says `gloss` (priority interrupt) every 40-80 ms over the slots. Returns its samples (slot,
+    request -> reply ms, gloss received -> sign-start shown ms, request -> server read ms) and appends
+    every event of its utterances to record[utterance]."""
     c = Client(path, timeout=20)
     c.subscribe(["accepted", "sign-start", "sign-end", "utterance-done", "error", "overflow"])
-    reply_ms, shown_ms = [], []
-    said = []
-    end = time.monotonic() + seconds
+    samples, said = [], []
+    end_ns = t0_ns + nslots * slot_ns
     i = 0
-    while time.monotonic() < end:
-        time.sleep(0.08 + (i * 7919 % 81) / 1000.0)  # spread over frame phases
+    while True:
+        time.sleep(0.04 + (i * 7919 % 41) / 1000.0)  # spread over frame phases
         i += 1
         t0 = time.monotonic_ns()
+        if t0 >= end_ns:
+            break
         plan = c.say([gloss], priority="interrupt")
-        reply_ms.append((time.monotonic_ns() - t0) / 1e6)
+        reply_ms = (time.monotonic_ns() - t0) / 1e6
         u = plan["utterance"]
         said.append(u)
         record.setdefault(u, [])
@@ -129,16 +137,17 @@ def good_client_run(path, gloss, seconds, label, record):
             if "utterance" in e:
                 record.setdefault(e["utterance"], []).append(e)
             if e["event"] == "sign-start" and e.get("utterance") == u and e.get("index") == 0:
-                shown_ms.append((e["shown_ns"] - e["received_ns"]) / 1e6)
+                samples.append({"slot": slot_of(t0, t0_ns, slot_ns), "reply_ms": reply_ms,
+                                "shown_ms": (e["shown_ns"] - e["received_ns"]) / 1e6,
+                                "read_ms": (e["received_ns"] - t0) / 1e6})
                 break
-    last = said[-1] if said else None
-    if last is not None:
+    if said:
         c.cancel()
-        for e in c.wait_done(last, timeout=10):
+        for e in c.wait_done(said[-1], timeout=10):
             if "utterance" in e:
                 record.setdefault(e["utterance"], []).append(e)
     c.close()
-    return {"label": label, "said": said, "reply_ms": reply_ms, "shown_ms": shown_ms}
+    return samples, said
 
 
 def check_events_in_order(record, said, label):
@@ -151,9 +160,7 @@ def check_events_in_order(record, said, label):
         good = bool(kinds) and kinds[0] == "accepted" and kinds[-1] == "utterance-done" and \
             kinds.count("utterance-done") == 1
         signs = [(e["event"], e["index"]) for e in ev if e["event"] in ("sign-start", "sign-end")]
-        expect = []
-        for k in range(len(signs)):
-            expect.append(("sign-start", k // 2) if k % 2 == 0 else ("sign-end", k // 2))
+        expect = [("sign-start", k // 2) if k % 2 == 0 else ("sign-end", k // 2) for k in range(len(signs))]
         good = good and signs == expect and len(signs) >= 1
         shown = [e["shown_ns"] for e in ev if e["event"] in ("sign-start", "sign-end")]
         good = good and all(a <= b for a, b in zip(shown, shown[1:]))
@@ -163,23 +170,21 @@ def check_events_in_order(record, said, label):
     return ok
 
 
-# ---------------------------------------------------------------------------------------------
-# The flood client (a separate process, so that the good client's timing does not share its GIL).
+# The flood client: a separate process (the good client's timing does not share its interpreter),
+# cheap per line (no JSON decoding of the replies: they are counted by their first bytes).
 
-def flood_client_main(path, rate, seconds, out_path):
+def flood_client_main(path, rate, t0_ns, slot_ns, nslots, out_path):
     s = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM)
     s.connect(path)
     s.setblocking(False)
     batch_period = 0.01
     per_batch = max(1, int(round(rate * batch_period)))
     payload = b"".join(FLOOD_LINES[i % len(FLOOD_LINES)] for i in range(per_batch))
-    sent = 0
-    errors = other = 0
+    sent = errors = other = 0
     dropped = False
     pending = b""
     buf = b""
-    t_start = time.monotonic()
-    next_t = t_start
+    end_ns = t0_ns + nslots * slot_ns
 
     def read_some():
         nonlocal buf, errors, other, dropped
@@ -197,20 +202,28 @@ def flood_client_main(path, rate, seconds, out_path):
             buf += chunk
             *lines, buf = buf.split(b"\n")
             for line in lines:
-                m = json.loads(line)
-                if "event" in m:
+                if line.startswith(b'{"event"'):
                     continue  # the good client's events: every client is subscribed by default
-                if m.get("error") != "success":
-                    errors += 1
-                else:
+                if b'"error":"success"' in line:
                     other += 1
+                else:
+                    errors += 1
 
-    while time.monotonic() - t_start < seconds and not dropped:
-        now = time.monotonic()
-        if now >= next_t:
-            pending += payload
-            sent += per_batch
-            next_t += batch_period
+    next_t = None
+    while not dropped:
+        now = time.monotonic_ns()
+        if now >= end_ns:
+            break
+        flooding = now >= t0_ns and slot_of(now, t0_ns, slot_ns) % 2 == 1
+        if flooding:
+            if next_t is None:
+                next_t = now
+            if now >= next_t:
+                pending += payload
+                sent += per_batch
+                next_t += int(batch_period * 1e9)
+        else:
+            next_t = None
         if pending:
             try:
                 n = s.send(pending)
@@ -220,106 +233,129 @@ def flood_client_main(path, rate, seconds, out_path):
             except (ConnectionResetError, BrokenPipeError):
                 dropped = True
         read_some()
-        select.select([s], [s] if pending else [], [], max(0.0, min(next_t - time.monotonic(), 0.01)))
-    elapsed = time.monotonic() - t_start
-    # Unsent bytes were never offered to the server: not counted as sent.
-    unsent_lines = pending.count(b"\n")
+        wait = 0.01 if next_t is None else max(0.0, min((next_t - time.monotonic_ns()) / 1e9, 0.01))
+        select.select([s], [s] if pending else [], [], wait)
+    unsent_lines = pending.count(b"\n")  # never offered to the server: not counted as sent
     sent -= unsent_lines
     deadline = time.monotonic() + 10
     while errors + other < sent and not dropped and time.monotonic() < deadline:
         select.select([s], [], [], 0.05)
         read_some()
     s.close()
-    json.dump({"sent": sent, "errors": errors, "other": other, "dropped": dropped, "seconds": elapsed,
+    flood_s = (nslots // 2) * slot_ns / 1e9
+    json.dump({"sent": sent, "errors": errors, "other": other, "dropped": dropped, "seconds": flood_s,
                "unsent_at_end": unsent_lines}, open(out_path, "w"))
 
 
-def frame_stats(c):
-    st = c.stats()
-    return st["player"], st["server"]
+def stats_per_slot(path, t0_ns, slot_ns, nslots, out):
+    """Control client: at each slot boundary takes the player's frame times of the slot that ended
+    (stats with reset)."""
+    c = Client(path, timeout=20)
+    for k in range(nslots + 1):
+        delay = (t0_ns + k * slot_ns - time.monotonic_ns()) / 1e9
+        if delay > 0:
+            time.sleep(delay)
+        st = c.stats(reset=True)
+        if k > 0:
+            out.append((k - 1, st["player"], st["server"]))
+        else:
+            out.append((-1, st["player"], st["server"]))
+    c.close()
 
 
-def summarize(run, frames):
-    return {"reply_p50": percentile(run["reply_ms"], 0.5), "reply_p99": percentile(run["reply_ms"], 0.99),
-            "shown_p50": percentile(run["shown_ms"], 0.5), "shown_p99": percentile(run["shown_ms"], 0.99),
-            "frame_p50": frames["frame_ms_p50"], "frame_p99": frames["frame_ms_p99"],
-            "interval_p99": frames["interval_ms_p99"], "n": len(run["shown_ms"]), "frames": frames["frames"]}
+def median(values):
+    return percentile(values, 0.5)
+
+
+def summarize(samples, slots):
+    return {"reply_p50": percentile([x["reply_ms"] for x in samples], 0.5),
+            "reply_p99": percentile([x["reply_ms"] for x in samples], 0.99),
+            "read_p99": percentile([x["read_ms"] for x in samples], 0.99),
+            "shown_p50": percentile([x["shown_ms"] for x in samples], 0.5),
+            "shown_p99": percentile([x["shown_ms"] for x in samples], 0.99),
+            "frame_p50": median([p["frame_ms_p50"] for _, p, _ in slots]),
+            "frame_p99": median([p["frame_ms_p99"] for _, p, _ in slots]),
+            "frame_p99_max": max([p["frame_ms_p99"] for _, p, _ in slots] or [float("nan")]),
+            "interval_p99": median([p["interval_ms_p99"] for _, p, _ in slots]),
+            "n": len(samples), "frames": sum(p["frames"] for _, p, _ in slots), "slots": len(slots)}
 
 
 def print_run(name, s):
-    print(f"  {name:<10} n={s['n']:<4} reply p50 {s['reply_p50']:6.2f} p99 {s['reply_p99']:6.2f} ms | "
-          f"received->shown p50 {s['shown_p50']:6.2f} p99 {s['shown_p99']:6.2f} ms | "
-          f"frame work p50 {s['frame_p50']:6.3f} p99 {s['frame_p99']:6.3f} ms | "
-          f"present interval p99 {s['interval_p99']:6.2f} ms ({s['frames']} frames)", flush=True)
+    print(f"  {name:<9} n={s['n']:<4} reply p50 {s['reply_p50']:6.2f} p99 {s['reply_p99']:6.2f} ms "
+          f"(send -> server read p99 {s['read_p99']:6.2f}) | received->shown p50 {s['shown_p50']:6.2f} "
+          f"p99 {s['shown_p99']:6.2f} ms | frame work p50 {s['frame_p50']:6.3f} p99 {s['frame_p99']:6.3f} ms "
+          f"(worst slot {s['frame_p99_max']:6.3f}) | present interval p99 {s['interval_p99']:6.2f} ms "
+          f"({s['frames']} frames, {s['slots']} slots)", flush=True)
 
 
 def mode_flood(args):
+    import threading
     ensure_pack(args)
     display = args.display or "none"
     seconds = args.seconds if args.seconds else (2.5 if args.check else 10.0)
+    slot_s = args.slot if args.slot else (1.25 if args.check else 2.0)
+    n_on = max(1, int(round(seconds / slot_s)))
+    nslots = 2 * n_on + 1
+    slot_ns = int(slot_s * 1e9)
     p = Player(args, args.work, [], display)
     results = {}
     try:
         ctl = Client(p.sock, timeout=20)
         glosses = ctl.list_glosses()
         gloss = "MOI" if "MOI" in glosses else sorted(glosses)[0]
-        record = {}
-        phases = ["unloaded", "flood"] if args.check else ["unloaded", "flood", "unloaded2"]
-        flood_out = os.path.join(args.work, "flood_client.json")
-        for phase in phases:
-            frame_stats(ctl)
-            ctl.stats(reset=True)
-            server_before = frame_stats(ctl)[1]
-            flood = None
-            if phase == "flood":
-                if os.path.exists(flood_out):
-                    os.unlink(flood_out)
-                flood = subprocess.Popen([sys.executable, os.path.abspath(__file__), "flood-client", p.sock,
-                                          str(args.rate), str(seconds), flood_out])
-                time.sleep(0.2)  # the flood is on before the good client starts
-            run = good_client_run(p.sock, gloss, seconds, phase, record)
-            frames, server_after = frame_stats(ctl)
-            if flood is not None:
-                flood.wait(timeout=seconds + 30)
-                f = json.load(open(flood_out))
-                results["flood_client"] = f
-                results["flood_server"] = {k: server_after[k] - server_before[k]
-                                           for k in ("requests", "request_errors", "dropped")}
-            results[phase] = summarize(run, frames)
-            check_events_in_order(record, run["said"], phase)
-            check(len(run["shown_ms"]) == len(run["said"]) and run["said"],
-                  f"{phase}: every say got its reply and its sign-start ({len(run['said'])} says)")
-            check(p.running(), f"player running after the {phase} run")
+        server_before = ctl.stats()["server"]
         ctl.close()
+        record = {}
+        flood_out = os.path.join(args.work, "flood_client.json")
+        if os.path.exists(flood_out):
+            os.unlink(flood_out)
+        t0_ns = time.monotonic_ns() + int(0.5e9)
+        flood = subprocess.Popen([sys.executable, os.path.abspath(__file__), "flood-client", p.sock,
+                                  str(args.rate), str(t0_ns), str(slot_ns), str(nslots), flood_out])
+        slots = []
+        ctl_thread = threading.Thread(target=stats_per_slot, args=(p.sock, t0_ns, slot_ns, nslots, slots))
+        ctl_thread.start()
+        samples, said = good_client_run(p.sock, gloss, t0_ns, slot_ns, nslots, record)
+        ctl_thread.join(timeout=nslots * slot_s + 30)
+        flood.wait(timeout=nslots * slot_s + 30)
+        with Client(p.sock, timeout=20) as c:
+            server_after = c.stats()["server"]
+        results["flood_client"] = json.load(open(flood_out))
+        results["flood_server"] = {k: server_after[k] - server_before[k]
+                                   for k in ("requests", "request_errors", "dropped")}
+        for name, parity in (("unloaded", 0), ("flood", 1)):
+            results[name] = summarize([x for x in samples if x["slot"] % 2 == parity],
+                                      [sl for sl in slots if sl[0] >= 0 and sl[0] % 2 == parity])
+        check_events_in_order(record, said, "good client")
+        check(len(samples) == len(said) and said, f"every say got its reply and its sign-start ({len(said)} says)")
+        check(results["flood"]["n"] > 0 and results["unloaded"]["n"] > 0, "samples with and without the flood")
+        check(p.running(), "player running after the flood")
     finally:
         rc = p.stop()
     check(rc == 0, f"player exits 0 on SIGTERM (got {rc}); see {p.log_path}")
     f = results.get("flood_client", {})
-    print(f"flood: {display} display, {args.fps} Hz, {seconds:.1f} s per run; command: {' '.join(p.cmd)}")
+    print(f"flood: {display} display, {args.fps} Hz, {nslots} slots of {slot_s:.2f} s (flood in the odd ones, "
+          f"{n_on * slot_s:.1f} s in all); command: {' '.join(p.cmd)}")
     if f:
-        print(f"  flood client: {f['sent']} malformed lines in {f['seconds']:.2f} s "
+        print(f"  flood client: {f['sent']} malformed lines in {f['seconds']:.2f} s of flood "
               f"({f['sent'] / max(f['seconds'], 1e-9):.0f}/s), {f['errors']} error replies, "
               f"dropped {f['dropped']}; server: {results['flood_server']}", flush=True)
         check(f["dropped"] or f["errors"] == f["sent"],
               f"every flood line got an error reply, or the flood client was dropped: {f}")
         check(f["other"] == 0, f"no success reply to a malformed line: {f}")
-        if args.check:
-            check(f["sent"] >= args.rate * seconds * 0.2,
-                  f"the flood reached the server ({f['sent']} lines of {args.rate * seconds:.0f})")
-    for phase in ("unloaded", "flood", "unloaded2"):
-        if phase in results:
-            print_run(phase, results[phase])
+        check(f["sent"] >= args.rate * n_on * slot_s * 0.2,
+              f"the flood reached the server ({f['sent']} lines of {args.rate * n_on * slot_s:.0f})")
+    for name in ("unloaded", "flood"):
+        if name in results:
+            print_run(name, results[name])
     if "flood" in results:
-        base = results["unloaded"]
-        if "unloaded2" in results:  # the unloaded figure: the worse of the runs before and after
-            base = {k: max(results["unloaded"][k], results["unloaded2"][k]) for k in base}
-        fl = results["flood"]
-        ratios = {k: fl[k] / base[k] if base[k] else float("nan")
-                  for k in ("reply_p50", "reply_p99", "shown_p50", "shown_p99", "frame_p50", "frame_p99")}
+        base, fl = results["unloaded"], results["flood"]
+        keys = ("reply_p50", "reply_p99", "shown_p50", "shown_p99", "frame_p50", "frame_p99")
+        ratios = {k: fl[k] / base[k] if base[k] else float("nan") for k in keys}
         print("  flood/unloaded: " + ", ".join(f"{k} {v:.3f}" for k, v in ratios.items()), flush=True)
         if not args.check:
-            worst = max(ratios["shown_p50"], ratios["shown_p99"], ratios["reply_p50"], ratios["frame_p99"])
-            print(f"  criterion (<= 1.10 for latency medians/p99 and frame p99): "
+            worst = max(ratios[k] for k in ("reply_p50", "reply_p99", "shown_p50", "shown_p99", "frame_p99"))
+            print(f"  criterion (<= 1.10: both latencies' p50 and p99, frame work p99): "
                   f"{'met' if worst <= 1.10 else 'NOT met'} (worst {worst:.3f})", flush=True)
     return report()
 
@@ -450,8 +486,8 @@ def report():
 
 def main():
     if len(sys.argv) > 1 and sys.argv[1] == "flood-client":
-        path, rate, seconds, out = sys.argv[2], float(sys.argv[3]), float(sys.argv[4]), sys.argv[5]
-        flood_client_main(path, rate, seconds, out)
+        a = sys.argv[2:]
+        flood_client_main(a[0], float(a[1]), int(a[2]), int(a[3]), int(a[4]), a[5])
         return 0
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("mode", choices=["flood", "latency", "peers"])
@@ -465,6 +501,7 @@ def main():
     ap.add_argument("--fps", type=int, default=60)
     ap.add_argument("--seconds", type=float)
     ap.add_argument("--rate", type=float, default=10000.0)
+    ap.add_argument("--slot", type=float, help="flood slot seconds (default 2, --check 1.25)")
     ap.add_argument("--samples", type=int, default=300)
     ap.add_argument("--check", action="store_true")
     args = ap.parse_args()
