@@ -266,6 +266,11 @@ def main():
         check(sum(1 for e in cam_events if e["edge"] == "rise") == N and
               sum(1 for e in cam_events if e["edge"] == "fall") == N, f"camera edges: {len(cam_events)}")
     check(os.path.getsize(png) > 1000, "histogram PNG written")
+    # --probe-log measures glosses from the socket: without --socket it is refused before any frame.
+    r = subprocess.run([PLAYER, "--pack", pack, "--say", said[0] if said else "A", "--probe-log",
+                        os.path.join(WORKDIR, "refused.ndjson")], capture_output=True, text=True, timeout=60)
+    check(r.returncode == 1 and "--probe-log" in r.stderr and "--socket" in r.stderr,
+          f"--probe-log without --socket refused: rc {r.returncode}, {r.stderr.strip()}")
     if KEEP:
         os.makedirs(KEEP, exist_ok=True)
         for p in (log_path, report_json, png, csv):
