@@ -63,6 +63,18 @@ cross-arm64:
 	@cmake --build build/cross-arm64 -j $(JOBS)
 	@bash scripts/smoke-arm64.sh build/cross-arm64 build/sysroot-arm64
 
+# Soak (issue 9, docs/reliability.md "Soak"): the player with --socket --realtime --display none
+# under several talking clients, a flooder and a client that never reads, for SOAK_SECONDS; fails
+# on an underrun, a crash, or RSS / fd growth beyond the bounds (scripts/soak_driver.py). It uses
+# SOAK_BUILD's binaries; by default the release build, built first. CI, after make test:
+# `make soak SOAK_SECONDS=60 SOAK_BUILD=build/checked`.
+SOAK_SECONDS ?= 600
+SOAK_BUILD ?= $(BUILD)
+.PHONY: soak
+soak:
+	@if [ "$(SOAK_BUILD)" = "$(BUILD)" ]; then $(MAKE) --no-print-directory build; fi
+	@bash scripts/soak.sh $(SOAK_BUILD) $(SOAK_SECONDS)
+
 # Debian package (docs/kiosk.md "Installing"): `make package` builds build/package/signcom-player_*.deb
 # (Release, prefix /usr, no tests); `make package-check` also installs it here with dpkg -i (root),
 # runs the installed binaries, checks the units with systemd-analyze, purges it and checks that
