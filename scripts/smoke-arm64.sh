@@ -113,13 +113,17 @@ else
   # Two seconds of story 1, 160x120 at 25 fps, through EGL surfaceless + GLES 3 on Mesa's llvmpipe
   # (arm64 Mesa of the sysroot; its JIT emits aarch64 code that qemu translates in turn). The first
   # frame compiles the shaders, which takes longer than the default 5 s watchdog under emulation.
+  # -R 3G: qemu-user otherwise spreads the guest's mappings more than 4 GiB apart, and LLVM 15's
+  # MCJIT (RuntimeDyld) then truncates the ADRP relocations from a shader's code to its constants
+  # without a word: the shader loads from an unmapped page and the player dies of SIGSEGV. Inside a
+  # 3 GiB guest address space every pair of mappings is in ADRP's +-4 GiB range.
   frames_s=${SMOKE_RENDER_SECONDS:-2}
   step "signcom-player --display headless --size 160x120 --fps 25 --duration $frames_s --out $out/story1.y4m (llvmpipe)"
   export LIBGL_ALWAYS_SOFTWARE=1 GALLIUM_DRIVER=llvmpipe EGL_PLATFORM=surfaceless
   export LIBGL_DRIVERS_PATH="$sysroot/usr/lib/aarch64-linux-gnu/dri"
   export __EGL_VENDOR_LIBRARY_DIRS="$sysroot/usr/share/glvnd/egl_vendor.d"
   rm -f "$out/story1.y4m" "$out/story1.png"
-  timeout "${SMOKE_RENDER_TIMEOUT:-900}" "$qemu" -L "$sysroot" "$player" --pack "$pack" --say "$story1" \
+  timeout "${SMOKE_RENDER_TIMEOUT:-900}" "$qemu" -R 3G -L "$sysroot" "$player" --pack "$pack" --say "$story1" \
     --display headless --size 160x120 --fps 25 --duration "$frames_s" --avatar assets/avatar/signer.glb \
     --camera upper_body --watchdog-timeout 300 --out "$out/story1.y4m" --snapshot-at 1.0 "$out/story1.png" \
     --stats-json "$out/headless-stats.json" || fail "player --display headless failed or timed out"
