@@ -50,6 +50,10 @@ TEST(IpcProtocol, SayWithStringsAndModifiers) {
 
 TEST(IpcProtocol, EveryCommandParses) {
   EXPECT_TRUE(std::holds_alternative<PingCommand>(parse_request(R"({"command":"ping"})")->command));
+  EXPECT_FALSE(std::get<StatsCommand>(parse_request(R"({"command":"stats"})")->command).reset);
+  EXPECT_TRUE(std::get<StatsCommand>(parse_request(R"({"command":"stats","reset":true})")->command).reset);
+  EXPECT_FALSE(parse_request(R"({"command":"stats","reset":"yes"})"));
+  EXPECT_FALSE(parse_request(R"({"command":"stats","window":1})"));
   EXPECT_TRUE(std::holds_alternative<ListGlossesCommand>(parse_request(R"({"command":"list-glosses"})")->command));
   auto cancel = parse_request(R"({"command":"cancel","utterance":3})");
   EXPECT_EQ(std::get<CancelCommand>(cancel->command).utterance, 3u);

@@ -365,6 +365,54 @@ TEST_F(IpcServer, AFloodingClientDoesNotStarveAnother) {
   EXPECT_EQ(json::parse(std::string(tmp, static_cast<std::size_t>(n)))["request_id"], 5);
 }
 
+// The per-call budget override (the player's poll just before sampling) and poll_until (the
+// player's wait for its next frame): bounded rounds, and a wait that ends at its deadline.
+TEST_F(IpcServer, PollBudgetOverrideAndPollUntilDeadline) {
+  start();
+  const int flood = client();
+  std::string lines;
+  for (int i = 0; i < 100; ++i) lines += "{bad json}\n";
+  ASSERT_EQ(send(flood, lines.data(), lines.size(), MSG_NOSIGNAL), static_cast<ssize_t>(lines.size()));
+  EXPECT_EQ(server_->poll(0, 4), 4u);
+  EXPECT_EQ(server_->poll(0), 16u);  // ServerConfig::max_lines_per_poll
+  std::size_t handled = 20;
+  const std::int64_t deadline = platform::monotonic_ns() + 200'000'000;
+  while (handled < 100 && platform::monotonic_ns() < deadline) handled += server_->poll_until(deadline);
+  EXPECT_EQ(handled, 100u);
+  // Nothing to do: poll_until waits to its deadline (not much longer) and handles nothing.
+  const std::int64_t t0 = platform::monotonic_ns();
+  EXPECT_EQ(server_->poll_until(t0 + 20'000'000), 0u);
+  const std::int64_t waited = platform::monotonic_ns() - t0;
+  EXPECT_GE(waited, 19'000'000);
+  EXPECT_LT(waited, 1'000'000'000);
+  // A line arriving during the wait ends it early.
+  const int good = client();
+  const std::string ping = "{\"command\":\"ping\",\"request_id\":9}\n";
+  ASSERT_EQ(send(good, ping.data(), ping.size(), MSG_NOSIGNAL), static_cast<ssize_t>(ping.size()));
+  const std::int64_t t1 = platform::monotonic_ns();
+  EXPECT_EQ(server_->poll_until(t1 + 5'000'000'000), 1u);
+  EXPECT_LT(platform::monotonic_ns() - t1, 1'000'000'000);
+}
+
+TEST_F(IpcServer, StatsCountRequestsErrorsAndClients) {
+  start();
+  const int c = client();
+  send_all(c, "{bad json}\n{\"command\":\"dance\"}\n");
+  EXPECT_FALSE(next(c).value()["error"] == "success");
+  EXPECT_FALSE(next(c).value()["error"] == "success");
+  send_all(c, "{\"command\":\"stats\",\"request_id\":3}\n");
+  json r = reply(c, 3);
+  ASSERT_EQ(r["error"], "success") << r.dump();
+  const json& srv = r["data"]["server"];
+  EXPECT_EQ(srv["clients"], 1);
+  EXPECT_EQ(srv["accepted"], 1);
+  EXPECT_EQ(srv["requests"], 3);  // the two bad lines and this one
+  EXPECT_EQ(srv["request_errors"], 2);
+  EXPECT_EQ(r["data"]["player"], json::object());  // the stand-in's default
+  send_all(c, "{\"command\":\"stats\",\"request_id\":4,\"reset\":1}\n");
+  EXPECT_EQ(reply(c, 4)["code"], "bad_value");
+}
+
 TEST_F(IpcServer, ClientCapRefusesWithAnErrorEvent) {
   ServerConfig config;
   config.max_clients = 2;
