@@ -12,6 +12,11 @@ set(CMAKE_LIBRARY_ARCHITECTURE aarch64-linux-gnu)
 
 set(CMAKE_C_COMPILER aarch64-linux-gnu-gcc)
 set(CMAKE_CXX_COMPILER aarch64-linux-gnu-g++)
+# g++ contracts a * b + c into one fused multiply-add wherever the target has one (all of aarch64,
+# none of the x86-64 baseline): the device would then round differently from the x86 build that the
+# tests check. Off, the arithmetic is the same IEEE sequence on both.
+set(CMAKE_C_FLAGS_INIT "-ffp-contract=off")
+set(CMAKE_CXX_FLAGS_INIT "-ffp-contract=off")
 
 if(NOT SIGNCOM_ARM64_SYSROOT)
   if(DEFINED ENV{SIGNCOM_ARM64_SYSROOT} AND NOT "$ENV{SIGNCOM_ARM64_SYSROOT}" STREQUAL "")
