@@ -2,6 +2,8 @@
 
 #include "signcom/app/config.h"
 
+#include <toml++/toml.h>
+
 #include <algorithm>
 #include <charconv>
 #include <cmath>
@@ -9,7 +11,6 @@
 #include <fstream>
 #include <limits>
 #include <sstream>
-#include <toml++/toml.h>
 
 #include "setting_table.h"
 
@@ -26,9 +27,13 @@ constexpr std::array<std::string_view, 4> kDisplays{"headless", "x11", "kms", "n
 constexpr std::array<std::string_view, 3> kCameras{"upper_body", "face", "full_body"};
 
 using O = PlayerOptions;
+constexpr std::string_view kInt = "an integer";  // nouns of the error messages
+constexpr std::string_view kSec = "seconds";
+constexpr std::string_view kNum = "a number";
 
 // Every setting of PlayerOptions; the order is --print-config's. Ranges and messages follow the flags
 // of docs/player.md.
+// clang-format off
 const std::array kTable = {
     Setting{"pack", "path", "--pack", &O::pack, 0, 0, false, "", {}, true,
             "The pack to play (signcom-dbtool pack); empty: the installed default pack "
@@ -37,7 +42,7 @@ const std::array kTable = {
             "Glosses signed at start, story syntax (docs/planner.md); at most one of say and script."},
     Setting{"play", "script", "--script", &O::script, 0, 0, false, "", {}, true,
             "A scenario script played at start (docs/script.md)."},
-    Setting{"play", "duration", "--duration", &O::duration, 0, 86400, true, "a number", {}, true,
+    Setting{"play", "duration", "--duration", &O::duration, 0, 86400, true, kNum, {}, true,
             "Seconds to run; unset: the utterance's length + 0.5 s (24 h with a socket)."},
     Setting{"play", "fingerspell", "--fingerspell", &O::fingerspell, 0, 0, false, "", {}, true,
             "Fingerspell glosses missing from the pack instead of failing."},
@@ -51,10 +56,10 @@ const std::array kTable = {
             "Play the avatar's own glTF animation (name or index) instead of a pack."},
     Setting{"display", "name", "--display", &O::display, 0, 0, false, "", kDisplays, true,
             "Where frames go: headless (EGL, no screen), x11, kms (DRM/GBM from a text console) or none."},
-    Setting{"display", "fps", "--fps", &O::fps, 0, 1000, true, "a number", {}, true, "Frames per second."},
-    Setting{"display", "width", "", &O::width, 16, 8192, false, "an integer", {}, true,
+    Setting{"display", "fps", "--fps", &O::fps, 0, 1000, true, kNum, {}, true, "Frames per second."},
+    Setting{"display", "width", "", &O::width, 16, 8192, false, kInt, {}, true,
             "Framebuffer width in pixels (--size WxH sets width and height)."},
-    Setting{"display", "height", "", &O::height, 16, 8192, false, "an integer", {}, true,
+    Setting{"display", "height", "", &O::height, 16, 8192, false, kInt, {}, true,
             "Framebuffer height in pixels."},
     Setting{"render", "avatar", "--avatar", &O::avatar, 0, 0, false, "", {}, true,
             "The avatar (.glb); empty: the installed one (<prefix>/share/signcom/avatar/signer.glb)."},
@@ -64,47 +69,48 @@ const std::array kTable = {
             "Write every frame to this .y4m file; empty: none."},
     Setting{"render", "strip", "--strip", &O::strip, 0, 0, false, "", {}, true,
             "Write a contact sheet of strip_frames frames to this .png; empty: none."},
-    Setting{"render", "strip_frames", "--strip-frames", &O::strip_frames, 1, 64, false, "an integer", {}, true,
+    Setting{"render", "strip_frames", "--strip-frames", &O::strip_frames, 1, 64, false, kInt, {}, true,
             "Frames on the contact sheet."},
-    Setting{"render", "snapshot_at", "", &O::snapshot_at, 0, kInf, false, "seconds", {}, true,
+    Setting{"render", "snapshot_at", "", &O::snapshot_at, 0, kInf, false, kSec, {}, true,
             "Time of the snapshot in seconds (--snapshot-at SECONDS FILE sets snapshot_at and snapshot)."},
     Setting{"render", "snapshot", "", &O::snapshot, 0, 0, false, "", {}, true,
             "The snapshot's .png file, written when snapshot_at is set."},
     Setting{"socket", "path", "--socket", &O::socket, 0, 0, false, "", {}, true,
             "The recognizer socket (docs/protocol.md); under systemd socket activation the inherited one."},
-    Setting{"socket", "max_clients", "--socket-max-clients", &O::socket_max_clients, 1, 1024, false, "an integer",
+    Setting{"socket", "max_clients", "--socket-max-clients", &O::socket_max_clients, 1, 1024, false, kInt,
             {}, true, "Most clients connected at once."},
     Setting{"socket", "allow_uids", "--socket-allow-uid", &O::socket_allow_uids, 0, 4294967294.0, false,
-            "an integer", {}, true, "Peer uids accepted (SO_PEERCRED)."},
+            kInt, {}, true, "Peer uids accepted (SO_PEERCRED)."},
     Setting{"socket", "allow_gids", "--socket-allow-gid", &O::socket_allow_gids, 0, 4294967294.0, false,
-            "an integer", {}, true, "Peer primary gids accepted."},
+            kInt, {}, true, "Peer primary gids accepted."},
     Setting{"socket", "allow_own_uid", "--socket-deny-own-uid", &O::socket_allow_own_uid, 0, 0, false, "", {},
             false, "Accept peers running as the player's own uid (--socket-deny-own-uid sets false)."},
-    Setting{"stream", "pool_mb", "--stream-pool-mb", &O::stream_pool_mb, 1, 4096, false, "an integer", {}, true,
+    Setting{"stream", "pool_mb", "--stream-pool-mb", &O::stream_pool_mb, 1, 4096, false, kInt, {}, true,
             "Budget of the decoded-fragment pool in MiB (docs/streaming.md)."},
-    Setting{"watchdog", "timeout_s", "--watchdog-timeout", &O::watchdog_s, 0, 3600, false, "seconds", {}, true,
+    Setting{"watchdog", "timeout_s", "--watchdog-timeout", &O::watchdog_s, 0, 3600, false, kSec, {}, true,
             "A frame loop stuck this long ends the process (systemd restarts it); 0: off."},
     Setting{"probe", "log", "--probe-log", &O::probe_log, 0, 0, false, "", {}, true,
             "Latency probe log (docs/latency.md); empty: the probe is off."},
-    Setting{"probe", "marker_frames", "--marker-frames", &O::marker_frames, 1, 60, false, "an integer", {}, true,
+    Setting{"probe", "marker_frames", "--marker-frames", &O::marker_frames, 1, 60, false, kInt, {}, true,
             "Frames the on-screen marker stays lit."},
     Setting{"probe", "marker_rect", "--marker-rect", &O::marker_rect, 0, 8192, false, "", {}, true,
             "The marker: [X, Y, W, H] pixels from the top left."},
     Setting{"gpio", "chip", "--gpio-chip", &O::gpio_chip, 0, 0, false, "", {}, true,
             "GPIO chip: name, path, label or number."},
-    Setting{"gpio", "marker_line", "--gpio-marker-line", &O::gpio_marker_line, -1, 4095, false, "an integer", {},
+    Setting{"gpio", "marker_line", "--gpio-marker-line", &O::gpio_marker_line, -1, 4095, false, kInt, {},
             true, "Output line pulsed at gloss receipt; -1: none."},
     Setting{"gpio", "photodiode_line", "--gpio-photodiode-line", &O::gpio_photodiode_line, -1, 4095, false,
-            "an integer", {}, true, "Input line of the photodiode (both edges); -1: none."},
-    Setting{"gpio", "photodiode_active_low", "--gpio-photodiode-active-low", &O::gpio_photodiode_active_low, 0, 0,
-            false, "", {}, true, "The photodiode line is active low."},
-    Setting{"gpio", "pulse_us", "--gpio-pulse-us", &O::gpio_pulse_us, 1, 1e6, false, "an integer", {}, true,
+            kInt, {}, true, "Input line of the photodiode (both edges); -1: none."},
+    Setting{"gpio", "photodiode_active_low", "--gpio-photodiode-active-low", &O::gpio_photodiode_active_low,
+            0, 0, false, "", {}, true, "The photodiode line is active low."},
+    Setting{"gpio", "pulse_us", "--gpio-pulse-us", &O::gpio_pulse_us, 1, 1e6, false, kInt, {}, true,
             "Length of the marker pulse in microseconds."},
     Setting{"camera", "probe", "--probe-camera", &O::probe_camera, 0, 0, false, "", {}, true,
             "V4L2 camera watching the screen (latency probe); empty: none."},
     Setting{"camera", "self_view", "--self-view", &O::self_view, 0, 0, false, "", {}, true,
             "V4L2 camera on the user, shown as a self view; empty: none."},
 };
+// clang-format on
 
 const std::array<SettingInfo, kTable.size()> kInfo = [] {
   std::array<SettingInfo, kTable.size()> out{};
@@ -136,21 +142,28 @@ bool is_integer_member(const Setting& s) {
 
 // Stores a number already checked against the range.
 void store_number(const Setting& s, double v, PlayerOptions& o) {
-  std::visit(Overloaded{[&](double O::*m) { o.*m = v; }, [&](std::optional<double> O::*m) { o.*m = v; },
-                        [&](int O::*m) { o.*m = static_cast<int>(v); },
-                        [&](std::size_t O::*m) { o.*m = static_cast<std::size_t>(v); },
-                        [&](std::vector<std::uint32_t> O::*m) { (o.*m).push_back(static_cast<std::uint32_t>(v)); },
-                        [](auto) {}},
-             s.member);
+  std::visit(
+      Overloaded{[&](double O::*m) { o.*m = v; }, [&](std::optional<double> O::*m) { o.*m = v; },
+                 [&](int O::*m) { o.*m = static_cast<int>(v); },
+                 [&](std::size_t O::*m) { o.*m = static_cast<std::size_t>(v); },
+                 [&](std::vector<std::uint32_t> O::*m) { (o.*m).push_back(static_cast<std::uint32_t>(v)); },
+                 [](auto) {}},
+      s.member);
 }
 
-std::string rect_expectation() { return "X,Y,W,H: integers in [0, 8192], W and H >= 1"; }
+std::string rect_expectation() {
+  return "X,Y,W,H: integers in [0, 8192], W and H >= 1";
+}
 
-bool rect_item_ok(std::size_t k, double v) { return v == std::floor(v) && v >= 0.0 && v <= 8192.0 && (k < 2 || v >= 1.0); }
+bool rect_item_ok(std::size_t k, double v) {
+  return v == std::floor(v) && v >= 0.0 && v <= 8192.0 && (k < 2 || v >= 1.0);
+}
 
 }  // namespace
 
-std::span<const Setting> setting_table() { return kTable; }
+std::span<const Setting> setting_table() {
+  return kTable;
+}
 
 const Setting* find_flag(std::string_view flag) {
   for (const Setting& s : kTable)
@@ -175,47 +188,51 @@ std::string expectation(const Setting& s) {
   }
   if (s.noun.empty()) return "a string";
   if (s.hi == kInf) return std::string(s.noun) + " >= " + number_text(s.lo);
-  return std::string(s.noun) + " in " + (s.lo_open ? "(" : "[") + number_text(s.lo) + ", " + number_text(s.hi) + "]";
+  return std::string(s.noun) + " in " + (s.lo_open ? "(" : "[") + number_text(s.lo) + ", " +
+         number_text(s.hi) + "]";
 }
 
 Result<void> set_from_text(const Setting& s, std::string_view text, PlayerOptions& o) {
   auto bad = [&]() {
-    return fail(ErrorCode::bad_value, std::string(s.flag), "found '" + std::string(text) + "', expected " + expectation(s));
+    return fail(ErrorCode::bad_value, std::string(s.flag),
+                "found '" + std::string(text) + "', expected " + expectation(s));
   };
   return std::visit(
-      Overloaded{
-          [&](std::string O::*m) -> Result<void> {
-            if (!s.choices.empty() && std::find(s.choices.begin(), s.choices.end(), text) == s.choices.end()) return bad();
-            o.*m = std::string(text);
-            return {};
-          },
-          [&](std::optional<std::string> O::*m) -> Result<void> {
-            o.*m = std::string(text);
-            return {};
-          },
-          [&](bool O::*m) -> Result<void> {
-            o.*m = s.flag_sets;
-            return {};
-          },
-          [&](std::array<int, 4> O::*m) -> Result<void> {
-            std::array<int, 4> r{};
-            std::string_view rest = text;
-            for (std::size_t k = 0; k < 4; ++k) {
-              const auto comma = rest.find(',');
-              const auto n = parse_number(rest.substr(0, comma));
-              if (!n || !rect_item_ok(k, *n) || (k == 3) != (comma == std::string_view::npos)) return bad();
-              r[k] = static_cast<int>(*n);
-              rest = comma == std::string_view::npos ? std::string_view{} : rest.substr(comma + 1);
-            }
-            o.*m = r;
-            return {};
-          },
-          [&](auto) -> Result<void> {
-            const auto n = parse_number(text);
-            if (!n || !in_range(s, *n) || (is_integer_member(s) && *n != std::floor(*n))) return bad();
-            store_number(s, *n, o);
-            return {};
-          }},
+      Overloaded{[&](std::string O::*m) -> Result<void> {
+                   if (!s.choices.empty() &&
+                       std::find(s.choices.begin(), s.choices.end(), text) == s.choices.end())
+                     return bad();
+                   o.*m = std::string(text);
+                   return {};
+                 },
+                 [&](std::optional<std::string> O::*m) -> Result<void> {
+                   o.*m = std::string(text);
+                   return {};
+                 },
+                 [&](bool O::*m) -> Result<void> {
+                   o.*m = s.flag_sets;
+                   return {};
+                 },
+                 [&](std::array<int, 4> O::*m) -> Result<void> {
+                   std::array<int, 4> r{};
+                   std::string_view rest = text;
+                   for (std::size_t k = 0; k < 4; ++k) {
+                     const auto comma = rest.find(',');
+                     const auto n = parse_number(rest.substr(0, comma));
+                     if (!n || !rect_item_ok(k, *n) || (k == 3) != (comma == std::string_view::npos))
+                       return bad();
+                     r[k] = static_cast<int>(*n);
+                     rest = comma == std::string_view::npos ? std::string_view{} : rest.substr(comma + 1);
+                   }
+                   o.*m = r;
+                   return {};
+                 },
+                 [&](auto) -> Result<void> {
+                   const auto n = parse_number(text);
+                   if (!n || !in_range(s, *n) || (is_integer_member(s) && *n != std::floor(*n))) return bad();
+                   store_number(s, *n, o);
+                   return {};
+                 }},
       s.member);
 }
 
@@ -227,16 +244,26 @@ using detail::Setting;
 
 std::string_view type_name(toml::node_type t) {
   switch (t) {
-    case toml::node_type::table: return "a table";
-    case toml::node_type::array: return "an array";
-    case toml::node_type::string: return "a string";
-    case toml::node_type::integer: return "an integer";
-    case toml::node_type::floating_point: return "a float";
-    case toml::node_type::boolean: return "a boolean";
-    case toml::node_type::date: return "a date";
-    case toml::node_type::time: return "a time";
-    case toml::node_type::date_time: return "a date-time";
-    case toml::node_type::none: break;
+    case toml::node_type::table:
+      return "a table";
+    case toml::node_type::array:
+      return "an array";
+    case toml::node_type::string:
+      return "a string";
+    case toml::node_type::integer:
+      return "an integer";
+    case toml::node_type::floating_point:
+      return "a float";
+    case toml::node_type::boolean:
+      return "a boolean";
+    case toml::node_type::date:
+      return "a date";
+    case toml::node_type::time:
+      return "a time";
+    case toml::node_type::date_time:
+      return "a date-time";
+    case toml::node_type::none:
+      break;
   }
   return "nothing";
 }
@@ -254,7 +281,8 @@ struct Overloaded : F... {
 Result<void> set_from_node(const Setting& s, const toml::node& n, std::string_view source, PlayerOptions& o) {
   const std::string name = "[" + std::string(s.table) + "] " + std::string(s.key);
   auto bad = [&](const toml::node& at, const std::string& found, const std::string& expected) {
-    return fail(ErrorCode::bad_value, where(source, at.source()), name + ": found " + found + ", expected " + expected);
+    return fail(ErrorCode::bad_value, where(source, at.source()),
+                name + ": found " + found + ", expected " + expected);
   };
   auto found_of = [](const toml::node& v) -> std::string {
     if (const auto* i = v.as_integer()) return std::to_string(i->get());
@@ -271,60 +299,63 @@ Result<void> set_from_node(const Setting& s, const toml::node& n, std::string_vi
   const bool integer = detail::is_integer_member(s);
   const std::string expect = detail::expectation(s);
   return std::visit(
-      Overloaded{
-          [&](std::string PlayerOptions::*m) -> Result<void> {
-            const auto* str = n.as_string();
-            if (!str) return bad(n, std::string(type_name(n.type())), s.choices.empty() ? "a string" : "a string: " + expect);
-            if (!s.choices.empty() && std::find(s.choices.begin(), s.choices.end(), str->get()) == s.choices.end())
-              return bad(n, found_of(n), expect);
-            o.*m = str->get();
-            return {};
-          },
-          [&](std::optional<std::string> PlayerOptions::*m) -> Result<void> {
-            const auto* str = n.as_string();
-            if (!str) return bad(n, std::string(type_name(n.type())), "a string");
-            o.*m = str->get();
-            return {};
-          },
-          [&](bool PlayerOptions::*m) -> Result<void> {
-            const auto* b = n.as_boolean();
-            if (!b) return bad(n, found_of(n), "a boolean (true or false)");
-            o.*m = b->get();
-            return {};
-          },
-          [&](std::array<int, 4> PlayerOptions::*m) -> Result<void> {
-            const auto* a = n.as_array();
-            const std::string e = "an array of 4 integers [X, Y, W, H] in [0, 8192], W and H >= 1";
-            if (!a) return bad(n, found_of(n), e);
-            if (a->size() != 4) return bad(n, "an array of " + std::to_string(a->size()) + " items", e);
-            std::array<int, 4> r{};
-            for (std::size_t k = 0; k < 4; ++k) {
-              const auto v = number((*a)[k], true);
-              if (!v || !detail::rect_item_ok(k, *v)) return bad((*a)[k], found_of((*a)[k]), e);
-              r[k] = static_cast<int>(*v);
-            }
-            o.*m = r;
-            return {};
-          },
-          [&](std::vector<std::uint32_t> PlayerOptions::*m) -> Result<void> {
-            const auto* a = n.as_array();
-            const std::string e = "an array of " + std::string("integers in [0, 4294967294]");
-            if (!a) return bad(n, found_of(n), e);
-            std::vector<std::uint32_t> ids;
-            for (const toml::node& item : *a) {
-              const auto v = number(item, true);
-              if (!v || !detail::in_range(s, *v)) return bad(item, found_of(item), e);
-              ids.push_back(static_cast<std::uint32_t>(*v));
-            }
-            o.*m = std::move(ids);
-            return {};
-          },
-          [&](auto) -> Result<void> {
-            const auto v = number(n, integer);
-            if (!v || !detail::in_range(s, *v)) return bad(n, found_of(n), expect);
-            detail::store_number(s, *v, o);
-            return {};
-          }},
+      Overloaded{[&](std::string PlayerOptions::*m) -> Result<void> {
+                   const auto* str = n.as_string();
+                   if (!str)
+                     return bad(n, std::string(type_name(n.type())),
+                                s.choices.empty() ? "a string" : "a string: " + expect);
+                   if (!s.choices.empty() &&
+                       std::find(s.choices.begin(), s.choices.end(), str->get()) == s.choices.end())
+                     return bad(n, found_of(n), expect);
+                   o.*m = str->get();
+                   return {};
+                 },
+                 [&](std::optional<std::string> PlayerOptions::*m) -> Result<void> {
+                   const auto* str = n.as_string();
+                   if (!str) return bad(n, std::string(type_name(n.type())), "a string");
+                   o.*m = str->get();
+                   return {};
+                 },
+                 [&](bool PlayerOptions::*m) -> Result<void> {
+                   const auto* b = n.as_boolean();
+                   if (!b) return bad(n, found_of(n), "a boolean (true or false)");
+                   o.*m = b->get();
+                   return {};
+                 },
+                 [&](std::array<int, 4> PlayerOptions::*m) -> Result<void> {
+                   const auto* a = n.as_array();
+                   const std::string e = "an array of 4 integers [X, Y, W, H] in [0, 8192], W and H >= 1";
+                   if (!a) return bad(n, found_of(n), e);
+                   if (a->size() != 4)
+                     return bad(n, "an array of " + std::to_string(a->size()) + " items", e);
+                   std::array<int, 4> r{};
+                   for (std::size_t k = 0; k < 4; ++k) {
+                     const auto v = number((*a)[k], true);
+                     if (!v || !detail::rect_item_ok(k, *v)) return bad((*a)[k], found_of((*a)[k]), e);
+                     r[k] = static_cast<int>(*v);
+                   }
+                   o.*m = r;
+                   return {};
+                 },
+                 [&](std::vector<std::uint32_t> PlayerOptions::*m) -> Result<void> {
+                   const auto* a = n.as_array();
+                   const std::string e = "an array of " + std::string("integers in [0, 4294967294]");
+                   if (!a) return bad(n, found_of(n), e);
+                   std::vector<std::uint32_t> ids;
+                   for (const toml::node& item : *a) {
+                     const auto v = number(item, true);
+                     if (!v || !detail::in_range(s, *v)) return bad(item, found_of(item), e);
+                     ids.push_back(static_cast<std::uint32_t>(*v));
+                   }
+                   o.*m = std::move(ids);
+                   return {};
+                 },
+                 [&](auto) -> Result<void> {
+                   const auto v = number(n, integer);
+                   if (!v || !detail::in_range(s, *v)) return bad(n, found_of(n), expect);
+                   detail::store_number(s, *v, o);
+                   return {};
+                 }},
       s.member);
 }
 
@@ -332,10 +363,14 @@ std::string toml_string(std::string_view s) {
   std::string out = "\"";
   for (const char c : s) {
     const auto u = static_cast<unsigned char>(c);
-    if (c == '"') out += "\\\"";
-    else if (c == '\\') out += "\\\\";
-    else if (c == '\n') out += "\\n";
-    else if (c == '\t') out += "\\t";
+    if (c == '"')
+      out += "\\\"";
+    else if (c == '\\')
+      out += "\\\\";
+    else if (c == '\n')
+      out += "\\n";
+    else if (c == '\t')
+      out += "\\t";
     else if (u < 0x20 || u == 0x7f) {
       char buf[8];
       std::snprintf(buf, sizeof buf, "\\u%04X", u);
@@ -358,29 +393,31 @@ std::string float_text(double v) {
 // The TOML value of the setting in `o`, or nullopt for an unset optional.
 std::optional<std::string> value_text(const Setting& s, const PlayerOptions& o) {
   return std::visit(
-      Overloaded{[&](double PlayerOptions::*m) -> std::optional<std::string> { return float_text(o.*m); },
-                 [&](std::optional<double> PlayerOptions::*m) -> std::optional<std::string> {
-                   if (!(o.*m)) return std::nullopt;
-                   return float_text(*(o.*m));
-                 },
-                 [&](int PlayerOptions::*m) -> std::optional<std::string> { return std::to_string(o.*m); },
-                 [&](std::size_t PlayerOptions::*m) -> std::optional<std::string> { return std::to_string(o.*m); },
-                 [&](bool PlayerOptions::*m) -> std::optional<std::string> { return o.*m ? "true" : "false"; },
-                 [&](std::string PlayerOptions::*m) -> std::optional<std::string> { return toml_string(o.*m); },
-                 [&](std::optional<std::string> PlayerOptions::*m) -> std::optional<std::string> {
-                   if (!(o.*m)) return std::nullopt;
-                   return toml_string(*(o.*m));
-                 },
-                 [&](std::vector<std::uint32_t> PlayerOptions::*m) -> std::optional<std::string> {
-                   std::string out = "[";
-                   for (std::size_t i = 0; i < (o.*m).size(); ++i) out += (i ? ", " : "") + std::to_string((o.*m)[i]);
-                   return out + "]";
-                 },
-                 [&](std::array<int, 4> PlayerOptions::*m) -> std::optional<std::string> {
-                   const auto& r = o.*m;
-                   return "[" + std::to_string(r[0]) + ", " + std::to_string(r[1]) + ", " + std::to_string(r[2]) + ", " +
-                          std::to_string(r[3]) + "]";
-                 }},
+      Overloaded{
+          [&](double PlayerOptions::*m) -> std::optional<std::string> { return float_text(o.*m); },
+          [&](std::optional<double> PlayerOptions::*m) -> std::optional<std::string> {
+            if (!(o.*m)) return std::nullopt;
+            return float_text(*(o.*m));
+          },
+          [&](int PlayerOptions::*m) -> std::optional<std::string> { return std::to_string(o.*m); },
+          [&](std::size_t PlayerOptions::*m) -> std::optional<std::string> { return std::to_string(o.*m); },
+          [&](bool PlayerOptions::*m) -> std::optional<std::string> { return o.*m ? "true" : "false"; },
+          [&](std::string PlayerOptions::*m) -> std::optional<std::string> { return toml_string(o.*m); },
+          [&](std::optional<std::string> PlayerOptions::*m) -> std::optional<std::string> {
+            if (!(o.*m)) return std::nullopt;
+            return toml_string(*(o.*m));
+          },
+          [&](std::vector<std::uint32_t> PlayerOptions::*m) -> std::optional<std::string> {
+            std::string out = "[";
+            for (std::size_t i = 0; i < (o.*m).size(); ++i)
+              out += (i ? ", " : "") + std::to_string((o.*m)[i]);
+            return out + "]";
+          },
+          [&](std::array<int, 4> PlayerOptions::*m) -> std::optional<std::string> {
+            const auto& r = o.*m;
+            return "[" + std::to_string(r[0]) + ", " + std::to_string(r[1]) + ", " + std::to_string(r[2]) +
+                   ", " + std::to_string(r[3]) + "]";
+          }},
       s.member);
 }
 
@@ -392,7 +429,9 @@ std::string known_list(std::span<const std::string_view> names) {
 
 }  // namespace
 
-std::span<const SettingInfo> settings() { return detail::kInfo; }
+std::span<const SettingInfo> settings() {
+  return detail::kInfo;
+}
 
 Result<void> apply_config(std::string_view text, std::string_view source, PlayerOptions& options) {
   toml::table root;
@@ -428,8 +467,8 @@ Result<void> apply_config(std::string_view text, std::string_view source, Player
       }
       if (!found)
         return fail(ErrorCode::bad_value, where(source, key.source()),
-                    "unknown key '" + std::string(key.str()) + "' in [" + std::string(tkey.str()) + "], expected one of " +
-                        known_list(keys));
+                    "unknown key '" + std::string(key.str()) + "' in [" + std::string(tkey.str()) +
+                        "], expected one of " + known_list(keys));
       if (auto r = set_from_node(*found, node, source, o); !r) return r;
       if (found->table == "play" && found->key == "say") say = &node;
       if (found->table == "play" && found->key == "script") script = &node;

@@ -1,4 +1,5 @@
-// signcom-player: options in options.cpp (the configuration file in config.cpp), the frame loop in frame_loop.cpp, assembly in player.cpp.
+// signcom-player: options in options.cpp (the configuration file in config.cpp), the frame loop in
+// frame_loop.cpp, assembly in player.cpp.
 
 #include <iostream>
 #include <string_view>

@@ -35,7 +35,8 @@ Result<void> apply_flags(std::span<const std::string_view> args, PlayerOptions& 
   for (std::size_t i = 0; i < args.size(); ++i) {
     const std::string_view a = args[i];
     auto value = [&]() -> Result<std::string_view> {
-      if (i + 1 >= args.size()) return fail(ErrorCode::bad_value, std::string(a), "expected a value after " + std::string(a));
+      if (i + 1 >= args.size())
+        return fail(ErrorCode::bad_value, std::string(a), "expected a value after " + std::string(a));
       return args[++i];
     };
     if (a == "--help" || a == "-h") {
@@ -59,10 +60,12 @@ Result<void> apply_flags(std::span<const std::string_view> args, PlayerOptions& 
       const auto x = v->find('x');
       const auto w = x == std::string_view::npos ? std::nullopt : detail::parse_number(v->substr(0, x));
       const auto h = x == std::string_view::npos ? std::nullopt : detail::parse_number(v->substr(x + 1));
-      if (!w || !h || *w < ws.lo || *h < ws.lo || *w > ws.hi || *h > ws.hi || *w != std::floor(*w) || *h != std::floor(*h))
+      if (!w || !h || *w < ws.lo || *h < ws.lo || *w > ws.hi || *h > ws.hi || *w != std::floor(*w) ||
+          *h != std::floor(*h))
         return fail(ErrorCode::bad_value, "--size",
-                    "found '" + std::string(*v) + "', expected WxH with integers in [" + std::to_string(static_cast<int>(ws.lo)) +
-                        ", " + std::to_string(static_cast<int>(ws.hi)) + "]");
+                    "found '" + std::string(*v) + "', expected WxH with integers in [" +
+                        std::to_string(static_cast<int>(ws.lo)) + ", " +
+                        std::to_string(static_cast<int>(ws.hi)) + "]");
       o.width = static_cast<int>(*w);
       o.height = static_cast<int>(*h);
       continue;
@@ -73,7 +76,8 @@ Result<void> apply_flags(std::span<const std::string_view> args, PlayerOptions& 
       const auto n = detail::parse_number(*v);
       const Setting& ss = setting("render", "snapshot_at");
       if (!n || *n < ss.lo)
-        return fail(ErrorCode::bad_value, "--snapshot-at", "found '" + std::string(*v) + "', expected " + detail::expectation(ss));
+        return fail(ErrorCode::bad_value, "--snapshot-at",
+                    "found '" + std::string(*v) + "', expected " + detail::expectation(ss));
       auto f = value();
       if (!f) return std::unexpected(f.error());
       o.snapshot_at = *n;
@@ -83,7 +87,7 @@ Result<void> apply_flags(std::span<const std::string_view> args, PlayerOptions& 
     const Setting* s = detail::find_flag(a);
     if (!s) return fail(ErrorCode::bad_value, std::string(a), "unknown option '" + std::string(a) + "'");
     if (const auto* m = std::get_if<bool PlayerOptions::*>(&s->member)) {
-      o.**m = s->flag_sets;
+      o.** m = s->flag_sets;
       continue;
     }
     if (const auto* m = std::get_if<std::vector<std::uint32_t> PlayerOptions::*>(&s->member)) {
@@ -112,7 +116,8 @@ std::string_view usage() {
          "                      [--strip-frames N] [--snapshot-at SECONDS FILE.png]\n"
          "                      [--gltf-animation NAME|INDEX (no --pack needed)]\n"
          "       recognizer socket: [--socket PATH] (then --say / --script optional)\n"
-         "                      [--socket-max-clients N] [--socket-allow-uid N]... [--socket-allow-gid N]...\n"
+         "                      [--socket-max-clients N] [--socket-allow-uid N]... [--socket-allow-gid "
+         "N]...\n"
          "                      [--socket-deny-own-uid]\n"
          "       latency probe: [--probe-log FILE] [--marker-frames N] [--marker-rect X,Y,W,H]\n"
          "                      [--gpio-chip NAME] [--gpio-marker-line N] [--gpio-photodiode-line N]\n"
@@ -144,12 +149,14 @@ Result<PlayerOptions> parse_options(std::span<const std::string_view> args) {
   if (o.pack.empty()) {
     const auto installed = default_pack_path();
     if (installed.empty())
-      return fail(ErrorCode::bad_value, "--pack", "expected --pack P ([pack] path; no default pack is installed)");
+      return fail(ErrorCode::bad_value, "--pack",
+                  "expected --pack P ([pack] path; no default pack is installed)");
     o.pack = installed.string();
   }
   if (o.socket && !o.say && !o.script) return o;  // utterances come from the socket
   if (o.say.has_value() == o.script.has_value())
-    return fail(ErrorCode::bad_value, o.say ? "--script" : "--say", "expected exactly one of --say and --script");
+    return fail(ErrorCode::bad_value, o.say ? "--script" : "--say",
+                "expected exactly one of --say and --script");
   return o;
 }
 

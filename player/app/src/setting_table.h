@@ -18,10 +18,10 @@
 namespace signcom::app::detail {
 
 // The member a setting stores into; its type decides the TOML type and the flag's value syntax.
-using Member = std::variant<double PlayerOptions::*, std::optional<double> PlayerOptions::*, int PlayerOptions::*,
-                            std::size_t PlayerOptions::*, bool PlayerOptions::*, std::string PlayerOptions::*,
-                            std::optional<std::string> PlayerOptions::*, std::vector<std::uint32_t> PlayerOptions::*,
-                            std::array<int, 4> PlayerOptions::*>;
+using Member = std::variant<double PlayerOptions::*, std::optional<double> PlayerOptions::*,
+                            int PlayerOptions::*, std::size_t PlayerOptions::*, bool PlayerOptions::*,
+                            std::string PlayerOptions::*, std::optional<std::string> PlayerOptions::*,
+                            std::vector<std::uint32_t> PlayerOptions::*, std::array<int, 4> PlayerOptions::*>;
 
 struct Setting {
   std::string_view table;
@@ -32,9 +32,9 @@ struct Setting {
   double lo = 0.0;
   double hi = 0.0;
   bool lo_open = false;
-  std::string_view noun;                     // "a number", "seconds", "an integer": error messages
+  std::string_view noun;                      // "a number", "seconds", "an integer": error messages
   std::span<const std::string_view> choices;  // strings: the allowed values; empty: any string
-  bool flag_sets = true;                     // booleans: the value the flag stores
+  bool flag_sets = true;                      // booleans: the value the flag stores
   std::string_view doc;
 };
 

@@ -147,7 +147,8 @@ TEST(Config, EverySettingReadsBack) {
 
 TEST(Config, EveryTableAndFlagIsDocumented) {
   const std::string text = config_to_toml(PlayerOptions{});
-  for (const char* t : {"pack", "play", "display", "render", "socket", "stream", "watchdog", "probe", "gpio", "camera"})
+  for (const char* t :
+       {"pack", "play", "display", "render", "socket", "stream", "watchdog", "probe", "gpio", "camera"})
     EXPECT_NE(text.find("\n[" + std::string(t) + "]\n"), std::string::npos) << t;
   std::size_t n = 0;
   for (const SettingInfo& s : settings()) {
@@ -227,18 +228,20 @@ TEST(Config, ErrorsNameFileLineColumn) {
 }
 
 TEST(Config, FlagsOverrideTheFile) {
-  const auto path = temp_file("test_config_override.toml",
-                              "[pack]\npath = \"file.scpk\"\n[play]\nscript = \"s.scn\"\n[display]\nname = \"headless\"\n"
-                              "fps = 30\n[socket]\nallow_uids = [1, 2]\n");
+  const auto path =
+      temp_file("test_config_override.toml",
+                "[pack]\npath = \"file.scpk\"\n[play]\nscript = \"s.scn\"\n[display]\nname = \"headless\"\n"
+                "fps = 30\n[socket]\nallow_uids = [1, 2]\n");
   const std::string p = path.string();
-  auto o = parse({"--config", p, "--fps", "50", "--socket-allow-uid", "7", "--socket-allow-uid", "8", "--say", "A"});
+  auto o = parse(
+      {"--config", p, "--fps", "50", "--socket-allow-uid", "7", "--socket-allow-uid", "8", "--say", "A"});
   ASSERT_TRUE(o.has_value()) << o.error().to_string();
   EXPECT_EQ(o->pack, "file.scpk");
   EXPECT_EQ(o->display, "headless");
   EXPECT_EQ(o->fps, 50.0);
   EXPECT_EQ(o->socket_allow_uids, (std::vector<std::uint32_t>{7, 8}));
   EXPECT_EQ(*o->say, "A");
-  EXPECT_FALSE(o->script.has_value());  // --say replaces the file's script
+  EXPECT_FALSE(o->script.has_value());        // --say replaces the file's script
   o = parse({"--fps", "50", "--config", p});  // the file is read first wherever --config stands
   ASSERT_TRUE(o.has_value()) << o.error().to_string();
   EXPECT_EQ(o->fps, 50.0);
@@ -272,7 +275,8 @@ TEST(Config, FlagMessagesComeFromTheTable) {
   e = parse({"--pack", "p", "--say", "A", "--marker-rect", "1,2,3"});
   ASSERT_FALSE(e.has_value());
   EXPECT_EQ(e.error().where, "--marker-rect");
-  auto ok = parse({"--pack", "p", "--say", "A", "--marker-rect", "1,2,3,4", "--socket-deny-own-uid", "--size", "320x240"});
+  auto ok = parse({"--pack", "p", "--say", "A", "--marker-rect", "1,2,3,4", "--socket-deny-own-uid", "--size",
+                   "320x240"});
   ASSERT_TRUE(ok.has_value()) << ok.error().to_string();
   EXPECT_EQ(ok->marker_rect, (std::array<int, 4>{1, 2, 3, 4}));
   EXPECT_FALSE(ok->socket_allow_own_uid);
@@ -281,7 +285,8 @@ TEST(Config, FlagMessagesComeFromTheTable) {
 
 std::string run_player(const std::string& args, int& status) {
   const auto out = std::filesystem::path(SIGNCOM_BINARY_DIR) / "test_config_stdout.toml";
-  const std::string cmd = std::string("\"") + SIGNCOM_PLAYER + "\" " + args + " > \"" + out.string() + "\" 2>&1";
+  const std::string cmd =
+      std::string("\"") + SIGNCOM_PLAYER + "\" " + args + " > \"" + out.string() + "\" 2>&1";
   const int rc = std::system(cmd.c_str());
   status = WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
   std::ifstream f(out, std::ios::binary);
@@ -291,7 +296,8 @@ std::string run_player(const std::string& args, int& status) {
 }
 
 std::string conffile() {
-  std::ifstream f(std::filesystem::path(SIGNCOM_SOURCE_DIR) / "packaging/etc/signcom/player.toml", std::ios::binary);
+  std::ifstream f(std::filesystem::path(SIGNCOM_SOURCE_DIR) / "packaging/etc/signcom/player.toml",
+                  std::ios::binary);
   std::stringstream s;
   s << f.rdbuf();
   return s.str();
@@ -311,10 +317,11 @@ TEST(Config, PackagedConffileIsTheDefaults) {
 TEST(Config, PrintConfigOfTheExecutableReadsBack) {
   int status = -1;
   const auto base = std::filesystem::path(SIGNCOM_SOURCE_DIR) / "packaging/etc/signcom/player.toml";
-  const std::string text = run_player("--config \"" + base.string() +
-                                          "\" --fps 25 --display headless --socket-allow-gid 44 --say \"MOI AMI\" "
-                                          "--snapshot-at 1.5 n.png --print-config",
-                                      status);
+  const std::string text =
+      run_player("--config \"" + base.string() +
+                     "\" --fps 25 --display headless --socket-allow-gid 44 --say \"MOI AMI\" "
+                     "--snapshot-at 1.5 n.png --print-config",
+                 status);
   ASSERT_EQ(status, 0) << text;
   auto o = read(text);
   ASSERT_TRUE(o.has_value()) << o.error().to_string() << "\n" << text;
