@@ -54,6 +54,9 @@ Result<std::unique_ptr<ProbeRun>> ProbeRun::open(const PlayerOptions& options, F
         << platform::to_string(f.format) << ", marker patch " << dc.patch.width << "x" << dc.patch.height << " at "
         << dc.patch.x << "," << dc.patch.y << '\n';
   }
+  if (options.display == "none")
+    log << "signcom-player: warning: --probe-log with --display none draws no marker patch: the photodiode and "
+           "camera stages stay empty\n";
   log << "signcom-player: latency probe log " << options.probe_log << (run->gpio_ ? ", GPIO " + options.gpio_chip : "")
       << '\n';
   return run;
