@@ -10,7 +10,8 @@
 
 namespace signcom::app {
 
-Result<std::unique_ptr<ProbeRun>> ProbeRun::open(const PlayerOptions& options, FrameSink& inner, std::ostream& log) {
+Result<std::unique_ptr<ProbeRun>> ProbeRun::open(const PlayerOptions& options, FrameSink& inner,
+                                                  std::ostream& log) {
   if (!options.socket)
     return fail(ErrorCode::bad_value, "--probe-log",
                 "the probe measures glosses said over the socket: expected --socket PATH with --probe-log");
@@ -44,29 +45,32 @@ Result<std::unique_ptr<ProbeRun>> ProbeRun::open(const PlayerOptions& options, F
     const double sy = static_cast<double>(f.height) / std::max(1, options.height);
     latency::MarkerDetectorConfig dc;
     const auto& r = options.marker_rect;
-    auto scaled = [](int v, double s) { return static_cast<std::uint32_t>(std::max(0L, std::lround(v * s))); };
+    auto scaled = [](int v, double s) {
+      return static_cast<std::uint32_t>(std::max(0L, std::lround(v * s)));
+    };
     dc.patch.x = scaled(r[0], sx);
     dc.patch.y = scaled(r[1], sy);
     dc.patch.width = std::max<std::uint32_t>(1, scaled(r[2], sx));
     dc.patch.height = std::max<std::uint32_t>(1, scaled(r[3], sy));
     run->detector_.emplace(dc, f.frame_period_ns);
-    log << "signcom-player: probe camera " << options.probe_camera << ": " << f.width << "x" << f.height << " "
-        << platform::to_string(f.format) << ", marker patch " << dc.patch.width << "x" << dc.patch.height << " at "
-        << dc.patch.x << "," << dc.patch.y << '\n';
+    log << "signcom-player: probe camera " << options.probe_camera << ": " << f.width << "x" << f.height
+        << " " << platform::to_string(f.format) << ", marker patch " << dc.patch.width << "x"
+        << dc.patch.height << " at " << dc.patch.x << "," << dc.patch.y << '\n';
   }
   if (options.display == "none")
-    log << "signcom-player: warning: --probe-log with --display none draws no marker patch: the photodiode and "
-           "camera stages stay empty\n";
-  log << "signcom-player: latency probe log " << options.probe_log << (run->gpio_ ? ", GPIO " + options.gpio_chip : "")
-      << '\n';
+    log << "signcom-player: warning: --probe-log with --display none draws no marker patch: the "
+           "photodiode and camera stages stay empty\n";
+  log << "signcom-player: latency probe log " << options.probe_log
+      << (run->gpio_ ? ", GPIO " + options.gpio_chip : std::string()) << '\n';
   return run;
 }
 
 void ProbeRun::attach(IpcPlayer& ipc) {
   ipc_ = &ipc;
-  ipc.set_planned_hook([this](ipc::UtteranceId id, const plan::Plan& plan, std::int64_t received, std::int64_t planned) {
-    on_planned(id, plan, received, planned);
-  });
+  ipc.set_planned_hook(
+      [this](ipc::UtteranceId id, const plan::Plan& plan, std::int64_t received, std::int64_t planned) {
+        on_planned(id, plan, received, planned);
+      });
 }
 
 void ProbeRun::on_planned(std::uint64_t utterance, const plan::Plan& plan, std::int64_t received_ns,
@@ -124,15 +128,17 @@ void ProbeRun::drain_camera() {
 std::string ProbeRun::summary() const {
   const latency::ProbeStats& s = probe_->stats();
   const platform::GpioStats g = gpio_ ? gpio_->stats() : platform::GpioStats{};
+  using ull = unsigned long long;
   char line[400];
   std::snprintf(line, sizeof line,
-                "signcom-player: latency probe: %llu events logged (%llu log errors), GPIO %llu edges, %llu pulses, "
-                "%llu errors, %llu full FIFO reads; camera %llu frames, %llu detections, %llu errors; %llu merged markers",
-                static_cast<unsigned long long>(s.events_logged), static_cast<unsigned long long>(s.log_errors),
-                static_cast<unsigned long long>(g.events), static_cast<unsigned long long>(g.marker_pulses),
-                static_cast<unsigned long long>(s.gpio_errors), static_cast<unsigned long long>(g.full_reads),
-                static_cast<unsigned long long>(camera_frames_), static_cast<unsigned long long>(camera_detections_),
-                static_cast<unsigned long long>(camera_errors_), static_cast<unsigned long long>(s.merged_markers));
+                "signcom-player: latency probe: %llu events logged (%llu log errors), GPIO %llu edges, "
+                "%llu pulses, %llu errors, %llu full FIFO reads; camera %llu frames, %llu detections, "
+                "%llu errors; %llu merged markers",
+                static_cast<ull>(s.events_logged), static_cast<ull>(s.log_errors), static_cast<ull>(g.events),
+                static_cast<ull>(g.marker_pulses), static_cast<ull>(s.gpio_errors),
+                static_cast<ull>(g.full_reads),
+                static_cast<ull>(camera_frames_), static_cast<ull>(camera_detections_),
+                static_cast<ull>(camera_errors_), static_cast<ull>(s.merged_markers));
   return line;
 }
 

@@ -48,7 +48,8 @@ class ProbeRun final : public FrameSink {
   // --gpio-photodiode-line is given) and the camera (--probe-camera). `inner` must outlive this.
   // Errors: the log not writable (io), GPIO or camera errors as open_gpio / open_v4l2_camera give
   // them, --probe-log without --socket (bad_value: glosses come from the socket).
-  static Result<std::unique_ptr<ProbeRun>> open(const PlayerOptions& options, FrameSink& inner, std::ostream& log);
+  static Result<std::unique_ptr<ProbeRun>> open(const PlayerOptions& options, FrameSink& inner,
+                                                std::ostream& log);
 
   // Hooks the probe into the socket: each planned utterance's signs get probe gloss ids 1, 2, ... in
   // order of receipt; its receipt and plan times are logged ("gloss", "plan") and the GPIO marker
