@@ -66,8 +66,11 @@ class Player:
             os.unlink(self.sock)
         self.log_path = os.path.join(work, "player.log")
         self.log = open(self.log_path, "w")
+        self.stats_path = os.path.join(work, "player_stats.json")
+        if os.path.exists(self.stats_path):
+            os.unlink(self.stats_path)
         cmd = [args.player, "--pack", args.pack, "--display", display, "--realtime", "--fps", str(args.fps),
-               "--socket", self.sock] + extra
+               "--socket", self.sock, "--stats-json", self.stats_path] + extra
         if display != "none":
             cmd += ["--size", args.size]
         self.cmd = cmd
@@ -91,6 +94,13 @@ class Player:
             rc = -9
         self.log.close()
         return rc
+
+    def run_stats(self):
+        """The player's --stats-json after stop(), or {}."""
+        try:
+            return json.load(open(self.stats_path))
+        except (OSError, ValueError):
+            return {}
 
 
 def ensure_pack(args):
@@ -394,6 +404,9 @@ def mode_latency(args):
     print(f"  gloss received -> sign-start shown_ns (n={len(shown)}): p50 {p50:.2f} ms, p99 {p99:.2f} ms, "
           f"max {max(shown):.2f} ms; budget p99 <= {budget:.2f} ms: {'met' if p99 <= budget else 'NOT met'}")
     print(f"  request -> reply: p50 {percentile(reply, 0.5):.2f} ms, p99 {percentile(reply, 0.99):.2f} ms")
+    st = p.run_stats()
+    print(f"  player: {st.get('frames')} frames, late_frames {st.get('late_frames')}, "
+          f"stream_underruns {st.get('stream_underruns')}, underruns {st.get('underruns')}")
     print(f"  frame work p50 {frames['frame_ms_p50']:.2f} ms, p99 {frames['frame_ms_p99']:.2f} ms; "
           f"present interval p99 {frames['interval_ms_p99']:.2f} ms ({frames['frames']} frames)", flush=True)
     return report()
