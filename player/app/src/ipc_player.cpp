@@ -292,7 +292,9 @@ bool IpcPlayer::poll(Command&) {
   }
   if (g_stop != 0 && loop_) loop_->stop();
   frame_start_ns_ = monotonic_ns();
-  if (server_) server_->poll(0, kFrameStartLinesPerClient);
+  // While the loop waits between frames the socket is served there, and this poll just before
+  // sampling takes only a few lines; without waits (simulated clock) it takes the full budget.
+  if (server_) server_->poll(0, waits_seen_ ? kFrameStartLinesPerClient : 0);
   watchdog_.tick(frame_start_ns_);
   // A queued utterance about to take over: its first fragments again, in case they were evicted
   // while it waited.
@@ -447,6 +449,7 @@ void IpcPlayer::wait_until(std::int64_t deadline_ns) {
     }
     return;
   }
+  waits_seen_ = true;
   // Each poll_until() call does bounded work, so the frame starts at most that much after its deadline.
   while (monotonic_ns() < deadline_ns) {
     server_->poll_until(deadline_ns);

@@ -158,6 +158,7 @@ class IpcPlayer final : public ipc::Dispatcher, public CommandSource {
   FrameLoop* loop_ = nullptr;
   bool ready_sent_ = false;
   bool prefetch_accepted_ = true;
+  bool waits_seen_ = false;  // wait_until() has been called: the socket is served between frames
   double fps_;
   std::unique_ptr<ipc::Server> server_;
   ipc::Watchdog watchdog_;
