@@ -401,7 +401,8 @@ void IpcPlayer::emit_sign_events(Utterance& u, double t, std::int64_t shown_ns) 
 void IpcPlayer::observe(const FrameOutput& frame) {
   const std::int64_t shown = monotonic_ns();
   if (frame_start_ns_ != 0) {
-    frame_ms_[frames_timed_++ % kFrameTimeWindow] = static_cast<float>(static_cast<double>(shown - frame_start_ns_) * 1e-6);
+    frame_ms_[frames_timed_++ % kFrameTimeWindow] =
+        static_cast<float>(static_cast<double>(shown - frame_start_ns_) * 1e-6);
   }
   if (last_shown_ns_ != 0) {
     interval_ms_[intervals_timed_++ % kFrameTimeWindow] =
@@ -444,7 +445,8 @@ void IpcPlayer::observe(const FrameOutput& frame) {
 
 void IpcPlayer::wait_until(std::int64_t deadline_ns) {
   if (!server_) {
-    const timespec ts{static_cast<time_t>(deadline_ns / 1000000000), static_cast<long>(deadline_ns % 1000000000)};
+    const timespec ts{static_cast<time_t>(deadline_ns / 1000000000),
+                      static_cast<long>(deadline_ns % 1000000000)};
     while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) != 0) {
     }
     return;
@@ -475,8 +477,9 @@ Result<std::string> IpcPlayer::stats(bool reset) {
     s += ",\"" + key + "_ms_max\":" + std::to_string(v.empty() ? 0.0 : static_cast<double>(v.back()));
     return s;
   };
-  std::string out = "{\"frames\":" + std::to_string(frames_timed_) + "," + summary_of(frame_ms_, frames_timed_, "frame") +
-                    "," + summary_of(interval_ms_, intervals_timed_, "interval");
+  std::string out = "{\"frames\":" + std::to_string(frames_timed_) + "," +
+                    summary_of(frame_ms_, frames_timed_, "frame") + "," +
+                    summary_of(interval_ms_, intervals_timed_, "interval");
   out += "}";
   if (reset) {
     frames_timed_ = 0;

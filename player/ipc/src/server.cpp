@@ -511,7 +511,8 @@ Server::Server(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
 Server::~Server() = default;
 
 std::size_t Server::poll(int timeout_ms, std::size_t max_lines_per_client) {
-  const std::size_t budget = max_lines_per_client > 0 ? max_lines_per_client : impl_->config.max_lines_per_poll;
+  const std::size_t budget =
+      max_lines_per_client > 0 ? max_lines_per_client : impl_->config.max_lines_per_poll;
   if (timeout_ms < 0) return impl_->poll_once(nullptr, budget);
   const timespec ts{timeout_ms / 1000, static_cast<long>(timeout_ms % 1000) * 1'000'000};
   return impl_->poll_once(&ts, budget);
