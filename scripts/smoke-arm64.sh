@@ -50,6 +50,12 @@ for b in "$dbtool" "$player" "$report"; do
     *) fail "$b is not an aarch64 executable" ;;
   esac
 done
+# The player was built with the renderer and its display backends: it links EGL, GLESv2, X11, GBM.
+needed=$(aarch64-linux-gnu-readelf -d "$player" | sed -n 's/.*(NEEDED).*\[\(.*\)\]/\1/p' | tr '\n' ' ')
+echo "signcom-player needs: $needed"
+for lib in libEGL.so.1 libGLESv2.so.2 libX11.so.6 libgbm.so.1 libdrm.so.2 libgpiod.so.2; do
+  grep -q "$lib" <<<"$needed" || fail "signcom-player does not link $lib"
+done
 took
 
 step "signcom-dbtool pack assets/corpus/corpus.toml -o $pack"
