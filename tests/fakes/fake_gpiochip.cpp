@@ -142,9 +142,13 @@ void set_level(unsigned offset, int level, std::uint64_t stamp) {
   }
 }
 
+// Copies at most GPIO_MAX_NAME_SIZE - 1 bytes and zero-fills the rest, as strncpy would; spelt out
+// because g++ 12 under -fsanitize=address flags the strncpy form (-Wstringop-truncation).
 void copy_label(char* dst, const char* src) {
-  std::strncpy(dst, src, GPIO_MAX_NAME_SIZE - 1);
-  dst[GPIO_MAX_NAME_SIZE - 1] = '\0';
+  std::size_t n = std::strlen(src);
+  if (n > GPIO_MAX_NAME_SIZE - 1) n = GPIO_MAX_NAME_SIZE - 1;
+  std::memset(dst, 0, GPIO_MAX_NAME_SIZE);
+  std::memcpy(dst, src, n);
 }
 
 bool valid_handle_flags(std::uint32_t flags) {

@@ -103,10 +103,12 @@ Result<std::vector<GlossCount>> StandInPlanner::list_glosses() {
 
 Result<PropertyValue> StandInPlanner::get_property(Property property) {
   switch (property) {
-    case Property::speed: return PropertyValue(speed_);
-    case Property::camera: return PropertyValue(camera_);
-    case Property::idle: return PropertyValue(idle_);
-    case Property::gaze: return PropertyValue(gaze_);
+    // Built in place (not from a temporary PropertyValue): g++ 12 with -fsanitize=address at -O2
+    // warns that the temporary's string member may be used uninitialized (a false positive).
+    case Property::speed: return Result<PropertyValue>(std::in_place, std::in_place_type<double>, speed_);
+    case Property::camera: return Result<PropertyValue>(std::in_place, std::in_place_type<std::string>, camera_);
+    case Property::idle: return Result<PropertyValue>(std::in_place, std::in_place_type<bool>, idle_);
+    case Property::gaze: return Result<PropertyValue>(std::in_place, std::in_place_type<bool>, gaze_);
   }
   return fail(ErrorCode::not_found, "property", "unknown");
 }
