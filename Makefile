@@ -31,10 +31,20 @@ test: deps
 	@ctest --test-dir $(TEST_BUILD) -j $(JOBS) --output-on-failure
 
 # The suite under ASan + UBSan (g++ 12; docs/reliability.md): any report fails its test, leaks included.
-ASAN_OPTIONS ?= detect_leaks=1:halt_on_error=1:abort_on_error=1:strict_string_checks=1:check_initialization_order=1
+# verify_asan_link_order=0: the tests' LD_PRELOAD fakes (tests/fakes) and the Mesa driver below come
+# before the ASan runtime in the library list. Mesa's software driver (swrast_dri.so) is unloaded at
+# eglTerminate while blocks it allocated are still referenced from its own globals, which LSan then
+# reports as leaks from "<unknown module>"; preloading it keeps it mapped (its globals stay roots), so
+# nothing is suppressed and leak detection stays on for our code. Only ctest runs with the preload.
+ASAN_OPTIONS ?= detect_leaks=1:halt_on_error=1:abort_on_error=1:strict_string_checks=1:check_initialization_order=1:verify_asan_link_order=0
 UBSAN_OPTIONS ?= halt_on_error=1:print_stacktrace=1
-test-asan:
-	@ASAN_OPTIONS=$(ASAN_OPTIONS) UBSAN_OPTIONS=$(UBSAN_OPTIONS) $(MAKE) --no-print-directory test TEST_PRESET=asan-ubsan
+ASAN_PRELOAD ?= $(wildcard /usr/lib/$(shell gcc -dumpmachine)/dri/swrast_dri.so)
+test-asan: deps
+	@cmake --preset asan-ubsan >/dev/null
+	@cmake --build build/asan-ubsan -j $(JOBS)
+	@bash scripts/test-python-env.sh
+	@ASAN_OPTIONS=$(ASAN_OPTIONS) UBSAN_OPTIONS=$(UBSAN_OPTIONS) LD_PRELOAD=$(ASAN_PRELOAD) \
+	  ctest --test-dir build/asan-ubsan -j $(JOBS) --output-on-failure
 
 bench: build
 	@bash scripts/bench.sh $(BUILD)

@@ -39,6 +39,9 @@ class Sink {
 class MemorySink final : public Sink {
  public:
   Result<void> write_at(std::uint64_t offset, std::span<const std::byte> bytes) override {
+    // An empty section (the face section of a pack without markers) has no data pointer, and
+    // memcpy from a null pointer is undefined even for 0 bytes (UBSan, test_streamer).
+    if (bytes.empty()) return {};
     if (offset + bytes.size() > data.size()) data.resize(offset + bytes.size());
     std::memcpy(data.data() + offset, bytes.data(), bytes.size());
     return {};

@@ -156,7 +156,7 @@ def main():
     pd = Photodiode(y4m, control_fd, feed_fd)
     pd.start()
     preload = FAKE_GPIOCHIP + (" " + FAKE_V4L2 if CAMERA else "")
-    env = dict(os.environ, LD_PRELOAD=preload, FAKE_GPIOCHIP_CONTROL=control, FAKE_V4L2_FEED=feed,
+    env = dict(os.environ, LD_PRELOAD=" ".join(filter(None, [preload, os.environ.get("LD_PRELOAD")])), FAKE_GPIOCHIP_CONTROL=control, FAKE_V4L2_FEED=feed,
                LIBGL_ALWAYS_SOFTWARE="1")
     cmd = [PLAYER, "--pack", pack, "--display", "headless", "--realtime", "--fps", str(FPS), "--size", f"{W}x{H}",
            "--avatar", AVATAR, "--socket", sock, "--duration", "120", "--out", y4m, "--stats-json", stats_path,

@@ -59,7 +59,7 @@ def main():
 
     th = threading.Thread(target=feeder, daemon=True)
     th.start()
-    env = dict(os.environ, LD_PRELOAD=FAKE_V4L2, FAKE_V4L2_FEED=feed, LIBGL_ALWAYS_SOFTWARE="1")
+    env = dict(os.environ, LD_PRELOAD=" ".join(filter(None, [FAKE_V4L2, os.environ.get("LD_PRELOAD")])), FAKE_V4L2_FEED=feed, LIBGL_ALWAYS_SOFTWARE="1")
     cmd = [PLAYER, "--pack", pack, "--say", "A", "--display", "headless", "--realtime", "--size", f"{W}x{H}",
            "--fps", "30", "--duration", "1", "--avatar", AVATAR, "--self-view", "/dev/video-signcom-fake",
            "--out", out]
