@@ -23,13 +23,6 @@ void sleep_until_ns(std::int64_t ns) {
   }
 }
 
-double percentile(std::vector<float>& v, double q) {
-  if (v.empty()) return 0.0;
-  const auto k = static_cast<std::size_t>(std::min<double>(static_cast<double>(v.size() - 1), std::floor(q * static_cast<double>(v.size() - 1) + 0.5)));
-  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(k), v.end());
-  return static_cast<double>(v[k]);
-}
-
 }  // namespace
 
 FrameLoop::FrameLoop(anim::Timeline& timeline, FrameSink& sink, stream::Streamer* streamer, FrameLoopConfig config)
@@ -40,8 +33,7 @@ FrameLoop::FrameLoop(anim::Timeline& timeline, FrameSink& sink, stream::Streamer
   markers_.resize(timeline.options().marker_count);
   valid_.resize(timeline.options().marker_count);
   frame_total_ = static_cast<std::uint64_t>(std::floor(std::max(0.0, config_.duration) * config_.fps)) + 1;
-  anim_us_.reserve(frame_total_);
-  sorted_.reserve(frame_total_);
+  anim_us_.emplace(frame_total_);
 }
 
 void FrameLoop::set_commands(CommandSource* source, Replanner replan) {
@@ -81,8 +73,7 @@ bool FrameLoop::step() {
   const anim::FrameInfo info =
       timeline_->evaluate(t_abs - time_origin_, anim::PoseView{rot_, trans_}, anim::MarkerView{markers_, valid_});
   const auto b = std::chrono::steady_clock::now();
-  if (anim_us_.size() < anim_us_.capacity())
-    anim_us_.push_back(std::chrono::duration<float, std::micro>(b - a).count());
+  anim_us_->add(std::chrono::duration<float, std::micro>(b - a).count());
   FrameOutput out;
   out.index = frame_;
   out.time = t_abs - time_origin_;
@@ -128,10 +119,9 @@ LoopStats FrameLoop::stats() {
   }
   s.late_frames = late_;
   s.commands = command_count_;
-  sorted_.assign(anim_us_.begin(), anim_us_.end());
-  s.anim_us_p50 = percentile(sorted_, 0.5);
-  s.anim_us_p99 = percentile(sorted_, 0.99);
-  s.anim_us_max = sorted_.empty() ? 0.0 : static_cast<double>(*std::max_element(sorted_.begin(), sorted_.end()));
+  s.anim_us_p50 = anim_us_->percentile(0.5);
+  s.anim_us_p99 = anim_us_->percentile(0.99);
+  s.anim_us_max = anim_us_->max();
   return s;
 }
 

@@ -1,4 +1,5 @@
 #include "signcom/app/render_sink.h"
+#include "signcom/app/frame_times.h"
 
 #include <GLES3/gl3.h>
 #include <unistd.h>
@@ -31,13 +32,6 @@ namespace signcom::app {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-
-double percentile(std::vector<float> v, double p) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  const auto k = static_cast<std::size_t>(std::ceil(p * static_cast<double>(v.size()))) - (p > 0.0 ? 1 : 0);
-  return static_cast<double>(v[std::min(k, v.size() - 1)]);
-}
 
 // The index of the glTF animation named `spec`, or `spec` read as an index.
 Result<int> find_animation(const render::Avatar& avatar, const std::string& spec) {
@@ -162,13 +156,15 @@ class RenderSinkImpl final : public RenderSink {
   RenderStats stats() const override {
     RenderStats s;
     s.frames = presented_;
-    s.frame_ms_p50 = percentile(frame_ms_, 0.5);
-    s.frame_ms_p99 = percentile(frame_ms_, 0.99);
-    s.frame_ms_max = frame_ms_.empty() ? 0.0 : static_cast<double>(*std::max_element(frame_ms_.begin(), frame_ms_.end()));
-    s.cpu_us_p50 = percentile(cpu_us_, 0.5);
-    s.cpu_us_p99 = percentile(cpu_us_, 0.99);
-    s.present_interval_ms_p50 = percentile(interval_ms_, 0.5);
-    s.present_interval_ms_p99 = percentile(interval_ms_, 0.99);
+    if (frame_ms_ && cpu_us_ && interval_ms_) {
+      s.frame_ms_p50 = frame_ms_->percentile(0.5);
+      s.frame_ms_p99 = frame_ms_->percentile(0.99);
+      s.frame_ms_max = frame_ms_->max();
+      s.cpu_us_p50 = cpu_us_->percentile(0.5);
+      s.cpu_us_p99 = cpu_us_->percentile(0.99);
+      s.present_interval_ms_p50 = interval_ms_->percentile(0.5);
+      s.present_interval_ms_p99 = interval_ms_->percentile(0.99);
+    }
     s.gl_renderer = display_->gl_info().renderer;
     return s;
   }
@@ -264,15 +260,13 @@ class RenderSinkImpl final : public RenderSink {
         case platform::DisplayKind::kms: last_stamp_ = PresentStamp{timing->present_ns, true, 1}; break;
         default: last_stamp_ = PresentStamp{timing->present_ns, false, 0}; break;
       }
-      if (presented_ > 0 && interval_ms_.size() < interval_ms_.capacity())
-        interval_ms_.push_back(static_cast<float>(static_cast<double>(timing->present_ns - last_present_ns_) * 1e-6));
+      if (presented_ > 0)
+        interval_ms_->add(static_cast<float>(static_cast<double>(timing->present_ns - last_present_ns_) * 1e-6));
       last_present_ns_ = timing->present_ns;
     }
     ++presented_;
-    if (frame_ms_.size() < frame_ms_.capacity())
-      frame_ms_.push_back(std::chrono::duration<float, std::milli>(t2 - t0).count());
-    if (cpu_us_.size() < cpu_us_.capacity())
-      cpu_us_.push_back(std::chrono::duration<float, std::micro>(t1 - t0).count());
+    frame_ms_->add(std::chrono::duration<float, std::milli>(t2 - t0).count());
+    cpu_us_->add(std::chrono::duration<float, std::micro>(t1 - t0).count());
     // The y4m output is written after present (and its stamp): it is this frame leaving the display,
     // which a reader of --out (a FIFO) may time as the frame's appearance.
     if (y4m_ && !error_) {
@@ -305,7 +299,8 @@ class RenderSinkImpl final : public RenderSink {
   std::uint64_t snapshot_index_ = 0;
   render::Image snapshot_;
   bool snapshot_taken_ = false;
-  std::vector<float> frame_ms_, cpu_us_, interval_ms_;
+  // Per-frame timings, the last FrameTimes::kWindow frames (frame_times.h); set by init().
+  std::optional<FrameTimes> frame_ms_, cpu_us_, interval_ms_;
   std::int64_t last_present_ns_ = 0;
   std::uint64_t presented_ = 0;
   std::uint64_t frame_count_ = 0;
@@ -437,9 +432,9 @@ Result<void> RenderSinkImpl::init(const PlayerOptions& o, const pack::PackReader
   marker_enabled_ = !o.probe_log.empty();
   marker_rect_ = o.marker_rect;
   frame_count_ = frame_count;
-  frame_ms_.reserve(frame_count);
-  cpu_us_.reserve(frame_count);
-  interval_ms_.reserve(frame_count);
+  frame_ms_.emplace(frame_count);
+  cpu_us_.emplace(frame_count);
+  interval_ms_.emplace(frame_count);
   return {};
 }
 

@@ -63,17 +63,25 @@ class FrameWatchdog {
 
 // A FrameSink that beats `watchdog` (may be null: then it only forwards) with the frame's index,
 // then presents the frame on `inner`. A present() that never returns is then seen as a stuck loop.
+// The first present() is not watched: it compiles the shaders and uploads the avatar, which takes
+// seconds on a slow board's driver (and minutes under emulation); the watchdog is armed when it
+// returns.
 class WatchdogSink final : public FrameSink {
  public:
   WatchdogSink(FrameSink& inner, FrameWatchdog* watchdog) : inner_(inner), watchdog_(watchdog) {}
   void present(const FrameOutput& frame) override {
-    if (watchdog_ != nullptr) watchdog_->beat(frame.index);
+    if (watchdog_ != nullptr && armed_) watchdog_->beat(frame.index);
     inner_.present(frame);
+    if (watchdog_ != nullptr && !armed_) {
+      armed_ = true;
+      watchdog_->beat(frame.index);
+    }
   }
 
  private:
   FrameSink& inner_;
   FrameWatchdog* watchdog_;
+  bool armed_ = false;
 };
 
 }  // namespace signcom::app

@@ -31,3 +31,5 @@ signcom_test(NAME test_app_socket_prefetch SOURCES test_app_socket_prefetch.cpp
 target_compile_definitions(test_app_socket_prefetch PRIVATE SIGNCOM_DBTOOL="$<TARGET_FILE:signcom-dbtool>"
                                                             SIGNCOM_SAMPLE_PACK_NAME="app_socket_prefetch.scpk")
 add_dependencies(test_app_socket_prefetch signcom-dbtool)
+# Bounded per-frame timing storage (frame_times.h) for day-long sessions.
+signcom_test(NAME test_frame_times SOURCES test_frame_times.cpp LIBS signcom::app)

@@ -150,5 +150,28 @@ TEST(FrameWatchdog, TheRealFrameLoopStuckInPresentIsFound) {
   EXPECT_EQ(st.frames, loop.frame_count());
 }
 
+// The first present() compiles shaders and uploads the avatar (seconds on a slow board's driver):
+// the sink arms the watchdog only once it returns, so a long first frame is not a hang; a stall
+// at the second frame still is.
+TEST(FrameWatchdog, TheFirstPresentIsNotWatched) {
+  Fired fired;
+  auto w = FrameWatchdog::start(0.3, fired.fn());
+  ASSERT_TRUE(w.has_value());
+  StallingSink slow_first(0);
+  WatchdogSink watched(slow_first, w->get());
+  std::thread frame_thread([&] {
+    FrameOutput f;
+    f.index = 0;
+    watched.present(f);  // blocks until released below
+  });
+  std::this_thread::sleep_for(900ms);  // three timeouts
+  EXPECT_FALSE(fired.wait(0ms)) << "the watchdog fired during the first present: " << fired.line;
+  slow_first.release();
+  frame_thread.join();
+  // Armed now: no beat after frame 0 is a stuck loop.
+  ASSERT_TRUE(fired.wait(5000ms)) << "the watchdog was not armed after the first present";
+  EXPECT_NE(fired.line.find(" s at frame 0; exiting"), std::string::npos) << fired.line;
+}
+
 }  // namespace
 }  // namespace signcom::app

@@ -9,10 +9,12 @@
 
 #include <cstdint>
 #include <functional>
+#include <optional>
 #include <vector>
 
 #include "signcom/anim/timeline.h"
 #include "signcom/app/frame_sink.h"
+#include "signcom/app/frame_times.h"
 #include "signcom/core/error.h"
 #include "signcom/stream/streamer.h"
 
@@ -30,7 +32,8 @@ struct LoopStats {
   std::uint64_t stream_underruns = 0;  // streamer sample calls that found a fragment not decoded
   std::uint64_t damaged = 0;           // fragments the streamer found damaged
   std::uint64_t late_frames = 0;       // realtime: frames that ended after their deadline
-  double anim_us_p50 = 0.0;            // Timeline::evaluate per frame, microseconds
+  double anim_us_p50 = 0.0;            // Timeline::evaluate per frame, microseconds (percentiles over
+                                       // the last FrameTimes::kWindow frames; max over all)
   double anim_us_p99 = 0.0;
   double anim_us_max = 0.0;
   std::uint64_t commands = 0;          // utterances taken from the CommandSource
@@ -101,8 +104,8 @@ class FrameLoop {
   std::vector<glm::vec3> trans_;
   std::vector<glm::vec3> markers_;
   std::vector<std::uint8_t> valid_;
-  std::vector<float> anim_us_;
-  std::vector<float> sorted_;
+  // Timeline::evaluate per frame, microseconds: the last FrameTimes::kWindow frames (frame_times.h).
+  std::optional<FrameTimes> anim_us_;
 };
 
 }  // namespace signcom::app
