@@ -59,6 +59,9 @@ Result<Session> open_session(const PlayerOptions& options, std::ostream& log) {
   auto pack = pack::PackReader::open(options.pack);
   if (!pack) return std::unexpected(pack.error());
   s.pack = std::make_unique<pack::PackReader>(std::move(*pack));
+  for (const pack::FragmentDamage& d : s.pack->damaged_fragments())
+    log << "signcom-player: warning: damaged fragment record: " << d.error.to_string()
+        << " (that part holds its last pose there)\n";
   auto planner = plan::Planner::create(*s.pack);
   if (!planner) return std::unexpected(planner.error());
   s.planner = std::make_unique<plan::Planner>(std::move(*planner));
