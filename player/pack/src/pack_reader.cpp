@@ -79,6 +79,7 @@ PackReader& PackReader::operator=(PackReader&& other) noexcept {
     fragment_frames_ = other.fragment_frames_;
     sequences_ = std::move(other.sequences_);
     fragments_ = std::move(other.fragments_);
+    damage_ = std::move(other.damage_);
   }
   return *this;
 }
@@ -441,8 +442,17 @@ Result<void> PackReader::parse_sequences(std::span<const std::byte> s) {
 
   fragments_.clear();
   fragments_.reserve(frag_count);
+  damage_.clear();
+  // The payload locations. A record's part and frames are structure (the shapes readers size their
+  // buffers from) and stay strict; its offset and size only say where one payload lies, so a wrong
+  // one marks that fragment damaged and the rest of the pack stays usable. The expected layout is
+  // sequential: each payload at the padded end of the previous one. After a damaged record the true
+  // end of its payload is unknown, so the next record may start anywhere at or after the last
+  // trusted end.
+  const std::uint64_t section_at = sections_[3].offset;
   const std::uint64_t end = fragments_offset_ + fragments_size_;
   std::uint64_t next_offset = fragments_offset_;
+  bool previous_sound = true;  // the record before (or the section start) fixes next_offset exactly
   for (std::uint32_t i = 0; i < seq_count; ++i) {
     const SequenceInfo& q = sequences_[i];
     for (std::size_t p = 0; p < kBodyPartCount; ++p) {
@@ -464,8 +474,8 @@ Result<void> PackReader::parse_sequences(std::span<const std::byte> s) {
         const std::uint32_t first_frame = b * fragment_frames_;
         const std::uint32_t frames = std::min(fragment_frames_, q.frame_count - first_frame);
         fragments_.push_back(f);
-        const std::string fw =
-            (source_.empty() ? "" : source_ + ": ") + fragment_where(static_cast<std::uint32_t>(index));
+        const auto fi = static_cast<std::uint32_t>(index);
+        const std::string fw = (source_.empty() ? "" : source_ + ": ") + fragment_where(fi);
         if (part != p || !reserved_zero)
           return fail(ErrorCode::bad_value, fw,
                       strfmt("record says part {} (reserved bytes {}), expected part {}", part,
@@ -474,21 +484,85 @@ Result<void> PackReader::parse_sequences(std::span<const std::byte> s) {
           return fail(ErrorCode::bad_value, fw,
                       strfmt("frames [{}, +{}), expected [{}, +{})", f.first_frame, f.frame_count,
                              first_frame, frames));
-        if (f.offset != next_offset)
-          return fail(ErrorCode::bad_value, fw,
-                      strfmt("payload at byte {}, expected {}", f.offset, next_offset));
-        if (f.size == 0 || !in_bounds(f.offset, f.size, end))
-          return fail(ErrorCode::out_of_bounds, fw,
-                      strfmt("payload [{}, +{}) is empty or ends past the fragments section (byte {})",
-                             f.offset, f.size, end));
-        next_offset = align_up(f.offset + f.size, page_size_);
+        const std::uint64_t record_at = section_at + at;
+        if (f.size == 0) {
+          mark_damaged(fi, record_at, ErrorCode::bad_value, "has an empty payload (size 0)");
+        } else if (f.offset % page_size_ != 0) {
+          mark_damaged(fi, record_at, ErrorCode::bad_value,
+                       strfmt("is misaligned (offset {} is not a multiple of the page size {})", f.offset,
+                              page_size_));
+        } else if (f.offset < fragments_offset_) {
+          mark_damaged(fi, record_at, ErrorCode::out_of_bounds,
+                       strfmt("points before the fragments section (offset {}, the section starts at byte {})",
+                              f.offset, fragments_offset_));
+        } else if (!in_bounds(f.offset, f.size, end)) {
+          mark_damaged(fi, record_at, ErrorCode::out_of_bounds,
+                       strfmt("points past the end (offset {} + size {} > file size {})", f.offset, f.size, end));
+        } else if (previous_sound && f.offset != next_offset && index > 0 && !fragments_[index - 1].damaged &&
+                   hash(bytes_.subspan(fragments_[index - 1].offset, fragments_[index - 1].size)) !=
+                       fragments_[index - 1].checksum) {
+          // The previous record's size disagrees with this offset and its payload fails its
+          // checksum: the previous size is the wrong one (found here, at no cost to a sound pack).
+          const FragmentInfo& prev = fragments_[index - 1];
+          mark_damaged(fi - 1, record_at - kFragmentRecordSize, ErrorCode::bad_value,
+                       strfmt("has a wrong size ({} bytes: its payload fails its checksum and its padded end, "
+                              "byte {}, is not the next payload's offset {})",
+                              prev.size, next_offset, f.offset));
+          previous_sound = false;
+          next_offset = prev.offset + page_size_;
+        }
+        if (!fragments_[index].damaged) {
+          if (f.offset < next_offset) {
+            mark_damaged(fi, record_at, ErrorCode::bad_value,
+                         strfmt("overlaps the previous payload (offset {}, the previous payload and its "
+                                "padding end at byte {})",
+                                f.offset, next_offset));
+          } else if (previous_sound && f.offset != next_offset) {
+            mark_damaged(fi, record_at, ErrorCode::bad_value,
+                         strfmt("leaves a gap (payload at byte {}, expected {})", f.offset, next_offset));
+          } else {
+            next_offset = align_up(f.offset + f.size, page_size_);
+          }
+        }
+        previous_sound = !fragments_[index].damaged;
       }
     }
   }
-  if (next_offset != end)
+  if (previous_sound && next_offset != end && !fragments_.empty()) {
+    // The last record is sound by itself but its padded end is not the end of the file: its size is
+    // wrong when its payload fails its checksum, otherwise the section is.
+    const auto last = static_cast<std::uint32_t>(fragments_.size() - 1);
+    const FragmentInfo& f = fragments_[last];
+    if (hash(bytes_.subspan(f.offset, f.size)) != f.checksum) {
+      mark_damaged(last, section_at + frags_at + std::uint64_t{last} * kFragmentRecordSize, ErrorCode::bad_value,
+                   strfmt("has a wrong size ({} bytes: its payload fails its checksum and its padded end, byte "
+                          "{}, is not the end of the file {})",
+                          f.size, next_offset, end));
+      previous_sound = false;
+    }
+  }
+  if (previous_sound && next_offset != end)
     return fail(ErrorCode::bad_value, section_where(SectionId::fragments),
                 strfmt("fragments end at byte {}, the section at {}", next_offset, end));
   return {};
+}
+
+void PackReader::mark_damaged(std::uint32_t index, std::uint64_t record_at, ErrorCode code, std::string what) {
+  assert(index < fragments_.size() && !fragments_[index].damaged);
+  fragments_[index].damaged = true;
+  FragmentDamage d;
+  d.index = index;
+  d.record_at = record_at;
+  d.error.code = code;
+  d.error.where = strfmt("{} @byte {}", section_where(format::SectionId::sequences), record_at);
+  d.error.message = fragment_label(index) + " " + what;
+  damage_.push_back(std::move(d));
+}
+
+const FragmentDamage* PackReader::fragment_damage(std::uint32_t index) const {
+  if (index >= fragments_.size() || !fragments_[index].damaged) return nullptr;
+  const auto it = std::ranges::lower_bound(damage_, index, {}, &FragmentDamage::index);
+  return it != damage_.end() && it->index == index ? &*it : nullptr;
 }
 
 std::span<const std::uint16_t> PackReader::part_joints(BodyPart part) const {
@@ -547,17 +621,22 @@ PackReader::MaxShape PackReader::max_fragment_shape() const {
     m.rotations = std::max(m.rotations, std::size_t{v.frame_count} * v.joint_count);
     m.translations = std::max(m.translations, std::size_t{v.frame_count} * v.translated_count);
     m.markers = std::max(m.markers, std::size_t{v.frame_count} * v.marker_count);
-    m.payload_bytes = std::max<std::size_t>(m.payload_bytes, fragments_[i].size);
+    if (!fragments_[i].damaged) m.payload_bytes = std::max<std::size_t>(m.payload_bytes, fragments_[i].size);
   }
   return m;
 }
 
 std::string PackReader::fragment_where(std::uint32_t index) const {
   if (index >= fragments_.size()) return strfmt("fragment #{}", index);
+  return strfmt("{} @byte {}", fragment_label(index), fragments_[index].offset);
+}
+
+std::string PackReader::fragment_label(std::uint32_t index) const {
+  if (index >= fragments_.size()) return strfmt("fragment #{}", index);
   const FragmentInfo& f = fragments_[index];
   const SequenceInfo& q = sequences_[f.sequence];
-  return strfmt("fragment seq {} '{}' part {} #{} @byte {}", f.sequence, q.name, to_string(f.part),
-                f.first_frame / fragment_frames_, f.offset);
+  return strfmt("fragment seq {} '{}' part {} #{}", f.sequence, q.name, to_string(f.part),
+                f.first_frame / fragment_frames_);
 }
 
 Result<std::span<const std::byte>> PackReader::fragment_payload(std::uint32_t sequence, BodyPart part,
@@ -574,6 +653,7 @@ Result<std::span<const std::byte>> PackReader::fragment_payload(std::uint32_t in
   if (index >= fragments_.size())
     return fail(ErrorCode::not_found, section_where(format::SectionId::sequences),
                 strfmt("no fragment {} ({} fragments)", index, fragments_.size()));
+  if (const FragmentDamage* d = fragment_damage(index)) return std::unexpected(d->error);
   const FragmentInfo& f = fragments_[index];
   if (!in_bounds(f.offset, f.size, bytes_.size()))
     return fail(ErrorCode::out_of_bounds, fragment_where(index), "payload ends past the end of the file");
@@ -586,6 +666,7 @@ Result<void> PackReader::check_payload(std::uint32_t index, std::span<const std:
   if (index >= fragments_.size())
     return fail(ErrorCode::not_found, section_where(format::SectionId::sequences),
                 strfmt("no fragment {} ({} fragments)", index, fragments_.size()));
+  if (const FragmentDamage* d = fragment_damage(index)) return std::unexpected(d->error);
   const FragmentInfo& f = fragments_[index];
   if (payload.size() != f.size)
     return fail(ErrorCode::mismatch, fragment_where(index),
@@ -647,6 +728,10 @@ std::vector<VerifyIssue> PackReader::verify() const {
   std::vector<std::uint8_t> valid(m.markers);
   for (std::uint32_t i = 0; i < fragments_.size(); ++i) {
     const FragmentInfo& f = fragments_[i];
+    if (const FragmentDamage* d = fragment_damage(i)) {
+      issues.push_back({d->error.code, d->error.where, d->error.message});
+      continue;
+    }
     const std::uint64_t pad_end =
         std::min<std::uint64_t>(format::align_up(f.offset + f.size, page_size_), bytes_.size());
     for (std::uint64_t b = f.offset + f.size; b < pad_end; ++b) {

@@ -32,7 +32,17 @@ SequencePose decode_sequence(const pack::PackReader& pack, std::uint32_t seq, st
   std::vector<glm::vec3> trans(max.translations);
   for (int pi = 0; pi < kBodyPartCount; ++pi) {
     const auto part = static_cast<BodyPart>(pi);
-    if (part == BodyPart::Face) continue;
+    if (part == BodyPart::Face) {
+      // Face fragments are not decoded here (no features), but a face record the reader found
+      // damaged at open would play as a frozen face: its frames count as bad too. The reader's
+      // caller reports damaged records (PackReader::damaged_fragments()), so no warning here.
+      const auto frags = pack.fragments(seq, part);
+      for (const pack::FragmentInfo& fi : frags)
+        if (fi.damaged)
+          for (std::uint32_t f = fi.first_frame; f < std::min(info.frame_count, fi.first_frame + fi.frame_count); ++f)
+            p.bad[f] = 1;
+      continue;
+    }
     const auto joints = pack.part_joints(part);
     const auto translated = pack.part_translated_joints(part);
     const auto frags = pack.fragments(seq, part);
@@ -44,7 +54,8 @@ SequencePose decode_sequence(const pack::PackReader& pack, std::uint32_t seq, st
       const std::uint32_t last = std::min(info.frame_count, fi.first_frame + fi.frame_count);
       auto ok = pack.decode_fragment(seq, part, k, view);
       if (!ok) {
-        warnings.push_back(ok.error().to_string());
+        // A record damaged at open is reported by the reader's caller, once; a payload only here.
+        if (!fi.damaged) warnings.push_back(ok.error().to_string());
         for (std::uint32_t f = fi.first_frame; f < last; ++f) p.bad[f] = 1;
         continue;
       }

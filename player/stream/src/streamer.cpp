@@ -399,6 +399,11 @@ int Streamer::choose_victim(std::uint64_t batch_tick) const {
 }
 
 bool Streamer::load(std::uint32_t fragment, std::uint64_t batch_tick) {
+  if (const pack::FragmentDamage* d = pack_.fragment_damage(fragment)) {
+    // A record the reader found damaged at open: reported like a damaged payload, nothing is read.
+    mark_damaged(fragment, d->error);
+    return true;
+  }
   int v = -1;
   for (int attempt = 0; attempt < kLockAttempts && v < 0; ++attempt) {
     const int c = choose_victim(batch_tick);

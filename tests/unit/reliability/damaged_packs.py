@@ -8,18 +8,19 @@ Packs the tiny test corpus with signcom-dbtool, then damages copies of it and ru
 - structured damage: truncation (inside the header, the directory, the metadata, the fragments,
   the last byte), bit flips in the header (magic, version field, flags, file size, checksum), the
   directory, the strings, skeleton, index and sequences sections, a wrong version (with a valid
-  header checksum), a fragment record pointing past the end and a fragment record with a wrong
-  offset (with every checksum made valid again, so that the reader's bounds checks are what
-  refuses them), fragment payloads with a bad checksum, and a fragment whose bytes are garbage but
+  header checksum), fragment records pointing past the end, over the header, misaligned or
+  overlapping (with every checksum made valid again, so that the reader's record checks are what
+  finds them), fragment payloads with a bad checksum, and a fragment whose bytes are garbage but
   whose checksum was recomputed (so that the codec refuses it);
 - random damage: RANDOM_CASES packs with 1 to 8 random bit flips anywhere, or a random truncation
   (fixed seed);
 - read errors: EIO from pread on the pack during playback (fault_io.cpp as LD_PRELOAD).
 
 Expected: where the metadata is damaged, the player exits 1 with one line naming the pack
-header, section or fragment record; where only fragment payloads are damaged or unreadable, it
-reports each damaged fragment on stderr (sequence, part, block, byte), holds the last pose of that
-part, runs every frame and exits 0. Never a signal, a sanitizer report or another status. verify
+header or section; where a fragment record's offset or size is wrong, it warns once per record at
+open (naming the record's byte), plays every frame and exits 0; where only fragment payloads are
+damaged or unreadable, it reports each damaged fragment on stderr (sequence, part, block, byte),
+holds the last pose of that part, runs every frame and exits 0. Never a signal, a sanitizer report or another status. verify
 exits 1 and names the same place for every damaged pack (random ones included: every byte of a
 pack is covered by a checksum or must be zero).
 """
@@ -155,6 +156,35 @@ def expect_played(label, data, fragments, frames, env=None, damaged_min=1, verif
     print(f"ok {label}: {st['frames']} frames, {st['damaged']} damaged fragments reported", flush=True)
 
 
+def expect_record_damaged(label, data, records):
+    """Fragment records (absolute byte of the record, text of the reason) damaged at open: the
+    player warns once per record, naming it, plays every frame and exits 0; any damaged-fragment
+    line during playback names one of those records; verify exits 1 naming each."""
+    path = os.path.join(WORKDIR, label + ".scpk")
+    open(path, "wb").write(data)
+    rc, _, err, st = play(path)
+    no_crash(label, rc, err)
+    check(rc == 0, f"{label}: player exit {rc}, expected 0 (stderr: {err.strip()[-400:]})")
+    warned = [l for l in err.splitlines() if l.startswith("signcom-player: warning: damaged fragment record:")]
+    check(len(warned) == len(records), f"{label}: {len(warned)} record warnings, expected {len(records)}: {warned}")
+    for at, why in records:
+        check(any(f"pack section 'sequences' @byte {at}: fragment seq " in l and why in l for l in warned),
+              f"{label}: a warning names the record @byte {at} ({why}): {warned}")
+    names = [f"pack section 'sequences' @byte {at}:" for at, _ in records]
+    for l in err.splitlines():
+        if l.startswith("signcom-player: damaged fragment:"):
+            check(any(nm in l for nm in names), f"{label}: damage line names a damaged record: {l}")
+    if st is not None:
+        check(st["frames"] == ran_to_end(st), f"{label}: {st['frames']} frames played, expected {ran_to_end(st)}")
+    vrc, vout, verr = verify(path)
+    no_crash(label + " verify", vrc, verr)
+    check(vrc == 1, f"{label}: verify exit {vrc}, expected 1")
+    for (at, why), nm in zip(records, names):
+        check(any(nm in l and why in l for l in (vout + verr).splitlines()), f"{label}: verify names {nm} {why}")
+    print(f"ok {label}: {st['frames'] if st else '?'} frames, {len(warned)} records warned, "
+          f"{st['damaged'] if st else '?'} reported during playback; '{warned[0] if warned else ''}'", flush=True)
+
+
 def main():
     os.makedirs(WORKDIR, exist_ok=True)
     good_path = os.path.join(WORKDIR, "good.scpk")
@@ -193,15 +223,35 @@ def main():
         off, size = sec[name]
         expect_refused(f"flip-{name}", flip(good, off + size // 2, 4), f"pack section '{name}'", frames)
 
-    # Fragment records that lie, with every checksum valid again: the reader's bounds checks refuse.
+    # Fragment records that lie, with every checksum valid again (only a writer that recomputes the
+    # sequences checksum can make them): the reader marks that one fragment damaged, the player
+    # warns once per record, plays on and exits 0; verify names the record.
     last_at, last_off, last_size = recs[-1]
     past = bytearray(good)
     struct.pack_into("<I", past, last_at + 8, last_size + 10 * 4096)
-    expect_refused("fragment-past-the-end", fix_checksums(past), f"@byte {last_off}: payload", frames)
+    expect_record_damaged("fragment-past-the-end", fix_checksums(past),
+                          [(last_at, f"points past the end (offset {last_off} + size {last_size + 10 * 4096} > file size {n})")])
     moved = bytearray(good)
     mid_at, mid_off, _ = recs[len(recs) // 2]
     struct.pack_into("<Q", moved, mid_at, n + 4096)
-    expect_refused("fragment-offset-past-the-end", fix_checksums(moved), f"@byte {n + 4096}: payload at byte", frames)
+    expect_record_damaged("fragment-offset-past-the-end", fix_checksums(moved), [(mid_at, "points past the end")])
+    header = bytearray(good)
+    first_at = recs[0][0]
+    struct.pack_into("<Q", header, first_at, 0)
+    expect_record_damaged("fragment-over-the-header", fix_checksums(header),
+                          [(first_at, "points before the fragments section (offset 0")])
+    odd = bytearray(good)
+    struct.pack_into("<Q", odd, mid_at, mid_off + 8)
+    expect_record_damaged("fragment-misaligned", fix_checksums(odd), [(mid_at, "is misaligned")])
+    overlap = bytearray(good)
+    struct.pack_into("<Q", overlap, recs[3][0], recs[2][1])
+    expect_record_damaged("fragment-overlapping", fix_checksums(overlap), [(recs[3][0], "overlaps the previous payload")])
+    # Every record of one body part of one take past the end: that part holds its pose throughout.
+    every = bytearray(good)
+    for at, _, _ in recs[1::7]:
+        struct.pack_into("<Q", every, at, 1 << 40)
+    expect_record_damaged("fragment-records-seventh", fix_checksums(every),
+                          [(at, "points past the end") for at, _, _ in recs[1::7]])
 
     # Fragment payloads: flipped bits (checksum fails) in every fourth fragment.
     bad = bytearray(good)

@@ -3,6 +3,9 @@
 // tables are checked when the pack is opened; fragment payloads are checked (bounds and XXH3
 // checksum) each time they are handed out. Every offset and size is checked before use, so any
 // byte sequence gives either a PackReader or an Error naming the section or fragment, never a crash.
+// A fragment record whose payload location is wrong (outside the fragments section, past the end,
+// misaligned, empty, overlapping or leaving a gap) does not refuse the pack: that fragment is marked
+// damaged (damaged_fragments()) and every read or decode of it returns the damage as an Error.
 
 #include <array>
 #include <cstddef>
@@ -39,6 +42,19 @@ struct FragmentInfo {
   BodyPart part = BodyPart::LowerBody;
   std::uint32_t sequence = 0;  // index into sequences()
   std::uint64_t checksum = 0;  // XXH3-64 of the payload
+  // True when the record's offset or size cannot be trusted (see FragmentDamage): offset and size
+  // are then as stored, possibly outside the file, and must not be followed.
+  bool damaged = false;
+};
+
+// A fragment record found unusable at open: its payload location is wrong, the rest of the pack is
+// sound. `error.where` is the record's place ("pack section 'sequences' @byte N", with the file name
+// in front when opened from a file), `error.message` names the fragment and says what is wrong
+// ("fragment seq 1 'take02' part LeftFingers #1 points past the end (offset X + size Y > file size Z)").
+struct FragmentDamage {
+  std::uint32_t index = 0;      // into fragments()
+  std::uint64_t record_at = 0;  // absolute byte of the 32-byte record in the file
+  Error error;
 };
 
 struct SequenceInfo {
@@ -105,6 +121,10 @@ class PackReader {
   std::optional<std::uint32_t> find_sequence(std::string_view name) const;
   // All fragments, sequence by sequence, part by part (ascending BodyPart), block by block.
   std::span<const FragmentInfo> fragments() const { return fragments_; }
+  // The records found damaged at open, in fragments() order; empty for a sound pack.
+  std::span<const FragmentDamage> damaged_fragments() const { return damage_; }
+  // The damage of fragment `index`, nullptr when its record is sound (or there is no such fragment).
+  const FragmentDamage* fragment_damage(std::uint32_t index) const;
   // The fragment table of one part of one sequence (empty when the part has none).
   std::span<const FragmentInfo> fragments(std::uint32_t sequence, BodyPart part) const;
   // Index into fragments() of the fragment holding `frame`, in O(1); nullopt when the sequence,
@@ -115,12 +135,14 @@ class PackReader {
   // The counts a FragmentView must state to decode fragment `index` (spans left empty).
   FragmentView fragment_shape(std::uint32_t index) const;
   // Buffer sizes (in elements) that fit every fragment of this pack: for sizing pools once.
+  // payload_bytes leaves out damaged records (their size is not to be believed).
   struct MaxShape {
     std::size_t rotations = 0, translations = 0, markers = 0, payload_bytes = 0;
   };
   MaxShape max_fragment_shape() const;
 
-  // The payload of fragment k of (sequence, part), after bounds and checksum checks.
+  // The payload of fragment k of (sequence, part), after bounds and checksum checks. These and the
+  // check/decode functions below return the FragmentDamage's error for a damaged record.
   Result<std::span<const std::byte>> fragment_payload(std::uint32_t sequence, BodyPart part,
                                                       std::uint32_t k) const;
   Result<std::span<const std::byte>> fragment_payload(std::uint32_t index) const;
@@ -139,7 +161,8 @@ class PackReader {
   std::string fragment_where(std::uint32_t index) const;
 
   // Checks what open() leaves for later: the fragments section checksum, every fragment checksum,
-  // that padding is zero, and that every fragment decodes. Empty when the pack is sound.
+  // that padding is zero, and that every fragment decodes; each damaged record is one issue (its
+  // FragmentDamage's error). Empty when the pack is sound.
   std::vector<VerifyIssue> verify() const;
 
  private:
@@ -149,6 +172,10 @@ class PackReader {
   Result<void> parse_skeleton(std::span<const std::byte> s);
   Result<void> parse_sequences(std::span<const std::byte> s);
   std::string section_where(format::SectionId id) const;
+  // Marks fragment `index` (record at absolute byte `record_at`) damaged with `what`.
+  void mark_damaged(std::uint32_t index, std::uint64_t record_at, ErrorCode code, std::string what);
+  // "fragment seq S 'name' part P #K", without the (untrusted) payload offset.
+  std::string fragment_label(std::uint32_t index) const;
   void release();
 
   std::string source_;  // file name for error locations, empty for from_bytes
@@ -173,6 +200,7 @@ class PackReader {
   std::uint32_t fragment_frames_ = 0;
   std::vector<SequenceInfo> sequences_;
   std::vector<FragmentInfo> fragments_;
+  std::vector<FragmentDamage> damage_;
 };
 
 }  // namespace signcom::pack

@@ -67,7 +67,9 @@ class OccurrenceTable {
  public:
   // Groups the index's motions into occurrences and computes their features, decoding every
   // sequence that has one. A fragment that fails to decode does not fail the build: its occurrences
-  // get features_ok = false (the planner then avoids them) and a line in warnings().
+  // get features_ok = false (the planner then avoids them) and a line in warnings(). Fragments whose
+  // record the reader found damaged at open (any part, the face included) make their occurrences
+  // features_ok = false too, without a warning: PackReader::damaged_fragments() lists them.
   static Result<OccurrenceTable> build(const pack::PackReader& pack, const index::GlossIndex& index);
 
   std::span<const Occurrence> all() const { return occurrences_; }

@@ -92,7 +92,8 @@ struct PlannerConfig {
 class Planner {
  public:
   // Parses the pack's index and builds the occurrence table (decoding the pack once). Errors: the
-  // index's (GlossIndex::parse). Fragments that fail to decode are reported in warnings().
+  // index's (GlossIndex::parse). Fragments that fail to decode are reported in warnings(), except
+  // records damaged at open (PackReader::damaged_fragments(), for the caller to report).
   static Result<Planner> create(const pack::PackReader& pack, PlannerConfig config = {});
 
   const index::GlossIndex& index() const { return index_; }

@@ -45,7 +45,8 @@ enum class ReadMode : std::uint8_t {
 // What the streamer reports through StreamerConfig::on_event.
 enum class StreamEventKind : std::uint8_t {
   underrun,  // the frame thread sampled a fragment that is not decoded (once per episode)
-  damaged,   // a fragment failed its checksum, could not be read or did not decode (once per fragment)
+  damaged,   // a fragment failed its checksum, could not be read or did not decode, or its record was
+             // found damaged at open (PackReader::fragment_damage); once per fragment
 };
 
 struct StreamEvent {
