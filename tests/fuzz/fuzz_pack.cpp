@@ -1,10 +1,13 @@
 // libFuzzer target: a whole .scpk pack from bytes. PackReader::from_bytes either refuses the bytes with
 // an Error or gives a reader; verify() then checks every fragment, and every fragment is decoded once
-// more through decode_fragment() into buffers sized by fragment_shape(). Nothing may crash.
+// more through decode_fragment() into buffers sized by fragment_shape(). Nothing may crash, and a
+// fragment whose record the reader marked damaged at open must refuse every read and decode (it
+// aborts otherwise, which libFuzzer reports as a crash).
 // Seeds: tests/data/pack/*.scpk.
 
 #include <cstddef>
 #include <cstdint>
+#include <cstdlib>
 #include <span>
 #include <vector>
 
@@ -24,6 +27,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   (void)reader->verify();
   (void)reader->find_sequence("take01");
   (void)reader->max_fragment_shape();
+  for (const FragmentDamage& d : reader->damaged_fragments())
+    if (d.index >= reader->fragments().size() || !reader->fragments()[d.index].damaged) std::abort();
   std::vector<glm::quat> rotations;
   std::vector<glm::vec3> translations, markers;
   std::vector<std::uint8_t> valid;
@@ -43,7 +48,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     view.translations = translations;
     view.markers = markers;
     view.marker_valid = valid;
-    (void)reader->decode_fragment(i, view);
+    const auto decoded = reader->decode_fragment(i, view);
+    if (fragments[i].damaged != (reader->fragment_damage(i) != nullptr)) std::abort();
+    if (fragments[i].damaged && (decoded || reader->fragment_payload(i) || reader->check_payload(i, {})))
+      std::abort();
     (void)reader->fragment_where(i);
     const FragmentInfo& f = fragments[i];
     (void)reader->fragment_index(f.sequence, f.part, f.first_frame);

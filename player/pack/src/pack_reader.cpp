@@ -501,13 +501,13 @@ Result<void> PackReader::parse_sequences(std::span<const std::byte> s) {
         } else if (previous_sound && f.offset != next_offset && index > 0 && !fragments_[index - 1].damaged &&
                    hash(bytes_.subspan(fragments_[index - 1].offset, fragments_[index - 1].size)) !=
                        fragments_[index - 1].checksum) {
-          // The previous record's size disagrees with this offset and its payload fails its
-          // checksum: the previous size is the wrong one (found here, at no cost to a sound pack).
+          // The previous record disagrees with this offset and its payload fails its checksum: the
+          // previous record is the wrong one (hashed only here, at no cost to a sound pack).
           const FragmentInfo& prev = fragments_[index - 1];
           mark_damaged(fi - 1, record_at - kFragmentRecordSize, ErrorCode::bad_value,
-                       strfmt("has a wrong size ({} bytes: its payload fails its checksum and its padded end, "
-                              "byte {}, is not the next payload's offset {})",
-                              prev.size, next_offset, f.offset));
+                       strfmt("disagrees with the next record (payload [{}, +{}) ends, padded, at byte {}, the "
+                              "next payload is at byte {}) and fails its checksum",
+                              prev.offset, prev.size, next_offset, f.offset));
           previous_sound = false;
           next_offset = prev.offset + page_size_;
         }
@@ -529,15 +529,15 @@ Result<void> PackReader::parse_sequences(std::span<const std::byte> s) {
     }
   }
   if (previous_sound && next_offset != end && !fragments_.empty()) {
-    // The last record is sound by itself but its padded end is not the end of the file: its size is
-    // wrong when its payload fails its checksum, otherwise the section is.
+    // The last record is sound by itself but its padded end is not the end of the file: the record
+    // is wrong when its payload fails its checksum, otherwise the section is.
     const auto last = static_cast<std::uint32_t>(fragments_.size() - 1);
     const FragmentInfo& f = fragments_[last];
     if (hash(bytes_.subspan(f.offset, f.size)) != f.checksum) {
       mark_damaged(last, section_at + frags_at + std::uint64_t{last} * kFragmentRecordSize, ErrorCode::bad_value,
-                   strfmt("has a wrong size ({} bytes: its payload fails its checksum and its padded end, byte "
-                          "{}, is not the end of the file {})",
-                          f.size, next_offset, end));
+                   strfmt("does not end the file (payload [{}, +{}) ends, padded, at byte {}, the file at {}) "
+                          "and fails its checksum",
+                          f.offset, f.size, next_offset, end));
       previous_sound = false;
     }
   }

@@ -7,3 +7,7 @@ set(SIGNCOM_PYTHON ${PROJECT_SOURCE_DIR}/build/pyenv/bin/python)
 add_test(NAME test_pack_python_oracle
   COMMAND ${SIGNCOM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/read_pack.py
           ${PROJECT_SOURCE_DIR}/tests/data/pack/golden-v1.scpk --expect-golden)
+
+# Fragment records with a wrong offset or size: per-fragment damage, the rest of the pack plays.
+signcom_test(NAME test_pack_damaged_records SOURCES test_pack_damaged_records.cpp LIBS signcom::pack signcom::core
+  PkgConfig::XXHASH)

@@ -246,7 +246,12 @@ def main():
     overlap = bytearray(good)
     struct.pack_into("<Q", overlap, recs[3][0], recs[2][1])
     expect_record_damaged("fragment-overlapping", fix_checksums(overlap), [(recs[3][0], "overlaps the previous payload")])
-    # Every record of one body part of one take past the end: that part holds its pose throughout.
+    # A record's size grown into the next payload (still inside the file): that record's payload
+    # fails its checksum, so it is the one marked, not the next.
+    grown = bytearray(good)
+    struct.pack_into("<I", grown, recs[5][0] + 8, recs[5][2] + 4096)
+    expect_record_damaged("fragment-size-grown", fix_checksums(grown), [(recs[5][0], "disagrees with the next record")])
+    # Every seventh record past the end: that part holds its pose throughout.
     every = bytearray(good)
     for at, _, _ in recs[1::7]:
         struct.pack_into("<Q", every, at, 1 << 40)

@@ -1,8 +1,8 @@
 // The streamer over packs written by the real packer: sampling equals the reader's own decode at
 // integer frames and interpolates between frames and across fragment boundaries; prefetch then
 // idle never underruns; a fragment not prefetched underruns once, is reported once and arrives;
-// LRU eviction and playhead pins under a tiny budget; a damaged fragment is reported once and
-// never retried; shutdown with work pending; the frame thread allocates nothing.
+// LRU eviction and playhead pins under a tiny budget; a damaged fragment (payload or record) is
+// reported once and never retried; shutdown with work pending; the frame thread allocates nothing.
 
 #include <gtest/gtest.h>
 
@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "alloc_counter.h"
+#include "pack_damage.h"
 #include "signcom/stream/interpolate.h"
 #include "signcom/stream/streamer.h"
 #include "stream_test_util.h"
@@ -376,6 +377,47 @@ TEST(Streamer, DamagedFragmentIsReportedOnceAndNeverRetried) {
   EXPECT_TRUE(s->sample(kFast, 3.0, kAllPartsMask & ~part_bit(BodyPart::RightUpper), p.view()));
   EXPECT_TRUE(s->sample(kFast, 9.0, kAllPartsMask, p.view()));
   EXPECT_FALSE(s->sample(kFast, 7.5, kAllPartsMask, p.view()));  // straddles the damaged one
+}
+
+TEST(Streamer, DamagedRecordIsReportedLikeADamagedPayload) {
+  // The record of the fast take's first RightUpper fragment points past the end of the pack (the
+  // sequences checksum recomputed): the reader opens it, the streamer reports it once with the
+  // reader's error and never reads it; that part holds while the others sample.
+  StreamFixture fx;
+  auto built = signcom::packer::build_pack_bytes(fx.input());
+  ASSERT_TRUE(built) << built.error().to_string();
+  std::vector<std::byte> bytes = std::move(*built);
+  auto probe = PackReader::from_bytes(bytes);
+  ASSERT_TRUE(probe);
+  const auto bad = *probe->fragment_index(kFast, BodyPart::RightUpper, 0);
+  signcom::pack::format::store<std::uint64_t>(bytes, signcom::test::record_at(bytes, bad), bytes.size() + 4096);
+  signcom::test::fix_checksums(bytes);
+  auto r = PackReader::from_bytes(bytes);
+  ASSERT_TRUE(r) << r.error().to_string();
+  ASSERT_EQ(r->damaged_fragments().size(), 1u);
+  std::atomic<int> damaged_events{0};
+  std::string message;  // written on the streaming thread before wait_idle() returns
+  StreamerConfig c;
+  c.on_event = [&](const StreamEvent& e) {
+    if (e.kind != StreamEventKind::damaged) return;
+    damaged_events.fetch_add(1);
+    if (e.fragment == bad && e.error != nullptr) message = e.error->to_string();
+  };
+  auto s = make(*r, c);
+  for (int i = 0; i < 3; ++i) s->prefetch(kFast, 0, 100, kAllPartsMask);
+  ASSERT_TRUE(s->wait_idle());
+  EXPECT_TRUE(s->is_damaged(bad));
+  EXPECT_EQ(damaged_events.load(), 1);
+  EXPECT_EQ(message, r->damaged_fragments()[0].error.to_string());
+  EXPECT_NE(message.find("points past the end"), std::string::npos) << message;
+  Pose p(r->skeleton().joint_count());
+  EXPECT_FALSE(s->sample(kFast, 3.0, kAllPartsMask, p.view()));
+  EXPECT_TRUE(s->sample(kFast, 3.0, kAllPartsMask & ~part_bit(BodyPart::RightUpper), p.view()));
+  EXPECT_TRUE(s->sample(kFast, 9.0, kAllPartsMask, p.view()));
+  const auto st = s->stats();
+  EXPECT_EQ(st.damaged, 1u);
+  EXPECT_EQ(st.underruns, 0u);
+  EXPECT_EQ(st.fragments_decoded, r->sequences()[kFast].block_count * 5 - 1);
 }
 
 TEST(Streamer, ShutdownWithRequestsPendingIsClean) {
