@@ -1,4 +1,4 @@
-// Fragment records whose payload location is wrong (docs/pack-format.md, "Reading"): the golden pack
+// Fragment records whose payload location is wrong (docs/pack-format.md, "What the reader checks"): the golden pack
 // with one or more records rewritten and the sequences section and header checksums recomputed (as
 // only a writer could), so that the reader's record checks are what finds them. Open succeeds, the
 // record is listed in damaged_fragments() with the record's byte and the reason, every read or
