@@ -352,6 +352,7 @@ void Streamer::handle(const Request& r) {
       if ((r.parts & part_bit(part)) == 0 || !i0 || !i1) continue;
       const auto& f0 = pack_.fragments()[*i0];
       const auto& f1 = pack_.fragments()[*i1];
+      if (f0.damaged || f1.damaged) continue;  // their offsets are not to be believed, even as a hint
       const std::uint64_t begin = f0.offset / page * page;
       const std::uint64_t end = std::min<std::uint64_t>(pack::format::align_up(f1.offset + f1.size, page), bytes.size());
       if (end > begin)
