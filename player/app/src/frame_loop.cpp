@@ -6,14 +6,12 @@
 #include <chrono>
 #include <cmath>
 
+#include "signcom/platform/clock.h"
+
 namespace signcom::app {
 namespace {
 
-std::int64_t monotonic_ns() {
-  timespec ts{};
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<std::int64_t>(ts.tv_sec) * 1000000000 + ts.tv_nsec;
-}
+using platform::monotonic_ns;  // the project's one time base (platform/clock.h)
 
 void sleep_until_ns(std::int64_t ns) {
   timespec ts{};

@@ -10,15 +10,12 @@
 
 #include "signcom/core/body_part.h"
 #include "signcom/ipc/systemd.h"
+#include "signcom/platform/clock.h"
 
 namespace signcom::app {
 namespace {
 
-std::int64_t monotonic_ns() {
-  timespec ts{};
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<std::int64_t>(ts.tv_sec) * 1000000000 + ts.tv_nsec;
-}
+using platform::monotonic_ns;  // the project's one time base (platform/clock.h)
 
 std::int64_t to_ns(double seconds) { return static_cast<std::int64_t>(std::llround(seconds * 1e9)); }
 

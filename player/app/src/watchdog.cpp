@@ -12,14 +12,12 @@
 #include <string>
 #include <system_error>
 
+#include "signcom/platform/clock.h"
+
 namespace signcom::app {
 namespace {
 
-std::int64_t monotonic_ns() {
-  timespec ts{};
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<std::int64_t>(ts.tv_sec) * 1000000000 + ts.tv_nsec;
-}
+using platform::monotonic_ns;  // the project's one time base (platform/clock.h)
 
 void log_and_exit(const char* line, int status) {
   char buf[256];
