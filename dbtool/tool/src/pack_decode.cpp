@@ -31,9 +31,7 @@ Result<DecodedRange> decode_range(const pack::PackReader& reader, std::uint32_t 
   out.markers.positions.assign(markers ? std::size_t{frames} * markers : 0, glm::vec3(0.0f));
   out.markers.valid.assign(out.markers.positions.size(), 0);
 
-  std::vector<glm::quat> rot;
-  std::vector<glm::vec3> tr, mk;
-  std::vector<std::uint8_t> valid;
+  pack::FragmentBuffers buffers;
   for (int p = 0; p < kBodyPartCount; ++p) {
     const auto part = static_cast<BodyPart>(p);
     const auto table = reader.fragments(sequence, part);
@@ -44,26 +42,18 @@ Result<DecodedRange> decode_range(const pack::PackReader& reader, std::uint32_t 
       const std::uint32_t a = std::max(fi.first_frame, frame_in);
       const std::uint32_t b = std::min(fi.first_frame + fi.frame_count, frame_out);
       if (a >= b) continue;
-      pack::FragmentView view = reader.fragment_shape(seq.part_first[p] + k);
-      rot.resize(std::size_t{view.frame_count} * view.joint_count);
-      tr.resize(std::size_t{view.frame_count} * view.translated_count);
-      mk.resize(std::size_t{view.frame_count} * view.marker_count);
-      valid.resize(mk.size());
-      view.rotations = rot;
-      view.translations = tr;
-      view.markers = mk;
-      view.marker_valid = valid;
+      const pack::FragmentView view = buffers.fit(reader.fragment_shape(seq.part_first[p] + k));
       if (auto ok = reader.decode_fragment(sequence, part, k, view); !ok) return std::unexpected(ok.error());
       for (std::uint32_t f = a; f < b; ++f) {
         const std::size_t local = f - fi.first_frame;
         const std::size_t dst = std::size_t{f - frame_in};
         for (std::size_t j = 0; j < part_joints.size(); ++j)
-          m.rotations[dst * joints + part_joints[j]] = rot[local * view.joint_count + j];
+          m.rotations[dst * joints + part_joints[j]] = view.rotations[local * view.joint_count + j];
         for (std::size_t j = 0; j < part_translated.size(); ++j)
-          m.translations[dst * joints + part_translated[j]] = tr[local * view.translated_count + j];
+          m.translations[dst * joints + part_translated[j]] = view.translations[local * view.translated_count + j];
         for (std::size_t i = 0; i < view.marker_count && i < markers; ++i) {
-          out.markers.positions[dst * markers + i] = mk[local * view.marker_count + i];
-          out.markers.valid[dst * markers + i] = valid[local * view.marker_count + i];
+          out.markers.positions[dst * markers + i] = view.markers[local * view.marker_count + i];
+          out.markers.valid[dst * markers + i] = view.marker_valid[local * view.marker_count + i];
         }
       }
     }

@@ -23,7 +23,7 @@ namespace {
 
 namespace fmt = signcom::pack::format;
 using signcom::ErrorCode;
-using signcom::pack::FragmentView;
+using signcom::pack::FragmentBuffers;
 using signcom::pack::PackReader;
 using signcom::test::fix_checksums;
 using signcom::test::record_at;
@@ -51,16 +51,8 @@ void set_size(std::vector<std::byte>& b, std::uint32_t k, std::uint32_t v) {
 
 // Decodes fragment `index` into freshly sized buffers.
 signcom::Result<void> try_decode(const PackReader& r, std::uint32_t index) {
-  FragmentView v = r.fragment_shape(index);
-  std::vector<glm::quat> rot(std::size_t{v.frame_count} * v.joint_count);
-  std::vector<glm::vec3> tr(std::size_t{v.frame_count} * v.translated_count);
-  std::vector<glm::vec3> mk(std::size_t{v.frame_count} * v.marker_count);
-  std::vector<std::uint8_t> valid(mk.size());
-  v.rotations = rot;
-  v.translations = tr;
-  v.markers = mk;
-  v.marker_valid = valid;
-  return r.decode_fragment(index, v);
+  FragmentBuffers buffers;
+  return r.decode_fragment(index, buffers.fit(r.fragment_shape(index)));
 }
 
 // Opens `bytes` (checksums fixed) and checks that exactly the records `damaged` are listed, each

@@ -24,6 +24,7 @@ namespace fs = std::filesystem;
 using signcom::BodyPart;
 using signcom::ErrorCode;
 using signcom::part_bit;
+using signcom::pack::FragmentBuffers;
 using signcom::pack::FragmentView;
 using signcom::pack::PackReader;
 using signcom::packer::PackInput;
@@ -137,36 +138,29 @@ TEST(PackWriter, RoundTripWithinQuantisationTolerance) {
         EXPECT_EQ(f.offset % 4096, 0u);
         EXPECT_EQ(f.first_frame, k * 8);
         EXPECT_EQ(f.frame_count, std::min(8u, m.frame_count - k * 8));
-        FragmentView v = r.fragment_shape(r.sequences()[s].part_first[p] + k);
-        std::vector<glm::quat> rot(std::size_t{v.frame_count} * v.joint_count);
-        std::vector<glm::vec3> tr(std::size_t{v.frame_count} * v.translated_count);
-        std::vector<glm::vec3> mk(std::size_t{v.frame_count} * v.marker_count);
-        std::vector<std::uint8_t> valid(mk.size());
-        v.rotations = rot;
-        v.translations = tr;
-        v.markers = mk;
-        v.marker_valid = valid;
+        FragmentBuffers buffers;
+        const FragmentView v = buffers.fit(r.fragment_shape(r.sequences()[s].part_first[p] + k));
         auto ok = r.decode_fragment(s, part, k, v);
         ASSERT_TRUE(ok) << ok.error().to_string();
         const auto joints_of = r.part_joints(part);
         for (std::uint32_t i = 0; i < v.frame_count; ++i) {
           const std::uint32_t frame = f.first_frame + i;
           for (std::size_t j = 0; j < joints_of.size(); ++j)
-            EXPECT_LE(angle_between(rot[i * joints_of.size() + j], m.frame_rotations(frame)[joints_of[j]]),
+            EXPECT_LE(angle_between(v.rotations[i * joints_of.size() + j], m.frame_rotations(frame)[joints_of[j]]),
                       signcom::test::pack_rotation_angle(bits, precision[joints_of[j]]))
                 << "seq " << s << " part " << p << " frame " << frame << " joint " << joints_of[j];
           if (v.translated_count == 1) {
             // The root moves by about 20 cm over these frames; 200 cm bounds the magnitude.
             const float tol = signcom::test::codec_position(20.0f, 16, 200.0f);
-            for (int c = 0; c < 3; ++c) EXPECT_NEAR(tr[i][c], signcom::test::synthetic_root(frame)[c], tol);
+            for (int c = 0; c < 3; ++c) EXPECT_NEAR(v.translations[i][c], signcom::test::synthetic_root(frame)[c], tol);
           }
           for (std::size_t mi = 0; mi < v.marker_count; ++mi) {
             const bool want = signcom::test::synthetic_marker_valid(mi, frame);
-            EXPECT_EQ(valid[i * kMarkers + mi], want ? 1 : 0);
+            EXPECT_EQ(v.marker_valid[i * kMarkers + mi], want ? 1 : 0);
             if (!want) continue;
             const float tol = signcom::test::codec_position(10.0f, 16, 10.0f);
             for (int c = 0; c < 3; ++c)
-              EXPECT_NEAR(mk[i * kMarkers + mi][c], signcom::test::synthetic_marker(mi, frame)[c], tol);
+              EXPECT_NEAR(v.markers[i * kMarkers + mi][c], signcom::test::synthetic_marker(mi, frame)[c], tol);
           }
         }
       }

@@ -10,6 +10,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <span>
+#include <vector>
 
 #include <glm/gtc/quaternion.hpp>
 #include <glm/vec3.hpp>
@@ -29,6 +30,30 @@ struct FragmentView {
   std::span<glm::vec3> translations;   // [f * translated_count + k]
   std::span<glm::vec3> markers;        // [f * marker_count + m]
   std::span<std::uint8_t> marker_valid;  // [f * marker_count + m], 1 = valid
+};
+
+// Owned storage for decoding one fragment at a time outside the player's pool (tools, tests).
+// fit(shape) sizes the buffers for `shape` (PackReader::fragment_shape) and returns it with its
+// spans pointing at them; the capacity is kept across calls. The spans stay valid until the next
+// fit() or the object's end.
+struct FragmentBuffers {
+  std::vector<glm::quat> rotations;
+  std::vector<glm::vec3> translations;
+  std::vector<glm::vec3> markers;
+  std::vector<std::uint8_t> marker_valid;
+
+  FragmentView fit(FragmentView shape) {
+    const std::size_t frames = shape.frame_count;
+    rotations.resize(frames * shape.joint_count);
+    translations.resize(frames * shape.translated_count);
+    markers.resize(frames * shape.marker_count);
+    marker_valid.resize(markers.size());
+    shape.rotations = rotations;
+    shape.translations = translations;
+    shape.markers = markers;
+    shape.marker_valid = marker_valid;
+    return shape;
+  }
 };
 
 // Decodes `payload` into `out`. On success every span entry for the frame_count frames is written;
