@@ -60,8 +60,6 @@ IpcPlayer::IpcPlayer(const plan::Planner& planner, stream::Streamer* streamer, d
     : planner_(planner), streamer_(streamer), fps_(fps), watchdog_(ipc::Watchdog::from_environment()) {
   last_rotations_.assign(planner.pack().skeleton().joint_count(), glm::quat(1.0f, 0.0f, 0.0f, 0.0f));
   deferred_.reserve(64);
-  frame_ms_.assign(kFrameTimeWindow, 0.0f);
-  interval_ms_.assign(kFrameTimeWindow, 0.0f);
   if (streamer_) stream_underruns_ = streamer_->stats().underruns;
 }
 
@@ -398,12 +396,10 @@ void IpcPlayer::emit_sign_events(Utterance& u, double t, std::int64_t shown_ns) 
 void IpcPlayer::observe(const FrameOutput& frame) {
   const std::int64_t shown = monotonic_ns();
   if (frame_start_ns_ != 0) {
-    frame_ms_[frames_timed_++ % kFrameTimeWindow] =
-        static_cast<float>(static_cast<double>(shown - frame_start_ns_) * 1e-6);
+    frame_ms_.add(static_cast<float>(static_cast<double>(shown - frame_start_ns_) * 1e-6));
   }
   if (last_shown_ns_ != 0) {
-    interval_ms_[intervals_timed_++ % kFrameTimeWindow] =
-        static_cast<float>(static_cast<double>(shown - last_shown_ns_) * 1e-6);
+    interval_ms_.add(static_cast<float>(static_cast<double>(shown - last_shown_ns_) * 1e-6));
   }
   const std::size_t n = std::min(last_rotations_.size(), frame.rotations.size());
   std::copy_n(frame.rotations.begin(), n, last_rotations_.begin());
@@ -458,29 +454,20 @@ void IpcPlayer::wait_until(std::int64_t deadline_ns) {
 }
 
 Result<std::string> IpcPlayer::stats(bool reset) {
-  auto summary_of = [](const std::vector<float>& ring, std::uint64_t count, std::string_view name) {
-    const std::size_t n = static_cast<std::size_t>(std::min<std::uint64_t>(count, ring.size()));
-    std::vector<float> v(ring.begin(), ring.begin() + static_cast<std::ptrdiff_t>(n));
-    std::sort(v.begin(), v.end());
-    auto q = [&](double p) {
-      if (v.empty()) return 0.0;
-      const auto k = static_cast<std::size_t>(std::floor(p * static_cast<double>(v.size() - 1) + 0.5));
-      return static_cast<double>(v[std::min(k, v.size() - 1)]);
-    };
+  auto summary_of = [](const FrameTimes& t, std::string_view name) {
     std::string s;
     const std::string key(name);
-    s += "\"" + key + "_ms_p50\":" + std::to_string(q(0.5));
-    s += ",\"" + key + "_ms_p99\":" + std::to_string(q(0.99));
-    s += ",\"" + key + "_ms_max\":" + std::to_string(v.empty() ? 0.0 : static_cast<double>(v.back()));
+    s += "\"" + key + "_ms_p50\":" + std::to_string(t.percentile(0.5));
+    s += ",\"" + key + "_ms_p99\":" + std::to_string(t.percentile(0.99));
+    s += ",\"" + key + "_ms_max\":" + std::to_string(t.max());
     return s;
   };
-  std::string out = "{\"frames\":" + std::to_string(frames_timed_) + "," +
-                    summary_of(frame_ms_, frames_timed_, "frame") + "," +
-                    summary_of(interval_ms_, intervals_timed_, "interval");
+  std::string out = "{\"frames\":" + std::to_string(frame_ms_.count()) + "," + summary_of(frame_ms_, "frame") +
+                    "," + summary_of(interval_ms_, "interval");
   out += "}";
   if (reset) {
-    frames_timed_ = 0;
-    intervals_timed_ = 0;
+    frame_ms_.reset();
+    interval_ms_.reset();
   }
   return out;
 }

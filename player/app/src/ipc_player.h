@@ -30,6 +30,7 @@
 #include "signcom/anim/timeline.h"
 #include "signcom/app/frame_loop.h"
 #include "signcom/app/frame_sink.h"
+#include "signcom/app/frame_times.h"
 #include "signcom/app/options.h"
 #include "signcom/app/player.h"
 #include "signcom/ipc/dispatcher.h"
@@ -186,10 +187,9 @@ class IpcPlayer final : public ipc::Dispatcher, public CommandSource {
   double last_time_ = 0.0;
   std::int64_t last_shown_ns_ = 0;
 
-  // Frame times (ring buffers of kFrameTimeWindow, milliseconds): work and present-to-present.
+  // Frame times (the last kFrameTimeWindow of them, milliseconds): work and present-to-present.
   std::int64_t frame_start_ns_ = 0;
-  std::vector<float> frame_ms_, interval_ms_;
-  std::uint64_t frames_timed_ = 0, intervals_timed_ = 0;
+  FrameTimes frame_ms_{kFrameTimeWindow}, interval_ms_{kFrameTimeWindow};
 
   // Streamer underrun counter at the last event, frames with underruns since.
   std::uint64_t stream_underruns_ = 0;

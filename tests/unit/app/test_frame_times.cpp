@@ -39,6 +39,13 @@ TEST(FrameTimes, TheWindowSlidesAndTheMaximumStays) {
   EXPECT_EQ(t.percentile(0.0), 4.0);  // the window holds 4, 5, 6, 7
   EXPECT_EQ(t.percentile(1.0), 7.0);
   EXPECT_EQ(t.max(), 1000.0);
+  t.reset();  // the socket's `stats` with reset: a new window, a new maximum
+  EXPECT_EQ(t.count(), 0u);
+  EXPECT_EQ(t.percentile(0.5), 0.0);
+  EXPECT_EQ(t.max(), 0.0);
+  t.add(3.0f);
+  EXPECT_EQ(t.percentile(1.0), 3.0);
+  EXPECT_EQ(t.max(), 3.0);
 }
 
 }  // namespace

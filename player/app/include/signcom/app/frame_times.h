@@ -28,10 +28,16 @@ class FrameTimes {
     max_ = count_ == 1 ? value : std::max(max_, value);
   }
 
-  // Values added since construction (the window holds the last min(count, capacity) of them).
+  // Starts over: no value, no maximum (the storage stays).
+  void reset() {
+    count_ = 0;
+    max_ = 0.0f;
+  }
+
+  // Values added since construction or reset() (the window holds the last min(count, capacity)).
   std::uint64_t count() const { return count_; }
   std::size_t capacity() const { return ring_.size(); }
-  // Largest value ever added (0 when none).
+  // Largest value added since construction or reset() (0 when none).
   double max() const { return count_ == 0 ? 0.0 : static_cast<double>(max_); }
   // The q-quantile (q in [0, 1]) of the values in the window by nearest rank: the smallest value
   // with at least q x n values at or below it (as latency::nearest_rank); 0 when none.
