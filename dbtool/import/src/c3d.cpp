@@ -1,9 +1,10 @@
 // C3D reader: the header block, the parameter section and the 3D point samples (analog samples are
 // skipped). Facts about the format follow the C3D.ORG user guide: 512-byte blocks numbered from 1,
 // header word 1 holds the parameter block number (byte 0) and the key 0x50 (byte 1), the parameter
-// header's byte 3 the processor type (84 Intel, 85 DEC, 86 SGI/MIPS), and each 3D frame stores per
-// point x, y, z and a residual/camera word, then the frame's analog samples, all in the same storage
-// (scaled int16 when POINT:SCALE > 0, float when it is negative).
+// header's byte 2 the length of the parameter section in blocks and byte 3 the processor type (84
+// Intel, 85 DEC, 86 SGI/MIPS), and each 3D frame stores per point x, y, z and a residual/camera
+// word, then the frame's analog samples, all in the same storage (scaled int16 when POINT:SCALE > 0,
+// float when it is negative).
 
 #include <algorithm>
 #include <cmath>
@@ -97,10 +98,13 @@ Result<Layout> read_layout(const C3dBytes& b, const Header& h, const C3dParamete
     if (!v) return std::unexpected(v.error());
     l.rate = *v;
   }
+  // POINT:DATA_START overrides the header's word 9 unless it is 0: the PhoeniX files of c3d.org
+  // sample13 store 0 there and the block number in the header only (the Python reader `c3d` reads
+  // the header's).
   if (const C3dParameter* p = params.find("POINT", "DATA_START")) {
     auto v = c3d_parameter_count(b, *p, source);
     if (!v) return std::unexpected(v.error());
-    l.data_start = *v;
+    if (*v != 0) l.data_start = *v;
   }
   // The header's frame numbers are 16-bit; POINT:FRAMES counts the frames when the header holds none.
   if (const C3dParameter* p = params.find("POINT", "FRAMES"); p != nullptr && l.frames == 0) {
@@ -118,7 +122,8 @@ Result<Layout> read_layout(const C3dBytes& b, const Header& h, const C3dParamete
   }
   if (l.data_start == 0) {
     return fail(ErrorCode::bad_value, c3d_where(source, 16),
-                "DATA_START is block 0, expected a block number from 1");
+                "found data start block 0 in the header and no POINT:DATA_START other than 0, expected a "
+                "block number from 1 in either");
   }
   // Analog samples per 3D frame: ANALOG:USED channels times the rate ratio, else the header's total.
   l.analog_per_frame = h.analog_per_frame;
@@ -256,7 +261,10 @@ Result<C3dFile> read_c3d(std::span<const std::byte> bytes, std::string_view sour
   }
   b.set_processor(out.processor);
   const Header header = read_header(b);
-  auto params = c3d_detail::parse_c3d_parameters(b, param_offset + 4, source);
+  // A block count of 0 says nothing: the records are then read up to the end of the file.
+  const std::size_t param_blocks = b.u8(param_offset + 2);
+  const std::size_t param_end = param_blocks == 0 ? bytes.size() : param_offset + param_blocks * kBlock;
+  auto params = c3d_detail::parse_c3d_parameters(b, param_offset + 4, param_end, source);
   if (!params) return std::unexpected(params.error());
   auto layout = read_layout(b, header, *params, source);
   if (!layout) return std::unexpected(layout.error());

@@ -2,7 +2,8 @@
 // naming its group). Record layout: int8 name length (negative when locked), int8 id, name, int16
 // offset from this field to the next record (0 on the last), then for a group a description
 // (uint8 length + chars) and for a parameter int8 type, uint8 dimension count, the dimensions, the
-// data (|type| bytes per element) and a description.
+// data (|type| bytes per element) and a description. The section spans the number of 512-byte blocks
+// that byte 2 of its 4-byte header gives; records are read inside it only.
 
 #include <algorithm>
 #include <cctype>
@@ -38,6 +39,9 @@ std::unexpected<Error> truncated_at(std::string_view source, std::size_t offset,
                           need));
 }
 
+// "GROUP:NAME" of a parameter, escaped for a message.
+std::string full_name(const C3dParameter& p) { return c3d_escaped(p.group) + ":" + c3d_escaped(p.name); }
+
 std::string type_name(std::int8_t type) {
   switch (type) {
     case -1: return "char";
@@ -54,6 +58,23 @@ std::string c3d_where(std::string_view source, std::size_t offset) {
   return strfmt("{}@byte {}", source, offset);
 }
 
+std::string c3d_escaped(std::string_view bytes) {
+  std::string out;
+  out.reserve(bytes.size());
+  for (const char c : bytes) {
+    const auto u = static_cast<unsigned char>(c);
+    if (c == '\\' || c == '\'') {
+      out += '\\';
+      out += c;
+    } else if (u >= 0x20 && u < 0x7f) {
+      out += c;
+    } else {
+      out += strfmt("\\x{:02x}", u);
+    }
+  }
+  return out;
+}
+
 const C3dParameter* C3dParameters::find(std::string_view group, std::string_view name) const {
   const std::string g = upper(group), n = upper(name);
   for (const C3dParameter& p : parameters) {
@@ -63,11 +84,12 @@ const C3dParameter* C3dParameters::find(std::string_view group, std::string_view
 }
 
 Result<C3dParameters> parse_c3d_parameters(const C3dBytes& bytes, std::size_t offset,
-                                           std::string_view source) {
+                                           std::size_t section_end, std::string_view source) {
   C3dParameters out;
   std::map<std::int8_t, std::string> groups;
+  const std::size_t end = std::min(section_end, bytes.size());
   std::size_t pos = offset;
-  while (bytes.has(pos, 2)) {
+  while (pos < end && bytes.has(pos, 2)) {
     const std::int8_t name_length = bytes.i8(pos);
     const std::int8_t id = bytes.i8(pos + 1);
     if (name_length == 0 || id == 0) break;  // End of the section.
@@ -77,18 +99,18 @@ Result<C3dParameters> parse_c3d_parameters(const C3dBytes& bytes, std::size_t of
       return truncated_at(source, name_at, "a parameter record's name", length + 2, bytes.size());
     }
     const std::string name = upper(read_chars(bytes, name_at, length));
+    const std::string shown = c3d_escaped(name);
     const std::size_t link_at = name_at + length;
     const std::int16_t link = bytes.i16(link_at);
     const std::size_t body = link_at + 2;
-    if (link != 0 && link < 2) {
-      return fail(ErrorCode::bad_value, c3d_where(source, link_at),
-                  strfmt("record '{}' has offset to next {}, expected 0 (last) or at least 2", name, link));
-    }
+    // The offset counts from the link field; anything but a step forward inside the section makes
+    // this record the last (see the header).
+    const bool last = link < 2 || link_at + static_cast<std::size_t>(link) >= end;
     if (id < 0) {
       groups[static_cast<std::int8_t>(-id)] = name;
     } else {
       if (!bytes.has(body, 2)) {
-        return truncated_at(source, body, strfmt("parameter '{}'", name), 2, bytes.size());
+        return truncated_at(source, body, strfmt("parameter '{}'", shown), 2, bytes.size());
       }
       C3dParameter p;
       p.name = name;
@@ -99,11 +121,11 @@ Result<C3dParameters> parse_c3d_parameters(const C3dBytes& bytes, std::size_t of
       if (p.type != -1 && p.type != 1 && p.type != 2 && p.type != 4) {
         return fail(ErrorCode::bad_value, c3d_where(source, body),
                     strfmt("parameter '{}' has type {}, expected -1 (char), 1 (byte), 2 (int16) or 4 (float)",
-                                name, p.type));
+                           shown, p.type));
       }
       const std::size_t dim_count = bytes.u8(body + 1);
       if (!bytes.has(body + 2, dim_count)) {
-        return truncated_at(source, body + 2, strfmt("the dimensions of parameter '{}'", name), dim_count,
+        return truncated_at(source, body + 2, strfmt("the dimensions of parameter '{}'", shown), dim_count,
                             bytes.size());
       }
       p.data_offset = body + 2 + dim_count;
@@ -117,17 +139,17 @@ Result<C3dParameters> parse_c3d_parameters(const C3dBytes& bytes, std::size_t of
         // Products stay small: each step is checked against the bytes left before the next multiply.
         if (data_size > available) {
           return truncated_at(source, p.data_offset,
-                              strfmt("the data of parameter '{}' ({} dimensions)", name, dim_count),
+                              strfmt("the data of parameter '{}' ({} dimensions)", shown, dim_count),
                               data_size, bytes.size());
         }
       }
       if (data_size > available) {
-        return truncated_at(source, p.data_offset, strfmt("the data of parameter '{}'", name), data_size,
+        return truncated_at(source, p.data_offset, strfmt("the data of parameter '{}'", shown), data_size,
                             bytes.size());
       }
       out.parameters.push_back(std::move(p));
     }
-    if (link == 0) break;
+    if (last) break;
     pos = link_at + static_cast<std::size_t>(link);
   }
   for (C3dParameter& p : out.parameters) {
@@ -140,7 +162,7 @@ Result<std::uint32_t> c3d_parameter_count(const C3dBytes& bytes, const C3dParame
                                           std::string_view source) {
   if (p.element_count == 0) {
     return fail(ErrorCode::bad_value, c3d_where(source, p.data_offset),
-                strfmt("parameter {}:{} has no elements, expected a number", p.group, p.name));
+                strfmt("parameter {} has no elements, expected a number", full_name(p)));
   }
   switch (p.type) {
     case 1: return bytes.u8(p.data_offset);
@@ -149,20 +171,20 @@ Result<std::uint32_t> c3d_parameter_count(const C3dBytes& bytes, const C3dParame
       const float v = bytes.f32(p.data_offset);
       if (!(v >= 0.0f) || !(v <= 4294967295.0f)) {
         return fail(ErrorCode::bad_value, c3d_where(source, p.data_offset),
-                    strfmt("parameter {}:{} is {}, expected a count from 0 to 2^32-1", p.group, p.name, v));
+                    strfmt("parameter {} is {}, expected a count from 0 to 2^32-1", full_name(p), v));
       }
       return static_cast<std::uint32_t>(std::lround(static_cast<double>(v)));
     }
     default:
       return fail(ErrorCode::bad_value, c3d_where(source, p.record_offset),
-                  strfmt("parameter {}:{} is {}, expected a number", p.group, p.name, type_name(p.type)));
+                  strfmt("parameter {} is {}, expected a number", full_name(p), type_name(p.type)));
   }
 }
 
 Result<float> c3d_parameter_float(const C3dBytes& bytes, const C3dParameter& p, std::string_view source) {
   if (p.element_count == 0) {
     return fail(ErrorCode::bad_value, c3d_where(source, p.data_offset),
-                strfmt("parameter {}:{} has no elements, expected a number", p.group, p.name));
+                strfmt("parameter {} has no elements, expected a number", full_name(p)));
   }
   switch (p.type) {
     case 1: return static_cast<float>(bytes.u8(p.data_offset));
@@ -171,13 +193,13 @@ Result<float> c3d_parameter_float(const C3dBytes& bytes, const C3dParameter& p, 
       const float v = bytes.f32(p.data_offset);
       if (!std::isfinite(v)) {
         return fail(ErrorCode::bad_value, c3d_where(source, p.data_offset),
-                    strfmt("parameter {}:{} is {}, expected a finite number", p.group, p.name, v));
+                    strfmt("parameter {} is {}, expected a finite number", full_name(p), v));
       }
       return v;
     }
     default:
       return fail(ErrorCode::bad_value, c3d_where(source, p.record_offset),
-                  strfmt("parameter {}:{} is {}, expected a number", p.group, p.name, type_name(p.type)));
+                  strfmt("parameter {} is {}, expected a number", full_name(p), type_name(p.type)));
   }
 }
 
@@ -185,7 +207,7 @@ Result<std::vector<std::string>> c3d_parameter_strings(const C3dBytes& bytes, co
                                                        std::string_view source) {
   if (p.type != -1) {
     return fail(ErrorCode::bad_value, c3d_where(source, p.record_offset),
-                strfmt("parameter {}:{} is {}, expected char", p.group, p.name, type_name(p.type)));
+                strfmt("parameter {} is {}, expected char", full_name(p), type_name(p.type)));
   }
   std::vector<std::string> out;
   const std::size_t length = p.dimensions.empty() ? 1 : p.dimensions[0];

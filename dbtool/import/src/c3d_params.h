@@ -37,11 +37,16 @@ struct C3dParameters {
   const C3dParameter* find(std::string_view group, std::string_view name) const;
 };
 
-// Parses the records that start at `offset` (4 bytes after the parameter header) up to the end of
-// the file or the end marker (name length 0, or a record whose offset to the next is 0). `source`
-// names the input in errors ("<source>@byte N").
+// Parses the records that start at `offset` (4 bytes after the parameter header) and before
+// `section_end` (the end of the blocks that the parameter header's byte 2 counts, at most the file
+// size). The section ends at that offset, at a name length or id of 0, or after a record whose offset
+// to the next does not step forward inside the section: 0 (the last record by the format), a value
+// below 2, or one that points at or past `section_end`. The last two are writer bugs that the Python
+// reader `c3d` also reads past: sample02/sgi_*.c3d of the c3d.org sample set stores its last
+// record's offset in Intel byte order, c3d.org sample18 ends with an offset of -1. A record's
+// data must lie inside the file. `source` names the input in errors ("<source>@byte N").
 Result<C3dParameters> parse_c3d_parameters(const C3dBytes& bytes, std::size_t offset,
-                                           std::string_view source);
+                                           std::size_t section_end, std::string_view source);
 
 // Typed reads of the first element. Errors name the parameter's data offset.
 // As an unsigned count: int16 read as unsigned 16-bit (writers store counts above 32767 that way),
@@ -58,5 +63,10 @@ Result<std::vector<std::string>> c3d_parameter_strings(const C3dBytes& bytes, co
 
 // "<source>@byte N".
 std::string c3d_where(std::string_view source, std::size_t offset);
+
+// File bytes fit to quote in a message: printable ASCII stays as it is except that a backslash and a
+// single quote get a backslash before them; every other byte becomes \xNN (two lower-case hex
+// digits). An error message so never holds raw bytes of the file.
+std::string c3d_escaped(std::string_view bytes);
 
 }  // namespace signcom::import::c3d_detail

@@ -1,5 +1,7 @@
-// Tests of the C3D reader on the four c3d.org sample files (one trial in four number formats) and on
-// small files built here byte by byte.
+// Tests of the C3D reader on c3d.org sample files (sample01: one trial in four number formats;
+// sample02 SGI files whose last parameter record has its offset in the wrong byte order; sample13
+// golfswing.c3d with POINT:DATA_START 0; see tests/data/c3d/README.md) and on small files built here
+// byte by byte.
 
 #include <gtest/gtest.h>
 
@@ -11,7 +13,10 @@
 #include <filesystem>
 #include <fstream>
 #include <random>
+#include <optional>
+#include <ostream>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "signcom/import/c3d.h"
@@ -28,6 +33,20 @@ std::vector<std::byte> read_all(const std::filesystem::path& path) {
   std::vector<std::byte> out(chars.size());
   std::transform(chars.begin(), chars.end(), out.begin(), [](char c) { return static_cast<std::byte>(c); });
   return out;
+}
+
+// True when every char is printable ASCII: what an error message may hold.
+bool printable_ascii(std::string_view s) {
+  return std::all_of(s.begin(), s.end(), [](char c) { return c >= 0x20 && c < 0x7f; });
+}
+
+// The test Python venv (scripts/test-python-env.sh): $SIGNCOM_PYENV, else build/pyenv.
+std::filesystem::path test_python() {
+  const char* env = std::getenv("SIGNCOM_PYENV");
+  const std::filesystem::path venv =
+      env != nullptr && *env != '\0' ? std::filesystem::path(env)
+                                     : std::filesystem::path(SIGNCOM_SOURCE_DIR) / "build/pyenv";
+  return venv / "bin/python";
 }
 
 // ---------------------------------------------------------------------------------------------------
@@ -136,17 +155,113 @@ TEST(C3dRealFiles, SamePositionsInAllFourFormats) {
   }
 }
 
+// ---------------------------------------------------------------------------------------------------
+// Real files that other readers read and this one once refused (issue 14).
+
+struct OddFile {
+  const char* name;
+  C3dProcessor processor;
+  bool real;
+  float scale;  // |POINT:SCALE|
+  std::uint32_t frames, points;
+  double rate;
+  std::uint32_t analog_per_frame;  // ANALOG:USED times samples per channel per frame
+  const char* first_label;
+  const char* last_label;  // of the POINT:USED labels
+  std::size_t invalid;     // samples with a negative residual
+  OracleSample samples[3];
+};
+
+// Values from the independent Python reader `c3d` 0.5.2 (PyPI, with numpy 1.26.4):
+//   r = c3d.Reader(open(NAME, "rb")); fr = np.stack([p[:, :4] for _, p, _ in r.read_frames()])
+//   fr.shape, r.header.first_frame, r.header.last_frame, r.point_rate, r.point_scale,
+//   r.analog_used * r.analog_per_frame, r.point_labels, (fr[:, :, 3] < 0).sum(), fr[f, m]
+// (fr[f, m]: x, y, z in mm, residual; printed as float32). golfswing.c3d: 8 analog channels at one
+// sample per frame. The SGI pair holds the same trial as sample02/pc_int.c3d, which gives the same
+// values.
+const OddFile kOddFiles[] = {
+    {"golfswing.c3d", C3dProcessor::intel, true, 1.0f, 514, 29, 107.52688, 8, "Channel103", "Channel831", 0,
+     {{0, 0, 1376.014404296875f, 554.7598876953125f, 527.0156860351562f, 1.0f},
+      {171, 5, 628.4893798828125f, 563.4822387695312f, 366.9710388183594f, 1.0f},
+      {513, 2, 1338.4412841796875f, 326.56219482421875f, 412.3280029296875f, 1.0f}}},
+    {"sgi_int.c3d", C3dProcessor::mips, false, 0.28118187f, 89, 36, 50.0, 64, "RFT1", "LFA3", 228,
+     {{29, 5, 374.8154296875f, 747.3814086914062f, 217.07240295410156f, 1.124727487564087f},
+      {44, 35, -59.610557556152344f, 1048.5272216796875f, 975.7011108398438f, 1.4059092998504639f},
+      {88, 2, 404.33953857421875f, 2171.286376953125f, 73.66964721679688f, 0.28118187189102173f}}},
+    {"sgi_real.c3d", C3dProcessor::mips, true, 0.28118187f, 89, 36, 50.0, 64, "RFT1", "LFA3", 228,
+     {{29, 5, 374.8154296875f, 747.3814086914062f, 217.07240295410156f, 1.124727487564087f},
+      {44, 35, -59.610557556152344f, 1048.5272216796875f, 975.7011108398438f, 1.4059092998504639f},
+      {88, 2, 404.33953857421875f, 2171.286376953125f, 73.66964721679688f, 0.28118187189102173f}}},
+};
+
+// gtest prints a failing parameter by this, not as bytes.
+void PrintTo(const OddFile& f, std::ostream* os) { *os << f.name; }
+
+class C3dOddFile : public ::testing::TestWithParam<OddFile> {};
+
+TEST_P(C3dOddFile, ReadsAsPythonC3dDoes) {
+  const OddFile& of = GetParam();
+  auto file = read_c3d_file(kData / of.name);
+  ASSERT_TRUE(file) << file.error().to_string();
+  EXPECT_EQ(file->processor, of.processor);
+  EXPECT_EQ(file->real_storage, of.real);
+  EXPECT_FLOAT_EQ(file->scale, of.scale);
+  EXPECT_EQ(file->first_frame, 1u);
+  EXPECT_EQ(file->last_frame, of.frames);
+  EXPECT_EQ(file->analog_per_frame, of.analog_per_frame);
+  EXPECT_EQ(file->units, "mm");
+  const MarkerSet& m = file->markers;
+  EXPECT_EQ(m.frame_count, of.frames);
+  EXPECT_NEAR(m.rate, of.rate, 1e-4);
+  ASSERT_EQ(m.marker_count(), of.points);
+  EXPECT_EQ(m.labels.front(), of.first_label);
+  EXPECT_EQ(m.labels.back(), of.last_label);
+  ASSERT_EQ(m.positions.size(), std::size_t{of.frames} * of.points);
+  const float tol = test::kC3dOracleMm;
+  for (const OracleSample& s : of.samples) {
+    const std::size_t i = std::size_t{s.frame} * of.points + s.marker;
+    ASSERT_TRUE(m.valid[i]) << s.frame << "," << s.marker;
+    EXPECT_NEAR(m.positions[i].x, s.x, tol) << s.frame << "," << s.marker;
+    EXPECT_NEAR(m.positions[i].y, s.y, tol) << s.frame << "," << s.marker;
+    EXPECT_NEAR(m.positions[i].z, s.z, tol) << s.frame << "," << s.marker;
+    EXPECT_NEAR(file->residuals[i], s.residual, tol) << s.frame << "," << s.marker;
+  }
+  EXPECT_EQ(static_cast<std::size_t>(std::count(m.valid.begin(), m.valid.end(), 0)), of.invalid);
+}
+
+INSTANTIATE_TEST_SUITE_P(Issue14, C3dOddFile, ::testing::ValuesIn(kOddFiles), [](const auto& test_info) {
+  std::string n = test_info.param.name;
+  return n.substr(0, n.find('.'));
+});
+
+TEST(C3dOddFiles, SgiIntAndRealAgree) {
+  auto i = read_c3d_file(kData / "sgi_int.c3d");
+  auto r = read_c3d_file(kData / "sgi_real.c3d");
+  ASSERT_TRUE(i) << i.error().to_string();
+  ASSERT_TRUE(r) << r.error().to_string();
+  EXPECT_EQ(i->markers.labels, r->markers.labels);
+  EXPECT_EQ(i->markers.valid, r->markers.valid);
+  ASSERT_EQ(i->markers.positions.size(), r->markers.positions.size());
+  for (std::size_t k = 0; k < i->markers.positions.size(); ++k) {
+    const glm::vec3 d = glm::abs(i->markers.positions[k] - r->markers.positions[k]);
+    ASSERT_LE(std::max({d.x, d.y, d.z}), test::kC3dIntScaleSlack * i->scale) << k;
+  }
+}
+
 // Compares every frame with the Python reader when the test venv exists (tests/python/c3d_compare.py).
 TEST(C3dRealFiles, AllFramesMatchPythonC3dWhenAvailable) {
-  const std::filesystem::path python = std::filesystem::path(SIGNCOM_SOURCE_DIR) / "build/pyenv/bin/python";
+  const std::filesystem::path python = test_python();
   const std::filesystem::path script =
       std::filesystem::path(SIGNCOM_SOURCE_DIR) / "tests/python/c3d_compare.py";
   if (!std::filesystem::exists(python)) GTEST_SKIP() << "no test Python venv at " << python;
-  for (const RealFile& rf : kRealFiles) {
-    auto file = read_c3d_file(kData / rf.name);
+  std::vector<std::string> names;
+  for (const RealFile& rf : kRealFiles) names.emplace_back(rf.name);
+  for (const OddFile& of : kOddFiles) names.emplace_back(of.name);
+  for (const std::string& name : names) {
+    auto file = read_c3d_file(kData / name);
     ASSERT_TRUE(file) << file.error().to_string();
     const std::filesystem::path dump =
-        std::filesystem::temp_directory_path() / (std::string("signcom_c3d_") + rf.name + ".txt");
+        std::filesystem::temp_directory_path() / ("signcom_c3d_" + name + ".txt");
     {
       std::ofstream out(dump);
       out.precision(9);
@@ -157,8 +272,9 @@ TEST(C3dRealFiles, AllFramesMatchPythonC3dWhenAvailable) {
         out << int{m.valid[i]} << ' ' << p.x << ' ' << p.y << ' ' << p.z << ' ' << file->residuals[i] << '\n';
       }
     }
-    const std::string command =
-        python.string() + " " + script.string() + " " + (kData / rf.name).string() + " " + dump.string();
+    // -W ignore: c3d warns about the sample13 file's POINT:DATA_START and missing parameters.
+    const std::string command = python.string() + " -W ignore " + script.string() + " " +
+                                (kData / name).string() + " " + dump.string();
     EXPECT_EQ(std::system(command.c_str()), 0) << command;
     std::filesystem::remove(dump);
   }
@@ -175,6 +291,7 @@ struct Builder {
   C3dProcessor processor = C3dProcessor::intel;
   std::uint8_t key = 0x50;
   std::uint8_t param_block = 2;
+  std::uint8_t param_blocks = 2;  // the parameter header's byte 2
   std::uint8_t processor_byte = 0;  // 0: from `processor`
   float scale = 0.5f;                // negative: REAL storage
   float rate = 100.0f;
@@ -182,6 +299,10 @@ struct Builder {
   std::vector<std::string> labels2;
   std::uint16_t analog_used = 0;
   float analog_rate = 0.0f;
+  std::uint16_t header_data_start = 4;               // word 9
+  std::optional<std::uint16_t> param_data_start = 4;  // POINT:DATA_START, none when empty
+  std::optional<std::int16_t> last_link;             // overrides the last record's offset to next
+  std::size_t last_link_at = 0;                      // where build() wrote that offset
   std::vector<std::vector<Sample>> frames = {
       {{1, 2, 3, 0x0102}, {-4, 5, -6, 3}},
       {{7, 8, 9, 1}, {10, -11, 12, -1}},
@@ -245,6 +366,7 @@ struct Builder {
     const std::size_t size = data(data_at);
     put8(data_at + size, 0);  // Description length.
     put16(link, static_cast<std::uint16_t>(data_at + size + 1 - link));
+    last_link_at = link;
     return data_at + size + 1;
   }
   std::size_t strings(std::size_t at, std::int8_t id, const std::string& name,
@@ -272,13 +394,13 @@ struct Builder {
     put16(8, static_cast<std::uint16_t>(frames.size()));
     put16(10, 0);
     putf(12, scale);
-    put16(16, 4);
+    put16(16, header_data_start);
     put16(18, static_cast<std::uint16_t>(ratio));
     putf(20, rate);
     const std::size_t p0 = 512;
     put8(p0, 1);
     put8(p0 + 1, 0x50);
-    put8(p0 + 2, 2);
+    put8(p0 + 2, param_blocks);
     const std::uint8_t type_byte = processor == C3dProcessor::intel ? 84
                                    : processor == C3dProcessor::dec   ? 85
                                                                       : 86;
@@ -287,7 +409,10 @@ struct Builder {
     at = param(at, 1, "USED", 2, {}, [&](std::size_t d) { return put16(d, points), std::size_t{2}; });
     at = param(at, 1, "SCALE", 4, {}, [&](std::size_t d) { return putf(d, scale), std::size_t{4}; });
     at = param(at, 1, "RATE", 4, {}, [&](std::size_t d) { return putf(d, rate), std::size_t{4}; });
-    at = param(at, 1, "DATA_START", 2, {}, [&](std::size_t d) { return put16(d, 4), std::size_t{2}; });
+    if (param_data_start) {
+      at = param(at, 1, "DATA_START", 2, {},
+                 [&](std::size_t d) { return put16(d, *param_data_start), std::size_t{2}; });
+    }
     at = strings(at, 1, "LABELS", labels, 4);
     if (!labels2.empty()) at = strings(at, 1, "LABELS2", labels2, 4);
     at = strings(at, 1, "UNITS", {"mm"}, 4);
@@ -295,6 +420,7 @@ struct Builder {
     at = param(at, 2, "USED", 2, {}, [&](std::size_t d) { return put16(d, analog_used), std::size_t{2}; });
     at = param(at, 2, "RATE", 4, {}, [&](std::size_t d) { return putf(d, analog_rate), std::size_t{4}; });
     put8(at, 0);  // End of the section.
+    if (last_link) put16(last_link_at, static_cast<std::uint16_t>(*last_link));
     const bool real = scale < 0.0f;
     const std::size_t word = real ? 4 : 2;
     std::size_t d = 3 * 512;
@@ -421,6 +547,89 @@ TEST(C3dBuilt, ParameterPointerPastTheEnd) {
   EXPECT_EQ(f.error().code, ErrorCode::bad_value);
 }
 
+// c3d.org sample13 (PhoeniX) stores POINT:DATA_START 0 and the block in the header; a file could
+// as well do the reverse. Either one that is not 0 gives the data start.
+TEST(C3dBuilt, DataStartFromWhicheverOfHeaderAndParameterIsNotZero) {
+  for (const auto& [header, param] : std::vector<std::pair<std::uint16_t, std::optional<std::uint16_t>>>{
+           {4, 0}, {0, 4}, {4, std::nullopt}, {4, 4}}) {
+    SCOPED_TRACE(testing::Message() << "header " << header << " parameter " << param.value_or(9999));
+    Builder b;
+    b.header_data_start = header;
+    b.param_data_start = param;
+    auto f = read(b.build());
+    ASSERT_TRUE(f) << f.error().to_string();
+    expect_small_file(*f, 0.5f);
+  }
+}
+
+TEST(C3dBuilt, DataStartZeroInHeaderAndParameter) {
+  using Start = std::optional<std::uint16_t>;
+  for (const Start param : {Start{0}, Start{}}) {
+    Builder b;
+    b.header_data_start = 0;
+    b.param_data_start = param;
+    auto f = read(b.build());
+    ASSERT_FALSE(f);
+    EXPECT_EQ(f.error().code, ErrorCode::bad_value);
+    EXPECT_EQ(f.error().where, "t.c3d@byte 16");
+    EXPECT_NE(f.error().message.find("POINT:DATA_START"), std::string::npos) << f.error().message;
+  }
+}
+
+// The last record's offset to next leaves the parameter section: -1 as in c3d.org sample18, 1, or a
+// step past the section's end, as the Intel-order offset of the SGI files of c3d.org sample02 is.
+// Here the header gives the section one block (bytes 512-1023) and everything after the last record
+// up to the data (byte 1536) is garbage, with no end marker: the record is the last one and the
+// garbage is not read. With a two-block section the step to byte 1100 is followed, onto the garbage.
+TEST(C3dBuilt, LastRecordOffsetOutsideTheSection) {
+  for (C3dProcessor p : {C3dProcessor::mips, C3dProcessor::intel}) {
+    for (const int target : {-1, 1, 1100}) {
+      for (const std::uint8_t blocks : {std::uint8_t{1}, std::uint8_t{2}}) {
+        SCOPED_TRACE(testing::Message() << to_string(p) << " link " << target << " blocks " << int{blocks});
+        Builder b;
+        b.processor = p;
+        b.param_blocks = blocks;
+        b.build();
+        ASSERT_LT(b.last_link_at + 9, 1024u);  // The section fits one block.
+        const int link = target == 1100 ? 1100 - static_cast<int>(b.last_link_at) : target;
+        b.last_link = static_cast<std::int16_t>(link);
+        auto bytes = b.build();
+        for (std::size_t i = b.last_link_at + 9; i < 1536; ++i) bytes[i] = std::byte{0x41};
+        auto f = read(bytes);
+        if (target == 1100 && blocks == 2) {
+          ASSERT_FALSE(f);
+          EXPECT_TRUE(printable_ascii(f.error().to_string())) << f.error().to_string();
+          continue;
+        }
+        ASSERT_TRUE(f) << f.error().to_string();
+        expect_small_file(*f, 0.5f);
+      }
+    }
+  }
+}
+
+// A name of non-printable bytes, a backslash and a quote is quoted escaped: the message holds
+// printable ASCII only.
+TEST(C3dBuilt, ErrorMessagesEscapeFileBytes) {
+  Builder b;
+  auto bytes = b.build();
+  // The first parameter, POINT:USED, after the 10-byte POINT group record at 516: name at 528-531,
+  // type at 534.
+  ASSERT_EQ(std::to_integer<char>(bytes[528]), 'U');
+  bytes[528] = std::byte{0x01};
+  bytes[529] = std::byte{0xff};
+  bytes[530] = std::byte{'\\'};
+  bytes[531] = std::byte{'\''};
+  bytes[534] = std::byte{7};
+  auto f = read(bytes);
+  ASSERT_FALSE(f);
+  EXPECT_EQ(f.error().code, ErrorCode::bad_value);
+  EXPECT_EQ(f.error().where, "t.c3d@byte 534");
+  EXPECT_NE(f.error().message.find(R"(parameter '\x01\xff\\\'' has type 7)"), std::string::npos)
+      << f.error().message;
+  EXPECT_TRUE(printable_ascii(f.error().to_string())) << f.error().to_string();
+}
+
 TEST(C3dBuilt, UnknownProcessorType) {
   Builder b;
   b.processor_byte = 83;
@@ -493,7 +702,7 @@ TEST(C3dRobustness, EveryTruncationOfASmallFile) {
 
 TEST(C3dRobustness, RandomMutationsOfRealFiles) {
   std::mt19937 rng(12345);
-  for (const char* name : {"Eb015pi.c3d", "Eb015vr.c3d", "Eb015sr.c3d"}) {
+  for (const char* name : {"Eb015pi.c3d", "Eb015vr.c3d", "Eb015sr.c3d", "sgi_int.c3d"}) {
     const auto original = read_all(kData / name);
     ASSERT_TRUE(read_c3d(original, name));
     auto bytes = original;
@@ -514,6 +723,7 @@ TEST(C3dRobustness, RandomMutationsOfRealFiles) {
         EXPECT_EQ(f->residuals.size(), n);
       } else {
         EXPECT_NE(f.error().where.find("@byte "), std::string::npos) << f.error().to_string();
+        EXPECT_TRUE(printable_ascii(f.error().to_string())) << f.error().to_string();
       }
     }
   }

@@ -3,6 +3,10 @@
 // INT (scaled 16-bit) and REAL (float) storage; processor types Intel (little-endian IEEE),
 // DEC (little-endian words, VAX F floating point) and SGI/MIPS (big-endian IEEE).
 // A sample whose residual word is negative is invalid (MarkerSet::valid = 0).
+// Writer bugs that the Python reader `c3d` reads past are read past here too: a data start block of 0
+// in the header or in POINT:DATA_START (the other one is used), and a last parameter record whose
+// offset to the next leaves the parameter section (its length comes from the parameter header).
+// Error messages quote file bytes (names) escaped: non-printable bytes as \xNN.
 
 #include <cstddef>
 #include <cstdint>
