@@ -100,6 +100,26 @@ TEST(DbtoolInspect, EafJsonCountsTiersAndAnnotations) {
   EXPECT_EQ(sum, 514u);
 }
 
+TEST(DbtoolInspect, PoseJsonListsComponentsAndOneFrame) {
+  const json j = run_json("inspect " + data("pose/mediapipe.pose") + " --json --frame 169");
+  EXPECT_EQ(j["format"], "pose");
+  EXPECT_EQ(j["version"], 0.1);
+  EXPECT_EQ(j["fps"], 24.0);
+  EXPECT_EQ(j["frames"], 170);
+  EXPECT_EQ(j["people"], 1);
+  EXPECT_EQ(j["points"], 178);
+  EXPECT_EQ(j["width"], 1250);
+  ASSERT_EQ(j["components"].size(), 4u);
+  EXPECT_EQ(j["components"][3]["name"], "RIGHT_HAND_LANDMARKS");
+  EXPECT_EQ(j["components"][3]["points"], 21);
+  EXPECT_EQ(j["components"][3]["point_names"][0], "WRIST");
+  // The last point of the last frame: stored as 625 under confidence 0 (pose-format masks it).
+  const json& last = j["components"][3]["frame_points"][0][20];
+  EXPECT_EQ(last, json::array({625.0, 625.0, 625.0, 0.0}));
+  EXPECT_EQ(run("inspect " + data("pose/mediapipe.pose") + " --frame 170").status, 2);
+  EXPECT_EQ(run("inspect " + data("bvh/pirouette.bvh") + " --frame 0").status, 2);
+}
+
 TEST(DbtoolInspect, BadInputNamesTheFileAndFailsWithStatus1) {
   EXPECT_EQ(run("inspect " + data("bvh/missing_brace.bvh")).status, 1);
   EXPECT_EQ(run("inspect /nonexistent.bvh").status, 1);
