@@ -15,7 +15,7 @@ shift || true
 build="${FUZZ_BUILD:-build/fuzz}"
 bin="$build/tests/fuzz"
 
-all_targets=(fuzz_pack fuzz_fragment fuzz_bvh fuzz_c3d fuzz_eaf fuzz_manifest fuzz_script fuzz_gloss_index
+all_targets=(fuzz_pack fuzz_fragment fuzz_bvh fuzz_c3d fuzz_eaf fuzz_pose fuzz_manifest fuzz_script fuzz_gloss_index
              fuzz_face_section fuzz_ipc_message fuzz_avatar)
 targets=("$@")
 if [ ${#targets[@]} -eq 0 ]; then targets=("${all_targets[@]}"); fi
@@ -28,6 +28,7 @@ seeds() {
     fuzz_bvh) echo tests/data/bvh/*.bvh tests/data/corpus/*.bvh ;;
     fuzz_c3d) echo tests/data/c3d/*.c3d ;;
     fuzz_eaf) echo tests/data/eaf/*.eaf tests/data/corpus/*.eaf ;;
+    fuzz_pose) echo tests/fuzz/seeds/pose/*.pose ;;
     fuzz_manifest) echo tests/data/corpus/corpus.toml assets/corpus/corpus.toml assets/synth/signs.toml ;;
     fuzz_script) echo tests/fuzz/seeds/script/* ;;
     fuzz_gloss_index) echo tests/fuzz/seeds/gloss_index/* ;;
