@@ -2,10 +2,14 @@
 
 #include "signcom/corpus/corpus.h"
 
+#include <algorithm>
 #include <cmath>
 
+#include "corpus_detail.h"
+#include "signcom/core/strfmt.h"
 #include "signcom/import/bvh.h"
 #include "signcom/import/c3d.h"
+#include "signcom/import/pose.h"
 
 namespace signcom::corpus {
 namespace {
@@ -61,33 +65,117 @@ Result<void> assign_parts(Skeleton& skeleton, const Manifest& manifest) {
   return {};
 }
 
+namespace {
+
+// The face markers of a take: those the manifest's Face patterns match (all without patterns); the
+// reference marker must be among them. `source` names the marker file.
+Result<void> pick_face_markers(Take& take, const Manifest& manifest, const std::string& source,
+                               std::vector<Error>& warnings) {
+  const MarkerSet& ms = *take.markers;
+  for (std::size_t m = 0; m < ms.labels.size(); ++m) {
+    bool face = manifest.marker_rules.empty();
+    for (const PartRule& r : manifest.marker_rules) face = face || glob_match(r.pattern, ms.labels[m]);
+    if (face)
+      take.face_markers.push_back(static_cast<std::uint32_t>(m));
+    else
+      warnings.push_back({ErrorCode::not_found, source, "marker '" + ms.labels[m] + "' matches no Face pattern, not a face marker"});
+  }
+  bool has_reference = false;
+  for (std::uint32_t m : take.face_markers) has_reference = has_reference || ms.labels[m] == manifest.reference_marker;
+  if (!has_reference)
+    return fail(ErrorCode::not_found, source,
+                "no face marker '" + manifest.reference_marker + "' ([face] reference_marker) in take '" + take.name + "'");
+  return {};
+}
+
+float units_per_metre(const Manifest& m) { return m.unit == "mm" ? 1000.0f : (m.unit == "m" ? 1.0f : 100.0f); }
+
+// Solves a pose-format file onto the corpus skeleton; the take gets the motion, the face markers
+// and the fit.
+Result<void> solve_take(Take& take, const std::filesystem::path& file, const Skeleton& skeleton, const Manifest& manifest,
+                        std::vector<Error>& warnings) {
+  auto pose = import::read_pose_file(file);
+  if (!pose) return std::unexpected(pose.error());
+  posesolve::SolveOptions opt;
+  opt.rate = manifest.rate;
+  opt.units_per_metre = units_per_metre(manifest);
+  opt.face_neutral = pose_face_neutral();
+  if (manifest.unit != "cm")
+    for (auto& n : opt.face_neutral) n.position *= opt.units_per_metre / 100.0f;
+  auto solved = posesolve::solve_pose(*pose, skeleton, opt, file.string());
+  if (!solved) return std::unexpected(solved.error());
+  for (auto& w : solved->warnings) warnings.push_back(std::move(w));
+  take.motion = std::move(solved->motion);
+  take.pose = file;
+  take.fit = solved->fit;
+  take.frame_flags = std::move(solved->frame_flags);
+  if (solved->face) {
+    take.markers = std::move(solved->face);
+    if (auto r = pick_face_markers(take, manifest, file.string(), warnings); !r) return r;
+  }
+  return {};
+}
+
+}  // namespace
+
 Result<Corpus> load_corpus(const Manifest& manifest) {
   Corpus corpus;
   corpus.manifest = manifest;
+  // The skeleton every take shares: [corpus] skeleton, else the first BVH take's.
+  std::filesystem::path skeleton_file = manifest.skeleton;
+  for (const TakeSpec& spec : manifest.takes)
+    if (skeleton_file.empty() && !spec.bvh.empty()) skeleton_file = spec.bvh;
+  if (skeleton_file.empty())
+    return fail(ErrorCode::not_found, manifest.path.string(),
+                "no skeleton: pose takes and lexicons need [corpus] skeleton = \"file.bvh\" or a BVH take");
+  bool have_skeleton = false;
+  if (!manifest.skeleton.empty()) {
+    auto bvh = import::read_bvh_file(manifest.skeleton);
+    if (!bvh) return std::unexpected(bvh.error());
+    corpus.skeleton = bvh->motion.skeleton;
+    if (auto r = assign_parts(corpus.skeleton, manifest); !r) return std::unexpected(r.error());
+    have_skeleton = true;
+  }
   for (std::size_t ti = 0; ti < manifest.takes.size(); ++ti) {
     const TakeSpec& spec = manifest.takes[ti];
     Take take;
     take.name = spec.name;
     take.face_weights = spec.face_weights;
-
-    auto bvh = import::read_bvh_file(spec.bvh);
-    if (!bvh) return std::unexpected(bvh.error());
-    if (bvh->truncated)
-      corpus.warnings.push_back({ErrorCode::truncated, spec.bvh.string(),
-                                 "BVH has " + std::to_string(bvh->motion.frame_count) + " of " +
-                                     std::to_string(bvh->frames_announced) + " announced frames"});
-    take.motion = std::move(bvh->motion);
-    if (std::abs(take.motion.frame_time * manifest.rate - 1.0) > kRateTolerance)
-      return fail(ErrorCode::mismatch, spec.bvh.string(),
-                  "take '" + spec.name + "' has frame time " + std::to_string(take.motion.frame_time) +
-                      " s, expected 1 / " + std::to_string(manifest.rate) + " s ([corpus] rate)");
-    if (ti == 0) {
-      corpus.skeleton = take.motion.skeleton;
-      if (auto r = assign_parts(corpus.skeleton, manifest); !r) return std::unexpected(r.error());
-    } else if (!corpus.skeleton.same_hierarchy(take.motion.skeleton, kOffsetTolerance)) {
-      return fail(ErrorCode::mismatch, spec.bvh.string(),
-                  "take '" + spec.name + "' has another hierarchy than take '" + manifest.takes[0].name +
-                      "': " + first_difference(corpus.skeleton, take.motion.skeleton));
+    if (spec.bvh.empty()) {
+      if (!have_skeleton) {
+        auto bvh = import::read_bvh_file(skeleton_file);
+        if (!bvh) return std::unexpected(bvh.error());
+        corpus.skeleton = bvh->motion.skeleton;
+        if (auto r = assign_parts(corpus.skeleton, manifest); !r) return std::unexpected(r.error());
+        have_skeleton = true;
+      }
+      if (auto r = solve_take(take, spec.pose, corpus.skeleton, manifest, corpus.warnings); !r)
+        return std::unexpected(r.error());
+      take.source = spec.pose.string();
+    } else {
+      auto bvh = import::read_bvh_file(spec.bvh);
+      if (!bvh) return std::unexpected(bvh.error());
+      if (bvh->truncated)
+        corpus.warnings.push_back({ErrorCode::truncated, spec.bvh.string(),
+                                   "BVH has " + std::to_string(bvh->motion.frame_count) + " of " +
+                                       std::to_string(bvh->frames_announced) + " announced frames"});
+      take.motion = std::move(bvh->motion);
+      take.source = spec.bvh.string();
+      if (std::abs(take.motion.frame_time * manifest.rate - 1.0) > kRateTolerance)
+        return fail(ErrorCode::mismatch, spec.bvh.string(),
+                    "take '" + spec.name + "' has frame time " + std::to_string(take.motion.frame_time) +
+                        " s, expected 1 / " + std::to_string(manifest.rate) + " s ([corpus] rate)");
+      if (!have_skeleton) {
+        corpus.skeleton = take.motion.skeleton;
+        if (auto r = assign_parts(corpus.skeleton, manifest); !r) return std::unexpected(r.error());
+        have_skeleton = true;
+      } else if (!corpus.skeleton.same_hierarchy(take.motion.skeleton, kOffsetTolerance)) {
+        return fail(ErrorCode::mismatch, spec.bvh.string(),
+                    "take '" + spec.name + "' has another hierarchy than " +
+                        (manifest.skeleton.empty() ? "take '" + manifest.takes[0].name + "'"
+                                                   : "[corpus] skeleton '" + manifest.skeleton.string() + "'") +
+                        ": " + first_difference(corpus.skeleton, take.motion.skeleton));
+      }
     }
     take.motion.skeleton.parts = corpus.skeleton.parts;
 
@@ -95,22 +183,9 @@ Result<Corpus> load_corpus(const Manifest& manifest) {
       auto c3d = import::read_c3d_file(spec.c3d);
       if (!c3d) return std::unexpected(c3d.error());
       take.markers = std::move(c3d->markers);
+      take.face_markers.clear();
+      if (auto r = pick_face_markers(take, manifest, spec.c3d.string(), corpus.warnings); !r) return std::unexpected(r.error());
       const MarkerSet& ms = *take.markers;
-      for (std::size_t m = 0; m < ms.labels.size(); ++m) {
-        bool face = manifest.marker_rules.empty();
-        for (const PartRule& r : manifest.marker_rules) face = face || glob_match(r.pattern, ms.labels[m]);
-        if (face)
-          take.face_markers.push_back(static_cast<std::uint32_t>(m));
-        else
-          corpus.warnings.push_back({ErrorCode::not_found, spec.c3d.string(),
-                                     "marker '" + ms.labels[m] + "' matches no Face pattern, not a face marker"});
-      }
-      bool has_reference = false;
-      for (std::uint32_t m : take.face_markers) has_reference = has_reference || ms.labels[m] == manifest.reference_marker;
-      if (!has_reference)
-        return fail(ErrorCode::not_found, spec.c3d.string(),
-                    "no face marker '" + manifest.reference_marker + "' ([face] reference_marker) in take '" +
-                        spec.name + "'");
       if (!(ms.rate > 0.0))
         return fail(ErrorCode::bad_value, spec.c3d.string(), "marker rate " + std::to_string(ms.rate) + ", expected > 0");
       take.marker_first_frame = spec.c3d_offset / take.motion.frame_time;
@@ -120,12 +195,72 @@ Result<Corpus> load_corpus(const Manifest& manifest) {
     auto eaf = import::read_eaf_file(spec.eaf);
     if (!eaf) return std::unexpected(eaf.error());
     take.eaf = std::move(*eaf);
-    auto entries = index_entries(take.eaf, spec.eaf.string(), manifest, static_cast<std::uint32_t>(ti),
+    auto entries = index_entries(take.eaf, spec.eaf.string(), manifest, static_cast<std::uint32_t>(corpus.takes.size()),
                                  spec.eaf_offset, take.motion.frame_time, take.motion.frame_count, corpus.warnings);
     if (!entries) return std::unexpected(entries.error());
     for (auto& e : *entries) corpus.entries.push_back(std::move(e));
     corpus.takes.push_back(std::move(take));
   }
+
+  // Lexicons: each index.csv row is one sign, one take, one index entry.
+  for (const LexiconSpec& lex : manifest.lexicons) {
+    if (!have_skeleton) {
+      auto bvh = import::read_bvh_file(skeleton_file);
+      if (!bvh) return std::unexpected(bvh.error());
+      corpus.skeleton = bvh->motion.skeleton;
+      if (auto r = assign_parts(corpus.skeleton, manifest); !r) return std::unexpected(r.error());
+      have_skeleton = true;
+    }
+    auto rows = detail::read_lexicon_index(lex);
+    if (!rows) return std::unexpected(rows.error());
+    std::uint32_t clamped = 0;
+    for (const detail::LexiconRow& row : *rows) {
+      Take take;
+      // Named by the lexicon's folder and the gloss ("sgg/ESSEN"; "sgg/ESSEN-2" for a second row).
+      take.name = lex.dir.filename().string() + "/" + row.gloss;
+      for (int k = 2; std::any_of(corpus.takes.begin(), corpus.takes.end(), [&](const Take& t) { return t.name == take.name; }); ++k)
+        take.name = lex.dir.filename().string() + "/" + row.gloss + "-" + std::to_string(k);
+      take.source = row.where;
+      if (auto r = solve_take(take, row.path, corpus.skeleton, manifest, corpus.warnings); !r) {
+        // A row whose file holds no usable sign (no hand points) is skipped with a warning; a file
+        // that cannot be read is an error.
+        if (r.error().code != ErrorCode::not_found) return std::unexpected(r.error());
+        corpus.warnings.push_back({ErrorCode::not_found, row.where, "row skipped: " + r.error().to_string()});
+        continue;
+      }
+      take.motion.skeleton.parts = corpus.skeleton.parts;
+      const std::uint32_t n = take.motion.frame_count;
+      auto frame_at = [&](double ms) {
+        return static_cast<std::uint32_t>(std::lround(ms / 1000.0 / take.motion.frame_time));
+      };
+      std::uint32_t in = 0, out = n;
+      if (row.start_ms > 0.0 || row.end_ms > 0.0) {
+        in = std::min(frame_at(row.start_ms), n);
+        out = std::min(frame_at(row.end_ms), n);
+        if (frame_at(row.end_ms) > n) ++clamped;
+      }
+      if (out <= in)
+        return fail(ErrorCode::out_of_bounds, row.where,
+                    strfmt("start {} ms, end {} ms lie outside the file's {} frames at {} fps, expected a range "
+                           "inside it (or 0,0 for the whole file)",
+                           row.start_ms, row.end_ms, n, manifest.rate));
+      index::IndexEntry e;
+      e.gloss = row.gloss;
+      e.sequence = static_cast<std::uint32_t>(corpus.takes.size());
+      e.frame_in = in;
+      e.frame_out = out;
+      e.parts = lex.parts;
+      e.tier = "lexicon";
+      if (!row.words.empty()) e.fields.emplace_back("words", row.words);
+      corpus.entries.push_back(std::move(e));
+      corpus.takes.push_back(std::move(take));
+    }
+    if (clamped > 0)
+      corpus.warnings.push_back({ErrorCode::out_of_bounds, (lex.dir / "index.csv").string(),
+                                 strfmt("{} row(s) end after their file; clamped to the file's end", clamped)});
+  }
+  if (corpus.takes.empty())
+    return fail(ErrorCode::not_found, manifest.path.string(), "no take and no lexicon row to pack");
   return corpus;
 }
 

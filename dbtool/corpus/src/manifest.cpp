@@ -61,10 +61,13 @@ class ManifestParser {
   explicit ManifestParser(Manifest& m) : m_(m) {}
 
   Result<void> run(const toml::table& root) {
-    if (auto r = keys(root, "the manifest", {"corpus", "take", "parts", "face", "tiers", "quantisation"}); !r)
+    if (auto r = keys(root, "the manifest", {"corpus", "take", "lexicon", "parts", "face", "tiers", "quantisation"}); !r)
       return r;
     if (auto r = corpus(root); !r) return r;
     if (auto r = takes(root); !r) return r;
+    if (auto r = lexicons(root); !r) return r;
+    if (m_.takes.empty() && m_.lexicons.empty())
+      return error(ErrorCode::not_found, root.source(), "no [[take]] and no [[lexicon]], expected at least one");
     if (auto r = parts(root); !r) return r;
     if (auto r = face(root); !r) return r;
     if (auto r = tiers(root); !r) return r;
@@ -218,7 +221,10 @@ class ManifestParser {
     if (!t) return std::unexpected(t.error());
     if (!*t) return error(ErrorCode::not_found, root.source(), "missing table [corpus], expected name and rate");
     const toml::table& c = **t;
-    if (auto r = keys(c, "[corpus]", {"name", "unit", "rate"}); !r) return r;
+    if (auto r = keys(c, "[corpus]", {"name", "unit", "rate", "skeleton"}); !r) return r;
+    auto skeleton = string(c, "skeleton", "[corpus]", false);
+    if (!skeleton) return std::unexpected(skeleton.error());
+    if (*skeleton) m_.skeleton = resolve(**skeleton);
     auto name = string(c, "name", "[corpus]", true);
     if (!name) return std::unexpected(name.error());
     m_.name = **name;
@@ -243,12 +249,11 @@ class ManifestParser {
   Result<void> takes(const toml::table& root) {
     auto list = table_array(root, "take", "the manifest");
     if (!list) return std::unexpected(list.error());
-    if (list->empty()) return error(ErrorCode::not_found, root.source(), "no [[take]], expected at least one");
     std::set<std::string> names;
     for (std::size_t i = 0; i < list->size(); ++i) {
       const toml::table& t = *(*list)[i];
       const std::string ctx = "[[take]] " + std::to_string(i + 1);
-      if (auto r = keys(t, ctx, {"name", "bvh", "c3d", "eaf", "c3d_offset", "eaf_offset", "face_weights"}); !r)
+      if (auto r = keys(t, ctx, {"name", "bvh", "pose", "c3d", "eaf", "c3d_offset", "eaf_offset", "face_weights"}); !r)
         return r;
       TakeSpec spec;
       spec.at = line_of(t.source());
@@ -258,9 +263,16 @@ class ManifestParser {
       if (!names.insert(spec.name).second)
         return error(ErrorCode::bad_value, t.get("name")->source(),
                      "key 'name' in " + ctx + ": found '" + spec.name + "' again, expected unique take names");
-      auto bvh = string(t, "bvh", ctx, true);
+      auto bvh = string(t, "bvh", ctx, false);
       if (!bvh) return std::unexpected(bvh.error());
-      spec.bvh = resolve(**bvh);
+      auto pose = string(t, "pose", ctx, false);
+      if (!pose) return std::unexpected(pose.error());
+      if (bool(*bvh) == bool(*pose))
+        return error(ErrorCode::bad_value, t.source(),
+                     ctx + ": " + (*bvh ? "both 'bvh' and 'pose'" : "neither 'bvh' nor 'pose'") +
+                         ", expected exactly one motion file");
+      if (*bvh) spec.bvh = resolve(**bvh);
+      if (*pose) spec.pose = resolve(**pose);
       auto eaf = string(t, "eaf", ctx, true);
       if (!eaf) return std::unexpected(eaf.error());
       spec.eaf = resolve(**eaf);
@@ -282,6 +294,44 @@ class ManifestParser {
       if (!eaf_off) return std::unexpected(eaf_off.error());
       if (*eaf_off) spec.eaf_offset = **eaf_off;
       m_.takes.push_back(std::move(spec));
+    }
+    return {};
+  }
+
+  Result<void> lexicons(const toml::table& root) {
+    auto list = table_array(root, "lexicon", "the manifest");
+    if (!list) return std::unexpected(list.error());
+    for (std::size_t i = 0; i < list->size(); ++i) {
+      const toml::table& t = *(*list)[i];
+      const std::string ctx = "[[lexicon]] " + std::to_string(i + 1);
+      if (auto r = keys(t, ctx, {"dir", "signed_language", "parts", "exclude"}); !r) return r;
+      LexiconSpec spec;
+      spec.at = line_of(t.source());
+      auto dir = string(t, "dir", ctx, true);
+      if (!dir) return std::unexpected(dir.error());
+      spec.dir = resolve(**dir);
+      auto lang = string(t, "signed_language", ctx, false);
+      if (!lang) return std::unexpected(lang.error());
+      if (*lang) spec.signed_language = **lang;
+      if (t.get("parts")) {
+        auto names = strings(t, "parts", ctx);
+        if (!names) return std::unexpected(names.error());
+        spec.parts = 0;
+        for (const auto& [name, at] : *names) {
+          const auto mask = parse_part_mask(name);
+          if (!mask)
+            return fail(ErrorCode::bad_value, m_.where(at),
+                        "key 'parts' in " + ctx + ": found '" + name +
+                            "', expected a leaf part name, \"UpperBody\" or \"All\"");
+          spec.parts = static_cast<PartMask>(spec.parts | *mask);
+        }
+      }
+      if (t.get("exclude")) {
+        auto names = strings(t, "exclude", ctx);
+        if (!names) return std::unexpected(names.error());
+        for (const auto& [name, at] : *names) spec.exclude.push_back(name);
+      }
+      m_.lexicons.push_back(std::move(spec));
     }
     return {};
   }
@@ -333,6 +383,8 @@ class ManifestParser {
   Result<void> tiers(const toml::table& root) {
     auto t = table(root, "tiers", "the manifest");
     if (!t) return std::unexpected(t.error());
+    // Lexicons index their rows themselves: a manifest of lexicons only needs no EAF tiers.
+    if (!*t && m_.takes.empty()) return {};
     if (!*t) return error(ErrorCode::not_found, root.source(), "missing [[tiers.gloss]], expected at least one");
     if (auto r = keys(**t, "[tiers]", {"gloss", "field"}); !r) return r;
     auto gloss = table_array(**t, "gloss", "[tiers]");

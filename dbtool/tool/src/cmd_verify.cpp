@@ -63,6 +63,18 @@ void compare(const corpus::Take& take, const DecodedRange& decoded, double mm_pe
   }
 }
 
+// The pose solver's fit of one take solved from keypoints (docs/pose-import.md, "Fit").
+nlohmann::json fit_json(const corpus::Take& take) {
+  auto stats = [](const posesolve::ErrorStats& e) {
+    return nlohmann::json{{"median", e.median}, {"p95", e.p95}, {"max", e.max}, {"count", e.count}};
+  };
+  const posesolve::FitReport& f = *take.fit;
+  return {{"take", take.name},          {"source", take.source},
+          {"frames", f.frames},         {"flagged_frames", f.flagged_frames},
+          {"upper_arm_deg", stats(f.upper_arm)}, {"forearm_deg", stats(f.forearm)},
+          {"palm_deg", stats(f.palm)},  {"phalanx_deg", stats(f.phalanx)},
+          {"fingertip_hand_length", stats(f.fingertip)}};
+}
 }  // namespace
 
 int cmd_verify(const Argv& argv) {
@@ -72,6 +84,7 @@ int cmd_verify(const Argv& argv) {
   const bool as_json = args->has("json");
 
   nlohmann::json errors = nlohmann::json::array();
+  nlohmann::json fits = nlohmann::json::array();
   std::size_t fragments_checked = 0;
   SourceError err;
   bool measured = false;
@@ -93,6 +106,7 @@ int cmd_verify(const Argv& argv) {
       } else {
         const double mm = millimetres_per_unit(corpus->manifest.unit);
         for (const corpus::Take& take : corpus->takes) {
+          if (take.fit) fits.push_back(fit_json(take));
           const auto s = reader->find_sequence(take.name);
           if (!s) {
             errors.push_back({{"where", "sequence '" + take.name + "'"},
@@ -122,6 +136,7 @@ int cmd_verify(const Argv& argv) {
   const bool ok = errors.empty();
   if (as_json) {
     nlohmann::json j = {{"ok", ok}, {"fragments_checked", fragments_checked}, {"errors", errors}};
+    if (!fits.empty()) j["pose_fit"] = fits;
     if (measured) {
       j["max_rotation_error_deg"] = err.rotation_deg;
       j["max_position_error_mm"] = err.position_mm;
@@ -134,6 +149,23 @@ int cmd_verify(const Argv& argv) {
       std::printf("error: %s: %s\n", e["where"].get<std::string>().c_str(), e["what"].get<std::string>().c_str());
     std::printf("%s: %zu fragments checked, %zu error%s\n", ok ? "ok" : "FAILED", fragments_checked, errors.size(),
                 errors.size() == 1 ? "" : "s");
+    if (!fits.empty()) {
+      std::printf("pose solver fit (bone directions, deg: median / p95; fingertips, %% of hand length):\n");
+      std::printf("  %-28s %6s %6s %13s %13s %13s %13s %13s\n", "take", "frames", "flagd", "upper arm", "forearm",
+                  "palm", "phalanx", "fingertip");
+      for (const auto& f : fits) {
+        auto pair = [&](const char* k, double scale) {
+          const auto& e = f[k];
+          if (e["count"].get<std::uint32_t>() == 0) return std::string("            -");
+          char b[32];
+          std::snprintf(b, sizeof b, "%6.1f /%6.1f", e["median"].get<double>() * scale, e["p95"].get<double>() * scale);
+          return std::string(b);
+        };
+        std::printf("  %-28s %6u %6u %s %s %s %s %s\n", f["take"].get<std::string>().c_str(), f["frames"].get<std::uint32_t>(),
+                    f["flagged_frames"].get<std::uint32_t>(), pair("upper_arm_deg", 1).c_str(), pair("forearm_deg", 1).c_str(),
+                    pair("palm_deg", 1).c_str(), pair("phalanx_deg", 1).c_str(), pair("fingertip_hand_length", 100).c_str());
+      }
+    }
     if (measured)
       std::printf("against the sources: max rotation error %.4f deg, max joint position error %.4f mm (%s), "
                   "max face marker error %.4f mm\n",

@@ -16,6 +16,7 @@
 #include "signcom/corpus/manifest.h"
 #include "signcom/import/eaf.h"
 #include "signcom/index/gloss_index.h"
+#include "signcom/posesolve/solver.h"
 
 namespace signcom::corpus {
 
@@ -31,6 +32,12 @@ struct Take {
   double marker_frame_step = 1.0;
   import::EafFile eaf;
   std::filesystem::path face_weights;  // from the manifest, unread (face issue)
+  // Takes solved from keypoints ([[take]] pose = ..., [[lexicon]] rows): the file, the solver's fit
+  // and its per-frame flags (posesolve::FrameFlag); `source` is "index.csv:LINE" for a lexicon row.
+  std::filesystem::path pose;
+  std::string source;
+  std::optional<posesolve::FitReport> fit;
+  std::vector<std::uint8_t> frame_flags;
 };
 
 struct Corpus {
@@ -59,7 +66,12 @@ Result<std::vector<index::IndexEntry>> index_entries(const import::EafFile& eaf,
                                                       double eaf_offset, double frame_time,
                                                       std::uint32_t frame_count, std::vector<Error>& warnings);
 
-// Reads every take (BVH, optional C3D, EAF), checks the takes share one hierarchy (mismatch naming
+// The face the pose solver lays a signer's expression onto: the project's face rig neutral (the
+// sites the sample pack's face model is trained on), in the Head joint's frame, centimetres.
+std::vector<posesolve::FaceNeutral> pose_face_neutral();
+
+// Reads every take (BVH or pose, optional C3D, EAF) and every [[lexicon]] row (solved onto the
+// skeleton: [corpus] skeleton, else the first BVH take's), checks the takes share one hierarchy (mismatch naming
 // the take and the first differing joint) and the manifest's rate, assigns parts and builds the
 // index entries. Errors of the importers pass through unchanged.
 Result<Corpus> load_corpus(const Manifest& manifest);

@@ -23,10 +23,12 @@ struct SourceLine {
   std::uint32_t column = 0;
 };
 
-// One [[take]]: a BVH recording with its annotations and optional face markers.
+// One [[take]]: a BVH recording (or a pose-format file of keypoints, solved onto the corpus
+// skeleton) with its annotations and optional face markers.
 struct TakeSpec {
   std::string name;                   // unique among takes
-  std::filesystem::path bvh;          // resolved against the manifest's folder
+  std::filesystem::path bvh;          // resolved against the manifest's folder; empty for a pose take
+  std::filesystem::path pose;         // a .pose file in place of `bvh` (docs/pose-import.md)
   std::filesystem::path c3d;          // empty when the take has no face markers
   std::filesystem::path eaf;
   std::filesystem::path face_weights; // CSV of blendshape weights; empty when none (face issue)
@@ -60,6 +62,17 @@ struct FieldTierSpec {
   SourceLine at;
 };
 
+// One [[lexicon]]: a folder of pose-format signs listed by an index.csv in sign.mt's layout
+// (path, spoken_language, signed_language, start, end, words, glosses, priority); each row is one
+// sign, one take with one index entry (docs/manifest.md).
+struct LexiconSpec {
+  std::filesystem::path dir;      // resolved against the manifest's folder
+  std::string signed_language;    // only rows of this language; empty: every row
+  PartMask parts = kAllPartsMask; // the parts each sign is indexed on
+  std::vector<std::string> exclude;  // glosses skipped (a letter another sign language forms otherwise)
+  SourceLine at;
+};
+
 struct Quantisation {
   int rot_bits = 15;          // 4..30
   int pos_bits = 16;          // 4..30
@@ -72,7 +85,10 @@ struct Manifest {
   std::string name;
   std::string unit = "cm";     // "mm" | "cm" | "m": the BVH's length unit
   double rate = 100.0;         // BVH frames per second that every take must have
+  std::filesystem::path skeleton;  // [corpus] skeleton: the BVH whose hierarchy every take has; empty:
+                                   // the first BVH take's
   std::vector<TakeSpec> takes;
+  std::vector<LexiconSpec> lexicons;
   std::vector<PartRule> joint_rules;   // [[parts]] entries for skeleton parts
   std::vector<PartRule> marker_rules;  // [[parts]] entries with part = "Face"
   std::string reference_marker = "UpperNose";

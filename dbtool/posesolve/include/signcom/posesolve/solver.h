@@ -50,7 +50,9 @@ struct SolveOptions {
   double rate = 100.0;           // output frames per second (the corpus rate)
   float units_per_metre = 100.0f;  // skeleton units (cm: 100); markers are written in millimetres
   float ease_seconds = 0.25f;    // a missing chain eases to rest and back over this long
-  float min_confidence = 0.3f;   // body points below this are missing (MediaPipe visibility)
+  // Body points below this are missing (MediaPipe visibility). Low: Holistic still places an elbow
+  // below the frame edge (visibility about 0.3) well enough to aim the arm.
+  float min_confidence = 0.05f;
   bool filter = true;
   OneEuroParams one_euro;
   float forearm_twist_share = 1.0f;  // of the wrist's twist about the forearm, carried by ForeArm
