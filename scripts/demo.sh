@@ -36,6 +36,15 @@ echo
 echo "== signcom-dbtool export $pack --gloss COCKTAIL#1 -o $out/cocktail-1.bvh"
 "$dbtool" export "$pack" --gloss COCKTAIL#1 -o "$out/cocktail-1.bvh"
 echo
+# The real signers' lexicon (assets/lexicon, docs/pose-import.md): MediaPipe keypoints solved onto
+# the corpus skeleton, packed, and the solver's fit against the keypoints.
+lexpack=$out/lexicon.scpk
+echo "== signcom-dbtool pack assets/lexicon/lexicon.toml -o $lexpack"
+"$dbtool" pack assets/lexicon/lexicon.toml -o "$lexpack"
+echo
+echo "== signcom-dbtool verify $lexpack --manifest assets/lexicon/lexicon.toml"
+"$dbtool" verify "$lexpack" --manifest assets/lexicon/lexicon.toml
+echo
 # Story 1, first sentence, rendered headless with the bundled avatar (Mesa llvmpipe unless a GPU
 # driver is asked for): a y4m video, a contact-sheet strip and the frame-time figures.
 player=$build/player/app/signcom-player
@@ -53,3 +62,13 @@ echo "wrote $out/cocktail.y4m ($(du -h "$out/cocktail.y4m" | cut -f1)), $out/coc
 echo "frame times ($out/cocktail-stats.json):"
 grep -E '"(frames|rendered_frames|frame_ms_p50|frame_ms_p99|frame_ms_max|render_cpu_us_p50|render_cpu_us_p99|anim_us_p50|anim_us_p99|underruns|resident_bytes_max)"' \
   "$out/cocktail-stats.json" | sed -e 's/^ */  /' -e 's/,$//'
+# The real signers: a word spelt by the real hands (every letter of #BRAVO is one the real lexicon
+# keeps for LSF; #BONJOUR needs N, which it leaves to the synthetic corpus's LSF letter), then the
+# four DSGS signs.
+real="#BRAVO ESSEN KINDER KLEINE PIZZA"
+echo "== signcom-player --pack $lexpack --say \"$real\" --display headless"
+LIBGL_ALWAYS_SOFTWARE=${LIBGL_ALWAYS_SOFTWARE:-1} "$player" --pack "$lexpack" --say "$real" --display headless \
+  --size 320x240 --fps 25 --avatar assets/avatar/signer.glb --camera upper_body \
+  --out "$out/lexicon.y4m" --strip "$out/lexicon-strip.png" --strip-frames 10 \
+  --stats-json "$out/lexicon-stats.json"
+echo "wrote $out/lexicon.y4m ($(du -h "$out/lexicon.y4m" | cut -f1)), $out/lexicon-strip.png"
