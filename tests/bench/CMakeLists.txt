@@ -2,7 +2,7 @@
 # library that exists. Each budget of docs/architecture.md has one.
 file(GLOB _bench_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench_*.cpp)
 set(_bench_libs)
-foreach(_lib core platform pack index anim stream plan face render import corpus packer synth facetrain ipc)
+foreach(_lib core platform pack index anim stream plan face render import posesolve corpus packer synth facetrain ipc)
   if(TARGET signcom::${_lib})
     list(APPEND _bench_libs signcom::${_lib})
   endif()

@@ -217,14 +217,17 @@ void reject_implausible_hands(Keypoints& k) {
                                                               {0, 9}, {9, 10}, {10, 11}, {11, 12}, {0, 13}, {13, 14},
                                                               {14, 15}, {15, 16}, {0, 17}, {17, 18}, {18, 19}}};
     std::array<float, kBones.size()> median{};
-    for (std::size_t b = 0; b < kBones.size(); ++b) {
+    bool enough = true;
+    for (std::size_t b = 0; b < kBones.size() && enough; ++b) {
       std::vector<float> v;
       for (std::uint32_t f = 0; f < k.frames; ++f)
         if (k.valid(f, base)) v.push_back(glm::length(k.at(f, base + kBones[b][0]) - k.at(f, base + kBones[b][1])));
-      if (v.size() < 3) return;
+      enough = v.size() >= 3;
+      if (!enough) break;
       std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
       median[b] = v[v.size() / 2];
     }
+    if (!enough) continue;  // a hand seen in fewer than 3 frames keeps what it has
     for (std::uint32_t f = 0; f < k.frames; ++f) {
       if (!k.valid(f, base)) continue;
       bool plausible = true;

@@ -8,6 +8,8 @@
 #include <sstream>
 #include <string>
 
+#include <unistd.h>
+
 #include "signcom/corpus/corpus.h"
 
 namespace signcom::corpus {
@@ -351,6 +353,92 @@ TEST(IndexEntries, FieldsAttachByReferenceThenByOverlap) {
   EXPECT_EQ(field(z, "grammatical"), "neg");
   ASSERT_EQ(warnings.size(), 1u);
   EXPECT_EQ(warnings[0].where, "x.eaf (annotation g2)");
+}
+
+}  // namespace
+}  // namespace signcom::corpus
+
+namespace signcom::corpus {
+namespace {
+
+// A [[lexicon]] of real signs (assets/lexicon/sgg): each index.csv row becomes one solved take with
+// one index entry; a row naming a missing file is an error naming the CSV line; the language filter
+// and the exclude list drop rows.
+class Lexicon : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = std::filesystem::temp_directory_path() / ("signcom-lexicon-" + std::to_string(::getpid()));
+    std::filesystem::create_directories(dir_ / "signs");
+  }
+  void TearDown() override { std::filesystem::remove_all(dir_); }
+  Result<Corpus> load(const std::string& csv, const std::string& extra = "") {
+    const std::filesystem::path src(SIGNCOM_SOURCE_DIR);
+    std::ofstream(dir_ / "signs" / "index.csv") << csv;
+    std::ofstream(dir_ / "corpus.toml")
+        << "[corpus]\nname = \"lex\"\nrate = 100.0\nskeleton = \"" << (src / "assets/corpus/take01.bvh").string()
+        << "\"\n[[lexicon]]\ndir = \"signs\"\n" << extra
+        << "[[parts]]\npart = \"RightFingers\"\njoints = [\"RightHand?*\"]\n"
+           "[[parts]]\npart = \"RightUpper\"\njoints = [\"Right*\"]\n"
+           "[[parts]]\npart = \"LeftFingers\"\njoints = [\"LeftHand?*\"]\n"
+           "[[parts]]\npart = \"LeftUpper\"\njoints = [\"Left*\"]\n"
+           "[[parts]]\npart = \"Spine\"\njoints = [\"*\"]\n"
+           "[[parts]]\npart = \"Face\"\nmarkers = [\"*\"]\n";
+    auto m = load_manifest(dir_ / "corpus.toml");
+    if (!m) return std::unexpected(m.error());
+    return load_corpus(*m);
+  }
+  std::string row(const char* file, const char* lang, const char* gloss, const char* range = "0,0") {
+    const std::filesystem::path p = std::filesystem::path(SIGNCOM_SOURCE_DIR) / "assets/lexicon/sgg" / file;
+    return p.string() + ",de," + lang + "," + range + "," + gloss + "-word," + gloss + ",0\n";
+  }
+  std::filesystem::path dir_;
+};
+
+constexpr const char* kHeader = "path,spoken_language,signed_language,start,end,words,glosses,priority\n";
+
+TEST_F(Lexicon, RowsBecomeSolvedTakesWithOneEntryEach) {
+  auto c = load(std::string(kHeader) + row("essen.pose", "sgg", "ESSEN") + row("pizza.pose", "sgg", "PIZZA", "200,1000") +
+                row("kinder.pose", "ase", "KINDER"),
+                "signed_language = \"sgg\"\n");
+  ASSERT_TRUE(c.has_value()) << c.error().to_string();
+  ASSERT_EQ(c->takes.size(), 2u);
+  EXPECT_EQ(c->takes[0].name, "signs/ESSEN");
+  ASSERT_TRUE(c->takes[0].fit.has_value());
+  EXPECT_GT(c->takes[0].fit->upper_arm.count, 0u);
+  EXPECT_EQ(c->takes[0].motion.frame_count, c->takes[0].fit->frames);
+  ASSERT_TRUE(c->takes[0].markers.has_value());  // face markers from the face landmarks
+  ASSERT_EQ(c->entries.size(), 2u);
+  const index::IndexEntry* essen = find_entry(*c, "ESSEN", 0);
+  ASSERT_NE(essen, nullptr);
+  EXPECT_EQ(essen->frame_in, 0u);
+  EXPECT_EQ(essen->frame_out, c->takes[0].motion.frame_count);
+  EXPECT_EQ(field(*essen, "words"), "ESSEN-word");
+  const index::IndexEntry* pizza = find_entry(*c, "PIZZA", 1);
+  ASSERT_NE(pizza, nullptr);
+  EXPECT_EQ(pizza->frame_in, 20u);
+  EXPECT_EQ(pizza->frame_out, 100u);
+}
+
+TEST_F(Lexicon, ExcludeDropsGlosses) {
+  auto c = load(std::string(kHeader) + row("essen.pose", "sgg", "ESSEN") + row("pizza.pose", "sgg", "PIZZA"),
+                "exclude = [\"PIZZA\"]\n");
+  ASSERT_TRUE(c.has_value()) << c.error().to_string();
+  ASSERT_EQ(c->takes.size(), 1u);
+  EXPECT_EQ(c->entries[0].gloss, "ESSEN");
+}
+
+TEST_F(Lexicon, MissingFileNamesTheCsvLine) {
+  auto c = load(std::string(kHeader) + row("essen.pose", "sgg", "ESSEN") + "nowhere.pose,de,sgg,0,0,x,X,0\n");
+  ASSERT_FALSE(c.has_value());
+  EXPECT_EQ(c.error().code, ErrorCode::not_found);
+  EXPECT_NE(c.error().where.find("index.csv:3"), std::string::npos) << c.error().to_string();
+}
+
+TEST_F(Lexicon, BadNumberNamesTheCsvLine) {
+  auto c = load(std::string(kHeader) + row("essen.pose", "sgg", "ESSEN", "abc,0"));
+  ASSERT_FALSE(c.has_value());
+  EXPECT_EQ(c.error().code, ErrorCode::bad_value);
+  EXPECT_NE(c.error().where.find("index.csv:2"), std::string::npos) << c.error().to_string();
 }
 
 }  // namespace

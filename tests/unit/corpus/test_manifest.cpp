@@ -317,3 +317,48 @@ TEST(Glob, StarAndQuestionMark) {
 
 }  // namespace
 }  // namespace signcom::corpus
+
+namespace signcom::corpus {
+namespace {
+
+// The real-signer keys: [corpus] skeleton, [[take]] pose, [[lexicon]] (docs/manifest.md).
+TEST(ManifestPose, PoseTakesAndLexicons) {
+  const auto m = parse_manifest(
+      "[corpus]\nname = \"x\"\nrate = 100\nskeleton = \"s.bvh\"\n"
+      "[[take]]\nname = \"t\"\npose = \"t.pose\"\neaf = \"t.eaf\"\n"
+      "[[lexicon]]\ndir = \"fs\"\nsigned_language = \"fsl\"\nparts = [\"RightUpper\"]\nexclude = [\"M\", \"N\"]\n"
+      "[[parts]]\npart = \"Spine\"\njoints = [\"*\"]\n[[tiers.gloss]]\ntier = \"G\"\nparts = [\"All\"]\n",
+      "dir/corpus.toml");
+  ASSERT_TRUE(m.has_value()) << m.error().to_string();
+  EXPECT_EQ(m->skeleton, std::filesystem::path("dir/s.bvh"));
+  ASSERT_EQ(m->takes.size(), 1u);
+  EXPECT_TRUE(m->takes[0].bvh.empty());
+  EXPECT_EQ(m->takes[0].pose, std::filesystem::path("dir/t.pose"));
+  ASSERT_EQ(m->lexicons.size(), 1u);
+  EXPECT_EQ(m->lexicons[0].dir, std::filesystem::path("dir/fs"));
+  EXPECT_EQ(m->lexicons[0].signed_language, "fsl");
+  EXPECT_EQ(m->lexicons[0].parts, part_bit(BodyPart::RightUpper));
+  EXPECT_EQ(m->lexicons[0].exclude, (std::vector<std::string>{"M", "N"}));
+
+  // A manifest of lexicons only needs no [tiers].
+  const auto lex_only = parse_manifest(
+      "[corpus]\nname = \"x\"\nrate = 100\n[[lexicon]]\ndir = \"fs\"\n[[parts]]\npart = \"Spine\"\njoints = [\"*\"]\n",
+      "corpus.toml");
+  ASSERT_TRUE(lex_only.has_value()) << lex_only.error().to_string();
+  EXPECT_EQ(lex_only->lexicons[0].parts, kAllPartsMask);
+}
+
+TEST(ManifestPose, Errors) {
+  expect_error({edit(6, "bvh = \"t.bvh\"\npose = \"t.pose\""), ErrorCode::bad_value, "corpus.toml:7:",
+                "[[take]] 1 has both 'bvh' and 'pose'"});
+  const std::string base = "[corpus]\nname = \"x\"\nrate = 100\n[[parts]]\npart = \"Spine\"\njoints = [\"*\"]\n";
+  expect_error({base + "[[lexicon]]\ndir = \"fs\"\nfilter = \"x\"\n", ErrorCode::bad_value, "corpus.toml:9:1",
+                "unknown key 'filter' in [[lexicon]] 1"});
+  expect_error({base + "[[lexicon]]\nsigned_language = \"x\"\n", ErrorCode::not_found, "corpus.toml:",
+                "missing key 'dir' in [[lexicon]] 1"});
+  expect_error({base + "[[lexicon]]\ndir = \"fs\"\nparts = [\"Wing\"]\n", ErrorCode::bad_value, "corpus.toml:9:",
+                "key 'parts' in [[lexicon]] 1: found 'Wing'"});
+}
+
+}  // namespace
+}  // namespace signcom::corpus
