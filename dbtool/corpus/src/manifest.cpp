@@ -267,10 +267,12 @@ class ManifestParser {
       if (!bvh) return std::unexpected(bvh.error());
       auto pose = string(t, "pose", ctx, false);
       if (!pose) return std::unexpected(pose.error());
-      if (bool(*bvh) == bool(*pose))
-        return error(ErrorCode::bad_value, t.source(),
-                     ctx + ": " + (*bvh ? "both 'bvh' and 'pose'" : "neither 'bvh' nor 'pose'") +
-                         ", expected exactly one motion file");
+      if (!*bvh && !*pose)
+        return error(ErrorCode::not_found, t.source(),
+                     "missing key 'bvh' in " + ctx + " (or 'pose'), expected one motion file");
+      if (*bvh && *pose)
+        return error(ErrorCode::bad_value, t.get("pose")->source(),
+                     ctx + " has both 'bvh' and 'pose', expected exactly one motion file");
       if (*bvh) spec.bvh = resolve(**bvh);
       if (*pose) spec.pose = resolve(**pose);
       auto eaf = string(t, "eaf", ctx, true);
