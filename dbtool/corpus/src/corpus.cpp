@@ -129,26 +129,25 @@ Result<Corpus> load_corpus(const Manifest& manifest) {
     return fail(ErrorCode::not_found, manifest.path.string(),
                 "no skeleton: pose takes and lexicons need [corpus] skeleton = \"file.bvh\" or a BVH take");
   bool have_skeleton = false;
-  if (!manifest.skeleton.empty()) {
-    auto bvh = import::read_bvh_file(manifest.skeleton);
+  // Reads skeleton_file's hierarchy as the corpus skeleton, once.
+  auto load_skeleton = [&]() -> Result<void> {
+    if (have_skeleton) return {};
+    auto bvh = import::read_bvh_file(skeleton_file);
     if (!bvh) return std::unexpected(bvh.error());
     corpus.skeleton = bvh->motion.skeleton;
-    if (auto r = assign_parts(corpus.skeleton, manifest); !r) return std::unexpected(r.error());
+    if (auto r = assign_parts(corpus.skeleton, manifest); !r) return r;
     have_skeleton = true;
-  }
+    return {};
+  };
+  if (!manifest.skeleton.empty())
+    if (auto r = load_skeleton(); !r) return std::unexpected(r.error());
   for (std::size_t ti = 0; ti < manifest.takes.size(); ++ti) {
     const TakeSpec& spec = manifest.takes[ti];
     Take take;
     take.name = spec.name;
     take.face_weights = spec.face_weights;
     if (spec.bvh.empty()) {
-      if (!have_skeleton) {
-        auto bvh = import::read_bvh_file(skeleton_file);
-        if (!bvh) return std::unexpected(bvh.error());
-        corpus.skeleton = bvh->motion.skeleton;
-        if (auto r = assign_parts(corpus.skeleton, manifest); !r) return std::unexpected(r.error());
-        have_skeleton = true;
-      }
+      if (auto r = load_skeleton(); !r) return std::unexpected(r.error());
       if (auto r = solve_take(take, spec.pose, corpus.skeleton, manifest, corpus.warnings); !r)
         return std::unexpected(r.error());
       take.source = spec.pose.string();
@@ -204,13 +203,7 @@ Result<Corpus> load_corpus(const Manifest& manifest) {
 
   // Lexicons: each index.csv row is one sign, one take, one index entry.
   for (const LexiconSpec& lex : manifest.lexicons) {
-    if (!have_skeleton) {
-      auto bvh = import::read_bvh_file(skeleton_file);
-      if (!bvh) return std::unexpected(bvh.error());
-      corpus.skeleton = bvh->motion.skeleton;
-      if (auto r = assign_parts(corpus.skeleton, manifest); !r) return std::unexpected(r.error());
-      have_skeleton = true;
-    }
+    if (auto r = load_skeleton(); !r) return std::unexpected(r.error());
     auto rows = detail::read_lexicon_index(lex);
     if (!rows) return std::unexpected(rows.error());
     std::uint32_t clamped = 0;
