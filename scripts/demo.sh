@@ -62,10 +62,9 @@ echo "wrote $out/cocktail.y4m ($(du -h "$out/cocktail.y4m" | cut -f1)), $out/coc
 echo "frame times ($out/cocktail-stats.json):"
 grep -E '"(frames|rendered_frames|frame_ms_p50|frame_ms_p99|frame_ms_max|render_cpu_us_p50|render_cpu_us_p99|anim_us_p50|anim_us_p99|underruns|resident_bytes_max)"' \
   "$out/cocktail-stats.json" | sed -e 's/^ */  /' -e 's/,$//'
-# The real signers: a word spelt by the real hands (every letter of #BRAVO is one the real lexicon
-# keeps for LSF; #BONJOUR needs N, which it leaves to the synthetic corpus's LSF letter), then the
-# four DSGS signs.
-real="#BRAVO ESSEN KINDER KLEINE PIZZA"
+# The real signers: #BONJOUR spelt by the real hands (its N, whose LSF handshape the real alphabet
+# lacks, is the synthetic corpus's LSF letter, docs/corpus.md), then the four DSGS signs.
+real="#BONJOUR ESSEN KINDER KLEINE PIZZA"
 echo "== signcom-player --pack $lexpack --say \"$real\" --display headless"
 LIBGL_ALWAYS_SOFTWARE=${LIBGL_ALWAYS_SOFTWARE:-1} "$player" --pack "$lexpack" --say "$real" --display headless \
   --size 320x240 --fps 25 --avatar assets/avatar/signer.glb --camera upper_body \

@@ -3,6 +3,7 @@
 #include "signcom/corpus/corpus.h"
 
 #include <algorithm>
+#include <cassert>
 #include <cmath>
 
 #include "corpus_detail.h"
@@ -116,6 +117,56 @@ Result<void> solve_take(Take& take, const std::filesystem::path& file, const Ske
   return {};
 }
 
+// `base`, or "base-2", "base-3"... when a take already has the name.
+std::string unique_take_name(const std::vector<Take>& takes, const std::string& base) {
+  std::string name = base;
+  for (int k = 2; std::any_of(takes.begin(), takes.end(), [&](const Take& t) { return t.name == name; }); ++k)
+    name = base + "-" + std::to_string(k);
+  return name;
+}
+
+// Frames [in, out) of `take` as a take of their own: the motion, the per-frame flags and the face
+// markers that cover them (marker timing shifted with the cut). The EAF stays behind (its times are
+// the whole take's) and so does face_weights: a cut take does not train the face model.
+Take cut_take(const Take& take, std::uint32_t in, std::uint32_t out) {
+  assert(in < out && out <= take.motion.frame_count);
+  Take cut;
+  cut.source = take.source;
+  cut.pose = take.pose;
+  cut.fit = take.fit;
+  const std::size_t j = take.motion.joint_count();
+  cut.motion.skeleton = take.motion.skeleton;
+  cut.motion.frame_time = take.motion.frame_time;
+  cut.motion.frame_count = out - in;
+  cut.motion.animated_translation = take.motion.animated_translation;
+  cut.motion.rotations.assign(take.motion.rotations.begin() + std::ptrdiff_t(in * j),
+                              take.motion.rotations.begin() + std::ptrdiff_t(out * j));
+  cut.motion.translations.assign(take.motion.translations.begin() + std::ptrdiff_t(in * j),
+                                 take.motion.translations.begin() + std::ptrdiff_t(out * j));
+  if (!take.frame_flags.empty())
+    cut.frame_flags.assign(take.frame_flags.begin() + in, take.frame_flags.begin() + out);
+  if (take.markers) {
+    const MarkerSet& ms = *take.markers;
+    // Marker frame k lies at take frame first + k * step; keep those from just before `in` to just after `out`.
+    const double k_in = (in - take.marker_first_frame) / take.marker_frame_step;
+    const double k_out = (out - take.marker_first_frame) / take.marker_frame_step;
+    const auto lo = static_cast<std::uint32_t>(std::clamp(std::floor(k_in) - 1.0, 0.0, double(ms.frame_count)));
+    const auto hi = static_cast<std::uint32_t>(std::clamp(std::ceil(k_out) + 2.0, double(lo), double(ms.frame_count)));
+    MarkerSet m;
+    m.labels = ms.labels;
+    m.rate = ms.rate;
+    m.frame_count = hi - lo;
+    const std::size_t n = ms.marker_count();
+    m.positions.assign(ms.positions.begin() + std::ptrdiff_t(lo * n), ms.positions.begin() + std::ptrdiff_t(hi * n));
+    m.valid.assign(ms.valid.begin() + std::ptrdiff_t(lo * n), ms.valid.begin() + std::ptrdiff_t(hi * n));
+    cut.markers = std::move(m);
+    cut.face_markers = take.face_markers;
+    cut.marker_frame_step = take.marker_frame_step;
+    cut.marker_first_frame = take.marker_first_frame + lo * take.marker_frame_step - in;
+  }
+  return cut;
+}
+
 }  // namespace
 
 Result<Corpus> load_corpus(const Manifest& manifest) {
@@ -197,8 +248,27 @@ Result<Corpus> load_corpus(const Manifest& manifest) {
     auto entries = index_entries(take.eaf, spec.eaf.string(), manifest, static_cast<std::uint32_t>(corpus.takes.size()),
                                  spec.eaf_offset, take.motion.frame_time, take.motion.frame_count, corpus.warnings);
     if (!entries) return std::unexpected(entries.error());
-    for (auto& e : *entries) corpus.entries.push_back(std::move(e));
-    corpus.takes.push_back(std::move(take));
+    if (spec.glosses.empty()) {
+      for (auto& e : *entries) corpus.entries.push_back(std::move(e));
+      corpus.takes.push_back(std::move(take));
+      continue;
+    }
+    // `glosses`: each annotation of these glosses becomes a sequence of its own; the rest is left out.
+    for (const std::string& g : spec.glosses)
+      if (std::none_of(entries->begin(), entries->end(), [&](const index::IndexEntry& e) { return e.gloss == g; }))
+        return fail(ErrorCode::not_found, manifest.where(spec.glosses_at),
+                    "take '" + spec.name + "' has no annotation '" + g + "' on its gloss tiers (" + spec.eaf.string() +
+                        "), expected every gloss of 'glosses' to be annotated");
+    for (index::IndexEntry& e : *entries) {
+      if (std::find(spec.glosses.begin(), spec.glosses.end(), e.gloss) == spec.glosses.end()) continue;
+      Take cut = cut_take(take, e.frame_in, e.frame_out);
+      cut.name = unique_take_name(corpus.takes, spec.name + "/" + e.gloss);
+      e.sequence = static_cast<std::uint32_t>(corpus.takes.size());
+      e.frame_out -= e.frame_in;
+      e.frame_in = 0;
+      corpus.entries.push_back(std::move(e));
+      corpus.takes.push_back(std::move(cut));
+    }
   }
 
   // Lexicons: each index.csv row is one sign, one take, one index entry.
@@ -210,9 +280,7 @@ Result<Corpus> load_corpus(const Manifest& manifest) {
     for (const detail::LexiconRow& row : *rows) {
       Take take;
       // Named by the lexicon's folder and the gloss ("sgg/ESSEN"; "sgg/ESSEN-2" for a second row).
-      take.name = lex.dir.filename().string() + "/" + row.gloss;
-      for (int k = 2; std::any_of(corpus.takes.begin(), corpus.takes.end(), [&](const Take& t) { return t.name == take.name; }); ++k)
-        take.name = lex.dir.filename().string() + "/" + row.gloss + "-" + std::to_string(k);
+      take.name = unique_take_name(corpus.takes, lex.dir.filename().string() + "/" + row.gloss);
       take.source = row.where;
       if (auto r = solve_take(take, row.path, corpus.skeleton, manifest, corpus.warnings); !r) {
         // A row whose file holds no usable sign (no hand points) is skipped with a warning; a file

@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -238,6 +239,69 @@ TEST(Corpus, FaceMarkersMapOntoTheBvhGrid) {
   ASSERT_FALSE(c2.has_value());
   EXPECT_EQ(c2.error().code, ErrorCode::not_found);
   EXPECT_NE(c2.error().message.find("no face marker 'Nose'"), std::string::npos) << c2.error().message;
+}
+
+TEST(Corpus, GlossesCutTheirAnnotationsOutOfTheTake) {
+  // take01: RH BONJOUR [10, 40), MERCI [50, 90). With glosses = ["MERCI"], only MERCI is packed, as a
+  // sequence of its own holding exactly those frames, and the face markers still line up.
+  const std::string c3d = (std::filesystem::path(SIGNCOM_TEST_DATA) / "c3d" / "Eb015pi.c3d").string();
+  auto text = manifest_text(take("a", "take01.bvh", "take01.eaf", "c3d = \"" + c3d + "\"\nc3d_offset = 0.2\n") +
+                            take("b", "take02.bvh", "take02.eaf", "eaf_offset = 0.1\nglosses = [\"MERCI\"]\n"));
+  text.replace(text.find("name = \"a\"\n"), 11, "name = \"a\"\nglosses = [\"MERCI\"]\n");
+  text += "[[parts]]\npart = \"Face\"\nmarkers = [\"RFT*\"]\n[face]\nreference_marker = \"RFT1\"\n";
+  const auto whole = load_corpus(*load_manifest(write_manifest("cut_whole", [&] {
+    auto t = text;
+    t.erase(t.find("glosses = [\"MERCI\"]\n"), 20);
+    return t;
+  }())));
+  ASSERT_TRUE(whole.has_value()) << whole.error().to_string();
+  const auto m = load_manifest(write_manifest("cut", text));
+  ASSERT_TRUE(m.has_value()) << m.error().to_string();
+  const auto c = load_corpus(*m);
+  ASSERT_TRUE(c.has_value()) << c.error().to_string();
+  ASSERT_EQ(c->takes.size(), 2u);
+  EXPECT_EQ(c->takes[0].name, "a/MERCI");
+  EXPECT_EQ(c->takes[1].name, "b/MERCI");
+  ASSERT_EQ(c->entries.size(), 2u);
+  for (std::uint32_t s = 0; s < 2; ++s) {
+    EXPECT_EQ(c->entries[s].gloss, "MERCI");
+    EXPECT_EQ(c->entries[s].sequence, s);
+    EXPECT_EQ(c->entries[s].frame_in, 0u);
+    EXPECT_EQ(c->entries[s].frame_out, c->takes[s].motion.frame_count);
+  }
+  const Take& cut = c->takes[0];
+  const Take& src = whole->takes[0];
+  ASSERT_EQ(cut.motion.frame_count, 40u);
+  EXPECT_EQ(c->takes[1].motion.frame_count, 10u);  // [40, 55) clamped to take02's 50 frames
+  for (std::uint32_t f = 0; f < 40; f += 13)
+    for (std::size_t j = 0; j < cut.motion.joint_count(); ++j) {
+      EXPECT_EQ(cut.motion.frame_rotations(f)[j], src.motion.frame_rotations(50 + f)[j]);
+      EXPECT_EQ(cut.motion.frame_translations(f)[j], src.motion.frame_translations(50 + f)[j]);
+    }
+  // Marker frame k of the cut lies at cut frame first + k * step; the same instant as in the take.
+  ASSERT_TRUE(cut.markers.has_value());
+  EXPECT_EQ(cut.face_markers, src.face_markers);
+  EXPECT_LT(cut.markers->frame_count, src.markers->frame_count);
+  for (std::uint32_t k = 0; k < cut.markers->frame_count; ++k) {
+    const double t = cut.marker_first_frame + k * cut.marker_frame_step + 50.0;
+    const double ks = (t - src.marker_first_frame) / src.marker_frame_step;
+    ASSERT_DOUBLE_EQ(ks, std::round(ks));
+    const auto sk = static_cast<std::size_t>(ks);
+    const std::size_t n = src.markers->marker_count();
+    EXPECT_EQ(cut.markers->positions[k * n + 3], src.markers->positions[sk * n + 3]);
+  }
+  // The cut covers the sign: its first and last frames have markers on both sides.
+  EXPECT_LE(cut.marker_first_frame, 0.0);
+  EXPECT_GE(cut.marker_first_frame + (cut.markers->frame_count - 1) * cut.marker_frame_step, 39.0);
+
+  // A gloss the take does not annotate is named with the manifest line.
+  auto bad = text;
+  bad.replace(bad.find("glosses = [\"MERCI\"]"), 19, "glosses = [\"MERCY\"]");
+  const auto c2 = load_corpus(*load_manifest(write_manifest("cut_bad", bad)));
+  ASSERT_FALSE(c2.has_value());
+  EXPECT_EQ(c2.error().code, ErrorCode::not_found);
+  EXPECT_NE(c2.error().message.find("take 'a' has no annotation 'MERCY'"), std::string::npos) << c2.error().message;
+  EXPECT_NE(c2.error().where.find("corpus.toml:"), std::string::npos) << c2.error().where;
 }
 
 // ---- index_entries on hand-built EAF data (no file).

@@ -325,7 +325,7 @@ namespace {
 TEST(ManifestPose, PoseTakesAndLexicons) {
   const auto m = parse_manifest(
       "[corpus]\nname = \"x\"\nrate = 100\nskeleton = \"s.bvh\"\n"
-      "[[take]]\nname = \"t\"\npose = \"t.pose\"\neaf = \"t.eaf\"\n"
+      "[[take]]\nname = \"t\"\npose = \"t.pose\"\neaf = \"t.eaf\"\nglosses = [\"N\", \"T\"]\n"
       "[[lexicon]]\ndir = \"fs\"\nsigned_language = \"fsl\"\nparts = [\"RightUpper\"]\nexclude = [\"M\", \"N\"]\n"
       "[[parts]]\npart = \"Spine\"\njoints = [\"*\"]\n[[tiers.gloss]]\ntier = \"G\"\nparts = [\"All\"]\n",
       "dir/corpus.toml");
@@ -334,6 +334,8 @@ TEST(ManifestPose, PoseTakesAndLexicons) {
   ASSERT_EQ(m->takes.size(), 1u);
   EXPECT_TRUE(m->takes[0].bvh.empty());
   EXPECT_EQ(m->takes[0].pose, std::filesystem::path("dir/t.pose"));
+  EXPECT_EQ(m->takes[0].glosses, (std::vector<std::string>{"N", "T"}));
+  EXPECT_EQ(m->takes[0].glosses_at.line, 9u);
   ASSERT_EQ(m->lexicons.size(), 1u);
   EXPECT_EQ(m->lexicons[0].dir, std::filesystem::path("dir/fs"));
   EXPECT_EQ(m->lexicons[0].signed_language, "fsl");
@@ -354,6 +356,10 @@ TEST(ManifestPose, Errors) {
   const std::string base = "[corpus]\nname = \"x\"\nrate = 100\n[[parts]]\npart = \"Spine\"\njoints = [\"*\"]\n";
   expect_error({base + "[[lexicon]]\ndir = \"fs\"\nfilter = \"x\"\n", ErrorCode::bad_value, "corpus.toml:9:1",
                 "unknown key 'filter' in [[lexicon]] 1"});
+  expect_error({edit(6, "bvh = \"t.bvh\"\nglosses = []"), ErrorCode::bad_value, "corpus.toml:7:",
+                "key 'glosses' in [[take]] 1: found an empty array"});
+  expect_error({edit(6, "bvh = \"t.bvh\"\nglosses = \"N\""), ErrorCode::bad_value, "corpus.toml:7:",
+                "key 'glosses' in [[take]] 1: found a string, expected an array of strings"});
   expect_error({base + "[[lexicon]]\nsigned_language = \"x\"\n", ErrorCode::not_found, "corpus.toml:",
                 "missing key 'dir' in [[lexicon]] 1"});
   expect_error({base + "[[lexicon]]\ndir = \"fs\"\nparts = [\"Wing\"]\n", ErrorCode::bad_value, "corpus.toml:9:",

@@ -34,6 +34,10 @@ struct TakeSpec {
   std::filesystem::path face_weights; // CSV of blendshape weights; empty when none (face issue)
   double c3d_offset = 0.0;  // seconds: BVH time of the C3D's first stored frame
   double eaf_offset = 0.0;  // seconds: BVH time of the EAF's time 0
+  // `glosses = [...]`: only these glosses of the take are packed, each annotation cut out as a
+  // sequence of its own ("take01/N"); the rest of the take is left out. Empty: the whole take.
+  std::vector<std::string> glosses;
+  SourceLine glosses_at;
   SourceLine at;
 };
 
