@@ -88,6 +88,13 @@ constexpr Limit kDip{-30.0f, 100.0f, 20.0f};
 constexpr Limit kThumbCmc{-90.0f, 90.0f, 90.0f};
 constexpr Limit kThumbMcp{-45.0f, 90.0f, 45.0f};
 constexpr Limit kThumbIp{-45.0f, 100.0f, 30.0f};
+// Roll of a finger about its own axis at the knuckle (the thumb: at its base, where opposition turns
+// it), which lays the finger's next bend into the plane the signer's landmarks bend in; degrees.
+constexpr float kFingerRoll = 25.0f;
+constexpr float kThumbRoll = 60.0f;
+// A bone the signer's landmarks bend this many degrees past its joint's limits counts in the fit
+// report (FitReport::finger_joints_at_limit): the p95 floor of the fit is 12 degrees.
+constexpr float kFarPastLimit = 12.0f;
 
 // Rest-pose flexion of each finger joint (degrees): a relaxed hand.
 constexpr float kRestFlex[5][4] = {{10, 10, 10, 0}, {3, 12, 15, 8}, {3, 14, 17, 9}, {3, 16, 19, 10}, {3, 18, 21, 11}};
@@ -327,6 +334,9 @@ class Solver {
   }
 
   const std::vector<quat>& rest() const { return rest_; }
+  // Finger joints solved so far, and those the signer's bone lay outside the joint's limits for.
+  std::uint64_t finger_joints() const { return finger_joints_; }
+  std::uint64_t finger_joints_at_limit() const { return at_limit_; }
 
   // Solves frame f of k; weights: arm[2], hand[2], in [0, 1]. Fills locals into out (joint_count).
   void solve(const Keypoints& k, std::uint32_t f, const float arm_w[2], const float hand_w[2], std::span<quat> out);
@@ -350,7 +360,13 @@ class Solver {
 
   // Upper-arm and forearm world rotations pointing the bones along u and v.
   void arm_rotations(const Side& sd, const vec3& u, const vec3& v, quat& upper, quat& fore) const;
-  quat limited(const Side& sd, const Finger& f, int k, const vec3& c, const vec3& d_local) const;
+  // The joint's local rotation taking its bind bone direction c onto d_local (the parent's frame),
+  // flexion and abduction clamped to the joint's limits; *clamped says whether either was
+  // kFarPastLimit or more beyond them.
+  quat limited(const Side& sd, const Finger& f, int k, const vec3& c, const vec3& d_local, bool* clamped) const;
+  // l rolled about its bone (within the finger's roll limit) so the next bend follows bend_local,
+  // the cross product of the next two source bones (unit lengths) in the parent's frame.
+  quat rolled(const Side& sd, const Finger& f, const vec3& c, const quat& l, const vec3& bend_local) const;
   void make_rest();
 
   const Rig& rig_;
@@ -358,6 +374,7 @@ class Solver {
   const SolveOptions& opt_;
   FramePose pose_;
   std::vector<quat> rest_;
+  std::uint64_t finger_joints_ = 0, at_limit_ = 0;
 };
 
 void Solver::arm_rotations(const Side& sd, const vec3& u, const vec3& v, quat& upper, quat& fore) const {
@@ -377,7 +394,7 @@ void Solver::arm_rotations(const Side& sd, const vec3& u, const vec3& v, quat& u
   fore = from_to(glm::normalize(upper * sd.fore_dir), v) * upper;
 }
 
-quat Solver::limited(const Side& sd, const Finger& f, int k, const vec3& c, const vec3& d_local) const {
+quat Solver::limited(const Side& sd, const Finger& f, int k, const vec3& c, const vec3& d_local, bool* clamped) const {
   // Flexion toward the palm normal, abduction across, in the joint's bind frame (the hand's axes).
   const vec3 n = glm::normalize(sd.palm_normal - glm::dot(sd.palm_normal, c) * c);
   const vec3 l = glm::cross(c, n);
@@ -385,10 +402,33 @@ quat Solver::limited(const Side& sd, const Finger& f, int k, const vec3& c, cons
   float flex = std::atan2(glm::dot(d_local, n), glm::dot(d_local, c)) / kDeg;
   float abd = std::asin(std::clamp(glm::dot(d_local, l), -1.0f, 1.0f)) / kDeg;
   const float flex_c = std::clamp(flex, lim.flex_min, lim.flex_max), abd_c = std::clamp(abd, -lim.abd, lim.abd);
-  if ((flex_c == flex && abd_c == abd)) return from_to(c, d_local);
-  const vec3 d = std::cos(abd_c * kDeg) * (std::cos(flex_c * kDeg) * c + std::sin(flex_c * kDeg) * n) +
-                 std::sin(abd_c * kDeg) * l;
-  return from_to(c, glm::normalize(d));
+  if (clamped) {
+    const vec3 d = std::cos(abd_c * kDeg) * (std::cos(flex_c * kDeg) * c + std::sin(flex_c * kDeg) * n) +
+                   std::sin(abd_c * kDeg) * l;
+    *clamped = angle_between(d, d_local) >= kFarPastLimit * kDeg;
+  }
+  // Abduction about the palm normal, then flexion about the lateral axis: takes c to
+  // cos(abd) (cos(flex) c + sin(flex) n) + sin(abd) l with the joint's anatomical roll (none), where
+  // the shortest arc from c would roll a finger that both bends and spreads.
+  return glm::angleAxis(flex_c * kDeg, l) * glm::angleAxis(-abd_c * kDeg, n);
+}
+
+quat Solver::rolled(const Side& sd, const Finger& f, const vec3& c, const quat& l, const vec3& bend_local) const {
+  // The finger's next bend lies in the plane of its next two source bones; roll this joint about its
+  // bone so that the child's flexion axis (the bind lateral axis, carried by l) is that plane's normal.
+  const float bend = glm::length(bend_local);  // sin of the bend between the two bones
+  if (bend < 1e-6f) return l;
+  const vec3 n0 = glm::normalize(sd.palm_normal - glm::dot(sd.palm_normal, c) * c);
+  const vec3 lat = l * glm::cross(c, n0);
+  const vec3 axis = l * c;
+  vec3 want = bend_local / bend;
+  if (glm::dot(want, lat) < 0.0f) want = -want;  // a backward bend: the same plane, the smaller roll
+  const vec3 a = lat - glm::dot(lat, axis) * axis, b = want - glm::dot(want, axis) * axis;
+  const float limit = (&f == &sd.fingers[0] ? kThumbRoll : kFingerRoll) * kDeg;
+  // A nearly straight finger has no plane to follow: the roll fades in between 10 and 30 degrees of bend.
+  const float roll = std::clamp(std::atan2(glm::dot(glm::cross(a, b), axis), glm::dot(a, b)), -limit, limit) *
+                     smoothstep(std::sin(10.0f * kDeg), std::sin(30.0f * kDeg), bend);
+  return glm::angleAxis(roll, axis) * l;
 }
 
 void Solver::make_rest() {
@@ -549,7 +589,20 @@ void Solver::solve(const Keypoints& k, std::uint32_t f, const float arm_w[2], co
         }
         const vec3 t = safe_normalize(k.at(f, fg.to[static_cast<std::size_t>(kk)]) - from, world(j) * c);
         const vec3 d_local = glm::normalize(glm::inverse(parent_world(j)) * t);
-        quat l = limited(sd, fg, kk, c, d_local);
+        bool clamped = false;
+        quat l = limited(sd, fg, kk, c, d_local, &clamped);
+        if (fg.from[static_cast<std::size_t>(kk)] != kVirtualBase && hw >= 1.0f) {  // the phalanges the fit measures
+          if (clamped) ++at_limit_;
+          ++finger_joints_;
+        }
+        const int roll_joint = (&fg == &sd.fingers[0] || !fg.metacarpal) ? 0 : 1;
+        if (kk == roll_joint && kk + 1 < fg.count) {
+          const auto bone = [&](int b) {
+            return safe_normalize(k.at(f, fg.to[static_cast<std::size_t>(b)]) - k.at(f, fg.from[static_cast<std::size_t>(b)]),
+                                  vec3(0.0f));
+          };
+          l = rolled(sd, fg, c, l, glm::inverse(parent_world(j)) * glm::cross(bone(kk), bone(kk + 1)));
+        }
         l = glm::slerp(rest, glm::dot(rest, l) < 0 ? -l : l, hw);
         set(j, l);
       }
@@ -705,6 +758,8 @@ Result<SolvedPose> solve_pose(const import::PoseFile& pose, const Skeleton& skel
   out.fit.phalanx = stats(e_phal);
   out.fit.fingertip = stats(e_tip);
   out.fit.frames = n;
+  out.fit.finger_joints = solver.finger_joints();
+  out.fit.finger_joints_at_limit = solver.finger_joints_at_limit();
 
   // Face markers: the signer's expression (each marker's offset from its clip median, in the head
   // frame the face itself gives, in face widths) laid onto the neutral face, carried by the Head joint.

@@ -73,7 +73,8 @@ nlohmann::json fit_json(const corpus::Take& take) {
           {"frames", f.frames},         {"flagged_frames", f.flagged_frames},
           {"upper_arm_deg", stats(f.upper_arm)}, {"forearm_deg", stats(f.forearm)},
           {"palm_deg", stats(f.palm)},  {"phalanx_deg", stats(f.phalanx)},
-          {"fingertip_hand_length", stats(f.fingertip)}};
+          {"fingertip_hand_length", stats(f.fingertip)},
+          {"finger_joints", f.finger_joints}, {"finger_joints_at_limit", f.finger_joints_at_limit}};
 }
 }  // namespace
 
@@ -150,9 +151,10 @@ int cmd_verify(const Argv& argv) {
     std::printf("%s: %zu fragments checked, %zu error%s\n", ok ? "ok" : "FAILED", fragments_checked, errors.size(),
                 errors.size() == 1 ? "" : "s");
     if (!fits.empty()) {
-      std::printf("pose solver fit (bone directions, deg: median / p95; fingertips, %% of hand length):\n");
-      std::printf("  %-28s %6s %6s %13s %13s %13s %13s %13s\n", "take", "frames", "flagd", "upper arm", "forearm",
-                  "palm", "phalanx", "fingertip");
+      std::printf("pose solver fit (bone directions, deg: median / p95; fingertips, %% of hand length; "
+                  "finger joints the signer bent 12 deg or more past their limits, %%):\n");
+      std::printf("  %-28s %6s %6s %13s %13s %13s %13s %13s %8s\n", "take", "frames", "flagd", "upper arm", "forearm",
+                  "palm", "phalanx", "fingertip", "at limit");
       for (const auto& f : fits) {
         auto pair = [&](const char* k, double scale) {
           const auto& e = f[k];
@@ -161,9 +163,15 @@ int cmd_verify(const Argv& argv) {
           std::snprintf(b, sizeof b, "%6.1f /%6.1f", e["median"].get<double>() * scale, e["p95"].get<double>() * scale);
           return std::string(b);
         };
-        std::printf("  %-28s %6u %6u %s %s %s %s %s\n", f["take"].get<std::string>().c_str(), f["frames"].get<std::uint32_t>(),
+        const auto joints = f["finger_joints"].get<std::uint64_t>();
+        char at_limit[16] = "       -";
+        if (joints > 0)
+          std::snprintf(at_limit, sizeof at_limit, "%8.1f",
+                        100.0 * static_cast<double>(f["finger_joints_at_limit"].get<std::uint64_t>()) / static_cast<double>(joints));
+        std::printf("  %-28s %6u %6u %s %s %s %s %s %s\n", f["take"].get<std::string>().c_str(), f["frames"].get<std::uint32_t>(),
                     f["flagged_frames"].get<std::uint32_t>(), pair("upper_arm_deg", 1).c_str(), pair("forearm_deg", 1).c_str(),
-                    pair("palm_deg", 1).c_str(), pair("phalanx_deg", 1).c_str(), pair("fingertip_hand_length", 100).c_str());
+                    pair("palm_deg", 1).c_str(), pair("phalanx_deg", 1).c_str(), pair("fingertip_hand_length", 100).c_str(),
+                    at_limit);
       }
     }
     if (measured)

@@ -34,8 +34,8 @@ namespace signcom::posesolve {
 // grows with the point's speed, fc = min_cutoff + beta * |speed|, speed in signer shoulder widths
 // per second (body) or hand lengths per second (hands, face: face widths).
 struct OneEuroParams {
-  float min_cutoff_hz = 2.0f;
-  float beta = 0.4f;
+  float min_cutoff_hz = 4.0f;
+  float beta = 1.0f;
   float derivative_cutoff_hz = 1.0f;
 };
 
@@ -83,6 +83,10 @@ struct FitReport {
   ErrorStats fingertip;                          // fraction of hand length
   std::uint32_t frames = 0;
   std::uint32_t flagged_frames = 0;
+  // Phalanges solved (the fit's phalanx bones x frames with the hand seen), and those where the signer's bone
+  // lay 12 degrees or more beyond the joint's limits (clamped there): the estimator's impossible bends.
+  std::uint64_t finger_joints = 0;
+  std::uint64_t finger_joints_at_limit = 0;
 };
 
 struct SolvedPose {
