@@ -516,7 +516,9 @@ void Solver::solve(const Keypoints& k, std::uint32_t f, const float arm_w[2], co
     if (arm_w[s] > 0.0f) {
       // Two-bone IK: the signer's wrist, relative to the shoulder and scaled by arm length, is the
       // target; the signer's elbow is the pole that picks the swivel.
-      const vec3 a = pos(sd.arm);
+      // The shoulder joint where this frame's chest puts it (pos() holds a joint's place once set).
+      const int ap = sk.parents[static_cast<std::size_t>(sd.arm)];
+      const vec3 a = ap < 0 ? vec3(0.0f) : pos(ap) + world(ap) * sk.offsets[static_cast<std::size_t>(sd.arm)];
       // Proportions: each bone keeps the signer's direction at the skeleton's length (the source
       // normalised to the skeleton), so the target is the wrist of that normalised arm.
       const vec3 su = safe_normalize(k.at(f, el) - k.at(f, sh), sd.upper_dir);
