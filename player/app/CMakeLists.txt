@@ -8,7 +8,10 @@ signcom_library(NAME app
 # The configuration file (--config, --print-config; signcom/app/config.h) and its settings table.
 target_sources(signcom_app PRIVATE src/config.cpp)
 target_link_libraries(signcom_app PRIVATE tomlplusplus::tomlplusplus)
-set_source_files_properties(src/config.cpp PROPERTIES
+# The pack played without --pack (signcom/app/pack_search.h): the installed default pack, then the
+# checkout's build/demo/sample.scpk.
+target_sources(signcom_app PRIVATE src/pack_search.cpp)
+set_source_files_properties(src/pack_search.cpp PROPERTIES
   COMPILE_DEFINITIONS "SIGNCOM_INSTALL_PREFIX=\"${CMAKE_INSTALL_PREFIX}\"")
 # Rendering sink (render_sink.h): the GL one where signcom::render was built, else a stub that
 # refuses every display but none.
@@ -32,3 +35,12 @@ target_sources(signcom_app PRIVATE src/probe_run.cpp)
 target_link_libraries(signcom_app PRIVATE signcom::latency signcom::platform)
 # The internal watchdog (--watchdog-timeout, src/watchdog.h, docs/reliability.md).
 target_sources(signcom_app PRIVATE src/watchdog.cpp)
+# The programs `make demo` runs (scripts/demo.sh) and nothing else: the player, the dbtool and, where
+# the renderer was built, signcom-render-check (demo.sh renders only where it exists). `make demo`
+# builds this target with tests and benchmarks off, so that it needs neither GoogleTest nor Google
+# Benchmark; `make build` / `make test` build everything.
+add_custom_target(signcom_demo_programs)
+add_dependencies(signcom_demo_programs signcom-player signcom-dbtool)
+if(TARGET signcom-render-check)
+  add_dependencies(signcom_demo_programs signcom-render-check)
+endif()

@@ -14,10 +14,6 @@
 
 #include "setting_table.h"
 
-#ifndef SIGNCOM_INSTALL_PREFIX
-#define SIGNCOM_INSTALL_PREFIX "/usr/local"
-#endif
-
 namespace signcom::app {
 namespace detail {
 namespace {
@@ -513,18 +509,6 @@ std::string config_to_toml(const PlayerOptions& options) {
     out += (v ? "" : "# ") + std::string(s.key) + " = " + (v ? *v : std::string("(unset)")) + "\n";
   }
   return out;
-}
-
-std::filesystem::path default_pack_path() {
-  std::error_code ec;
-  const auto exe = std::filesystem::read_symlink("/proc/self/exe", ec);
-  if (!ec) {
-    const auto p = exe.parent_path().parent_path() / "share/signcom/default.scpk";
-    if (std::filesystem::exists(p, ec)) return p;
-  }
-  const auto installed = std::filesystem::path(SIGNCOM_INSTALL_PREFIX) / "share/signcom/default.scpk";
-  if (std::filesystem::exists(installed, ec)) return installed;
-  return {};
 }
 
 }  // namespace signcom::app

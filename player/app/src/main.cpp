@@ -15,7 +15,12 @@ int main(int argc, char** argv) {
     return signcom::latency::report_cli(std::span<const std::string_view>(args).subspan(1));
   auto options = signcom::app::parse_options(args);
   if (!options) {
-    std::cerr << "signcom-player: " << options.error().to_string() << '\n' << signcom::app::usage();
+    std::cerr << "signcom-player: " << options.error().to_string() << '\n';
+    // A usage mistake gets the usage; a missing pack has its own advice.
+    if (options.error().code == signcom::ErrorCode::not_found)
+      std::cerr << "(signcom-player --help lists the options)\n";
+    else
+      std::cerr << signcom::app::usage();
     return 1;
   }
   if (options->help) {

@@ -9,6 +9,7 @@
 
 #include "setting_table.h"
 #include "signcom/app/config.h"
+#include "signcom/app/pack_search.h"
 
 namespace signcom::app {
 namespace {
@@ -108,24 +109,35 @@ Result<void> apply_flags(std::span<const std::string_view> args, PlayerOptions& 
 }  // namespace
 
 std::string_view usage() {
-  return "usage: signcom-player --pack P (--say \"G1 G2 ...\" | --script FILE) [--display none] [--fps N]\n"
-         "                      [--duration S] [--stats-json FILE] [--plan-json FILE] [--fingerspell]\n"
-         "                      [--realtime]\n"
-         "       rendering: [--display headless|x11|kms|none] [--size WxH] [--avatar FILE.glb]\n"
-         "                      [--camera upper_body|face|full_body] [--out FILE.y4m] [--strip FILE.png]\n"
-         "                      [--strip-frames N] [--snapshot-at SECONDS FILE.png]\n"
-         "                      [--gltf-animation NAME|INDEX (no --pack needed)]\n"
-         "       recognizer socket: [--socket PATH] (then --say / --script optional)\n"
-         "                      [--socket-max-clients N] [--socket-allow-uid N]... [--socket-allow-gid "
-         "N]...\n"
-         "                      [--socket-deny-own-uid]\n"
-         "       latency probe: [--probe-log FILE] [--marker-frames N] [--marker-rect X,Y,W,H]\n"
-         "                      [--gpio-chip NAME] [--gpio-marker-line N] [--gpio-photodiode-line N]\n"
-         "                      [--gpio-photodiode-active-low] [--gpio-pulse-us N]\n"
-         "                      [--probe-camera DEVICE] [--self-view DEVICE]\n"
-         "       device: [--stream-pool-mb N] [--watchdog-timeout S]\n"
-         "       configuration: [--config FILE.toml] (read first; flags override it) [--print-config]\n"
-         "       signcom-player latency-report LOG [--json] [--png FILE] [--csv FILE]\n";
+  // What a first run needs comes first (the pack, what to sign, where to show it), then the other
+  // options, the device, socket and probe ones last. Every flag of the settings table is named here
+  // (test_config); the order is checked by test_usage.
+  return "usage: signcom-player [--pack FILE.scpk] (--say \"G1 G2 ...\" | --script FILE) [--display NAME]\n"
+         "                      [options below]\n"
+         "  --pack FILE.scpk    the motion pack (signcom-dbtool pack); default: the installed pack, else\n"
+         "                      build/demo/sample.scpk of the source checkout (`make demo` writes it)\n"
+         "  --say \"G1 G2 ...\"   the glosses to sign (story syntax, docs/planner.md)\n"
+         "  --script FILE       a scenario script to play instead (docs/script.md)\n"
+         "  --display NAME      where to show it: none (motion only, the default), x11 (a window on the\n"
+         "                      desktop), headless (no screen; with --out FILE.y4m, --strip FILE.png) or\n"
+         "                      kms (full screen from a text console)\n"
+         "  examples: signcom-player --say \"BONJOUR MOI\" --display x11\n"
+         "            signcom-player --say \"BONJOUR MOI\" --display headless --out bonjour.y4m\n"
+         "\n"
+         "  playing: [--fps N] [--duration S] [--fingerspell] [--realtime] [--stats-json FILE]\n"
+         "           [--plan-json FILE]\n"
+         "  rendering: [--size WxH] [--avatar FILE.glb] [--camera upper_body|face|full_body]\n"
+         "             [--out FILE.y4m] [--strip FILE.png] [--strip-frames N]\n"
+         "             [--snapshot-at SECONDS FILE.png] [--gltf-animation NAME|INDEX (no --pack needed)]\n"
+         "  configuration: [--config FILE.toml] (read first; flags override it) [--print-config]\n"
+         "  device: [--stream-pool-mb N] [--watchdog-timeout S]\n"
+         "  recognizer socket: [--socket PATH] (then --say / --script optional) [--socket-max-clients N]\n"
+         "                     [--socket-allow-uid N]... [--socket-allow-gid N]... [--socket-deny-own-uid]\n"
+         "  latency probe: [--probe-log FILE] [--marker-frames N] [--marker-rect X,Y,W,H]\n"
+         "                 [--gpio-chip NAME] [--gpio-marker-line N] [--gpio-photodiode-line N]\n"
+         "                 [--gpio-photodiode-active-low] [--gpio-pulse-us N]\n"
+         "                 [--probe-camera DEVICE] [--self-view DEVICE]\n"
+         "  signcom-player latency-report LOG [--json] [--png FILE] [--csv FILE]\n";
 }
 
 Result<PlayerOptions> parse_options(std::span<const std::string_view> args) {
@@ -146,12 +158,10 @@ Result<PlayerOptions> parse_options(std::span<const std::string_view> args) {
     o = std::move(base);
   }
   if (o.print_config || o.gltf_animation) return o;  // the avatar's own animation: no pack, no utterance
-  if (o.pack.empty()) {
-    const auto installed = default_pack_path();
-    if (installed.empty())
-      return fail(ErrorCode::bad_value, "--pack",
-                  "expected --pack P ([pack] path; no default pack is installed)");
-    o.pack = installed.string();
+  if (o.pack.empty()) {  // the installed default pack, else the checkout's `make demo` pack
+    auto found = find_default_pack(pack_search_origin());
+    if (!found) return std::unexpected(found.error());
+    o.pack = found->string();
   }
   if (o.socket && !o.say && !o.script) return o;  // utterances come from the socket
   if (o.say.has_value() == o.script.has_value())

@@ -13,6 +13,7 @@
 #include <ostream>
 #include <vector>
 
+#include "signcom/app/pack_search.h"
 #include "signcom/face/face_evaluator.h"
 #include "signcom/face/face_model.h"
 #include "signcom/platform/camera.h"
@@ -455,6 +456,9 @@ std::filesystem::path default_avatar_path() {
   if (!ec) {
     const auto p = exe.parent_path().parent_path() / "share/signcom/avatar/signer.glb";
     if (std::filesystem::exists(p, ec)) return p;
+    // A build inside a checkout, run from elsewhere: the checkout's avatar.
+    if (const auto c = find_checkout(exe.parent_path()); !c.empty() && std::filesystem::exists(c / rel, ec))
+      return c / rel;
   }
   const auto installed = std::filesystem::path(SIGNCOM_INSTALL_PREFIX) / "share/signcom/avatar/signer.glb";
   if (std::filesystem::exists(installed, ec)) return installed;

@@ -33,3 +33,15 @@ target_compile_definitions(test_app_socket_prefetch PRIVATE SIGNCOM_DBTOOL="$<TA
 add_dependencies(test_app_socket_prefetch signcom-dbtool)
 # Bounded per-frame timing storage (frame_times.h) for day-long sessions.
 signcom_test(NAME test_frame_times SOURCES test_frame_times.cpp LIBS signcom::app)
+# The pack played without --pack (pack_search.h): the search on made-up trees and the real player
+# copied into a made-up checkout, with and without its build/demo/sample.scpk.
+signcom_test(NAME test_pack_search SOURCES test_pack_search.cpp LIBS signcom::app)
+target_compile_definitions(test_pack_search PRIVATE SIGNCOM_DBTOOL="$<TARGET_FILE:signcom-dbtool>"
+                                                    SIGNCOM_PLAYER="$<TARGET_FILE:signcom-player>"
+                                                    SIGNCOM_SAMPLE_PACK_NAME="pack_search_sample.scpk"
+                                                    SIGNCOM_INSTALL_PREFIX="${CMAKE_INSTALL_PREFIX}")
+add_dependencies(test_pack_search signcom-dbtool signcom-player)
+# --help: the pack, what to sign and where to show it before the other options.
+signcom_test(NAME test_usage SOURCES test_usage.cpp LIBS signcom::app)
+target_compile_definitions(test_usage PRIVATE SIGNCOM_PLAYER="$<TARGET_FILE:signcom-player>")
+add_dependencies(test_usage signcom-player)

@@ -38,7 +38,8 @@ TEST(PlayerOptions, ParsesAndRefuses) {
   EXPECT_FALSE(parse({"--pack", "p", "--say", "A", "--fps", "x"}).has_value());
   EXPECT_FALSE(parse({"--pack", "p", "--say", "A", "--script", "s"}).has_value());
   EXPECT_FALSE(parse({"--pack", "p"}).has_value());
-  EXPECT_FALSE(parse({"--say", "A"}).has_value());
+  // Without --pack the pack is searched for (installed, then the checkout's build/demo/sample.scpk):
+  // test_pack_search.
   auto u = parse({"--pack", "p", "--say", "A", "--bogus"});
   ASSERT_FALSE(u.has_value());
   EXPECT_NE(u.error().message.find("--bogus"), std::string::npos);
@@ -118,8 +119,6 @@ TEST_F(PlayerSample, ErrorsExitOne) {
   err = run("--pack /nonexistent.scpk --say MOI", status);
   EXPECT_EQ(status, 1);
   EXPECT_NE(err.find("nonexistent"), std::string::npos) << err;
-  err = run("--say MOI", status);
-  EXPECT_EQ(status, 1);
 }
 
 TEST_F(PlayerSample, FrameLoopDoesNotAllocateAfterWarmUp) {

@@ -4,7 +4,6 @@
 // [gpio], [camera]) holding every setting of PlayerOptions. One table of settings (config.cpp)
 // drives the command-line flags, the TOML keys, their defaults, ranges and --print-config.
 
-#include <filesystem>
 #include <span>
 #include <string>
 #include <string_view>
@@ -40,9 +39,5 @@ Result<void> load_config(const std::string& path, PlayerOptions& options);
 // settings that are unset as a commented-out key. apply_config of it onto default PlayerOptions gives
 // back `options` (config and print_config and help excepted: they are not settings).
 std::string config_to_toml(const PlayerOptions& options);
-
-// The installed default pack: <executable dir>/../share/signcom/default.scpk, else
-// SIGNCOM_INSTALL_PREFIX/share/signcom/default.scpk; empty when neither exists.
-std::filesystem::path default_pack_path();
 
 }  // namespace signcom::app

@@ -14,7 +14,7 @@
 namespace signcom::app {
 
 struct PlayerOptions {
-  std::string pack;                   // --pack P (required)
+  std::string pack;                   // --pack P; empty: find_default_pack (pack_search.h)
   std::optional<std::string> say;     // --say "G1 G2 ..." (story syntax)
   std::optional<std::string> script;  // --script FILE (docs/script.md)
   std::string display = "none";       // --display NAME; only "none" is built so far
@@ -64,11 +64,13 @@ struct PlayerOptions {
   bool print_config = false;                     // --print-config: print every setting and exit
 };
 
-// Parses the arguments after the program name. Errors (bad_value, where = "--option"): unknown
-// option, missing or malformed value, neither or both of --say and --script, no --pack (neither
-// is needed with --gltf-animation).
+// Parses the arguments after the program name. Without --pack (and [pack] path) the pack is the
+// first found by find_default_pack (pack_search.h). Errors (bad_value, where = "--option"): unknown
+// option, missing or malformed value, neither or both of --say and --script; not_found (where =
+// "--pack") when no pack is given and none is found (neither is needed with --gltf-animation).
 Result<PlayerOptions> parse_options(std::span<const std::string_view> args);
 
+// The --help text: the pack, what to sign and where to show it first, then the other options.
 std::string_view usage();
 
 }  // namespace signcom::app

@@ -71,8 +71,9 @@ void add_render_stats(LoopStats& stats, const RenderStats& render);
 std::string render_summary(const RenderStats& render);
 
 // assets/avatar/signer.glb under the working directory if it exists, else
-// <executable dir>/../share/signcom/avatar/signer.glb, else the same under the configured install
-// prefix (CMAKE_INSTALL_PREFIX); the working-directory path when none exists (so the error names it).
+// <executable dir>/../share/signcom/avatar/signer.glb, else assets/avatar/signer.glb of the checkout
+// above the executable (find_checkout), else the same under the configured install prefix
+// (CMAKE_INSTALL_PREFIX); the working-directory path when none exists (so the error names it).
 std::filesystem::path default_avatar_path();
 
 // --gltf-animation: plays the avatar's own animation (no pack) on the chosen display for
