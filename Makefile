@@ -14,18 +14,37 @@ all: build
 deps:
 	@bash scripts/install-deps.sh
 
+# `make demo` configures the release build without the tests and benchmarks; these presets build
+# them, so `make build` and `make test` turn them back on (the other presets choose for themselves).
+FULL_PRESETS := dev checked release
+full_config = $(if $(filter $(1),$(FULL_PRESETS)),-DSIGNCOM_BUILD_TESTS=ON -DSIGNCOM_BUILD_BENCH=ON)
+
 configure: deps
-	@cmake --preset $(PRESET) >/dev/null
+	@cmake --preset $(PRESET) $(call full_config,$(PRESET)) >/dev/null
 
 build: configure
 	@cmake --build $(BUILD) -j $(JOBS)
 
-# Packs the bundled sample corpus into the default pack and shows what it holds.
-demo: build
-	@bash scripts/demo.sh $(BUILD)
+# Builds only what scripts/demo.sh runs (the player, the dbtool and signcom-render-check: target
+# signcom_demo_programs, player/app/CMakeLists.txt), with the release preset and no tests or
+# benchmarks, after installing only the packages those need (install-deps.sh demo; GoogleTest, Google
+# Benchmark and the Python test tools stay with `make test`). Then packs the bundled sample corpus,
+# shows what it holds, renders the first sentence of the cocktail story and says how to watch it.
+# Each stage prints a line with the time since `make demo` started.
+DEMO_CONFIG := -DSIGNCOM_BUILD_TESTS=OFF -DSIGNCOM_BUILD_BENCH=OFF
+demo:
+	@t0=$$(date +%s); stage() { echo "== make demo [$$(( $$(date +%s) - t0 )) s]: $$*"; }; \
+	stage "Debian packages of the player and the dbtool (scripts/install-deps.sh demo)" && \
+	bash scripts/install-deps.sh demo && \
+	stage "configure $(BUILD) (cmake --preset $(PRESET), no tests, no benchmarks)" && \
+	cmake --preset $(PRESET) $(DEMO_CONFIG) >/dev/null && \
+	stage "build signcom-player, signcom-dbtool and signcom-render-check in $(BUILD) ([done/total elapsed])" && \
+	NINJA_STATUS="[%f/%t %es] " cmake --build $(BUILD) -j $(JOBS) --target signcom_demo_programs && \
+	stage "pack, query, verify and render (scripts/demo.sh $(BUILD))" && \
+	SIGNCOM_DEMO_T0=$$t0 bash scripts/demo.sh $(BUILD)
 
 test: deps
-	@cmake --preset $(TEST_PRESET) >/dev/null
+	@cmake --preset $(TEST_PRESET) $(call full_config,$(TEST_PRESET)) >/dev/null
 	@cmake --build $(TEST_BUILD) -j $(JOBS)
 	@bash scripts/test-python-env.sh
 	@ctest --test-dir $(TEST_BUILD) -j $(JOBS) --output-on-failure

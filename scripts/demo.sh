@@ -71,3 +71,18 @@ LIBGL_ALWAYS_SOFTWARE=${LIBGL_ALWAYS_SOFTWARE:-1} "$player" --pack "$lexpack" --
   --out "$out/lexicon.y4m" --strip "$out/lexicon-strip.png" --strip-frames 10 \
   --stats-json "$out/lexicon-stats.json"
 echo "wrote $out/lexicon.y4m ($(du -h "$out/lexicon.y4m" | cut -f1)), $out/lexicon-strip.png"
+echo
+# What the demo wrote and how to watch it. SIGNCOM_DEMO_T0: when `make demo` started (date +%s).
+t0=${SIGNCOM_DEMO_T0:-$(( $(date +%s) - SECONDS ))}
+size() { du -h "$1" | cut -f1; }
+echo "== make demo wrote, in $(( $(date +%s) - t0 )) s (this script: ${SECONDS} s):"
+echo "  $pack, $lexpack    the packs (sample corpus; the real signers' lexicon)"
+echo "  $out/cocktail.y4m ($(size "$out/cocktail.y4m"))    video: the first sentence of the cocktail story, 320x240, 25 fps"
+echo "  $out/cocktail-strip.png    its contact sheet, 8 frames"
+echo "  $out/cocktail-stats.json, $out/cocktail-plan.json    frame times; the plan (signs, takes, joins)"
+echo "  $out/lexicon.y4m ($(size "$out/lexicon.y4m")), $out/lexicon-strip.png, $out/lexicon-stats.json    \"$real\""
+echo "  $out/cocktail-1.bvh    one sign exported back to BVH"
+echo
+echo "Watch the video:    mpv --loop $out/cocktail.y4m    (or: ffplay -loop 0 $out/cocktail.y4m)"
+echo "Sign in a window:   $player --say \"BONJOUR MOI\" --display x11 --realtime    (on a desktop)"
+echo "                    from this checkout no --pack is needed: the player finds $pack"
