@@ -248,6 +248,14 @@ Result<Corpus> load_corpus(const Manifest& manifest) {
     auto entries = index_entries(take.eaf, spec.eaf.string(), manifest, static_cast<std::uint32_t>(corpus.takes.size()),
                                  spec.eaf_offset, take.motion.frame_time, take.motion.frame_count, corpus.warnings);
     if (!entries) return std::unexpected(entries.error());
+    if (!spec.pack) {
+      if (!take.markers || spec.face_weights.empty())
+        return fail(ErrorCode::bad_value, manifest.where(spec.at),
+                    "take '" + spec.name + "' has pack = false but no " + (take.markers ? "face_weights" : "c3d") +
+                        ", expected a face-training take (c3d and face_weights): it is not packed");
+      corpus.training_takes.push_back(std::move(take));
+      continue;
+    }
     if (spec.glosses.empty()) {
       for (auto& e : *entries) corpus.entries.push_back(std::move(e));
       corpus.takes.push_back(std::move(take));

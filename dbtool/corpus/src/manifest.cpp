@@ -253,7 +253,7 @@ class ManifestParser {
     for (std::size_t i = 0; i < list->size(); ++i) {
       const toml::table& t = *(*list)[i];
       const std::string ctx = "[[take]] " + std::to_string(i + 1);
-      if (auto r = keys(t, ctx, {"name", "bvh", "pose", "c3d", "eaf", "c3d_offset", "eaf_offset", "face_weights", "glosses"}); !r)
+      if (auto r = keys(t, ctx, {"name", "bvh", "pose", "c3d", "eaf", "c3d_offset", "eaf_offset", "face_weights", "glosses", "pack"}); !r)
         return r;
       TakeSpec spec;
       spec.at = line_of(t.source());
@@ -295,11 +295,21 @@ class ManifestParser {
       auto eaf_off = number(t, "eaf_offset", ctx, false);
       if (!eaf_off) return std::unexpected(eaf_off.error());
       if (*eaf_off) spec.eaf_offset = **eaf_off;
+      if (const toml::node* pk = t.get("pack")) {
+        const auto* b = pk->as_boolean();
+        if (!b)
+          return error(ErrorCode::bad_value, pk->source(),
+                       "key 'pack' in " + ctx + ": found " + std::string(type_name(pk->type())) + ", expected true or false");
+        spec.pack = b->get();
+      }
       if (t.get("glosses")) {
         auto gl = strings(t, "glosses", ctx);
         if (!gl) return std::unexpected(gl.error());
         spec.glosses_at = line_of(t.get("glosses")->source());
         for (const auto& [gloss, at] : *gl) spec.glosses.push_back(gloss);
+        if (!spec.pack)
+          return error(ErrorCode::bad_value, t.get("glosses")->source(),
+                       ctx + " has both 'glosses' and pack = false, expected one: a take not packed has no glosses to keep");
       }
       m_.takes.push_back(std::move(spec));
     }

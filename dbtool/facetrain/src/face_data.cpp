@@ -97,16 +97,29 @@ Result<WeightTable> parse_weights_csv(std::string_view text, std::string_view so
   return t;
 }
 
+namespace {
+
+// The packed takes, then those that only train the face model ([[take]] pack = false).
+std::vector<const corpus::Take*> all_takes(const corpus::Corpus& corpus) {
+  std::vector<const corpus::Take*> out;
+  for (const corpus::Take& t : corpus.takes) out.push_back(&t);
+  for (const corpus::Take& t : corpus.training_takes) out.push_back(&t);
+  return out;
+}
+
+}  // namespace
+
 bool has_face_training_data(const corpus::Corpus& corpus) {
-  for (const corpus::Take& t : corpus.takes)
-    if (t.markers && !t.face_markers.empty() && !t.face_weights.empty()) return true;
+  for (const corpus::Take* t : all_takes(corpus))
+    if (t->markers && !t->face_markers.empty() && !t->face_weights.empty()) return true;
   return false;
 }
 
 Result<FaceDataset> load_face_dataset(const corpus::Corpus& corpus, std::string_view training_take) {
+  const std::vector<const corpus::Take*> takes = all_takes(corpus);
   std::vector<std::size_t> usable;
-  for (std::size_t i = 0; i < corpus.takes.size(); ++i) {
-    const corpus::Take& t = corpus.takes[i];
+  for (std::size_t i = 0; i < takes.size(); ++i) {
+    const corpus::Take& t = *takes[i];
     if (t.markers && !t.face_markers.empty() && !t.face_weights.empty()) usable.push_back(i);
   }
   if (usable.empty()) return fail(ErrorCode::not_found, corpus.manifest.path.string(), "no take has both face markers and face_weights");
@@ -114,12 +127,12 @@ Result<FaceDataset> load_face_dataset(const corpus::Corpus& corpus, std::string_
   const std::string_view wanted = training_take.empty() ? std::string_view("face_training") : training_take;
   bool found = false;
   for (std::size_t i : usable)
-    if (corpus.takes[i].name == wanted) train = i, found = true;
+    if (takes[i]->name == wanted) train = i, found = true;
   if (!found && !training_take.empty())
     return fail(ErrorCode::not_found, corpus.manifest.path.string(), "training take '" + std::string(training_take) + "' has no face markers and weights");
 
   FaceDataset ds;
-  const corpus::Take& tt = corpus.takes[train];
+  const corpus::Take& tt = *takes[train];
   for (std::uint32_t m : tt.face_markers) ds.marker_names.push_back(tt.markers->labels[m]);
   const auto ref = std::find(ds.marker_names.begin(), ds.marker_names.end(), corpus.manifest.reference_marker);
   if (ref == ds.marker_names.end())
@@ -132,7 +145,7 @@ Result<FaceDataset> load_face_dataset(const corpus::Corpus& corpus, std::string_
   for (std::size_t i : usable)
     if (i != train) order.push_back(i);
   for (std::size_t ti : order) {
-    const corpus::Take& take = corpus.takes[ti];
+    const corpus::Take& take = *takes[ti];
     std::ifstream in(take.face_weights, std::ios::binary);
     if (!in) return fail(ErrorCode::io, take.face_weights.string(), "cannot read the face weights CSV");
     std::stringstream ss;

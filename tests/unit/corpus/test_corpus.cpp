@@ -304,6 +304,36 @@ TEST(Corpus, GlossesCutTheirAnnotationsOutOfTheTake) {
   EXPECT_NE(c2.error().where.find("corpus.toml:"), std::string::npos) << c2.error().where;
 }
 
+TEST(Corpus, PackFalseTakesOnlyTrainTheFace) {
+  // take02 with pack = false: read (markers and face_weights kept for the face model) but neither
+  // packed nor indexed, so take01 stays sequence 0 and its entries are the only ones.
+  const std::string c3d = (std::filesystem::path(SIGNCOM_TEST_DATA) / "c3d" / "Eb015pi.c3d").string();
+  const std::string weights = (kDir / "take02.eaf").string();  // a path only: load_corpus does not read it
+  auto text = manifest_text(take("a", "take01.bvh", "take01.eaf") +
+                            take("train", "take02.bvh", "take02.eaf",
+                                 "c3d = \"" + c3d + "\"\nface_weights = \"" + weights + "\"\npack = false\n"));
+  text += "[[parts]]\npart = \"Face\"\nmarkers = [\"RFT*\"]\n[face]\nreference_marker = \"RFT1\"\n";
+  const auto c = load_corpus(*load_manifest(write_manifest("train_only", text)));
+  ASSERT_TRUE(c.has_value()) << c.error().to_string();
+  ASSERT_EQ(c->takes.size(), 1u);
+  EXPECT_EQ(c->takes[0].name, "a");
+  ASSERT_EQ(c->training_takes.size(), 1u);
+  EXPECT_EQ(c->training_takes[0].name, "train");
+  EXPECT_TRUE(c->training_takes[0].markers.has_value());
+  EXPECT_FALSE(c->training_takes[0].face_weights.empty());
+  for (const auto& e : c->entries) EXPECT_EQ(e.sequence, 0u) << e.gloss;
+
+  // Without face_weights there is nothing to train: an error naming the take's line.
+  auto bad = text;
+  bad.erase(bad.find("face_weights = "), std::string("face_weights = \"\"\n").size() + weights.size());
+  const auto c2 = load_corpus(*load_manifest(write_manifest("train_only_bad", bad)));
+  ASSERT_FALSE(c2.has_value());
+  EXPECT_EQ(c2.error().code, ErrorCode::bad_value);
+  EXPECT_NE(c2.error().message.find("take 'train' has pack = false but no face_weights"), std::string::npos)
+      << c2.error().message;
+  EXPECT_NE(c2.error().where.find("corpus.toml:"), std::string::npos) << c2.error().where;
+}
+
 // ---- index_entries on hand-built EAF data (no file).
 
 import::EafFile eaf_with(std::vector<import::EafTier> tiers) {

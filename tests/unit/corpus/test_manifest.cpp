@@ -358,6 +358,10 @@ TEST(ManifestPose, Errors) {
                 "unknown key 'filter' in [[lexicon]] 1"});
   expect_error({edit(6, "bvh = \"t.bvh\"\nglosses = []"), ErrorCode::bad_value, "corpus.toml:7:",
                 "key 'glosses' in [[take]] 1: found an empty array"});
+  expect_error({edit(6, "bvh = \"t.bvh\"\npack = 0"), ErrorCode::bad_value, "corpus.toml:7:",
+                "key 'pack' in [[take]] 1: found an integer, expected true or false"});
+  expect_error({edit(6, "bvh = \"t.bvh\"\npack = false\nglosses = [\"N\"]"), ErrorCode::bad_value, "corpus.toml:8:",
+                "[[take]] 1 has both 'glosses' and pack = false"});
   expect_error({edit(6, "bvh = \"t.bvh\"\nglosses = \"N\""), ErrorCode::bad_value, "corpus.toml:7:",
                 "key 'glosses' in [[take]] 1: found a string, expected an array of strings"});
   expect_error({base + "[[lexicon]]\nsigned_language = \"x\"\n", ErrorCode::not_found, "corpus.toml:",

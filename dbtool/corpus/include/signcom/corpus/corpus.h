@@ -44,6 +44,8 @@ struct Corpus {
   Manifest manifest;
   Skeleton skeleton;  // shared by every take, parts assigned
   std::vector<Take> takes;
+  // [[take]] pack = false: read for the face model's training only; not packed, not indexed.
+  std::vector<Take> training_takes;
   // One per gloss annotation; `sequence` is the take's index in `takes`.
   std::vector<index::IndexEntry> entries;
   // Things accepted but worth telling (annotations clamped to their take, empty glosses skipped,

@@ -38,6 +38,9 @@ struct TakeSpec {
   // sequence of its own ("take01/N"); the rest of the take is left out. Empty: the whole take.
   std::vector<std::string> glosses;
   SourceLine glosses_at;
+  // `pack = false`: the take only trains the face model (it needs c3d and face_weights); it is not
+  // packed and not indexed (Corpus::training_takes).
+  bool pack = true;
   SourceLine at;
 };
 
