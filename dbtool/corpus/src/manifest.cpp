@@ -211,6 +211,22 @@ class ManifestParser {
     return out;
   }
 
+  // Key 'parts': the union of the named parts (leaf names, "UpperBody", "All").
+  Result<PartMask> part_mask(const toml::table& t, std::string_view ctx) {
+    auto names = strings(t, "parts", ctx);
+    if (!names) return std::unexpected(names.error());
+    PartMask parts = 0;
+    for (const auto& [name, at] : *names) {
+      const auto mask = parse_part_mask(name);
+      if (!mask)
+        return fail(ErrorCode::bad_value, m_.where(at),
+                    "key 'parts' in " + std::string(ctx) + ": found '" + name +
+                        "', expected a leaf part name, \"UpperBody\" or \"All\"");
+      parts = static_cast<PartMask>(parts | *mask);
+    }
+    return parts;
+  }
+
   std::filesystem::path resolve(const std::string& p) const {
     const std::filesystem::path path(p);
     return path.is_absolute() ? path : m_.dir / path;
@@ -332,17 +348,9 @@ class ManifestParser {
       if (!lang) return std::unexpected(lang.error());
       if (*lang) spec.signed_language = **lang;
       if (t.get("parts")) {
-        auto names = strings(t, "parts", ctx);
-        if (!names) return std::unexpected(names.error());
-        spec.parts = 0;
-        for (const auto& [name, at] : *names) {
-          const auto mask = parse_part_mask(name);
-          if (!mask)
-            return fail(ErrorCode::bad_value, m_.where(at),
-                        "key 'parts' in " + ctx + ": found '" + name +
-                            "', expected a leaf part name, \"UpperBody\" or \"All\"");
-          spec.parts = static_cast<PartMask>(spec.parts | *mask);
-        }
+        auto mask = part_mask(t, ctx);
+        if (!mask) return std::unexpected(mask.error());
+        spec.parts = *mask;
       }
       if (t.get("exclude")) {
         auto names = strings(t, "exclude", ctx);
@@ -422,16 +430,9 @@ class ManifestParser {
       if (!seen.insert(spec.tier).second)
         return error(ErrorCode::bad_value, g.get("tier")->source(),
                      "key 'tier' in " + ctx + ": found '" + spec.tier + "' again, expected each tier once");
-      auto names = strings(g, "parts", ctx);
-      if (!names) return std::unexpected(names.error());
-      for (const auto& [name, at] : *names) {
-        const auto mask = parse_part_mask(name);
-        if (!mask)
-          return fail(ErrorCode::bad_value, m_.where(at),
-                      "key 'parts' in " + ctx + ": found '" + name +
-                          "', expected a leaf part name, \"UpperBody\" or \"All\"");
-        spec.parts = static_cast<PartMask>(spec.parts | *mask);
-      }
+      auto mask = part_mask(g, ctx);
+      if (!mask) return std::unexpected(mask.error());
+      spec.parts = *mask;
       m_.gloss_tiers.push_back(std::move(spec));
     }
     auto fields = table_array(**t, "field", "[tiers]");
