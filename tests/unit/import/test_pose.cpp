@@ -14,6 +14,7 @@
 #include <iterator>
 #include <limits>
 #include <random>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -71,6 +72,32 @@ const ComponentFact kHolistic586[] = {{"POSE_LANDMARKS", 33, 35, 1, "NOSE"},
                                       {"RIGHT_HAND_LANDMARKS", 21, 21, 21, "WRIST"},
                                       {"POSE_WORLD_LANDMARKS", 33, 35, 1, "NOSE"}};
 
+// The header's components against the facts, in order, with their first points counted up.
+void expect_components(const PoseFile& pose, std::span<const ComponentFact> facts) {
+  ASSERT_EQ(pose.components.size(), facts.size());
+  std::uint32_t first = 0;
+  for (std::size_t i = 0; i < facts.size(); ++i) {
+    const PoseComponent& c = pose.components[i];
+    SCOPED_TRACE(c.name);
+    EXPECT_EQ(c.name, facts[i].name);
+    EXPECT_EQ(c.format, "XYZC");
+    EXPECT_EQ(c.points.size(), facts[i].points);
+    EXPECT_EQ(c.limbs.size(), facts[i].limbs);
+    EXPECT_EQ(c.colors.size(), facts[i].colors);
+    EXPECT_EQ(c.points.front(), facts[i].first_point_name);
+    EXPECT_EQ(c.first_point, first);
+    first += facts[i].points;
+  }
+}
+
+// Stored values and confidences of person 0, bit for bit.
+void expect_samples(const PoseFile& pose, std::span<const SampleFact> samples) {
+  for (const SampleFact& s : samples) {
+    EXPECT_EQ(pose.point(s.frame, 0, s.point), glm::vec3(s.x, s.y, s.z)) << s.frame << " " << s.point;
+    EXPECT_EQ(pose.point_confidence(s.frame, 0, s.point), s.c) << s.frame << " " << s.point;
+  }
+}
+
 TEST(PoseRealFiles, SggEssenIsVersion01) {
   auto pose = read_pose_file(kSgg / "essen.pose");
   ASSERT_TRUE(pose) << pose.error().to_string();
@@ -83,20 +110,7 @@ TEST(PoseRealFiles, SggEssenIsVersion01) {
   EXPECT_EQ(pose->people_count, 1u);
   EXPECT_EQ(pose->dims, 3u);
   EXPECT_EQ(pose->point_count, 178u);
-  ASSERT_EQ(pose->components.size(), std::size(kHolistic178));
-  std::uint32_t first = 0;
-  for (std::size_t i = 0; i < std::size(kHolistic178); ++i) {
-    const PoseComponent& c = pose->components[i];
-    SCOPED_TRACE(c.name);
-    EXPECT_EQ(c.name, kHolistic178[i].name);
-    EXPECT_EQ(c.format, "XYZC");
-    EXPECT_EQ(c.points.size(), kHolistic178[i].points);
-    EXPECT_EQ(c.limbs.size(), kHolistic178[i].limbs);
-    EXPECT_EQ(c.colors.size(), kHolistic178[i].colors);
-    EXPECT_EQ(c.points.front(), kHolistic178[i].first_point_name);
-    EXPECT_EQ(c.first_point, first);
-    first += kHolistic178[i].points;
-  }
+  expect_components(*pose, kHolistic178);
   EXPECT_EQ(pose->data.size(), std::size_t{73} * 178 * 3);
   EXPECT_EQ(pose->confidence.size(), std::size_t{73} * 178);
   const SampleFact samples[] = {
@@ -104,13 +118,7 @@ TEST(PoseRealFiles, SggEssenIsVersion01) {
       {10, 5, 232.5902099609375f, 429.9456481933594f, -0.6545122861862183f, 0.7163496613502502f},
       {72, 177, 0.0f, 0.0f, 0.0f, 0.0f},
   };
-  for (const SampleFact& s : samples) {
-    const glm::vec3 v = pose->point(s.frame, 0, s.point);
-    EXPECT_EQ(v.x, s.x) << s.frame << " " << s.point;
-    EXPECT_EQ(v.y, s.y) << s.frame << " " << s.point;
-    EXPECT_EQ(v.z, s.z) << s.frame << " " << s.point;
-    EXPECT_EQ(pose->point_confidence(s.frame, 0, s.point), s.c) << s.frame << " " << s.point;
-  }
+  expect_samples(*pose, samples);
   ASSERT_NE(pose->find("RIGHT_HAND_LANDMARKS"), nullptr);
   EXPECT_EQ(pose->find("RIGHT_HAND_LANDMARKS")->first_point, 157u);
   EXPECT_EQ(pose->find("POSE_WORLD_LANDMARKS"), nullptr);
@@ -128,29 +136,13 @@ TEST(PoseRealFiles, FingerspellingAIsVersion02) {
   EXPECT_EQ(pose->people_count, 1u);
   EXPECT_EQ(pose->dims, 3u);
   EXPECT_EQ(pose->point_count, 586u);
-  ASSERT_EQ(pose->components.size(), std::size(kHolistic586));
-  for (std::size_t i = 0; i < std::size(kHolistic586); ++i) {
-    const PoseComponent& c = pose->components[i];
-    SCOPED_TRACE(c.name);
-    EXPECT_EQ(c.name, kHolistic586[i].name);
-    EXPECT_EQ(c.format, "XYZC");
-    EXPECT_EQ(c.points.size(), kHolistic586[i].points);
-    EXPECT_EQ(c.limbs.size(), kHolistic586[i].limbs);
-    EXPECT_EQ(c.colors.size(), kHolistic586[i].colors);
-    EXPECT_EQ(c.points.front(), kHolistic586[i].first_point_name);
-  }
+  expect_components(*pose, kHolistic586);
   const SampleFact samples[] = {
       {0, 0, 246.2835693359375f, 131.634033203125f, 248.95916748046875f, 0.9978957176208496f},
       {10, 5, 222.01840209960938f, 117.17337036132812f, 249.185791015625f, 0.9984690546989441f},
       {20, 585, -144.77490234375f, 356.9873962402344f, 250.43389892578125f, 0.0011045570718124509f},
   };
-  for (const SampleFact& s : samples) {
-    const glm::vec3 v = pose->point(s.frame, 0, s.point);
-    EXPECT_EQ(v.x, s.x) << s.frame << " " << s.point;
-    EXPECT_EQ(v.y, s.y) << s.frame << " " << s.point;
-    EXPECT_EQ(v.z, s.z) << s.frame << " " << s.point;
-    EXPECT_EQ(pose->point_confidence(s.frame, 0, s.point), s.c) << s.frame << " " << s.point;
-  }
+  expect_samples(*pose, samples);
   // The lexicon's left hand is zeroed: every point stored as 0 with confidence 0.
   const PoseComponent* left = pose->find("LEFT_HAND_LANDMARKS");
   ASSERT_NE(left, nullptr);
@@ -180,11 +172,7 @@ TEST(PoseRealFiles, MediapipeKeepsMaskedValues) {
       // pose-format masks this point (confidence 0); the stored value stays.
       {169, 177, 625.0f, 625.0f, 625.0f, 0.0f},
   };
-  for (const SampleFact& s : samples) {
-    const glm::vec3 v = pose->point(s.frame, 0, s.point);
-    EXPECT_EQ(v, glm::vec3(s.x, s.y, s.z)) << s.frame << " " << s.point;
-    EXPECT_EQ(pose->point_confidence(s.frame, 0, s.point), s.c) << s.frame << " " << s.point;
-  }
+  expect_samples(*pose, samples);
 }
 
 // Every file the two lexicon indexes list reads, with the version and layout of its lexicon.
