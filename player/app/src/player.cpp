@@ -65,6 +65,7 @@ Result<Session> open_session(const PlayerOptions& options, std::ostream& log) {
   auto planner = plan::Planner::create(*s.pack);
   if (!planner) return std::unexpected(planner.error());
   s.planner = std::make_unique<plan::Planner>(std::move(*planner));
+  s.planner->set_gaze(options.gaze);
   for (const std::string& w : s.planner->warnings()) log << "signcom-player: warning: " << w << '\n';
 
   if (options.socket && !options.say && !options.script) {

@@ -347,7 +347,9 @@ Result<void> RenderSinkImpl::init(const PlayerOptions& o, const pack::PackReader
       log << '\n';
     }
     const auto section = pack->face_section();
-    if (section.empty()) {
+    if (!o.face) {
+      log << "signcom-player: the face is off (--no-face): it keeps its rest shape\n";
+    } else if (section.empty()) {
       log << "signcom-player: warning: the pack has no face section: the face keeps its rest shape\n";
     } else {
       auto model = face::parse_face_section(section);

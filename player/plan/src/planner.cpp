@@ -106,6 +106,7 @@ anim::TimelineOptions Planner::timeline_options() const {
   o.neutral_markers = rest_markers_;
   o.rest_rotations = rest_rotations_;
   o.rest_translations = rest_translations_;
+  o.gaze_enabled = gaze_;
   return o;
 }
 

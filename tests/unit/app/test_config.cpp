@@ -28,6 +28,8 @@ void expect_same(const PlayerOptions& a, const PlayerOptions& b) {
   EXPECT_EQ(a.plan_json, b.plan_json);
   EXPECT_EQ(a.fingerspell, b.fingerspell);
   EXPECT_EQ(a.realtime, b.realtime);
+  EXPECT_EQ(a.gaze, b.gaze);
+  EXPECT_EQ(a.face, b.face);
   EXPECT_EQ(a.width, b.width);
   EXPECT_EQ(a.height, b.height);
   EXPECT_EQ(a.avatar, b.avatar);
@@ -69,6 +71,8 @@ PlayerOptions changed() {
   o.plan_json = "p.json";
   o.fingerspell = true;
   o.realtime = true;
+  o.gaze = false;
+  o.face = false;
   o.width = 1920;
   o.height = 1080;
   o.avatar = "é/avatar.glb";
@@ -281,6 +285,12 @@ TEST(Config, FlagMessagesComeFromTheTable) {
   EXPECT_EQ(ok->marker_rect, (std::array<int, 4>{1, 2, 3, 4}));
   EXPECT_FALSE(ok->socket_allow_own_uid);
   EXPECT_EQ(ok->width, 320);
+  EXPECT_TRUE(ok->gaze);
+  EXPECT_TRUE(ok->face);
+  ok = parse({"--pack", "p", "--say", "A", "--no-gaze", "--no-face"});
+  ASSERT_TRUE(ok.has_value()) << ok.error().to_string();
+  EXPECT_FALSE(ok->gaze);
+  EXPECT_FALSE(ok->face);
 }
 
 std::string run_player(const std::string& args, int& status) {

@@ -24,12 +24,14 @@ struct PlayerOptions {
   std::string plan_json;              // --plan-json FILE
   bool fingerspell = false;           // --fingerspell
   bool realtime = false;              // --realtime: pace frames by CLOCK_MONOTONIC
+  bool gaze = true;                   // --no-gaze clears it: the eyes and head keep the motion's own
   bool help = false;                  // --help
   // Rendering (display other than none; docs/player.md "Rendering").
   int width = 640;                    // --size WxH
   int height = 480;
   std::string avatar;                 // --avatar FILE.glb (empty: default_avatar_path())
   std::string out_y4m;                // --out FILE.y4m: every frame
+  bool face = true;                   // --no-face clears it: the face keeps its rest shape
   std::string strip;                  // --strip FILE.png: a contact sheet of --strip-frames frames
   int strip_frames = 8;               // --strip-frames N, in [1, 64]
   std::optional<double> snapshot_at;  // --snapshot-at SECONDS FILE.png

@@ -102,6 +102,8 @@ class Planner {
   std::span<const std::string> warnings() const { return table_.warnings(); }
   // Timeline options with the rest pose and neutral markers of the configured rest frame.
   anim::TimelineOptions timeline_options() const;
+  // Generated gaze in the timelines built from here on (TimelineOptions::gaze_enabled; default on).
+  void set_gaze(bool on) { gaze_ = on; }
 
   // Plans `utterance`. Errors (where = the sign's `where`, or "signs[i]"): not_found for a gloss the
   // corpus lacks ("unknown gloss 'X'", or a letter missing for spelling), bad_value for a modifier
@@ -124,6 +126,7 @@ class Planner {
   Planner() = default;
   const pack::PackReader* pack_ = nullptr;
   PlannerConfig config_;
+  bool gaze_ = true;
   // The rest pose (local) and face markers at the configured rest frame, decoded at create().
   std::vector<glm::quat> rest_rotations_;
   std::vector<glm::vec3> rest_translations_;

@@ -1,0 +1,1 @@
+"""signcom_eval: scores the rendered signer with an independent pose estimator (docs/evaluation.md)."""

@@ -1,0 +1,136 @@
+"""make eval: render the real lexicon with signcom-player, estimate the pose of every rendered frame
+with MediaPipe Holistic, and score it against the real signers' keypoints (docs/evaluation.md).
+
+  python -m signcom_eval --build BUILD [--out build/eval] [--subset ci|all] [--check] [--workers N]
+
+--subset ci renders three clips (two DSGS signs and one letter) and --check asserts the floors of
+docs/evaluation.md on what was rendered; the exit status is 1 when one fails. Without a GPU the
+clips are rendered by Mesa's llvmpipe.
+"""
+import argparse
+import json
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+from . import keypoints as K
+from . import lexicon as L
+from . import pipeline as P
+from . import report as R
+from . import score as S
+from .video import sign_spans
+
+ROOT = Path(__file__).resolve().parents[3]
+CI_SIGNS = ("ESSEN", "KLEINE")
+CI_LETTERS = ("B",)
+# The floors of issue 15 (docs/evaluation.md "What it must show").
+MIN_LETTERS_RECOGNISED = 0.85
+MIN_HAND_DETECTION = 0.95
+NOISE_FACTOR = 1.5
+
+
+def pack(build, toml, out, log):
+    dbtool = Path(build) / "dbtool/tool/signcom-dbtool"
+    r = subprocess.run([str(dbtool), "pack", str(toml), "-o", str(out)], capture_output=True, text=True)
+    if r.returncode != 0:
+        raise RuntimeError(f"signcom-dbtool pack {toml} failed (exit {r.returncode}):\n{r.stdout}{r.stderr}")
+    log.write(r.stdout + r.stderr)
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(prog="signcom_eval")
+    ap.add_argument("--build", required=True, help="the build folder holding the player and the dbtool")
+    ap.add_argument("--out", default=str(ROOT / "build/eval"))
+    ap.add_argument("--subset", choices=("ci", "all"), default="all")
+    ap.add_argument("--check", action="store_true", help="exit 1 when a floor is not met")
+    ap.add_argument("--workers", type=int, default=2, help="Holistic processes (one core each)")
+    ap.add_argument("--avatar", default=str(ROOT / "assets/avatar/signer.glb"))
+    ap.add_argument("--lexicon", default=str(ROOT / "assets/lexicon/lexicon.toml"))
+    a = ap.parse_args(argv)
+    t0 = time.perf_counter()
+    out = Path(a.out)
+    clips_dir = out / "clips"
+    clips_dir.mkdir(parents=True, exist_ok=True)
+    log = open(out / "eval.log", "w")
+    stage = lambda text: print(f"== eval [{time.perf_counter() - t0:5.0f} s]: {text}", flush=True)
+
+    entries = L.read_lexicon(a.lexicon)
+    stage(f"pack {a.lexicon} ({len(entries)} lexicon rows)")
+    lexicon_pack = out / "lexicon.scpk"
+    pack(a.build, a.lexicon, lexicon_pack, log)
+
+    signs = [e for e in entries if not e.letter and (a.subset == "all" or e.gloss in CI_SIGNS)]
+    letters = [e for e in entries if e.letter and e.packed and (a.subset == "all" or e.gloss in CI_LETTERS)]
+    clips = [P.Clip(f"sign_{e.gloss}", e.gloss, lexicon_pack) for e in signs]
+    clips += [P.Clip(f"letter_{e.gloss}", f"#{e.gloss}", lexicon_pack) for e in letters]
+    stimuli = []
+    if a.subset == "all":
+        first = signs[0].gloss
+        stimuli = [P.Clip(f"stim_{first}_noface", first, lexicon_pack, ["--no-face"], "face"),
+                   P.Clip(f"stim_{first}_face", first, lexicon_pack, [], "face"),
+                   P.Clip(f"stim_{first}_nogaze", first, lexicon_pack, ["--no-gaze"], "face")]
+    else:
+        stimuli = [P.Clip(f"stim_{signs[0].gloss}_noface_nogaze", signs[0].gloss, lexicon_pack,
+                          ["--no-face", "--no-gaze"])]
+
+    stage(f"render {len(clips) + len(stimuli)} clips ({P.SIZE}x{P.SIZE}, {P.FPS} fps, headless)")
+    t_render = time.perf_counter()
+    for c in clips + stimuli:
+        P.render(c, a.build, clips_dir, a.avatar, log)
+    t_render = time.perf_counter() - t_render
+
+    # The estimator's noise floor: the sign clips again, moved by one pixel.
+    noise_clips = [c for c in clips if c.name.startswith("sign_")]
+    jobs = [(str(c.paths(clips_dir)["y4m"]), str(c.paths(clips_dir)["pose"]), 0) for c in clips + stimuli]
+    jobs += [(str(c.paths(clips_dir)["y4m"]), str(clips_dir / f"{c.name}.shift1.pose"), 1) for c in noise_clips]
+    stage(f"Holistic on {len(jobs)} clips ({a.workers} processes)")
+    frames, est_seconds = P.estimate(jobs, a.workers)
+    est_fps = frames / est_seconds if est_seconds > 0 else None
+
+    stage("score")
+    sources = {e.gloss: S.read_track(e.pose, e.gloss) for e in entries}
+    norm_sources = {g: K.normalised(t) for g, t in sources.items()}
+    letter_shapes = {e.gloss: K.hand_shape(sources[e.gloss]) for e in entries if e.letter}
+    results = []
+    for c in clips:
+        p = c.paths(clips_dir)
+        est = S.read_track(p["pose"], c.name)
+        span = sign_spans(P.read_plan(p["json"]))[0]
+        src = sources[span.gloss]
+        noise = S.read_track(clips_dir / f"{c.name}.shift1.pose") if c in noise_clips else None
+        r = S.score_clip(est, src, span, P.FPS, norm_sources, noise)
+        r["clip"] = c.name
+        r["kind"] = "letter" if c.name.startswith("letter_") else "sign"
+        if r["kind"] == "letter":
+            r["recognised"], r["shape_distances"] = S.score_letter(est, span, P.FPS, letter_shapes)
+        results.append(r)
+    stim = []
+    for c in stimuli:
+        est = S.read_track(c.paths(clips_dir)["pose"], c.name)
+        stim.append({"clip": c.name, "flags": c.flags, "camera": c.camera,
+                     "detect_right": float(est.hand_seen("RIGHT").mean()),
+                     "detect_left": float(est.hand_seen("LEFT").mean())})
+    cal = S.calibration(norm_sources, letter_shapes)
+
+    report = {"subset": a.subset, "build": str(a.build), "avatar": str(a.avatar), "size": P.SIZE, "fps": P.FPS,
+              "holistic": P.HOLISTIC, "clips": results, "stimuli": stim, "calibration": cal,
+              "estimator_frames": frames, "estimator_seconds": est_seconds, "estimator_fps_per_process": est_fps,
+              "render_seconds": t_render}
+    report["summary"] = R.summarise(results, cal)
+    stage("report and pictures")
+    R.write(report, out, clips_dir, {e.gloss: e.pose for e in entries}, [c for c in stimuli])
+    report["seconds"] = time.perf_counter() - t0
+    (out / "report.json").write_text(json.dumps(report, indent=1, default=float))
+    stage(f"wrote {out / 'report.md'}, {out / 'report.json'} and {out / 'img'}")
+    print(R.markdown_summary(report))
+    if a.check:
+        failures = R.check(report, MIN_LETTERS_RECOGNISED, MIN_HAND_DETECTION)
+        for f in failures:
+            print(f"signcom_eval: FAIL: {f}")
+        return 1 if failures else 0
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
