@@ -96,7 +96,16 @@ Result<Keypoints> extract(const import::PoseFile& pose, std::uint32_t person, fl
   if (pose.dims < 2) return fail(ErrorCode::unsupported, where, "points with fewer than 2 coordinates");
   const import::PoseComponent* world = pose.find("POSE_WORLD_LANDMARKS");
   const import::PoseComponent* image = pose.find("POSE_LANDMARKS");
-  const import::PoseComponent* body = world ? world : image;
+  // The picture decides where the body's points are: the image landmarks whenever they hold the
+  // shoulders (x, y as the camera saw them), the world landmarks only for depth (below) or where the
+  // file has no image landmarks. docs/pose-import.md, "Keypoints": in the fingerspelling files the
+  // world landmarks put the wrists 0.2 to 0.65 shoulder widths away from where the video shows them.
+  const bool image_ok = image && point_index(*image, "LEFT_SHOULDER") >= 0 && point_index(*image, "RIGHT_SHOULDER") >= 0;
+  const import::PoseComponent* body = image_ok ? image : world;
+  const import::PoseComponent* depth = image_ok && world && point_index(*world, "LEFT_SHOULDER") >= 0 &&
+                                               point_index(*world, "RIGHT_SHOULDER") >= 0
+                                           ? world
+                                           : nullptr;
   if (!body || point_index(*body, "LEFT_SHOULDER") < 0 || point_index(*body, "RIGHT_SHOULDER") < 0)
     return fail(ErrorCode::not_found, where,
                 "no POSE_LANDMARKS (or POSE_WORLD_LANDMARKS) component with LEFT_SHOULDER and RIGHT_SHOULDER; "
@@ -107,7 +116,8 @@ Result<Keypoints> extract(const import::PoseFile& pose, std::uint32_t person, fl
   Keypoints k;
   k.frames = pose.frame_count;
   k.rate = pose.fps;
-  k.world_body = world != nullptr;
+  k.world_body = body == world;
+  k.world_depth = depth != nullptr;
   // The face points: every canonical index the table and the head frame use that the file has.
   if (face) {
     auto want = [&](std::uint16_t mesh) {
@@ -153,8 +163,25 @@ Result<Keypoints> extract(const import::PoseFile& pose, std::uint32_t person, fl
     sources.push_back({kFirstFace + static_cast<std::uint32_t>(s), face,
                        point_index(*face, std::to_string(k.face_indices[s])), 2});
 
+  // World depth: per frame and body point, the world landmark's -z (metres) and whether it is there.
+  std::vector<float> world_z;
+  std::vector<std::uint8_t> world_ok;
+  std::array<int, kBodyPoints> world_index{};
+  if (depth) {
+    world_z.assign(std::size_t{k.frames} * kBodyPoints, 0.0f);
+    world_ok.assign(std::size_t{k.frames} * kBodyPoints, 0);
+    for (std::uint32_t b = 0; b < kBodyPoints; ++b) world_index[b] = point_index(*depth, kBodyNames[b]);
+  }
   const float w = std::max<float>(1.0f, pose.width), hgt = std::max<float>(1.0f, pose.height);
   for (std::uint32_t f = 0; f < k.frames; ++f) {
+    for (std::uint32_t b = 0; b < kBodyPoints && depth; ++b) {
+      if (world_index[b] < 0) continue;
+      const std::uint32_t kk = depth->first_point + static_cast<std::uint32_t>(world_index[b]);
+      const glm::vec3 v = pose.point(f, person, kk);
+      const bool good = finite(v) && pose.point_confidence(f, person, kk) >= min_confidence;
+      world_z[std::size_t{f} * kBodyPoints + b] = -v.z;
+      world_ok[std::size_t{f} * kBodyPoints + b] = good ? 1 : 0;
+    }
     for (const Source& s : sources) {
       const std::uint32_t kk = s.comp->first_point + static_cast<std::uint32_t>(s.index);
       glm::vec3 v = pose.point(f, person, kk);
@@ -196,17 +223,88 @@ Result<Keypoints> extract(const import::PoseFile& pose, std::uint32_t person, fl
     for (auto [a, b] : std::initializer_list<std::array<std::uint32_t, 2>>{
              {0, 5}, {0, 17}, {0, 9}, {5, 6}, {6, 7}, {9, 10}, {10, 11}, {13, 14}, {17, 18}, {1, 2}, {2, 3}})
       hand_bones.push_back({base + a, base + b});
-  k.body_depth_scale = world ? 1.0f : best_depth_scale(k, kArmBones, w, 0.0f, 1.0f, 0.25f);
+  const bool image_body = !k.world_body;
+  if (depth) {
+    // The world's depth in the picture's units: metres times (image shoulder width / world shoulder
+    // width), medians over the frames that have both shoulders in both.
+    std::vector<float> ratio;
+    for (std::uint32_t f = 0; f < k.frames; ++f) {
+      const std::size_t wf = std::size_t{f} * kBodyPoints;
+      if (!k.valid(f, kLS) || !k.valid(f, kRS) || !world_ok[wf + kLS] || !world_ok[wf + kRS]) continue;
+      const glm::vec3 l = pose.point(f, person, depth->first_point + static_cast<std::uint32_t>(world_index[kLS]));
+      const glm::vec3 r = pose.point(f, person, depth->first_point + static_cast<std::uint32_t>(world_index[kRS]));
+      const float world_width = glm::length(glm::vec3(l.x / w - r.x / w, l.y / hgt - r.y / hgt, l.z - r.z));
+      const glm::vec3 d = k.at(f, kLS) - k.at(f, kRS);
+      const float image_width = std::hypot(d.x, d.y);
+      if (world_width > 1e-6f && image_width > 0.0f) ratio.push_back(image_width / world_width);
+    }
+    k.body_depth_scale = 0.0f;
+    if (!ratio.empty()) {
+      std::nth_element(ratio.begin(), ratio.begin() + static_cast<std::ptrdiff_t>(ratio.size() / 2), ratio.end());
+      k.body_depth_scale = ratio[ratio.size() / 2];
+    }
+    for (std::uint32_t f = 0; f < k.frames; ++f)
+      for (std::uint32_t b = 0; b < kBodyPoints; ++b) {
+        const std::size_t i = std::size_t{f} * k.per_frame + b;
+        const std::size_t wi = std::size_t{f} * kBodyPoints + b;
+        k.points[i].z = world_ok[wi] ? world_z[wi] * k.body_depth_scale : 0.0f;
+      }
+  } else {
+    k.body_depth_scale = world ? 1.0f : best_depth_scale(k, kArmBones, w, 0.0f, 1.0f, 0.25f);
+  }
   k.hand_depth_scale = best_depth_scale(k, hand_bones, w, 0.25f, 2.0f, 1.0f);
   for (std::uint32_t f = 0; f < k.frames; ++f) {
     glm::vec3* row = k.points.data() + std::size_t{f} * k.per_frame;
-    if (!world)
+    if (image_body && !depth)
       for (std::uint32_t b = 0; b < kBodyPoints; ++b) row[b].z *= k.body_depth_scale;
     for (std::uint32_t p = kLeftHand; p < kFirstFace; ++p) row[p].z *= k.hand_depth_scale;
     for (std::uint32_t p = kFirstFace; p < k.per_frame; ++p) row[p].z *= w;
   }
+  if (image_body) lift_arms(k);
   reject_implausible_hands(k);
   return k;
+}
+
+// lift_arms: estimated depths under this share of the bone's length count as "unsure".
+constexpr float kLiftSoftness = 0.25f;
+
+static float smooth_unit(float u) {
+  u = std::clamp(u, 0.0f, 1.0f);
+  return u * u * (3.0f - 2.0f * u);
+}
+
+void lift_arms(Keypoints& k) {
+  // Each arm bone keeps the picture's x and y; its depth is set from its length so that the bone is
+  // as long in 3D in every frame, on the side the estimated depth says (Taylor's lifting, 2000): the
+  // estimated depths decide forward or back, the picture decides everything else.
+  for (auto [a, b] : std::initializer_list<std::array<std::uint32_t, 2>>{{kLS, kLE}, {kLE, kLW}, {kRS, kRE}, {kRE, kRW}}) {
+    std::vector<float> l3, l2;
+    for (std::uint32_t f = 0; f < k.frames; ++f) {
+      if (!k.valid(f, a) || !k.valid(f, b)) continue;
+      const glm::vec3 d = k.at(f, b) - k.at(f, a);
+      l3.push_back(glm::length(d));
+      l2.push_back(std::hypot(d.x, d.y));
+    }
+    if (l3.size() < 3) continue;
+    std::sort(l3.begin(), l3.end());
+    std::sort(l2.begin(), l2.end());
+    // The bone's length: its median 3D length with the estimated depth, and never shorter than the
+    // longest it looks in the picture (95th percentile of its 2D length).
+    const float length = std::max(l3[l3.size() / 2], l2[std::min(l2.size() - 1, l2.size() * 95 / 100)]);
+    for (std::uint32_t f = 0; f < k.frames; ++f) {
+      if (!k.valid(f, a) || !k.valid(f, b)) continue;
+      glm::vec3& child = k.points[std::size_t{f} * k.per_frame + b];
+      const glm::vec3& parent = k.points[std::size_t{f} * k.per_frame + a];
+      const float dx = child.x - parent.x, dy = child.y - parent.y;
+      const float dz = std::sqrt(std::max(0.0f, length * length - dx * dx - dy * dy));
+      // Where the estimated depth is near zero (the estimator unsure whether the bone points toward
+      // the camera or away), the estimate itself, blended smoothly into the lifted depth, so that the
+      // depth passes through zero instead of jumping from one side to the other.
+      const float est = child.z - parent.z;
+      const float g = smooth_unit(std::abs(est) / (kLiftSoftness * length));
+      child.z = parent.z + g * std::copysign(dz, est) + (1.0f - g) * est;
+    }
+  }
 }
 
 void reject_implausible_hands(Keypoints& k) {
@@ -281,6 +379,7 @@ Keypoints resample(const Keypoints& k, double rate) {
   out.per_frame = k.per_frame;
   out.face_indices = k.face_indices;
   out.world_body = k.world_body;
+  out.world_depth = k.world_depth;
   out.has_face = k.has_face;
   out.body_depth_scale = k.body_depth_scale;
   out.hand_depth_scale = k.hand_depth_scale;

@@ -32,7 +32,8 @@ struct Keypoints {
   std::vector<glm::vec3> points;    // frames x per_frame, signer space
   std::vector<std::uint8_t> ok;     // frames x per_frame
   std::vector<std::uint16_t> face_indices;  // canonical mesh index of each face point
-  bool world_body = false;          // body from POSE_WORLD_LANDMARKS (metres)
+  bool world_body = false;          // body from POSE_WORLD_LANDMARKS (metres): the file has no image landmarks
+  bool world_depth = false;         // body depth from POSE_WORLD_LANDMARKS, x and y from the image
   bool has_face = false;
   float body_depth_scale = 0.0f, hand_depth_scale = 0.0f;  // z multipliers chosen (image components)
 
@@ -42,11 +43,17 @@ struct Keypoints {
   int face_slot(std::uint16_t mesh) const;
 };
 
-// Takes person `person` out of `pose`: the body from POSE_WORLD_LANDMARKS when present (x / width,
-// y / height, z: metres), else POSE_LANDMARKS; image components as (x, -y, -z * depth scale) with the
-// depth scale that keeps the bones' lengths most constant (estimated per file, body and hands apart).
+// Takes person `person` out of `pose`: the body from POSE_LANDMARKS (x, -y) with its depth from
+// POSE_WORLD_LANDMARKS where present (metres scaled to the picture by the shoulders' width), else
+// from its own z times the depth scale that keeps the arm bones' lengths most constant; then the arms
+// lifted (lift_arms). A file with only world landmarks: those (x / width, y / height, z: metres).
+// Hands and face: (x, -y, -z * depth scale), the hands' scale estimated like the body's.
 Result<Keypoints> extract(const import::PoseFile& pose, std::uint32_t person, float min_confidence,
                           std::string_view source);
+
+// Sets the depth of each arm bone (shoulder-elbow, elbow-wrist) from its length in the file, so that
+// it keeps the picture's x and y and the estimated depth's sign (image bodies only).
+void lift_arms(Keypoints& k);
 
 // Marks as missing the frames of a hand whose bones are far from their median lengths in the file.
 void reject_implausible_hands(Keypoints& k);

@@ -448,6 +448,51 @@ TEST(PoseSolveRoundTrip, SkeletonPoseComesBack) {
 // A bend past a limit: one frame whose right middle PIP is bent 150 degrees is clamped at the
 // documented 120 (flexion toward the palm, as the solver measures it), counted once in
 // finger_joints_at_limit, and the DIP beyond it still points along the signer's bone.
+// Where the world landmarks disagree with the picture (as in the fingerspelling files, whose world
+// wrists sit 0.2 to 0.65 shoulder widths from where the video shows them), the arms follow the
+// picture: moving the world elbows and wrists in x and y leaves the solve as it was, while the
+// same move of the image landmarks changes it.
+double angle_deg(const glm::quat& a, const glm::quat& b) {
+  const double d = std::min(1.0, std::abs(static_cast<double>(glm::dot(glm::normalize(a), glm::normalize(b)))));
+  return 2.0 * std::acos(d) * 180.0 / 3.14159265358979323846;
+}
+
+TEST(PoseSolveRoundTrip, ArmsFollowThePictureNotTheWorldLandmarks) {
+  const Skeleton sk = corpus_skeleton();
+  const Skeleton signer = signer_skeleton(sk);
+  const import::PoseFile pf = holistic_file(signer, kSigning, 20, 25.0f, true);
+  auto moved = [&](const char* component) {
+    import::PoseFile out = pf;
+    const import::PoseComponent* c = out.find(component);
+    for (std::uint32_t f = 0; f < out.frame_count; ++f)
+      for (const char* name : {"RIGHT_ELBOW", "RIGHT_WRIST", "LEFT_WRIST"}) {
+        const auto i = std::find(c->points.begin(), c->points.end(), name) - c->points.begin();
+        const std::size_t at = (std::size_t{f} * out.point_count + c->first_point + static_cast<std::uint32_t>(i)) * 3;
+        out.data[at] += 0.3f * out.width * (c->name == "POSE_WORLD_LANDMARKS" ? 0.4f : 0.25f);
+        out.data[at + 1] -= 0.2f * out.height * (c->name == "POSE_WORLD_LANDMARKS" ? 0.4f : 0.25f);
+      }
+    return out;
+  };
+  SolveOptions options;
+  options.filter = false;
+  auto base = solve_pose(pf, sk, options, "base.pose");
+  auto world = solve_pose(moved("POSE_WORLD_LANDMARKS"), sk, options, "world.pose");
+  auto image = solve_pose(moved("POSE_LANDMARKS"), sk, options, "image.pose");
+  ASSERT_TRUE(base && world && image);
+  const std::size_t nj = sk.joint_count();
+  double world_diff = 0.0, image_diff = 0.0;
+  for (const char* name : {"RightArm", "RightForeArm", "LeftForeArm"}) {
+    const std::size_t j = static_cast<std::size_t>(sk.find(name));
+    for (std::uint32_t f = 0; f < base->motion.frame_count; ++f) {
+      const std::size_t i = std::size_t{f} * nj + j;
+      world_diff = std::max(world_diff, angle_deg(base->motion.rotations[i], world->motion.rotations[i]));
+      image_diff = std::max(image_diff, angle_deg(base->motion.rotations[i], image->motion.rotations[i]));
+    }
+  }
+  EXPECT_LT(world_diff, 1.0);
+  EXPECT_GT(image_diff, 10.0);
+}
+
 TEST(PoseSolveRoundTrip, BendPastTheLimitIsClampedAndCounted) {
   const Skeleton sk = corpus_skeleton();
   const Skeleton signer = signer_skeleton(sk);
@@ -488,6 +533,9 @@ TEST(PoseSolveRoundTrip, BendPastTheLimitIsClampedAndCounted) {
 // compares against the unfiltered landmarks), not the per-frame solve, so that file is also held to
 // 12 degrees unfiltered.
 const std::map<std::string, double> kFilterLag{{"fs-sts3365ce526db21c2c176bae2aa0538b34.pose", 15.5}};
+// The same for the forearm of fs-stsdf51... (K): 12.2 degrees at p95 since the arms keep the
+// picture's x and y (lift_arms), 0.02 degrees unfiltered; held at 12.5, and at 12 unfiltered.
+const std::map<std::string, double> kForearmFilterLag{{"fs-stsdf51e2883d1f5b6a41dbe07d0bdce722.pose", 12.5}};
 
 TEST(PoseSolveReal, FitWithinTheDocumentedFloors) {
   const Skeleton sk = corpus_skeleton();
@@ -510,7 +558,16 @@ TEST(PoseSolveReal, FitWithinTheDocumentedFloors) {
       EXPECT_LE(fit.upper_arm.median, 5.0);
       EXPECT_LE(fit.forearm.median, 5.0);
       EXPECT_LE(fit.upper_arm.p95, 12.0);
-      EXPECT_LE(fit.forearm.p95, 12.0);
+      if (const auto lag = kForearmFilterLag.find(p.filename().string()); lag != kForearmFilterLag.end()) {
+        EXPECT_LE(fit.forearm.p95, lag->second);
+        SolveOptions unfiltered;
+        unfiltered.filter = false;
+        auto raw = solve_pose(*pose, sk, unfiltered, p.string());
+        ASSERT_TRUE(raw.has_value()) << raw.error().to_string();
+        EXPECT_LE(raw->fit.forearm.p95, 12.0);
+      } else {
+        EXPECT_LE(fit.forearm.p95, 12.0);
+      }
     }
     if (fit.palm.count > 0) {
       ++with_hands;
