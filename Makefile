@@ -47,6 +47,7 @@ test: deps
 	@cmake --preset $(TEST_PRESET) $(call full_config,$(TEST_PRESET)) >/dev/null
 	@cmake --build $(TEST_BUILD) -j $(JOBS)
 	@bash scripts/test-python-env.sh
+	@bash scripts/eval-env.sh
 	@ctest --test-dir $(TEST_BUILD) -j $(JOBS) --output-on-failure
 
 # The suite under ASan + UBSan (g++ 12; docs/reliability.md): any report fails its test, leaks included.
@@ -62,8 +63,19 @@ test-asan: deps
 	@cmake --preset asan-ubsan >/dev/null
 	@cmake --build build/asan-ubsan -j $(JOBS)
 	@bash scripts/test-python-env.sh
+	@bash scripts/eval-env.sh
 	@ASAN_OPTIONS=$(ASAN_OPTIONS) UBSAN_OPTIONS=$(UBSAN_OPTIONS) LD_PRELOAD=$(ASAN_PRELOAD) \
 	  ctest --test-dir build/asan-ubsan -j $(JOBS) --output-on-failure
+
+# The evaluation kit (docs/evaluation.md): the demo's release programs, then every real sign and
+# letter rendered, estimated by MediaPipe Holistic and scored, with the calibration and the stimuli;
+# writes build/eval/report.md, report.json and img/. About 5 minutes after the build on 2 cores.
+.PHONY: eval
+eval:
+	@bash scripts/install-deps.sh eval
+	@cmake --preset $(PRESET) $(DEMO_CONFIG) >/dev/null
+	@cmake --build $(BUILD) -j $(JOBS) --target signcom_demo_programs
+	@bash scripts/eval.sh $(BUILD) build/eval
 
 bench: build
 	@bash scripts/bench.sh $(BUILD)

@@ -30,14 +30,18 @@ test_packages=(
   socat
   v4l-utils gpiod
 )
-packages=("${build_packages[@]}" "${test_packages[@]}")
+# The evaluation kit's Python environment (scripts/eval-env.sh): MediaPipe's OpenCV wheel loads
+# libGL.so.1 and GLib.
+eval_packages=(python3 python3-venv python3-pip libgl1 libglib2.0-0)
+packages=("${build_packages[@]}" "${test_packages[@]}" "${eval_packages[@]}")
 case "$group" in
   "") ;;
   demo) packages=("${build_packages[@]}") ;;
+  eval) packages=("${build_packages[@]}" "${eval_packages[@]}") ;;  # make eval
   fuzz) packages+=(clang-16 libclang-rt-16-dev) ;;  # clang 14 lacks what libstdc++ 12's <expected> needs
   package) packages+=(dpkg-dev systemd adduser init-system-helpers) ;;  # make package-check: shlibdeps, systemd-analyze
   arm64) packages+=(g++-aarch64-linux-gnu qemu-user mmdebstrap file) ;;  # make cross-arm64; sysroot: arm64-sysroot.sh
-  *) echo "install-deps: unknown group '$group' (known: demo, fuzz, package, arm64)" >&2; exit 2 ;;
+  *) echo "install-deps: unknown group '$group' (known: demo, eval, fuzz, package, arm64)" >&2; exit 2 ;;
 esac
 
 missing=()

@@ -26,3 +26,16 @@ foreach(_lib core platform pack index anim stream plan app latency face render i
   endif()
 endforeach()
 signcom_warnings(signcom_header_check)
+
+# The evaluation kit on a subset (docs/evaluation.md): two real DSGS signs and one letter rendered by
+# signcom-player (headless, llvmpipe), estimated by MediaPipe Holistic (build/evalenv, from
+# scripts/eval-env.sh) and checked: each sign retrieved as itself among the 30 real signs, the
+# letter recognised by its handshape, the hands detected (--check, signcom_eval/report.py check()).
+if(TARGET signcom-player AND TARGET signcom-dbtool)
+  add_test(NAME eval_subset
+    COMMAND ${PROJECT_SOURCE_DIR}/build/evalenv/bin/python -m signcom_eval --build ${PROJECT_BINARY_DIR}
+            --out ${CMAKE_CURRENT_BINARY_DIR}/eval_subset --subset ci --check
+    WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}/tests/eval)
+  set_tests_properties(eval_subset PROPERTIES TIMEOUT 600 ENVIRONMENT "LIBGL_ALWAYS_SOFTWARE=1;GLOG_minloglevel=2"
+                       PROCESSORS 2)
+endif()

@@ -27,7 +27,12 @@ CI_LETTERS = ("B",)
 # The floors of issue 15 (docs/evaluation.md "What it must show").
 MIN_LETTERS_RECOGNISED = 0.85
 MIN_HAND_DETECTION = 0.95
-NOISE_FACTOR = 1.5
+# The fixed cameras (player presets, docs/evaluation.md "Rendering"): the signs move down to the
+# waist and below, where upper_body cuts the hands off (hand detection 0.90 there, 0.98 framed
+# full_body); the letters are held beside the shoulder and need the larger hand (12 of 23 recognised
+# framed full_body, 17 upper_body; measured 2026-12-23, docs/evaluation.md).
+SIGN_CAMERA = "full_body"
+LETTER_CAMERA = "upper_body"
 
 
 def pack(build, toml, out, log):
@@ -47,6 +52,8 @@ def main(argv=None):
     ap.add_argument("--workers", type=int, default=2, help="Holistic processes (one core each)")
     ap.add_argument("--avatar", default=str(ROOT / "assets/avatar/signer.glb"))
     ap.add_argument("--lexicon", default=str(ROOT / "assets/lexicon/lexicon.toml"))
+    ap.add_argument("--sign-camera", default=SIGN_CAMERA, help="the player's --camera for the signs")
+    ap.add_argument("--letter-camera", default=LETTER_CAMERA, help="the player's --camera for the letters")
     a = ap.parse_args(argv)
     t0 = time.perf_counter()
     out = Path(a.out)
@@ -62,8 +69,8 @@ def main(argv=None):
 
     signs = [e for e in entries if not e.letter and (a.subset == "all" or e.gloss in CI_SIGNS)]
     letters = [e for e in entries if e.letter and e.packed and (a.subset == "all" or e.gloss in CI_LETTERS)]
-    clips = [P.Clip(f"sign_{e.gloss}", e.gloss, lexicon_pack) for e in signs]
-    clips += [P.Clip(f"letter_{e.gloss}", f"#{e.gloss}", lexicon_pack) for e in letters]
+    clips = [P.Clip(f"sign_{e.gloss}", e.gloss, lexicon_pack, [], a.sign_camera) for e in signs]
+    clips += [P.Clip(f"letter_{e.gloss}", f"#{e.gloss}", lexicon_pack, [], a.letter_camera) for e in letters]
     stimuli = []
     if a.subset == "all":
         first = signs[0].gloss

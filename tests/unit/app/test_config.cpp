@@ -163,7 +163,7 @@ TEST(Config, EveryTableAndFlagIsDocumented) {
       EXPECT_NE(usage().find(s.flag), std::string::npos) << s.flag;
     }
   }
-  EXPECT_EQ(n, 37u);  // PlayerOptions' settings: every field but help, config and print_config
+  EXPECT_EQ(n, 39u);  // PlayerOptions' settings: every field but help, config and print_config
 }
 
 TEST(Config, ErrorsNameFileLineColumn) {
