@@ -13,10 +13,14 @@ scripts/pose-pictures.sh, which renders the clips first):
 import argparse
 import json
 import sys
+from pathlib import Path
 
 import numpy as np
 from PIL import Image, ImageDraw
 from pose_format import Pose
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests/eval"))
+from signcom_eval.video import read_y4m  # noqa: E402  (the evaluation kit's reader of the player's y4m)
 
 CELL = 240
 BG = (250, 250, 250)
@@ -24,26 +28,6 @@ BODY = (40, 90, 200)
 LEFT = (220, 120, 20)
 RIGHT = (20, 150, 60)
 FACE = (150, 150, 150)
-
-
-def read_y4m(path):
-    """Frames of a 4:2:0 YUV4MPEG2 file as RGB arrays (full-range BT.601, as the player writes)."""
-    data = open(path, "rb").read()
-    end = data.index(b"\n")
-    header = data[:end].split()
-    w = int([h for h in header if h.startswith(b"W")][0][1:])
-    h = int([h for h in header if h.startswith(b"H")][0][1:])
-    frames, pos, size = [], end + 1, w * h * 3 // 2
-    while pos < len(data):
-        pos = data.index(b"\n", pos) + 1  # "FRAME" and its parameters
-        buf = np.frombuffer(data, np.uint8, size, pos).astype(np.float32)
-        pos += size
-        y = buf[: w * h].reshape(h, w)
-        u = buf[w * h : w * h + w * h // 4].reshape(h // 2, w // 2).repeat(2, 0).repeat(2, 1) - 128.0
-        v = buf[w * h + w * h // 4 :].reshape(h // 2, w // 2).repeat(2, 0).repeat(2, 1) - 128.0
-        rgb = np.stack([y + 1.402 * v, y - 0.344136 * u - 0.714136 * v, y + 1.772 * u], -1)
-        frames.append(np.clip(rgb, 0, 255).astype(np.uint8))
-    return frames
 
 
 def components(pose):
@@ -140,7 +124,7 @@ def main():
     a = ap.parse_args()
     if len(a.pose) != len(a.gloss):
         sys.exit("pose_pictures: one --gloss per --pose")
-    frames = read_y4m(a.video)
+    frames, _ = read_y4m(a.video)
     plan = json.load(open(a.plan))
     cells = []  # (keypoints, rendered, caption)
     for path, gloss in zip(a.pose, a.gloss):
