@@ -49,6 +49,7 @@ def main(argv=None):
     ap.add_argument("--out", default=str(ROOT / "build/eval"))
     ap.add_argument("--subset", choices=("ci", "all"), default="all")
     ap.add_argument("--check", action="store_true", help="exit 1 when a floor is not met")
+    ap.add_argument("--glosses", default="", help="comma-separated: only these signs and letters")
     ap.add_argument("--workers", type=int, default=2, help="Holistic processes (one core each)")
     ap.add_argument("--avatar", default=str(ROOT / "assets/avatar/signer.glb"))
     ap.add_argument("--lexicon", default=str(ROOT / "assets/lexicon/lexicon.toml"))
@@ -67,12 +68,16 @@ def main(argv=None):
     lexicon_pack = out / "lexicon.scpk"
     pack(a.build, a.lexicon, lexicon_pack, log)
 
-    signs = [e for e in entries if not e.letter and (a.subset == "all" or e.gloss in CI_SIGNS)]
-    letters = [e for e in entries if e.letter and e.packed and (a.subset == "all" or e.gloss in CI_LETTERS)]
+    only = {g.strip().upper() for g in a.glosses.split(",") if g.strip()}
+    pick = lambda e, ci: (e.gloss in only) if only else (a.subset == "all" or e.gloss in ci)
+    signs = [e for e in entries if not e.letter and pick(e, CI_SIGNS)]
+    letters = [e for e in entries if e.letter and e.packed and pick(e, CI_LETTERS)]
     clips = [P.Clip(f"sign_{e.gloss}", e.gloss, lexicon_pack, [], a.sign_camera) for e in signs]
     clips += [P.Clip(f"letter_{e.gloss}", f"#{e.gloss}", lexicon_pack, [], a.letter_camera) for e in letters]
     stimuli = []
-    if a.subset == "all":
+    if only:
+        stimuli = []
+    elif a.subset == "all":
         first = signs[0].gloss
         stimuli = [P.Clip(f"stim_{first}_noface", first, lexicon_pack, ["--no-face"], "face"),
                    P.Clip(f"stim_{first}_face", first, lexicon_pack, [], "face"),
