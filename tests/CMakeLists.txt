@@ -39,3 +39,6 @@ if(TARGET signcom-player AND TARGET signcom-dbtool)
   set_tests_properties(eval_subset PROPERTIES TIMEOUT 600 ENVIRONMENT "LIBGL_ALWAYS_SOFTWARE=1;GLOG_minloglevel=2"
                        PROCESSORS 2)
 endif()
+# The kit's scores on sequences with known answers (DTW against a brute force, masking, jerk).
+add_test(NAME eval_metrics COMMAND ${PROJECT_SOURCE_DIR}/build/evalenv/bin/python test_metrics.py
+         WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}/tests/eval)

@@ -19,6 +19,7 @@ from . import lexicon as L
 from . import pipeline as P
 from . import report as R
 from . import score as S
+from . import take_stimulus as T
 from .video import sign_spans
 
 ROOT = Path(__file__).resolve().parents[3]
@@ -86,9 +87,20 @@ def main(argv=None):
         stimuli = [P.Clip(f"stim_{signs[0].gloss}_noface_nogaze", signs[0].gloss, lexicon_pack,
                           ["--no-face", "--no-gaze"])]
 
-    stage(f"render {len(clips) + len(stimuli)} clips ({P.SIZE}x{P.SIZE}, {P.FPS} fps, headless)")
+    take_pair = []
+    if a.subset == "all" and not only:
+        # Playback of a recorded take against the same glosses from the other takes (the sample
+        # corpus: the lexicon has no takes).
+        sample_pack = out / "sample.scpk"
+        pack(a.build, ROOT / "assets/corpus/corpus.toml", sample_pack, log)
+        dbtool = Path(a.build) / "dbtool/tool/signcom-dbtool"
+        play_text, comp_text, take_glosses = T.scripts(dbtool, sample_pack, ROOT / "assets/corpus/take02.eaf", "take02")
+        for name, text in (("take02_playback", play_text), ("take02_composed", comp_text)):
+            (clips_dir / f"{name}.scn").write_text(text)
+            take_pair.append(P.Clip(name, "", sample_pack, [], "upper_body", clips_dir / f"{name}.scn"))
+    stage(f"render {len(clips) + len(stimuli) + len(take_pair)} clips ({P.SIZE}x{P.SIZE}, {P.FPS} fps, headless)")
     t_render = time.perf_counter()
-    for c in clips + stimuli:
+    for c in clips + stimuli + take_pair:
         P.render(c, a.build, clips_dir, a.avatar, log)
     t_render = time.perf_counter() - t_render
 
@@ -132,6 +144,11 @@ def main(argv=None):
     report["summary"] = R.summarise(results, cal)
     stage("report and pictures")
     R.write(report, out, clips_dir, {e.gloss: e.pose for e in entries}, [c for c in stimuli])
+    if take_pair:
+        R.side_by_side([clips_dir / f"{c.name}.y4m" for c in take_pair], out / "stimuli_take.y4m",
+                       out / "img" / "stimuli_take.png", ["playback", "composed"])
+        report["take_stimulus"] = {"take": "take02", "glosses": take_glosses,
+                                   "scripts": [str(clips_dir / f"{c.name}.scn") for c in take_pair]}
     report["seconds"] = time.perf_counter() - t0
     (out / "report.json").write_text(json.dumps(report, indent=1, default=float))
     stage(f"wrote {out / 'report.md'}, {out / 'report.json'} and {out / 'img'}")

@@ -23,6 +23,7 @@ class Clip:
     pack: Path
     flags: list = field(default_factory=list)  # extra player flags (--no-face, --no-gaze, ...)
     camera: str = "upper_body"
+    script: Path = None       # a scenario script to play instead of `say`
 
     def paths(self, out):
         return {k: Path(out) / f"{self.name}.{k}" for k in ("y4m", "json", "pose")}
@@ -32,9 +33,10 @@ def render(clip, build, out, avatar, log):
     """Renders `clip` headless (llvmpipe where no GPU) into NAME.y4m with its plan NAME.json."""
     p = clip.paths(out)
     player = Path(build) / "player/app/signcom-player"
-    cmd = [str(player), "--pack", str(clip.pack), "--say", clip.say, "--display", "headless",
+    what = ["--script", str(clip.script)] if clip.script else ["--say", clip.say]
+    cmd = [str(player), "--pack", str(clip.pack)] + what + ["--display", "headless",
            "--size", f"{SIZE}x{SIZE}", "--fps", str(FPS), "--avatar", str(avatar), "--camera", clip.camera,
-           "--out", str(p["y4m"]), "--plan-json", str(p["json"])] + list(clip.flags)
+           "--out", str(p["y4m"])] + ([] if clip.script else ["--plan-json", str(p["json"])]) + list(clip.flags)
     env = dict(os.environ)
     env.setdefault("LIBGL_ALWAYS_SOFTWARE", "1")
     r = subprocess.run(cmd, capture_output=True, text=True, env=env)
