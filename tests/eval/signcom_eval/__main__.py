@@ -115,7 +115,7 @@ def main(argv=None):
     stage("score")
     sources = {e.gloss: S.read_track(e.pose, e.gloss) for e in entries}
     norm_sources = {g: K.normalised(t) for g, t in sources.items()}
-    letter_shapes = {e.gloss: K.hand_shape(sources[e.gloss]) for e in entries if e.letter}
+    letter_shapes = S.letter_shapes({e.gloss: sources[e.gloss] for e in entries if e.letter})
     results = []
     for c in clips:
         p = c.paths(clips_dir)

@@ -81,14 +81,29 @@ def score_clip(est, src, span, fps, sources, est_noise=None):
     return out
 
 
-def score_letter(est, span, fps, letter_sources):
-    """Handshape recognition: the rendered right hand (wrist-relative, hand-size normalised) against
-    every real letter's; returns (recognised letter, distances)."""
+# Letter recognition compares the held part of each letter: the middle 60 % of its frames, the
+# ends being the transitions from and to rest (the signer's own in the source, the player's fades in
+# the render). docs/evaluation.md, "What is compared", has the variants measured.
+HELD_SHARE = 0.6
+
+
+def held(points, share=HELD_SHARE):
+    n = points.shape[0]
+    a = int(n * (1 - share) / 2)
+    return points[a:max(a + 1, int(n * (1 + share) / 2))]
+
+
+def letter_shapes(sources):
+    """gloss -> the held handshape of each real letter's source (wrist-relative, hand-size normalised)."""
+    return {g: held(K.hand_shape(t).points) for g, t in sources.items()}
+
+
+def score_letter(est, span, fps, shapes):
+    """Handshape recognition: the rendered right hand's held handshape against every real letter's
+    (letter_shapes); returns (recognised letter, distances)."""
     a, b = clip_window(est, span, fps)
-    hyp = K.hand_shape(est.slice(a, b)).points
-    dist = {}
-    for g, t in letter_sources.items():
-        dist[g] = M.dtw_mje(hyp, t.points)
+    hyp = held(K.hand_shape(est.slice(a, b)).points)
+    dist = {g: M.dtw_mje(hyp, p) for g, p in shapes.items()}
     return min(dist, key=dist.get), dist
 
 
@@ -104,9 +119,9 @@ def calibration(sources, letter_sources):
         out["shifted"].append(M.dtw_mje(shifted(p, SHIFT_FRAMES), p))
         out["other"].extend(M.dtw_mje(sources[h].points, p) for h in glosses if h != g)
     for g in letter_sources:
-        p = letter_sources[g].points
+        p = letter_sources[g]
         out["shape_shifted"].append(M.dtw_mje(shifted(p, SHIFT_FRAMES), p))
-        out["shape_other"].extend(M.dtw_mje(letter_sources[h].points, p) for h in letter_sources if h != g)
+        out["shape_other"].extend(M.dtw_mje(letter_sources[h], p) for h in letter_sources if h != g)
     return {k: summary(v) for k, v in out.items()}
 
 
