@@ -55,8 +55,9 @@ def score_clip(est, src, span, fps, sources, est_noise=None):
     ne, ns = K.normalised(est), K.normalised(src)
     hyp, ref = ne.points[a:b], ns.points[s0:s1]
     out = {"gloss": span.gloss, "clip_frames": [a, b], "source_frames": [s0, s1], "fps_source": src.fps}
-    for name, (h, r) in zip(parts(hyp), zip(parts(hyp).values(), parts(ref).values())):
-        out[f"dtw_{name}"] = M.dtw_mje(h, r)
+    ph, pr = parts(hyp), parts(ref)
+    for name in ph:
+        out[f"dtw_{name}"] = M.dtw_mje(ph[name], pr[name])
     # Retrieval: the distance to every sign of the lexicon, the whole source file of each.
     dist = {g: M.dtw_mje(hyp, t.points) for g, t in sources.items()}
     ranked = sorted(dist, key=dist.get)
@@ -75,9 +76,9 @@ def score_clip(est, src, span, fps, sources, est_noise=None):
     out["jerk_rendered"], out["jerk_source"] = jr, js
     out["jerk_ratio"] = jr / js if jr is not None and js else None
     if est_noise is not None:
-        nn = K.normalised(est_noise).points[a:b]
-        for name, (h, r) in zip(parts(hyp), zip(parts(nn).values(), parts(hyp).values())):
-            out[f"noise_{name}"] = M.dtw_mje(h, r)
+        pn = parts(K.normalised(est_noise).points[a:b])
+        for name in ph:
+            out[f"noise_{name}"] = M.dtw_mje(pn[name], ph[name])
     return out
 
 

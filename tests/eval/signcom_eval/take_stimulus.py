@@ -10,7 +10,6 @@ replaced by the fades in both (docs/evaluation.md, "Stimuli").
 import json
 import subprocess
 import xml.etree.ElementTree as ET
-from pathlib import Path
 
 FADE = "fade=0.12,0.12"
 
@@ -49,7 +48,7 @@ def scripts(dbtool, pack, eaf, take, signs=6, rate=100.0):
         own = [k for k, m in enumerate(found) if m["sequence"] == take and m["frame_in"] <= mid < m["frame_out"]]
         if not own:
             raise RuntimeError(f"{eaf}: {gloss} at {start} ms has no MotionID in {take}")
-        for i, k in enumerate(own):
+        for k in own:
             playback.append(f"  at {0.4 + start / 1000.0 - t0:.3f} play {gloss}#{k} {FADE}")
         others = [m for m in found if m["sequence"] != take]
         pick = others[0] if others else found[own[0]]
