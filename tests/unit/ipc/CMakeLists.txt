@@ -14,15 +14,15 @@ add_executable(signcom-ipc-echo-server ipc_echo_server.cpp)
 target_link_libraries(signcom-ipc-echo-server PRIVATE signcom_ipc_stand_in)
 signcom_warnings(signcom-ipc-echo-server)
 
-# Real client processes: the Python client package (standard library only) and socat.
+# Real client processes: the Python client package (standard library only) and socat. Always
+# added: the test venv is made by `make test` after the configure step (scripts/test-python-env.sh),
+# so a guard on its existence here dropped the test from every fresh clone's run.
 set(SIGNCOM_PYTHON ${PROJECT_SOURCE_DIR}/build/pyenv/bin/python)
-if(EXISTS ${SIGNCOM_PYTHON})
-  add_test(NAME ipc_python_client
-    COMMAND ${SIGNCOM_PYTHON} ${PROJECT_SOURCE_DIR}/tests/python/ipc_client_test.py
-            $<TARGET_FILE:signcom-ipc-echo-server>)
-  set_tests_properties(ipc_python_client PROPERTIES TIMEOUT 120
-    ENVIRONMENT "PYTHONPATH=${PROJECT_SOURCE_DIR}/player/clients/python")
-endif()
+add_test(NAME ipc_python_client
+  COMMAND ${SIGNCOM_PYTHON} ${PROJECT_SOURCE_DIR}/tests/python/ipc_client_test.py
+          $<TARGET_FILE:signcom-ipc-echo-server>)
+set_tests_properties(ipc_python_client PROPERTIES TIMEOUT 120
+  ENVIRONMENT "PYTHONPATH=${PROJECT_SOURCE_DIR}/player/clients/python")
 
 # libFuzzer harness of the message parser: clang only, never in the default build.
 if(CMAKE_CXX_COMPILER_ID MATCHES Clang)
