@@ -42,6 +42,10 @@ def summarise(results, cal):
         "dtw_hands_signs_median": _median([r["dtw_hands"] for r in signs]),
         "noise_hands_median": _median(noise),
         "jerk_ratio_median": _median([r["jerk_ratio"] for r in results]),
+        "proportions_hands_median": _median([r.get("proportions_hands") for r in results]),
+        "proportions_arms_median": _median([r.get("proportions_arms") for r in results]),
+        "beyond_proportions_hands_median": _median([r.get("beyond_proportions_hands") for r in results]),
+        "beyond_proportions_arms_median": _median([r.get("beyond_proportions_arms") for r in results]),
     }
     if out["noise_hands_median"]:
         out["hands_over_noise"] = out["dtw_hands_signs_median"] / out["noise_hands_median"]
@@ -81,6 +85,10 @@ def markdown_summary(report):
         f"DTW-MJE (shoulder widths) median: arms+hands {_f(s['dtw_arms_hands_median'])}, hands "
         f"{_f(s['dtw_hands_median'])}, arms {_f(s['dtw_arms_median'])}; estimator noise (hands, 1 px) "
         f"{_f(s['noise_hands_median'])}; another sign (median) {_f(c['other']['median'] if c['other'] else None)}",
+        f"the avatar's proportions alone (the source redrawn with the rendered bone lengths): hands "
+        f"{_f(s.get('proportions_hands_median'))}, arms {_f(s.get('proportions_arms_median'))}; the render "
+        f"against that: hands {_f(s.get('beyond_proportions_hands_median'))}, arms "
+        f"{_f(s.get('beyond_proportions_arms_median'))}",
         f"Holistic {_f(report['estimator_fps_per_process'], 1)} frames/s per process",
     ]
     return "\n".join(lines)

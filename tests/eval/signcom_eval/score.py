@@ -43,6 +43,34 @@ def shifted(points, k):
     return ma.concatenate([points[:1].repeat(k, axis=0), points[:-k]], axis=0)
 
 
+def _median_length(points, i, j):
+    d = points[:, i] - points[:, j]
+    v = ma.sqrt((d ** 2).sum(axis=1))
+    return float(ma.median(v)) if v.count() else None
+
+
+def reproportioned(ref, like):
+    """The reference (normalised points) with the 2D bone lengths of `like` (the rendered clip's):
+    each upper arm and forearm scaled to the rendered one's median length, keeping its direction, and
+    each hand scaled about its wrist to the rendered hand's size and moved with the arm's wrist. What
+    a signer with the avatar's proportions would look like doing exactly the source's motion."""
+    out = ref.copy()
+    for side, hand in (("RIGHT", K.RIGHT_HAND), ("LEFT", K.LEFT_HAND)):
+        s, e, w = (K.ARM_POINTS.index(f"{side}_{n}") for n in ("SHOULDER", "ELBOW", "WRIST"))
+        ratios = []
+        for i, j in ((s, e), (e, w)):
+            lr, lh = _median_length(ref, i, j), _median_length(like, i, j)
+            ratios.append(lh / lr if lr and lh else 1.0)
+        out[:, e] = ref[:, s] + (ref[:, e] - ref[:, s]) * ratios[0]
+        out[:, w] = out[:, e] + (ref[:, w] - ref[:, e]) * ratios[1]
+        h0, h9 = hand.start, hand.start + K.HAND_POINTS.index("MIDDLE_FINGER_MCP")
+        lr, lh = _median_length(ref, h0, h9), _median_length(like, h0, h9)
+        k = lh / lr if lr and lh else 1.0
+        moved = ref[:, h0] + (out[:, w] - ref[:, w])
+        out[:, hand] = moved[:, None] + (ref[:, hand] - ref[:, h0:h0 + 1]) * k
+    return out
+
+
 def score_clip(est, src, span, fps, sources, est_noise=None):
     """The scores of one rendered sign.
 
@@ -58,6 +86,11 @@ def score_clip(est, src, span, fps, sources, est_noise=None):
     ph, pr = parts(hyp), parts(ref)
     for name in ph:
         out[f"dtw_{name}"] = M.dtw_mje(ph[name], pr[name])
+    # The error the avatar's proportions alone make, and what is left beyond them.
+    pp = parts(reproportioned(ref, hyp))
+    for name in ("hands", "arms"):
+        out[f"proportions_{name}"] = M.dtw_mje(pp[name], pr[name])
+        out[f"beyond_proportions_{name}"] = M.dtw_mje(ph[name], pp[name])
     # Retrieval: the distance to every sign of the lexicon, the whole source file of each.
     dist = {g: M.dtw_mje(hyp, t.points) for g, t in sources.items()}
     ranked = sorted(dist, key=dist.get)
