@@ -28,6 +28,8 @@ namespace fs = std::filesystem;
 using namespace signcom;
 using posesolve::solve_pose;
 using posesolve::SolveOptions;
+using posesolve::ErrorStats;
+using posesolve::FitReport;
 
 const fs::path kSource{SIGNCOM_SOURCE_DIR};
 
@@ -532,10 +534,30 @@ TEST(PoseSolveRoundTrip, BendPastTheLimitIsClampedAndCounted) {
 // is 0.03 degrees: the excess is the filter's lag on a fast one-second fingerspelling (the fit
 // compares against the unfiltered landmarks), not the per-frame solve, so that file is also held to
 // 12 degrees unfiltered.
-const std::map<std::string, double> kFilterLag{{"fs-sts3365ce526db21c2c176bae2aa0538b34.pose", 15.5}};
 // The same for the forearm of fs-stsdf51... (K): 12.2 degrees at p95 since the arms keep the
 // picture's x and y (lift_arms), 0.02 degrees unfiltered; held at 12.5, and at 12 unfiltered.
-const std::map<std::string, double> kForearmFilterLag{{"fs-stsdf51e2883d1f5b6a41dbe07d0bdce722.pose", 12.5}};
+//
+// (file, measure) -> the p95 held filtered; unfiltered, the measure is held at 12 degrees.
+const std::map<std::pair<std::string, std::string>, double> kFilterLag{
+    {{"fs-sts3365ce526db21c2c176bae2aa0538b34.pose", "phalanx"}, 15.5},
+    {{"fs-stsdf51e2883d1f5b6a41dbe07d0bdce722.pose", "forearm"}, 12.5}};
+
+// Expects the p95 of `measure` (a member of FitReport, named for the table) within 12 degrees, or,
+// for a file of kFilterLag, within its bound filtered and within 12 degrees unfiltered.
+void expect_p95(const import::PoseFile& pose, const Skeleton& sk, const fs::path& p, const char* measure,
+                ErrorStats FitReport::*member, const FitReport& fit) {
+  const auto lag = kFilterLag.find({p.filename().string(), measure});
+  if (lag == kFilterLag.end()) {
+    EXPECT_LE((fit.*member).p95, 12.0) << measure;
+    return;
+  }
+  EXPECT_LE((fit.*member).p95, lag->second) << measure;
+  SolveOptions unfiltered;
+  unfiltered.filter = false;
+  auto raw = solve_pose(pose, sk, unfiltered, p.string());
+  ASSERT_TRUE(raw.has_value()) << raw.error().to_string();
+  EXPECT_LE((raw->fit.*member).p95, 12.0) << measure << " unfiltered";
+}
 
 TEST(PoseSolveReal, FitWithinTheDocumentedFloors) {
   const Skeleton sk = corpus_skeleton();
@@ -558,16 +580,7 @@ TEST(PoseSolveReal, FitWithinTheDocumentedFloors) {
       EXPECT_LE(fit.upper_arm.median, 5.0);
       EXPECT_LE(fit.forearm.median, 5.0);
       EXPECT_LE(fit.upper_arm.p95, 12.0);
-      if (const auto lag = kForearmFilterLag.find(p.filename().string()); lag != kForearmFilterLag.end()) {
-        EXPECT_LE(fit.forearm.p95, lag->second);
-        SolveOptions unfiltered;
-        unfiltered.filter = false;
-        auto raw = solve_pose(*pose, sk, unfiltered, p.string());
-        ASSERT_TRUE(raw.has_value()) << raw.error().to_string();
-        EXPECT_LE(raw->fit.forearm.p95, 12.0);
-      } else {
-        EXPECT_LE(fit.forearm.p95, 12.0);
-      }
+      expect_p95(*pose, sk, p, "forearm", &FitReport::forearm, fit);
     }
     if (fit.palm.count > 0) {
       ++with_hands;
@@ -576,16 +589,8 @@ TEST(PoseSolveReal, FitWithinTheDocumentedFloors) {
       EXPECT_LE(fit.phalanx.median, 5.0);
       if (at_limit <= 0.02) {
         ++phalanx_p95_held;
-        if (const auto lag = kFilterLag.find(p.filename().string()); lag != kFilterLag.end()) {
-          EXPECT_LE(fit.phalanx.p95, lag->second) << "phalanges at limit " << 100.0 * at_limit << "%";
-          SolveOptions unfiltered;
-          unfiltered.filter = false;
-          auto raw = solve_pose(*pose, sk, unfiltered, p.string());
-          ASSERT_TRUE(raw.has_value()) << raw.error().to_string();
-          EXPECT_LE(raw->fit.phalanx.p95, 12.0);
-        } else {
-          EXPECT_LE(fit.phalanx.p95, 12.0) << "phalanges at limit " << 100.0 * at_limit << "%";
-        }
+        SCOPED_TRACE("phalanges at limit " + std::to_string(100.0 * at_limit) + "%");
+        expect_p95(*pose, sk, p, "phalanx", &FitReport::phalanx, fit);
       }
     }
     if (fit.fingertip.count > 0) {
