@@ -276,12 +276,22 @@ static float smooth_unit(float u) {
 void lift_arms(Keypoints& k) {
   // Each arm bone keeps the picture's x and y; its depth is set from its length so that the bone is
   // as long in 3D in every frame, on the side the estimated depth says (Taylor's lifting, 2000): the
-  // estimated depths decide forward or back, the picture decides everything else.
+  // estimated depths decide forward or back, the picture decides everything else. Lengths and
+  // estimated depths are read from the points as extracted (the elbow's new depth must not change
+  // the forearm's estimate); the new depths are chained from the shoulder.
+  std::vector<float> z0(std::size_t{k.frames} * kBodyPoints);
+  for (std::uint32_t f = 0; f < k.frames; ++f)
+    for (std::uint32_t p = 0; p < kBodyPoints; ++p) z0[std::size_t{f} * kBodyPoints + p] = k.at(f, p).z;
+  const auto original = [&](std::uint32_t f, std::uint32_t p) {
+    glm::vec3 v = k.at(f, p);
+    v.z = z0[std::size_t{f} * kBodyPoints + p];
+    return v;
+  };
   for (auto [a, b] : std::initializer_list<std::array<std::uint32_t, 2>>{{kLS, kLE}, {kLE, kLW}, {kRS, kRE}, {kRE, kRW}}) {
     std::vector<float> l3, l2;
     for (std::uint32_t f = 0; f < k.frames; ++f) {
       if (!k.valid(f, a) || !k.valid(f, b)) continue;
-      const glm::vec3 d = k.at(f, b) - k.at(f, a);
+      const glm::vec3 d = original(f, b) - original(f, a);
       l3.push_back(glm::length(d));
       l2.push_back(std::hypot(d.x, d.y));
     }
@@ -300,7 +310,7 @@ void lift_arms(Keypoints& k) {
       // Where the estimated depth is near zero (the estimator unsure whether the bone points toward
       // the camera or away), the estimate itself, blended smoothly into the lifted depth, so that the
       // depth passes through zero instead of jumping from one side to the other.
-      const float est = child.z - parent.z;
+      const float est = z0[std::size_t{f} * kBodyPoints + b] - z0[std::size_t{f} * kBodyPoints + a];
       const float g = smooth_unit(std::abs(est) / (kLiftSoftness * length));
       child.z = parent.z + g * std::copysign(dz, est) + (1.0f - g) * est;
     }

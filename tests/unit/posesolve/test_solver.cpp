@@ -534,13 +534,14 @@ TEST(PoseSolveRoundTrip, BendPastTheLimitIsClampedAndCounted) {
 // is 0.03 degrees: the excess is the filter's lag on a fast one-second fingerspelling (the fit
 // compares against the unfiltered landmarks), not the per-frame solve, so that file is also held to
 // 12 degrees unfiltered.
-// The same for the forearm of fs-stsdf51... (K): 12.2 degrees at p95 since the arms keep the
-// picture's x and y (lift_arms), 0.02 degrees unfiltered; held at 12.5, and at 12 unfiltered.
+// The same for the forearm of fs-stsd65e... (Z, the letter drawn in the air): 12.05 degrees at p95
+// since the arms keep the picture's x and y (lift_arms), 0.03 degrees unfiltered; held at 12.5, and
+// at 12 unfiltered.
 //
 // (file, measure) -> the p95 held filtered; unfiltered, the measure is held at 12 degrees.
 const std::map<std::pair<std::string, std::string>, double> kFilterLag{
     {{"fs-sts3365ce526db21c2c176bae2aa0538b34.pose", "phalanx"}, 15.5},
-    {{"fs-stsdf51e2883d1f5b6a41dbe07d0bdce722.pose", "forearm"}, 12.5}};
+    {{"fs-stsd65edb878f7869ed178bb27efdac0153.pose", "forearm"}, 12.5}};
 
 // Expects the p95 of `measure` (a member of FitReport, named for the table) within 12 degrees, or,
 // for a file of kFilterLag, within its bound filtered and within 12 degrees unfiltered.
