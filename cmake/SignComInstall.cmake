@@ -5,7 +5,9 @@
 # Layout (prefix /usr for the package, CMAKE_INSTALL_PREFIX in general):
 #   bin/signcom-player, bin/signcom-dbtool, bin/signcom-latency-report
 #   share/signcom/default.scpk          the sample corpus packed at build time (target signcom_default_pack)
-#   share/signcom/avatar/signer.glb     the avatar (default_avatar_path() finds both from bin/..)
+#   share/signcom/avatars/              the VALID avatars, the default one among them (default_avatar_path()
+#                                       finds it from bin/..), their licence and provenance
+#   share/signcom/avatar/signer.glb     the generated signer (fallback, --avatar)
 #   lib/systemd/system/signcom-player.{socket,service}
 #   lib/udev/rules.d/60-signcom-gpio.rules
 #   share/doc/signcom-player/*.md
@@ -35,6 +37,7 @@ else()
 endif()
 
 install(FILES ${PROJECT_SOURCE_DIR}/assets/avatar/signer.glb DESTINATION ${CMAKE_INSTALL_DATADIR}/signcom/avatar)
+install(DIRECTORY ${PROJECT_SOURCE_DIR}/assets/avatars/ DESTINATION ${CMAKE_INSTALL_DATADIR}/signcom/avatars)
 install(FILES ${SIGNCOM_PACKAGING_DIR}/etc/signcom/player.toml DESTINATION ${CMAKE_INSTALL_FULL_SYSCONFDIR}/signcom)
 install(FILES ${SIGNCOM_PACKAGING_DIR}/systemd/signcom-player.socket ${SIGNCOM_PACKAGING_DIR}/systemd/signcom-player.service
         DESTINATION lib/systemd/system)
@@ -71,8 +74,9 @@ else()
   # is the target's, not the build machine's.
   string(APPEND CPACK_DEBIAN_PACKAGE_DEPENDS ", libc6 (>= 2.35), libdraco7 (>= 1.5.5+dfsg), libdrm2 (>= 2.4.62), "
          "libegl1, libgbm1 (>= 8.1~0), libgcc-s1 (>= 3.4), libgles2, libgpiod2 (>= 1.5.1), libjpeg62-turbo (>= 1.3.1), "
+         "libmeshoptimizer2d (>= 0.18+dfsg), "
          "libpng16-16 (>= 1.6.2-1), libpugixml1v5 (>= 1.6), libstb0, libstdc++6 (>= 11), libtomlplusplus3 (>= 3.2.0), "
-         "libx11-6, libxxhash0 (>= 0.7.1)")
+         "libwebp7 (>= 1.2.4), libx11-6, libxxhash0 (>= 0.7.1)")
   if(CMAKE_SYSTEM_PROCESSOR MATCHES "^(aarch64|arm64)$")
     set(CPACK_DEBIAN_PACKAGE_ARCHITECTURE arm64)
   endif()

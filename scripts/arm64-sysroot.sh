@@ -20,7 +20,7 @@ packages=(
   libc6-dev libstdc++-12-dev libgcc-12-dev
   # The project's libraries (scripts/install-deps.sh lists their amd64 twins).
   libglm-dev libdraco-dev libtinygltf-dev libpugixml-dev libtomlplusplus-dev libxxhash-dev
-  nlohmann-json3-dev libpng-dev zlib1g-dev libeigen3-dev libstb-dev
+  nlohmann-json3-dev libpng-dev zlib1g-dev libeigen3-dev libstb-dev libmeshoptimizer-dev libwebp-dev
   libegl-dev libgles-dev libgbm-dev libdrm-dev libx11-dev
   libgpiod-dev libjpeg62-turbo-dev
   # Run-time only: Mesa's EGL and llvmpipe for the headless frames of the smoke test.

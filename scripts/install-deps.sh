@@ -17,7 +17,7 @@ group="${1:-}"
 build_packages=(
   build-essential cmake ninja-build pkg-config git
   libglm-dev libdraco-dev libtinygltf-dev libpugixml-dev libtomlplusplus-dev libxxhash-dev
-  nlohmann-json3-dev libpng-dev libeigen3-dev
+  nlohmann-json3-dev libpng-dev libeigen3-dev libmeshoptimizer-dev libwebp-dev
   libegl-dev libgles-dev libegl-mesa0 libgl1-mesa-dri libgbm-dev libdrm-dev libx11-dev libstb-dev
   libgpiod-dev libjpeg62-turbo-dev
 )

@@ -5,10 +5,12 @@ if(NOT SIGNCOM_HAVE_GLES)
   return()
 endif()
 signcom_library(NAME render
-  SOURCES src/accessor.cpp src/draco_primitive.cpp src/avatar_load.cpp src/pose.cpp src/retarget.cpp src/shaders.cpp src/renderer.cpp
-          src/image_png.cpp src/image_y4m.cpp
+  SOURCES src/accessor.cpp src/glb_container.cpp src/draco_primitive.cpp src/meshopt_views.cpp src/image_decode.cpp
+          src/material_load.cpp src/avatar_load.cpp src/vrm.cpp src/humanoid.cpp src/face_binding.cpp src/describe.cpp src/pose.cpp src/retarget.cpp src/shaders.cpp src/renderer.cpp
+          src/image_png.cpp src/image_y4m.cpp src/y4m_join.cpp
   PUBLIC_DEPS signcom::core glm::glm
-  PRIVATE_DEPS signcom::gltf draco::draco nlohmann_json::nlohmann_json PNG::PNG PkgConfig::GLESV2)
+  PRIVATE_DEPS signcom::gltf draco::draco meshoptimizer::meshoptimizer PkgConfig::WEBP nlohmann_json::nlohmann_json PNG::PNG
+               PkgConfig::GLESV2)
 
 # signcom-render-check: renders a glb at a pose or animation time to PNG (tests, the lead's tools).
 add_executable(signcom-render-check tools/render_check.cpp)

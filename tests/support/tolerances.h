@@ -110,3 +110,22 @@ inline constexpr float kGazeVergenceCm = 0.05f;
 inline constexpr float kGazeOnsetDeg = 0.5f;
 }  // namespace signcom::test
 // --- end gaze ---
+
+// --- avatar loading: KHR_mesh_quantization and EXT_meshopt_compression filters (owner: render) ---
+namespace signcom::test {
+// A normalised integer of `bits` bits (signed: max = 2^(bits-1) - 1, unsigned: 2^bits - 1) holds
+// round(v * max): error <= 0.5 / max, plus float rounding.
+constexpr float quantised(int bits, bool is_signed) {
+  return 0.5f / static_cast<float>(is_signed ? (1 << (bits - 1)) - 1 : (1 << bits) - 1) + 1e-6f;
+}
+// OCTAHEDRAL filter with 8-bit components: the octahedral grid (8 bits) then BYTE storage of the
+// renormalised vector, each within about 1/127.
+inline constexpr float kMeshoptOct8 = 2.0f / 127.0f;
+// QUATERNION filter with 12-bit components, stored as SHORT: 0.5 / 2047 per kept component and
+// the rebuilt one within 3 x that.
+inline constexpr float kMeshoptQuat12 = 2.0f / 2047.0f;
+// EXPONENTIAL filter, 16-bit mantissa and one exponent per vector: half a step of the largest
+// component (|v| <= 8 here: 8 / 2^15).
+inline constexpr float kMeshoptExp16Max8 = 8.0f / 32768.0f;
+}  // namespace signcom::test
+// --- end avatar loading ---

@@ -60,7 +60,7 @@ const std::array kTable = {
     Setting{"display", "height", "", &O::height, 16, 8192, false, kInt, {}, true,
             "Framebuffer height in pixels."},
     Setting{"render", "avatar", "--avatar", &O::avatar, 0, 0, false, "", {}, true,
-            "The avatar (.glb); empty: the installed one (<prefix>/share/signcom/avatar/signer.glb)."},
+            "The avatar (.glb or .vrm); empty: the default, <prefix>/share/signcom/avatars/VALID_White_F_1_Casual.glb."},
     Setting{"render", "camera", "--camera", &O::camera, 0, 0, false, "", kCameras, true,
             "Framing: upper_body, face or full_body."},
     Setting{"render", "face", "--no-face", &O::face, 0, 0, false, "", {}, false,

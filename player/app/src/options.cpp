@@ -48,6 +48,10 @@ Result<void> apply_flags(std::span<const std::string_view> args, PlayerOptions& 
       o.print_config = true;
       continue;
     }
+    if (a == "--describe-avatar") {
+      o.describe_avatar = true;
+      continue;
+    }
     if (a == "--config") {
       auto v = value();
       if (!v) return std::unexpected(v.error());
@@ -126,7 +130,7 @@ std::string_view usage() {
          "\n"
          "  playing: [--fps N] [--duration S] [--fingerspell] [--realtime] [--stats-json FILE]\n"
          "           [--plan-json FILE] [--no-gaze]\n"
-         "  rendering: [--size WxH] [--avatar FILE.glb] [--camera upper_body|face|full_body]\n"
+         "  rendering: [--size WxH] [--avatar FILE.glb|.vrm] [--describe-avatar] [--camera upper_body|face|full_body]\n"
          "             [--out FILE.y4m] [--strip FILE.png] [--strip-frames N] [--no-face]\n"
          "             [--snapshot-at SECONDS FILE.png] [--gltf-animation NAME|INDEX (no --pack needed)]\n"
          "  configuration: [--config FILE.toml] (read first; flags override it) [--print-config]\n"
@@ -137,7 +141,8 @@ std::string_view usage() {
          "                 [--gpio-chip NAME] [--gpio-marker-line N] [--gpio-photodiode-line N]\n"
          "                 [--gpio-photodiode-active-low] [--gpio-pulse-us N]\n"
          "                 [--probe-camera DEVICE] [--self-view DEVICE]\n"
-         "  signcom-player latency-report LOG [--json] [--png FILE] [--csv FILE]\n";
+         "  signcom-player latency-report LOG [--json] [--png FILE] [--csv FILE]\n"
+         "  signcom-player side-by-side LEFT.y4m RIGHT.y4m OUT.y4m\n";
 }
 
 Result<PlayerOptions> parse_options(std::span<const std::string_view> args) {
@@ -158,6 +163,12 @@ Result<PlayerOptions> parse_options(std::span<const std::string_view> args) {
     o = std::move(base);
   }
   if (o.print_config || o.gltf_animation) return o;  // the avatar's own animation: no pack, no utterance
+  if (o.describe_avatar) {  // the corpus and face mapping are shown when a pack is found
+    if (o.pack.empty()) {
+      if (auto found = find_default_pack(pack_search_origin())) o.pack = found->string();
+    }
+    return o;
+  }
   if (o.pack.empty()) {  // the installed default pack, else the checkout's `make demo` pack
     auto found = find_default_pack(pack_search_origin());
     if (!found) return std::unexpected(found.error());

@@ -22,6 +22,7 @@
 #include "signcom/render/avatar.h"
 #include "signcom/render/image.h"
 #include "signcom/render/pose.h"
+#include "signcom/render/describe.h"
 #include "signcom/render/renderer.h"
 #include "signcom/render/retarget.h"
 
@@ -450,19 +451,55 @@ Result<std::unique_ptr<RenderSink>> RenderSink::open(const PlayerOptions& option
   return std::unique_ptr<RenderSink>(std::move(sink));
 }
 
+int side_by_side_cli(std::span<const std::string_view> args, std::ostream& out, std::ostream& err) {
+  if (args.size() != 3) {
+    err << "usage: signcom-player side-by-side LEFT.y4m RIGHT.y4m OUT.y4m\n";
+    return 1;
+  }
+  auto frames = render::y4m_side_by_side(args[0], args[1], args[2]);
+  if (!frames) {
+    err << "signcom-player: " << frames.error().to_string() << '\n';
+    return 1;
+  }
+  out << "wrote " << args[2] << ": " << *frames << " frames, " << args[0] << " | " << args[1] << '\n';
+  return 0;
+}
+
+int describe_avatar(const PlayerOptions& o, std::ostream& out, std::ostream& err) {
+  const std::filesystem::path path = o.avatar.empty() ? default_avatar_path() : std::filesystem::path(o.avatar);
+  auto avatar = render::load_avatar(path);
+  if (!avatar) {
+    err << "signcom-player: " << avatar.error().to_string() << '\n';
+    return 1;
+  }
+  std::optional<pack::PackReader> pack;
+  std::vector<std::string> face_names;
+  if (!o.pack.empty()) {
+    if (auto p = pack::PackReader::open(o.pack)) {
+      pack.emplace(std::move(*p));
+      if (auto model = face::parse_face_section(pack->face_section())) face_names = model->blendshape_names;
+    } else {
+      err << "signcom-player: " << p.error().to_string() << " (the corpus and face mapping are not shown)\n";
+    }
+  }
+  out << render::describe_avatar(*avatar, pack ? &pack->skeleton() : nullptr, face_names);
+  return 0;
+}
+
 std::filesystem::path default_avatar_path() {
-  const std::filesystem::path rel = "assets/avatar/signer.glb";
+  const std::filesystem::path rel = "assets/avatars/VALID_White_F_1_Casual.glb";
+  const std::filesystem::path installed_rel = "share/signcom/avatars/VALID_White_F_1_Casual.glb";
   std::error_code ec;
   if (std::filesystem::exists(rel, ec)) return rel;
   const auto exe = std::filesystem::read_symlink("/proc/self/exe", ec);
   if (!ec) {
-    const auto p = exe.parent_path().parent_path() / "share/signcom/avatar/signer.glb";
+    const auto p = exe.parent_path().parent_path() / installed_rel;
     if (std::filesystem::exists(p, ec)) return p;
     // A build inside a checkout, run from elsewhere: the checkout's avatar.
     if (const auto c = find_checkout(exe.parent_path()); !c.empty() && std::filesystem::exists(c / rel, ec))
       return c / rel;
   }
-  const auto installed = std::filesystem::path(SIGNCOM_INSTALL_PREFIX) / "share/signcom/avatar/signer.glb";
+  const auto installed = std::filesystem::path(SIGNCOM_INSTALL_PREFIX) / installed_rel;
   if (std::filesystem::exists(installed, ec)) return installed;
   return rel;
 }

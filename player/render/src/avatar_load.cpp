@@ -14,11 +14,16 @@
 
 #include "accessor.h"
 #include "draco_primitive.h"
+#include "image_decode.h"
+#include "material_load.h"
+#include "meshopt_views.h"
+#include "vrm.h"
 #include "signcom/render/avatar.h"
 
 namespace signcom::render {
 namespace {
 
+using detail::load_materials_and_images;
 using detail::read_floats;
 using detail::read_uints;
 
@@ -109,8 +114,13 @@ Result<void> load_nodes(const tinygltf::Model& model, Avatar& out, std::vector<i
 std::vector<std::string> target_names(const tinygltf::Mesh& mesh, std::size_t count) {
   std::vector<std::string> names(count);
   for (std::size_t k = 0; k < count; ++k) names[k] = strfmt("target{}", k);
-  if (mesh.extras.Has("targetNames")) {
-    const tinygltf::Value& v = mesh.extras.Get("targetNames");
+  // mesh.extras.targetNames (three.js, Blender), else the first primitive's (VRM exporters).
+  const tinygltf::Value* holder = mesh.extras.Has("targetNames") ? &mesh.extras
+                                  : !mesh.primitives.empty() && mesh.primitives[0].extras.Has("targetNames")
+                                      ? &mesh.primitives[0].extras
+                                      : nullptr;
+  if (holder != nullptr) {
+    const tinygltf::Value& v = holder->Get("targetNames");
     if (v.IsArray()) {
       for (std::size_t k = 0; k < std::min(count, v.ArrayLen()); ++k) {
         if (v.Get(static_cast<int>(k)).IsString()) names[k] = v.Get(static_cast<int>(k)).Get<std::string>();
@@ -131,14 +141,6 @@ Result<std::vector<V>> to_vecs(const std::vector<float>& f, const std::string& w
   for (std::size_t i = 0; i < count; ++i)
     for (int c = 0; c < kComps; ++c) out[i][c] = f[i * kComps + static_cast<std::size_t>(c)];
   return out;
-}
-
-template <class V>
-Result<std::vector<V>> read_vecs(const tinygltf::Model& model, int accessor, const std::string& what,
-                                 std::size_t expect_count) {
-  auto f = read_floats(model, accessor, V::length(), what);
-  if (!f) return std::unexpected(f.error());
-  return to_vecs<V>(*f, what, expect_count);
 }
 
 int attribute(const tinygltf::Primitive& p, const char* name) {
@@ -277,9 +279,10 @@ Result<Primitive> load_primitive(const tinygltf::Model& model, const tinygltf::P
                                     : attr == "NORMAL" ? &p.morph_normals
                                                        : nullptr;
       if (dst == nullptr) continue;  // TANGENT deltas are not used by this renderer.
-      auto v = read_vecs<glm::vec3>(model, acc, strfmt("{} target {} {}", where, t, attr), nv);
-      if (!v) return std::unexpected(v.error());
-      std::copy(v->begin(), v->end(), dst->begin() + static_cast<std::ptrdiff_t>(t * nv));
+      const std::span<glm::vec3> deltas(dst->data() + t * nv, nv);
+      if (auto r = detail::read_vecs_into(model, acc, deltas, strfmt("{} target {} {}", where, t, attr)); !r) {
+        return std::unexpected(r.error());
+      }
     }
   }
   if (src.material != -1 && !valid_index(src.material, model.materials.size())) {
@@ -361,66 +364,6 @@ Result<void> load_skins(const tinygltf::Model& model, Avatar& out, const std::ve
   return {};
 }
 
-Result<void> load_materials_and_images(const tinygltf::Model& model, Avatar& out) {
-  for (std::size_t i = 0; i < model.images.size(); ++i) {
-    const tinygltf::Image& src = model.images[i];
-    ImageRgba8 dst;
-    const std::size_t px = static_cast<std::size_t>(std::max(src.width, 0)) * static_cast<std::size_t>(std::max(src.height, 0));
-    const int comps = src.component;
-    const int bytes = src.bits == 16 ? 2 : 1;
-    if (px == 0 || comps < 1 || comps > 4 || src.image.size() < px * static_cast<std::size_t>(comps * bytes)) {
-      return fail(ErrorCode::unsupported, strfmt("{} image {} '{}'", out.source, i, src.name),
-                  strfmt("could not decode ({}x{}, {} components, {} bits): only PNG and JPEG are read",
-                              src.width, src.height, comps, src.bits));
-    }
-    dst.width = src.width;
-    dst.height = src.height;
-    dst.pixels.resize(px * 4);
-    for (std::size_t p = 0; p < px; ++p) {
-      std::uint8_t c[4] = {0, 0, 0, 255};
-      for (int k = 0; k < comps; ++k)
-        c[k] = src.image[(p * static_cast<std::size_t>(comps) + static_cast<std::size_t>(k)) * static_cast<std::size_t>(bytes) + static_cast<std::size_t>(bytes - 1)];
-      if (comps <= 2) {  // grey (+ alpha)
-        c[3] = comps == 2 ? c[1] : 255;
-        c[1] = c[2] = c[0];
-      }
-      std::memcpy(&dst.pixels[p * 4], c, 4);
-    }
-    out.images.push_back(std::move(dst));
-  }
-  for (std::size_t m = 0; m < model.materials.size(); ++m) {
-    const tinygltf::Material& src = model.materials[m];
-    const std::string where = strfmt("{} material {} '{}'", out.source, m, src.name);
-    Material dst;
-    dst.name = src.name;
-    const auto& f = src.pbrMetallicRoughness.baseColorFactor;
-    if (f.size() == 4) dst.base_color = glm::vec4(f[0], f[1], f[2], f[3]);
-    dst.metallic = static_cast<float>(src.pbrMetallicRoughness.metallicFactor);
-    dst.roughness = static_cast<float>(src.pbrMetallicRoughness.roughnessFactor);
-    if (const int t = src.pbrMetallicRoughness.baseColorTexture.index; t >= 0) {
-      if (!valid_index(t, model.textures.size()) ||
-          !valid_index(model.textures[static_cast<std::size_t>(t)].source, out.images.size())) {
-        return fail(ErrorCode::out_of_bounds, where, strfmt("baseColorTexture {} has no image", t));
-      }
-      if (src.pbrMetallicRoughness.baseColorTexture.texCoord != 0) {
-        return fail(ErrorCode::unsupported, where, "baseColorTexture uses TEXCOORD_1 (only TEXCOORD_0 is read)");
-      }
-      dst.base_color_image = model.textures[static_cast<std::size_t>(t)].source;
-    }
-    if (src.alphaMode == "MASK") {
-      dst.alpha_mode = AlphaMode::mask;
-    } else if (src.alphaMode == "BLEND") {
-      dst.alpha_mode = AlphaMode::blend;
-    } else if (!src.alphaMode.empty() && src.alphaMode != "OPAQUE") {
-      return fail(ErrorCode::bad_value, where, strfmt("alphaMode '{}' (expected OPAQUE, MASK or BLEND)", src.alphaMode));
-    }
-    dst.alpha_cutoff = static_cast<float>(src.alphaCutoff);
-    dst.double_sided = src.doubleSided;
-    out.materials.push_back(std::move(dst));
-  }
-  return {};
-}
-
 Result<void> load_animations(const tinygltf::Model& model, Avatar& out, const std::vector<int>& gltf_to_avatar) {
   for (std::size_t a = 0; a < model.animations.size(); ++a) {
     const tinygltf::Animation& src = model.animations[a];
@@ -487,11 +430,16 @@ Result<void> load_animations(const tinygltf::Model& model, Avatar& out, const st
   return {};
 }
 
-Result<Avatar> convert(const tinygltf::Model& model, std::string source, const AvatarLimits& limits) {
+// `model` is consumed: its decoded image pixels are moved into the avatar.
+Result<Avatar> convert(tinygltf::Model& model, std::string source, const AvatarLimits& limits) {
   Avatar out;
   out.source = std::move(source);
   for (const std::string& ext : model.extensionsRequired) {
     if (ext == "KHR_draco_mesh_compression") continue;  // decoded with libdraco (draco_primitive.cpp)
+    if (ext == "KHR_mesh_quantization") continue;       // integer attributes: accessor.cpp dequantises
+    if (ext == "EXT_texture_webp") continue;            // decoded with libwebp (image_decode.cpp)
+    if (ext == "KHR_texture_transform") continue;       // Material::base_uv_* (material_load.cpp)
+    // EXT_meshopt_compression never gets here: meshopt_views.cpp decodes it and drops the name.
     return fail(ErrorCode::unsupported, out.source, strfmt("requires extension '{}', which is not supported", ext));
   }
   std::vector<int> gltf_to_avatar;
@@ -500,6 +448,7 @@ Result<Avatar> convert(const tinygltf::Model& model, std::string source, const A
   if (auto r = load_skins(model, out, gltf_to_avatar, limits); !r) return std::unexpected(r.error());
   if (auto r = load_materials_and_images(model, out); !r) return std::unexpected(r.error());
   if (auto r = load_animations(model, out, gltf_to_avatar); !r) return std::unexpected(r.error());
+  if (auto r = detail::read_vrm(model, gltf_to_avatar, out); !r) return std::unexpected(r.error());
   return out;
 }
 
@@ -527,8 +476,14 @@ Result<Avatar> load_bytes(std::span<const std::uint8_t> bytes, std::string_view 
   std::string warn;
   const std::string source(name);
   if (bytes.size() > 0xffffffffu) return fail(ErrorCode::bad_value, source, "file larger than 4 GiB");
+  // Pre-passes over the file's JSON for what tinygltf 2.7 cannot read itself.
+  auto meshopt = detail::plan_meshopt_views(bytes, source);
+  if (!meshopt) return std::unexpected(meshopt.error());
+  if (*meshopt) bytes = (*meshopt)->file;
   const std::optional<std::vector<std::uint8_t>> stripped = detail::strip_draco_indices(bytes);
   if (stripped) bytes = *stripped;
+  detail::ImageDecoding images{source, std::nullopt};
+  loader.SetImageLoader(&detail::decode_image, &images);
   bool ok = false;
   if (bytes.size() >= 4 && std::memcmp(bytes.data(), "glTF", 4) == 0) {
     ok = loader.LoadBinaryFromMemory(&model, &err, &warn, bytes.data(), static_cast<unsigned int>(bytes.size()), base_dir);
@@ -536,8 +491,12 @@ Result<Avatar> load_bytes(std::span<const std::uint8_t> bytes, std::string_view 
     ok = loader.LoadASCIIFromString(&model, &err, &warn, reinterpret_cast<const char*>(bytes.data()),
                                     static_cast<unsigned int>(bytes.size()), base_dir);
   }
+  if (!ok && images.failure) return std::unexpected(*images.failure);
   if (!ok) {
     return fail(ErrorCode::syntax, source, strfmt("not a readable glTF 2.0 file: {}", err.empty() ? warn : err));
+  }
+  if (*meshopt) {
+    if (auto r = detail::decode_meshopt_views(**meshopt, model, source); !r) return std::unexpected(r.error());
   }
   return convert(model, source, limits);
 }

@@ -4,6 +4,7 @@
 #include <draco/mesh/mesh.h>
 #include <nlohmann/json.hpp>
 
+#include "glb_container.h"
 #include "signcom/core/strfmt.h"
 
 namespace signcom::render::detail {
@@ -70,15 +71,6 @@ Result<DracoPrimitive> decode_draco_primitive(const tinygltf::Model& model, cons
 namespace signcom::render::detail {
 namespace {
 
-std::uint32_t read_u32(const std::uint8_t* p) {
-  return static_cast<std::uint32_t>(p[0]) | static_cast<std::uint32_t>(p[1]) << 8 |
-         static_cast<std::uint32_t>(p[2]) << 16 | static_cast<std::uint32_t>(p[3]) << 24;
-}
-
-void write_u32(std::vector<std::uint8_t>& out, std::uint32_t v) {
-  for (int i = 0; i < 4; ++i) out.push_back(static_cast<std::uint8_t>(v >> (8 * i)));
-}
-
 // Removes `indices` from primitives with the Draco extension; false when there were none.
 bool strip(nlohmann::json& doc) {
   bool changed = false;
@@ -100,31 +92,21 @@ bool strip(nlohmann::json& doc) {
 
 std::optional<std::vector<std::uint8_t>> strip_draco_indices(std::span<const std::uint8_t> bytes) {
   static constexpr std::string_view kExt = "KHR_draco_mesh_compression";
-  const std::string_view all(reinterpret_cast<const char*>(bytes.data()), bytes.size());
-  const bool glb = bytes.size() >= 20 && all.substr(0, 4) == "glTF";
-  std::string_view json = all;
-  std::size_t json_end = bytes.size();
+  const bool glb = is_glb(bytes);
+  std::optional<GlbChunks> chunks;
   if (glb) {
-    const std::uint32_t length = read_u32(bytes.data() + 12);
-    if (read_u32(bytes.data() + 16) != 0x4E4F534Au || length > bytes.size() - 20) return std::nullopt;  // "JSON"
-    json = all.substr(20, length);
-    json_end = 20 + length;
+    chunks = split_glb(bytes);
+    if (!chunks) return std::nullopt;
   }
+  const std::string_view json =
+      glb ? chunks->json : std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size());
   if (json.find(kExt) == std::string_view::npos) return std::nullopt;
   nlohmann::json doc = nlohmann::json::parse(json, nullptr, false);
   if (doc.is_discarded() || !strip(doc)) return std::nullopt;
   std::string text = doc.dump();
-  std::vector<std::uint8_t> out;
   if (!glb) return std::vector<std::uint8_t>(text.begin(), text.end());
-  while (text.size() % 4 != 0) text.push_back(' ');
-  const std::span<const std::uint8_t> rest = bytes.subspan(json_end);
-  out.insert(out.end(), bytes.begin(), bytes.begin() + 8);  // magic, version
-  write_u32(out, static_cast<std::uint32_t>(20 + text.size() + rest.size()));
-  write_u32(out, static_cast<std::uint32_t>(text.size()));
-  write_u32(out, 0x4E4F534Au);
-  out.insert(out.end(), text.begin(), text.end());
-  out.insert(out.end(), rest.begin(), rest.end());
-  return out;
+  std::size_t bin_start = 0;
+  return write_glb(std::move(text), chunks->bin, chunks->has_bin ? chunks->bin.size() : 0, bin_start);
 }
 
 }  // namespace signcom::render::detail

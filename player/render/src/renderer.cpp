@@ -1,4 +1,5 @@
 #include "signcom/render/renderer.h"
+#include "signcom/render/humanoid.h"
 
 #include <algorithm>
 #include <cmath>
@@ -51,8 +52,25 @@ struct DrawNode {
 
 struct Uniforms {
   GLint model, view_proj, skinned, joint_tex, morph_tex, morph_count, vertex_count, morph_width, morph_targets,
-      morph_weights, base_color, has_texture, base_tex, alpha_mode, alpha_cutoff, roughness, camera_position;
+      morph_weights, base_color, has_texture, base_tex, alpha_mode, alpha_cutoff, roughness, camera_position,
+      uv_transform, has_normal_tex, normal_tex, normal_scale;
 };
+
+// KHR_texture_transform as a 3x3 matrix on (u, v, 1): T(offset) * R(rotation) * S(scale), as the
+// extension's specification writes it.
+glm::mat3 uv_transform(const Material& m) {
+  const float c = std::cos(m.base_uv_rotation);
+  const float s = std::sin(m.base_uv_rotation);
+  glm::mat3 t(1.0f);
+  t[2] = glm::vec3(m.base_uv_offset, 1.0f);
+  glm::mat3 r(1.0f);
+  r[0] = glm::vec3(c, s, 0.0f);  // columns, as the extension's GLSL writes them
+  r[1] = glm::vec3(-s, c, 0.0f);
+  glm::mat3 sc(1.0f);
+  sc[0][0] = m.base_uv_scale.x;
+  sc[1][1] = m.base_uv_scale.y;
+  return t * r * sc;
+}
 
 Result<GLuint> compile(GLenum type, const char* source) {
   const GLuint s = glCreateShader(type);
@@ -98,6 +116,15 @@ struct Renderer::State {
   std::vector<glm::mat4> world;
   glm::vec3 bounds_min{0.0f};
   glm::vec3 bounds_max{0.0f};
+  struct Blended {
+    std::uint32_t draw;       // into draws
+    std::uint32_t primitive;  // of the draw's mesh
+    glm::vec3 centre;         // rest pose, world
+  };
+  std::vector<Blended> blend_order;  // alphaMode BLEND primitives, far to near (sort_blended)
+  BodyFrame body;           // the rest pose's facing and bones (humanoid.h)
+  float head_top = 0.0f;    // highest rest vertex moved by the head or a bone under it
+  bool has_head_top = false;
   glm::mat4 view_proj{1.0f};
   glm::vec3 camera_pos{0.0f};
   FrameStats stats;
@@ -148,11 +175,13 @@ struct Renderer::State {
                  loc("u_morph_tex"),     loc("u_morph_count"),    loc("u_vertex_count"),  loc("u_morph_width"),
                  loc("u_morph_targets"), loc("u_morph_weights"),  loc("u_base_color"),    loc("u_has_texture"),
                  loc("u_base_tex"),      loc("u_alpha_mode"),     loc("u_alpha_cutoff"),  loc("u_roughness"),
-                 loc("u_camera_position")};
+                 loc("u_camera_position"), loc("u_uv_transform"), loc("u_has_normal_tex"), loc("u_normal_tex"),
+                 loc("u_normal_scale")};
     glUseProgram(program);
     glUniform1i(u.base_tex, 0);
     glUniform1i(u.joint_tex, 1);
     glUniform1i(u.morph_tex, 2);
+    glUniform1i(u.normal_tex, 3);
     return {};
   }
 
@@ -204,8 +233,9 @@ struct Renderer::State {
         return fail(ErrorCode::unsupported, a.source, strfmt("a {}x{} texture exceeds GL_MAX_TEXTURE_SIZE {}",
                                                                   img.width, img.height, caps.max_texture_size));
       }
-      image_tex.push_back(make_texture(GL_SRGB8_ALPHA8, img.width, img.height, GL_RGBA, GL_UNSIGNED_BYTE,
-                                       img.pixels.data(), true));
+      // Colour is decoded from sRGB by the sampler; normal maps are data, sampled as they are.
+      image_tex.push_back(make_texture(img.srgb ? GL_SRGB8_ALPHA8 : GL_RGBA8, img.width, img.height, GL_RGBA,
+                                       GL_UNSIGNED_BYTE, img.pixels.data(), true));
     }
     for (const Skin& s : a.skins) {
       if (static_cast<int>(s.joints.size()) > caps.max_texture_size) {
@@ -311,7 +341,9 @@ struct Renderer::State {
         jm.resize(a.skins[static_cast<std::size_t>(d.skin)].joints.size());
         joint_matrices(a, d.skin, world, jm);
       }
-      for (const Primitive& p : mesh.primitives) {
+      for (std::size_t pi = 0; pi < mesh.primitives.size(); ++pi) {
+        const Primitive& p = mesh.primitives[pi];
+        glm::vec3 sum(0.0f);
         for (std::size_t v = 0; v < p.vertex_count(); ++v) {
           glm::mat4 m = world[static_cast<std::size_t>(d.node)];
           if (p.skinned && d.skin != kNone) {
@@ -321,23 +353,76 @@ struct Renderer::State {
           const glm::vec3 q = rest_bounds_point(m, p.positions[v]);
           bounds_min = glm::min(bounds_min, q);
           bounds_max = glm::max(bounds_max, q);
+          sum += q;
+        }
+        const int mat = p.material;
+        if (mat != kNone && a.materials[static_cast<std::size_t>(mat)].alpha_mode == AlphaMode::blend) {
+          const glm::vec3 centre = p.vertex_count() > 0 ? sum / static_cast<float>(p.vertex_count()) : sum;
+          blend_order.push_back({static_cast<std::uint32_t>(&d - draws.data()), static_cast<std::uint32_t>(pi), centre});
         }
       }
     }
     if (draws.empty()) bounds_min = bounds_max = glm::vec3(0.0f);
+    find_body();
   }
 
-  // Rest-pose world position of the first node whose name is one of `names`, or `fallback`.
-  glm::vec3 rest_node(std::initializer_list<std::string_view> names, glm::vec3 fallback) {
+  // Blended primitives far to near from the camera, by their rest-pose centres: a fixed order for
+  // a fixed camera, so that overlapping transparent parts (hair cards, eyelashes) never swap from
+  // one frame to the next.
+  void sort_blended() {
+    std::stable_sort(blend_order.begin(), blend_order.end(), [&](const Blended& x, const Blended& y) {
+      return glm::length(x.centre - camera_pos) > glm::length(y.centre - camera_pos);
+    });
+  }
+
+  // The body's facing and the top of its head, from the humanoid bones of the rest pose.
+  void find_body() {
     const Avatar& a = *avatar;
-    AvatarPose rest = AvatarPose::rest(a);
-    std::vector<glm::mat4> w(a.nodes.size());
-    world_matrices(a, rest, w);
-    for (std::string_view n : names) {
-      const int i = a.find_node(n);
-      if (i != kNone) return glm::vec3(w[static_cast<std::size_t>(i)][3]);
+    const HumanoidMap h = find_humanoid(a);
+    std::vector<glm::vec3> pos(world.size());
+    for (std::size_t i = 0; i < world.size(); ++i) pos[i] = glm::vec3(world[i][3]);
+    body = body_frame(h, pos);
+    if (!body.from_skeleton) {
+      body.hips = body.neck = body.head = (bounds_min + bounds_max) * 0.5f;
+      body.hips.y = bounds_min.y + 0.53f * (bounds_max.y - bounds_min.y);
+      body.head.y = bounds_min.y + 0.9f * (bounds_max.y - bounds_min.y);
     }
-    return fallback;
+    const int head = h.node("Head");
+    has_head_top = false;
+    if (head == kNone) return;
+    std::vector<std::uint8_t> under(a.nodes.size(), 0);
+    for (std::size_t i = 0; i < a.nodes.size(); ++i) {
+      const int p = a.nodes[i].parent;
+      under[i] = static_cast<int>(i) == head || (p != kNone && under[static_cast<std::size_t>(p)] != 0) ? 1 : 0;
+    }
+    for (const DrawNode& d : draws) {
+      const Mesh& mesh = a.meshes[static_cast<std::size_t>(d.mesh)];
+      std::vector<glm::mat4> jm;
+      const Skin* skin = d.skin != kNone ? &a.skins[static_cast<std::size_t>(d.skin)] : nullptr;
+      if (skin != nullptr) {
+        jm.resize(skin->joints.size());
+        joint_matrices(a, d.skin, world, jm);
+      }
+      for (const Primitive& p : mesh.primitives) {
+        for (std::size_t v = 0; v < p.vertex_count(); ++v) {
+          glm::mat4 m = world[static_cast<std::size_t>(d.node)];
+          int owner = d.node;
+          if (p.skinned && skin != nullptr) {
+            m = glm::mat4(0.0f);
+            int best = 0;
+            for (int k = 0; k < 4; ++k) {
+              m += p.weights[v][k] * jm[p.joints[v][k]];
+              if (p.weights[v][k] > p.weights[v][best]) best = k;
+            }
+            owner = skin->joints[p.joints[v][best]];
+          }
+          if (owner < 0 || under[static_cast<std::size_t>(owner)] == 0) continue;
+          const float y = rest_bounds_point(m, p.positions[v]).y;
+          head_top = has_head_top ? std::max(head_top, y) : y;
+          has_head_top = true;
+        }
+      }
+    }
   }
 
   // Frames the camera on [lo, hi] heights around horizontal centre `c`.
@@ -345,7 +430,8 @@ struct Renderer::State {
     const CameraOptions& c = options.camera;
     const float fov = glm::radians(std::clamp(c.vertical_fov_deg, 5.0f, 120.0f));
     const float distance = half_height * c.margin / std::tan(fov * 0.5f);
-    const float yaw = glm::radians(c.yaw_deg);
+    // Yaw 0 is in front of the body (BodyFrame::forward), whichever way the file faces.
+    const float yaw = std::atan2(body.forward.x, body.forward.z) + glm::radians(c.yaw_deg);
     const float pitch = glm::radians(c.pitch_deg);
     const glm::vec3 dir(std::sin(yaw) * std::cos(pitch), std::sin(pitch), std::cos(yaw) * std::cos(pitch));
     camera_pos = centre + dir * distance;
@@ -355,30 +441,36 @@ struct Renderer::State {
     view_proj = proj * view;
   }
 
+  // The framing rule (docs/rendering.md, "Camera"): the camera faces the body's front; centred on
+  // the body's axis (hips and neck); upper_body spans from 12 % below the hips to 4 % above the top
+  // of the head (the vertices the head and the bones under it move, not a raised arm), face from
+  // the chin to the head's top, full_body the whole rest bounds.
   void frame_rest() {
     const CameraOptions& c = options.camera;
     const glm::vec3 mid = (bounds_min + bounds_max) * 0.5f;
     const float height_m = std::max(bounds_max.y - bounds_min.y, 1e-3f);
+    const glm::vec3 axis = 0.5f * (body.hips + body.neck);
+    const float top = has_head_top ? head_top : bounds_max.y;
     switch (c.framing) {
       case CameraOptions::Framing::full_body:
-        frame(mid, height_m * 0.5f);
+        frame(glm::vec3(axis.x, mid.y, axis.z), height_m * 0.5f);
         break;
       case CameraOptions::Framing::face: {
-        const glm::vec3 head = rest_node({"Head", "head", "mixamorig:Head"}, glm::vec3(mid.x, bounds_max.y - 0.1f * height_m, mid.z));
-        const float top = bounds_max.y;
+        const glm::vec3 head = body.head;
         const float half = std::max((top - head.y) * 0.62f, 0.05f * height_m);
-        frame(glm::vec3(head.x, head.y + 0.42f * (top - head.y), mid.z), half);
+        frame(glm::vec3(head.x, head.y + 0.42f * (top - head.y), head.z), half);
         break;
       }
       case CameraOptions::Framing::upper_body:
       case CameraOptions::Framing::node: {
-        const glm::vec3 hips = rest_node({"Hips", "hips", "mixamorig:Hips", "Body"}, mid);
-        const float top = bounds_max.y;
-        const float bottom = hips.y - 0.12f * (top - hips.y);
-        frame(glm::vec3(mid.x, 0.5f * (top + bottom), mid.z), 0.5f * (top - bottom));
+        const float bottom = body.hips.y - 0.12f * (top - body.hips.y);
+        // Headroom: hair stands in front of the axis the camera is centred on, and is drawn larger.
+        const float room = top + 0.04f * (top - bottom);
+        frame(glm::vec3(axis.x, 0.5f * (room + bottom), axis.z), 0.5f * (room - bottom));
         break;
       }
     }
+    sort_blended();
   }
 
   // Selects the active morph weights (|w| > 1e-4, the first kMaxActiveMorphs) into `g`.
@@ -411,6 +503,13 @@ struct Renderer::State {
     const bool textured = mat.base_color_image != kNone;
     glBindTexture(GL_TEXTURE_2D, textured ? image_tex[static_cast<std::size_t>(mat.base_color_image)] : white_tex);
     glUniform1i(u.has_texture, textured ? 1 : 0);
+    const glm::mat3 uvt = uv_transform(mat);
+    glUniformMatrix3fv(u.uv_transform, 1, GL_FALSE, glm::value_ptr(uvt));
+    const bool normal_mapped = mat.normal_image != kNone;
+    glActiveTexture(GL_TEXTURE3);
+    glBindTexture(GL_TEXTURE_2D, normal_mapped ? image_tex[static_cast<std::size_t>(mat.normal_image)] : white_tex);
+    glUniform1i(u.has_normal_tex, normal_mapped ? 1 : 0);
+    glUniform1f(u.normal_scale, mat.normal_scale);
     glUniform1i(u.alpha_mode, static_cast<int>(mat.alpha_mode));
     glUniform1f(u.alpha_cutoff, mat.alpha_cutoff);
     glUniform1f(u.roughness, mat.roughness);
@@ -550,12 +649,24 @@ void Renderer::submit(unsigned target) {
     } else {
       glDisable(GL_BLEND);
     }
-    for (const DrawNode& d : s.draws) {
+    auto bind_node = [&](const DrawNode& d) {
       const bool skinned = d.skin != kNone;
       glUniformMatrix4fv(s.u.model, 1, GL_FALSE, glm::value_ptr(s.world[static_cast<std::size_t>(d.node)]));
       glActiveTexture(GL_TEXTURE1);
       glBindTexture(GL_TEXTURE_2D, skinned ? s.joint_tex[static_cast<std::size_t>(d.skin)] : s.zero_tex);
-      for (std::size_t p = 0; p < d.primitive_count; ++p) s.draw_primitive(s.primitives[d.first_primitive + p], blend, skinned);
+      return skinned;
+    };
+    if (!blend) {
+      for (const DrawNode& d : s.draws) {
+        const bool skinned = bind_node(d);
+        for (std::size_t p = 0; p < d.primitive_count; ++p) s.draw_primitive(s.primitives[d.first_primitive + p], false, skinned);
+      }
+    } else {
+      for (const State::Blended& b : s.blend_order) {
+        const DrawNode& d = s.draws[b.draw];
+        const bool skinned = bind_node(d);
+        s.draw_primitive(s.primitives[d.first_primitive + b.primitive], true, skinned);
+      }
     }
   }
   glDepthMask(GL_TRUE);

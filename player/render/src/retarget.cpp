@@ -2,7 +2,9 @@
 
 #include <algorithm>
 #include <cassert>
+#include <optional>
 #include "signcom/core/strfmt.h"
+#include "signcom/render/humanoid.h"
 
 #include <glm/gtc/matrix_inverse.hpp>
 
@@ -60,14 +62,23 @@ RigMap RigMap::robot_expressive() {
 }
 
 Result<RigMap> RigMap::guess(const Skeleton& corpus, const Avatar& avatar) {
-  std::size_t same = 0;
-  for (const std::string& n : corpus.names) same += avatar.find_node(n) != kNone ? 1 : 0;
-  if (corpus.joint_count() > 0 && same * 2 >= corpus.joint_count()) return same_names(corpus);
-  if (avatar.find_node("UpperArm.L") != kNone && avatar.find_node("LowerArm.R") != kNone) return robot_expressive();
-  return fail(ErrorCode::not_found, avatar.source,
-              strfmt("only {} of the corpus's {} joint names exist in the avatar and it is not RobotExpressive: "
-                          "give a rig map",
-                          same, corpus.joint_count()));
+  const HumanoidMap theirs = find_humanoid(avatar);
+  if (!theirs.has_signing_core()) {
+    std::string lacks;
+    for (std::string_view b : {"Hips", "Head", "LeftArm", "LeftForeArm", "RightArm", "RightForeArm"})
+      if (theirs.node(b) == kNone) lacks += (lacks.empty() ? "" : ", ") + std::string(b);
+    return fail(ErrorCode::not_found, avatar.source,
+                strfmt("no humanoid found by {}: no bone for {} (docs/avatar.md lists the conventions read)",
+                       convention_name(theirs.convention), lacks));
+  }
+  const HumanoidMap ours = find_humanoid(corpus);
+  RigMap m;
+  for (const HumanoidMap::Bone& b : ours.bones) {
+    const int n = theirs.node(b.canonical);
+    if (n == kNone) continue;
+    m.entries.push_back({corpus.names[static_cast<std::size_t>(b.node)], avatar.nodes[static_cast<std::size_t>(n)].name, n});
+  }
+  return m;
 }
 
 Result<Retargeter> Retargeter::create(const Skeleton& corpus, const Avatar& avatar, const RigMap& map,
@@ -86,7 +97,8 @@ Result<Retargeter> Retargeter::create(const Skeleton& corpus, const Avatar& avat
   std::vector<int> joint_node(nj, kNone);
   for (const RigMapEntry& e : map.entries) {
     const int j = corpus.find(e.corpus);
-    const int n = avatar.find_node(e.avatar);
+    const int n = e.avatar_node != kNone && static_cast<std::size_t>(e.avatar_node) < nn ? e.avatar_node
+                                                                                       : avatar.find_node(e.avatar);
     if (n == kNone) {
       r.report_.missing_in_avatar.push_back(e.avatar);
       continue;
@@ -110,7 +122,69 @@ Result<Retargeter> Retargeter::create(const Skeleton& corpus, const Avatar& avat
     const int p = corpus.parents[j];
     corpus_pos[j] = corpus.offsets[j] + (p < 0 ? glm::vec3(0.0f) : corpus_pos[static_cast<std::size_t>(p)]);
   }
-  // C * Ga per mapped node; bone directions from the mean of the nearest mapped descendants.
+  // The corpus's joints under their canonical names (humanoid.h).
+  const HumanoidMap canon = find_humanoid(corpus);
+  std::vector<std::string> canonical_of(nj);
+  for (const HumanoidMap::Bone& b : canon.bones) canonical_of[static_cast<std::size_t>(b.node)] = b.canonical;
+  // Y: the avatar's rest facing onto the corpus's bind facing, about the vertical.
+  glm::quat facing(1.0f, 0.0f, 0.0f, 0.0f);
+  {
+    HumanoidMap avatar_bones;  // the mapped joints' nodes under the same canonical names
+    std::vector<glm::vec3> avatar_pos(nn);
+    for (std::size_t n = 0; n < nn; ++n) avatar_pos[n] = glm::vec3(world[n][3]);
+    for (const HumanoidMap::Bone& b : canon.bones) {
+      if (joint_node[static_cast<std::size_t>(b.node)] == kNone) continue;
+      avatar_bones.bones.push_back({b.canonical, joint_node[static_cast<std::size_t>(b.node)]});
+    }
+    const BodyFrame fa = body_frame(avatar_bones, avatar_pos);
+    const BodyFrame fc = body_frame(canon, corpus_pos);
+    if (options.align_facing && fa.from_skeleton && fc.from_skeleton) {
+      facing = rotation_between(fa.forward, fc.forward);
+      if (glm::dot(fa.forward, fc.forward) < -0.99999f) facing = glm::angleAxis(glm::pi<float>(), glm::vec3(0.0f, 1.0f, 0.0f));
+      r.report_.facing_turn_deg = glm::degrees(glm::angle(facing));
+    }
+  }
+  r.facing_inverse_ = glm::inverse(facing);
+  // C is the identity for the trunk, the head and the eyes (see below). The hand branches into the
+  // fingers, whose mean direction leaves the palm's roll free: C there aligns two directions as a
+  // frame, the main branch (the middle finger) and the spread across the palm (index to little
+  // finger); so does a forearm that carries the fingers itself (no hand bone).
+  auto corpus_joint = [&](std::string_view canonical) {
+    for (std::size_t k = 0; k < nj; ++k)
+      if (canonical_of[k] == canonical && joint_node[k] != kNone) return static_cast<int>(k);
+    return -1;
+  };
+  auto first_joint = [&](std::initializer_list<std::string_view> names) {
+    for (std::string_view n : names)
+      if (const int k = corpus_joint(n); k >= 0) return k;
+    return -1;
+  };
+  auto avatar_pos = [&](int k) { return facing * glm::vec3(world[static_cast<std::size_t>(joint_node[static_cast<std::size_t>(k)])][3]); };
+  auto frame_of = [](glm::vec3 p, glm::vec3 s) -> std::optional<glm::mat3> {
+    if (glm::length(p) < 1e-6f) return std::nullopt;
+    const glm::vec3 e1 = glm::normalize(p);
+    const glm::vec3 s2 = s - glm::dot(s, e1) * e1;
+    if (glm::length(s2) < 0.2f * glm::length(s)) return std::nullopt;  // nearly parallel
+    const glm::vec3 e2 = glm::normalize(s2);
+    return glm::mat3(e1, e2, glm::cross(e1, e2));
+  };
+  auto branch_rotation = [&](const std::string& canonical, std::size_t j) -> std::optional<glm::quat> {
+    const std::string side = canonical.starts_with("Left") ? "Left" : canonical.starts_with("Right") ? "Right" : "";
+    const bool hand = canonical == side + "Hand" || (canonical == side + "ForeArm" && corpus_joint(side + "Hand") < 0);
+    if (side.empty() || !hand) return std::nullopt;
+    const std::string h = side + "Hand";
+    const int main = first_joint({h + "Middle1", h + "Middle0", h + "Ring1", h + "Index1"});
+    const int a = first_joint({h + "Index1", h + "Index0"});
+    const int b = first_joint({h + "Pinky1", h + "Pinky0", h + "Ring1", h + "Ring0"});
+    if (main < 0 || a < 0 || b < 0 || a == b) return std::nullopt;
+    const auto fc = frame_of(corpus_pos[static_cast<std::size_t>(main)] - corpus_pos[j],
+                             corpus_pos[static_cast<std::size_t>(a)] - corpus_pos[static_cast<std::size_t>(b)]);
+    const glm::vec3 at = facing * glm::vec3(world[static_cast<std::size_t>(joint_node[j])][3]);
+    const auto fa = frame_of(avatar_pos(main) - at, avatar_pos(a) - avatar_pos(b));
+    if (!fc || !fa) return std::nullopt;
+    return glm::normalize(glm::quat_cast(*fc * glm::transpose(*fa)));
+  };
+  // C * Y * Ga per mapped node; bone directions from the mean of the nearest mapped descendants.
   r.correction_.assign(nn, glm::quat(1.0f, 0.0f, 0.0f, 0.0f));
   std::vector<glm::quat> joint_c(nj, glm::quat(1.0f, 0.0f, 0.0f, 0.0f));
   std::vector<std::uint8_t> has_c(nj, 0);
@@ -119,7 +193,20 @@ Result<Retargeter> Retargeter::create(const Skeleton& corpus, const Avatar& avat
     if (n == kNone) continue;
     glm::quat c(1.0f, 0.0f, 0.0f, 0.0f);
     bool found = false;
-    if (options.align_rest_directions) {
+    const std::string& cj = canonical_of[j];
+    if (options.align_rest_directions && (cj == "Hips" || cj.starts_with("Spine") || cj == "Neck" || cj == "Head" ||
+                                          cj.ends_with("Eye"))) {
+      // The trunk, the head and the eyes stand the same way in every humanoid's rest pose (after
+      // the facing turn): what branches off them (legs below the hips joint, a mesh hung from it)
+      // is the rig's layout, not a pose to correct.
+      found = true;
+    } else if (options.align_rest_directions) {
+      if (const auto two = branch_rotation(cj, j)) {
+        c = *two;
+        found = true;
+      }
+    }
+    if (options.align_rest_directions && !found) {
       // Breadth-first over descendants: stop at the first depth with mapped joints.
       std::vector<std::size_t> level{j};
       while (!level.empty() && !found) {
@@ -134,7 +221,7 @@ Result<Retargeter> Retargeter::create(const Skeleton& corpus, const Avatar& avat
         for (std::size_t k : next) {
           if (joint_node[k] == kNone) continue;
           dc += corpus_pos[k] - corpus_pos[j];
-          da += glm::vec3(world[static_cast<std::size_t>(joint_node[k])][3]) - glm::vec3(world[static_cast<std::size_t>(n)][3]);
+          da += facing * (glm::vec3(world[static_cast<std::size_t>(joint_node[k])][3]) - glm::vec3(world[static_cast<std::size_t>(n)][3]));
           ++count;
         }
         if (count > 0 && glm::length(dc) > 1e-6f && glm::length(da) > 1e-9f) {
@@ -155,7 +242,7 @@ Result<Retargeter> Retargeter::create(const Skeleton& corpus, const Avatar& avat
     }
     joint_c[j] = c;
     has_c[j] = 1;
-    r.correction_[static_cast<std::size_t>(n)] = c * rotation_of(world[static_cast<std::size_t>(n)]);
+    r.correction_[static_cast<std::size_t>(n)] = c * facing * rotation_of(world[static_cast<std::size_t>(n)]);
   }
   // Root translation: world displacement -> the root's parent space; scaled by hip heights.
   if (r.root_node_ != kNone) {
@@ -187,38 +274,14 @@ void Retargeter::apply(std::span<const glm::quat> rotations, std::span<const glm
       avatar_world_[n] = parent_world * pose.locals[n].rotation;
       continue;
     }
-    const glm::quat target = corpus_world_[static_cast<std::size_t>(j)] * correction_[n];
+    const glm::quat target = facing_inverse_ * corpus_world_[static_cast<std::size_t>(j)] * correction_[n];
     avatar_world_[n] = target;
     pose.locals[n].rotation = glm::normalize(glm::inverse(parent_world) * target);
   }
   if (options_.root_translation && root_node_ != kNone) {
     const glm::vec3 delta = (translations[0] - corpus_bind_offsets_[0]) * root_scale_;
     pose.locals[static_cast<std::size_t>(root_node_)].translation =
-        a.nodes[static_cast<std::size_t>(root_node_)].rest.translation + root_parent_inverse_ * delta;
-  }
-}
-
-FaceBinding FaceBinding::create(const Avatar& avatar, std::span<const std::string> names) {
-  FaceBinding b;
-  for (std::size_t i = 0; i < names.size(); ++i) {
-    bool found = false;
-    for (std::size_t m = 0; m < avatar.meshes.size(); ++m) {
-      const auto& tn = avatar.meshes[m].target_names;
-      for (std::size_t t = 0; t < tn.size(); ++t) {
-        if (tn[t] == names[i]) {
-          b.targets_.push_back({static_cast<std::uint32_t>(i), static_cast<std::uint32_t>(m), static_cast<std::uint32_t>(t)});
-          found = true;
-        }
-      }
-    }
-    if (!found) b.missing_.push_back(names[i]);
-  }
-  return b;
-}
-
-void FaceBinding::apply(std::span<const float> weights, AvatarPose& pose) const {
-  for (const Target& t : targets_) {
-    if (t.input < weights.size()) pose.weights[t.mesh][t.target] = weights[t.input];
+        a.nodes[static_cast<std::size_t>(root_node_)].rest.translation + root_parent_inverse_ * (facing_inverse_ * delta);
   }
 }
 

@@ -73,6 +73,10 @@ in vec2 v_uv;
 uniform vec4 u_base_color;
 uniform bool u_has_texture;
 uniform sampler2D u_base_tex;
+uniform mat3 u_uv_transform;  // KHR_texture_transform of the base-colour texture
+uniform bool u_has_normal_tex;
+uniform sampler2D u_normal_tex;  // tangent space, linear RGBA8
+uniform float u_normal_scale;
 uniform int u_alpha_mode;
 uniform float u_alpha_cutoff;
 uniform float u_roughness;
@@ -86,12 +90,33 @@ vec3 encode_srgb(vec3 c) {
   return mix(lo, hi, step(vec3(0.0031308), c));
 }
 
+// The tangent frame from screen-space derivatives of the position and the uv (no tangent
+// attribute needed): T and B solve dp = T du + B dv over the pixel's two screen directions, scaled
+// by the inverse of the larger of their lengths so that T and B keep their ratio.
+vec3 perturbed_normal(vec3 n, vec3 p, vec2 uv) {
+  vec3 dp1 = dFdx(p);
+  vec3 dp2 = dFdy(p);
+  vec2 duv1 = dFdx(uv);
+  vec2 duv2 = dFdy(uv);
+  vec3 dp2perp = cross(dp2, n);
+  vec3 dp1perp = cross(n, dp1);
+  vec3 t = dp2perp * duv1.x + dp1perp * duv2.x;
+  vec3 b = dp2perp * duv1.y + dp1perp * duv2.y;
+  float len = max(dot(t, t), dot(b, b));
+  if (len < 1e-20) return n;
+  float inv = inversesqrt(len);
+  vec3 m = texture(u_normal_tex, uv).xyz * 2.0 - 1.0;
+  m.xy *= u_normal_scale;
+  return normalize(mat3(t * inv, b * inv, n) * m);
+}
+
 void main() {
   vec4 base = u_base_color;
-  if (u_has_texture) base *= texture(u_base_tex, v_uv);
+  if (u_has_texture) base *= texture(u_base_tex, (u_uv_transform * vec3(v_uv, 1.0)).xy);
   if (u_alpha_mode == 1 && base.a < u_alpha_cutoff) discard;
   vec3 n = normalize(v_normal);
   if (!gl_FrontFacing) n = -n;
+  if (u_has_normal_tex) n = perturbed_normal(n, v_world, v_uv);
   vec3 v = normalize(u_camera_position - v_world);
   const vec3 key_dir = normalize(vec3(-0.45, 0.65, 0.62));
   const vec3 fill_dir = normalize(vec3(0.7, 0.15, 0.5));

@@ -14,6 +14,7 @@
 #include "alloc_counter.h"
 #include "signcom/platform/display.h"
 #include "signcom/render/avatar.h"
+#include "signcom/render/face_binding.h"
 #include "signcom/render/image.h"
 #include "signcom/render/pose.h"
 #include "signcom/render/renderer.h"
@@ -147,6 +148,81 @@ TEST_F(RenderGolden, RobotExpressiveWave) {
   RenderOptions o;
   o.camera.framing = CameraOptions::Framing::full_body;
   expect_golden(render(*a, pose, o), "robot_wave");
+}
+
+// The real avatars (docs/avatar.md): a VALID avatar (meshopt, quantised, WebP, a normal map)
+// signing through the retargeter with its Rocketbox face driven by ARKit weights, and Godette (a
+// VRM 0.x avatar that faces -Z) seen from the front by the default framing.
+const std::string kValid = std::string(SIGNCOM_SOURCE_DIR) + "/assets/avatars/VALID_White_F_1_Casual.glb";
+const std::string kGodette = std::string(SIGNCOM_TEST_DATA) + "/gltf/Godette_vrm_v4.vrm";
+
+// Both forearms raised in front of the chest, the right hand's index pointing.
+std::vector<glm::quat> signing_pose(const Skeleton& corpus) {
+  std::vector<glm::quat> rot(corpus.joint_count(), glm::quat(1, 0, 0, 0));
+  auto set = [&](const char* n, glm::quat q) { rot[static_cast<std::size_t>(corpus.find(n))] = q; };
+  set("LeftArm", glm::angleAxis(glm::radians(-70.0f), glm::vec3(0, 0, 1)) * glm::angleAxis(glm::radians(-30.0f), glm::vec3(0, 1, 0)));
+  set("RightArm", glm::angleAxis(glm::radians(70.0f), glm::vec3(0, 0, 1)) * glm::angleAxis(glm::radians(30.0f), glm::vec3(0, 1, 0)));
+  set("LeftForeArm", glm::angleAxis(glm::radians(-100.0f), glm::vec3(0, 1, 0)));
+  set("RightForeArm", glm::angleAxis(glm::radians(100.0f), glm::vec3(0, 1, 0)));
+  for (const char* f : {"Middle", "Ring", "Pinky"})
+    for (int k = 1; k <= 3; ++k)
+      rot[static_cast<std::size_t>(corpus.find(std::string("RightHand") + f + std::to_string(k)))] =
+          glm::angleAxis(glm::radians(75.0f), glm::vec3(0, 0, 1));
+  return rot;
+}
+
+TEST_F(RenderGolden, ValidAvatarSignsWithItsFace) {
+  const Skeleton corpus = synth::make_signer_skeleton();
+  auto a = load_avatar(kValid);
+  ASSERT_TRUE(a) << a.error().to_string();
+  auto map = RigMap::guess(corpus, *a);
+  ASSERT_TRUE(map) << map.error().to_string();
+  auto r = Retargeter::create(corpus, *a, *map);
+  ASSERT_TRUE(r);
+  AvatarPose pose = AvatarPose::rest(*a);
+  r->apply(signing_pose(corpus), corpus.offsets, pose);
+  const Image neutral = render(*a, pose, RenderOptions{});
+  std::vector<std::string> names = {"jawOpen", "eyeBlinkLeft", "eyeBlinkRight", "browInnerUp", "mouthSmileLeft", "mouthSmileRight"};
+  const FaceBinding face = FaceBinding::create(*a, names);
+  ASSERT_EQ(face.scheme(), FaceBinding::Scheme::rocketbox);
+  face.apply(std::vector<float>{0.6f, 1.0f, 1.0f, 0.8f, 0.7f, 0.7f}, pose);
+  FrameStats stats;
+  const Image expressive = render(*a, pose, RenderOptions{}, &stats);
+  EXPECT_GT(stats.active_morph_targets, 5u);
+  expect_golden(expressive, "valid_signing");
+  // The face moved and little else did: the upper fifth of the picture (the head) changed more
+  // than the lower half (hands and body).
+  auto diff = [&](int y0, int y1) {
+    double sum = 0.0;
+    for (int y = y0; y < y1; ++y)
+      for (int x = 0; x < kW; ++x)
+        for (int c = 0; c < 3; ++c) {
+          const std::size_t i = (static_cast<std::size_t>(y) * kW + static_cast<std::size_t>(x)) * 4 + static_cast<std::size_t>(c);
+          sum += std::abs(static_cast<int>(expressive.rgba[i]) - static_cast<int>(neutral.rgba[i]));
+        }
+    return sum / (static_cast<double>(y1 - y0) * kW * 3);
+  };
+  EXPECT_GT(diff(0, kH / 5), 4.0 * diff(kH / 2, kH));
+  EXPECT_GT(diff(0, kH / 5), 0.1);  // 0.18 measured: the head is a small part of the band
+}
+
+TEST_F(RenderGolden, GodetteIsSeenFromTheFront) {
+  auto a = load_avatar(kGodette);
+  ASSERT_TRUE(a) << a.error().to_string();
+  const Image front = render(*a, AvatarPose::rest(*a), RenderOptions{});
+  expect_golden(front, "godette_front");
+  // Her green eyes are in the picture (from behind, only blue hair would be).
+  std::size_t green = 0;
+  for (std::size_t i = 0; i < front.rgba.size(); i += 4)
+    if (front.rgba[i + 1] > front.rgba[i] + 40 && front.rgba[i + 1] > front.rgba[i + 2] + 10) ++green;
+  EXPECT_GT(green, 20u);
+  RenderOptions back;
+  back.camera.yaw_deg = 180.0f;
+  const Image behind = render(*a, AvatarPose::rest(*a), back);
+  std::size_t green_behind = 0;
+  for (std::size_t i = 0; i < behind.rgba.size(); i += 4)
+    if (behind.rgba[i + 1] > behind.rgba[i] + 40 && behind.rgba[i + 1] > behind.rgba[i + 2] + 10) ++green_behind;
+  EXPECT_LT(green_behind * 4, green);
 }
 
 // A synthetic glTF with a 300-joint skin (a chain of quads, one joint each) and one mesh with 80

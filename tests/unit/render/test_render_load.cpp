@@ -9,11 +9,15 @@
 
 #include <algorithm>
 #include <array>
+#include <functional>
+#include <tuple>
+#include <vector>
 #include <sstream>
 
 #include <draco/compression/encode.h>
 #include <draco/mesh/triangle_soup_mesh_builder.h>
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 #include <signcom/gltf/tiny_gltf.h>  // tinygltf under the project's private namespace (signcom::gltf)
 #include <glm/gtc/quaternion.hpp>
 
@@ -249,6 +253,397 @@ TEST(AvatarLoad, TruncatedAndDamagedGlbNeverCrash) {
   }
 }
 
+// --- Real avatars with glTF-Transform's extensions, and their failure modes ---------------------
+
+const std::string kValidWhite =
+    std::string(SIGNCOM_SOURCE_DIR) + "/assets/avatars/VALID_White_F_1_Casual.glb";
+const std::string kValidBlack = std::string(SIGNCOM_SOURCE_DIR) + "/assets/avatars/VALID_Black_M_1_Busi.glb";
+const std::string kGodette = kData + "/gltf/Godette_vrm_v4.vrm";
+const std::string kMeshoptFilters = kData + "/gltf/MeshoptFilters.glb";
+
+std::vector<std::uint8_t> read_bytes(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::vector<std::uint8_t>((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
+
+// A GLB's JSON and BIN chunks, for tests that damage one of them (inputs are well-formed GLBs).
+struct GlbParts {
+  nlohmann::json json;
+  std::vector<std::uint8_t> bin;
+};
+
+std::uint32_t u32_at(const std::vector<std::uint8_t>& b, std::size_t at) {
+  return static_cast<std::uint32_t>(b[at]) | static_cast<std::uint32_t>(b[at + 1]) << 8 |
+         static_cast<std::uint32_t>(b[at + 2]) << 16 | static_cast<std::uint32_t>(b[at + 3]) << 24;
+}
+
+GlbParts split_glb(const std::vector<std::uint8_t>& b) {
+  const std::uint32_t json_length = u32_at(b, 12);
+  GlbParts out;
+  out.json = nlohmann::json::parse(b.begin() + 20, b.begin() + 20 + json_length);
+  const std::size_t bin_at = 20 + json_length;
+  out.bin.assign(b.begin() + static_cast<std::ptrdiff_t>(bin_at + 8),
+                 b.begin() + static_cast<std::ptrdiff_t>(bin_at + 8 + u32_at(b, bin_at)));
+  return out;
+}
+
+std::vector<std::uint8_t> join_glb(const GlbParts& parts) {
+  std::string text = parts.json.dump();
+  while (text.size() % 4 != 0) text.push_back(' ');
+  std::vector<std::uint8_t> bin = parts.bin;
+  while (bin.size() % 4 != 0) bin.push_back(0);
+  std::vector<std::uint8_t> out;
+  auto put = [&](std::size_t v) {
+    for (int i = 0; i < 4; ++i) out.push_back(static_cast<std::uint8_t>(v >> (8 * i)));
+  };
+  out.insert(out.end(), {'g', 'l', 'T', 'F'});
+  put(2);
+  put(28 + text.size() + bin.size());
+  put(text.size());
+  put(0x4E4F534Au);
+  out.insert(out.end(), text.begin(), text.end());
+  put(bin.size());
+  put(0x004E4942u);
+  out.insert(out.end(), bin.begin(), bin.end());
+  return out;
+}
+
+Result<Avatar> load_parts(const GlbParts& parts) {
+  return load_avatar_from_memory(join_glb(parts), "damaged.glb");
+}
+
+struct MeshCounts {
+  const char* name;
+  std::size_t vertices;
+  std::size_t indices;
+  std::size_t targets;
+};
+
+// Counts as the files' own accessors declare them (read with Python's json module); every value
+// behind them is compared with an independent decoder by test_render_avatar_oracle.
+TEST(AvatarLoad, ValidAvatarsLoadWithMeshoptQuantizationAndWebp) {
+  const std::vector<MeshCounts> white = {
+      {"H_DDS_HighRes", 22102, 125376, 65}, {"h_L_eye", 201, 1140, 0},
+      {"h_L_gland", 138, 672, 0},           {"h_R_eye", 201, 1140, 0},
+      {"h_R_gland", 138, 672, 0},           {"h_TeethDown", 4737, 24528, 31},
+      {"h_TeethUp", 4380, 22644, 0},        {"h_wig", 4863, 28188, 0}};
+  const std::vector<MeshCounts> black = {
+      {"H_DDS_HighRes", 22249, 125376, 65}, {"h_L_eye", 201, 1140, 0},
+      {"h_L_gland", 138, 672, 0},           {"h_R_eye", 201, 1140, 0},
+      {"h_R_gland", 138, 672, 0},           {"h_TeethDown", 4737, 24528, 31},
+      {"h_TeethUp", 4380, 22644, 0}};
+  for (const auto& [file, counts, images, nodes] :
+       {std::tuple{kValidWhite, white, 3u, 92u}, std::tuple{kValidBlack, black, 2u, 91u}}) {
+    auto a = load_avatar(file);
+    ASSERT_TRUE(a) << a.error().to_string();
+    EXPECT_EQ(a->nodes.size(), nodes) << file;
+    ASSERT_EQ(a->meshes.size(), counts.size()) << file;
+    for (std::size_t m = 0; m < counts.size(); ++m) {
+      const Mesh& mesh = a->meshes[m];
+      EXPECT_EQ(mesh.name, counts[m].name);
+      ASSERT_EQ(mesh.primitives.size(), 1u);
+      const Primitive& p = mesh.primitives[0];
+      EXPECT_EQ(p.vertex_count(), counts[m].vertices) << mesh.name;
+      EXPECT_EQ(p.indices.size(), counts[m].indices) << mesh.name;
+      EXPECT_EQ(mesh.target_count(), counts[m].targets) << mesh.name;
+      EXPECT_TRUE(p.skinned) << mesh.name;
+      // SHORT-normalised positions stay in [-1, 1]: the node's scale (0.01) makes them metres.
+      for (const glm::vec3& v : p.positions)
+        ASSERT_LE(std::max({std::abs(v.x), std::abs(v.y), std::abs(v.z)}), 1.0f);
+    }
+    const Mesh& head = a->meshes[0];
+    EXPECT_EQ(head.target_names[0], "h_expressions.AE_AA_h");
+    // BYTE/SHORT-normalised morph deltas: the jaw-open viseme moves part of the head.
+    const Primitive& hp = head.primitives[0];
+    std::size_t moved = 0;
+    for (std::size_t v = 0; v < hp.vertex_count(); ++v)
+      moved += glm::length(hp.morph_positions[v]) > 1e-4f ? 1 : 0;
+    EXPECT_GT(moved, 100u);
+    EXPECT_LT(moved, hp.vertex_count());
+    const int head_node = a->find_node("H_DDS_HighRes");
+    ASSERT_NE(head_node, kNone);
+    EXPECT_NEAR(a->nodes[static_cast<std::size_t>(head_node)].rest.scale.x, 0.01f, 1e-6f);
+    // EXT_texture_webp: the body material's colour and normal map, the normal map stored as data.
+    ASSERT_EQ(a->images.size(), images);
+    const Material& body = a->materials[0];
+    EXPECT_EQ(body.name, "_Body");
+    ASSERT_NE(body.base_color_image, kNone);
+    ASSERT_NE(body.normal_image, kNone);
+    EXPECT_NE(body.base_color_image, body.normal_image);
+    EXPECT_TRUE(a->images[static_cast<std::size_t>(body.base_color_image)].srgb);
+    EXPECT_FALSE(a->images[static_cast<std::size_t>(body.normal_image)].srgb);
+    EXPECT_EQ(body.normal_scale, 1.0f);
+    for (const ImageRgba8& img : a->images) {
+      EXPECT_EQ(img.width, 2048);
+      EXPECT_EQ(img.pixels.size(),
+                static_cast<std::size_t>(img.width) * static_cast<std::size_t>(img.height) * 4);
+    }
+  }
+}
+
+TEST(AvatarLoad, GodetteVrmTexturesAndTransforms) {
+  auto a = load_avatar(kGodette);
+  ASSERT_TRUE(a) << a.error().to_string();
+  ASSERT_EQ(a->meshes.size(), 2u);
+  EXPECT_EQ(a->meshes[0].name, "FaceMesh");
+  EXPECT_EQ(a->meshes[0].target_count(), 15u);
+  EXPECT_EQ(a->meshes[1].primitives.size(), 3u);
+  ASSERT_EQ(a->materials.size(), 4u);
+  // Face and Body carry an identity KHR_texture_transform on the palette texture.
+  for (int m : {0, 1}) {
+    const Material& mat = a->materials[static_cast<std::size_t>(m)];
+    EXPECT_EQ(mat.base_color_image, 0);
+    EXPECT_EQ(mat.base_uv_offset, glm::vec2(0.0f));
+    EXPECT_EQ(mat.base_uv_scale, glm::vec2(1.0f));
+    EXPECT_EQ(mat.base_uv_rotation, 0.0f);
+  }
+  EXPECT_EQ(a->materials[2].alpha_mode, AlphaMode::blend);
+  EXPECT_EQ(a->materials[3].base_color_image, 3);
+  ASSERT_EQ(a->images.size(), 5u);  // PNG and JPEG through stb_image
+  EXPECT_EQ(a->images[1].width, 1024);
+  for (const ImageRgba8& img : a->images) EXPECT_TRUE(img.srgb);
+}
+
+// tests/data/gltf/MeshoptFilters.glb (make_meshopt_filters.py says how it was made): every mode
+// and filter of EXT_meshopt_compression, quantised attributes, WebP and PNG images. Values are
+// checked against the formulas the file was made from.
+TEST(AvatarLoad, MeshoptFiltersDecodeToTheirFormulas) {
+  auto a = load_avatar(kMeshoptFilters);
+  ASSERT_TRUE(a) << a.error().to_string();
+  ASSERT_EQ(a->meshes.size(), 1u);
+  const Mesh& mesh = a->meshes[0];
+  ASSERT_EQ(mesh.primitives.size(), 2u);
+  ASSERT_EQ(mesh.target_names, std::vector<std::string>{"lift"});
+  const Primitive& p = mesh.primitives[0];
+  ASSERT_EQ(p.vertex_count(), 20u);
+  const float pos_tol = test::quantised(16, true);
+  const float uv_tol = test::quantised(16, false);
+  const float delta_tol = test::quantised(8, true);
+  for (int j = 0; j < 4; ++j) {
+    for (int i = 0; i < 5; ++i) {
+      const std::size_t v = static_cast<std::size_t>(j * 5 + i);
+      const float x = -1.0f + static_cast<float>(i) / 2.0f;
+      const float y = -1.0f + 2.0f * static_cast<float>(j) / 3.0f;
+      const glm::vec3 n = glm::normalize(glm::vec3(-y / 4.0f, -x / 4.0f, 1.0f));
+      for (int c = 0; c < 3; ++c) {
+        EXPECT_NEAR(p.positions[v][c], glm::vec3(x, y, x * y / 4.0f)[c], pos_tol) << v;
+        EXPECT_NEAR(p.normals[v][c], n[c], test::kMeshoptOct8) << v;
+        EXPECT_NEAR(p.morph_positions[v][c], glm::vec3(0.0f, 0.0f, x / 2.0f)[c], delta_tol) << v;
+      }
+      EXPECT_NEAR(p.uvs[v].x, static_cast<float>(i) / 4.0f, uv_tol);
+      EXPECT_NEAR(p.uvs[v].y, static_cast<float>(j) / 3.0f, uv_tol);
+    }
+  }
+  std::vector<std::uint32_t> tris;
+  for (std::uint32_t j = 0; j < 3; ++j) {
+    for (std::uint32_t i = 0; i < 4; ++i) {
+      const std::uint32_t a0 = j * 5 + i, b0 = a0 + 1, c0 = a0 + 5, d0 = a0 + 6;
+      tris.insert(tris.end(), {a0, b0, c0, c0, b0, d0});
+    }
+  }
+  // TRIANGLES mode (UNSIGNED_SHORT) keeps the triangles and their order; its encoder may rotate
+  // a triangle's corners (the winding is kept): compare each rotated to its smallest corner.
+  auto rotated = [](std::vector<std::uint32_t> idx) {
+    for (std::size_t t = 0; t + 2 < idx.size(); t += 3) {
+      auto first = idx.begin() + static_cast<std::ptrdiff_t>(t);
+      std::rotate(first, std::min_element(first, first + 3), first + 3);
+    }
+    return idx;
+  };
+  EXPECT_EQ(rotated(p.indices), rotated(tris));
+  std::vector<std::uint32_t> reversed;
+  for (std::size_t t = tris.size(); t >= 3; t -= 3)
+    reversed.insert(reversed.end(), tris.begin() + static_cast<std::ptrdiff_t>(t - 3),
+                    tris.begin() + static_cast<std::ptrdiff_t>(t));
+  EXPECT_EQ(mesh.primitives[1].indices, reversed);  // INDICES mode (UNSIGNED_INT): exactly as written
+  EXPECT_EQ(mesh.primitives[1].positions, p.positions);
+  // KHR_mesh_quantization's dequantisation is the node's TRS, kept as is.
+  const int grid = a->find_node("Grid");
+  ASSERT_NE(grid, kNone);
+  EXPECT_EQ(a->nodes[static_cast<std::size_t>(grid)].rest.scale, glm::vec3(0.5f));
+  EXPECT_EQ(a->nodes[static_cast<std::size_t>(grid)].rest.translation, glm::vec3(0.0f, 1.0f, 0.0f));
+  // QUATERNION and EXPONENTIAL filters on the animation's outputs.
+  const int spin = a->find_animation("Spin");
+  ASSERT_NE(spin, kNone);
+  const Animation& anim = a->animations[static_cast<std::size_t>(spin)];
+  ASSERT_EQ(anim.channels.size(), 2u);
+  const glm::vec3 axis = glm::normalize(glm::vec3(1.0f, 2.0f, 3.0f));
+  for (const AnimationChannel& ch : anim.channels) {
+    ASSERT_EQ(ch.times.size(), 5u);
+    for (std::size_t k = 0; k < 5; ++k) {
+      const float fk = static_cast<float>(k);
+      EXPECT_EQ(ch.times[k], fk / 4.0f);
+      if (ch.path == AnimationChannel::Path::rotation) {
+        const glm::vec4 want(axis * std::sin(fk / 4.0f), std::cos(fk / 4.0f));
+        glm::vec4 got(ch.values[k * 4], ch.values[k * 4 + 1], ch.values[k * 4 + 2], ch.values[k * 4 + 3]);
+        if (glm::dot(got, want) < 0.0f) got = -got;  // q and -q are the same rotation
+        for (int c = 0; c < 4; ++c) EXPECT_NEAR(got[c], want[c], test::kMeshoptQuat12) << k;
+      } else {
+        ASSERT_EQ(ch.path, AnimationChannel::Path::translation);
+        const glm::vec3 want(1.5f * fk, 0.25f * fk, -2.0f * fk);
+        for (int c = 0; c < 3; ++c)
+          EXPECT_NEAR(ch.values[k * 3 + static_cast<std::size_t>(c)], want[c], test::kMeshoptExp16Max8);
+      }
+    }
+  }
+  // Materials: KHR_texture_transform, the normal map, and EXT_texture_webp preferred over `source`.
+  ASSERT_EQ(a->materials.size(), 2u);
+  const Material& checker = a->materials[0];
+  EXPECT_EQ(checker.base_color_image, 0);
+  EXPECT_EQ(checker.base_uv_offset, glm::vec2(0.25f, 0.5f));
+  EXPECT_EQ(checker.base_uv_scale, glm::vec2(2.0f, 3.0f));
+  EXPECT_EQ(checker.base_uv_rotation, 0.5f);
+  EXPECT_EQ(checker.normal_image, 1);
+  EXPECT_EQ(checker.normal_scale, 0.75f);
+  EXPECT_EQ(a->materials[1].base_color_image, 0);
+  EXPECT_EQ(a->materials[1].normal_image, kNone);
+  ASSERT_EQ(a->images.size(), 3u);
+  const ImageRgba8& img = a->images[0];  // lossless WebP: exact pixels
+  ASSERT_EQ(img.width, 4);
+  ASSERT_EQ(img.height, 4);
+  for (int y = 0; y < 4; ++y) {
+    for (int x = 0; x < 4; ++x) {
+      const std::size_t at = static_cast<std::size_t>((y * 4 + x) * 4);
+      EXPECT_EQ(img.pixels[at], 64 * x);
+      EXPECT_EQ(img.pixels[at + 1], 64 * y);
+      EXPECT_EQ(img.pixels[at + 2], 32 * (x + y));
+      EXPECT_EQ(img.pixels[at + 3], 255 - 16 * x);
+    }
+  }
+  EXPECT_TRUE(img.srgb);
+  EXPECT_FALSE(a->images[1].srgb);  // used only as a normal map
+  EXPECT_EQ(a->images[1].pixels, (std::vector<std::uint8_t>{128, 128, 255, 255, 128, 128, 255, 255, 128, 128,
+                                                            255, 255, 128, 128, 255, 255}));
+  EXPECT_EQ(a->images[2].pixels, (std::vector<std::uint8_t>{255, 0, 0, 255}));  // PNG, through stb_image
+  EXPECT_TRUE(a->images[2].srgb);
+}
+
+// Damaged EXT_meshopt_compression views: a typed error naming the bufferView, never a crash.
+TEST(AvatarLoad, CorruptMeshoptViewsNameTheBufferView) {
+  const std::vector<std::uint8_t> bytes = read_bytes(kMeshoptFilters);
+  ASSERT_FALSE(bytes.empty());
+  const GlbParts base = split_glb(bytes);
+  auto ext_of = [](GlbParts& g, int view) -> nlohmann::json& {
+    return g.json["bufferViews"][static_cast<std::size_t>(view)]["extensions"]["EXT_meshopt_compression"];
+  };
+  struct Case {
+    const char* what;
+    std::function<void(GlbParts&)> damage;
+    ErrorCode code;
+    const char* where;
+  };
+  const std::vector<Case> cases = {
+      {"stream cut short",
+       [&](GlbParts& g) { ext_of(g, 0)["byteLength"] = ext_of(g, 0)["byteLength"].get<int>() - 7; },
+       ErrorCode::decode, "bufferView 0 "},
+      {"byteOffset past the buffer", [&](GlbParts& g) { ext_of(g, 1)["byteOffset"] = g.bin.size() + 4; },
+       ErrorCode::out_of_bounds, "bufferView 1 "},
+      {"byteLength past the buffer", [&](GlbParts& g) { ext_of(g, 2)["byteLength"] = g.bin.size(); },
+       ErrorCode::out_of_bounds, "bufferView 2 "},
+      {"count disagrees with byteLength", [&](GlbParts& g) { ext_of(g, 3)["count"] = 21; },
+       ErrorCode::mismatch, "bufferView 3 "},
+      {"unknown mode", [&](GlbParts& g) { ext_of(g, 0)["mode"] = "POINTS"; }, ErrorCode::bad_value,
+       "bufferView 0 "},
+      {"unknown filter", [&](GlbParts& g) { ext_of(g, 1)["filter"] = "COLOR"; }, ErrorCode::bad_value,
+       "bufferView 1 "},
+      {"filter on indices", [&](GlbParts& g) { ext_of(g, 4)["filter"] = "OCTAHEDRAL"; }, ErrorCode::bad_value,
+       "bufferView 4 "},
+      {"odd stride", [&](GlbParts& g) { ext_of(g, 0)["byteStride"] = 6; }, ErrorCode::bad_value,
+       "bufferView 0 "},
+      {"negative offset", [&](GlbParts& g) { ext_of(g, 0)["byteOffset"] = -4; }, ErrorCode::bad_value,
+       "bufferView 0 "},
+      {"compressed data in the fallback buffer", [&](GlbParts& g) { ext_of(g, 0)["buffer"] = 1; },
+       ErrorCode::bad_value, "bufferView 0 "},
+      {"a view past its fallback buffer", [&](GlbParts& g) { g.json["buffers"][1]["byteLength"] = 100; },
+       ErrorCode::out_of_bounds, "bufferView "},
+      {"an image in a compressed view", [&](GlbParts& g) { g.json["images"][0]["bufferView"] = 0; },
+       ErrorCode::unsupported, "image 0"},
+      {"header byte damaged",
+       [&](GlbParts& g) { g.bin[ext_of(g, 0)["byteOffset"].get<std::size_t>()] ^= 0x55; }, ErrorCode::decode,
+       "bufferView 0 "},
+      {"a plain view on the fallback buffer", [&](GlbParts& g) { g.json["bufferViews"][9]["buffer"] = 1; },
+       ErrorCode::bad_value, "bufferView 9"},
+      {"impossible ratio",
+       [&](GlbParts& g) {
+         ext_of(g, 0)["byteLength"] = 2;
+         ext_of(g, 0)["count"] = 1000;
+         g.json["bufferViews"][0]["byteLength"] = 8000;
+       },
+       ErrorCode::decode, "bufferView 0 "},
+  };
+  for (const Case& c : cases) {
+    GlbParts g = base;
+    c.damage(g);
+    auto a = load_parts(g);
+    ASSERT_FALSE(a) << c.what;
+    EXPECT_EQ(a.error().code, c.code) << c.what << ": " << a.error().to_string();
+    EXPECT_NE(a.error().where.find(c.where), std::string::npos) << c.what << ": " << a.error().to_string();
+  }
+  {
+    auto a = load_text(base.json.dump());  // the same views in a .gltf: buffer 0 has no data there
+    ASSERT_FALSE(a);
+    EXPECT_EQ(a.error().code, ErrorCode::bad_value) << a.error().to_string();
+    EXPECT_NE(a.error().where.find("bufferView 0 EXT_meshopt_compression"), std::string::npos);
+  }
+  // Cut anywhere or with bytes flipped anywhere: an error or an avatar, never a crash.
+  for (std::size_t n = 0; n < bytes.size(); n += 97)
+    (void)load_avatar_from_memory(std::span(bytes.data(), n), "cut");
+  std::vector<std::uint8_t> damaged = bytes;
+  for (std::size_t i = 0; i < damaged.size(); i += 13) {
+    damaged[i] ^= 0xa5;
+    (void)load_avatar_from_memory(damaged, "flipped");
+    damaged[i] = bytes[i];
+  }
+}
+
+TEST(AvatarLoad, UndecodableImagesNameTheImage) {
+  const GlbParts base = split_glb(read_bytes(kMeshoptFilters));
+  const auto& view = base.json["bufferViews"][base.json["images"][0]["bufferView"].get<std::size_t>()];
+  const auto offset = view["byteOffset"].get<std::size_t>();
+  const auto length = view["byteLength"].get<std::size_t>();
+  {
+    GlbParts g = base;  // a WebP header, then garbage
+    for (std::size_t i = offset + 12; i < offset + length; ++i) g.bin[i] = static_cast<std::uint8_t>(i * 37);
+    auto a = load_parts(g);
+    ASSERT_FALSE(a);
+    EXPECT_EQ(a.error().code, ErrorCode::decode) << a.error().to_string();
+    EXPECT_NE(a.error().where.find("image 0 'checker'"), std::string::npos) << a.error().to_string();
+  }
+  {
+    GlbParts g = base;  // garbage throughout, still declared image/webp
+    for (std::size_t i = offset; i < offset + length; ++i) g.bin[i] = static_cast<std::uint8_t>(i * 11);
+    auto a = load_parts(g);
+    ASSERT_FALSE(a);
+    EXPECT_EQ(a.error().code, ErrorCode::decode) << a.error().to_string();
+    EXPECT_NE(a.error().where.find("image 0 'checker'"), std::string::npos) << a.error().to_string();
+  }
+  {
+    GlbParts g = base;  // the PNG replaced by garbage: stb_image refuses it
+    const auto& png = base.json["bufferViews"][base.json["images"][2]["bufferView"].get<std::size_t>()];
+    for (std::size_t i = 0; i < png["byteLength"].get<std::size_t>(); ++i)
+      g.bin[png["byteOffset"].get<std::size_t>() + i] = 0x42;
+    auto a = load_parts(g);
+    ASSERT_FALSE(a);
+    EXPECT_EQ(a.error().code, ErrorCode::decode) << a.error().to_string();
+    EXPECT_NE(a.error().where.find("image 2 'fallback'"), std::string::npos) << a.error().to_string();
+  }
+  {
+    GlbParts g = base;  // a texture transform on another TEXCOORD set
+    g.json["materials"][0]["pbrMetallicRoughness"]["baseColorTexture"]["extensions"]["KHR_texture_transform"]
+          ["texCoord"] = 1;
+    auto a = load_parts(g);
+    ASSERT_FALSE(a);
+    EXPECT_EQ(a.error().code, ErrorCode::unsupported) << a.error().to_string();
+  }
+  {
+    GlbParts g = base;  // EXT_texture_webp naming an image that does not exist
+    g.json["textures"][0]["extensions"]["EXT_texture_webp"]["source"] = 9;
+    auto a = load_parts(g);
+    ASSERT_FALSE(a);
+    EXPECT_EQ(a.error().code, ErrorCode::out_of_bounds) << a.error().to_string();
+  }
+}
+
 TEST(Retarget, SignerSkeletonCopiesLocalRotations) {
   const Skeleton corpus = synth::make_signer_skeleton();
   auto a = load_avatar(kSigner);
@@ -315,7 +710,12 @@ TEST(Retarget, FaceBindingReportsWhatTheAvatarLacks) {
   EXPECT_EQ(pose.weights[1][0], 0.75f);
   auto robot = load_avatar(kRobot);
   ASSERT_TRUE(robot);
-  EXPECT_EQ(FaceBinding::create(*robot, names).missing().size(), 52u);
+  // RobotExpressive's only face targets are three expressions (Angry, Surprised, Sad): the
+  // blendshapes that drive them are the only ones used.
+  const FaceBinding rb = FaceBinding::create(*robot, names);
+  EXPECT_EQ(rb.scheme(), FaceBinding::Scheme::vrm);
+  EXPECT_EQ(rb.missing().size(), 52u - 5u);
+  EXPECT_EQ(rb.driven_target_count(), 3u);
 }
 
 TEST(Image, PngRoundTripPsnrAndContactSheet) {

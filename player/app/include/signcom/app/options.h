@@ -64,6 +64,7 @@ struct PlayerOptions {
   // Configuration file (docs/kiosk.md "Configuration"): read first, flags override it.
   std::optional<std::string> config;             // --config FILE
   bool print_config = false;                     // --print-config: print every setting and exit
+  bool describe_avatar = false;                  // --describe-avatar: what the avatar offers, then exit
 };
 
 // Parses the arguments after the program name. Without --pack (and [pack] path) the pack is the

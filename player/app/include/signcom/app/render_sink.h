@@ -16,7 +16,9 @@
 #include <filesystem>
 #include <iosfwd>
 #include <memory>
+#include <span>
 #include <string>
+#include <string_view>
 
 #include "signcom/app/frame_loop.h"
 #include "signcom/app/frame_sink.h"
@@ -70,11 +72,23 @@ void add_render_stats(LoopStats& stats, const RenderStats& render);
 // One line for the console: frames, GL renderer, frame_ms p50 / p99, CPU time outside GL.
 std::string render_summary(const RenderStats& render);
 
-// assets/avatar/signer.glb under the working directory if it exists, else
-// <executable dir>/../share/signcom/avatar/signer.glb, else assets/avatar/signer.glb of the checkout
-// above the executable (find_checkout), else the same under the configured install prefix
-// (CMAKE_INSTALL_PREFIX); the working-directory path when none exists (so the error names it).
+// The default avatar, VALID_White_F_1_Casual.glb (docs/avatar.md says why): assets/avatars/ under
+// the working directory if it exists, else <executable dir>/../share/signcom/avatars/, else
+// assets/avatars/ of the checkout above the executable (find_checkout), else the same under the
+// configured install prefix (CMAKE_INSTALL_PREFIX); the working-directory path when none exists
+// (so the error names it). The generated signer (assets/avatar/signer.glb) stays installed as a
+// fallback: --avatar or the configuration's avatar key choose it.
 std::filesystem::path default_avatar_path();
+
+// --describe-avatar: loads options.avatar (or the default) and prints render::describe_avatar()
+// to `out`, with the corpus and face mapping of options.pack when it opens. Returns the exit
+// status (1 after printing the error to `err` when the avatar does not load).
+int describe_avatar(const PlayerOptions& options, std::ostream& out, std::ostream& err);
+
+// `signcom-player side-by-side LEFT.y4m RIGHT.y4m OUT.y4m`: the two videos joined left and right
+// (render::y4m_side_by_side; `make demo` shows two avatars signing the same story this way).
+// Returns the exit status.
+int side_by_side_cli(std::span<const std::string_view> args, std::ostream& out, std::ostream& err);
 
 // --gltf-animation: plays the avatar's own animation (no pack) on the chosen display for
 // --duration seconds (default: the animation's duration) at --fps; writes the outputs and the

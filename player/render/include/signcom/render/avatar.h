@@ -53,6 +53,16 @@ struct Material {
   std::string name;
   glm::vec4 base_color{1.0f};  // linear RGBA
   int base_color_image = kNone;  // index into Avatar::images
+  // KHR_texture_transform of the base-colour texture, to apply to TEXCOORD_0 as the extension
+  // defines: uv' = T(offset) * R(rotation) * S(scale) * uv, the rotation in radians turning the
+  // UVs counter-clockwise around the origin. Identity when the file has none.
+  glm::vec2 base_uv_offset{0.0f};
+  glm::vec2 base_uv_scale{1.0f};
+  float base_uv_rotation = 0.0f;
+  // Tangent-space normal map (material.normalTexture, TEXCOORD_0): index into Avatar::images and
+  // the file's scale of its X and Y; kNone when there is none.
+  int normal_image = kNone;
+  float normal_scale = 1.0f;
   float metallic = 0.0f;
   float roughness = 1.0f;
   AlphaMode alpha_mode = AlphaMode::opaque;
@@ -60,11 +70,14 @@ struct Material {
   bool double_sided = false;
 };
 
-// 8-bit RGBA pixels, rows top first; base-colour images are sRGB-encoded.
+// 8-bit RGBA pixels, rows top first.
 struct ImageRgba8 {
   int width = 0;
   int height = 0;
   std::vector<std::uint8_t> pixels;
+  // True for colour (sRGB-encoded) images; false for data images, those that materials use only
+  // as normal maps (to be sampled without sRGB decoding).
+  bool srgb = true;
 };
 
 // One triangle list. Attributes are expanded to one entry per vertex (defaults where the file has
@@ -118,6 +131,32 @@ struct AvatarLimits {
   std::size_t max_vertices_per_primitive = 1u << 22;
 };
 
+// A bone of the file's own humanoid declaration (VRM 0.x `VRM.humanoid.humanBones`, VRM 1.0
+// `VRMC_vrm.humanoid.humanBones`): the VRM bone name ("hips", "leftUpperArm", ...) and its node.
+struct HumanoidBone {
+  std::string bone;
+  int node = kNone;  // avatar node index
+};
+
+// One morph target an expression drives, with its weight in [0, 1].
+struct ExpressionBind {
+  int mesh = kNone;
+  int target = kNone;
+  float weight = 1.0f;
+};
+
+// A named facial expression of the file (VRM 0.x blend-shape groups, VRM 1.0 expressions): `name`
+// is the preset in VRM 1.0 spelling ("aa", "ih", "ou", "ee", "oh", "blink", "blinkLeft", "happy",
+// "angry", "sad", "relaxed", "surprised", "lookUp", ...), or the group's own name when it has no
+// preset. VRM 0.x presets are renamed to the 1.0 ones (a -> aa, joy -> happy, sorrow -> sad,
+// fun -> relaxed, blink_l -> blinkLeft).
+struct Expression {
+  std::string name;
+  std::vector<ExpressionBind> binds;
+};
+
+enum class AvatarFormat : std::uint8_t { gltf, vrm0, vrm1 };
+
 struct Avatar {
   std::vector<AvatarNode> nodes;
   std::vector<Skin> skins;
@@ -125,6 +164,9 @@ struct Avatar {
   std::vector<Material> materials;
   std::vector<ImageRgba8> images;
   std::vector<Animation> animations;
+  AvatarFormat format = AvatarFormat::gltf;
+  std::vector<HumanoidBone> humanoid;    // empty unless the file declares one (VRM)
+  std::vector<Expression> expressions;   // empty unless the file declares them (VRM)
   std::string source;  // file name, for error messages
 
   // Index of the node named `name` (first match), or kNone.

@@ -53,6 +53,14 @@ class Y4mWriter {
   std::filesystem::path path_;
 };
 
+// Joins two 4:2:0 YUV4MPEG2 streams of the same height and frame rate into one, `left` beside
+// `right` (width = the sum), frame by frame; the shorter stream repeats its last frame until the
+// longer ends. Streams are read a frame at a time. Errors: io (unreadable / unwritable), syntax
+// (not a YUV4MPEG2 stream: the message names the file and the byte offset), mismatch (heights,
+// rates or chroma differ; odd total width), bad_value (no frame).
+Result<std::uint64_t> y4m_side_by_side(const std::filesystem::path& left, const std::filesystem::path& right,
+                                       const std::filesystem::path& out);
+
 // BT.601 limited-range conversion of one sRGB-encoded pixel (exposed for tests).
 void rgb_to_ycbcr601(std::uint8_t r, std::uint8_t g, std::uint8_t b, std::uint8_t& y, std::uint8_t& cb,
                      std::uint8_t& cr);

@@ -4,12 +4,16 @@
 //
 // Rest-pose differences are handled in world space: with Wc the corpus joint's world rotation in
 // the pose (its bind pose has identity local rotations: a T-pose), Ga the avatar node's rest world
-// rotation and C the rotation that turns the avatar's rest bone direction onto the corpus's bind
-// bone direction, the avatar node's world rotation is Wc * C * Ga. For an avatar built on the
-// corpus skeleton (the bundled signer) C and Ga are identities and the local rotations are copied.
-// The root's translation follows the corpus root's displacement from its bind offset, converted to
-// metres and scaled by the ratio of hip heights. Other nodes keep their rest translations (the
-// avatar's own bone lengths). Face weights go to morph targets by ARKit name (FaceBinding).
+// rotation, Y the turn about the vertical that makes the avatar's rest facing the corpus's (an
+// avatar facing -Z, as VRM 0.x ones do, against a corpus facing +Z: half a turn; body_frame() in
+// humanoid.h finds both facings from the skeletons) and C the rotation that turns the avatar's rest
+// bone direction, turned by Y, onto the corpus's bind bone direction, the avatar node's world
+// rotation is Y^-1 * Wc * C * Y * Ga: the avatar signs facing where it faces at rest. For an
+// avatar built on the corpus skeleton (the bundled signer) Y, C and Ga are identities and the local
+// rotations are copied. The root's translation follows the corpus root's displacement from its
+// bind offset, turned by Y^-1, converted to metres and scaled by the ratio of hip heights. Other
+// nodes keep their rest translations (the avatar's own bone lengths). Face weights go to morph
+// targets through FaceBinding (face_binding.h).
 
 #include <span>
 #include <string>
@@ -22,6 +26,7 @@
 #include "signcom/core/error.h"
 #include "signcom/core/skeleton.h"
 #include "signcom/render/avatar.h"
+#include "signcom/render/face_binding.h"
 #include "signcom/render/pose.h"
 
 namespace signcom::render {
@@ -29,6 +34,7 @@ namespace signcom::render {
 struct RigMapEntry {
   std::string corpus;  // joint name in the corpus skeleton
   std::string avatar;  // node name in the avatar
+  int avatar_node = kNone;  // the node itself when known (names may repeat); else found by name
 };
 
 struct RigMap {
@@ -39,8 +45,9 @@ struct RigMap {
   // The table for three.js's RobotExpressive.glb (docs/rendering.md lists it): 43 joints, no hand
   // joint (the palms hang from LowerArm), two phalanges per finger, no pinky, no eyes.
   static RigMap robot_expressive();
-  // same_names when at least half of the corpus joints exist by name in the avatar, else
-  // robot_expressive when the avatar has its node names, else an error (ErrorCode::not_found).
+  // By convention (humanoid.h): the corpus's and the avatar's bones are both named canonically
+  // (find_humanoid) and joined. ErrorCode::not_found when the avatar lacks a bone a signer
+  // needs (hips, head, upper arms, forearms); the message lists them.
   static Result<RigMap> guess(const Skeleton& corpus, const Avatar& avatar);
 };
 
@@ -48,12 +55,14 @@ struct RetargetOptions {
   float corpus_unit_in_metres = 0.01f;  // centimetres
   bool align_rest_directions = true;    // compute C (else C = identity)
   bool root_translation = true;
+  bool align_facing = true;             // compute Y (else Y = identity)
 };
 
 struct RetargetReport {
   std::vector<std::string> mapped;            // "corpus -> avatar"
   std::vector<std::string> corpus_unmapped;   // corpus joints with no avatar node
   std::vector<std::string> missing_in_avatar; // rig-map entries whose avatar node does not exist
+  float facing_turn_deg = 0.0f;               // Y: the avatar's rest facing turned onto the corpus's
 };
 
 class Retargeter {
@@ -79,29 +88,10 @@ class Retargeter {
   std::vector<glm::quat> avatar_world_;   // scratch, per avatar node
   int root_node_ = kNone;
   glm::mat3 root_parent_inverse_{1.0f};   // world -> root's parent space (rest)
+  glm::quat facing_inverse_{1.0f, 0.0f, 0.0f, 0.0f};  // Y^-1
   float root_scale_ = 0.01f;
   RetargetOptions options_;
   RetargetReport report_;
-};
-
-// ARKit-named blendshape weights -> morph targets of every mesh with a target of that name.
-class FaceBinding {
- public:
-  // `names[i]` is the name of weight i in apply()'s input.
-  static FaceBinding create(const Avatar& avatar, std::span<const std::string> names);
-  // Writes weights into `pose` (weights.size() == names.size()); no allocation.
-  void apply(std::span<const float> weights, AvatarPose& pose) const;
-  // Names that no mesh of the avatar has (what the avatar lacks).
-  const std::vector<std::string>& missing() const { return missing_; }
-
- private:
-  struct Target {
-    std::uint32_t input;
-    std::uint32_t mesh;
-    std::uint32_t target;
-  };
-  std::vector<Target> targets_;
-  std::vector<std::string> missing_;
 };
 
 }  // namespace signcom::render
