@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "../../../player/app/src/ipc_player.h"
+#include "signcom/app/pack_search.h"
 
 namespace signcom::app {
 namespace {
@@ -21,7 +22,11 @@ TEST(SocketOptions, SocketMakesSayOptional) {
   std::vector<std::string_view> b{"--pack", "p.scpk", "--socket"};
   EXPECT_FALSE(parse_options(b).has_value());
   std::vector<std::string_view> c{"--socket", "/tmp/x.sock"};
-  EXPECT_FALSE(parse_options(c).has_value());  // still needs a pack
+  // Still needs a pack: none given, and none found where the player looks (a checkout where
+  // `make demo` ran has build/demo/sample.scpk, which the player then plays).
+  if (!find_default_pack(pack_search_origin())) {
+    EXPECT_FALSE(parse_options(c).has_value());
+  }
   std::vector<std::string_view> d{"--pack", "p", "--socket", "s", "--say", "A", "--script", "f"};
   EXPECT_FALSE(parse_options(d).has_value());  // not both
 }
