@@ -6,7 +6,7 @@ endif()
 signcom_test(NAME test_render_load SOURCES test_render_load.cpp
   LIBS signcom::render signcom::gltf signcom::synth draco::draco nlohmann_json::nlohmann_json)
 signcom_test(NAME test_render_humanoid SOURCES test_humanoid.cpp test_y4m_join.cpp
-  LIBS signcom::render signcom::synth signcom::import)
+  LIBS signcom::render signcom::synth signcom::import nlohmann_json::nlohmann_json)
 signcom_test(NAME test_render_gl SOURCES test_render_gl.cpp ${PROJECT_SOURCE_DIR}/tests/support/alloc_counter.cpp
   LIBS signcom::render signcom::gltf signcom::platform signcom::synth)
 set_tests_properties(test_render_gl PROPERTIES ENVIRONMENT "LIBGL_ALWAYS_SOFTWARE=1")

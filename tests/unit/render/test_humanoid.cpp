@@ -9,7 +9,10 @@
 #include <string>
 #include <vector>
 
+#include <fstream>
+
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 #include <glm/gtc/quaternion.hpp>
 
 #include "signcom/import/bvh.h"
@@ -190,6 +193,80 @@ TEST(Humanoid, VrmZeroBonesFoldTheChestAndRenameTheThumb) {
   EXPECT_EQ(node_of(*g, h, "LeftHandIndex1"), "Finger.l_Armature");
   EXPECT_EQ(node_of(*g, h, "RightHandPinky3"), "f3c.r_Armature");
   EXPECT_NE(std::find(h.missing.begin(), h.missing.end(), "LeftHandRing1"), h.missing.end());  // three fingers
+}
+
+// A VRM 1.0 file: Khronos' SimpleMorph (one mesh, two targets) with a humanoid node tree and
+// VRMC_vrm's bones (an object keyed by bone) and expressions (binds by node, weights 0..1).
+TEST(Humanoid, VrmOneBonesAndExpressions) {
+  std::ifstream in(kData + "/gltf/SimpleMorph.gltf");
+  nlohmann::json doc = nlohmann::json::parse(in);
+  auto node = [&](const std::string& name, std::vector<int> children) {
+    doc["nodes"].push_back({{"name", name}, {"children", children}, {"translation", {0.0, 0.1, 0.0}}});
+    return static_cast<int>(doc["nodes"].size() - 1);
+  };
+  // Children first so that indices are known: thumb, hand, arm chains, then the trunk.
+  const int lthumb2 = node("lt2", {});
+  const int lthumb1 = node("lt1", {lthumb2});
+  const int lthumb0 = node("lt0", {lthumb1});
+  const int lhand = node("lh", {lthumb0});
+  const int llow = node("lla", {lhand});
+  const int lup = node("lua", {llow});
+  const int rhand = node("rh", {});
+  const int rlow = node("rla", {rhand});
+  const int rup = node("rua", {rlow});
+  const int head = node("hd", {});
+  const int neck = node("nk", {head});
+  const int chest = node("ch", {neck, lup, rup});
+  const int spine = node("sp", {chest});
+  const int hips = node("hp", {spine});
+  doc["scenes"][0]["nodes"].push_back(hips);
+  doc["extensionsUsed"] = {"VRMC_vrm"};
+  nlohmann::json bones;
+  const std::vector<std::pair<std::string, int>> bone_nodes = {
+      {"hips", hips}, {"spine", spine}, {"chest", chest}, {"neck", neck}, {"head", head},
+      {"leftUpperArm", lup}, {"leftLowerArm", llow}, {"leftHand", lhand}, {"rightUpperArm", rup},
+      {"rightLowerArm", rlow}, {"rightHand", rhand}, {"leftThumbMetacarpal", lthumb0},
+      {"leftThumbProximal", lthumb1}, {"leftThumbDistal", lthumb2}};
+  for (const auto& [b, n] : bone_nodes) bones[b] = {{"node", n}};
+  nlohmann::json bind;
+  bind["node"] = 0;
+  bind["index"] = 1;
+  bind["weight"] = 0.8;
+  nlohmann::json& vrm = doc["extensions"]["VRMC_vrm"];
+  vrm["specVersion"] = "1.0";
+  vrm["humanoid"]["humanBones"] = bones;
+  vrm["expressions"]["preset"]["aa"]["morphTargetBinds"] = nlohmann::json::array({bind});
+  const std::string text = doc.dump();
+  auto a = load_avatar_from_memory(std::span(reinterpret_cast<const std::uint8_t*>(text.data()), text.size()), "vrm1.gltf");
+  ASSERT_TRUE(a) << a.error().to_string();
+  EXPECT_EQ(a->format, AvatarFormat::vrm1);
+  EXPECT_EQ(a->humanoid.size(), bone_nodes.size());
+  const HumanoidMap h = find_humanoid(*a);
+  EXPECT_EQ(h.convention, HumanoidMap::Convention::vrm);
+  EXPECT_TRUE(h.has_signing_core());
+  EXPECT_EQ(node_of(*a, h, "LeftHandThumb1"), "lt0");  // 1.0's metacarpal
+  EXPECT_EQ(node_of(*a, h, "LeftHandThumb2"), "lt1");
+  EXPECT_EQ(node_of(*a, h, "Spine2"), "ch");
+  ASSERT_EQ(a->expressions.size(), 1u);
+  EXPECT_EQ(a->expressions[0].name, "aa");
+  ASSERT_EQ(a->expressions[0].binds.size(), 1u);
+  EXPECT_EQ(a->expressions[0].binds[0].mesh, 0);
+  EXPECT_EQ(a->expressions[0].binds[0].target, 1);
+  EXPECT_FLOAT_EQ(a->expressions[0].binds[0].weight, 0.8f);
+  // aa from the open jaw, through the bind's weight.
+  const std::vector<std::string> names = {"jawOpen", "mouthFunnel"};
+  const FaceBinding b = FaceBinding::create(*a, names);
+  EXPECT_EQ(b.scheme(), FaceBinding::Scheme::vrm);
+  AvatarPose pose = AvatarPose::rest(*a);
+  b.apply(std::vector<float>{0.5f, 0.0f}, pose);
+  EXPECT_FLOAT_EQ(pose.weights[0][1], 0.4f);
+  // A bind to a target that does not exist is an error naming the expression.
+  doc["extensions"]["VRMC_vrm"]["expressions"]["preset"]["aa"]["morphTargetBinds"][0]["index"] = 7;
+  const std::string bad = doc.dump();
+  auto e = load_avatar_from_memory(std::span(reinterpret_cast<const std::uint8_t*>(bad.data()), bad.size()), "vrm1.gltf");
+  ASSERT_FALSE(e);
+  EXPECT_EQ(e.error().code, ErrorCode::out_of_bounds);
+  EXPECT_NE(e.error().to_string().find("'aa'"), std::string::npos) << e.error().to_string();
 }
 
 TEST(Humanoid, FacingIsFoundFromTheSkeleton) {
