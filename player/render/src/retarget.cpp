@@ -41,26 +41,6 @@ RigMap RigMap::same_names(const Skeleton& corpus) {
   return m;
 }
 
-RigMap RigMap::robot_expressive() {
-  RigMap m;
-  m.entries = {{"Hips", "Body"},           {"Spine", "Hips"},           {"Spine1", "Abdomen"},
-               {"Spine2", "Torso"},        {"Neck", "Neck"},            {"Head", "Head"},
-               {"LeftUpLeg", "UpperLeg.L"}, {"LeftLeg", "LowerLeg.L"},  {"RightUpLeg", "UpperLeg.R"},
-               {"RightLeg", "LowerLeg.R"}};
-  for (const char* side : {"Left", "Right"}) {
-    const std::string s = side;
-    const std::string r = s == "Left" ? ".L" : ".R";
-    const std::vector<RigMapEntry> arm = {
-        {s + "Shoulder", "Shoulder" + r},     {s + "Arm", "UpperArm" + r},          {s + "ForeArm", "LowerArm" + r},
-        {s + "HandThumb1", "Thumb" + r},      {s + "HandThumb2", "Thumb2" + r},     {s + "HandIndex0", "Palm1" + r},
-        {s + "HandIndex1", "Index" + r},      {s + "HandIndex2", "Index2" + r},     {s + "HandMiddle0", "Palm2" + r},
-        {s + "HandMiddle1", "Middle1" + r},   {s + "HandMiddle2", "Middle2" + r},   {s + "HandRing0", "Palm3" + r},
-        {s + "HandRing1", "Ring1" + r},       {s + "HandRing2", "Ring2" + r}};
-    m.entries.insert(m.entries.end(), arm.begin(), arm.end());
-  }
-  return m;
-}
-
 Result<RigMap> RigMap::guess(const Skeleton& corpus, const Avatar& avatar) {
   const HumanoidMap theirs = find_humanoid(avatar);
   if (!theirs.has_signing_core()) {

@@ -42,9 +42,6 @@ struct RigMap {
 
   // Every corpus joint to the avatar node of the same name.
   static RigMap same_names(const Skeleton& corpus);
-  // The table for three.js's RobotExpressive.glb (docs/rendering.md lists it): 43 joints, no hand
-  // joint (the palms hang from LowerArm), two phalanges per finger, no pinky, no eyes.
-  static RigMap robot_expressive();
   // By convention (humanoid.h): the corpus's and the avatar's bones are both named canonically
   // (find_humanoid) and joined. ErrorCode::not_found when the avatar lacks a bone a signer
   // needs (hips, head, upper arms, forearms); the message lists them.
