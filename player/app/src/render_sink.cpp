@@ -374,9 +374,14 @@ Result<void> RenderSinkImpl::init(const PlayerOptions& o, const pack::PackReader
         if (names[i] == "eyeBlinkRight") blink_right_ = static_cast<int>(i);
       }
       binding_ = render::FaceBinding::create(*avatar_, names);
-      if (!binding_.missing().empty()) {
-        log << "signcom-player: " << avatar_path.string() << " lacks " << binding_.missing().size() << " of "
-            << names.size() << " blendshapes of the face model:";
+      if (binding_.scheme() == render::FaceBinding::Scheme::none) {
+        log << "signcom-player: " << avatar_path.string()
+            << " has no face target the player knows (ARKit, Rocketbox or VRM expressions): the face keeps its "
+               "rest shape (--describe-avatar)\n";
+      } else if (!binding_.missing().empty()) {
+        log << "signcom-player: " << avatar_path.string() << "'s face (" << render::scheme_name(binding_.scheme())
+            << ") shows " << names.size() - binding_.missing().size() << " of the face model's " << names.size()
+            << " blendshapes; not shown:";
         for (const auto& n : binding_.missing()) log << ' ' << n;
         log << '\n';
       }
