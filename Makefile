@@ -76,6 +76,19 @@ eval:
 	@cmake --preset $(PRESET) $(DEMO_CONFIG) >/dev/null
 	@cmake --build $(BUILD) -j $(JOBS) --target signcom_demo_programs
 	@bash scripts/eval.sh $(BUILD) build/eval
+# The avatars as a pose estimator sees them (docs/avatar.md, "Seen by a pose estimator"): each
+# bundled and test avatar signs a story sentence and fingerspells; Holistic finds (or not) the face,
+# the arms, the right hand and the facing. About 9 minutes for the five on 2 cores.
+EVAL_AVATARS ?= assets/avatars/VALID_White_F_1_Casual.glb assets/avatars/VALID_Black_M_1_Busi.glb \
+  assets/avatar/signer.glb tests/data/gltf/Godette_vrm_v4.vrm tests/data/gltf/RobotExpressive.glb
+.PHONY: eval-avatars
+eval-avatars:
+	@bash scripts/install-deps.sh eval
+	@cmake --preset $(PRESET) $(DEMO_CONFIG) >/dev/null
+	@cmake --build $(BUILD) -j $(JOBS) --target signcom_demo_programs
+	@bash scripts/eval-env.sh
+	@cd tests/eval && GLOG_minloglevel=2 ../../build/evalenv/bin/python -m signcom_eval.avatars \
+	  --build ../../$(BUILD) --out ../../build/eval-avatars $(addprefix ../../,$(EVAL_AVATARS))
 
 bench: build
 	@bash scripts/bench.sh $(BUILD)
