@@ -9,7 +9,6 @@ clips are rendered by Mesa's llvmpipe.
 """
 import argparse
 import json
-import subprocess
 import sys
 import time
 from pathlib import Path
@@ -36,14 +35,6 @@ SIGN_CAMERA = "full_body"
 LETTER_CAMERA = "upper_body"
 
 
-def pack(build, toml, out, log):
-    dbtool = Path(build) / "dbtool/tool/signcom-dbtool"
-    r = subprocess.run([str(dbtool), "pack", str(toml), "-o", str(out)], capture_output=True, text=True)
-    if r.returncode != 0:
-        raise RuntimeError(f"signcom-dbtool pack {toml} failed (exit {r.returncode}):\n{r.stdout}{r.stderr}")
-    log.write(r.stdout + r.stderr)
-
-
 def main(argv=None):
     ap = argparse.ArgumentParser(prog="signcom_eval")
     ap.add_argument("--build", required=True, help="the build folder holding the player and the dbtool")
@@ -67,7 +58,7 @@ def main(argv=None):
     entries = L.read_lexicon(a.lexicon)
     stage(f"pack {a.lexicon} ({len(entries)} lexicon rows)")
     lexicon_pack = out / "lexicon.scpk"
-    pack(a.build, a.lexicon, lexicon_pack, log)
+    P.pack(a.build, a.lexicon, lexicon_pack, log)
 
     only = {g.strip().upper() for g in a.glosses.split(",") if g.strip()}
     pick = lambda e, ci: (e.gloss in only) if only else (a.subset == "all" or e.gloss in ci)
@@ -92,7 +83,7 @@ def main(argv=None):
         # Playback of a recorded take against the same glosses from the other takes (the sample
         # corpus: the lexicon has no takes).
         sample_pack = out / "sample.scpk"
-        pack(a.build, ROOT / "assets/corpus/corpus.toml", sample_pack, log)
+        P.pack(a.build, ROOT / "assets/corpus/corpus.toml", sample_pack, log)
         dbtool = Path(a.build) / "dbtool/tool/signcom-dbtool"
         play_text, comp_text, take_glosses = T.scripts(dbtool, sample_pack, ROOT / "assets/corpus/take02.eaf", "take02")
         for name, text in (("take02_playback", play_text), ("take02_composed", comp_text)):

@@ -42,15 +42,6 @@ def first_sentence(path):
     raise ValueError(f"{path}: no sentence")
 
 
-def _pack(build, toml, out, log):
-    import subprocess
-    dbtool = Path(build) / "dbtool/tool/signcom-dbtool"
-    r = subprocess.run([str(dbtool), "pack", str(toml), "-o", str(out)], capture_output=True, text=True)
-    if r.returncode != 0:
-        raise RuntimeError(f"signcom-dbtool pack {toml} failed (exit {r.returncode}):\n{r.stdout}{r.stderr}")
-    log.write(r.stdout + r.stderr)
-
-
 def seen_rates(pose_path, spans, fps):
     """The face / arms / right-hand rates and the shoulder yaw over the frames inside `spans`."""
     from pose_format import Pose
@@ -106,8 +97,8 @@ def main(argv=None):
     stage = lambda text: print(f"== avatars [{time.perf_counter() - t0:5.0f} s]: {text}", flush=True)
     sample, lexicon = out / "sample.scpk", out / "lexicon.scpk"
     stage("pack the sample corpus and the lexicon")
-    _pack(a.build, ROOT / "assets/corpus/corpus.toml", sample, log)
-    _pack(a.build, ROOT / "assets/lexicon/lexicon.toml", lexicon, log)
+    P.pack(a.build, ROOT / "assets/corpus/corpus.toml", sample, log)
+    P.pack(a.build, ROOT / "assets/lexicon/lexicon.toml", lexicon, log)
     story = first_sentence(ROOT / "assets/stories/cocktail.txt")
     jobs, clips = [], []
     for avatar in a.avatars:

@@ -29,6 +29,15 @@ class Clip:
         return {k: Path(out) / f"{self.name}.{k}" for k in ("y4m", "json", "pose")}
 
 
+def pack(build, toml, out, log):
+    """Packs the corpus or lexicon manifest `toml` into `out` with the build's signcom-dbtool."""
+    dbtool = Path(build) / "dbtool/tool/signcom-dbtool"
+    r = subprocess.run([str(dbtool), "pack", str(toml), "-o", str(out)], capture_output=True, text=True)
+    if r.returncode != 0:
+        raise RuntimeError(f"signcom-dbtool pack {toml} failed (exit {r.returncode}):\n{r.stdout}{r.stderr}")
+    log.write(r.stdout + r.stderr)
+
+
 def render(clip, build, out, avatar, log):
     """Renders `clip` headless (llvmpipe where no GPU) into NAME.y4m with its plan NAME.json."""
     p = clip.paths(out)
