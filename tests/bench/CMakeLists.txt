@@ -10,7 +10,13 @@ endforeach()
 foreach(_src ${_bench_sources})
   get_filename_component(_name ${_src} NAME_WE)
   add_executable(${_name} ${_src})
-  target_link_libraries(${_name} PRIVATE ${_bench_libs} benchmark::benchmark benchmark::benchmark_main)
+  if(_name STREQUAL "bench_anim")
+    # The frame path only: it builds without the libraries it does not time.
+    target_link_libraries(${_name} PRIVATE signcom::anim signcom::synth signcom::import benchmark::benchmark
+                                           benchmark::benchmark_main)
+  else()
+    target_link_libraries(${_name} PRIVATE ${_bench_libs} benchmark::benchmark benchmark::benchmark_main)
+  endif()
   target_compile_definitions(${_name} PRIVATE SIGNCOM_TEST_DATA="${PROJECT_SOURCE_DIR}/tests/data"
                                               SIGNCOM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   signcom_warnings(${_name})
