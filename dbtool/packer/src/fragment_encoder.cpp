@@ -62,11 +62,17 @@ struct Channels {
   }
 };
 
-// Residuals of `channels` (frames 1 .. frames-1 of each) for prediction `order`.
-std::vector<std::int32_t> residuals(const Channels& ch, int order) {
+// Residuals of `channels` (frames 1 .. frames-1 of each) for prediction `order`. With
+// `common_mode`, a first channel holds per frame and component the median of the channels'
+// residuals, and every channel's residuals are stored less it (channels that move together, the
+// face markers carried by the head, then cost only their own motion).
+std::vector<std::int32_t> residuals(const Channels& ch, int order, bool common_mode) {
   const std::size_t n = static_cast<std::size_t>(ch.components);
+  const std::size_t rows = ch.frames - 1;
   std::vector<std::int32_t> out;
-  out.reserve(ch.count() * (ch.frames - 1) * n);
+  const std::size_t lead = common_mode ? rows * n : 0;
+  out.reserve(lead + ch.count() * rows * n);
+  out.resize(lead);
   for (std::size_t c = 0; c < ch.count(); ++c) {
     const std::int32_t* v = ch.values.data() + c * ch.frames * n;
     for (std::size_t t = 1; t < ch.frames; ++t) {
@@ -75,6 +81,19 @@ std::vector<std::int32_t> residuals(const Channels& ch, int order) {
         const std::int32_t predicted = (order == 2 && t >= 2) ? 2 * prev - v[(t - 2) * n + k] : prev;
         out.push_back(v[t * n + k] - predicted);
       }
+    }
+  }
+  if (common_mode && ch.count() > 0) {
+    // The median: a swapped or jumping marker does not move it.
+    std::vector<std::int32_t> column(ch.count());
+    for (std::size_t i = 0; i < rows * n; ++i) {
+      for (std::size_t c = 0; c < ch.count(); ++c) column[c] = out[lead + c * rows * n + i];
+      const auto mid = column.begin() + static_cast<std::ptrdiff_t>(column.size() / 2);
+      std::nth_element(column.begin(), mid, column.end());
+      out[i] = *mid;
+    }
+    for (std::size_t c = 0; c < ch.count(); ++c) {
+      for (std::size_t i = 0; i < rows * n; ++i) out[lead + c * rows * n + i] -= out[i];
     }
   }
   return out;
@@ -114,7 +133,7 @@ Result<std::vector<std::byte>> draco_encode(const std::vector<std::int32_t>& val
 }
 
 // Writes one section: the better of prediction orders 1 and 2, or an empty section.
-Result<void> write_section(Writer& w, const Channels& ch) {
+Result<void> write_section(Writer& w, const Channels& ch, bool common_mode = false) {
   if (ch.count() == 0 || ch.frames < 2) {
     w.u8(0);
     w.u32(0);
@@ -123,7 +142,7 @@ Result<void> write_section(Writer& w, const Channels& ch) {
   std::vector<std::byte> best;
   std::uint8_t best_order = 0;
   for (int order = 1; order <= 2; ++order) {
-    auto bytes = draco_encode(residuals(ch, order), ch.components);
+    auto bytes = draco_encode(residuals(ch, order, common_mode), ch.components);
     if (!bytes) return std::unexpected(bytes.error());
     if (best_order == 0 || bytes->size() < best.size()) {
       best = std::move(*bytes);
@@ -251,8 +270,11 @@ std::vector<glm::vec3> fill_invalid(std::span<const glm::vec3> values, std::span
   return out;
 }
 
+// Quantises `values` on a grid of `step` (0: the fragment's range over 2^bits - 1 levels) and
+// writes their position table and section.
 Result<void> encode_positions(Writer& w, std::span<const glm::vec3> values, std::span<const std::uint8_t> valid,
-                              std::uint32_t frames, std::size_t channels, int bits) {
+                              std::uint32_t frames, std::size_t channels, int bits, float absolute_step,
+                              bool common_mode) {
   // The range covers valid samples only; filled-in samples lie inside it.
   glm::vec3 lo{std::numeric_limits<float>::max()};
   glm::vec3 hi{std::numeric_limits<float>::lowest()};
@@ -267,10 +289,23 @@ Result<void> encode_positions(Writer& w, std::span<const glm::vec3> values, std:
   }
   if (lo.x > hi.x) lo = hi = glm::vec3(0.0f);  // no valid sample at all
   const std::vector<glm::vec3> filled = fill_invalid(values, valid, frames, channels, lo);
-  const float range = std::max({hi.x - lo.x, hi.y - lo.y, hi.z - lo.z});
   const float levels = static_cast<float>((1 << bits) - 1);
-  // The step is rounded up slightly so that (hi - lo) / step never exceeds the top level.
-  const float step = range > 0.0f ? range / levels * (1.0f + 4.0f * std::numeric_limits<float>::epsilon()) : 0.0f;
+  float step = 0.0f;
+  if (absolute_step > 0.0f) {
+    // The origin is the grid point at or below the lowest value, so values already on the grid
+    // (a C3D's own resolution) stay exact; the step grows where the range needs more levels.
+    const glm::vec3 grid_lo = glm::floor(lo / absolute_step) * absolute_step;
+    const float range = std::max({hi.x - grid_lo.x, hi.y - grid_lo.y, hi.z - grid_lo.z});
+    if (range <= absolute_step * (levels - 1.0f)) {
+      lo = grid_lo;
+      step = absolute_step;
+    }
+  }
+  if (step == 0.0f) {
+    const float range = std::max({hi.x - lo.x, hi.y - lo.y, hi.z - lo.z});
+    // The step is rounded up slightly so that (hi - lo) / step never exceeds the top level.
+    step = range > 0.0f ? range / levels * (1.0f + 4.0f * std::numeric_limits<float>::epsilon()) : 0.0f;
+  }
   for (int k = 0; k < 3; ++k) w.f32(lo[k]);
   w.f32(step);
   Channels ch;
@@ -296,7 +331,7 @@ Result<void> encode_positions(Writer& w, std::span<const glm::vec3> values, std:
   }
   for (auto m : modes) w.u8(m);
   for (auto v : firsts) w.u16(v);
-  return write_section(w, ch);
+  return write_section(w, ch, common_mode);
 }
 
 }  // namespace
@@ -314,6 +349,9 @@ Result<std::vector<std::byte>> encode_fragment(const FragmentSource& source, con
       options.position_bits < codec::kMinBits || options.position_bits > codec::kMaxBits) {
     return fail(ErrorCode::bad_value, "codec options",
                 "bits must lie in [" + std::to_string(codec::kMinBits) + ", " + std::to_string(codec::kMaxBits) + "]");
+  }
+  if (!std::isfinite(options.marker_step) || options.marker_step < 0.0f) {
+    return fail(ErrorCode::bad_value, "codec options", "marker step must be finite and >= 0");
   }
   Writer w;
   for (auto m : codec::kMagic) w.u8(m);
@@ -335,7 +373,7 @@ Result<std::vector<std::byte>> encode_fragment(const FragmentSource& source, con
   }
   if (source.translated_count > 0) {
     if (auto ok = encode_positions(w, source.translations, {}, source.frame_count, source.translated_count,
-                                   options.position_bits);
+                                   options.position_bits, 0.0f, false);
         !ok) {
       return std::unexpected(ok.error());
     }
@@ -351,7 +389,7 @@ Result<std::vector<std::byte>> encode_fragment(const FragmentSource& source, con
     }
     for (auto b : mask) w.u8(b);
     if (auto ok = encode_positions(w, source.markers, source.marker_valid, source.frame_count, source.marker_count,
-                                   options.position_bits);
+                                   options.position_bits, options.marker_step, true);
         !ok) {
       return std::unexpected(ok.error());
     }

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstring>
 #include <exception>
+#include <limits>
 #include <memory>
 #include <string>
 #include <vector>
@@ -278,8 +279,10 @@ bool integrate_order(int order, const std::int32_t* first, const std::int32_t* r
                     : integrate<N, 1>(first, residuals, frames, lo, hi, emit);
 }
 
+// Decodes one position table and its section. With `common_mode` (markers from codec version 3)
+// the section's first channel is added to every channel's residuals.
 Result<void> decode_positions(Reader& r, std::uint32_t frames, std::uint16_t channels, int bits, int section_index,
-                              std::span<glm::vec3> out, const char* what) {
+                              bool common_mode, std::span<glm::vec3> out, const char* what) {
   const std::size_t table = 16 + std::size_t{channels} * 7;
   if (!r.has(table)) return truncated(r, table, what);
   const std::size_t start = r.offset();
@@ -306,9 +309,25 @@ Result<void> decode_positions(Reader& r, std::uint32_t frames, std::uint16_t cha
     v = r.u16();
     if (v > hi) return fail(ErrorCode::bad_value, at(r.offset() - 2), std::string(what) + " value exceeds its bits");
   }
-  const std::size_t points = frames > 1 ? moving * (frames - 1) : 0;
+  const std::size_t lead = common_mode && moving > 0 ? 1 : 0;
+  const std::size_t points = frames > 1 ? (moving + lead) * (frames - 1) : 0;
   auto section = read_section(r, 3, points, section_index, &s.position_residuals);
   if (!section) return std::unexpected(section.error());
+  if (lead != 0) {
+    // The section's storage is this thread's scratch: the common channel is added in place.
+    const std::size_t row = std::size_t{frames - 1} * 3;
+    std::int32_t* res = s.position_residuals.data();
+    for (std::size_t c = 1; c <= moving; ++c) {
+      std::int32_t* dst = res + c * row;
+      bool ok = true;
+      for (std::size_t i = 0; i < row; ++i) {
+        const std::int64_t v = std::int64_t{dst[i]} + res[i];
+        ok &= v >= std::numeric_limits<std::int32_t>::min() && v <= std::numeric_limits<std::int32_t>::max();
+        dst[i] = static_cast<std::int32_t>(v);
+      }
+      if (!ok) return fail(ErrorCode::decode, at(start), std::string(what) + " residuals overflow");
+    }
+  }
   const glm::vec3 origin(pt.origin[0], pt.origin[1], pt.origin[2]);
   const float step = pt.step;
   glm::vec3* dst = out.data();
@@ -321,7 +340,7 @@ Result<void> decode_positions(Reader& r, std::uint32_t frames, std::uint16_t cha
       for (std::uint32_t t = 0; t < frames; ++t) dst[std::size_t{t} * channels + c] = p;
       continue;
     }
-    const std::int32_t* res = section->residuals + slot * (frames - 1) * 3;
+    const std::int32_t* res = section->residuals + (slot + lead) * (frames - 1) * 3;
     ++slot;
     auto emit = [&](std::uint32_t t, const std::int32_t* v) {
       dst[std::size_t{t} * channels + c] =
@@ -452,9 +471,10 @@ Result<void> decode_fragment(std::span<const std::byte> payload, const FragmentV
     }
   }
   const std::uint8_t version = r.u8();
-  if (version != codec::kVersion) {
+  if (version < codec::kMinVersion || version > codec::kVersion) {
     return fail(ErrorCode::bad_version, at(4),
-                "codec version " + std::to_string(version) + ", expected " + std::to_string(codec::kVersion));
+                "codec version " + std::to_string(version) + ", expected " + std::to_string(codec::kMinVersion) +
+                    " to " + std::to_string(codec::kVersion));
   }
   const int rotation_bits = r.u8();
   const int position_bits = r.u8();
@@ -493,7 +513,8 @@ Result<void> decode_fragment(std::span<const std::byte> payload, const FragmentV
     }
   }
   if (translated > 0) {
-    if (auto ok = decode_positions(r, frames, translated, position_bits, 2, out.translations, "translation table"); !ok)
+    if (auto ok = decode_positions(r, frames, translated, position_bits, 2, false, out.translations,
+                                   "translation table"); !ok)
       return ok;
   } else if (auto sec = read_section(r, 3, 0, 2, nullptr); !sec) {
     return std::unexpected(sec.error());
@@ -512,7 +533,8 @@ Result<void> decode_fragment(std::span<const std::byte> payload, const FragmentV
     for (std::size_t i = samples / 8 * 8; i < samples; ++i) {
       valid[i] = static_cast<std::uint8_t>((std::to_integer<unsigned>(mask[i / 8]) >> (i % 8)) & 1u);
     }
-    if (auto ok = decode_positions(r, frames, markers, position_bits, 3, out.markers, "marker table"); !ok) return ok;
+    if (auto ok = decode_positions(r, frames, markers, position_bits, 3, version >= 3, out.markers,
+                                   "marker table"); !ok) return ok;
   } else if (auto sec = read_section(r, 3, 0, 3, nullptr); !sec) {
     return std::unexpected(sec.error());
   }

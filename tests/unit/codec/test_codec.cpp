@@ -160,12 +160,6 @@ TEST(FragmentCodec, MarkersKeepValidityAndValues) {
   for (std::uint32_t f = 0; f < 10; ++f) valid[std::size_t{f} * markers + 6] = 0;
   for (std::uint32_t f = 90; f < frames; ++f) valid[std::size_t{f} * markers + 7] = 0;
   FragmentSource src{frames, 0, 0, markers, {}, {}, pos, valid, {}};
-  auto bytes = encode_fragment(src, CodecOptions{14, 16});
-  ASSERT_TRUE(bytes) << bytes.error().to_string();
-  Decoded out = make_output(src);
-  auto ok = decode_fragment(*bytes, out.view);
-  ASSERT_TRUE(ok) << ok.error().to_string();
-  EXPECT_EQ(out.valid, valid);
   glm::vec3 lo(1e30f), hi(-1e30f);
   for (std::size_t i = 0; i < pos.size(); ++i) {
     if (!valid[i]) continue;
@@ -173,10 +167,22 @@ TEST(FragmentCodec, MarkersKeepValidityAndValues) {
     hi = glm::max(hi, pos[i]);
   }
   const float range = std::max({hi.x - lo.x, hi.y - lo.y, hi.z - lo.z});
-  const float tol = signcom::test::codec_position(range, 16, 200.0f);
-  for (std::size_t i = 0; i < pos.size(); ++i) {
-    if (!valid[i]) continue;
-    for (int k = 0; k < 3; ++k) EXPECT_NEAR(out.markers[i][k], pos[i][k], tol) << i;
+  // marker_step 0: quantised over the range; 0.01: an absolute step (error <= step / 2 per axis).
+  for (float step : {0.0f, 0.01f}) {
+    CodecOptions options{14, 16};
+    options.marker_step = step;
+    auto bytes = encode_fragment(src, options);
+    ASSERT_TRUE(bytes) << bytes.error().to_string();
+    Decoded out = make_output(src);
+    auto ok = decode_fragment(*bytes, out.view);
+    ASSERT_TRUE(ok) << ok.error().to_string();
+    EXPECT_EQ(out.valid, valid);
+    const float tol = step > 0.0f ? 0.5f * step * 1.0001f + 4e-7f * 200.0f
+                                  : signcom::test::codec_position(range, 16, 200.0f);
+    for (std::size_t i = 0; i < pos.size(); ++i) {
+      if (!valid[i]) continue;
+      for (int k = 0; k < 3; ++k) EXPECT_NEAR(out.markers[i][k], pos[i][k], tol) << step << " " << i;
+    }
   }
 }
 
@@ -291,6 +297,70 @@ TEST(FragmentCodec, RandomMutationsNeverCrash) {
     if (round % 2 == 0 && m.size() > 40) std::memcpy(m.data(), bytes.data(), 40);
     (void)decode_fragment(m, out.view);
   }
+}
+
+// A range wider than 2^position_bits - 1 steps: the step grows to fit it (range-based).
+TEST(FragmentCodec, MarkerStepGrowsForWideRanges) {
+  const std::uint32_t frames = 64;
+  const auto pos = smooth_positions(frames, 3, 3000.0f);  // thousands of steps of 0.1
+  FragmentSource src{frames, 0, 0, 3, {}, {}, pos, {}, {}};
+  CodecOptions options{14, 8};
+  options.marker_step = 0.1f;
+  auto bytes = encode_fragment(src, options);
+  ASSERT_TRUE(bytes) << bytes.error().to_string();
+  Decoded out = make_output(src);
+  ASSERT_TRUE(decode_fragment(*bytes, out.view));
+  glm::vec3 lo(1e30f), hi(-1e30f);
+  for (const auto& v : pos) {
+    lo = glm::min(lo, v);
+    hi = glm::max(hi, v);
+  }
+  const float range = std::max({hi.x - lo.x, hi.y - lo.y, hi.z - lo.z});
+  const float tol = signcom::test::codec_position(range, 8, 3000.0f);
+  for (std::size_t i = 0; i < pos.size(); ++i) {
+    for (int k = 0; k < 3; ++k) EXPECT_NEAR(out.markers[i][k], pos[i][k], tol) << i;
+  }
+}
+
+// Values on the step's grid come back exactly (up to the float product origin + level * step).
+TEST(FragmentCodec, MarkersOnTheStepGridStayExact) {
+  const std::uint32_t frames = 32;
+  std::vector<glm::vec3> pos(std::size_t{frames} * 4);
+  for (std::size_t i = 0; i < pos.size(); ++i) {
+    pos[i] = glm::vec3(static_cast<float>(i % 7) - 3.0f, 1500.0f + static_cast<float>(i % 5),
+                       200.0f + static_cast<float>(i / 4)) * 0.1f;
+  }
+  FragmentSource src{frames, 0, 0, 4, {}, {}, pos, {}, {}};
+  auto bytes = encode_fragment(src, CodecOptions{});
+  ASSERT_TRUE(bytes) << bytes.error().to_string();
+  EXPECT_EQ(std::to_integer<int>((*bytes)[4]), signcom::pack::codec::kVersion);
+  Decoded out = make_output(src);
+  ASSERT_TRUE(decode_fragment(*bytes, out.view));
+  for (std::size_t i = 0; i < pos.size(); ++i) {
+    for (int k = 0; k < 3; ++k) EXPECT_NEAR(out.markers[i][k], pos[i][k], 1e-4f) << i;
+  }
+}
+
+// The version byte gates the common marker channel: read as version 2, a version-3 marker section
+// has one channel too many (its point count disagrees); version 1 is refused. Version-2 payloads
+// themselves are decoded by the golden pack's tests (tests/unit/pack).
+TEST(FragmentCodec, VersionByteGatesTheCommonMarkerChannel) {
+  const std::uint32_t frames = 16;
+  const auto pos = smooth_positions(frames, 3, 30.0f);
+  FragmentSource src{frames, 0, 0, 3, {}, {}, pos, {}, {}};
+  auto bytes = encode_fragment(src, CodecOptions{});
+  ASSERT_TRUE(bytes);
+  Decoded out = make_output(src);
+  ASSERT_TRUE(decode_fragment(*bytes, out.view));
+  auto v2 = *bytes;
+  v2[4] = std::byte{2};
+  auto ok = decode_fragment(v2, out.view);
+  ASSERT_FALSE(ok);
+  EXPECT_EQ(ok.error().code, ErrorCode::decode);
+  v2[4] = std::byte{1};
+  ok = decode_fragment(v2, out.view);
+  ASSERT_FALSE(ok);
+  EXPECT_EQ(ok.error().code, ErrorCode::bad_version);
 }
 
 }  // namespace

@@ -35,7 +35,16 @@ struct FragmentSource {
 
 struct CodecOptions {
   int rotation_bits = 15;  // quantisation of rotation components (scale of the most precise joint)
-  int position_bits = 16;  // quantisation of translations and markers
+  // Translations are quantised over the fragment's range with 2^position_bits - 1 levels; face
+  // markers use it as the most levels their range may take (see marker_step).
+  int position_bits = 16;
+  // Face markers: the absolute quantisation step, in the markers' unit (millimetres for C3D), on a
+  // grid of multiples of the step. The rule: an optical marker is good to a few tenths of a
+  // millimetre, so a marker may move by at most 0.1 mm in 3-D, and a per-axis step s rounds each
+  // axis by s / 2, i.e. the point by s * sqrt(3) / 2: s = 0.1 mm bounds it at 0.087 mm. Where a
+  // fragment's range would need more than 2^position_bits - 1 steps the step grows to fit it. 0:
+  // the markers are quantised like translations.
+  float marker_step = 0.1f;
 };
 
 // Encodes one fragment. Errors: mismatch (spans shorter than the counts say), bad_value (bits out

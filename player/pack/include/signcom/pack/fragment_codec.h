@@ -83,10 +83,16 @@ Result<void> decode_fragment(std::span<const std::byte> payload, const FragmentV
 //   A position table: f32 origin x, y, z, f32 step, one mode byte per channel (0 or
 //     kModeConstant), then per channel its frame-0 quantised x, y, z (3 x u16).
 // Rotations are quantised as round(c * scale_j), scale_j <= rotation_scale(bits); positions as
-// round((v - origin) / step) in [0, 2^bits - 1].
+// round((v - origin) / step) in [0, 2^bits - 1]. The encoder chooses the step: translations span
+// the fragment's range, markers an absolute step (packer::CodecOptions::marker_step).
+// Version 3 differs from version 2 in the marker section only: when it has points, its first
+// channel (frame_count - 1 points, before the moving markers' channels) is a common residual that
+// the decoder adds to every marker channel's residual of the same frame and component before
+// integrating. Version 2 payloads (no common channel) are read as before.
 namespace codec {
 inline constexpr std::uint8_t kMagic[4] = {'S', 'C', 'F', 'C'};
-inline constexpr std::uint8_t kVersion = 2;
+inline constexpr std::uint8_t kVersion = 3;     // written by the encoder
+inline constexpr std::uint8_t kMinVersion = 2;  // oldest version decode_fragment reads
 inline constexpr std::size_t kFixedHeaderSize = 20;
 inline constexpr int kSectionCount = 4;
 inline constexpr int kMinBits = 4;
