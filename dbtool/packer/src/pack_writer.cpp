@@ -130,6 +130,10 @@ Result<void> validate(const PackInput& in) {
       return fail(ErrorCode::bad_value, where,
                   strfmt("joint {} '{}' has part {}, expected a leaf part with joints", j, k.names[j],
                          static_cast<int>(k.parts[j])));
+  if (in.format_version != fmt::kVersion1 && in.format_version != fmt::kVersion2)
+    return fail(ErrorCode::unsupported, "pack input",
+                strfmt("format version {}, this writer writes {} and {}", in.format_version, fmt::kVersion1,
+                       fmt::kVersion2));
   if (in.fragment_frames == 0 || in.fragment_frames > fmt::kMaxFragmentFrames)
     return fail(
         ErrorCode::bad_value, "pack input",
@@ -272,7 +276,7 @@ Result<PackStats> write_to(const PackInput& in, Sink& sink, const ProgressFn& pr
   const auto unit_ref = strings.add(in.unit);
   std::vector<std::pair<std::uint32_t, std::uint32_t>> joint_refs, seq_refs, label_refs;
   for (const std::string& n : k.names) joint_refs.push_back(strings.add(n));
-  std::uint64_t fragment_count = 0;
+  std::uint64_t fragment_count = 0, block_count = 0;
   PackStats st;
   for (const SequenceInput& s : in.sequences) {
     seq_refs.push_back(strings.add(s.name));
@@ -281,6 +285,7 @@ Result<PackStats> write_to(const PackInput& in, Sink& sink, const ProgressFn& pr
     const std::uint64_t blocks = (s.motion->frame_count - 1) / ff + 1;
     const PartMask parts = jparts | (marker_count(s) > 0 ? part_bit(BodyPart::Face) : PartMask{0});
     fragment_count += blocks * static_cast<std::uint64_t>(std::popcount(parts));
+    block_count += blocks;
     st.frames += s.motion->frame_count;
     st.raw_motion_bytes += std::uint64_t{s.motion->frame_count} * (12 + 16 * k.joint_count());
     st.raw_face_bytes += std::uint64_t{s.motion->frame_count} * 12 * marker_count(s);
@@ -299,17 +304,20 @@ Result<PackStats> write_to(const PackInput& in, Sink& sink, const ProgressFn& pr
   size[2] = in.index_section.size();
   const std::uint64_t labels_at = fmt::kSequencesHeaderSize + in.sequences.size() * fmt::kSequenceRecordSize;
   const std::uint64_t frags_at = labels_at + label_refs.size() * fmt::kStringRefSize;
-  size[3] = frags_at + fragment_count * fmt::kFragmentRecordSize;
+  const std::uint64_t blocks_at = frags_at + fragment_count * fmt::kFragmentRecordSize;
+  size[3] = blocks_at + (in.format_version == fmt::kVersion1 ? 0 : block_count * fmt::kBlockRecordSize);
   size[4] = in.face_section.size();
   std::uint64_t end = fmt::kHeaderSize;
   for (std::size_t i = 0; i < 5; ++i) {
     off[i] = align_up(end, fmt::kSectionAlignment);
     end = off[i] + size[i];
   }
-  off[5] = align_up(end, fmt::kPageSize);
+  off[5] = align_up(end, in.format_version == fmt::kVersion1 ? fmt::kPageSize : fmt::kPayloadAlignment);
   st.metadata_bytes = off[5];
 
-  // Fragments, in table order: sequence, part (ascending), block.
+  // Fragment records are in table order (sequence, part ascending, block); payloads are in that
+  // order in version 1 (each on its own page) and block by block in version 2 (the parts of a block
+  // back to back in one extent placed by format::place_extent).
   std::vector<std::byte> seqs(size[3]);
   store(std::span(seqs), 0, static_cast<std::uint32_t>(in.sequences.size()));
   store(std::span(seqs), 4, ff);
@@ -321,7 +329,57 @@ Result<PackStats> write_to(const PackInput& in, Sink& sink, const ProgressFn& pr
   static constexpr std::array<std::byte, fmt::kPageSize> kZeros{};
   SourceBuffers buffers;
   std::uint64_t at = off[5];
-  std::uint32_t fragment = 0, label_first = 0;
+  std::uint32_t fragment = 0, label_first = 0, block_first = 0;
+  std::size_t done = 0;
+  // Zeros of the fragments section from `at` up to `to`.
+  auto pad_to = [&](std::uint64_t to) -> Result<void> {
+    assert(to >= at && to - at <= kZeros.size());
+    const auto zeros = std::span(kZeros).first(static_cast<std::size_t>(to - at));
+    if (auto ok = sink.write_at(at, zeros); !ok) return ok;
+    XXH3_64bits_update(frag_hash.s, zeros.data(), zeros.size());
+    st.padding_bytes += zeros.size();
+    at = to;
+    return {};
+  };
+  auto encode = [&](std::size_t i, BodyPart part, std::uint32_t b, std::uint32_t count)
+      -> Result<std::vector<std::byte>> {
+    const SequenceInput& s = in.sequences[i];
+    const auto p = static_cast<std::size_t>(part);
+    const FragmentSource src =
+        gather(s, part, part_joints[p], part_translated[p], precision, b * ff, count, buffers);
+    const std::string fw = strfmt("{}: fragment part {} #{}", seq_where(i, s), to_string(part), b);
+    auto payload = encode_fragment(src, in.codec);
+    if (!payload) {
+      Error e = std::move(payload.error());
+      e.message = (e.where.empty() ? "" : e.where + ": ") + e.message;
+      e.where = fw;
+      return std::unexpected(std::move(e));
+    }
+    if (payload->empty() || payload->size() > 0xFFFFFFFFu)
+      return fail(ErrorCode::bad_value, fw, strfmt("the encoder gave {} bytes", payload->size()));
+    return payload;
+  };
+  // Writes `payload` at `at` and its record (table index `index`).
+  auto place = [&](std::uint32_t index, std::span<const std::byte> payload, BodyPart part, std::uint32_t first,
+                   std::uint32_t count, std::size_t i) -> Result<void> {
+    if (auto ok = sink.write_at(at, payload); !ok) return ok;
+    XXH3_64bits_update(frag_hash.s, payload.data(), payload.size());
+    const std::size_t fr = frags_at + std::size_t{index} * fmt::kFragmentRecordSize;
+    store(std::span(seqs), fr + fmt::frag::kOffsetAt, at);
+    store(std::span(seqs), fr + fmt::frag::kSizeAt, static_cast<std::uint32_t>(payload.size()));
+    store(std::span(seqs), fr + fmt::frag::kFirstFrameAt, first);
+    store(std::span(seqs), fr + fmt::frag::kFrameCountAt, count);
+    store(std::span(seqs), fr + fmt::frag::kPartAt, static_cast<std::uint8_t>(part));
+    store(std::span(seqs), fr + fmt::frag::kChecksumAt, hash(payload));
+    st.packed_bytes += payload.size();
+    if (part == BodyPart::Face) st.packed_face_bytes += payload.size();
+    at += payload.size();
+    ++done;
+    if (progress && !progress(PackProgress{done, fragment_count, i}))
+      return fail(ErrorCode::io, "pack output", "cancelled by the progress callback");
+    return {};
+  };
+  std::vector<std::vector<std::byte>> block_payloads(kBodyPartCount);
   for (std::size_t i = 0; i < in.sequences.size(); ++i) {
     const SequenceInput& s = in.sequences[i];
     const std::uint32_t frames = s.motion->frame_count;
@@ -335,47 +393,53 @@ Result<PackStats> write_to(const PackInput& in, Sink& sink, const ProgressFn& pr
     store(std::span(seqs), rec + fmt::seq::kBlockCountAt, blocks);
     label_first += static_cast<std::uint32_t>(marker_count(s));
     const PartMask parts = jparts | (marker_count(s) > 0 ? part_bit(BodyPart::Face) : PartMask{0});
+    std::array<std::uint32_t, kBodyPartCount> part_first{};
     for (std::size_t p = 0; p < kBodyPartCount; ++p) {
-      const auto part = static_cast<BodyPart>(p);
-      const bool present = (parts & part_bit(part)) != 0;
-      store(std::span(seqs), rec + fmt::seq::kPartFirstAt + 4 * p, present ? fragment : fmt::kNoFragment);
-      if (!present) continue;
-      for (std::uint32_t b = 0; b < blocks; ++b, ++fragment) {
-        const std::uint32_t first = b * ff;
-        const std::uint32_t count = std::min(ff, frames - first);
-        const FragmentSource src =
-            gather(s, part, part_joints[p], part_translated[p], precision, first, count, buffers);
-        const std::string fw = strfmt("{}: fragment part {} #{}", seq_where(i, s), to_string(part), b);
-        auto payload = encode_fragment(src, in.codec);
-        if (!payload) {
-          Error e = std::move(payload.error());
-          e.message = (e.where.empty() ? "" : e.where + ": ") + e.message;
-          e.where = fw;
-          return std::unexpected(std::move(e));
+      const bool present = (parts & part_bit(static_cast<BodyPart>(p))) != 0;
+      part_first[p] = present ? fragment : fmt::kNoFragment;
+      if (present) fragment += blocks;
+      store(std::span(seqs), rec + fmt::seq::kPartFirstAt + 4 * p, part_first[p]);
+    }
+    if (in.format_version == fmt::kVersion1) {
+      for (std::size_t p = 0; p < kBodyPartCount; ++p) {
+        if (part_first[p] == fmt::kNoFragment) continue;
+        const auto part = static_cast<BodyPart>(p);
+        for (std::uint32_t b = 0; b < blocks; ++b) {
+          const std::uint32_t count = std::min(ff, frames - b * ff);
+          auto payload = encode(i, part, b, count);
+          if (!payload) return std::unexpected(std::move(payload.error()));
+          if (auto ok = place(part_first[p] + b, *payload, part, b * ff, count, i); !ok)
+            return std::unexpected(std::move(ok.error()));
+          if (auto ok = pad_to(align_up(at, fmt::kPageSize)); !ok) return std::unexpected(std::move(ok.error()));
         }
-        if (payload->empty() || payload->size() > 0xFFFFFFFFu)
-          return fail(ErrorCode::bad_value, fw, strfmt("the encoder gave {} bytes", payload->size()));
-        const std::uint64_t padded = align_up(payload->size(), fmt::kPageSize);
-        const std::size_t pad = padded - payload->size();
-        if (auto ok = sink.write_at(at, *payload); !ok) return std::unexpected(std::move(ok.error()));
-        if (auto ok = sink.write_at(at + payload->size(), std::span(kZeros).first(pad)); !ok)
-          return std::unexpected(std::move(ok.error()));
-        XXH3_64bits_update(frag_hash.s, payload->data(), payload->size());
-        XXH3_64bits_update(frag_hash.s, kZeros.data(), pad);
-        const std::size_t fr = frags_at + std::size_t{fragment} * fmt::kFragmentRecordSize;
-        store(std::span(seqs), fr + fmt::frag::kOffsetAt, at);
-        store(std::span(seqs), fr + fmt::frag::kSizeAt, static_cast<std::uint32_t>(payload->size()));
-        store(std::span(seqs), fr + fmt::frag::kFirstFrameAt, first);
-        store(std::span(seqs), fr + fmt::frag::kFrameCountAt, count);
-        store(std::span(seqs), fr + fmt::frag::kPartAt, static_cast<std::uint8_t>(p));
-        store(std::span(seqs), fr + fmt::frag::kChecksumAt, hash(*payload));
-        st.packed_bytes += payload->size();
-        if (part == BodyPart::Face) st.packed_face_bytes += payload->size();
-        st.padding_bytes += pad;
-        at += padded;
-        if (progress && !progress(PackProgress{fragment + std::size_t{1}, fragment_count, i}))
-          return fail(ErrorCode::io, "pack output", "cancelled by the progress callback");
       }
+      continue;
+    }
+    for (std::uint32_t b = 0; b < blocks; ++b, ++block_first) {
+      const std::uint32_t count = std::min(ff, frames - b * ff);
+      std::uint64_t extent = 0;
+      for (std::size_t p = 0; p < kBodyPartCount; ++p) {
+        block_payloads[p].clear();
+        if (part_first[p] == fmt::kNoFragment) continue;
+        auto payload = encode(i, static_cast<BodyPart>(p), b, count);
+        if (!payload) return std::unexpected(std::move(payload.error()));
+        block_payloads[p] = std::move(*payload);
+        extent = align_up(extent, fmt::kPayloadAlignment) + block_payloads[p].size();
+      }
+      if (extent > 0xFFFFFFFFu)
+        return fail(ErrorCode::unsupported, seq_where(i, s), strfmt("block {} holds {} bytes, more than 32 bits count", b, extent));
+      const std::uint64_t start = fmt::place_extent(at, extent, fmt::kPageSize);
+      if (auto ok = pad_to(start); !ok) return std::unexpected(std::move(ok.error()));
+      const std::size_t br = blocks_at + std::size_t{block_first} * fmt::kBlockRecordSize;
+      store(std::span(seqs), br + fmt::block::kOffsetAt, start);
+      store(std::span(seqs), br + fmt::block::kSizeAt, static_cast<std::uint32_t>(extent));
+      for (std::size_t p = 0; p < kBodyPartCount; ++p) {
+        if (part_first[p] == fmt::kNoFragment) continue;
+        if (auto ok = pad_to(align_up(at, fmt::kPayloadAlignment)); !ok) return std::unexpected(std::move(ok.error()));
+        if (auto ok = place(part_first[p] + b, block_payloads[p], static_cast<BodyPart>(p), b * ff, count, i); !ok)
+          return std::unexpected(std::move(ok.error()));
+      }
+      assert(at == start + extent);
     }
   }
   size[5] = at - off[5];
@@ -415,7 +479,7 @@ Result<PackStats> write_to(const PackInput& in, Sink& sink, const ProgressFn& pr
 
   std::array<std::byte, fmt::kHeaderSize> h{};
   std::memcpy(h.data(), fmt::kMagic, 4);
-  store(std::span(h), fmt::header::kVersionAt, fmt::kVersion);
+  store(std::span(h), fmt::header::kVersionAt, in.format_version);
   store(std::span(h), fmt::header::kPageSizeAt, fmt::kPageSize);
   store(std::span(h), fmt::header::kFlagsAt, std::uint32_t{0});
   store(std::span(h), fmt::header::kFileSizeAt, st.file_bytes);

@@ -22,7 +22,7 @@ namespace {
 using format::load;
 using format::SectionId;
 
-constexpr std::uint32_t kSupportedVersions[] = {format::kVersion};
+constexpr std::uint32_t kSupportedVersions[] = {format::kVersion1, format::kVersion2};
 
 // True when [offset, offset + size) lies within [0, limit), without overflow.
 bool in_bounds(std::uint64_t offset, std::uint64_t size, std::uint64_t limit) {
@@ -79,6 +79,7 @@ PackReader& PackReader::operator=(PackReader&& other) noexcept {
     fragment_frames_ = other.fragment_frames_;
     sequences_ = std::move(other.sequences_);
     fragments_ = std::move(other.fragments_);
+    blocks_ = std::move(other.blocks_);
     damage_ = std::move(other.damage_);
   }
   return *this;
@@ -146,18 +147,18 @@ Result<void> PackReader::parse(std::span<const std::byte> bytes) {
   version_ = load<std::uint32_t>(bytes, header::kVersionAt);
   if (std::ranges::find(kSupportedVersions, version_) == std::end(kSupportedVersions))
     return fail(ErrorCode::bad_version, where,
-                strfmt("pack format version {}, this reader supports version {}", version_, versions_text()));
+                strfmt("pack format version {}, this reader supports versions {}", version_, versions_text()));
   page_size_ = load<std::uint32_t>(bytes, header::kPageSizeAt);
   if (page_size_ != kPageSize)
     return fail(ErrorCode::unsupported, where,
                 strfmt("page size {}, this reader supports {}", page_size_, kPageSize));
   flags_ = load<std::uint32_t>(bytes, header::kFlagsAt);
   if (flags_ != 0)
-    return fail(ErrorCode::unsupported, where, strfmt("flags {:#x}, version 1 defines none", flags_));
+    return fail(ErrorCode::unsupported, where, strfmt("flags {:#x}, version {} defines none", flags_, version_));
   const auto section_count = load<std::uint32_t>(bytes, header::kSectionCountAt);
   if (section_count != kSectionCount)
     return fail(ErrorCode::bad_value, where,
-                strfmt("{} sections, version 1 has {}", section_count, kSectionCount));
+                strfmt("{} sections, version {} has {}", section_count, version_, kSectionCount));
   if (bytes.size() < kHeaderSize)
     return fail(ErrorCode::truncated, where,
                 strfmt("file has {} bytes, the header and directory need {}", bytes.size(), kHeaderSize));
@@ -180,8 +181,10 @@ Result<void> PackReader::parse(std::span<const std::byte> bytes) {
     return fail(ErrorCode::bad_value, where,
                 strfmt("file has {} bytes, the header says {}: trailing bytes", bytes.size(), file_size));
   if (auto ok = parse_directory(); !ok) return ok;
-  if (auto ok = parse_skeleton(bytes.subspan(sections_[1].offset, sections_[1].size)); !ok) return ok;
-  return parse_sequences(bytes.subspan(sections_[3].offset, sections_[3].size));
+  const SectionInfo& skeleton = sections_[section_index(SectionId::skeleton)];
+  const SectionInfo& sequences = sections_[section_index(SectionId::sequences)];
+  if (auto ok = parse_skeleton(bytes.subspan(skeleton.offset, skeleton.size)); !ok) return ok;
+  return parse_sequences(bytes.subspan(sequences.offset, sequences.size));
 }
 
 Result<void> PackReader::parse_directory() {
@@ -203,7 +206,8 @@ Result<void> PackReader::parse_directory() {
                   load<std::uint64_t>(bytes_, at + dir::kSizeAt),
                   load<std::uint64_t>(bytes_, at + dir::kChecksumAt)};
     const bool is_fragments = expected_id == SectionId::fragments;
-    const std::uint64_t expected = align_up(prev_end, is_fragments ? page_size_ : kSectionAlignment);
+    const std::uint64_t fragments_alignment = version_ == kVersion1 ? page_size_ : kPayloadAlignment;
+    const std::uint64_t expected = align_up(prev_end, is_fragments ? fragments_alignment : kSectionAlignment);
     if (s.offset != expected)
       return fail(ErrorCode::bad_value, where,
                   strfmt("section starts at byte {}, expected {}", s.offset, expected));
@@ -228,12 +232,13 @@ Result<void> PackReader::parse_directory() {
     prev_end = s.offset + s.size;
     sections_.push_back(s);
   }
-  strings_ = bytes_.subspan(sections_[0].offset, sections_[0].size);
-  index_ = bytes_.subspan(sections_[2].offset, sections_[2].size);
-  face_ = bytes_.subspan(sections_[4].offset, sections_[4].size);
-  fragments_offset_ = sections_[5].offset;
-  fragments_size_ = sections_[5].size;
-  fragments_checksum_ = sections_[5].checksum;
+  const auto section = [&](SectionId id) { return sections_[section_index(id)]; };
+  strings_ = bytes_.subspan(section(SectionId::strings).offset, section(SectionId::strings).size);
+  index_ = bytes_.subspan(section(SectionId::index).offset, section(SectionId::index).size);
+  face_ = bytes_.subspan(section(SectionId::face).offset, section(SectionId::face).size);
+  fragments_offset_ = section(SectionId::fragments).offset;
+  fragments_size_ = section(SectionId::fragments).size;
+  fragments_checksum_ = section(SectionId::fragments).checksum;
   return {};
 }
 
@@ -354,11 +359,13 @@ Result<void> PackReader::parse_sequences(std::span<const std::byte> s) {
                 strfmt("fragment_frames is {}, expected 1 to {}", fragment_frames_, kMaxFragmentFrames));
   const std::uint64_t labels_at = kSequencesHeaderSize + std::uint64_t{seq_count} * kSequenceRecordSize;
   const std::uint64_t frags_at = labels_at + std::uint64_t{label_count} * kStringRefSize;
-  const std::uint64_t expected = frags_at + std::uint64_t{frag_count} * kFragmentRecordSize;
-  if (s.size() != expected)
+  const std::uint64_t blocks_at = frags_at + std::uint64_t{frag_count} * kFragmentRecordSize;
+  // Version 2's block table follows; its length is known once the sequence records are read.
+  if (version_ == kVersion1 ? s.size() != blocks_at : s.size() < blocks_at)
     return fail(ErrorCode::bad_value, where,
-                strfmt("section has {} bytes, {} sequences, {} marker labels and {} fragments need {}",
-                       s.size(), seq_count, label_count, frag_count, expected));
+                strfmt("section has {} bytes, {} sequences, {} marker labels and {} fragments need {}{}",
+                       s.size(), seq_count, label_count, frag_count, version_ == kVersion1 ? "" : "at least ",
+                       blocks_at));
   PartMask joint_parts = 0;
   std::size_t max_part_joints = 0;
   for (std::size_t p = 0; p < kBodyPartCount; ++p) {
@@ -369,7 +376,7 @@ Result<void> PackReader::parse_sequences(std::span<const std::byte> s) {
   sequences_.clear();
   sequences_.reserve(seq_count);
   std::uint32_t next_label = 0;
-  std::uint64_t next_fragment = 0;
+  std::uint64_t next_fragment = 0, next_block = 0;
   for (std::uint32_t i = 0; i < seq_count; ++i) {
     const std::size_t at = kSequencesHeaderSize + std::size_t{i} * kSequenceRecordSize;
     SequenceInfo q;
@@ -396,6 +403,8 @@ Result<void> PackReader::parse_sequences(std::span<const std::byte> s) {
                   strfmt("{}: fragments of {} frames x {} channels exceed {} samples", sw, block_frames,
                          channels, kMaxFragmentSamples));
     const std::uint32_t blocks = (q.frame_count - 1) / fragment_frames_ + 1;
+    q.block_first = static_cast<std::uint32_t>(next_block);
+    next_block += blocks;
     if (q.block_count != blocks)
       return fail(ErrorCode::bad_value, where,
                   strfmt("{} has {} fragments per part, {} frames in blocks of {} need {}", sw, q.block_count,
@@ -440,19 +449,18 @@ Result<void> PackReader::parse_sequences(std::span<const std::byte> s) {
                 strfmt("sequences use {} marker labels and {} fragments, the section has {} and {}",
                        next_label, next_fragment, label_count, frag_count));
 
+  if (version_ != kVersion1 && s.size() != blocks_at + next_block * kBlockRecordSize)
+    return fail(ErrorCode::bad_value, where,
+                strfmt("section has {} bytes, {} sequences, {} marker labels, {} fragments and {} blocks need {}",
+                       s.size(), seq_count, label_count, frag_count, next_block,
+                       blocks_at + next_block * kBlockRecordSize));
+
+  // The records' structure: part and frames are the shapes readers size their buffers from and
+  // stay strict. Offset and size only say where one payload lies: locate_v1 / locate_v2 check them.
   fragments_.clear();
   fragments_.reserve(frag_count);
+  blocks_.clear();
   damage_.clear();
-  // The payload locations. A record's part and frames are structure (the shapes readers size their
-  // buffers from) and stay strict; its offset and size only say where one payload lies, so a wrong
-  // one marks that fragment damaged and the rest of the pack stays usable. The expected layout is
-  // sequential: each payload at the padded end of the previous one. After a damaged record the true
-  // end of its payload is unknown, so the next record may start anywhere at or after the last
-  // trusted end.
-  const std::uint64_t section_at = sections_[3].offset;
-  const std::uint64_t end = fragments_offset_ + fragments_size_;
-  std::uint64_t next_offset = fragments_offset_;
-  bool previous_sound = true;  // the record before (or the section start) fixes next_offset exactly
   for (std::uint32_t i = 0; i < seq_count; ++i) {
     const SequenceInfo& q = sequences_[i];
     for (std::size_t p = 0; p < kBodyPartCount; ++p) {
@@ -474,8 +482,8 @@ Result<void> PackReader::parse_sequences(std::span<const std::byte> s) {
         const std::uint32_t first_frame = b * fragment_frames_;
         const std::uint32_t frames = std::min(fragment_frames_, q.frame_count - first_frame);
         fragments_.push_back(f);
-        const auto fi = static_cast<std::uint32_t>(index);
-        const std::string fw = (source_.empty() ? "" : source_ + ": ") + fragment_where(fi);
+        const std::string fw =
+            (source_.empty() ? "" : source_ + ": ") + fragment_where(static_cast<std::uint32_t>(index));
         if (part != p || !reserved_zero)
           return fail(ErrorCode::bad_value, fw,
                       strfmt("record says part {} (reserved bytes {}), expected part {}", part,
@@ -484,49 +492,66 @@ Result<void> PackReader::parse_sequences(std::span<const std::byte> s) {
           return fail(ErrorCode::bad_value, fw,
                       strfmt("frames [{}, +{}), expected [{}, +{})", f.first_frame, f.frame_count,
                              first_frame, frames));
-        const std::uint64_t record_at = section_at + at;
-        if (f.size == 0) {
-          mark_damaged(fi, record_at, ErrorCode::bad_value, "has an empty payload (size 0)");
-        } else if (f.offset % page_size_ != 0) {
-          mark_damaged(fi, record_at, ErrorCode::bad_value,
-                       strfmt("is misaligned (offset {} is not a multiple of the page size {})", f.offset,
-                              page_size_));
-        } else if (f.offset < fragments_offset_) {
-          mark_damaged(fi, record_at, ErrorCode::out_of_bounds,
-                       strfmt("points before the fragments section (offset {}, the section starts at byte {})",
-                              f.offset, fragments_offset_));
-        } else if (!in_bounds(f.offset, f.size, end)) {
-          mark_damaged(fi, record_at, ErrorCode::out_of_bounds,
-                       strfmt("points past the end (offset {} + size {} > file size {})", f.offset, f.size, end));
-        } else if (previous_sound && f.offset != next_offset && index > 0 && !fragments_[index - 1].damaged &&
-                   hash(bytes_.subspan(fragments_[index - 1].offset, fragments_[index - 1].size)) !=
-                       fragments_[index - 1].checksum) {
-          // The previous record disagrees with this offset and its payload fails its checksum: the
-          // previous record is the wrong one (hashed only here, at no cost to a sound pack).
-          const FragmentInfo& prev = fragments_[index - 1];
-          mark_damaged(fi - 1, record_at - kFragmentRecordSize, ErrorCode::bad_value,
-                       strfmt("disagrees with the next record (payload [{}, +{}) ends, padded, at byte {}, the "
-                              "next payload is at byte {}) and fails its checksum",
-                              prev.offset, prev.size, next_offset, f.offset));
-          previous_sound = false;
-          next_offset = prev.offset + page_size_;
-        }
-        if (!fragments_[index].damaged) {
-          if (f.offset < next_offset) {
-            mark_damaged(fi, record_at, ErrorCode::bad_value,
-                         strfmt("overlaps the previous payload (offset {}, the previous payload and its "
-                                "padding end at byte {})",
-                                f.offset, next_offset));
-          } else if (previous_sound && f.offset != next_offset) {
-            mark_damaged(fi, record_at, ErrorCode::bad_value,
-                         strfmt("leaves a gap (payload at byte {}, expected {})", f.offset, next_offset));
-          } else {
-            next_offset = align_up(f.offset + f.size, page_size_);
-          }
-        }
-        previous_sound = !fragments_[index].damaged;
       }
     }
+  }
+  if (version_ == kVersion1) return locate_v1(frags_at);
+  return locate_v2(s, frags_at, blocks_at);
+}
+
+Result<void> PackReader::locate_v1(std::uint64_t frags_at) {
+  using namespace format;
+  // The expected layout is sequential: each payload at the padded end of the previous one. After a
+  // damaged record the true end of its payload is unknown, so the next record may start anywhere at
+  // or after the last trusted end.
+  const std::uint64_t section_at = sections_[section_index(SectionId::sequences)].offset;
+  const std::uint64_t end = fragments_offset_ + fragments_size_;
+  std::uint64_t next_offset = fragments_offset_;
+  bool previous_sound = true;  // the record before (or the section start) fixes next_offset exactly
+  for (std::size_t index = 0; index < fragments_.size(); ++index) {
+    const FragmentInfo f = fragments_[index];
+    const auto fi = static_cast<std::uint32_t>(index);
+    const std::uint64_t record_at = section_at + frags_at + index * kFragmentRecordSize;
+    if (f.size == 0) {
+      mark_damaged(fi, record_at, ErrorCode::bad_value, "has an empty payload (size 0)");
+    } else if (f.offset % page_size_ != 0) {
+      mark_damaged(fi, record_at, ErrorCode::bad_value,
+                   strfmt("is misaligned (offset {} is not a multiple of the page size {})", f.offset,
+                          page_size_));
+    } else if (f.offset < fragments_offset_) {
+      mark_damaged(fi, record_at, ErrorCode::out_of_bounds,
+                   strfmt("points before the fragments section (offset {}, the section starts at byte {})",
+                          f.offset, fragments_offset_));
+    } else if (!in_bounds(f.offset, f.size, end)) {
+      mark_damaged(fi, record_at, ErrorCode::out_of_bounds,
+                   strfmt("points past the end (offset {} + size {} > file size {})", f.offset, f.size, end));
+    } else if (previous_sound && f.offset != next_offset && index > 0 && !fragments_[index - 1].damaged &&
+               hash(bytes_.subspan(fragments_[index - 1].offset, fragments_[index - 1].size)) !=
+                   fragments_[index - 1].checksum) {
+      // The previous record disagrees with this offset and its payload fails its checksum: the
+      // previous record is the wrong one (hashed only here, at no cost to a sound pack).
+      const FragmentInfo& prev = fragments_[index - 1];
+      mark_damaged(fi - 1, record_at - kFragmentRecordSize, ErrorCode::bad_value,
+                   strfmt("disagrees with the next record (payload [{}, +{}) ends, padded, at byte {}, the "
+                          "next payload is at byte {}) and fails its checksum",
+                          prev.offset, prev.size, next_offset, f.offset));
+      previous_sound = false;
+      next_offset = prev.offset + page_size_;
+    }
+    if (!fragments_[index].damaged) {
+      if (f.offset < next_offset) {
+        mark_damaged(fi, record_at, ErrorCode::bad_value,
+                     strfmt("overlaps the previous payload (offset {}, the previous payload and its "
+                            "padding end at byte {})",
+                            f.offset, next_offset));
+      } else if (previous_sound && f.offset != next_offset) {
+        mark_damaged(fi, record_at, ErrorCode::bad_value,
+                     strfmt("leaves a gap (payload at byte {}, expected {})", f.offset, next_offset));
+      } else {
+        next_offset = align_up(f.offset + f.size, page_size_);
+      }
+    }
+    previous_sound = !fragments_[index].damaged;
   }
   if (previous_sound && next_offset != end && !fragments_.empty()) {
     // The last record is sound by itself but its padded end is not the end of the file: the record
@@ -547,6 +572,188 @@ Result<void> PackReader::parse_sequences(std::span<const std::byte> s) {
   return {};
 }
 
+bool PackReader::block_checksums_ok(std::size_t b) const {
+  const BlockInfo& blk = blocks_[b];
+  const SequenceInfo& q = sequences_[blk.sequence];
+  for (std::size_t p = 0; p < kBodyPartCount; ++p) {
+    if (q.part_first[p] == format::kNoFragment) continue;
+    const FragmentInfo& f = fragments_[q.part_first[p] + blk.block];
+    if (!f.damaged && hash(bytes_.subspan(f.offset, f.size)) != f.checksum) return false;
+  }
+  return true;
+}
+
+void PackReader::mark_block_damaged(std::size_t b, std::uint64_t record_at, ErrorCode code,
+                                    const std::string& what) {
+  BlockInfo& blk = blocks_[b];
+  blk.damaged = true;
+  const SequenceInfo& q = sequences_[blk.sequence];
+  for (std::size_t p = 0; p < kBodyPartCount; ++p) {
+    if (q.part_first[p] == format::kNoFragment) continue;
+    const std::uint32_t fi = q.part_first[p] + blk.block;
+    if (!fragments_[fi].damaged) mark_damaged(fi, record_at, code, what);
+  }
+}
+
+Result<void> PackReader::locate_v2(std::span<const std::byte> s, std::uint64_t frags_at,
+                                   std::uint64_t blocks_at) {
+  using namespace format;
+  const std::string where = section_where(SectionId::sequences);
+  const std::uint64_t section_at = sections_[section_index(SectionId::sequences)].offset;
+  const std::uint64_t end = fragments_offset_ + fragments_size_;
+  // Blocks in file order (sequence, block): each extent where place_extent puts it after the end of
+  // the previous one. After a damaged block the true end is unknown: the next extent may start at
+  // any payload boundary at or after the last trusted end.
+  std::uint64_t next = fragments_offset_;
+  bool previous_sound = true;
+  for (std::uint32_t i = 0; i < sequences_.size(); ++i) {
+    const SequenceInfo& q = sequences_[i];
+    for (std::uint32_t b = 0; b < q.block_count; ++b) {
+      const std::size_t bi = blocks_.size();
+      const std::size_t at = blocks_at + bi * kBlockRecordSize;
+      const std::uint64_t record_at = section_at + at;
+      BlockInfo blk;
+      blk.offset = load<std::uint64_t>(s, at + block::kOffsetAt);
+      blk.size = load<std::uint32_t>(s, at + block::kSizeAt);
+      blk.sequence = i;
+      blk.block = b;
+      if (load<std::uint32_t>(s, at + block::kReservedAt) != 0)
+        return fail(ErrorCode::bad_value, strfmt("{} @byte {}", where, record_at),
+                    strfmt("block {} of sequence {} '{}': reserved field is not zero", b, i, q.name));
+      blocks_.push_back(blk);
+      const std::string name = strfmt("block {} of sequence {} '{}'", b, i, q.name);
+      auto damage = [&](std::size_t which, std::uint64_t rec, ErrorCode code, const std::string& what) {
+        mark_block_damaged(which, rec, code,
+                           strfmt("in {} [{}, +{}): the block's extent {}", which == bi ? name : "the previous block",
+                                  blocks_[which].offset, blocks_[which].size, what));
+      };
+      const std::uint64_t expected = place_extent(next, blk.size, page_size_);
+      if (blk.size == 0) {
+        damage(bi, record_at, ErrorCode::bad_value, "is empty (size 0)");
+      } else if (blk.offset % kPayloadAlignment != 0) {
+        damage(bi, record_at, ErrorCode::bad_value,
+               strfmt("is misaligned (offset {} is not a multiple of {})", blk.offset, kPayloadAlignment));
+      } else if (blk.offset < fragments_offset_) {
+        damage(bi, record_at, ErrorCode::out_of_bounds,
+               strfmt("points before the fragments section (the section starts at byte {})", fragments_offset_));
+      } else if (!in_bounds(blk.offset, blk.size, end)) {
+        damage(bi, record_at, ErrorCode::out_of_bounds,
+               strfmt("points past the end (offset {} + size {} > file size {})", blk.offset, blk.size, end));
+      } else if (previous_sound && blk.offset != expected && bi > 0 && !blocks_[bi - 1].damaged &&
+                 !block_checksums_ok(bi - 1)) {
+        // The previous extent disagrees with this one and its payloads fail their checksums: the
+        // previous record is the wrong one (hashed only here, at no cost to a sound pack).
+        damage(bi - 1, record_at - kBlockRecordSize, ErrorCode::bad_value,
+               strfmt("disagrees with the next block's (which starts at byte {}, expected {}) and its payloads "
+                      "fail their checksums",
+                      blk.offset, expected));
+        previous_sound = false;
+        next = blocks_[bi - 1].offset + kPayloadAlignment;
+      }
+      if (!blocks_[bi].damaged) {
+        if (blk.offset < next) {
+          damage(bi, record_at, ErrorCode::bad_value,
+                 strfmt("overlaps the previous block (which ends at byte {})", next));
+        } else if (previous_sound && blk.offset != expected) {
+          damage(bi, record_at, ErrorCode::bad_value, strfmt("leaves a gap (expected at byte {})", expected));
+        }
+      }
+      if (!blocks_[bi].damaged) {
+        // The block's payloads, parts ascending, back to back from the extent's start.
+        const std::uint64_t block_end = blk.offset + blk.size;
+        std::uint64_t part_next = blk.offset;
+        bool part_sound = true;
+        std::uint32_t last = kNoFragment;
+        std::string extent_wrong;
+        for (std::size_t p = 0; p < kBodyPartCount; ++p) {
+          if (q.part_first[p] == kNoFragment) continue;
+          const std::uint32_t fi = q.part_first[p] + b;
+          const FragmentInfo& f = fragments_[fi];
+          const std::uint64_t frec = section_at + frags_at + std::uint64_t{fi} * kFragmentRecordSize;
+          const std::uint64_t want = align_up(part_next, kPayloadAlignment);
+          if (f.size == 0) {
+            mark_damaged(fi, frec, ErrorCode::bad_value, "has an empty payload (size 0)");
+          } else if (f.offset % kPayloadAlignment != 0) {
+            mark_damaged(fi, frec, ErrorCode::bad_value,
+                         strfmt("is misaligned (offset {} is not a multiple of {})", f.offset, kPayloadAlignment));
+          } else if (f.offset >= blk.offset && f.offset < block_end && in_bounds(f.offset, f.size, end) &&
+                     !in_bounds(f.offset, f.size, block_end) &&
+                     hash(bytes_.subspan(f.offset, f.size)) == f.checksum) {
+            // The payload starts inside the extent and checks where its record puts it: the
+            // block's size is the wrong one.
+            extent_wrong = strfmt("is shorter than its payloads (payload [{}, +{}) ends past it)", f.offset, f.size);
+            break;
+          } else if (f.offset < blk.offset || !in_bounds(f.offset, f.size, block_end)) {
+            mark_damaged(fi, frec, ErrorCode::out_of_bounds,
+                         strfmt("lies outside its block's extent (payload [{}, +{}), the block [{}, +{}))", f.offset,
+                                f.size, blk.offset, blk.size));
+          } else if (part_sound && f.offset != want && last != kNoFragment &&
+                     hash(bytes_.subspan(fragments_[last].offset, fragments_[last].size)) !=
+                         fragments_[last].checksum) {
+            const FragmentInfo& prev = fragments_[last];
+            mark_damaged(last, section_at + frags_at + std::uint64_t{last} * kFragmentRecordSize,
+                         ErrorCode::bad_value,
+                         strfmt("disagrees with the next record (payload [{}, +{}) ends at byte {}, the next "
+                                "payload is at byte {}) and fails its checksum",
+                                prev.offset, prev.size, want, f.offset));
+            part_sound = false;
+            part_next = prev.offset + kPayloadAlignment;
+          }
+          if (!f.damaged) {
+            if (f.offset < part_next) {
+              mark_damaged(fi, frec, ErrorCode::bad_value,
+                           strfmt("overlaps the previous payload (offset {}, the previous payload ends at byte {})",
+                                  f.offset, part_next));
+            } else if (part_sound && f.offset != align_up(part_next, kPayloadAlignment)) {
+              mark_damaged(fi, frec, ErrorCode::bad_value,
+                           strfmt("leaves a gap (payload at byte {}, expected {})", f.offset,
+                                  align_up(part_next, kPayloadAlignment)));
+            } else {
+              part_next = f.offset + f.size;
+            }
+          }
+          part_sound = !f.damaged;
+          last = fi;
+        }
+        if (!extent_wrong.empty()) {
+          damage(bi, record_at, ErrorCode::bad_value, extent_wrong);
+        } else if (part_sound && part_next != block_end) {
+          // The last payload is sound by itself but does not end the extent: the payload's record is
+          // wrong when it fails its checksum, otherwise the block's is.
+          const FragmentInfo& f = fragments_[last];
+          if (hash(bytes_.subspan(f.offset, f.size)) != f.checksum)
+            mark_damaged(last, section_at + frags_at + std::uint64_t{last} * kFragmentRecordSize,
+                         ErrorCode::bad_value,
+                         strfmt("does not end its block (payload [{}, +{}), the block ends at byte {}) and fails "
+                                "its checksum",
+                                f.offset, f.size, block_end));
+          else
+            damage(bi, record_at, ErrorCode::bad_value,
+                   strfmt("does not end where its last payload does (byte {})", part_next));
+        }
+      }
+      if (!blocks_[bi].damaged) next = blk.offset + blk.size;
+      previous_sound = !blocks_[bi].damaged;
+    }
+  }
+  if (previous_sound && next != end && !blocks_.empty()) {
+    const std::size_t last = blocks_.size() - 1;
+    if (!block_checksums_ok(last)) {
+      mark_block_damaged(last, section_at + blocks_at + last * kBlockRecordSize, ErrorCode::bad_value,
+                         strfmt("in block {} of sequence {} '{}' [{}, +{}): the block's extent does not end the "
+                                "file (at byte {}) and its payloads fail their checksums",
+                                blocks_[last].block, blocks_[last].sequence, sequences_[blocks_[last].sequence].name,
+                                blocks_[last].offset, blocks_[last].size, end));
+      previous_sound = false;
+    }
+  }
+  std::ranges::sort(damage_, {}, &FragmentDamage::index);
+  if (previous_sound && next != end)
+    return fail(ErrorCode::bad_value, section_where(SectionId::fragments),
+                strfmt("fragments end at byte {}, the section at {}", next, end));
+  return {};
+}
+
 void PackReader::mark_damaged(std::uint32_t index, std::uint64_t record_at, ErrorCode code, std::string what) {
   assert(index < fragments_.size() && !fragments_[index].damaged);
   fragments_[index].damaged = true;
@@ -563,6 +770,11 @@ const FragmentDamage* PackReader::fragment_damage(std::uint32_t index) const {
   if (index >= fragments_.size() || !fragments_[index].damaged) return nullptr;
   const auto it = std::ranges::lower_bound(damage_, index, {}, &FragmentDamage::index);
   return it != damage_.end() && it->index == index ? &*it : nullptr;
+}
+
+const BlockInfo* PackReader::block_extent(std::uint32_t sequence, std::uint32_t block) const {
+  if (blocks_.empty() || sequence >= sequences_.size() || block >= sequences_[sequence].block_count) return nullptr;
+  return &blocks_[sequences_[sequence].block_first + block];
 }
 
 std::span<const std::uint16_t> PackReader::part_joints(BodyPart part) const {
@@ -623,6 +835,8 @@ PackReader::MaxShape PackReader::max_fragment_shape() const {
     m.markers = std::max(m.markers, std::size_t{v.frame_count} * v.marker_count);
     if (!fragments_[i].damaged) m.payload_bytes = std::max<std::size_t>(m.payload_bytes, fragments_[i].size);
   }
+  for (const BlockInfo& b : blocks_)
+    if (!b.damaged) m.block_bytes = std::max<std::size_t>(m.block_bytes, b.size);
   return m;
 }
 
@@ -726,20 +940,48 @@ std::vector<VerifyIssue> PackReader::verify() const {
   std::vector<glm::quat> rotations(m.rotations);
   std::vector<glm::vec3> translations(m.translations), markers(m.markers);
   std::vector<std::uint8_t> valid(m.markers);
+  // The zero padding: in version 1 after each payload up to the next page; in version 2 before each
+  // block extent and between the payloads of a block. Where a damaged record's payload would lie,
+  // nothing is known and nothing is checked.
+  auto zeros = [&](std::uint64_t from, std::uint64_t to, const std::string& where) {
+    for (std::uint64_t b = from; b < to && b < bytes_.size(); ++b)
+      if (bytes_[b] != std::byte{0}) {
+        issues.push_back({ErrorCode::bad_value, where, strfmt("nonzero padding @byte {}", b)});
+        return;
+      }
+  };
+  if (version_ == format::kVersion1) {
+    for (std::uint32_t i = 0; i < fragments_.size(); ++i) {
+      const FragmentInfo& f = fragments_[i];
+      if (!f.damaged) zeros(f.offset + f.size, format::align_up(f.offset + f.size, page_size_), fragment_where(i));
+    }
+  } else {
+    std::uint64_t prev_end = fragments_offset_;
+    bool prev_sound = true;
+    for (const BlockInfo& blk : blocks_) {
+      if (blk.damaged) {
+        prev_sound = false;
+        continue;
+      }
+      const std::string bw = strfmt("{} block {} of sequence {}", section_where(format::SectionId::fragments),
+                                    blk.block, blk.sequence);
+      if (prev_sound) zeros(prev_end, blk.offset, bw);
+      const SequenceInfo& q = sequences_[blk.sequence];
+      const FragmentInfo* prev = nullptr;
+      for (std::size_t p = 0; p < kBodyPartCount; ++p) {
+        if (q.part_first[p] == format::kNoFragment) continue;
+        const FragmentInfo& f = fragments_[q.part_first[p] + blk.block];
+        if (prev != nullptr && !prev->damaged && !f.damaged) zeros(prev->offset + prev->size, f.offset, bw);
+        prev = &f;
+      }
+      prev_end = blk.offset + blk.size;
+      prev_sound = true;
+    }
+  }
   for (std::uint32_t i = 0; i < fragments_.size(); ++i) {
-    const FragmentInfo& f = fragments_[i];
     if (const FragmentDamage* d = fragment_damage(i)) {
       issues.push_back({d->error.code, d->error.where, d->error.message});
       continue;
-    }
-    const std::uint64_t pad_end =
-        std::min<std::uint64_t>(format::align_up(f.offset + f.size, page_size_), bytes_.size());
-    for (std::uint64_t b = f.offset + f.size; b < pad_end; ++b) {
-      if (bytes_[b] != std::byte{0}) {
-        issues.push_back({ErrorCode::bad_value, fragment_where(i),
-                          strfmt("nonzero padding after the payload @byte {}", b)});
-        break;
-      }
     }
     FragmentView v = fragment_shape(i);
     v.rotations = std::span(rotations).first(std::size_t{v.frame_count} * v.joint_count);

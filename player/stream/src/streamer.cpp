@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <array>
 #include <bit>
 #include <cassert>
 #include <cerrno>
@@ -78,8 +79,11 @@ Result<std::unique_ptr<Streamer>> Streamer::create(const pack::PackReader& pack,
     s->fragment_flags_[i].store(0, std::memory_order_relaxed);
   }
   const std::size_t page = system_page_size();
-  const auto max_payload = pack.max_fragment_shape().payload_bytes;
-  s->read_buffer_bytes_ = std::max(page, static_cast<std::size_t>(pack::format::align_up(max_payload, page)));
+  // The largest payload, or the largest block extent read whole, in pages, plus the page it may
+  // start inside.
+  const auto shape = pack.max_fragment_shape();
+  const std::size_t max_read = std::max(shape.payload_bytes, shape.block_bytes);
+  s->read_buffer_bytes_ = static_cast<std::size_t>(pack::format::align_up(max_read, page)) + page;
   s->read_buffer_ = static_cast<std::byte*>(::operator new(s->read_buffer_bytes_, std::align_val_t{page}, std::nothrow));
   if (s->read_buffer_ == nullptr) return fail(ErrorCode::io, "streamer", "out of memory for the read buffer");
   const std::size_t ring = std::bit_ceil(s->config_.request_capacity);
@@ -296,6 +300,7 @@ StreamStats Streamer::stats() const {
   s.damaged_samples = counters_.damaged_samples.load(std::memory_order_relaxed);
   s.fragments_decoded = counters_.decoded.load(std::memory_order_relaxed);
   s.bytes_read = counters_.bytes_read.load(std::memory_order_relaxed);
+  s.reads = counters_.reads.load(std::memory_order_relaxed);
   s.evictions = counters_.evictions.load(std::memory_order_relaxed);
   s.damaged = counters_.damaged.load(std::memory_order_relaxed);
   s.requests = counters_.requests.load(std::memory_order_relaxed);
@@ -342,7 +347,8 @@ void Streamer::handle(const Request& r) {
 
   if (mode_ == ReadMode::mmap && pack_.native_handle() >= 0) {
     // Ask the kernel for every page of the request at once, part by part (a part's blocks are
-    // contiguous in the file).
+    // contiguous in a version-1 file; in version 2 the blocks of a sequence are, all parts together,
+    // so the ranges overlap and the kernel merges them).
     const std::size_t page = system_page_size();
     const auto bytes = pack_.bytes();
     for (int p = 0; p < kBodyPartCount; ++p) {
@@ -361,6 +367,8 @@ void Streamer::handle(const Request& r) {
   }
 
   for (std::uint32_t k = ka; k <= kb; ++k) {
+    std::array<std::uint32_t, kBodyPartCount> wanted{};
+    std::size_t n = 0;
     for (int p = 0; p < kBodyPartCount; ++p) {
       const auto part = static_cast<BodyPart>(p);
       if ((r.parts & q.parts & part_bit(part)) == 0) continue;
@@ -374,9 +382,52 @@ void Streamer::handle(const Request& r) {
         slots_[s].last_use.store(use_clock_.fetch_add(1, std::memory_order_relaxed) + 1, std::memory_order_relaxed);
         continue;
       }
-      if (!load(i, batch_tick)) return;  // the pool is full of fragments in use: the rest waits
+      wanted[n++] = i;
     }
+    BlockRead block;
+    const pack::BlockInfo* extent = pack_.block_extent(r.sequence, k);
+    if (mode_ == ReadMode::pread && n > 1 && extent != nullptr && !extent->damaged) {
+      // One read for the block: from the first wanted payload's page to the last one's end, in pages.
+      std::uint64_t begin = ~std::uint64_t{0}, end = 0;
+      for (std::size_t w = 0; w < n; ++w) {
+        const pack::FragmentInfo& f = pack_.fragments()[wanted[w]];
+        if (f.damaged) continue;
+        begin = std::min(begin, f.offset);
+        end = std::max(end, f.offset + f.size);
+      }
+      const std::size_t page = system_page_size();
+      const std::uint64_t file = pack_.bytes().size();
+      if (begin < end && end <= file) {
+        begin = begin / page * page;
+        end = std::min<std::uint64_t>(pack::format::align_up(end, page), file);
+        if (end - begin <= read_buffer_bytes_) {
+          int err = 0;
+          block.at = begin;
+          block.size = read_into_buffer(begin, static_cast<std::size_t>(end - begin), err);
+        }
+      }
+    }
+    for (std::size_t w = 0; w < n; ++w)
+      if (!load(wanted[w], batch_tick, block)) return;  // the pool is full of fragments in use: the rest waits
   }
+}
+
+std::size_t Streamer::read_into_buffer(std::uint64_t offset, std::size_t want, int& err) {
+  assert(want <= read_buffer_bytes_);
+  std::size_t got = 0;
+  err = 0;
+  while (got < want) {
+    const ssize_t n = ::pread(pack_.native_handle(), read_buffer_ + got, want - got, static_cast<off_t>(offset + got));
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) {
+      err = n < 0 ? errno : 0;
+      break;
+    }
+    got += static_cast<std::size_t>(n);
+  }
+  counters_.bytes_read.fetch_add(got, std::memory_order_relaxed);
+  if (got > 0) counters_.reads.fetch_add(1, std::memory_order_relaxed);
+  return got;
 }
 
 int Streamer::choose_victim(std::uint64_t batch_tick) const {
@@ -399,7 +450,7 @@ int Streamer::choose_victim(std::uint64_t batch_tick) const {
   return best;
 }
 
-bool Streamer::load(std::uint32_t fragment, std::uint64_t batch_tick) {
+bool Streamer::load(std::uint32_t fragment, std::uint64_t batch_tick, BlockRead& block) {
   if (const pack::FragmentDamage* d = pack_.fragment_damage(fragment)) {
     // A record the reader found damaged at open: reported like a damaged payload, nothing is read.
     mark_damaged(fragment, d->error);
@@ -445,29 +496,26 @@ bool Streamer::load(std::uint32_t fragment, std::uint64_t batch_tick) {
   const auto file = pack_.bytes();
   if (f.offset > file.size() || file.size() - f.offset < f.size) {
     ok = fail(ErrorCode::out_of_bounds, pack_.fragment_where(fragment), "fragment lies outside the pack");
+  } else if (mode_ == ReadMode::pread && block.size > 0 && f.offset >= block.at &&
+             f.offset - block.at <= block.size && f.size <= block.size - (f.offset - block.at)) {
+    // Read with its block.
+    ok = pack_.decode_payload(fragment, {read_buffer_ + (f.offset - block.at), f.size}, view);
   } else if (mode_ == ReadMode::pread) {
-    const std::size_t want = std::min<std::size_t>(read_buffer_bytes_,
-                                                   std::min<std::uint64_t>(pack::format::align_up(f.size, pack::format::kPageSize),
-                                                                           file.size() - f.offset));
-    std::size_t got = 0;
+    // Alone: from its page to the end of the page holding its last byte.
+    block = {};  // the buffer is reused
+    const std::size_t page = system_page_size();
+    const std::uint64_t begin = f.offset / page * page;
+    const std::uint64_t end = std::min<std::uint64_t>(pack::format::align_up(f.offset + f.size, page), file.size());
+    const std::size_t want = std::min<std::size_t>(read_buffer_bytes_, static_cast<std::size_t>(end - begin));
     int err = 0;
-    while (got < want) {
-      const ssize_t n = ::pread(pack_.native_handle(), read_buffer_ + got, want - got,
-                                static_cast<off_t>(f.offset + got));
-      if (n < 0 && errno == EINTR) continue;
-      if (n <= 0) {
-        err = n < 0 ? errno : 0;
-        break;
-      }
-      got += static_cast<std::size_t>(n);
-    }
-    counters_.bytes_read.fetch_add(got, std::memory_order_relaxed);
-    if (got < f.size)
+    const std::size_t got = read_into_buffer(begin, want, err);
+    const std::size_t lead = static_cast<std::size_t>(f.offset - begin);
+    if (got < lead + f.size)
       ok = fail(ErrorCode::io, pack_.fragment_where(fragment),
-                "read " + std::to_string(got) + " of " + std::to_string(f.size) + " bytes" +
+                "read " + std::to_string(got > lead ? got - lead : 0) + " of " + std::to_string(f.size) + " bytes" +
                     (err != 0 ? ": " + errno_text(err) : std::string()));
     else
-      ok = pack_.decode_payload(fragment, {read_buffer_, f.size}, view);
+      ok = pack_.decode_payload(fragment, {read_buffer_ + lead, f.size}, view);
   } else {
     const std::span<const std::byte> payload = file.subspan(f.offset, f.size);
     counters_.bytes_read.fetch_add(f.size, std::memory_order_relaxed);

@@ -11,3 +11,6 @@ add_test(NAME test_pack_python_oracle
 # Fragment records with a wrong offset or size: per-fragment damage, the rest of the pack plays.
 signcom_test(NAME test_pack_damaged_records SOURCES test_pack_damaged_records.cpp LIBS signcom::pack signcom::core
   PkgConfig::XXHASH)
+# Version 2's block extents: a wrong part or block record damages that fragment or that block.
+signcom_test(NAME test_pack_damaged_blocks SOURCES test_pack_damaged_blocks.cpp
+  LIBS signcom::pack signcom::packer signcom::core PkgConfig::XXHASH)

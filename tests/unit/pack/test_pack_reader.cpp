@@ -135,12 +135,12 @@ TEST(PackReader, GoldenV1LoadsAndMatchesItsDefinition) {
 TEST(PackReader, FutureVersionIsRefusedNamingBothVersions) {
   auto bytes = golden_bytes();
   ASSERT_GT(bytes.size(), 8u);
-  bytes[4] = std::byte{2};  // u32 format version at byte 4
+  bytes[4] = std::byte{3};  // u32 format version at byte 4
   auto r = PackReader::from_bytes(bytes);
   ASSERT_FALSE(r);
   EXPECT_EQ(r.error().code, ErrorCode::bad_version);
-  EXPECT_NE(r.error().message.find("version 2"), std::string::npos) << r.error().message;
-  EXPECT_NE(r.error().message.find("supports version 1"), std::string::npos) << r.error().message;
+  EXPECT_NE(r.error().message.find("version 3"), std::string::npos) << r.error().message;
+  EXPECT_NE(r.error().message.find("supports versions 1, 2"), std::string::npos) << r.error().message;
 }
 
 // Flips bytes (all 8 bits) in turn: open() refuses the pack or verify() reports it. Padding is

@@ -88,7 +88,7 @@ TEST(PackWriter, RoundTripWithinQuantisationTolerance) {
   ASSERT_TRUE(pack) << pack.error().to_string();
   const PackReader& r = *pack;
 
-  EXPECT_EQ(r.format_version(), 1u);
+  EXPECT_EQ(r.format_version(), 2u);
   EXPECT_EQ(r.page_size(), 4096u);
   EXPECT_EQ(r.unit(), "cm");
   EXPECT_TRUE(r.skeleton().same_hierarchy(fx.skeleton, 0.0f));
@@ -135,7 +135,7 @@ TEST(PackWriter, RoundTripWithinQuantisationTolerance) {
       const auto table = r.fragments(s, part);
       for (std::uint32_t k = 0; k < table.size(); ++k) {
         const auto& f = table[k];
-        EXPECT_EQ(f.offset % 4096, 0u);
+        EXPECT_EQ(f.offset % 16, 0u);
         EXPECT_EQ(f.first_frame, k * 8);
         EXPECT_EQ(f.frame_count, std::min(8u, m.frame_count - k * 8));
         FragmentBuffers buffers;
@@ -310,12 +310,100 @@ TEST(PackWriter, PackWithoutSequencesIsValid) {
   in.sequences.clear();
   auto bytes = signcom::packer::build_pack_bytes(in);
   ASSERT_TRUE(bytes) << bytes.error().to_string();
-  EXPECT_EQ(bytes->size(), 4096u);
+  // Header and metadata only: version 2 pads the fragments section to 16 bytes, not to a page.
+  EXPECT_EQ(bytes->size() % 16, 0u);
+  EXPECT_LT(bytes->size(), 4096u);
   auto r = PackReader::from_bytes(*bytes);
   ASSERT_TRUE(r) << r.error().to_string();
   EXPECT_TRUE(r->sequences().empty());
   EXPECT_TRUE(r->fragments().empty());
   EXPECT_TRUE(r->verify().empty());
+}
+
+// Version 2's layout (docs/pack-format.md, "Fragments section"): block by block, the parts of a
+// block back to back in ascending part order from the extent's start, 16-byte aligned; each extent
+// where place_extent puts it, so it touches the fewest pages its size allows; and the padding is
+// only what that needs. Version 1, still written on request, gives every payload its own page.
+TEST(PackWriter, Version2PacksEachBlockIntoOneExtent) {
+  Fixture fx;
+  PackInput in = fx.input();
+  signcom::packer::PackStats st;
+  auto bytes = signcom::packer::build_pack_bytes(in, &st);
+  ASSERT_TRUE(bytes) << bytes.error().to_string();
+  auto r = PackReader::from_bytes(*bytes);
+  ASSERT_TRUE(r) << r.error().to_string();
+  ASSERT_EQ(r->blocks().size(), 3u + 2u);
+  std::uint64_t end = r->sections()[5].offset;
+  std::uint64_t padding = 0;
+  for (const auto& b : r->blocks()) {
+    const auto& q = r->sequences()[b.sequence];
+    EXPECT_EQ(r->block_extent(b.sequence, b.block), &b);
+    EXPECT_FALSE(b.damaged);
+    EXPECT_EQ(b.offset, signcom::pack::format::place_extent(end, b.size, 4096));
+    EXPECT_EQ(signcom::pack::format::pages_touched(b.offset, b.size, 4096), (b.size + 4095) / 4096);
+    padding += b.offset - end;
+    std::uint64_t at = b.offset;
+    for (int p = 0; p < signcom::kBodyPartCount; ++p) {
+      if (q.part_first[static_cast<std::size_t>(p)] == signcom::pack::format::kNoFragment) continue;
+      const auto& f = r->fragments()[q.part_first[static_cast<std::size_t>(p)] + b.block];
+      EXPECT_EQ(f.offset, (at + 15) / 16 * 16) << "sequence " << b.sequence << " block " << b.block << " part " << p;
+      padding += f.offset - at;
+      at = f.offset + f.size;
+    }
+    EXPECT_EQ(at, b.offset + b.size);
+    end = at;
+  }
+  EXPECT_EQ(end, bytes->size());
+  EXPECT_EQ(padding, st.padding_bytes);
+  EXPECT_EQ(st.metadata_bytes + st.packed_bytes + st.padding_bytes, st.file_bytes);
+  EXPECT_TRUE(r->verify().empty());
+  EXPECT_EQ(r->block_extent(0, 3), nullptr);
+  EXPECT_EQ(r->max_fragment_shape().block_bytes,
+            std::ranges::max(r->blocks(), {}, &signcom::pack::BlockInfo::size).size);
+
+  // The same content as version 1: the same payloads, each on its own page, more padding.
+  in.format_version = 1;
+  signcom::packer::PackStats st1;
+  auto v1 = signcom::packer::build_pack_bytes(in, &st1);
+  ASSERT_TRUE(v1) << v1.error().to_string();
+  auto r1 = PackReader::from_bytes(*v1);
+  ASSERT_TRUE(r1) << r1.error().to_string();
+  EXPECT_EQ(r1->format_version(), 1u);
+  EXPECT_TRUE(r1->blocks().empty());
+  EXPECT_EQ(r1->block_extent(0, 0), nullptr);
+  EXPECT_EQ(st1.packed_bytes, st.packed_bytes);
+  EXPECT_GT(st1.padding_bytes, st.padding_bytes);
+  ASSERT_EQ(r1->fragments().size(), r->fragments().size());
+  for (std::uint32_t i = 0; i < r->fragments().size(); ++i) {
+    const auto a = r->fragment_payload(i), b = r1->fragment_payload(i);
+    ASSERT_TRUE(a && b) << i;
+    EXPECT_TRUE(std::ranges::equal(*a, *b)) << i;
+    EXPECT_EQ(r1->fragments()[i].offset % 4096, 0u);
+  }
+  EXPECT_TRUE(r1->verify().empty());
+
+  in.format_version = 3;
+  auto v3 = signcom::packer::build_pack_bytes(in);
+  ASSERT_FALSE(v3);
+  EXPECT_EQ(v3.error().code, signcom::ErrorCode::unsupported);
+}
+
+// place_extent: packed after the previous block when that costs no extra page, else on the next page.
+TEST(PackWriter, PlaceExtentNeverCostsAPage) {
+  using signcom::pack::format::place_extent;
+  EXPECT_EQ(place_extent(100, 200, 4096), 112u);    // fits in the rest of the page
+  EXPECT_EQ(place_extent(4000, 200, 4096), 4096u);  // would straddle: next page
+  EXPECT_EQ(place_extent(4000, 96, 4096), 4000u);   // ends exactly at the page boundary
+  EXPECT_EQ(place_extent(1000, 7200, 4096), 4096u); // 2 pages needed, 3 touched from 1008
+  EXPECT_EQ(place_extent(1000, 5000, 4096), 1008u); // 2 pages either way
+  for (std::uint64_t end = 0; end < 3 * 4096; end += 37)
+    for (std::uint64_t size = 1; size < 3 * 4096; size += 101) {
+      const std::uint64_t at = place_extent(end, size, 4096);
+      ASSERT_GE(at, end);
+      ASSERT_EQ(at % 16, 0u);
+      ASSERT_LT(at - end, 4096u);
+      ASSERT_EQ(signcom::pack::format::pages_touched(at, size, 4096), (size + 4095) / 4096) << end << " " << size;
+    }
 }
 
 }  // namespace

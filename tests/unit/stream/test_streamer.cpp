@@ -150,7 +150,9 @@ TEST(Streamer, PreadFromAFileEqualsDirectDecode) {
     const auto st = s->stats();
     EXPECT_EQ(st.fragments_decoded, r->fragments().size());
     if (mode == ReadMode::pread) {
-      EXPECT_EQ(st.bytes_read % 4096, 0u);  // whole pages
+      // One read per block of the version-2 pack, covering every payload.
+      EXPECT_EQ(st.reads, r->blocks().size());
+      EXPECT_GE(st.bytes_read, r->sections()[5].size);
     }
     EXPECT_GT(st.bytes_read, 0u);
   }
@@ -380,8 +382,8 @@ TEST(Streamer, DamagedFragmentIsReportedOnceAndNeverRetried) {
 }
 
 TEST(Streamer, DamagedRecordIsReportedLikeADamagedPayload) {
-  // The record of the fast take's first RightUpper fragment points past the end of the pack (the
-  // sequences checksum recomputed): the reader opens it, the streamer reports it once with the
+  // The record of the fast take's first RightUpper fragment points past the end of the pack, outside
+  // its block's extent (the sequences checksum recomputed): the reader opens it, the streamer reports it once with the
   // reader's error and never reads it; that part holds while the others sample.
   StreamFixture fx;
   auto built = signcom::packer::build_pack_bytes(fx.input());
@@ -390,7 +392,8 @@ TEST(Streamer, DamagedRecordIsReportedLikeADamagedPayload) {
   auto probe = PackReader::from_bytes(bytes);
   ASSERT_TRUE(probe);
   const auto bad = *probe->fragment_index(kFast, BodyPart::RightUpper, 0);
-  signcom::pack::format::store<std::uint64_t>(bytes, signcom::test::record_at(bytes, bad), bytes.size() + 4096);
+  signcom::pack::format::store<std::uint64_t>(bytes, signcom::test::record_at(bytes, bad),
+                                              signcom::pack::format::align_up(bytes.size(), 16) + 4096);
   signcom::test::fix_checksums(bytes);
   auto r = PackReader::from_bytes(bytes);
   ASSERT_TRUE(r) << r.error().to_string();
@@ -409,7 +412,7 @@ TEST(Streamer, DamagedRecordIsReportedLikeADamagedPayload) {
   EXPECT_TRUE(s->is_damaged(bad));
   EXPECT_EQ(damaged_events.load(), 1);
   EXPECT_EQ(message, r->damaged_fragments()[0].error.to_string());
-  EXPECT_NE(message.find("points past the end"), std::string::npos) << message;
+  EXPECT_NE(message.find("lies outside its block's extent"), std::string::npos) << message;
   Pose p(r->skeleton().joint_count());
   EXPECT_FALSE(s->sample(kFast, 3.0, kAllPartsMask, p.view()));
   EXPECT_TRUE(s->sample(kFast, 3.0, kAllPartsMask & ~part_bit(BodyPart::RightUpper), p.view()));

@@ -1,7 +1,8 @@
 #pragma once
 // Writing a .scpk pack (docs/pack-format.md). Fragments are cut per sequence x leaf body part x
-// block of `fragment_frames` frames; each is encoded by encode_fragment and stored on a page
-// boundary. write_pack replaces its output atomically: a failed write leaves an existing pack as it
+// block of `fragment_frames` frames and encoded by encode_fragment. Version 2 (the default) stores
+// the parts of one block back to back in one extent that is read with the fewest pages its size
+// allows; version 1 stores every fragment on its own page. write_pack replaces its output atomically: a failed write leaves an existing pack as it
 // was and no temporary file behind.
 
 #include <cstddef>
@@ -32,6 +33,7 @@ struct PackInput {
   CodecOptions codec;
   std::uint32_t fragment_frames = 128;  // frames per fragment (the last of a sequence may be shorter)
   std::string unit = "cm";             // length unit of offsets and translations
+  std::uint32_t format_version = 2;     // 2, or 1 for readers that predate version 2
 };
 
 struct PackStats {
@@ -40,7 +42,7 @@ struct PackStats {
   std::uint64_t raw_face_bytes = 0;     // per frame: 12 per face marker
   std::uint64_t packed_bytes = 0;       // all fragment payloads
   std::uint64_t packed_face_bytes = 0;  // Face fragment payloads
-  std::uint64_t padding_bytes = 0;      // zero bytes after payloads up to page boundaries
+  std::uint64_t padding_bytes = 0;      // zero bytes of the fragments section between payloads
   std::uint64_t metadata_bytes = 0;     // header and metadata sections, with their padding
   std::uint64_t file_bytes = 0;
   std::uint64_t fragments = 0;

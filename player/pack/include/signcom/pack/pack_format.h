@@ -14,7 +14,12 @@
 namespace signcom::pack::format {
 
 inline constexpr char kMagic[4] = {'S', 'C', 'P', 'K'};
-inline constexpr std::uint32_t kVersion = 1;
+// Version 2 lays the fragments out block by block (the parts of one block back to back in one
+// page-fitted extent, listed in a block table); version 1 gave every fragment its own page. Both
+// share the header, the directory and every metadata record; readers read both.
+inline constexpr std::uint32_t kVersion1 = 1;
+inline constexpr std::uint32_t kVersion2 = 2;
+inline constexpr std::uint32_t kVersion = kVersion2;  // what writers write by default
 inline constexpr std::uint32_t kPageSize = 4096;
 
 // Header: a fixed part, then the section directory.
@@ -49,8 +54,13 @@ enum class SectionId : std::uint32_t {
   fragments = 6,
 };
 inline constexpr std::uint32_t kSectionCount = 6;
+// Position of a section in the directory and in the order of the file.
+constexpr std::size_t section_index(SectionId id) {
+  return static_cast<std::size_t>(id) - 1;
+}
 inline constexpr std::size_t kHeaderSize = kHeaderFixedSize + kSectionCount * kDirectoryEntrySize;
-// Metadata sections start on 8-byte boundaries; the fragments section on a page boundary.
+// Metadata sections start on 8-byte boundaries; the fragments section on a page boundary in
+// version 1 and on a kPayloadAlignment boundary in version 2.
 inline constexpr std::size_t kSectionAlignment = 8;
 
 constexpr std::string_view section_name(SectionId id) {
@@ -105,7 +115,7 @@ inline constexpr std::uint32_t kMaxMarkers = 65535;
 
 inline constexpr std::size_t kFragmentRecordSize = 32;
 namespace frag {
-inline constexpr std::size_t kOffsetAt = 0;       // u64 absolute, page-aligned
+inline constexpr std::size_t kOffsetAt = 0;       // u64 absolute; v1 page-aligned, v2 16-byte aligned
 inline constexpr std::size_t kSizeAt = 8;         // u32 payload bytes, > 0
 inline constexpr std::size_t kFirstFrameAt = 12;  // u32
 inline constexpr std::size_t kFrameCountAt = 16;  // u32
@@ -114,8 +124,34 @@ inline constexpr std::size_t kReservedAt = 21;    // u8[3], 0
 inline constexpr std::size_t kChecksumAt = 24;    // u64 XXH3-64 of the payload
 }  // namespace frag
 
+// Version 2: after the fragment records, one block record per (sequence, block), in that order.
+inline constexpr std::size_t kBlockRecordSize = 16;
+namespace block {
+inline constexpr std::size_t kOffsetAt = 0;    // u64 absolute offset of the block's extent
+inline constexpr std::size_t kSizeAt = 8;      // u32 extent bytes, > 0: first payload to last payload's end
+inline constexpr std::size_t kReservedAt = 12;  // u32, 0
+}  // namespace block
+// Version 2: every payload starts on this boundary (the first of a block at its extent's start).
+inline constexpr std::size_t kPayloadAlignment = 16;
+
 constexpr std::uint64_t align_up(std::uint64_t v, std::uint64_t a) {
   return (v + a - 1) / a * a;
+}
+
+// Pages of `page` bytes that [offset, offset + size) touches (size > 0).
+constexpr std::uint64_t pages_touched(std::uint64_t offset, std::uint64_t size, std::uint64_t page) {
+  return (offset + size - 1) / page - offset / page + 1;
+}
+
+// Version 2's placement of a block extent of `size` bytes after bytes ending at `end`: the next
+// payload boundary, unless the extent would then touch more pages than its size needs; then the
+// next page boundary. A block is therefore always read with the fewest pages its size allows (one
+// page when it fits in one), as a page-aligned extent would be, while the zeros before it are only
+// what that rule needs.
+constexpr std::uint64_t place_extent(std::uint64_t end, std::uint64_t size, std::uint64_t page) {
+  const std::uint64_t packed = align_up(end, kPayloadAlignment);
+  if (size == 0 || pages_touched(packed, size, page) == align_up(size, page) / page) return packed;
+  return align_up(end, page);
 }
 
 // Little-endian loads and stores at a byte offset. The caller has checked the bounds.

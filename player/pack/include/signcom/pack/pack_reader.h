@@ -33,10 +33,11 @@ struct SectionInfo {
   std::uint64_t checksum = 0;  // XXH3-64 of the section's bytes
 };
 
-// One fragment: `frame_count` frames of one body part of one sequence, one page-aligned payload.
+// One fragment: `frame_count` frames of one body part of one sequence, one payload (version 1: on
+// its own page; version 2: inside its block's extent, 16-byte aligned).
 struct FragmentInfo {
-  std::uint64_t offset = 0;  // absolute, a multiple of the page size
-  std::uint32_t size = 0;    // payload bytes; zero padding follows up to the next page
+  std::uint64_t offset = 0;  // absolute
+  std::uint32_t size = 0;    // payload bytes
   std::uint32_t first_frame = 0;
   std::uint32_t frame_count = 0;
   BodyPart part = BodyPart::LowerBody;
@@ -47,14 +48,24 @@ struct FragmentInfo {
   bool damaged = false;
 };
 
-// A fragment record found unusable at open: its payload location is wrong, the rest of the pack is
-// sound. `error.where` is the record's place ("pack section 'sequences' @byte N", with the file name
+// A fragment record found unusable at open: its payload location is wrong (or, in version 2, its
+// block's extent is), the rest of the pack is sound. `error.where` is the record's place ("pack section 'sequences' @byte N", with the file name
 // in front when opened from a file), `error.message` names the fragment and says what is wrong
 // ("fragment seq 1 'take02' part LeftFingers #1 points past the end (offset X + size Y > file size Z)").
 struct FragmentDamage {
   std::uint32_t index = 0;      // into fragments()
-  std::uint64_t record_at = 0;  // absolute byte of the 32-byte record in the file
+  std::uint64_t record_at = 0;  // absolute byte of the 32-byte fragment record (or 16-byte block record)
   Error error;
+};
+
+// Version 2: the extent holding every part's payload of one block of one sequence, back to back,
+// for reading a block in one request.
+struct BlockInfo {
+  std::uint64_t offset = 0;  // absolute
+  std::uint32_t size = 0;    // first payload's start to the last payload's end
+  std::uint32_t sequence = 0;
+  std::uint32_t block = 0;  // block index within the sequence
+  bool damaged = false;     // the extent cannot be trusted; its fragments are damaged too
 };
 
 struct SequenceInfo {
@@ -66,6 +77,7 @@ struct SequenceInfo {
   std::uint32_t block_count = 0;           // fragments per part: ceil(frame_count / fragment_frames)
   // Index into fragments() of each part's first fragment, format::kNoFragment when absent.
   std::array<std::uint32_t, kBodyPartCount> part_first{};
+  std::uint32_t block_first = 0;  // version 2: index into blocks() of block 0
 };
 
 // A problem verify() found: `where` names the section or fragment, `what` says what is wrong.
@@ -89,7 +101,7 @@ class PackReader {
   PackReader& operator=(const PackReader&) = delete;
   ~PackReader();
 
-  // Versions this reader accepts (format::kVersion only, for now).
+  // Versions this reader accepts (1 and 2).
   static std::span<const std::uint32_t> supported_versions();
 
   std::uint32_t format_version() const { return version_; }
@@ -125,6 +137,10 @@ class PackReader {
   std::span<const FragmentDamage> damaged_fragments() const { return damage_; }
   // The damage of fragment `index`, nullptr when its record is sound (or there is no such fragment).
   const FragmentDamage* fragment_damage(std::uint32_t index) const;
+  // Version 2: every block extent, sequence by sequence, block by block (empty for version 1).
+  std::span<const BlockInfo> blocks() const { return blocks_; }
+  // Version 2: the extent of block `block` of `sequence`; nullptr for version 1 or no such block.
+  const BlockInfo* block_extent(std::uint32_t sequence, std::uint32_t block) const;
   // The fragment table of one part of one sequence (empty when the part has none).
   std::span<const FragmentInfo> fragments(std::uint32_t sequence, BodyPart part) const;
   // Index into fragments() of the fragment holding `frame`, in O(1); nullopt when the sequence,
@@ -138,6 +154,7 @@ class PackReader {
   // payload_bytes leaves out damaged records (their size is not to be believed).
   struct MaxShape {
     std::size_t rotations = 0, translations = 0, markers = 0, payload_bytes = 0;
+    std::size_t block_bytes = 0;  // version 2: the largest sound block extent (0 for version 1)
   };
   MaxShape max_fragment_shape() const;
 
@@ -171,6 +188,13 @@ class PackReader {
   Result<void> parse_directory();
   Result<void> parse_skeleton(std::span<const std::byte> s);
   Result<void> parse_sequences(std::span<const std::byte> s);
+  // The payload locations, after parse_sequences has read the records: version 1 and version 2.
+  Result<void> locate_v1(std::uint64_t frags_at);
+  Result<void> locate_v2(std::span<const std::byte> s, std::uint64_t frags_at, std::uint64_t blocks_at);
+  // Marks every sound fragment of block `b` (index into blocks_) damaged with `what`.
+  void mark_block_damaged(std::size_t b, std::uint64_t record_at, ErrorCode code, const std::string& what);
+  // True when every sound fragment of block `b` has its payload's checksum.
+  bool block_checksums_ok(std::size_t b) const;
   std::string section_where(format::SectionId id) const;
   // Marks fragment `index` (record at absolute byte `record_at`) damaged with `what`.
   void mark_damaged(std::uint32_t index, std::uint64_t record_at, ErrorCode code, std::string what);
@@ -200,6 +224,7 @@ class PackReader {
   std::uint32_t fragment_frames_ = 0;
   std::vector<SequenceInfo> sequences_;
   std::vector<FragmentInfo> fragments_;
+  std::vector<BlockInfo> blocks_;
   std::vector<FragmentDamage> damage_;
 };
 

@@ -79,6 +79,8 @@ struct StreamStats {
   std::uint64_t damaged_samples = 0;    // calls that returned false because a fragment is damaged
   std::uint64_t fragments_decoded = 0;  // fragments read, checked and decoded into a slot
   std::uint64_t bytes_read = 0;         // bytes pread (page-rounded) or touched through the mapping
+  std::uint64_t reads = 0;              // pread calls that brought bytes (pread mode): one per block of a
+                                        // version-2 pack when several of its parts are wanted
   std::uint64_t evictions = 0;          // decoded fragments dropped from a slot to make room
   std::uint64_t damaged = 0;            // fragments marked bad (never retried)
   std::uint64_t requests = 0;           // requests queued (prefetch calls and underrun refills)
@@ -163,7 +165,15 @@ class Streamer final : public anim::MotionSource {
   // Streaming thread.
   void run();
   void handle(const Request& r);
-  bool load(std::uint32_t fragment, std::uint64_t batch_tick);
+  // The bytes of one block extent read at once (pread mode, version-2 packs): [at, at + size) of
+  // the file in read_buffer_; `size` 0 when nothing is held.
+  struct BlockRead {
+    std::uint64_t at = 0;
+    std::size_t size = 0;
+  };
+  // Reads [offset, offset + want) into read_buffer_ (want <= read_buffer_bytes_); the bytes read.
+  std::size_t read_into_buffer(std::uint64_t offset, std::size_t want, int& err);
+  bool load(std::uint32_t fragment, std::uint64_t batch_tick, BlockRead& block);
   int choose_victim(std::uint64_t batch_tick) const;
   void mark_damaged(std::uint32_t fragment, const Error& error);
 
@@ -191,7 +201,7 @@ class Streamer final : public anim::MotionSource {
   std::atomic<std::uint32_t> frame_epoch_{0};
 
   struct Counters {
-    std::atomic<std::uint64_t> underruns{0}, underrun_events{0}, damaged_samples{0}, decoded{0}, bytes_read{0},
+    std::atomic<std::uint64_t> underruns{0}, underrun_events{0}, damaged_samples{0}, decoded{0}, bytes_read{0}, reads{0},
         evictions{0}, damaged{0}, requests{0}, requests_dropped{0}, pool_full{0};
     std::atomic<std::size_t> used_slots{0};
   };
