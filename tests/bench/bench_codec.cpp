@@ -1,14 +1,28 @@
 // Decode time of one 64-frame fragment per part type (rotations of a 16-joint fingers part,
 // the lower body with its root translation, 43 face markers), smooth synthetic motion at 100 Hz,
-// default codec options. Output buffers are allocated once, outside the timed loop.
+// default codec options; and decode time per pose, all joints, of two real clips (pirouette.bvh,
+// 43 joints, 120 fps; the sample corpus's take01.bvh, 62 joints, 100 Hz) cut as the packer cuts
+// them (one fragment per body part and block of PackInput{}.fragment_frames frames, per-joint
+// rotation precision from the skeleton), every part of every block decoded per iteration: the
+// us_per_pose counter is the time per iteration over the clip's frames. Output buffers are
+// allocated once, outside the timed loop; max_error_mm is the model-space error over joints and
+// end sites.
 
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <string>
 #include <vector>
 
+#include "signcom/core/skeleton.h"
+#include "signcom/import/bvh.h"
 #include "signcom/pack/fragment_codec.h"
 #include "signcom/packer/fragment_encoder.h"
+#include "signcom/packer/pack_writer.h"
+#include "signcom/synth/skeleton.h"
 
 namespace {
 
@@ -78,5 +92,166 @@ void BM_DecodeFaceMarkers64(benchmark::State& state) {
 BENCHMARK(BM_DecodeFingers64);
 BENCHMARK(BM_DecodeLowerBodyWithRoot64);
 BENCHMARK(BM_DecodeFaceMarkers64);
+
+// One clip encoded as the packer encodes it, with decode buffers for every fragment.
+struct ClipFixture {
+  signcom::Motion motion;
+  std::vector<std::vector<std::byte>> payloads;
+  std::vector<signcom::pack::FragmentBuffers> buffers;
+  std::vector<signcom::pack::FragmentView> views;
+  std::size_t bytes = 0;
+  double max_error_mm = 0.0;
+};
+
+// Body parts of the pirouette skeleton by joint name (the file assigns none).
+signcom::BodyPart pirouette_part(const std::string& name) {
+  using signcom::BodyPart;
+  auto has = [&](const char* s) { return name.find(s) != std::string::npos; };
+  const bool finger = has("Thumb") || has("Index") || has("Mid") || has("Ring") || has("Pinky");
+  if (name == "abdomen" || name == "chest") return BodyPart::Spine;
+  if (name == "neck" || name == "head" || has("Eye")) return BodyPart::Head;
+  if (name[0] == 'r' && finger) return BodyPart::RightFingers;
+  if (name[0] == 'l' && finger) return BodyPart::LeftFingers;
+  if (has("Collar") || has("Shldr") || has("ForeArm") || has("Hand")) {
+    return name[0] == 'r' ? BodyPart::RightUpper : BodyPart::LeftUpper;
+  }
+  return BodyPart::LowerBody;
+}
+
+signcom::Motion read_clip(const std::string& path) {
+  auto file = signcom::import::read_bvh_file(path);
+  if (!file) {
+    std::fprintf(stderr, "bench_codec: %s\n", file.error().to_string().c_str());
+    std::abort();
+  }
+  return std::move(file->motion);
+}
+
+ClipFixture make_clip(signcom::Motion motion) {
+  ClipFixture fx;
+  fx.motion = std::move(motion);
+  const signcom::Motion& m = fx.motion;
+  const std::size_t jc = m.joint_count();
+  const std::uint32_t block = signcom::packer::PackInput{}.fragment_frames;
+  const std::vector<float> precision = signcom::packer::rotation_precision_from_skeleton(m.skeleton);
+  signcom::Motion decoded = m;
+  for (std::uint32_t first = 0; first < m.frame_count; first += block) {
+    const std::uint32_t n = std::min(block, m.frame_count - first);
+    for (int p = 0; p < signcom::kBodyPartCount; ++p) {
+      std::vector<std::size_t> joints, translated;
+      std::vector<float> part_precision;
+      for (std::size_t j = 0; j < jc; ++j) {
+        if (static_cast<int>(m.skeleton.parts[j]) != p) continue;
+        joints.push_back(j);
+        part_precision.push_back(precision[j]);
+        if (m.animated_translation[j]) translated.push_back(j);
+      }
+      if (joints.empty()) continue;
+      std::vector<glm::quat> rot(std::size_t{n} * joints.size());
+      std::vector<glm::vec3> tr(std::size_t{n} * translated.size());
+      for (std::uint32_t f = 0; f < n; ++f) {
+        for (std::size_t k = 0; k < joints.size(); ++k) rot[f * joints.size() + k] = m.rotations[(first + f) * jc + joints[k]];
+        for (std::size_t k = 0; k < translated.size(); ++k) {
+          tr[f * translated.size() + k] = m.translations[(first + f) * jc + translated[k]];
+        }
+      }
+      const signcom::packer::FragmentSource src{n, static_cast<std::uint16_t>(joints.size()),
+                                                static_cast<std::uint16_t>(translated.size()), 0, rot, tr, {}, {},
+                                                part_precision};
+      auto payload = signcom::packer::encode_fragment(src, {});
+      if (!payload) std::abort();
+      fx.bytes += payload->size();
+      fx.payloads.push_back(std::move(*payload));
+      fx.buffers.emplace_back();
+    }
+  }
+  // Views point into the buffers: taken after the vector stopped growing.
+  std::size_t i = 0;
+  for (std::uint32_t first = 0; first < m.frame_count; first += block) {
+    const std::uint32_t n = std::min(block, m.frame_count - first);
+    for (int p = 0; p < signcom::kBodyPartCount; ++p) {
+      std::vector<std::size_t> joints, translated;
+      for (std::size_t j = 0; j < jc; ++j) {
+        if (static_cast<int>(m.skeleton.parts[j]) != p) continue;
+        joints.push_back(j);
+        if (m.animated_translation[j]) translated.push_back(j);
+      }
+      if (joints.empty()) continue;
+      signcom::pack::FragmentView shape;
+      shape.frame_count = n;
+      shape.joint_count = static_cast<std::uint16_t>(joints.size());
+      shape.translated_count = static_cast<std::uint16_t>(translated.size());
+      const signcom::pack::FragmentView v = fx.buffers[i].fit(shape);
+      if (!signcom::pack::decode_fragment(fx.payloads[i], v)) std::abort();
+      for (std::uint32_t f = 0; f < n; ++f) {
+        for (std::size_t k = 0; k < joints.size(); ++k) {
+          decoded.rotations[(first + f) * jc + joints[k]] = v.rotations[f * joints.size() + k];
+        }
+        for (std::size_t k = 0; k < translated.size(); ++k) {
+          decoded.translations[(first + f) * jc + translated[k]] = v.translations[f * translated.size() + k];
+        }
+      }
+      fx.views.push_back(v);
+      ++i;
+    }
+  }
+  const std::size_t points = jc + m.skeleton.end_sites.size();
+  std::vector<glm::vec3> a(points), b(points);
+  for (std::uint32_t f = 0; f < m.frame_count; ++f) {
+    signcom::model_space_positions(m.skeleton, m.frame_rotations(f), m.frame_translations(f), a);
+    signcom::model_space_positions(m.skeleton, decoded.frame_rotations(f), decoded.frame_translations(f), b);
+    for (std::size_t k = 0; k < points; ++k) {
+      fx.max_error_mm = std::max(fx.max_error_mm, 10.0 * static_cast<double>(glm::length(a[k] - b[k])));
+    }
+  }
+  return fx;
+}
+
+const ClipFixture& pirouette() {
+  static const ClipFixture fx = [] {
+    signcom::Motion m = read_clip(SIGNCOM_TEST_DATA "/bvh/pirouette.bvh");
+    for (std::size_t j = 0; j < m.joint_count(); ++j) m.skeleton.parts[j] = pirouette_part(m.skeleton.names[j]);
+    return make_clip(std::move(m));
+  }();
+  return fx;
+}
+
+// take01 of the sample corpus on the signer skeleton's parts (same joint names).
+const ClipFixture& take01() {
+  static const ClipFixture fx = [] {
+    signcom::Motion m = read_clip(SIGNCOM_SOURCE_DIR "/assets/corpus/take01.bvh");
+    const signcom::Skeleton signer = signcom::synth::make_signer_skeleton();
+    for (std::size_t j = 0; j < m.joint_count(); ++j) {
+      const int k = signer.find(m.skeleton.names[j]);
+      if (k < 0) std::abort();
+      m.skeleton.parts[j] = signer.parts[static_cast<std::size_t>(k)];
+    }
+    return make_clip(std::move(m));
+  }();
+  return fx;
+}
+
+void run_clip(benchmark::State& state, const ClipFixture& fx) {
+  for (auto _ : state) {
+    for (std::size_t i = 0; i < fx.payloads.size(); ++i) {
+      if (!signcom::pack::decode_fragment(fx.payloads[i], fx.views[i])) state.SkipWithError("decode failed");
+      benchmark::DoNotOptimize(fx.views[i].rotations.data());
+    }
+    benchmark::ClobberMemory();
+  }
+  const double raw28 = static_cast<double>(fx.motion.frame_count) * static_cast<double>(fx.motion.joint_count()) * 28.0;
+  state.counters["us_per_pose"] =
+      benchmark::Counter(static_cast<double>(fx.motion.frame_count) * 1e-6,
+                         benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+  state.counters["bytes"] = static_cast<double>(fx.bytes);
+  state.counters["ratio_raw28"] = raw28 / static_cast<double>(fx.bytes);
+  state.counters["max_error_mm"] = fx.max_error_mm;
+}
+
+void BM_DecodePosePirouette(benchmark::State& state) { run_clip(state, pirouette()); }
+void BM_DecodePoseTake01(benchmark::State& state) { run_clip(state, take01()); }
+
+BENCHMARK(BM_DecodePosePirouette);
+BENCHMARK(BM_DecodePoseTake01);
 
 }  // namespace
