@@ -1,4 +1,4 @@
-// `pack corpus.toml -o out.scpk [--rot-bits N] [--pos-bits N] [--fragment-frames N]`.
+// `pack corpus.toml -o out.scpk [--rot-bits N] [--pos-bits N] [--fragment-frames N] [--format-version 1|2]`.
 
 #include <unistd.h>
 
@@ -16,8 +16,8 @@ namespace signcom::tool {
 
 int cmd_pack(const Argv& argv) {
   constexpr std::string_view kUsage =
-      "corpus.toml -o out.scpk [--rot-bits N] [--pos-bits N] [--fragment-frames N]";
-  auto args = Args::parse(argv, {}, {"o", "output", "rot-bits", "pos-bits", "fragment-frames"});
+      "corpus.toml -o out.scpk [--rot-bits N] [--pos-bits N] [--fragment-frames N] [--format-version 1|2]";
+  auto args = Args::parse(argv, {}, {"o", "output", "rot-bits", "pos-bits", "fragment-frames", "format-version"});
   if (!args) return print_error(args.error()), 2;
   const auto out = args->value("o") ? args->value("o") : args->value("output");
   if (args->positionals().size() != 1 || !out) return usage_error("pack", kUsage);
@@ -25,7 +25,8 @@ int cmd_pack(const Argv& argv) {
   QuantisationOverrides q;
   for (auto [name, lo, hi, dst] : {std::tuple{"rot-bits", 4, 30, &q.rot_bits},
                                    std::tuple{"pos-bits", 4, 30, &q.pos_bits},
-                                   std::tuple{"fragment-frames", 1, 65535, &q.fragment_frames}}) {
+                                   std::tuple{"fragment-frames", 1, 65535, &q.fragment_frames},
+                                   std::tuple{"format-version", 1, 2, &q.format_version}}) {
     auto v = args->integer(name, lo, hi);
     if (!v) return print_error(v.error()), 2;
     if (*v) *dst = static_cast<int>(**v);

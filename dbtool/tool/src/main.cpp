@@ -17,7 +17,7 @@ struct Command {
 };
 
 constexpr Command kCommands[] = {
-    {"pack", signcom::tool::cmd_pack, "pack corpus.toml -o out.scpk [--rot-bits N] [--pos-bits N] [--fragment-frames N]"},
+    {"pack", signcom::tool::cmd_pack, "pack corpus.toml -o out.scpk [--rot-bits N] [--pos-bits N] [--fragment-frames N] [--format-version 1|2]"},
     {"info", signcom::tool::cmd_info, "info PACK [--json]"},
     {"query", signcom::tool::cmd_query, "query PACK --gloss G [--gloss G2 ...] [--any] [--parts P1,P2] [--json]"},
     {"verify", signcom::tool::cmd_verify, "verify PACK [--manifest corpus.toml] [--json]"},

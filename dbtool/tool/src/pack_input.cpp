@@ -50,6 +50,7 @@ Result<PreparedPack> prepare_pack(const corpus::Corpus& corpus, const Quantisati
   p.input.codec.rotation_bits = overrides.rot_bits.value_or(q.rot_bits);
   p.input.codec.position_bits = overrides.pos_bits.value_or(q.pos_bits);
   p.input.fragment_frames = static_cast<std::uint32_t>(overrides.fragment_frames.value_or(q.fragment_frames));
+  if (overrides.format_version) p.input.format_version = static_cast<std::uint32_t>(*overrides.format_version);
 
   index::GlossIndexBuilder builder;
   for (const index::IndexEntry& e : corpus.entries) builder.add(e);

@@ -13,7 +13,7 @@
 namespace signcom::tool {
 
 struct QuantisationOverrides {
-  std::optional<int> rot_bits, pos_bits, fragment_frames;
+  std::optional<int> rot_bits, pos_bits, fragment_frames, format_version;
 };
 
 // Owns what PackInput points at.

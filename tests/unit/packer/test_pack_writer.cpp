@@ -158,7 +158,8 @@ TEST(PackWriter, RoundTripWithinQuantisationTolerance) {
             const bool want = signcom::test::synthetic_marker_valid(mi, frame);
             EXPECT_EQ(v.marker_valid[i * kMarkers + mi], want ? 1 : 0);
             if (!want) continue;
-            const float tol = signcom::test::codec_position(10.0f, 16, 10.0f);
+            // Markers lie on an absolute grid of marker_step (each axis rounded by half a step).
+            const float tol = signcom::packer::CodecOptions{}.marker_step * 0.5f + 1e-5f;
             for (int c = 0; c < 3; ++c)
               EXPECT_NEAR(v.markers[i * kMarkers + mi][c], signcom::test::synthetic_marker(mi, frame)[c], tol);
           }

@@ -87,6 +87,15 @@ def fragment_records(b):
     return recs
 
 
+def block_records(b):
+    """Version 2: (absolute byte of each block record, extent offset, extent size)."""
+    off, _ = sections(b)["sequences"]
+    seqs, _, frags, labels = struct.unpack_from("<IIII", b, off)
+    at = off + 16 + seqs * 64 + labels * 8 + frags * 32
+    blocks = sum(struct.unpack_from("<I", b, off + 16 + i * 64 + 28)[0] for i in range(seqs))
+    return [(at + k * 16,) + struct.unpack_from("<QI", b, at + k * 16) for k in range(blocks)]
+
+
 def flip(b, at, bit=0):
     c = bytearray(b)
     c[at] ^= 1 << bit
@@ -209,7 +218,8 @@ def main():
     expect_refused("flip-magic", flip(good, 1), "pack header", frames)
     wrong = bytearray(good)
     struct.pack_into("<I", wrong, 4, 2)
-    expect_refused("wrong-version", fix_checksums(wrong), "pack format version 2, this reader supports version 1", frames)
+    struct.pack_into("<I", wrong, 4, 3)
+    expect_refused("wrong-version", fix_checksums(wrong), "pack format version 3, this reader supports versions 1, 2", frames)
     expect_refused("flip-version", flip(good, 4, 3), "pack header", frames)
     expect_refused("flip-flags", flip(good, 12, 0), "pack header", frames)
     expect_refused("flip-file-size", flip(good, 17, 2), "pack header", frames)
@@ -223,9 +233,38 @@ def main():
         off, size = sec[name]
         expect_refused(f"flip-{name}", flip(good, off + size // 2, 4), f"pack section '{name}'", frames)
 
-    # Fragment records that lie, with every checksum valid again (only a writer that recomputes the
-    # sequences checksum can make them): the reader marks that one fragment damaged, the player
-    # warns once per record, plays on and exits 0; verify names the record.
+    # Version 2's block records that lie (checksums valid again): every fragment of that block is
+    # damaged and named with the block record's byte; a part record outside its block's extent
+    # damages that fragment only.
+    blocks = block_records(good)
+    b_at, b_off, b_size = blocks[len(blocks) // 2]
+    past_block = bytearray(good)
+    struct.pack_into("<Q", past_block, b_at, (n + 15) // 16 * 16 + 4096)
+    parts = [r for r in recs if b_off <= r[1] < b_off + b_size]
+    check(len(parts) >= 4, f"block {b_off}: {len(parts)} parts")
+    expect_record_damaged("block-past-the-end", fix_checksums(past_block), [(b_at, "points past the end")] * len(parts))
+    grown_block = bytearray(good)
+    struct.pack_into("<I", grown_block, b_at + 8, b_size + 32)
+    expect_record_damaged("block-grown", fix_checksums(grown_block),
+                          [(b_at, "does not end where its last payload does")] * len(parts))
+    part_out = bytearray(good)
+    struct.pack_into("<I", part_out, parts[1][0] + 8, b_size + 100)
+    expect_record_damaged("fragment-outside-its-block", fix_checksums(part_out),
+                          [(parts[1][0], "lies outside its block's extent")])
+
+    # Version 1's fragment records that lie, with every checksum valid again (only a writer that
+    # recomputes the sequences checksum can make them): the reader marks that one fragment damaged,
+    # the player warns once per record, plays on and exits 0; verify names the record.
+    v2_good, v2_recs, v2_n = good, recs, n
+    good_path = os.path.join(WORKDIR, "good-v1.scpk")
+    rc, _, err = run([DBTOOL, "pack", CORPUS, "-o", good_path, "--format-version", "1"])
+    check(rc == 0, f"pack --format-version 1: {err}")
+    good = bytearray(open(good_path, "rb").read())
+    check(struct.unpack_from("<I", good, 4)[0] == 1, "the version-1 pack says version 1")
+    vrc, _, _ = verify(good_path)
+    check(vrc == 0, "the undamaged version-1 pack verifies")
+    recs = fragment_records(good)
+    n = len(good)
     last_at, last_off, last_size = recs[-1]
     past = bytearray(good)
     struct.pack_into("<I", past, last_at + 8, last_size + 10 * 4096)
@@ -258,7 +297,9 @@ def main():
     expect_record_damaged("fragment-records-seventh", fix_checksums(every),
                           [(at, "points past the end") for at, _, _ in recs[1::7]])
 
-    # Fragment payloads: flipped bits (checksum fails) in every fourth fragment.
+    # Back to the version-2 pack. Fragment payloads: flipped bits (checksum fails) in every fourth fragment.
+    v1_good = good
+    good, recs, n = v2_good, v2_recs, v2_n
     bad = bytearray(good)
     hit = []
     for _, o, s in recs[::4]:
@@ -274,22 +315,27 @@ def main():
         struct.pack_into("<Q", garbage, at + 24, xxhash.xxh3_64_intdigest(bytes(garbage[o:o + s])))
     expect_played("garbage-fragments-valid-checksum", fix_checksums(garbage), [o for _, o, _ in recs], frames)
 
-    # Read errors during playback: EIO from the streamer's pread of the pack (calls 2 to 5).
+    # Read errors during playback: EIO from the streamer's pread of the pack (calls 2 to 5). In the
+    # version-1 pack each read is one fragment: 4 fragments are lost. In version 2 a read may be a
+    # whole block; when it fails the block's parts are read one by one, so each lost fragment is one
+    # failed read and at most 4 are lost.
     env = dict(os.environ)
-    env.update({"LD_PRELOAD": FAULT_SO, "SIGNCOM_FAULT_CALL": "pread", "SIGNCOM_FAULT_PATH": "pread-eio.scpk",
+    env.update({"LD_PRELOAD": FAULT_SO, "SIGNCOM_FAULT_CALL": "pread", "SIGNCOM_FAULT_PATH": "pread-eio",
                 "SIGNCOM_FAULT_NTH": "2", "SIGNCOM_FAULT_COUNT": "4", "SIGNCOM_FAULT_ERRNO": "EIO",
                 "ASAN_OPTIONS": env.get("ASAN_OPTIONS", "") + ":verify_asan_link_order=0"})
-    path = os.path.join(WORKDIR, "pread-eio.scpk")
-    open(path, "wb").write(good)
-    rc, _, err, st = play(path, env)
-    no_crash("pread-eio", rc, err)
-    check(rc == 0 and st is not None, f"pread-eio: exit {rc}: {err[-400:]}")
-    if st is not None:
-        check(st["frames"] == ran_to_end(st), f"pread-eio: {st['frames']} frames, expected {ran_to_end(st)}")
-        check(st["damaged"] == 4, f"pread-eio: {st['damaged']} damaged, expected the 4 failed reads")
-        check(err.count("Input/output error (holding the last pose)") == 4,
-              f"pread-eio: 4 lines naming the read error: {err[-800:]}")
-        print(f"ok pread-eio: {st['frames']} frames, {st['damaged']} fragments unreadable, reported", flush=True)
+    for label, data, lost in [("pread-eio-v1", v1_good, (4, 4)), ("pread-eio-v2", good, (1, 4))]:
+        path = os.path.join(WORKDIR, label + ".scpk")
+        open(path, "wb").write(data)
+        rc, _, err, st = play(path, env)
+        no_crash(label, rc, err)
+        check(rc == 0 and st is not None, f"{label}: exit {rc}: {err[-400:]}")
+        if st is not None:
+            check(st["frames"] == ran_to_end(st), f"{label}: {st['frames']} frames, expected {ran_to_end(st)}")
+            check(lost[0] <= st["damaged"] <= lost[1],
+                  f"{label}: {st['damaged']} damaged, expected {lost[0]} to {lost[1]} of the 4 failed reads")
+            check(err.count("Input/output error (holding the last pose)") == st["damaged"],
+                  f"{label}: a line naming the read error per lost fragment: {err[-800:]}")
+            print(f"ok {label}: {st['frames']} frames, {st['damaged']} fragments unreadable, reported", flush=True)
 
     # Random damage: every case is detected by verify; the player never crashes, and either plays
     # every frame (exit 0) or refuses at open with one line naming where (exit 1).
@@ -301,7 +347,7 @@ def main():
             c = c[:rnd.randrange(n)]
             what = f"truncated to {len(c)}"
         else:
-            # Most of a pack is page padding: a third of the flips land anywhere, a third in the
+            # A third of the flips land anywhere, a third in the
             # metadata (the first page), a third in fragment payloads.
             def spot():
                 r = rnd.random()

@@ -133,7 +133,7 @@ TEST_F(Workdir, PackInfoQueryVerifyExport) {
   ASSERT_EQ(run("pack " + manifest + " -o " + pack + " --fragment-frames 32").status, 0);
 
   const json info = run_json("info " + pack + " --json");
-  EXPECT_EQ(info["format_version"], 1);
+  EXPECT_EQ(info["format_version"], 2);
   EXPECT_EQ(info["page_size"], 4096);
   EXPECT_EQ(info["glosses"], 3);
   ASSERT_EQ(info["sequences"].size(), 2u);
@@ -143,12 +143,20 @@ TEST_F(Workdir, PackInfoQueryVerifyExport) {
   for (const auto& s : info["sequences"])
     for (const auto& p : s["parts"])
       for (const auto& f : p["fragments"]) {
-        EXPECT_EQ(f["offset"].get<std::uint64_t>() % 4096, 0u);
+        EXPECT_EQ(f["offset"].get<std::uint64_t>() % 16, 0u);
         EXPECT_LE(f["frames"].get<int>(), 32);
         packed += f["size"].get<std::uint64_t>();
       }
   EXPECT_EQ(packed, info["packed_bytes"].get<std::uint64_t>());
   EXPECT_GT(info["raw_bytes"].get<std::uint64_t>(), packed);
+  // The file is metadata, payload and padding; raw28 counts 28 bytes per frame and joint.
+  EXPECT_EQ(info["metadata_bytes"].get<std::uint64_t>() + packed + info["padding_bytes"].get<std::uint64_t>(),
+            info["file_bytes"].get<std::uint64_t>());
+  EXPECT_EQ(info["raw28_bytes"].get<std::uint64_t>(),
+            std::uint64_t{info["sequences"][0]["frames"].get<std::uint64_t>() +
+                          info["sequences"][1]["frames"].get<std::uint64_t>()} *
+                info["joints"].get<std::uint64_t>() * 28);
+  EXPECT_GT(info["blocks"].get<int>(), 0);
 
   const json q = run_json("query " + pack + " --gloss BONJOUR --json");
   ASSERT_EQ(q["results"].size(), 2u);
