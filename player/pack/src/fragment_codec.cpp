@@ -6,12 +6,19 @@
 #include <algorithm>
 #include <cassert>
 #include <cmath>
+#include <cstddef>
 #include <cstring>
 #include <exception>
 #include <limits>
 #include <memory>
 #include <string>
 #include <vector>
+
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#elif defined(__aarch64__)
+#include <arm_neon.h>
+#endif
 
 #include <draco/compression/decode.h>
 #include <draco/compression/entropy/symbol_decoding.h>
@@ -90,6 +97,7 @@ struct Scratch {
   std::vector<std::int32_t> first;
   std::vector<std::int32_t> residuals[2];  // rotation sections (3 and 4 components)
   std::vector<std::int32_t> position_residuals;
+  std::vector<std::int32_t> lanes;  // one rotation channel, component-major: [k * frames + t]
 };
 
 Scratch& scratch() {
@@ -114,10 +122,209 @@ constexpr std::uint8_t kAttributeLayout[10] = {1, 1, 4, 5, 0, 0, 0, 1, 0xfe, 1};
 constexpr std::size_t kComponentsAt = 4;
 constexpr std::size_t kSymbolsAt = sizeof kDracoHeader + 4 + sizeof kAttributeLayout;
 
-// Fast path for the exact layout above: decodes the symbols with Draco's entropy decoder straight
-// into `dst` (points x components) and maps them to signed values as Draco's integer decoder does,
-// without building a point cloud. Returns false when the bytes have another layout or the symbols
-// do not decode to exactly the section; the caller then lets Draco's full decoder judge them.
+// Decoder of Draco's entropy-coded symbol stream (bitstream 2.3, as Draco's DecodeSymbols reads
+// it), written for this codec's sections: no allocation after warm-up (tables live in per-thread
+// storage), a coarse bucket table instead of a full precision-sized lookup table. The stream:
+// u8 scheme (0 tagged, 1 raw).
+//   raw: u8 max_bit_length B (1 .. 18), a rANS table, the rANS bytes; each symbol is one value.
+//   tagged: a rANS table of precision 12, the rANS bytes, then an LSB-first bit stream; per
+//     point one rANS symbol L (a bit length, <= 32), then `components` values of L bits each.
+//     Bits past the end of the section read as 0.
+// A rANS table: varint symbol count S (S / 64 <= bytes left), then S entries, each one byte b:
+// b & 3 == 3: b >> 2 + 1 symbols of probability 0; else probability b >> 2 plus (b & 3) further
+// bytes, byte i shifted left by 8 i - 2. The probabilities sum to 2^P, P = clamp(3 B / 2, 12, 20).
+// The rANS bytes: varint size N (<= bytes left), N bytes read backwards; the state starts from the
+// last 1 to 4 bytes (their top 2 bits say how many) plus 4 x 2^P, and must stay below 4 x 2^P x 256.
+namespace symbols {
+
+class ByteReader {
+ public:
+  ByteReader(const std::uint8_t* p, std::size_t n) : p_(p), n_(n) {}
+  std::size_t left() const { return n_ - pos_; }
+  const std::uint8_t* head() const { return p_ + pos_; }
+  void skip(std::size_t n) { pos_ += n; }
+  bool u8(std::uint8_t* v) {
+    if (pos_ >= n_) return false;
+    *v = p_[pos_++];
+    return true;
+  }
+  // Draco's varint: 7 bits per byte, least significant group first, high bit = more follows;
+  // at most `max_bytes` bytes; bits beyond the type's width are dropped.
+  template <class T>
+  bool varint(T* v, int max_bytes) {
+    T value = 0;
+    for (int i = 0; i < max_bytes; ++i) {
+      std::uint8_t b;
+      if (!u8(&b)) return false;
+      if (7 * i < static_cast<int>(8 * sizeof(T))) value |= static_cast<T>(b & 0x7fu) << (7 * i);
+      if ((b & 0x80u) == 0) {
+        *v = value;
+        return true;
+      }
+    }
+    return false;
+  }
+
+ private:
+  const std::uint8_t* p_;
+  std::size_t n_;
+  std::size_t pos_ = 0;
+};
+
+// One rANS decoder with its table. Symbols of probability 0 are left out of the table; `value`
+// keeps each kept entry's symbol.
+struct Rans {
+  static constexpr int kBucketBits = 10;
+  int precision_bits = 12;
+  std::uint32_t symbol_count = 0;
+  std::vector<std::uint32_t> cum;    // kept entries' cumulative probability, plus a final 2^P
+  std::vector<std::uint32_t> value;  // kept entries' symbols
+  std::vector<std::uint32_t> start;  // per bucket of 2^(P - kBucketBits): first entry that may hold it
+  const std::uint8_t* buf = nullptr;
+  std::size_t offset = 0;
+  std::uint32_t state = 0;
+
+  bool read_table(ByteReader& r) {
+    if (!r.varint(&symbol_count, 5)) return false;
+    if (symbol_count / 64 > r.left()) return false;
+    cum.clear();
+    value.clear();
+    const std::uint64_t total = std::uint64_t{1} << precision_bits;
+    std::uint64_t sum = 0;
+    for (std::uint32_t i = 0; i < symbol_count; ++i) {
+      std::uint8_t b;
+      if (!r.u8(&b)) return false;
+      if ((b & 3u) == 3u) {
+        const std::uint32_t zeros = b >> 2;
+        if (std::uint64_t{i} + zeros >= symbol_count) return false;
+        i += zeros;
+        continue;
+      }
+      std::uint32_t prob = b >> 2;
+      for (unsigned k = 0; k < (b & 3u); ++k) {
+        std::uint8_t e;
+        if (!r.u8(&e)) return false;
+        prob |= static_cast<std::uint32_t>(e) << (8 * (k + 1) - 2);
+      }
+      if (prob == 0) continue;
+      cum.push_back(static_cast<std::uint32_t>(sum));
+      value.push_back(i);
+      sum += prob;
+      if (sum > total) return false;
+    }
+    if (symbol_count > 0 && sum != total) return false;
+    cum.push_back(static_cast<std::uint32_t>(total));
+    const int shift = precision_bits > kBucketBits ? precision_bits - kBucketBits : 0;
+    const std::size_t buckets = static_cast<std::size_t>(total >> shift);
+    start.resize(buckets);
+    std::uint32_t e = 0;
+    for (std::size_t k = 0; k < buckets && !value.empty(); ++k) {
+      const std::uint64_t lo = std::uint64_t{k} << shift;
+      while (cum[e + 1] <= lo) ++e;
+      start[k] = e;
+    }
+    return true;
+  }
+
+  bool start_decoding(ByteReader& r) {
+    std::uint64_t size = 0;
+    if (!r.varint(&size, 10)) return false;
+    if (size > r.left() || size < 1 || size > static_cast<std::uint64_t>(std::numeric_limits<int>::max())) return false;
+    buf = r.head();
+    r.skip(static_cast<std::size_t>(size));
+    const auto n = static_cast<std::size_t>(size);
+    const unsigned tag = buf[n - 1] >> 6;
+    const std::size_t used = tag + 1u;
+    if (n < used) return false;
+    offset = n - used;
+    std::uint32_t x = 0;
+    for (std::size_t k = 0; k < used; ++k) x |= static_cast<std::uint32_t>(buf[offset + k]) << (8 * k);
+    x &= (std::uint32_t{1} << (8 * used - 2)) - 1u;
+    const std::uint32_t base = std::uint32_t{4} << precision_bits;
+    state = x + base;
+    return state < base * 256u;
+  }
+
+  // Callers have a table with at least one kept entry.
+  std::uint32_t next() {
+    const std::uint32_t base = std::uint32_t{4} << precision_bits;
+    while (state < base && offset > 0) state = state * 256u + buf[--offset];
+    const std::uint32_t quo = state >> precision_bits;
+    const std::uint32_t rem = state & ((std::uint32_t{1} << precision_bits) - 1u);
+    const int shift = precision_bits > kBucketBits ? precision_bits - kBucketBits : 0;
+    std::uint32_t e = start[rem >> shift];
+    while (cum[e + 1] <= rem) ++e;
+    state = quo * (cum[e + 1] - cum[e]) + rem - cum[e];
+    return value[e];
+  }
+};
+
+Rans& rans() {
+  thread_local Rans r;
+  return r;
+}
+
+// LSB-first bits; reads past the end give 0 and do not advance.
+class BitReader {
+ public:
+  BitReader(const std::uint8_t* p, std::size_t n) : p_(p), bits_(n * 8) {}
+  std::uint32_t get(std::uint32_t count) {
+    std::uint32_t v = 0;
+    std::uint32_t done = 0;
+    while (done < count && pos_ < bits_) {
+      const std::size_t byte = pos_ >> 3;
+      const unsigned shift = static_cast<unsigned>(pos_ & 7u);
+      const std::uint32_t take = std::min<std::uint32_t>(count - done, 8u - shift);
+      const std::uint32_t chunk = (static_cast<std::uint32_t>(p_[byte]) >> shift) & ((1u << take) - 1u);
+      v |= chunk << done;
+      done += take;
+      pos_ += take;
+    }
+    return v;
+  }
+  std::size_t bytes_used() const { return (pos_ + 7) / 8; }
+
+ private:
+  const std::uint8_t* p_;
+  std::size_t bits_;
+  std::size_t pos_ = 0;
+};
+
+// Decodes `values` symbols (groups of `components`) from all of [p, p + n) into `out`. Returns
+// false when the stream is malformed or does not end exactly at p + n.
+bool decode(const std::uint8_t* p, std::size_t n, std::size_t values, int components, std::uint32_t* out) {
+  ByteReader r(p, n);
+  if (values == 0) return r.left() == 0;
+  std::uint8_t scheme;
+  if (!r.u8(&scheme)) return false;
+  Rans& d = rans();
+  if (scheme == 1) {
+    std::uint8_t max_bits;
+    if (!r.u8(&max_bits) || max_bits < 1 || max_bits > 18) return false;
+    d.precision_bits = std::clamp(3 * max_bits / 2, 12, 20);
+    if (!d.read_table(r) || d.value.empty() || !d.start_decoding(r)) return false;
+    for (std::size_t i = 0; i < values; ++i) out[i] = d.next();
+    return r.left() == 0;
+  }
+  if (scheme != 0) return false;
+  d.precision_bits = 12;  // bit lengths: clamp(3 * 5 / 2, 12, 20)
+  if (!d.read_table(r) || !d.start_decoding(r) || d.value.empty()) return false;
+  BitReader bits(r.head(), r.left());
+  const auto n_components = static_cast<std::size_t>(components);
+  for (std::size_t i = 0; i < values; i += n_components) {
+    const std::uint32_t length = d.next();
+    if (length > 32) return false;
+    for (std::size_t j = 0; j < n_components && i + j < values; ++j) out[i + j] = bits.get(length);
+  }
+  return bits.bytes_used() == r.left();
+}
+
+}  // namespace symbols
+
+// Fast path for the exact layout above: decodes the symbols straight into `dst` (points x
+// components) and maps them to signed values as Draco's integer decoder does, without building
+// a point cloud. Returns false when the bytes have another layout or the symbols do not decode
+// to exactly the section; the caller then lets Draco's full decoder judge them.
 bool decode_section_fast(std::span<const std::byte> bytes, int components, std::size_t points, std::int32_t* dst) {
   if (bytes.size() <= kSymbolsAt) return false;
   for (std::size_t i = 0; i < sizeof kAttributeLayout; ++i) {
@@ -125,18 +332,17 @@ bool decode_section_fast(std::span<const std::byte> bytes, int components, std::
     if (std::to_integer<std::uint8_t>(bytes[sizeof kDracoHeader + 4 + i]) != want) return false;
   }
   const std::size_t values = points * static_cast<std::size_t>(components);
-  draco::DecoderBuffer buffer;
-  buffer.Init(reinterpret_cast<const char*>(bytes.data()) + kSymbolsAt, bytes.size() - kSymbolsAt);
-  buffer.set_bitstream_version(DRACO_BITSTREAM_VERSION(2, 3));
   // Signed and unsigned variants of one integer type may alias.
-  auto* symbols = reinterpret_cast<std::uint32_t*>(dst);
-  if (!draco::DecodeSymbols(static_cast<std::uint32_t>(values), components, &buffer, symbols)) return false;
-  if (buffer.remaining_size() != 0) return false;
+  auto* sym = reinterpret_cast<std::uint32_t*>(dst);
+  if (!symbols::decode(reinterpret_cast<const std::uint8_t*>(bytes.data()) + kSymbolsAt, bytes.size() - kSymbolsAt,
+                       values, components, sym)) {
+    return false;
+  }
   for (std::size_t i = 0; i < values; ++i) {
     // Draco's symbol mapping: even symbols are s / 2, odd ones -(s / 2) - 1.
-    const std::uint32_t sym = symbols[i];
-    const std::uint32_t mag = sym >> 1;
-    dst[i] = (sym & 1u) != 0 ? -static_cast<std::int32_t>(mag) - 1 : static_cast<std::int32_t>(mag);
+    const std::uint32_t v = sym[i];
+    const std::uint32_t mag = v >> 1;
+    dst[i] = (v & 1u) != 0 ? -static_cast<std::int32_t>(mag) - 1 : static_cast<std::int32_t>(mag);
   }
   return true;
 }
@@ -355,7 +561,8 @@ Result<void> decode_positions(Reader& r, std::uint32_t frames, std::uint16_t cha
 }
 
 // Writes one decoded rotation: the N stored components (quantised, scale `inv`), the dropped one
-// rebuilt when N == 3, normalised.
+// rebuilt when N == 3, normalised. rebuild_rotations computes the same values four frames at a
+// time with the same operations in the same order, so both give identical floats.
 template <int N>
 inline glm::quat make_quat(const std::int32_t* v, float inv, int dropped) {
   float c[4];
@@ -374,6 +581,173 @@ inline glm::quat make_quat(const std::int32_t* v, float inv, int dropped) {
   if (!(len2 > 0.0f)) return glm::quat(1.0f, 0.0f, 0.0f, 0.0f);
   const float il = 1.0f / std::sqrt(len2);
   return glm::quat(c[3] * il, c[0] * il, c[1] * il, c[2] * il);
+}
+
+// Four lanes of float: SSE2 on x86-64, NEON on arm64, plain arrays elsewhere. Every operation is
+// the correctly rounded IEEE one, lane by lane, as in make_quat.
+#if defined(__SSE2__)
+using F4 = __m128;
+inline F4 f4_from_i32(const std::int32_t* p) {
+  return _mm_cvtepi32_ps(_mm_loadu_si128(reinterpret_cast<const __m128i*>(p)));
+}
+inline F4 f4_set(float v) { return _mm_set1_ps(v); }
+inline F4 f4_add(F4 a, F4 b) { return _mm_add_ps(a, b); }
+inline F4 f4_sub(F4 a, F4 b) { return _mm_sub_ps(a, b); }
+inline F4 f4_mul(F4 a, F4 b) { return _mm_mul_ps(a, b); }
+inline F4 f4_div(F4 a, F4 b) { return _mm_div_ps(a, b); }
+inline F4 f4_sqrt(F4 a) { return _mm_sqrt_ps(a); }
+// std::max(0, a): a where 0 < a, else 0 (NaN included).
+inline F4 f4_max0(F4 a) { return _mm_and_ps(_mm_cmplt_ps(_mm_setzero_ps(), a), a); }
+// where len2 > 0: v, else `otherwise`.
+inline F4 f4_select_positive(F4 len2, F4 v, F4 otherwise) {
+  const F4 m = _mm_cmplt_ps(_mm_setzero_ps(), len2);
+  return _mm_or_ps(_mm_and_ps(m, v), _mm_andnot_ps(m, otherwise));
+}
+inline void f4_store(float* p, F4 a) { _mm_storeu_ps(p, a); }
+#elif defined(__aarch64__)
+using F4 = float32x4_t;
+inline F4 f4_from_i32(const std::int32_t* p) { return vcvtq_f32_s32(vld1q_s32(p)); }
+inline F4 f4_set(float v) { return vdupq_n_f32(v); }
+inline F4 f4_add(F4 a, F4 b) { return vaddq_f32(a, b); }
+inline F4 f4_sub(F4 a, F4 b) { return vsubq_f32(a, b); }
+inline F4 f4_mul(F4 a, F4 b) { return vmulq_f32(a, b); }
+inline F4 f4_div(F4 a, F4 b) { return vdivq_f32(a, b); }
+inline F4 f4_sqrt(F4 a) { return vsqrtq_f32(a); }
+inline F4 f4_max0(F4 a) {
+  return vreinterpretq_f32_u32(vandq_u32(vcltq_f32(vdupq_n_f32(0.0f), a), vreinterpretq_u32_f32(a)));
+}
+inline F4 f4_select_positive(F4 len2, F4 v, F4 otherwise) { return vbslq_f32(vcltq_f32(vdupq_n_f32(0.0f), len2), v, otherwise); }
+inline void f4_store(float* p, F4 a) { vst1q_f32(p, a); }
+#else
+struct F4 {
+  float v[4];
+};
+inline F4 f4_from_i32(const std::int32_t* p) { return {{static_cast<float>(p[0]), static_cast<float>(p[1]), static_cast<float>(p[2]), static_cast<float>(p[3])}}; }
+inline F4 f4_set(float x) { return {{x, x, x, x}}; }
+template <class Op>
+inline F4 f4_map(F4 a, F4 b, Op op) {
+  for (int i = 0; i < 4; ++i) a.v[i] = op(a.v[i], b.v[i]);
+  return a;
+}
+inline F4 f4_add(F4 a, F4 b) { return f4_map(a, b, [](float x, float y) { return x + y; }); }
+inline F4 f4_sub(F4 a, F4 b) { return f4_map(a, b, [](float x, float y) { return x - y; }); }
+inline F4 f4_mul(F4 a, F4 b) { return f4_map(a, b, [](float x, float y) { return x * y; }); }
+inline F4 f4_div(F4 a, F4 b) { return f4_map(a, b, [](float x, float y) { return x / y; }); }
+inline F4 f4_sqrt(F4 a) {
+  for (float& x : a.v) x = std::sqrt(x);
+  return a;
+}
+inline F4 f4_max0(F4 a) {
+  for (float& x : a.v) x = std::max(0.0f, x);
+  return a;
+}
+inline F4 f4_select_positive(F4 len2, F4 v, F4 otherwise) {
+  for (int i = 0; i < 4; ++i) v.v[i] = len2.v[i] > 0.0f ? v.v[i] : otherwise.v[i];
+  return v;
+}
+inline void f4_store(float* p, F4 a) { std::memcpy(p, a.v, sizeof a.v); }
+#endif
+
+static_assert(sizeof(glm::quat) == 4 * sizeof(float) && offsetof(glm::quat, x) == 0 && offsetof(glm::quat, w) == 12,
+              "rebuild_rotations writes quaternions as x, y, z, w");
+
+// Integrates one rotation channel's N components into `lanes` (component-major, `frames` per
+// component, padded to a multiple of 4 frames with copies of the last). Values are clamped to
+// [-scale, scale] as they go, which keeps the int64 arithmetic bounded; returns false when any
+// value had to be clamped (the payload is refused).
+template <int N, int Order>
+bool integrate_lanes(const std::int32_t* first, const std::int32_t* residuals, std::uint32_t frames,
+                     std::uint32_t padded, std::int32_t scale, std::int32_t* lanes) {
+  std::int64_t prev[N];
+  std::int64_t delta[N];  // prev - prev2 (order 2)
+  for (int k = 0; k < N; ++k) {
+    prev[k] = first[k];
+    delta[k] = 0;
+    lanes[static_cast<std::size_t>(k) * padded] = first[k];
+  }
+  const std::int64_t lo = -scale;
+  const std::int64_t hi = scale;
+  bool clamped = false;
+  for (std::uint32_t t = 1; t < frames; ++t) {
+    const std::int32_t* r = residuals + std::size_t{t - 1} * N;
+    for (int k = 0; k < N; ++k) {
+      // Order 2 predicts prev + (prev - prev2) from frame 2 on; frame 1 predicts prev.
+      const std::int64_t raw = prev[k] + (Order == 2 ? delta[k] : 0) + r[k];
+      const std::int64_t next = std::min(hi, std::max(lo, raw));
+      clamped |= next != raw;
+      if (Order == 2) delta[k] = next - prev[k];
+      prev[k] = next;
+      lanes[static_cast<std::size_t>(k) * padded + t] = static_cast<std::int32_t>(next);
+    }
+  }
+  for (int k = 0; k < N; ++k) {
+    for (std::uint32_t t = frames; t < padded; ++t) {
+      lanes[static_cast<std::size_t>(k) * padded + t] = lanes[static_cast<std::size_t>(k) * padded + frames - 1];
+    }
+  }
+  return !clamped;
+}
+
+// Writes frames 0 .. frames - 1 of joint j from `lanes` (as integrate_lanes leaves them): the
+// arithmetic of make_quat<N>, four frames at a time. `Dropped` is the rebuilt component (N == 3).
+template <int N, int Dropped>
+void rebuild_rotations(const std::int32_t* lanes, std::uint32_t frames, std::uint32_t padded, float inv,
+                       glm::quat* dst, std::size_t joints) {
+  const F4 vinv = f4_set(inv);
+  const F4 one = f4_set(1.0f);
+  for (std::uint32_t t = 0; t < frames; t += 4) {
+    F4 c[4];
+    if constexpr (N == 4) {
+      for (int k = 0; k < 4; ++k) c[k] = f4_mul(f4_from_i32(lanes + static_cast<std::size_t>(k) * padded + t), vinv);
+    } else {
+      F4 sum = f4_set(0.0f);
+      for (int k = 0, i = 0; k < 4; ++k) {
+        if (k == Dropped) continue;
+        c[k] = f4_mul(f4_from_i32(lanes + static_cast<std::size_t>(i++) * padded + t), vinv);
+        sum = f4_add(sum, f4_mul(c[k], c[k]));
+      }
+      c[Dropped] = f4_sqrt(f4_max0(f4_sub(one, sum)));
+    }
+    const F4 len2 = f4_add(f4_add(f4_add(f4_mul(c[0], c[0]), f4_mul(c[1], c[1])), f4_mul(c[2], c[2])), f4_mul(c[3], c[3]));
+    const F4 il = f4_div(one, f4_sqrt(len2));
+    alignas(16) float out[4][4];  // [component x, y, z, w][lane]
+    for (int k = 0; k < 4; ++k) {
+      const F4 identity = f4_set(k == 3 ? 1.0f : 0.0f);
+      f4_store(out[k], f4_select_positive(len2, f4_mul(c[k], il), identity));
+    }
+    const std::uint32_t lanes_used = frames - t >= 4 ? 4 : frames - t;
+    for (std::uint32_t l = 0; l < lanes_used; ++l) {
+      float* q = &dst[std::size_t{t + l} * joints].x;
+      q[0] = out[0][l];
+      q[1] = out[1][l];
+      q[2] = out[2][l];
+      q[3] = out[3][l];
+    }
+  }
+}
+
+// One moving joint: integrate, then rebuild with the joint's dropped component fixed at compile
+// time.
+template <int N>
+bool decode_rotation_channel(int order, int dropped, const std::int32_t* first, const std::int32_t* residuals,
+                             std::uint32_t frames, std::int32_t scale, std::int32_t* lanes, glm::quat* dst,
+                             std::size_t joints) {
+  const std::uint32_t padded = (frames + 3u) & ~3u;
+  const bool ok = order == 2 ? integrate_lanes<N, 2>(first, residuals, frames, padded, scale, lanes)
+                             : integrate_lanes<N, 1>(first, residuals, frames, padded, scale, lanes);
+  if (!ok) return false;
+  const float inv = 1.0f / static_cast<float>(scale);
+  if constexpr (N == 4) {
+    rebuild_rotations<4, 0>(lanes, frames, padded, inv, dst, joints);
+  } else {
+    switch (dropped) {
+      case 0: rebuild_rotations<3, 0>(lanes, frames, padded, inv, dst, joints); break;
+      case 1: rebuild_rotations<3, 1>(lanes, frames, padded, inv, dst, joints); break;
+      case 2: rebuild_rotations<3, 2>(lanes, frames, padded, inv, dst, joints); break;
+      default: rebuild_rotations<3, 3>(lanes, frames, padded, inv, dst, joints); break;
+    }
+  }
+  return true;
 }
 
 Result<void> decode_rotations(Reader& r, std::uint32_t frames, std::uint16_t joints, int bits,
@@ -425,6 +799,7 @@ Result<void> decode_rotations(Reader& r, std::uint32_t frames, std::uint16_t joi
     sections[k] = *section;
   }
   glm::quat* dst = out.data();
+  s.lanes.resize(std::size_t{4} * ((frames + 3u) & ~3u));
   std::size_t slot[2] = {0, 0};
   std::size_t first_at = 0;
   for (std::size_t j = 0; j < joints; ++j) {
@@ -443,18 +818,10 @@ Result<void> decode_rotations(Reader& r, std::uint32_t frames, std::uint16_t joi
     }
     const std::int32_t* res = sections[k].residuals + slot[k] * (frames - 1) * static_cast<std::size_t>(n);
     ++slot[k];
-    bool ok;
-    if (n == 4) {
-      ok = integrate_order<4>(sections[k].order, f0, res, frames, -scale, scale,
-                              [&](std::uint32_t t, const std::int32_t* v) {
-                                dst[std::size_t{t} * joints + j] = make_quat<4>(v, inv, dropped);
-                              });
-    } else {
-      ok = integrate_order<3>(sections[k].order, f0, res, frames, -scale, scale,
-                              [&](std::uint32_t t, const std::int32_t* v) {
-                                dst[std::size_t{t} * joints + j] = make_quat<3>(v, inv, dropped);
-                              });
-    }
+    const bool ok = n == 4 ? decode_rotation_channel<4>(sections[k].order, dropped, f0, res, frames, scale,
+                                                        s.lanes.data(), dst + j, joints)
+                           : decode_rotation_channel<3>(sections[k].order, dropped, f0, res, frames, scale,
+                                                        s.lanes.data(), dst + j, joints);
     if (!ok) return fail(ErrorCode::decode, at(start), "rotation residuals leave the quantisation range");
   }
   return {};
