@@ -1,6 +1,7 @@
 // Pack budgets (docs/pack-format.md, "Figures"): reading and decoding one 64-frame gloss, all parts,
-// with pread into a pool buffer, from the page cache and cold (POSIX_FADV_DONTNEED before each
-// iteration); packing throughput; size and padding overhead against fragment_frames.
+// with pread into a pool buffer (version 2: one read per block; version 1: one per fragment), from
+// the page cache and cold (POSIX_FADV_DONTNEED before each iteration); packing throughput; size and
+// padding overhead against fragment_frames, for both format versions in the same run.
 // The corpus is synthetic: ~70 joints over the seven leaf parts, 43 face markers, 8 sequences of
 // 20 to 55 s at 100 Hz (tests/unit/pack/pack_test_data.h).
 
@@ -8,6 +9,7 @@
 #include <fcntl.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <map>
@@ -37,7 +39,7 @@ struct Corpus {
       faces.push_back(signcom::test::synthetic_markers(43, frames));
     }
   }
-  signcom::packer::PackInput input(std::uint32_t fragment_frames) const {
+  signcom::packer::PackInput input(std::uint32_t fragment_frames, std::uint32_t version) const {
     signcom::packer::PackInput in;
     in.skeleton = skeleton;
     for (std::size_t s = 0; s < motions.size(); ++s) {
@@ -46,6 +48,7 @@ struct Corpus {
       in.sequences.push_back({std::move(name), &motions[s], &faces[s]});
     }
     in.fragment_frames = fragment_frames;
+    in.format_version = version;
     return in;
   }
   std::uint64_t frames() const {
@@ -72,13 +75,14 @@ fs::path bench_dir() {
   return d;
 }
 
-// One written pack per fragment_frames, opened once.
-const PackReader& pack_for(std::uint32_t fragment_frames) {
-  static std::map<std::uint32_t, std::unique_ptr<PackReader>> packs;
-  auto& slot = packs[fragment_frames];
+// One written pack per (fragment_frames, version), opened once.
+const PackReader& pack_for(std::uint32_t fragment_frames, std::uint32_t version) {
+  static std::map<std::pair<std::uint32_t, std::uint32_t>, std::unique_ptr<PackReader>> packs;
+  auto& slot = packs[{fragment_frames, version}];
   if (!slot) {
-    const fs::path out = bench_dir() / ("ff" + std::to_string(fragment_frames) + ".scpk");
-    auto st = signcom::packer::write_pack(corpus().input(fragment_frames), out);
+    const fs::path out =
+        bench_dir() / ("ff" + std::to_string(fragment_frames) + "-v" + std::to_string(version) + ".scpk");
+    auto st = signcom::packer::write_pack(corpus().input(fragment_frames, version), out);
     if (!st) {
       std::fprintf(stderr, "%s\n", st.error().to_string().c_str());
       std::abort();
@@ -98,7 +102,7 @@ struct Pool {
   std::vector<std::uint8_t> valid;
   explicit Pool(const PackReader& r) {
     const auto m = r.max_fragment_shape();
-    read.resize(signcom::pack::format::align_up(m.payload_bytes, 4096));
+    read.resize(signcom::pack::format::align_up(std::max(m.payload_bytes, m.block_bytes), 4096) + 4096);
     rotations.resize(m.rotations);
     translations.resize(m.translations);
     markers.resize(m.markers);
@@ -106,27 +110,44 @@ struct Pool {
   }
 };
 
-// Reads and decodes frames [first, first + 64) of sequence 3, every part: pread of each fragment
-// the gloss touches into the pool buffer, checksum, decode.
+// Reads [begin, end) of the pack, in whole pages (the last one up to the end of the file), into the
+// pool buffer; the offset of `begin` in it.
+std::size_t read_pages(const PackReader& r, Pool& pool, std::uint64_t begin, std::uint64_t end) {
+  const std::uint64_t at = begin / 4096 * 4096;
+  const std::uint64_t to = std::min<std::uint64_t>(signcom::pack::format::align_up(end, 4096), r.bytes().size());
+  const ssize_t n = ::pread(r.native_handle(), pool.read.data(), to - at, static_cast<off_t>(at));
+  if (n < static_cast<ssize_t>(end - at)) std::abort();
+  return static_cast<std::size_t>(begin - at);
+}
+
+void decode_from(const PackReader& r, Pool& pool, std::uint32_t i, std::size_t at) {
+  const auto& f = r.fragments()[i];
+  FragmentView v = r.fragment_shape(i);
+  v.rotations = std::span(pool.rotations).first(std::size_t{v.frame_count} * v.joint_count);
+  v.translations = std::span(pool.translations).first(std::size_t{v.frame_count} * v.translated_count);
+  v.markers = std::span(pool.markers).first(std::size_t{v.frame_count} * v.marker_count);
+  v.marker_valid = std::span(pool.valid).first(std::size_t{v.frame_count} * v.marker_count);
+  if (!r.decode_payload(i, std::span(pool.read).subspan(at, f.size), v)) std::abort();
+  benchmark::DoNotOptimize(pool.rotations.data());
+}
+
+// Reads and decodes frames [first, first + 64) of sequence 3, every part, checksum and decode: in
+// version 2 one pread per block the gloss touches, in version 1 one per fragment.
 void read_decode_gloss(const PackReader& r, Pool& pool, std::uint32_t first) {
   const std::uint32_t seq = 3;
-  for (int p = 0; p < signcom::kBodyPartCount; ++p) {
-    const auto part = static_cast<BodyPart>(p);
-    const auto a = r.fragment_index(seq, part, first);
-    const auto b = r.fragment_index(seq, part, first + 63);
-    if (!a || !b) continue;
-    for (std::uint32_t i = *a; i <= *b; ++i) {
-      const auto& f = r.fragments()[i];
-      const auto want = static_cast<std::size_t>(signcom::pack::format::align_up(f.size, 4096));
-      const ssize_t n = ::pread(r.native_handle(), pool.read.data(), want, static_cast<off_t>(f.offset));
-      if (n < static_cast<ssize_t>(f.size)) std::abort();
-      FragmentView v = r.fragment_shape(i);
-      v.rotations = std::span(pool.rotations).first(std::size_t{v.frame_count} * v.joint_count);
-      v.translations = std::span(pool.translations).first(std::size_t{v.frame_count} * v.translated_count);
-      v.markers = std::span(pool.markers).first(std::size_t{v.frame_count} * v.marker_count);
-      v.marker_valid = std::span(pool.valid).first(std::size_t{v.frame_count} * v.marker_count);
-      if (!r.decode_payload(i, std::span(pool.read).first(f.size), v)) std::abort();
-      benchmark::DoNotOptimize(pool.rotations.data());
+  const auto& q = r.sequences()[seq];
+  for (std::uint32_t k = first / r.fragment_frames(); k <= (first + 63) / r.fragment_frames(); ++k) {
+    if (const auto* b = r.block_extent(seq, k)) {
+      const std::size_t at = read_pages(r, pool, b->offset, b->offset + b->size);
+      for (std::uint32_t pf : q.part_first)
+        if (pf != signcom::pack::format::kNoFragment)
+          decode_from(r, pool, pf + k, at + static_cast<std::size_t>(r.fragments()[pf + k].offset - b->offset));
+      continue;
+    }
+    for (std::uint32_t pf : q.part_first) {
+      if (pf == signcom::pack::format::kNoFragment) continue;
+      const auto& f = r.fragments()[pf + k];
+      decode_from(r, pool, pf + k, read_pages(r, pool, f.offset, f.offset + f.size));
     }
   }
 }
@@ -135,15 +156,18 @@ void read_decode_gloss(const PackReader& r, Pool& pool, std::uint32_t first) {
 constexpr std::uint32_t kGlossFirst = 1000;
 
 void BM_GlossReadDecodeWarm(benchmark::State& state) {
-  const PackReader& r = pack_for(static_cast<std::uint32_t>(state.range(0)));
+  const PackReader& r = pack_for(static_cast<std::uint32_t>(state.range(0)), static_cast<std::uint32_t>(state.range(1)));
   Pool pool(r);
   read_decode_gloss(r, pool, kGlossFirst);  // warm the page cache
   for (auto _ : state) read_decode_gloss(r, pool, kGlossFirst);
 }
-BENCHMARK(BM_GlossReadDecodeWarm)->Arg(32)->Arg(64)->Arg(128)->Arg(256)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_GlossReadDecodeWarm)
+    ->ArgsProduct({{64, 128, 256}, {1, 2}})
+    ->ArgNames({"ff", "v"})
+    ->Unit(benchmark::kMicrosecond);
 
 void BM_GlossReadDecodeCold(benchmark::State& state) {
-  const PackReader& r = pack_for(static_cast<std::uint32_t>(state.range(0)));
+  const PackReader& r = pack_for(static_cast<std::uint32_t>(state.range(0)), static_cast<std::uint32_t>(state.range(1)));
   Pool pool(r);
   for (auto _ : state) {
     state.PauseTiming();
@@ -152,12 +176,15 @@ void BM_GlossReadDecodeCold(benchmark::State& state) {
     read_decode_gloss(r, pool, kGlossFirst);
   }
 }
-BENCHMARK(BM_GlossReadDecodeCold)->Arg(32)->Arg(64)->Arg(128)->Arg(256)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_GlossReadDecodeCold)
+    ->ArgsProduct({{64, 128, 256}, {1, 2}})
+    ->ArgNames({"ff", "v"})
+    ->Unit(benchmark::kMicrosecond);
 
 // Packing (encode + layout, in memory) with the size figures as counters.
 void BM_PackThroughput(benchmark::State& state) {
   const auto ff = static_cast<std::uint32_t>(state.range(0));
-  const auto input = corpus().input(ff);
+  const auto input = corpus().input(ff, static_cast<std::uint32_t>(state.range(1)));
   signcom::packer::PackStats st;
   for (auto _ : state) {
     auto bytes = signcom::packer::build_pack_bytes(input, &st);
@@ -176,12 +203,8 @@ void BM_PackThroughput(benchmark::State& state) {
   state.counters["fragments"] = static_cast<double>(st.fragments);
 }
 BENCHMARK(BM_PackThroughput)
-    ->Arg(32)
-    ->Arg(64)
-    ->Arg(128)
-    ->Arg(256)
-    ->Arg(512)
-    ->Arg(1024)
+    ->ArgsProduct({{32, 64, 128, 256, 512}, {1, 2}})
+    ->ArgNames({"ff", "v"})
     ->Unit(benchmark::kMillisecond)
     ->Iterations(1);
 

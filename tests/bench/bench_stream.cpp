@@ -6,7 +6,7 @@
 //   SIGNCOM_BENCH_PACK_MB   pack size in MiB (default 256; the figure is 1024)
 //   SIGNCOM_BENCH_SECONDS   simulated seconds of playback (default 60)
 //   SIGNCOM_BENCH_SPEEDUP   simulated seconds per real second (default 20; 1 = real time)
-// The pack is written once to $TMPDIR (or /tmp) as signcom_bench_stream_<MB>MB.scpk by a child
+// The pack is written once to $TMPDIR (or /tmp) as signcom_bench_stream_<MB>MB-v<format>.scpk by a child
 // process (so that building it does not count in this process's resident memory) and reused by
 // later runs; it is never committed. Delete it by hand when done.
 
@@ -111,7 +111,8 @@ const PackReader& big_pack() {
     const long mb = env_long("SIGNCOM_BENCH_PACK_MB", 256);
     const char* tmp = std::getenv("TMPDIR");
     const fs::path dir = tmp != nullptr && *tmp != '\0' ? fs::path(tmp) : fs::path("/tmp");
-    const fs::path path = dir / ("signcom_bench_stream_" + std::to_string(mb) + "MB.scpk");
+    const fs::path path = dir / ("signcom_bench_stream_" + std::to_string(mb) + "MB-v" +
+                                 std::to_string(signcom::pack::format::kVersion) + ".scpk");
     auto r = PackReader::open(path);
     if (!r) {
       const auto t0 = std::chrono::steady_clock::now();

@@ -621,11 +621,11 @@ Result<void> PackReader::locate_v2(std::span<const std::byte> s, std::uint64_t f
         return fail(ErrorCode::bad_value, strfmt("{} @byte {}", where, record_at),
                     strfmt("block {} of sequence {} '{}': reserved field is not zero", b, i, q.name));
       blocks_.push_back(blk);
-      const std::string name = strfmt("block {} of sequence {} '{}'", b, i, q.name);
       auto damage = [&](std::size_t which, std::uint64_t rec, ErrorCode code, const std::string& what) {
+        const BlockInfo& d = blocks_[which];
         mark_block_damaged(which, rec, code,
-                           strfmt("in {} [{}, +{}): the block's extent {}", which == bi ? name : "the previous block",
-                                  blocks_[which].offset, blocks_[which].size, what));
+                           strfmt("in block {} of sequence {} '{}' [{}, +{}): the block's extent {}", d.block,
+                                  d.sequence, sequences_[d.sequence].name, d.offset, d.size, what));
       };
       const std::uint64_t expected = place_extent(next, blk.size, page_size_);
       if (blk.size == 0) {

@@ -6,7 +6,10 @@ signcom_test(NAME test_pack_reader SOURCES test_pack_reader.cpp LIBS signcom::pa
 set(SIGNCOM_PYTHON ${PROJECT_SOURCE_DIR}/build/pyenv/bin/python)
 add_test(NAME test_pack_python_oracle
   COMMAND ${SIGNCOM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/read_pack.py
-          ${PROJECT_SOURCE_DIR}/tests/data/pack/golden-v1.scpk --expect-golden)
+          ${PROJECT_SOURCE_DIR}/tests/data/pack/golden-v1.scpk --expect-golden --expect-version 1)
+add_test(NAME test_pack_python_oracle_v2
+  COMMAND ${SIGNCOM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/read_pack.py
+          ${PROJECT_SOURCE_DIR}/tests/data/pack/golden-v2.scpk --expect-golden --expect-version 2)
 
 # Fragment records with a wrong offset or size: per-fragment damage, the rest of the pack plays.
 signcom_test(NAME test_pack_damaged_records SOURCES test_pack_damaged_records.cpp LIBS signcom::pack signcom::core

@@ -1,6 +1,7 @@
 #pragma once
-// What tests/data/pack/golden-v1.scpk holds. tests/unit/packer/make_golden_pack.cpp wrote it from
-// these definitions; test_pack_reader checks the committed file still reads back to them.
+// What tests/data/pack/golden-v1.scpk and golden-v2.scpk hold (the same content in format versions
+// 1 and 2). tests/unit/packer/make_golden_pack.cpp wrote them from these definitions;
+// test_pack_reader checks the committed files still read back to them.
 
 #include <cstddef>
 #include <cstdint>
@@ -23,6 +24,8 @@ inline constexpr std::string_view kUnit = "cm";
 // Codec options used: rotation_bits 15, position_bits 16.
 inline constexpr int kRotationBits = 15;
 inline constexpr int kPositionBits = 16;
+// golden-v2.scpk's face markers: codec version 3's absolute grid step (CodecOptions::marker_step).
+inline constexpr float kMarkerStep = 0.1f;
 
 // The opaque index and face blobs.
 inline std::vector<std::byte> index_blob() {

@@ -1,12 +1,13 @@
 #!/usr/bin/env python3
-"""Independent reader of .scpk version 1, written from docs/pack-format.md only (not from the C++).
+"""Independent reader of .scpk versions 1 and 2, written from docs/pack-format.md only (not from the C++).
 
-Usage: read_pack.py PACK [--expect-golden]
+Usage: read_pack.py PACK [--expect-golden] [--expect-version N]
 
 Parses the header, directory, strings, skeleton, sequences and fragment tables, checks every rule
 the format page states (checksums with the `xxhash` package, computed offsets, zero padding, the
 fragment payload header counts), prints a summary, and with --expect-golden compares the content
-with what tests/unit/pack/golden_pack.h and pack_test_data.h define for golden-v1.scpk.
+with what tests/unit/pack/golden_pack.h and pack_test_data.h define for the golden packs
+(golden-v1.scpk, golden-v2.scpk).
 Exits 1 on the first disagreement.
 """
 
@@ -33,14 +34,28 @@ def align(v, a):
     return (v + a - 1) // a * a
 
 
+def pages_touched(off, size):
+    return (off + size - 1) // PAGE - off // PAGE + 1
+
+
+def place_extent(end, size):
+    """Version 2: where a block extent of `size` bytes goes after bytes ending at `end`."""
+    packed = align(end, 16)
+    if pages_touched(packed, size) == -(-size // PAGE):
+        return packed
+    return align(end, PAGE)
+
+
 def main():
     path = sys.argv[1]
     golden = "--expect-golden" in sys.argv[2:]
+    want_version = int(sys.argv[sys.argv.index("--expect-version") + 1]) if "--expect-version" in sys.argv else None
     b = open(path, "rb").read()
     check(len(b) >= 240, "file shorter than header")
     check(b[:4] == b"SCPK", "magic")
     version, page, flags, file_size, nsec, res0, hsum, res1 = struct.unpack_from("<IIIQIIQQ", b, 4)
-    check(version == 1 and page == PAGE and flags == 0 and nsec == 6, "header fields")
+    check(version in (1, 2) and page == PAGE and flags == 0 and nsec == 6, "header fields")
+    check(want_version is None or version == want_version, "version %d, expected %s" % (version, want_version))
     check(res0 == 0 and res1 == 0, "reserved header fields")
     check(file_size == len(b), "file size %d vs header %d" % (len(b), file_size))
     h = bytearray(b[:240])
@@ -52,7 +67,7 @@ def main():
     for i in range(6):
         sid, res, off, size, csum = struct.unpack_from("<IIQQQ", b, 48 + 32 * i)
         check(sid == i + 1 and res == 0, "directory entry %d" % i)
-        want = align(prev_end, PAGE if sid == 6 else 8)
+        want = align(prev_end, (PAGE if version == 1 else 16) if sid == 6 else 8)
         check(off == want, "section %s at %d, expected %d" % (NAMES[i], off, want))
         check(off + size <= len(b), "section %s past end" % NAMES[i])
         check(all(x == 0 for x in b[prev_end:off]), "nonzero gap before %s" % NAMES[i])
@@ -90,9 +105,12 @@ def main():
 
     sq = b[secs[3][0]:secs[3][0] + secs[3][1]]
     ns, ff, nf, nl = struct.unpack_from("<IIII", sq, 0)
-    check(ff >= 1 and len(sq) == 16 + 64 * ns + 8 * nl + 32 * nf, "sequences size")
+    check(ff >= 1 and len(sq) >= 16 + 64 * ns + 8 * nl + 32 * nf, "sequences size")
     labels_at = 16 + 64 * ns
     frags_at = labels_at + 8 * nl
+    blocks_at = frags_at + 32 * nf
+    next_block = 0
+    payload_order = []  # (fragment index, block index or None) in the order payloads lie in the file
     joint_parts = sorted({p for (_, _, p, _, _) in joints})
     seqs = []
     next_label = next_frag = 0
@@ -113,28 +131,56 @@ def main():
                 next_frag += blocks
             else:
                 check(firsts[p] == 0xFFFFFFFF, "absent part %d of seq %d" % (p, s))
-        for p in parts:
-            for k in range(blocks):
-                i = firsts[p] + k
-                off, size, first, count, part, r0, r1, r2, csum = struct.unpack_from("<QIIIBBBBQ", sq, frags_at + 32 * i)
-                check(off == next_off and off % PAGE == 0 and size > 0, "fragment %d offset" % i)
-                check(first == k * ff and count == min(ff, frames - first), "fragment %d frames" % i)
-                check(part == p and r0 == r1 == r2 == 0, "fragment %d part" % i)
-                payload = b[off:off + size]
-                check(len(payload) == size, "fragment %d past end" % i)
-                check(xxhash.xxh3_64_intdigest(payload) == csum, "fragment %d checksum" % i)
-                end = align(off + size, PAGE)
-                check(all(x == 0 for x in b[off + size:end]), "fragment %d padding" % i)
-                # The codec's fixed header: magic, version, bits, counts (fragment_codec.h).
-                magic = payload[:4]
-                fc, jc, tc, mc = struct.unpack_from("<IHHH", payload, 8)
-                want_j = sum(1 for jt in joints if jt[2] == p) if p < 7 else 0
-                want_t = sum(1 for jt in joints if jt[2] == p and jt[3]) if p < 7 else 0
-                check(magic == b"SCFC" and fc == count and jc == want_j and tc == want_t and
-                      mc == (markers if p == 7 else 0), "fragment %d payload header" % i)
-                next_off = end
+        if version == 1:  # part by part, block by block, each payload on its own page
+            payload_order += [(firsts[p] + k, None, p, markers, frames) for p in parts for k in range(blocks)]
+        else:  # block by block, the parts of a block back to back
+            payload_order += [(firsts[p] + k, next_block + k, p, markers, frames) for k in range(blocks) for p in parts]
+            next_block += blocks
         seqs.append((name, frames, rate, labels, blocks))
     check(next_label == nl and next_frag == nf, "label/fragment totals")
+    check(len(sq) == blocks_at + (16 * next_block if version == 2 else 0), "sequences size with the block table")
+
+    current_block = None
+    for (i, blk, p, markers, frames) in payload_order:
+        off, size, first, count, part, r0, r1, r2, csum = struct.unpack_from("<QIIIBBBBQ", sq, frags_at + 32 * i)
+        if version == 1:
+            check(off == next_off and off % PAGE == 0 and size > 0, "fragment %d offset" % i)
+        else:
+            if blk != current_block:  # the first payload of a block starts its extent
+                check(current_block is None or next_off == block_end, "block %s does not end with its last payload" % current_block)
+                boff, bsize, bres = struct.unpack_from("<QII", sq, blocks_at + 16 * blk)
+                check(bres == 0 and bsize > 0, "block %d record" % blk)
+                check(boff == place_extent(next_off, bsize), "block %d at %d, expected %d" % (blk, boff, place_extent(next_off, bsize)))
+                check(pages_touched(boff, bsize) == -(-bsize // PAGE), "block %d touches too many pages" % blk)
+                check(all(x == 0 for x in b[next_off:boff]), "block %d padding" % blk)
+                current_block = blk
+                want = boff
+                block_end = boff + bsize
+            else:
+                want = align(next_off, 16)
+                check(all(x == 0 for x in b[next_off:want]), "fragment %d padding" % i)
+            check(off == want and size > 0 and off + size <= block_end, "fragment %d offset %d, expected %d" % (i, off, want))
+        k = first // ff
+        check(first == k * ff and count == min(ff, frames - first), "fragment %d frames" % i)
+        check(part == p and r0 == r1 == r2 == 0, "fragment %d part" % i)
+        payload = b[off:off + size]
+        check(len(payload) == size, "fragment %d past end" % i)
+        check(xxhash.xxh3_64_intdigest(payload) == csum, "fragment %d checksum" % i)
+        if version == 1:
+            end = align(off + size, PAGE)
+            check(all(x == 0 for x in b[off + size:end]), "fragment %d padding" % i)
+        else:
+            end = off + size
+        # The codec's fixed header: magic, version, bits, counts (fragment_codec.h).
+        magic = payload[:4]
+        fc, jc, tc, mc = struct.unpack_from("<IHHH", payload, 8)
+        want_j = sum(1 for jt in joints if jt[2] == p) if p < 7 else 0
+        want_t = sum(1 for jt in joints if jt[2] == p and jt[3]) if p < 7 else 0
+        check(magic == b"SCFC" and fc == count and jc == want_j and tc == want_t and
+              mc == (markers if p == 7 else 0), "fragment %d payload header" % i)
+        next_off = end
+    if version == 2 and current_block is not None:
+        check(next_off == block_end, "the last block does not end with its last payload")
     check(next_off == len(b), "fragments do not end the file")
 
     print("%s: version %d, %d joints (%s), %d sequences, %d fragments of %d frames, %d bytes" %

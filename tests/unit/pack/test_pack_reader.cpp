@@ -70,11 +70,15 @@ Decoded decode(const PackReader& r, std::uint32_t index) {
   return d;
 }
 
-TEST(PackReader, GoldenV1LoadsAndMatchesItsDefinition) {
-  auto pack = PackReader::open(kGoldenPath);
+// The committed golden pack of `version` reads back to its definition (golden_pack.h). Markers:
+// version 1's payloads (codec version 2) quantise them over each fragment's range; version 2's
+// (codec version 3) on the absolute grid of marker_step.
+void check_golden(const std::string& path, std::uint32_t version, float marker_tolerance) {
+  auto pack = PackReader::open(path);
   ASSERT_TRUE(pack) << pack.error().to_string();
   const PackReader& r = *pack;
-  EXPECT_EQ(r.format_version(), 1u);
+  EXPECT_EQ(r.format_version(), version);
+  EXPECT_EQ(r.blocks().size(), version == 1 ? 0u : 3u);
   EXPECT_EQ(r.page_size(), 4096u);
   EXPECT_EQ(r.sections().size(), 6u);
   EXPECT_EQ(r.unit(), g::kUnit);
@@ -125,11 +129,19 @@ TEST(PackReader, GoldenV1LoadsAndMatchesItsDefinition) {
         if (!valid) continue;
         for (int c = 0; c < 3; ++c)
           EXPECT_NEAR(d.markers[t * g::kSeq0Markers + m][c], signcom::test::synthetic_marker(m, frame)[c],
-                      signcom::test::codec_position(10.0f, g::kPositionBits, 10.0f));
+                      marker_tolerance);
       }
     }
   }
   EXPECT_TRUE(r.verify().empty());
+}
+
+TEST(PackReader, GoldenV1LoadsAndMatchesItsDefinition) {
+  check_golden(kGoldenPath, 1, signcom::test::codec_position(10.0f, g::kPositionBits, 10.0f));
+}
+
+TEST(PackReader, GoldenV2LoadsAndMatchesItsDefinition) {
+  check_golden(SIGNCOM_TEST_DATA "/pack/golden-v2.scpk", 2, g::kMarkerStep * 0.5f + 1e-5f);
 }
 
 TEST(PackReader, FutureVersionIsRefusedNamingBothVersions) {

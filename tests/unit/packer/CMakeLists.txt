@@ -3,8 +3,9 @@ signcom_test(NAME test_pack_writer SOURCES test_pack_writer.cpp
   LIBS signcom::packer signcom::pack signcom::core)
 target_include_directories(test_pack_writer PRIVATE ${PROJECT_SOURCE_DIR}/tests/unit/pack)
 
-# Test-only generator of tests/data/pack/golden-v1.scpk (run by hand; see tests/data/PROVENANCE.md):
-#   build/<dir>/tests/unit/packer/make_golden_pack tests/data/pack/golden-v1.scpk
+# Test-only generator of tests/data/pack/golden-v1.scpk and golden-v2.scpk (run by hand; see
+# tests/data/PROVENANCE.md):
+#   build/<dir>/tests/unit/packer/make_golden_pack tests/data/pack/golden-v2.scpk 2
 add_executable(make_golden_pack make_golden_pack.cpp)
 target_link_libraries(make_golden_pack PRIVATE signcom::packer signcom::pack signcom::core)
 target_include_directories(make_golden_pack PRIVATE ${PROJECT_SOURCE_DIR}/tests/unit/pack)
