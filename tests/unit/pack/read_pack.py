@@ -43,7 +43,8 @@ def place_extent(end, size):
     packed = align(end, 16)
     if pages_touched(packed, size) == -(-size // PAGE):
         return packed
-    return align(end, PAGE)
+    paged = align(end, PAGE)
+    return paged if paged - end <= PAGE // 4 else packed
 
 
 def main():
@@ -151,7 +152,7 @@ def main():
                 boff, bsize, bres = struct.unpack_from("<QII", sq, blocks_at + 16 * blk)
                 check(bres == 0 and bsize > 0, "block %d record" % blk)
                 check(boff == place_extent(next_off, bsize), "block %d at %d, expected %d" % (blk, boff, place_extent(next_off, bsize)))
-                check(pages_touched(boff, bsize) == -(-bsize // PAGE), "block %d touches too many pages" % blk)
+                check(pages_touched(boff, bsize) <= -(-bsize // PAGE) + 1, "block %d touches too many pages" % blk)
                 check(all(x == 0 for x in b[next_off:boff]), "block %d padding" % blk)
                 current_block = blk
                 want = boff

@@ -10,3 +10,6 @@ add_executable(make_golden_pack make_golden_pack.cpp)
 target_link_libraries(make_golden_pack PRIVATE signcom::packer signcom::pack signcom::core)
 target_include_directories(make_golden_pack PRIVATE ${PROJECT_SOURCE_DIR}/tests/unit/pack)
 signcom_warnings(make_golden_pack)
+# Whole packs of pirouette.bvh and the sample take01: padding, file ratio against raw28, max error.
+signcom_test(NAME test_pack_clips SOURCES test_pack_clips.cpp
+  LIBS signcom::packer signcom::pack signcom::import signcom::synth signcom::core)

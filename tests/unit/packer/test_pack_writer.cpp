@@ -323,8 +323,7 @@ TEST(PackWriter, PackWithoutSequencesIsValid) {
 
 // Version 2's layout (docs/pack-format.md, "Fragments section"): block by block, the parts of a
 // block back to back in ascending part order from the extent's start, 16-byte aligned; each extent
-// where place_extent puts it, so it touches the fewest pages its size allows; and the padding is
-// only what that needs. Version 1, still written on request, gives every payload its own page.
+// where place_extent puts it; and the padding is only what that needs. Version 1, still written on request, gives every payload its own page.
 TEST(PackWriter, Version2PacksEachBlockIntoOneExtent) {
   Fixture fx;
   PackInput in = fx.input();
@@ -341,7 +340,7 @@ TEST(PackWriter, Version2PacksEachBlockIntoOneExtent) {
     EXPECT_EQ(r->block_extent(b.sequence, b.block), &b);
     EXPECT_FALSE(b.damaged);
     EXPECT_EQ(b.offset, signcom::pack::format::place_extent(end, b.size, 4096));
-    EXPECT_EQ(signcom::pack::format::pages_touched(b.offset, b.size, 4096), (b.size + 4095) / 4096);
+    EXPECT_LE(signcom::pack::format::pages_touched(b.offset, b.size, 4096), (b.size + 4095) / 4096 + 1);
     padding += b.offset - end;
     std::uint64_t at = b.offset;
     for (int p = 0; p < signcom::kBodyPartCount; ++p) {
@@ -389,21 +388,29 @@ TEST(PackWriter, Version2PacksEachBlockIntoOneExtent) {
   EXPECT_EQ(v3.error().code, signcom::ErrorCode::unsupported);
 }
 
-// place_extent: packed after the previous block when that costs no extra page, else on the next page.
-TEST(PackWriter, PlaceExtentNeverCostsAPage) {
+// place_extent: packed after the previous block, unless that costs a page a short pad avoids.
+TEST(PackWriter, PlaceExtentPadsOnlyWhereItSavesAPageCheaply) {
+  using signcom::pack::format::kMaxExtentPadding;
+  using signcom::pack::format::pages_touched;
   using signcom::pack::format::place_extent;
+  EXPECT_EQ(kMaxExtentPadding, 1024u);
   EXPECT_EQ(place_extent(100, 200, 4096), 112u);    // fits in the rest of the page
-  EXPECT_EQ(place_extent(4000, 200, 4096), 4096u);  // would straddle: next page
+  EXPECT_EQ(place_extent(4000, 200, 4096), 4096u);  // would straddle, 96 bytes of zeros avoid it
   EXPECT_EQ(place_extent(4000, 96, 4096), 4000u);   // ends exactly at the page boundary
-  EXPECT_EQ(place_extent(1000, 7200, 4096), 4096u); // 2 pages needed, 3 touched from 1008
+  EXPECT_EQ(place_extent(3200, 7200, 4096), 4096u); // 2 pages needed, 3 touched from 3200: pad 896
+  EXPECT_EQ(place_extent(1000, 7200, 4096), 1008u); // 3 pages touched, but 3096 zeros would be needed
   EXPECT_EQ(place_extent(1000, 5000, 4096), 1008u); // 2 pages either way
   for (std::uint64_t end = 0; end < 3 * 4096; end += 37)
     for (std::uint64_t size = 1; size < 3 * 4096; size += 101) {
       const std::uint64_t at = place_extent(end, size, 4096);
+      const std::uint64_t fewest = (size + 4095) / 4096;
       ASSERT_GE(at, end);
       ASSERT_EQ(at % 16, 0u);
-      ASSERT_LT(at - end, 4096u);
-      ASSERT_EQ(signcom::pack::format::pages_touched(at, size, 4096), (size + 4095) / 4096) << end << " " << size;
+      ASSERT_TRUE(at - end < 16 || (at % 4096 == 0 && at - end <= kMaxExtentPadding)) << end << " " << size;
+      ASSERT_LE(pages_touched(at, size, 4096), fewest + 1) << end << " " << size;
+      if (4096 - end % 4096 <= kMaxExtentPadding || end % 4096 == 0) {
+        ASSERT_EQ(pages_touched(at, size, 4096), fewest) << end << " " << size;
+      }
     }
 }
 

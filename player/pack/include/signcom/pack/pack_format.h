@@ -143,15 +143,19 @@ constexpr std::uint64_t pages_touched(std::uint64_t offset, std::uint64_t size, 
   return (offset + size - 1) / page - offset / page + 1;
 }
 
+// Version 2: the most zero bytes written before an extent to keep it off a page boundary.
+inline constexpr std::uint64_t kMaxExtentPadding = kPageSize / 4;
+
 // Version 2's placement of a block extent of `size` bytes after bytes ending at `end`: the next
-// payload boundary, unless the extent would then touch more pages than its size needs; then the
-// next page boundary. A block is therefore always read with the fewest pages its size allows (one
-// page when it fits in one), as a page-aligned extent would be, while the zeros before it are only
-// what that rule needs.
+// payload boundary, unless the extent would then touch one page more than its size needs and the
+// next page boundary is at most kMaxExtentPadding bytes away; then that page boundary. Zeros stay
+// under a quarter page per block, and a block is read with the fewest pages its size allows or
+// one more (a page it shares with the block before, which sequential playback has just read).
 constexpr std::uint64_t place_extent(std::uint64_t end, std::uint64_t size, std::uint64_t page) {
   const std::uint64_t packed = align_up(end, kPayloadAlignment);
   if (size == 0 || pages_touched(packed, size, page) == align_up(size, page) / page) return packed;
-  return align_up(end, page);
+  const std::uint64_t paged = align_up(end, page);
+  return paged - end <= kMaxExtentPadding ? paged : packed;
 }
 
 // Little-endian loads and stores at a byte offset. The caller has checked the bounds.

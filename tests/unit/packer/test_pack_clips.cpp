@@ -1,0 +1,144 @@
+// Whole packs of two real clips, written by the packer with its defaults and read back by the
+// player's reader: pirouette.bvh (CMU, 43 joints, 120 fps) and the sample corpus's take01 (62
+// joints, 100 Hz). The file, padding and metadata included, against raw28 (frames x joints x 28
+// bytes: a float32 quaternion and translation per joint, the baseline ACL and ozz-animation
+// figures use), and the largest model-space error of any joint or end site over every frame.
+// Floors: padding <= 10 % of the file, raw28 : file >= 20 : 1 at <= 0.30 mm. The figures are
+// printed (docs/pack-format.md, "Figures").
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include "signcom/core/skeleton.h"
+#include "signcom/import/bvh.h"
+#include "signcom/pack/pack_reader.h"
+#include "signcom/packer/pack_writer.h"
+#include "signcom/synth/skeleton.h"
+
+namespace {
+
+using signcom::BodyPart;
+using signcom::Motion;
+using signcom::pack::FragmentBuffers;
+using signcom::pack::PackReader;
+
+Motion read_clip(const std::string& path) {
+  auto file = signcom::import::read_bvh_file(path);
+  EXPECT_TRUE(file) << file.error().to_string();
+  return file ? std::move(file->motion) : Motion{};
+}
+
+// Body parts of the CMU skeleton by joint name (the file assigns none).
+BodyPart cmu_part(const std::string& name) {
+  auto has = [&](const char* s) { return name.find(s) != std::string::npos; };
+  const bool finger = has("Thumb") || has("Index") || has("Mid") || has("Ring") || has("Pinky");
+  const bool right = name[0] == 'r';
+  if (name == "abdomen" || name == "chest") return BodyPart::Spine;
+  if (name == "neck" || name == "head" || has("Eye")) return BodyPart::Head;
+  if (finger) return right ? BodyPart::RightFingers : BodyPart::LeftFingers;
+  if (has("Collar") || has("Shldr") || has("ForeArm") || has("Hand"))
+    return right ? BodyPart::RightUpper : BodyPart::LeftUpper;
+  return BodyPart::LowerBody;
+}
+
+struct Figures {
+  std::uint64_t payload = 0, padding = 0, metadata = 0, file = 0, raw28 = 0;
+  double max_error_mm = 0.0;
+};
+
+// Packs `m` alone (format `version`, default options), reads it back, and measures.
+Figures pack_clip(const Motion& m, std::uint32_t version) {
+  signcom::packer::PackInput in;
+  in.skeleton = m.skeleton;
+  in.sequences = {{"clip", &m, nullptr}};
+  in.format_version = version;
+  signcom::packer::PackStats st;
+  auto bytes = signcom::packer::build_pack_bytes(in, &st);
+  EXPECT_TRUE(bytes) << bytes.error().to_string();
+  if (!bytes) return {};
+  auto r = PackReader::from_bytes(*bytes);
+  EXPECT_TRUE(r) << r.error().to_string();
+  if (!r) return {};
+  EXPECT_TRUE(r->verify().empty());
+  Figures fig;
+  fig.payload = st.packed_bytes;
+  fig.padding = st.padding_bytes;
+  fig.metadata = st.metadata_bytes;
+  fig.file = bytes->size();
+  fig.raw28 = std::uint64_t{m.frame_count} * m.joint_count() * 28;
+
+  // Decode every fragment through the reader into a copy of the motion.
+  Motion decoded = m;
+  const std::size_t jc = m.joint_count();
+  for (std::uint32_t i = 0; i < r->fragments().size(); ++i) {
+    const auto& f = r->fragments()[i];
+    FragmentBuffers buffers;
+    const auto v = buffers.fit(r->fragment_shape(i));
+    auto ok = r->decode_fragment(i, v);
+    EXPECT_TRUE(ok) << ok.error().to_string();
+    const auto joints = r->part_joints(f.part);
+    const auto translated = r->part_translated_joints(f.part);
+    for (std::uint32_t t = 0; t < f.frame_count; ++t) {
+      const std::size_t frame = f.first_frame + t;
+      for (std::size_t k = 0; k < joints.size(); ++k)
+        decoded.rotations[frame * jc + joints[k]] = v.rotations[t * joints.size() + k];
+      for (std::size_t k = 0; k < translated.size(); ++k)
+        decoded.translations[frame * jc + translated[k]] = v.translations[t * translated.size() + k];
+    }
+  }
+  const std::size_t points = jc + m.skeleton.end_sites.size();
+  std::vector<glm::vec3> a(points), b(points);
+  for (std::uint32_t f = 0; f < m.frame_count; ++f) {
+    signcom::model_space_positions(m.skeleton, m.frame_rotations(f), m.frame_translations(f), a);
+    signcom::model_space_positions(m.skeleton, decoded.frame_rotations(f), decoded.frame_translations(f), b);
+    for (std::size_t k = 0; k < points; ++k)  // both clips are in centimetres
+      fig.max_error_mm = std::max(fig.max_error_mm, 10.0 * static_cast<double>(glm::length(a[k] - b[k])));
+  }
+  return fig;
+}
+
+void report_and_check(const char* name, const Motion& m) {
+  const Figures v2 = pack_clip(m, 2), v1 = pack_clip(m, 1);
+  const auto pct = [](std::uint64_t a, std::uint64_t b) { return 100.0 * static_cast<double>(a) / static_cast<double>(b); };
+  const auto ratio = [](std::uint64_t a, std::uint64_t b) { return static_cast<double>(a) / static_cast<double>(b); };
+  for (const auto& [label, f] : {std::pair{"v2", v2}, std::pair{"v1", v1}})
+    std::printf("%s %s: %u frames x %zu joints, raw28 %llu B; payload %llu B (%.1f:1), padding %llu B (%.1f%% of the "
+                "file), metadata %llu B, file %llu B (%.1f:1); max error %.3f mm\n",
+                name, label, m.frame_count, m.joint_count(), static_cast<unsigned long long>(f.raw28),
+                static_cast<unsigned long long>(f.payload), ratio(f.raw28, f.payload),
+                static_cast<unsigned long long>(f.padding), pct(f.padding, f.file),
+                static_cast<unsigned long long>(f.metadata), static_cast<unsigned long long>(f.file),
+                ratio(f.raw28, f.file), f.max_error_mm);
+  // The same payloads in both versions; version 2 only removes padding.
+  EXPECT_EQ(v2.payload, v1.payload);
+  EXPECT_DOUBLE_EQ(v2.max_error_mm, v1.max_error_mm);
+  EXPECT_LT(v2.file, v1.file);
+  EXPECT_LE(pct(v2.padding, v2.file), 10.0) << name;
+  EXPECT_GE(ratio(v2.raw28, v2.file), 20.0) << name;
+  EXPECT_LE(v2.max_error_mm, 0.30) << name;
+}
+
+TEST(PackClips, Pirouette) {
+  Motion m = read_clip(SIGNCOM_TEST_DATA "/bvh/pirouette.bvh");
+  ASSERT_GT(m.frame_count, 0u);
+  for (std::size_t j = 0; j < m.joint_count(); ++j) m.skeleton.parts[j] = cmu_part(m.skeleton.names[j]);
+  report_and_check("pirouette.bvh", m);
+}
+
+TEST(PackClips, SampleTake01) {
+  Motion m = read_clip(SIGNCOM_SOURCE_DIR "/assets/corpus/take01.bvh");
+  ASSERT_GT(m.frame_count, 0u);
+  const signcom::Skeleton signer = signcom::synth::make_signer_skeleton();
+  for (std::size_t j = 0; j < m.joint_count(); ++j) {
+    const int k = signer.find(m.skeleton.names[j]);
+    ASSERT_GE(k, 0) << m.skeleton.names[j];
+    m.skeleton.parts[j] = signer.parts[static_cast<std::size_t>(k)];
+  }
+  report_and_check("take01.bvh", m);
+}
+
+}  // namespace
