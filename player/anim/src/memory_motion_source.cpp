@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "quat_math.h"
+#include "quat4.h"
 
 namespace signcom::anim {
 namespace {
@@ -21,6 +21,21 @@ FramePair frame_pair(double frame, std::uint32_t count) {
   p.f1 = std::min(p.f0 + 1, count - 1);
   p.u = static_cast<float>(f - std::floor(f));
   return p;
+}
+
+// out[j] = slerp(a[j], b[j], u) for the joints listed, four at a time (a short last group repeats
+// its last joint).
+void slerp_joints(const glm::quat* a, const glm::quat* b, std::span<const std::uint16_t> joints, float u,
+                  glm::quat* out) {
+  const simd::F4 t = simd::splat(u);
+  for (std::size_t k = 0; k < joints.size(); k += 4) {
+    const std::size_t last = joints.size() - 1;
+    const std::uint16_t j0 = joints[k], j1 = joints[std::min(k + 1, last)], j2 = joints[std::min(k + 2, last)],
+                        j3 = joints[std::min(k + 3, last)];
+    const simd::Q4 q = simd::slerp(simd::load_quats(&a[j0], &a[j1], &a[j2], &a[j3]),
+                                   simd::load_quats(&b[j0], &b[j1], &b[j2], &b[j3]), t);
+    simd::store_quats(q, &out[j0], &out[j1], &out[j2], &out[j3]);
+  }
 }
 
 }  // namespace
@@ -62,11 +77,15 @@ bool MemoryMotionSource::sample(std::uint32_t sequence, double frame, PartMask p
   const glm::vec3* t1 = m.translations.data() + std::size_t{fp.f1} * n;
   for (int p = 0; p < kBodyPartCount; ++p) {
     if ((parts & part_bit(static_cast<BodyPart>(p))) == 0) continue;
-    for (std::uint16_t j : s.masks.joints(static_cast<BodyPart>(p))) {
-      out.rotations[j] = fp.u == 0.0f ? r0[j] : detail::slerp(r0[j], r1[j], fp.u);
+    const std::span<const std::uint16_t> joints = s.masks.joints(static_cast<BodyPart>(p));
+    if (fp.u == 0.0f) {
+      for (std::uint16_t j : joints) out.rotations[j] = r0[j];
+    } else {
+      slerp_joints(r0, r1, joints, fp.u, out.rotations.data());
+    }
+    for (std::uint16_t j : joints)
       if (j < m.animated_translation.size() && m.animated_translation[j])
         out.translations[j] = t0[j] + (t1[j] - t0[j]) * fp.u;
-    }
   }
   return true;
 }

@@ -244,7 +244,6 @@ void Timeline::prepare() {
   std::stable_sort(ik_order_.begin(), ik_order_.end(), [this](std::uint32_t a, std::uint32_t b) {
     return controllers_[a].start < controllers_[b].start;
   });
-  weights_.assign(n, 0.0f);
   ones_.assign(n, 1.0f);
   marker_weights_.assign(m, 0.0f);
   marker_valid_.assign(m, 1);

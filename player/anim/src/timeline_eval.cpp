@@ -95,11 +95,14 @@ void Timeline::eval_blender(BlenderId id, double t, FrameInfo& info) {
     std::span<const glm::vec3> trans;
     std::span<const glm::vec3> mpos;
     std::span<const std::uint8_t> mvalid;
+    std::span<const float> weights;
+    float scale = 1.0f;
     bool joints = false, markers = false;
     if (child.blender) {
       eval_blender(child.index, t, info);
       const Node& sub = nodes_[child.index];
-      for (std::size_t j = 0; j < weights_.size(); ++j) weights_[j] = sub.acc[j] * sub.spec.weight;
+      weights = sub.acc;
+      scale = sub.spec.weight;
       for (std::size_t m = 0; m < marker_weights_.size(); ++m) marker_weights_[m] = sub.macc[m] * sub.spec.weight;
       rot = sub.rot;
       trans = sub.trans;
@@ -112,7 +115,8 @@ void Timeline::eval_blender(BlenderId id, double t, FrameInfo& info) {
       if (!(w > 0.0f)) continue;
       if (!eval_controller(c, t, info)) continue;
       ++info.active;
-      for (std::size_t j = 0; j < weights_.size(); ++j) weights_[j] = c.joint_weights[j] * w;
+      weights = c.joint_weights;
+      scale = w;
       std::fill(marker_weights_.begin(), marker_weights_.end(), w);
       rot = c.rot;
       trans = c.trans;
@@ -128,7 +132,7 @@ void Timeline::eval_blender(BlenderId id, double t, FrameInfo& info) {
     }
     if (lookahead_) markers = false;
     if (joints && !node.rot.empty()) {
-      BlendLayerJob job{rot, trans, weights_, node.rot, node.trans, node.acc, node.rem};
+      BlendLayerJob job{rot, trans, weights, node.rot, node.trans, node.acc, node.rem, scale};
       job.Run();
     }
     if (markers && !node.mpos.empty()) {

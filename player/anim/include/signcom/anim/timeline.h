@@ -146,7 +146,6 @@ class Timeline {
   bool prepared_ = false;
   std::uint64_t underrun_total_ = 0;
   // Scratch, sized by prepare().
-  std::vector<float> weights_;
   std::vector<float> ones_;
   std::vector<float> marker_weights_;
   std::vector<std::uint8_t> marker_valid_;
