@@ -47,8 +47,23 @@ BodyPart cmu_part(const std::string& name) {
 
 struct Figures {
   std::uint64_t payload = 0, padding = 0, metadata = 0, file = 0, raw28 = 0;
+  // Version 2: the padding the same extents would need if each started on a page, and if each were
+  // fitted to its fewest pages whatever the zeros.
+  std::uint64_t padding_page_aligned = 0, padding_fitted = 0;
   double max_error_mm = 0.0;
 };
+
+// Zeros before the extents of `r` if each were placed by `place` (end, size) -> offset.
+template <class Place>
+std::uint64_t padding_if(const PackReader& r, Place place) {
+  std::uint64_t end = r.sections()[5].offset, zeros = 0;
+  for (const auto& b : r.blocks()) {
+    const std::uint64_t at = place(end, b.size);
+    zeros += at - end;
+    end = at + b.size;
+  }
+  return zeros;
+}
 
 // Packs `m` alone (format `version`, default options), reads it back, and measures.
 Figures pack_clip(const Motion& m, std::uint32_t version) {
@@ -70,6 +85,16 @@ Figures pack_clip(const Motion& m, std::uint32_t version) {
   fig.metadata = st.metadata_bytes;
   fig.file = bytes->size();
   fig.raw28 = std::uint64_t{m.frame_count} * m.joint_count() * 28;
+  namespace fmt = signcom::pack::format;
+  const std::uint64_t inner = fig.padding - padding_if(*r, [](std::uint64_t e, std::uint64_t n) {
+    return fmt::place_extent(e, n, 4096);
+  });  // the 16-byte alignment inside extents
+  fig.padding_page_aligned =
+      inner + padding_if(*r, [](std::uint64_t e, std::uint64_t) { return fmt::align_up(e, 4096); });
+  fig.padding_fitted = inner + padding_if(*r, [](std::uint64_t e, std::uint64_t n) {
+                         const std::uint64_t packed = fmt::align_up(e, 16);
+                         return fmt::pages_touched(packed, n, 4096) == (n + 4095) / 4096 ? packed : fmt::align_up(e, 4096);
+                       });
 
   // Decode every fragment through the reader into a copy of the motion.
   Motion decoded = m;
@@ -113,6 +138,10 @@ void report_and_check(const char* name, const Motion& m) {
                 static_cast<unsigned long long>(f.padding), pct(f.padding, f.file),
                 static_cast<unsigned long long>(f.metadata), static_cast<unsigned long long>(f.file),
                 ratio(f.raw28, f.file), f.max_error_mm);
+  std::printf("%s v2 with page-aligned extents: padding %.1f%% of the file; with extents fitted to their fewest pages: "
+              "%.1f%%\n",
+              name, pct(v2.padding_page_aligned, v2.file - v2.padding + v2.padding_page_aligned),
+              pct(v2.padding_fitted, v2.file - v2.padding + v2.padding_fitted));
   // The same payloads in both versions; version 2 only removes padding.
   EXPECT_EQ(v2.payload, v1.payload);
   EXPECT_DOUBLE_EQ(v2.max_error_mm, v1.max_error_mm);
