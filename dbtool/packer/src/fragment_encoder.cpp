@@ -9,8 +9,10 @@
 #include <limits>
 #include <string>
 
-#include <draco/compression/encode.h>
-#include <draco/point_cloud/point_cloud.h>
+#include <draco/compression/config/compression_shared.h>
+#include <draco/compression/entropy/symbol_encoding.h>
+#include <draco/core/encoder_buffer.h>
+#include <draco/core/options.h>
 
 #include "signcom/pack/fragment_codec.h"
 
@@ -99,33 +101,39 @@ std::vector<std::int32_t> residuals(const Channels& ch, int order, bool common_m
   return out;
 }
 
-Result<std::vector<std::byte>> draco_encode(const std::vector<std::int32_t>& values, int components) {
+// The bytes Draco's point-cloud encoder writes for one GENERIC int32 attribute of `components`
+// components, sequential encoding, no prediction (the layout decode_fragment's fast path reads):
+// Draco header (bitstream 2.3, point cloud, sequential), u32 point count, the attribute layout,
+// then the values' symbols (Draco's signed-to-symbol mapping) entropy-coded by Draco's symbol
+// encoder with `method`. Draco's own decoder reads these bytes as that point cloud.
+Result<std::vector<std::byte>> draco_encode(const std::vector<std::int32_t>& values, int components,
+                                            draco::SymbolCodingMethod method) {
   const std::size_t n = static_cast<std::size_t>(components);
   const std::size_t points = values.size() / n;
   try {
-    draco::PointCloud cloud;
-    cloud.set_num_points(static_cast<draco::PointIndex::ValueType>(points));
-    draco::GeometryAttribute ga;
-    ga.Init(draco::GeometryAttribute::GENERIC, nullptr, static_cast<std::int8_t>(components), draco::DT_INT32,
-            false, static_cast<std::int64_t>(sizeof(std::int32_t) * n), 0);
-    const int id = cloud.AddAttribute(ga, true, static_cast<draco::AttributeValueIndex::ValueType>(points));
-    draco::PointAttribute* att = cloud.attribute(id);
-    for (std::size_t p = 0; p < points; ++p) {
-      att->SetAttributeValue(draco::AttributeValueIndex(static_cast<std::uint32_t>(p)), values.data() + p * n);
+    std::vector<std::uint32_t> symbols(values.size());
+    for (std::size_t i = 0; i < values.size(); ++i) {
+      const std::int32_t v = values[i];
+      // Non-negative v: 2 v; negative v: 2 (-v - 1) + 1, computed without overflow.
+      symbols[i] = v >= 0 ? static_cast<std::uint32_t>(v) << 1
+                          : ((static_cast<std::uint32_t>(-(v + 1))) << 1) | 1u;
     }
-    draco::Encoder encoder;
-    encoder.SetEncodingMethod(draco::POINT_CLOUD_SEQUENTIAL_ENCODING);
-    encoder.SetSpeedOptions(0, 0);
-    if (auto st = encoder.SetAttributePredictionScheme(draco::GeometryAttribute::GENERIC, draco::PREDICTION_NONE);
-        !st.ok()) {
-      return fail(ErrorCode::decode, "draco", st.error_msg_string());
-    }
+    draco::Options options;
+    if (method != draco::NUM_SYMBOL_CODING_METHODS) draco::SetSymbolEncodingMethod(&options, method);
+    draco::SetSymbolEncodingCompressionLevel(&options, 10);
     draco::EncoderBuffer buffer;
-    if (auto st = encoder.EncodePointCloudToBuffer(cloud, &buffer); !st.ok()) {
-      return fail(ErrorCode::decode, "draco", "Draco refused the section: " + st.error_msg_string());
+    if (!draco::EncodeSymbols(symbols.data(), static_cast<int>(symbols.size()), components, &options, &buffer)) {
+      return fail(ErrorCode::decode, "draco", "Draco's symbol encoder refused the section");
     }
-    std::vector<std::byte> out(buffer.size());
-    std::memcpy(out.data(), buffer.data(), buffer.size());
+    static constexpr std::uint8_t kHeader[11] = {'D', 'R', 'A', 'C', 'O', 2, 3, 0, 0, 0, 0};
+    const std::uint8_t layout[10] = {1, 1, 4, 5, static_cast<std::uint8_t>(components), 0, 0, 1, 0xfe, 1};
+    std::vector<std::byte> out;
+    out.reserve(sizeof kHeader + 4 + sizeof layout + buffer.size());
+    for (auto b : kHeader) out.push_back(std::byte{b});
+    for (int k = 0; k < 4; ++k) out.push_back(std::byte{static_cast<std::uint8_t>(points >> (8 * k))});
+    for (auto b : layout) out.push_back(std::byte{b});
+    const auto* data = reinterpret_cast<const std::byte*>(buffer.data());
+    out.insert(out.end(), data, data + buffer.size());
     return out;
   } catch (const std::exception& e) {
     return fail(ErrorCode::decode, "draco", std::string("Draco failed: ") + e.what());
@@ -133,7 +141,7 @@ Result<std::vector<std::byte>> draco_encode(const std::vector<std::int32_t>& val
 }
 
 // Writes one section: the better of prediction orders 1 and 2, or an empty section.
-Result<void> write_section(Writer& w, const Channels& ch, bool common_mode = false) {
+Result<void> write_section(Writer& w, const Channels& ch, draco::SymbolCodingMethod method, bool common_mode = false) {
   if (ch.count() == 0 || ch.frames < 2) {
     w.u8(0);
     w.u32(0);
@@ -142,7 +150,7 @@ Result<void> write_section(Writer& w, const Channels& ch, bool common_mode = fal
   std::vector<std::byte> best;
   std::uint8_t best_order = 0;
   for (int order = 1; order <= 2; ++order) {
-    auto bytes = draco_encode(residuals(ch, order, common_mode), ch.components);
+    auto bytes = draco_encode(residuals(ch, order, common_mode), ch.components, method);
     if (!bytes) return std::unexpected(bytes.error());
     if (best_order == 0 || bytes->size() < best.size()) {
       best = std::move(*bytes);
@@ -164,7 +172,7 @@ float component(const glm::quat& q, int k) {
   }
 }
 
-Result<void> encode_rotations(Writer& w, const FragmentSource& src, int bits) {
+Result<void> encode_rotations(Writer& w, const FragmentSource& src, int bits, draco::SymbolCodingMethod method) {
   const std::uint32_t frames = src.frame_count;
   const std::size_t joints = src.joint_count;
   const int max_scale = codec::rotation_scale(bits);
@@ -234,7 +242,7 @@ Result<void> encode_rotations(Writer& w, const FragmentSource& src, int bits) {
   for (auto v : scales) w.u16(v);
   for (auto v : firsts) w.u16(static_cast<std::uint16_t>(v));
   for (const auto& s : sections) {
-    if (auto ok = write_section(w, s); !ok) return ok;
+    if (auto ok = write_section(w, s, method); !ok) return ok;
   }
   return {};
 }
@@ -274,7 +282,7 @@ std::vector<glm::vec3> fill_invalid(std::span<const glm::vec3> values, std::span
 // writes their position table and section.
 Result<void> encode_positions(Writer& w, std::span<const glm::vec3> values, std::span<const std::uint8_t> valid,
                               std::uint32_t frames, std::size_t channels, int bits, float absolute_step,
-                              bool common_mode) {
+                              bool common_mode, draco::SymbolCodingMethod method) {
   // The range covers valid samples only; filled-in samples lie inside it.
   glm::vec3 lo{std::numeric_limits<float>::max()};
   glm::vec3 hi{std::numeric_limits<float>::lowest()};
@@ -331,7 +339,7 @@ Result<void> encode_positions(Writer& w, std::span<const glm::vec3> values, std:
   }
   for (auto m : modes) w.u8(m);
   for (auto v : firsts) w.u16(v);
-  return write_section(w, ch, common_mode);
+  return write_section(w, ch, method, common_mode);
 }
 
 }  // namespace
@@ -353,6 +361,10 @@ Result<std::vector<std::byte>> encode_fragment(const FragmentSource& source, con
   if (!std::isfinite(options.marker_step) || options.marker_step < 0.0f) {
     return fail(ErrorCode::bad_value, "codec options", "marker step must be finite and >= 0");
   }
+  // NUM_SYMBOL_CODING_METHODS: Draco's symbol encoder picks the smaller coding. Face markers
+  // always take the smaller (their size is what the face budget is about).
+  const draco::SymbolCodingMethod method =
+      options.smallest_symbols ? draco::NUM_SYMBOL_CODING_METHODS : draco::SYMBOL_CODING_TAGGED;
   Writer w;
   for (auto m : codec::kMagic) w.u8(m);
   w.u8(codec::kVersion);
@@ -366,19 +378,19 @@ Result<std::vector<std::byte>> encode_fragment(const FragmentSource& source, con
   w.u16(0);
   const Channels empty;
   if (source.joint_count > 0) {
-    if (auto ok = encode_rotations(w, source, options.rotation_bits); !ok) return std::unexpected(ok.error());
+    if (auto ok = encode_rotations(w, source, options.rotation_bits, method); !ok) return std::unexpected(ok.error());
   } else {
-    (void)write_section(w, empty);
-    (void)write_section(w, empty);
+    (void)write_section(w, empty, method);
+    (void)write_section(w, empty, method);
   }
   if (source.translated_count > 0) {
     if (auto ok = encode_positions(w, source.translations, {}, source.frame_count, source.translated_count,
-                                   options.position_bits, 0.0f, false);
+                                   options.position_bits, 0.0f, false, method);
         !ok) {
       return std::unexpected(ok.error());
     }
   } else {
-    (void)write_section(w, empty);
+    (void)write_section(w, empty, method);
   }
   if (source.marker_count > 0) {
     const std::size_t samples = f * source.marker_count;
@@ -389,12 +401,13 @@ Result<std::vector<std::byte>> encode_fragment(const FragmentSource& source, con
     }
     for (auto b : mask) w.u8(b);
     if (auto ok = encode_positions(w, source.markers, source.marker_valid, source.frame_count, source.marker_count,
-                                   options.position_bits, options.marker_step, true);
+                                   options.position_bits, options.marker_step, true,
+                                   draco::NUM_SYMBOL_CODING_METHODS);
         !ok) {
       return std::unexpected(ok.error());
     }
   } else {
-    (void)write_section(w, empty);
+    (void)write_section(w, empty, method);
   }
   return std::move(w.bytes());
 }

@@ -4,6 +4,7 @@
 #include "signcom/pack/fragment_codec.h"
 
 #include <algorithm>
+#include <bit>
 #include <cassert>
 #include <cmath>
 #include <cstddef>
@@ -172,14 +173,17 @@ class ByteReader {
 };
 
 // One rANS decoder with its table. Symbols of probability 0 are left out of the table; `value`
-// keeps each kept entry's symbol.
+// keeps each kept entry's symbol. A state's remainder finds its entry through a bucket table of
+// about 8 buckets per kept entry (at most 2^P), then a short forward scan.
 struct Rans {
-  static constexpr int kBucketBits = 10;
   int precision_bits = 12;
+  int bucket_shift = 0;  // remainder >> bucket_shift is its bucket
   std::uint32_t symbol_count = 0;
   std::vector<std::uint32_t> cum;    // kept entries' cumulative probability, plus a final 2^P
   std::vector<std::uint32_t> value;  // kept entries' symbols
-  std::vector<std::uint32_t> start;  // per bucket of 2^(P - kBucketBits): first entry that may hold it
+  std::vector<std::uint32_t> start;  // per bucket: the first entry that may hold its remainders
+  // Per remainder (when built): probability << 42 | (remainder - cumulative) << 21 | entry.
+  std::vector<std::uint64_t> direct;
   const std::uint8_t* buf = nullptr;
   std::size_t offset = 0;
   std::uint32_t state = 0;
@@ -214,7 +218,10 @@ struct Rans {
     }
     if (symbol_count > 0 && sum != total) return false;
     cum.push_back(static_cast<std::uint32_t>(total));
-    const int shift = precision_bits > kBucketBits ? precision_bits - kBucketBits : 0;
+    int bucket_bits = 4;
+    while (bucket_bits < precision_bits && (std::size_t{1} << bucket_bits) < 8 * value.size()) ++bucket_bits;
+    bucket_shift = precision_bits - bucket_bits;
+    const int shift = bucket_shift;
     const std::size_t buckets = static_cast<std::size_t>(total >> shift);
     start.resize(buckets);
     std::uint32_t e = 0;
@@ -245,17 +252,66 @@ struct Rans {
     return state < base * 256u;
   }
 
-  // Callers have a table with at least one kept entry.
-  std::uint32_t next() {
+  // Fills `direct` for every remainder: worth it when a section decodes at least 2^P / 8 symbols.
+  void build_direct() {
+    const std::size_t total = std::size_t{1} << precision_bits;
+    direct.resize(total);
+    for (std::size_t e = 0; e + 1 < cum.size(); ++e) {
+      const std::uint64_t prob = cum[e + 1] - cum[e];
+      for (std::uint32_t r = cum[e]; r < cum[e + 1]; ++r) {
+        direct[r] = prob << 42 | std::uint64_t{r - cum[e]} << 21 | e;
+      }
+    }
+  }
+
+  // As run(), through `direct`.
+  template <class Sink>
+  void run_direct(std::size_t count, Sink&& sink) {
     const std::uint32_t base = std::uint32_t{4} << precision_bits;
-    while (state < base && offset > 0) state = state * 256u + buf[--offset];
-    const std::uint32_t quo = state >> precision_bits;
-    const std::uint32_t rem = state & ((std::uint32_t{1} << precision_bits) - 1u);
-    const int shift = precision_bits > kBucketBits ? precision_bits - kBucketBits : 0;
-    std::uint32_t e = start[rem >> shift];
-    while (cum[e + 1] <= rem) ++e;
-    state = quo * (cum[e + 1] - cum[e]) + rem - cum[e];
-    return value[e];
+    const std::uint32_t mask = (std::uint32_t{1} << precision_bits) - 1u;
+    const int bits = precision_bits;
+    const std::uint64_t* const d = direct.data();
+    const std::uint32_t* const v = value.data();
+    const std::uint8_t* const b = buf;
+    std::size_t off = offset;
+    std::uint32_t x = state;
+    for (std::size_t i = 0; i < count; ++i) {
+      while (x < base && off > 0) x = x * 256u + b[--off];
+      const std::uint64_t entry = d[x & mask];
+      x = (x >> bits) * static_cast<std::uint32_t>(entry >> 42) + static_cast<std::uint32_t>((entry >> 21) & 0x1fffffu);
+      sink(i, v[entry & 0x1fffffu]);
+    }
+    offset = off;
+    state = x;
+  }
+
+  // Decodes `count` symbols, calling sink(i, symbol) for each in order; the state lives in
+  // locals meanwhile (the sink's stores cannot alias it). Callers have a table with at least one
+  // kept entry.
+  template <class Sink>
+  void run(std::size_t count, Sink&& sink) {
+    const std::uint32_t base = std::uint32_t{4} << precision_bits;
+    const std::uint32_t mask = (std::uint32_t{1} << precision_bits) - 1u;
+    const int bits = precision_bits;
+    const int shift = bucket_shift;
+    const std::uint32_t* const c = cum.data();
+    const std::uint32_t* const v = value.data();
+    const std::uint32_t* const st = start.data();
+    const std::uint8_t* const b = buf;
+    std::size_t off = offset;
+    std::uint32_t x = state;
+    for (std::size_t i = 0; i < count; ++i) {
+      while (x < base && off > 0) x = x * 256u + b[--off];
+      const std::uint32_t quo = x >> bits;
+      const std::uint32_t rem = x & mask;
+      std::uint32_t e = st[rem >> shift];
+      while (c[e + 1] <= rem) ++e;
+      const std::uint32_t lo = c[e];
+      x = quo * (c[e + 1] - lo) + rem - lo;
+      sink(i, v[e]);
+    }
+    offset = off;
+    state = x;
   }
 };
 
@@ -264,28 +320,37 @@ Rans& rans() {
   return r;
 }
 
-// LSB-first bits; reads past the end give 0 and do not advance.
+// LSB-first bits; bits past the end read as 0 and the position stops at the end.
 class BitReader {
  public:
-  BitReader(const std::uint8_t* p, std::size_t n) : p_(p), bits_(n * 8) {}
+  BitReader(const std::uint8_t* p, std::size_t n) : p_(p), n_(n), bits_(n * 8) {}
+  // count <= 32.
   std::uint32_t get(std::uint32_t count) {
-    std::uint32_t v = 0;
-    std::uint32_t done = 0;
-    while (done < count && pos_ < bits_) {
-      const std::size_t byte = pos_ >> 3;
-      const unsigned shift = static_cast<unsigned>(pos_ & 7u);
-      const std::uint32_t take = std::min<std::uint32_t>(count - done, 8u - shift);
-      const std::uint32_t chunk = (static_cast<std::uint32_t>(p_[byte]) >> shift) & ((1u << take) - 1u);
-      v |= chunk << done;
-      done += take;
-      pos_ += take;
+    if (count == 0) return 0;
+    const std::size_t byte = pos_ >> 3;
+    std::uint64_t word = 0;
+    if (byte + 8 <= n_) {
+      std::memcpy(&word, p_ + byte, 8);
+      word = le64(word);
+    } else {
+      for (std::size_t k = 0; byte + k < n_; ++k) word |= std::uint64_t{p_[byte + k]} << (8 * k);
     }
+    const std::uint32_t v = static_cast<std::uint32_t>((word >> (pos_ & 7u)) & ((std::uint64_t{1} << count) - 1u));
+    pos_ = std::min(pos_ + count, bits_);
     return v;
   }
   std::size_t bytes_used() const { return (pos_ + 7) / 8; }
 
  private:
+  static std::uint64_t le64(std::uint64_t v) {
+    if constexpr (std::endian::native == std::endian::little) {
+      return v;
+    } else {
+      return __builtin_bswap64(v);
+    }
+  }
   const std::uint8_t* p_;
+  std::size_t n_;
   std::size_t bits_;
   std::size_t pos_ = 0;
 };
@@ -303,7 +368,13 @@ bool decode(const std::uint8_t* p, std::size_t n, std::size_t values, int compon
     if (!r.u8(&max_bits) || max_bits < 1 || max_bits > 18) return false;
     d.precision_bits = std::clamp(3 * max_bits / 2, 12, 20);
     if (!d.read_table(r) || d.value.empty() || !d.start_decoding(r)) return false;
-    for (std::size_t i = 0; i < values; ++i) out[i] = d.next();
+    auto sink = [out](std::size_t i, std::uint32_t v) { out[i] = v; };
+    if ((std::size_t{1} << d.precision_bits) <= 8 * values) {
+      d.build_direct();
+      d.run_direct(values, sink);
+    } else {
+      d.run(values, sink);
+    }
     return r.left() == 0;
   }
   if (scheme != 0) return false;
@@ -311,12 +382,14 @@ bool decode(const std::uint8_t* p, std::size_t n, std::size_t values, int compon
   if (!d.read_table(r) || !d.start_decoding(r) || d.value.empty()) return false;
   BitReader bits(r.head(), r.left());
   const auto n_components = static_cast<std::size_t>(components);
-  for (std::size_t i = 0; i < values; i += n_components) {
-    const std::uint32_t length = d.next();
-    if (length > 32) return false;
-    for (std::size_t j = 0; j < n_components && i + j < values; ++j) out[i + j] = bits.get(length);
-  }
-  return bits.bytes_used() == r.left();
+  bool lengths_ok = true;
+  d.run((values + n_components - 1) / n_components, [&](std::size_t g, std::uint32_t length) {
+    lengths_ok &= length <= 32;
+    const std::uint32_t l = length <= 32 ? length : 0;
+    const std::size_t i = g * n_components;
+    for (std::size_t j = 0; j < n_components && i + j < values; ++j) out[i + j] = bits.get(l);
+  });
+  return lengths_ok && bits.bytes_used() == r.left();
 }
 
 }  // namespace symbols

@@ -341,6 +341,44 @@ TEST(FragmentCodec, MarkersOnTheStepGridStayExact) {
   }
 }
 
+// The fast path (our reader of Draco's symbol stream) and Draco's own point-cloud decoder give the
+// same values: marking every section's attribute with unique id 1 (Draco metadata the fast path
+// does not accept) sends each section through Draco's decoder. Both symbol codings are covered
+// (tagged: rotations by default; raw: smallest_symbols and the markers).
+TEST(FragmentCodec, FastPathMatchesDracosDecoder) {
+  static const auto rot = smooth_rotations(256, 6);
+  static const auto tr = smooth_positions(256, 1, 100.0f);
+  static const auto mk = smooth_positions(256, 7, 30.0f);
+  for (bool smallest : {false, true}) {
+    CodecOptions options;
+    options.smallest_symbols = smallest;
+    FragmentSource src{128, 6, 1, 7, rot, tr, mk, {}, {}};
+    const auto bytes = encode_fragment(src, options).value();
+    Decoded fast = make_output(src);
+    ASSERT_TRUE(decode_fragment(bytes, fast.view));
+    auto patched = bytes;
+    const char* draco = "DRACO";
+    int sections = 0;
+    for (auto it = patched.begin();
+         (it = std::search(it, patched.end(), reinterpret_cast<const std::byte*>(draco),
+                           reinterpret_cast<const std::byte*>(draco) + 5)) != patched.end();
+         ++it) {
+      // Header (11), point count (4), then attribute decoders, attributes, type, data type,
+      // components, normalised, unique id.
+      *(it + 11 + 4 + 6) = std::byte{1};
+      ++sections;
+    }
+    EXPECT_EQ(sections, 4);
+    Decoded slow = make_output(src);
+    auto ok = decode_fragment(patched, slow.view);
+    ASSERT_TRUE(ok) << ok.error().to_string();
+    EXPECT_EQ(0, std::memcmp(fast.rotations.data(), slow.rotations.data(), fast.rotations.size() * sizeof(glm::quat)));
+    EXPECT_EQ(0, std::memcmp(fast.translations.data(), slow.translations.data(),
+                             fast.translations.size() * sizeof(glm::vec3)));
+    EXPECT_EQ(0, std::memcmp(fast.markers.data(), slow.markers.data(), fast.markers.size() * sizeof(glm::vec3)));
+  }
+}
+
 // The version byte gates the common marker channel: read as version 2, a version-3 marker section
 // has one channel too many (its point count disagrees); version 1 is refused. Version-2 payloads
 // themselves are decoded by the golden pack's tests (tests/unit/pack).

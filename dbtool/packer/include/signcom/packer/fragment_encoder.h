@@ -45,6 +45,12 @@ struct CodecOptions {
   // fragment's range would need more than 2^position_bits - 1 steps the step grows to fit it. 0:
   // the markers are quantised like translations.
   float marker_step = 0.1f;
+  // Draco codes a section's symbols either "tagged" (one entropy-coded bit length per point, then
+  // the values' bits as they are) or "raw" (every value entropy-coded). false: always tagged, which
+  // decodes about 1.5x faster; true: the smaller of the two per section (take01's motion about 9%
+  // smaller). Face markers always take the smaller. Both are Draco point clouds the decoder reads
+  // alike.
+  bool smallest_symbols = false;
 };
 
 // Encodes one fragment. Errors: mismatch (spans shorter than the counts say), bad_value (bits out
