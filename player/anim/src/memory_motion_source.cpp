@@ -23,6 +23,12 @@ FramePair frame_pair(double frame, std::uint32_t count) {
   return p;
 }
 
+// Asks the cache for `bytes` at `p` (playback reads the frames after the current pair next).
+void prefetch_bytes(const void* p, std::size_t bytes) {
+  const char* c = static_cast<const char*>(p);
+  for (std::size_t o = 0; o < bytes; o += 64) __builtin_prefetch(c + o);
+}
+
 // out[j] = slerp(a[j], b[j], u) for the joints listed, four at a time (a short last group repeats
 // its last joint).
 void slerp_joints(const glm::quat* a, const glm::quat* b, std::span<const std::uint16_t> joints, float u,
@@ -75,6 +81,10 @@ bool MemoryMotionSource::sample(std::uint32_t sequence, double frame, PartMask p
   const glm::quat* r1 = m.rotations.data() + std::size_t{fp.f1} * n;
   const glm::vec3* t0 = m.translations.data() + std::size_t{fp.f0} * n;
   const glm::vec3* t1 = m.translations.data() + std::size_t{fp.f1} * n;
+  if (fp.f1 + 1 < m.frame_count) {
+    prefetch_bytes(r1 + n, n * sizeof(glm::quat));
+    prefetch_bytes(t1 + n, n * sizeof(glm::vec3));
+  }
   for (int p = 0; p < kBodyPartCount; ++p) {
     if ((parts & part_bit(static_cast<BodyPart>(p))) == 0) continue;
     const std::span<const std::uint16_t> joints = s.masks.joints(static_cast<BodyPart>(p));

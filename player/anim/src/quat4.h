@@ -44,7 +44,11 @@ inline V4 load_vecs(const glm::vec3* v0, const glm::vec3* v1, const glm::vec3* v
                     z[4] = {v0->z, v1->z, v2->z, v3->z};
   return {load(x), load(y), load(z)};
 }
-inline V4 load_vecs(const glm::vec3* v) { return load_vecs(v, v + 1, v + 2, v + 3); }
+inline V4 load_vecs(const glm::vec3* v) {
+  V4 r;
+  load3(&v->x, r.x, r.y, r.z);
+  return r;
+}
 inline void store_vecs(const V4& r, glm::vec3* v0, glm::vec3* v1, glm::vec3* v2, glm::vec3* v3) {
   alignas(16) float x[4], y[4], z[4];
   store(x, r.x);
@@ -53,7 +57,7 @@ inline void store_vecs(const V4& r, glm::vec3* v0, glm::vec3* v1, glm::vec3* v2,
   glm::vec3* out[4] = {v0, v1, v2, v3};
   for (int i = 0; i < 4; ++i) *out[i] = glm::vec3(x[i], y[i], z[i]);
 }
-inline void store_vecs(const V4& r, glm::vec3* v) { store_vecs(r, v, v + 1, v + 2, v + 3); }
+inline void store_vecs(const V4& r, glm::vec3* v) { store3(&v->x, r.x, r.y, r.z); }
 
 inline Q4 select(F4 mask, const Q4& a, const Q4& b) {
   return {select(mask, a.x, b.x), select(mask, a.y, b.y), select(mask, a.z, b.z), select(mask, a.w, b.w)};
@@ -92,18 +96,22 @@ inline Q4 slerp(const Q4& a, Q4 b, F4 t) {
   b = {negate_where(flip, b.x), negate_where(flip, b.y), negate_where(flip, b.z), negate_where(flip, b.w)};
   c = negate_where(flip, c);
   const F4 near = gt(c, splat(0.99996f));
+  const int near_lanes = bits(near);
   const F4 one = splat(1.0f), u = one - t;
   // Near: the normalised lerp.
   Q4 l{a.x * u + b.x * t, a.y * u + b.y * t, a.z * u + b.z * t, a.w * u + b.w * t};
-  const F4 inv = one / sqrt(dot(l, l));
-  l = {l.x * inv, l.y * inv, l.z * inv, l.w * inv};
+  if (near_lanes != 0) {
+    const F4 inv = one / sqrt(dot(l, l));
+    l = {l.x * inv, l.y * inv, l.z * inv, l.w * inv};
+    if (near_lanes == 0xF) return l;
+  }
   // Apart: sin((1 - t) angle) / sin(angle) and sin(t angle) / sin(angle).
   const F4 capped = min(c, splat(0.99996f));
   const F4 angle = acos01(capped);
   const F4 s = one / sqrt((one - capped) * (one + capped));  // 1 / sin(angle), alongside the arc cosine
   const F4 wa = sin_quadrant(u * angle) * s, wb = sin_quadrant(t * angle) * s;
   const Q4 r{a.x * wa + b.x * wb, a.y * wa + b.y * wb, a.z * wa + b.z * wb, a.w * wa + b.w * wb};
-  return select(near, l, r);
+  return near_lanes == 0 ? r : select(near, l, r);
 }
 
 }  // namespace signcom::anim::simd

@@ -45,6 +45,23 @@ inline F4 select(F4 mask, F4 a, F4 b) { return {_mm_or_ps(_mm_and_ps(mask.v, a.v
 inline F4 negate_where(F4 mask, F4 a) { return {_mm_xor_ps(a.v, _mm_and_ps(mask.v, _mm_set1_ps(-0.0f)))}; }
 // Bit i set where lane i of the mask is set.
 inline int bits(F4 mask) { return _mm_movemask_ps(mask.v); }
+// Twelve floats x0 y0 z0 x1 ... z3 into (x, y, z) lanes, and back.
+inline void load3(const float* p, F4& x, F4& y, F4& z) {
+  const __m128 a = _mm_loadu_ps(p), b = _mm_loadu_ps(p + 4), c = _mm_loadu_ps(p + 8);
+  x.v = _mm_shuffle_ps(a, _mm_shuffle_ps(b, c, _MM_SHUFFLE(1, 1, 2, 2)), _MM_SHUFFLE(2, 0, 3, 0));
+  y.v = _mm_shuffle_ps(_mm_shuffle_ps(a, b, _MM_SHUFFLE(0, 0, 1, 1)), _mm_shuffle_ps(b, c, _MM_SHUFFLE(2, 2, 3, 3)),
+                       _MM_SHUFFLE(2, 0, 2, 0));
+  z.v = _mm_shuffle_ps(_mm_shuffle_ps(a, b, _MM_SHUFFLE(1, 1, 2, 2)), _mm_shuffle_ps(c, c, _MM_SHUFFLE(3, 3, 0, 0)),
+                       _MM_SHUFFLE(2, 0, 2, 0));
+}
+inline void store3(float* p, F4 x, F4 y, F4 z) {
+  _mm_storeu_ps(p, _mm_shuffle_ps(_mm_shuffle_ps(x.v, y.v, _MM_SHUFFLE(0, 0, 0, 0)),
+                                  _mm_shuffle_ps(z.v, x.v, _MM_SHUFFLE(1, 1, 0, 0)), _MM_SHUFFLE(2, 0, 2, 0)));
+  _mm_storeu_ps(p + 4, _mm_shuffle_ps(_mm_shuffle_ps(y.v, z.v, _MM_SHUFFLE(1, 1, 1, 1)),
+                                      _mm_shuffle_ps(x.v, y.v, _MM_SHUFFLE(2, 2, 2, 2)), _MM_SHUFFLE(2, 0, 2, 0)));
+  _mm_storeu_ps(p + 8, _mm_shuffle_ps(_mm_shuffle_ps(z.v, x.v, _MM_SHUFFLE(3, 3, 2, 2)),
+                                      _mm_shuffle_ps(y.v, z.v, _MM_SHUFFLE(3, 3, 3, 3)), _MM_SHUFFLE(2, 0, 2, 0)));
+}
 inline void transpose(F4& a, F4& b, F4& c, F4& d) {
   const __m128 t0 = _mm_unpacklo_ps(a.v, b.v), t1 = _mm_unpacklo_ps(c.v, d.v);
   const __m128 t2 = _mm_unpackhi_ps(a.v, b.v), t3 = _mm_unpackhi_ps(c.v, d.v);
@@ -81,6 +98,19 @@ inline int bits(F4 mask) {
   const uint32x4_t m = vshrq_n_u32(vreinterpretq_u32_f32(mask.v), 31);
   return static_cast<int>(vgetq_lane_u32(m, 0) | (vgetq_lane_u32(m, 1) << 1) | (vgetq_lane_u32(m, 2) << 2) |
                           (vgetq_lane_u32(m, 3) << 3));
+}
+inline void load3(const float* p, F4& x, F4& y, F4& z) {
+  const float32x4x3_t v = vld3q_f32(p);
+  x.v = v.val[0];
+  y.v = v.val[1];
+  z.v = v.val[2];
+}
+inline void store3(float* p, F4 x, F4 y, F4 z) {
+  float32x4x3_t v;
+  v.val[0] = x.v;
+  v.val[1] = y.v;
+  v.val[2] = z.v;
+  vst3q_f32(p, v);
 }
 inline void transpose(F4& a, F4& b, F4& c, F4& d) {
   const float32x4_t t0 = vzip1q_f32(a.v, b.v), t1 = vzip1q_f32(c.v, d.v);
@@ -143,6 +173,20 @@ inline int bits(F4 mask) {
   int b = 0;
   for (int i = 0; i < 4; ++i) b |= lane_set(mask, i) ? 1 << i : 0;
   return b;
+}
+inline void load3(const float* p, F4& x, F4& y, F4& z) {
+  for (int i = 0; i < 4; ++i) {
+    x.v[i] = p[3 * i];
+    y.v[i] = p[3 * i + 1];
+    z.v[i] = p[3 * i + 2];
+  }
+}
+inline void store3(float* p, F4 x, F4 y, F4 z) {
+  for (int i = 0; i < 4; ++i) {
+    p[3 * i] = x.v[i];
+    p[3 * i + 1] = y.v[i];
+    p[3 * i + 2] = z.v[i];
+  }
 }
 inline void transpose(F4& a, F4& b, F4& c, F4& d) {
   const F4 s[4] = {a, b, c, d};

@@ -15,10 +15,6 @@ namespace signcom::anim {
 namespace {
 
 constexpr PartMask kJointParts = static_cast<PartMask>(kAllPartsMask & ~part_bit(BodyPart::Face));
-// The parts gaze's look-ahead evaluates: the head's and both arms' chains (not the fingers or the face).
-constexpr PartMask kGazeParts = static_cast<PartMask>(part_bit(BodyPart::LowerBody) | part_bit(BodyPart::Spine) |
-                                                      part_bit(BodyPart::Head) | part_bit(BodyPart::RightUpper) |
-                                                      part_bit(BodyPart::LeftUpper));
 
 float controller_weight(const ControllerSpec& s, double start, double end, double t) {
   return fade_weight(t, start, end, s.fade_in, s.fade_out, s.curve) * s.weight;
@@ -35,7 +31,7 @@ bool Timeline::eval_controller(Ctrl& c, double t, FrameInfo& info) {
     if (lookahead_) {
       // Gaze's look-ahead: only the parts that carry the head and the hand, into scratch, so that the
       // controller's held pose and the underrun count stay the playhead's.
-      const PartMask parts = c.spec.parts & kGazeParts;
+      const PartMask parts = c.spec.parts & la_parts_;
       la_sampled_ = parts != 0 && source_ && source_->sample(p->motion.sequence, frame, parts, PoseView{la_rot_, la_trans_});
       return c.has_pose || la_sampled_;
     }
@@ -115,7 +111,7 @@ void Timeline::eval_blender(BlenderId id, double t, FrameInfo& info) {
       if (!(w > 0.0f)) continue;
       if (!eval_controller(c, t, info)) continue;
       ++info.active;
-      weights = c.joint_weights;
+      weights = lookahead_ ? c.lookahead_weights : c.joint_weights;
       scale = w;
       std::fill(marker_weights_.begin(), marker_weights_.end(), w);
       rot = c.rot;

@@ -14,6 +14,11 @@ namespace {
 
 // A jump of the playhead longer than this (or backwards) restarts the gaze, as after a seek.
 constexpr double kSeekGap = 0.25;
+// The parts gaze's look-ahead samples at most: the head's and both arms' chains (not the fingers or
+// the face).
+constexpr PartMask kGazeParts = static_cast<PartMask>(part_bit(BodyPart::LowerBody) | part_bit(BodyPart::Spine) |
+                                                      part_bit(BodyPart::Head) | part_bit(BodyPart::RightUpper) |
+                                                      part_bit(BodyPart::LeftUpper));
 
 }  // namespace
 
@@ -45,6 +50,25 @@ void Timeline::prepare_gaze() {
       !joint_to_model(skeleton_.parents, options_.rest_rotations, options_.rest_translations, right_eye_, r, right))
     return;
   eye_center_rest_ = 0.5f * (left + right) - head_pos;
+  // The joints the look-ahead reads: the head's and the hand's chains, and every IK chain (its
+  // wrist's, which holds the shoulder's parent), for the IK that runs on the look-ahead pose.
+  la_ones_.assign(n, 0.0f);
+  la_parts_ = 0;
+  const auto mark_chain = [&](int joint) {
+    for (int j = joint; j >= 0; j = skeleton_.parents[static_cast<std::size_t>(j)]) {
+      la_ones_[static_cast<std::size_t>(j)] = 1.0f;
+      la_parts_ |= part_bit(skeleton_.parts[static_cast<std::size_t>(j)]);
+    }
+  };
+  mark_chain(head_);
+  mark_chain(gaze_hand_);
+  for (const std::uint32_t i : ik_order_) mark_chain(controllers_[i].wrist);
+  la_parts_ &= kGazeParts;
+  for (Ctrl& c : controllers_) {
+    c.lookahead_weights.resize(n);
+    for (std::size_t j = 0; j < n && j < c.joint_weights.size(); ++j)
+      c.lookahead_weights[j] = c.joint_weights[j] * la_ones_[j];
+  }
   la_rot_ = options_.rest_rotations;
   la_trans_ = options_.rest_translations;
   gaze_rot_.assign(n, glm::quat(1, 0, 0, 0));
@@ -61,7 +85,7 @@ void Timeline::gaze_sample(double tau) {
   eval_blender(kRoot, tau, scratch);
   lookahead_ = false;
   Node& root = nodes_[kRoot];
-  BlendLayerJob rest{options_.rest_rotations, options_.rest_translations, ones_, root.rot, root.trans, root.acc, root.rem};
+  BlendLayerJob rest{options_.rest_rotations, options_.rest_translations, la_ones_, root.rot, root.trans, root.acc, root.rem};
   rest.Run();
   std::copy(root.rot.begin(), root.rot.end(), gaze_rot_.begin());
   std::copy(root.trans.begin(), root.trans.end(), gaze_trans_.begin());

@@ -37,6 +37,8 @@ struct Timeline::Ctrl {
   int priority = 0;
   double start = 0.0, end = 0.0;
   std::vector<float> joint_weights;  // mask x per-joint weights, one per joint
+  // joint_weights on the joints gaze's look-ahead reads, 0 elsewhere (sized by prepare() with gaze).
+  std::vector<float> lookahead_weights;
   // The controller's own pose (playback, keyframes, idle): the last good sample is kept here.
   std::vector<glm::quat> rot;
   std::vector<glm::vec3> trans;

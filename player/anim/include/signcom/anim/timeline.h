@@ -165,6 +165,10 @@ class Timeline {
   glm::vec3 eye_center_rest_{0.0f};  // the point between the eyes minus the head, rest model space
   std::vector<glm::quat> la_rot_, gaze_rot_;
   std::vector<glm::vec3> la_trans_, gaze_trans_;
+  // The look-ahead reads only the chains from the root to the head, the gaze hand and the IK wrists:
+  // la_ones_ is 1 on those joints and 0 elsewhere; la_parts_ are their parts (within the gaze's).
+  std::vector<float> la_ones_;
+  PartMask la_parts_ = 0;
 };
 
 }  // namespace signcom::anim
