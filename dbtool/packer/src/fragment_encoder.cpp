@@ -361,8 +361,7 @@ Result<std::vector<std::byte>> encode_fragment(const FragmentSource& source, con
   if (!std::isfinite(options.marker_step) || options.marker_step < 0.0f) {
     return fail(ErrorCode::bad_value, "codec options", "marker step must be finite and >= 0");
   }
-  // NUM_SYMBOL_CODING_METHODS: Draco's symbol encoder picks the smaller coding. Face markers
-  // always take the smaller (their size is what the face budget is about).
+  // NUM_SYMBOL_CODING_METHODS: Draco's symbol encoder picks the smaller coding.
   const draco::SymbolCodingMethod method =
       options.smallest_symbols ? draco::NUM_SYMBOL_CODING_METHODS : draco::SYMBOL_CODING_TAGGED;
   Writer w;
@@ -401,8 +400,7 @@ Result<std::vector<std::byte>> encode_fragment(const FragmentSource& source, con
     }
     for (auto b : mask) w.u8(b);
     if (auto ok = encode_positions(w, source.markers, source.marker_valid, source.frame_count, source.marker_count,
-                                   options.position_bits, options.marker_step, true,
-                                   draco::NUM_SYMBOL_CODING_METHODS);
+                                   options.position_bits, options.marker_step, true, method);
         !ok) {
       return std::unexpected(ok.error());
     }

@@ -99,6 +99,8 @@ struct Scratch {
   std::vector<std::int32_t> residuals[2];  // rotation sections (3 and 4 components)
   std::vector<std::int32_t> position_residuals;
   std::vector<std::int32_t> lanes;  // one rotation channel, component-major: [k * frames + t]
+  std::vector<std::uint32_t> moving_index;  // position channels that move
+  std::vector<std::int64_t> state;          // their running sums
 };
 
 Scratch& scratch() {
@@ -382,13 +384,20 @@ bool decode(const std::uint8_t* p, std::size_t n, std::size_t values, int compon
   if (!d.read_table(r) || !d.start_decoding(r) || d.value.empty()) return false;
   BitReader bits(r.head(), r.left());
   const auto n_components = static_cast<std::size_t>(components);
+  const std::size_t groups = (values + n_components - 1) / n_components;
   bool lengths_ok = true;
-  d.run((values + n_components - 1) / n_components, [&](std::size_t g, std::uint32_t length) {
+  auto sink = [&](std::size_t g, std::uint32_t length) {
     lengths_ok &= length <= 32;
     const std::uint32_t l = length <= 32 ? length : 0;
     const std::size_t i = g * n_components;
     for (std::size_t j = 0; j < n_components && i + j < values; ++j) out[i + j] = bits.get(l);
-  });
+  };
+  if ((std::size_t{1} << d.precision_bits) <= 8 * groups) {
+    d.build_direct();
+    d.run_direct(groups, sink);
+  } else {
+    d.run(groups, sink);
+  }
   return lengths_ok && bits.bytes_used() == r.left();
 }
 
@@ -518,46 +527,6 @@ Result<Section> read_section(Reader& r, int components, std::size_t expected_poi
   return section;
 }
 
-// Rebuilds the N interleaved components of one channel from their first values and residuals
-// (frames - 1 rows of N, row t - 1 for frame t), calling emit(t, values) for every frame 0 ..
-// frames - 1. Returns false as soon as a value leaves [lo, hi].
-template <int N, int Order, class Emit>
-bool integrate(const std::int32_t* first, const std::int32_t* residuals, std::uint32_t frames, std::int32_t lo,
-               std::int32_t hi, Emit&& emit) {
-  std::int64_t prev[N];
-  std::int64_t delta[N];  // prev - prev2 (order 2)
-  std::int32_t v[N];
-  for (int k = 0; k < N; ++k) {
-    prev[k] = first[k];
-    delta[k] = 0;
-    v[k] = first[k];
-  }
-  emit(std::uint32_t{0}, v);
-  bool ok = true;
-  for (std::uint32_t t = 1; t < frames; ++t) {
-    const std::int32_t* r = residuals + std::size_t{t - 1} * N;
-    for (int k = 0; k < N; ++k) {
-      // Order 2 predicts 2 prev - prev2 = prev + delta from frame 2 on; frame 1 predicts prev.
-      const std::int64_t next = prev[k] + (Order == 2 ? delta[k] : 0) + r[k];
-      ok &= next >= lo && next <= hi;
-      if (Order == 2) delta[k] = next - prev[k];
-      prev[k] = next;
-      v[k] = static_cast<std::int32_t>(next);
-    }
-    // Stopping keeps values bounded, so the int64 arithmetic never overflows.
-    if (!ok) return false;
-    emit(t, v);
-  }
-  return true;
-}
-
-template <int N, class Emit>
-bool integrate_order(int order, const std::int32_t* first, const std::int32_t* residuals, std::uint32_t frames,
-                     std::int32_t lo, std::int32_t hi, Emit&& emit) {
-  return order == 2 ? integrate<N, 2>(first, residuals, frames, lo, hi, emit)
-                    : integrate<N, 1>(first, residuals, frames, lo, hi, emit);
-}
-
 // Decodes one position table and its section. With `common_mode` (markers from codec version 3)
 // the section's first channel is added to every channel's residuals.
 Result<void> decode_positions(Reader& r, std::uint32_t frames, std::uint16_t channels, int bits, int section_index,
@@ -610,25 +579,50 @@ Result<void> decode_positions(Reader& r, std::uint32_t frames, std::uint16_t cha
   const glm::vec3 origin(pt.origin[0], pt.origin[1], pt.origin[2]);
   const float step = pt.step;
   glm::vec3* dst = out.data();
-  std::size_t slot = 0;
+  auto place = [&](const std::int64_t* v) {
+    return glm::vec3(origin.x + static_cast<float>(v[0]) * step, origin.y + static_cast<float>(v[1]) * step,
+                     origin.z + static_cast<float>(v[2]) * step);
+  };
+  // Frame-major over the moving channels: each frame's output is written in one pass, and the
+  // channels' independent sums overlap. Values are clamped to [0, hi] as they go (bounded int64
+  // arithmetic); any clamp refuses the payload.
+  s.moving_index.clear();
+  s.state.assign(moving * 6, 0);  // per moving channel: prev x, y, z, delta x, y, z
   for (std::size_t c = 0; c < channels; ++c) {
     const std::int32_t* f0 = s.first.data() + c * 3;
     if (s.modes[c] == kModeConstant) {
-      const glm::vec3 p(origin.x + static_cast<float>(f0[0]) * step, origin.y + static_cast<float>(f0[1]) * step,
-                        origin.z + static_cast<float>(f0[2]) * step);
+      const std::int64_t v[3] = {f0[0], f0[1], f0[2]};
+      const glm::vec3 p = place(v);
       for (std::uint32_t t = 0; t < frames; ++t) dst[std::size_t{t} * channels + c] = p;
       continue;
     }
-    const std::int32_t* res = section->residuals + (slot + lead) * (frames - 1) * 3;
-    ++slot;
-    auto emit = [&](std::uint32_t t, const std::int32_t* v) {
-      dst[std::size_t{t} * channels + c] =
-          glm::vec3(origin.x + static_cast<float>(v[0]) * step, origin.y + static_cast<float>(v[1]) * step,
-                    origin.z + static_cast<float>(v[2]) * step);
-    };
-    if (!integrate_order<3>(section->order, f0, res, frames, 0, hi, emit)) {
-      return fail(ErrorCode::decode, at(start), std::string(what) + " residuals leave the quantisation range");
+    std::int64_t* st = s.state.data() + s.moving_index.size() * 6;
+    for (int k = 0; k < 3; ++k) st[k] = f0[k];
+    dst[c] = place(st);
+    s.moving_index.push_back(static_cast<std::uint32_t>(c));
+  }
+  const std::size_t row = std::size_t{frames > 0 ? frames - 1 : 0} * 3;
+  const std::int32_t* res = frames > 1 ? section->residuals + lead * row : nullptr;
+  const bool order2 = section->order == 2;
+  bool clamped = false;
+  for (std::uint32_t t = 1; t < frames; ++t) {
+    glm::vec3* frame_out = dst + std::size_t{t} * channels;
+    for (std::size_t m = 0; m < s.moving_index.size(); ++m) {
+      std::int64_t* st = s.state.data() + m * 6;
+      const std::int32_t* rs = res + m * row + std::size_t{t - 1} * 3;
+      for (int k = 0; k < 3; ++k) {
+        // Order 2 predicts prev + (prev - prev2) from frame 2 on; frame 1 predicts prev.
+        const std::int64_t raw = st[k] + (order2 ? st[3 + k] : 0) + rs[k];
+        const std::int64_t next = std::min<std::int64_t>(hi, std::max<std::int64_t>(0, raw));
+        clamped |= next != raw;
+        st[3 + k] = next - st[k];
+        st[k] = next;
+      }
+      frame_out[s.moving_index[m]] = place(st);
     }
+  }
+  if (clamped) {
+    return fail(ErrorCode::decode, at(start), std::string(what) + " residuals leave the quantisation range");
   }
   return {};
 }

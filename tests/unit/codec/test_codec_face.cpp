@@ -1,9 +1,10 @@
 // Face markers of the bundled sample corpus (assets/corpus: four takes, 43 markers in millimetres,
 // 100 Hz) encoded as the packer cuts them: one fragment per block of PackInput{}.fragment_frames
-// frames, validity included. Checks the default options (marker_step 0.1 mm) against a floor of
-// 8:1 (12 bytes per marker and frame) at a max 3-D error <= 0.1 mm over valid samples, and prints
-// the figures for a few steps and the range-based quantisation.
-// Why 8 and not the 15: the corpus adds white noise of 0.15 mm per axis to every sample
+// frames, validity included. Checks the default options (marker_step 0.1 mm, tagged symbols)
+// against a floor of 7.5:1 (12 bytes per marker and frame) at a max 3-D error <= 0.1 mm over valid
+// samples, and prints the figures for a few steps, the range-based quantisation and
+// smallest_symbols.
+// Why 7.5 and not the 15: the corpus adds white noise of 0.15 mm per axis to every sample
 // (dbtool/synth/src/corpus_face.cpp). Reproducing a sample within 0.1 mm means coding that noise:
 // even with the motion predicted exactly, a Gaussian of 0.15 mm on a 0.1 mm grid carries
 // log2(0.15 * sqrt(2 pi e) / 0.1) = 2.63 bits per coordinate (12.2:1 at most); predicting from the
@@ -24,8 +25,9 @@
 
 namespace {
 
-// Floor for face markers on the sample corpus (measured 8.12:1 with the default options).
-constexpr double kFaceMinRatio = 8.0;
+// Floor for face markers on the sample corpus (measured 7.64:1 with the default options, 8.12:1
+// with smallest_symbols).
+constexpr double kFaceMinRatio = 7.5;
 constexpr double kFaceMaxErrorMm = 0.1;
 
 struct FaceFigures {
@@ -97,13 +99,16 @@ TEST(FaceMarkerCodec, SampleCorpusMeetsTheFloor) {
 
 // Prints ratio and error against the marker step (0: range-based, position_bits levels).
 TEST(FaceMarkerCodec, ReportTable) {
-  std::printf("marker step mm | packed B | ratio | max error mm\n");
-  for (float step : {0.0f, 0.05f, 0.1f, 0.2f}) {
-    signcom::packer::CodecOptions options;
-    options.marker_step = step;
-    const FaceFigures fig = measure(options);
-    std::printf("%14.2f | %8zu | %5.2f | %.4f\n", static_cast<double>(step), fig.packed, fig.ratio(),
-                fig.max_error_mm);
+  std::printf("marker step mm | symbols  | packed B | ratio | max error mm\n");
+  for (bool smallest : {false, true}) {
+    for (float step : {0.0f, 0.05f, 0.1f, 0.2f}) {
+      signcom::packer::CodecOptions options;
+      options.marker_step = step;
+      options.smallest_symbols = smallest;
+      const FaceFigures fig = measure(options);
+      std::printf("%14.2f | %-8s | %8zu | %5.2f | %.4f\n", static_cast<double>(step), smallest ? "smallest" : "tagged",
+                  fig.packed, fig.ratio(), fig.max_error_mm);
+    }
   }
 }
 

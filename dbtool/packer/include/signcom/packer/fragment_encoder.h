@@ -48,7 +48,7 @@ struct CodecOptions {
   // Draco codes a section's symbols either "tagged" (one entropy-coded bit length per point, then
   // the values' bits as they are) or "raw" (every value entropy-coded). false: always tagged, which
   // decodes about 1.5x faster; true: the smaller of the two per section (take01's motion about 9%
-  // smaller). Face markers always take the smaller. Both are Draco point clouds the decoder reads
+  // smaller, the sample corpus's face markers 6%). Both are Draco point clouds the decoder reads
   // alike.
   bool smallest_symbols = false;
 };
