@@ -263,7 +263,7 @@ void BM_AnimFK(benchmark::State& state) {
   }
 }
 
-#define SIGNCOM_ANIM_BENCH(fn) BENCHMARK(fn)->Repetitions(9)->ReportAggregatesOnly(true)->Unit(benchmark::kMicrosecond)
+#define SIGNCOM_ANIM_BENCH(fn) BENCHMARK(fn)->Repetitions(9)->DisplayAggregatesOnly(true)->Unit(benchmark::kMicrosecond)
 SIGNCOM_ANIM_BENCH(BM_AnimFrame3Layers);
 SIGNCOM_ANIM_BENCH(BM_AnimFrame3LayersNoGaze);
 SIGNCOM_ANIM_BENCH(BM_AnimFrame3LayersTake01);

@@ -81,10 +81,11 @@ bool MemoryMotionSource::sample(std::uint32_t sequence, double frame, PartMask p
   const glm::quat* r1 = m.rotations.data() + std::size_t{fp.f1} * n;
   const glm::vec3* t0 = m.translations.data() + std::size_t{fp.f0} * n;
   const glm::vec3* t1 = m.translations.data() + std::size_t{fp.f1} * n;
-  if (fp.f1 + 1 < m.frame_count) {
-    prefetch_bytes(r1 + n, n * sizeof(glm::quat));
-    prefetch_bytes(t1 + n, n * sizeof(glm::vec3));
-  }
+  // Playback at up to twice the source rate, and gaze's look-ahead at a third of it, read the next
+  // three frames soon.
+  const std::uint32_t ahead = std::min<std::uint32_t>(3, m.frame_count - 1 - fp.f1);
+  prefetch_bytes(r1 + n, ahead * n * sizeof(glm::quat));
+  prefetch_bytes(t1 + n, ahead * n * sizeof(glm::vec3));
   for (int p = 0; p < kBodyPartCount; ++p) {
     if ((parts & part_bit(static_cast<BodyPart>(p))) == 0) continue;
     const std::span<const std::uint16_t> joints = s.masks.joints(static_cast<BodyPart>(p));
