@@ -62,7 +62,7 @@ Result<BlenderId> Timeline::add_blender(BlenderId parent, BlenderSpec spec) {
     return fail(ErrorCode::bad_value, spec.label, "blender weight must be in [0, 1]");
   const auto id = static_cast<BlenderId>(nodes_.size());
   const auto order = static_cast<std::uint32_t>(nodes_.size() + controllers_.size());
-  nodes_[parent].children.push_back({true, id, spec.priority, 0.0, order});
+  nodes_[parent].children.push_back({true, id, spec.priority, 0.0, order, 0.0});
   Node node;
   node.spec = std::move(spec);
   node.parent = parent;
@@ -176,7 +176,7 @@ Result<ControllerId> Timeline::add_controller(BlenderId parent, ControllerSpec s
   c.spec = std::move(spec);
   const auto id = static_cast<ControllerId>(controllers_.size());
   if (!std::holds_alternative<IkParams>(c.spec.params))
-    nodes_[parent].children.push_back({false, id, c.priority, c.start, c.order});
+    nodes_[parent].children.push_back({false, id, c.priority, c.start, c.order, c.end});
   controllers_.push_back(std::move(c));
   prepared_ = false;
   return id;
@@ -222,8 +222,11 @@ void Timeline::prepare() {
     node.mrem.assign(m, 1.0f);
   }
   ik_order_.clear();
+  playback_windows_.clear();
   for (std::size_t i = 0; i < controllers_.size(); ++i) {
     Ctrl& c = controllers_[i];
+    if (std::holds_alternative<PlaybackParams>(c.spec.params))
+      playback_windows_.push_back({c.start, c.end, static_cast<std::uint32_t>(i)});
     if (std::holds_alternative<IkParams>(c.spec.params)) {
       ik_order_.push_back(static_cast<std::uint32_t>(i));
       continue;

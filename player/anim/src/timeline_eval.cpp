@@ -106,6 +106,7 @@ void Timeline::eval_blender(BlenderId id, double t, FrameInfo& info) {
       mvalid = marker_valid_;
       joints = markers = true;
     } else {
+      if (!(t >= child.start) || !(t <= child.end)) continue;  // no weight outside the window
       Ctrl& c = controllers_[child.index];
       const float w = controller_weight(c.spec, c.start, c.end, t);
       if (!(w > 0.0f)) continue;
@@ -178,10 +179,11 @@ FrameInfo Timeline::evaluate(double t, const PoseView& out, const MarkerView& ma
   if (out.rotations.size() != n || out.translations.size() != n) return info;
 
   if (source_) {
-    for (const Ctrl& c : controllers_) {
-      const auto* p = std::get_if<PlaybackParams>(&c.spec.params);
-      if (p && t >= c.start - options_.prefetch_ahead && t <= c.end)
-        source_->prefetch(p->motion.sequence, p->motion.frame_in, p->motion.frame_out, c.spec.parts);
+    for (const PlaybackWindow& w : playback_windows_) {
+      if (!(t >= w.start - options_.prefetch_ahead && t <= w.end)) continue;
+      const Ctrl& c = controllers_[w.controller];
+      const auto& p = std::get<PlaybackParams>(c.spec.params);
+      source_->prefetch(p.motion.sequence, p.motion.frame_in, p.motion.frame_out, c.spec.parts);
     }
   }
 

@@ -15,6 +15,14 @@ struct TimelineChild {
   int priority = 0;
   double start = 0.0;
   std::uint32_t order = 0;  // insertion order over all nodes
+  double end = 0.0;         // a controller's end: outside [start, end] it takes no weight
+};
+
+// A playback controller's time window, for the prefetch scan (kept apart from the records so that the
+// scan over a long story's controllers reads one small array).
+struct Timeline::PlaybackWindow {
+  double start = 0.0, end = 0.0;
+  std::uint32_t controller = 0;
 };
 
 struct Timeline::Node {

@@ -130,6 +130,7 @@ class Timeline {
  private:
   struct Node;
   struct Ctrl;
+  struct PlaybackWindow;
   void eval_blender(BlenderId node, double t, FrameInfo& info);
   bool eval_controller(Ctrl& c, double t, FrameInfo& info);
   void apply_ik(double t, const PoseView& out, FrameInfo& info);
@@ -143,6 +144,7 @@ class Timeline {
   MotionSource* source_ = nullptr;
   std::vector<Node> nodes_;
   std::vector<Ctrl> controllers_;
+  std::vector<PlaybackWindow> playback_windows_;  // prepare(): the playback controllers, in order added
   bool prepared_ = false;
   std::uint64_t underrun_total_ = 0;
   // Scratch, sized by prepare().
