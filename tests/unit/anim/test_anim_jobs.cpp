@@ -1,6 +1,9 @@
 // The jobs on their own against hand-computed poses: masks, Algorithm 1 layers, FK, IK, keyframes,
 // playback frame mapping, fades and idle motion.
 
+#include <algorithm>
+#include <cmath>
+#include <limits>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -97,6 +100,87 @@ TEST(BlendLayerJob, ThreeLayersWeightedMean) {
   EXPECT_LT(angle_between(a.rot[0], rot_z(20)), kAnimAngleDeg);
   a.blend({rot_z(120)}, {{0, 0, 0}}, {1.0f});
   EXPECT_LT(angle_between(a.rot[0], rot_z(45)), kAnimAngleDeg);
+}
+
+// Algorithm 1 for one joint as blend_job.h writes it, with the shorter-arc slerp in double precision.
+void reference_blend(const glm::quat& layer_rot, const glm::vec3& layer_trans, float weight, glm::quat& rot,
+                     glm::vec3& trans, float& acc, float& rem) {
+  const float take = std::clamp(weight, 0.0f, 1.0f) * rem;
+  if (!(take > 0.0f)) return;
+  const float total = acc + take;
+  if (acc <= 0.0f) {
+    rot = layer_rot;
+    trans = layer_trans;
+  } else {
+    const double f = take / total;
+    glm::dquat a(rot), b(layer_rot);
+    double c = glm::dot(a, b);
+    if (c < 0.0) {
+      b = -b;
+      c = -c;
+    }
+    const double angle = std::acos(std::min(c, 1.0));
+    const glm::dquat q = angle < 1e-9 ? glm::normalize(a * (1.0 - f) + b * f)
+                                      : a * (std::sin((1.0 - f) * angle) / std::sin(angle)) +
+                                            b * (std::sin(f * angle) / std::sin(angle));
+    rot = glm::quat(q);
+    trans += (layer_trans - trans) * static_cast<float>(f);
+  }
+  acc = total;
+  rem = std::max(0.0f, rem - take);
+}
+
+TEST(BlendLayerJob, FourAtATimeMatchesTheFormulaOnEveryJointCount) {
+  // Random layers over every joint count 1..13 (whole groups of four and the last partial one), with
+  // weights outside [0, 1], zero, NaN and 1, against the per-joint formula.
+  std::uint32_t state = 12345;
+  const auto next = [&] {
+    state = state * 1664525u + 1013904223u;
+    return static_cast<float>(state >> 8) / 16777216.0f;  // [0, 1)
+  };
+  const auto random_quat = [&] {
+    return glm::normalize(glm::quat(next() - 0.5f, next() - 0.5f, next() - 0.5f, next() - 0.5f));
+  };
+  const float special[] = {0.0f, 1.0f, -0.5f, 1.5f, std::numeric_limits<float>::quiet_NaN()};
+  for (std::size_t n = 1; n <= 13; ++n) {
+    Accum a(n);
+    std::vector<glm::quat> ref_rot = a.rot;
+    std::vector<glm::vec3> ref_trans = a.trans;
+    std::vector<float> ref_acc = a.acc, ref_rem = a.rem;
+    for (int layer = 0; layer < 5; ++layer) {
+      std::vector<glm::quat> lr(n);
+      std::vector<glm::vec3> lt(n);
+      std::vector<float> w(n);
+      for (std::size_t j = 0; j < n; ++j) {
+        lr[j] = random_quat();
+        lt[j] = glm::vec3(next(), next(), next()) * 10.0f;
+        w[j] = (j + static_cast<std::size_t>(layer)) % 3 == 0 ? special[(j + n) % 5] : next();
+        reference_blend(lr[j], lt[j], w[j], ref_rot[j], ref_trans[j], ref_acc[j], ref_rem[j]);
+      }
+      a.blend(lr, lt, w);
+      for (std::size_t j = 0; j < n; ++j) {
+        for (int c = 0; c < 4; ++c) EXPECT_NEAR(a.rot[j][c], ref_rot[j][c], 1e-6f) << "n " << n << " joint " << j;
+        for (int c = 0; c < 3; ++c) EXPECT_NEAR(a.trans[j][c], ref_trans[j][c], 1e-5f) << "n " << n << " joint " << j;
+        EXPECT_EQ(a.acc[j], ref_acc[j]);
+        EXPECT_EQ(a.rem[j], ref_rem[j]);
+      }
+    }
+  }
+}
+
+TEST(BlendLayerJob, WeightScaleMultipliesTheLayerWeights) {
+  Accum a(1), b(1);
+  const std::vector<glm::quat> r = {rot_z(40)};
+  const std::vector<glm::vec3> t = {{1, 0, 0}};
+  const std::vector<float> half = {0.5f}, one = {1.0f};
+  a.blend({rot_z(0)}, {{0, 0, 0}}, {0.5f});
+  b.blend({rot_z(0)}, {{0, 0, 0}}, {0.5f});
+  a.blend(r, t, half);
+  BlendLayerJob job{r, t, one, b.rot, b.trans, b.acc, b.rem, 0.5f};
+  ASSERT_TRUE(job.Run());
+  EXPECT_EQ(a.rot[0], b.rot[0]);
+  EXPECT_EQ(a.acc[0], b.acc[0]);
+  EXPECT_EQ(a.rem[0], b.rem[0]);
 }
 
 TEST(BlendLayerJob, RejectsMismatchedSpans) {
