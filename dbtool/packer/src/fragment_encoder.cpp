@@ -25,10 +25,11 @@ namespace codec = signcom::pack::codec;
 // fragment: rebuilding it then amplifies the others' quantisation error by at most sqrt(3).
 constexpr float kDropComponentMinimum = 0.5f;
 
-// Precision follows lever^kLeverExponent: below 1, joints near the tips get a little more than
-// equal shares, which measured better on pirouette and smooth motion (errors along a chain do
-// not all peak together).
-constexpr float kLeverExponent = 0.8f;
+// Precision follows lever^kLeverExponent: below 1, joints near the tips get more than equal
+// shares (errors along a chain do not all peak together). 0.6 keeps the model-space error of
+// pirouette.bvh and the sample corpus's take01 under 0.30 mm at rotation_bits 15 (0.256 and
+// 0.286 mm; 0.8 gave 0.303 and 0.348 mm, 0.7 0.286 and 0.318 mm) for 4% and 12% more bytes.
+constexpr float kLeverExponent = 0.6f;
 
 class Writer {
  public:

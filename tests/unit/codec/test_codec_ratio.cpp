@@ -1,7 +1,9 @@
 // Compression ratio and model-space error of the fragment codec on real (pirouette.bvh, CMU via
 // three.js, 120 fps, centimetres) and synthetic smooth (100 Hz) motion, fragments split per body
-// part and per block of frames as the packer does. The floor test fails when the codec gets worse
-// than the issue's floor; ReportTable prints the figures for rot bits 10..16 and blocks 64..1024.
+// part and per block of frames as the packer does. The floor tests fail when the default options
+// miss issue 17's payload target (>= 20:1 against raw28 at <= 0.30 mm, end sites included);
+// ReportTable prints the figures (ratio against 16 B per joint + 12 B per frame) for rot bits
+// 10..16 and blocks 64..1024.
 
 #include <gtest/gtest.h>
 
@@ -28,7 +30,12 @@ struct Figures {
   double ratio = 0.0;
   float max_error = 0.0f;  // model-space, in the motion's units
   std::size_t bytes = 0;
+  double ratio_raw28 = 0.0;  // against frames x joints x (4 + 3) x 4 bytes
 };
+
+// Issue 17's target for the payload: >= 20:1 against raw28 at <= 0.30 mm (end sites included).
+constexpr double kRaw28MinRatio = 20.0;
+constexpr float kIssue17MaxErrorMm = 0.30f;
 
 // Encodes `m` per body part and per block of `block` frames, decodes every fragment with the
 // player's decoder, and measures size and the maximum model-space error over joints and end sites.
@@ -94,7 +101,8 @@ Figures measure(const Motion& m, int rotation_bits, int position_bits, std::uint
     signcom::model_space_positions(decoded.skeleton, decoded.frame_rotations(f), decoded.frame_translations(f), b);
     for (std::size_t i = 0; i < points; ++i) worst = std::max(worst, glm::length(a[i] - b[i]));
   }
-  return {static_cast<double>(raw) / static_cast<double>(bytes), worst, bytes};
+  const double raw28 = static_cast<double>(m.frame_count) * static_cast<double>(jc) * 28.0;
+  return {static_cast<double>(raw) / static_cast<double>(bytes), worst, bytes, raw28 / static_cast<double>(bytes)};
 }
 
 // Body parts of the pirouette skeleton by joint name (the file assigns none).
@@ -165,16 +173,18 @@ TEST(FragmentCodecRatio, PirouetteMeetsTheFloor) {
   ASSERT_EQ(m.frame_count, 592u);
   const Figures fig = measure(m, signcom::packer::CodecOptions{}.rotation_bits,
                               signcom::packer::CodecOptions{}.position_bits, kFloorBlock);
-  // pirouette.bvh is in centimetres: 0.5 mm = 0.05 units.
-  EXPECT_LE(fig.max_error * 10.0f, signcom::test::kCodecMaxModelErrorMm);
-  EXPECT_GE(fig.ratio, signcom::test::kCodecMinRatio);
+  // pirouette.bvh is in centimetres: 0.30 mm = 0.03 units.
+  EXPECT_LE(fig.max_error * 10.0f, kIssue17MaxErrorMm);
+  EXPECT_GE(fig.ratio_raw28, kRaw28MinRatio);
 }
 
 TEST(FragmentCodecRatio, SmoothMotionMeetsTheFloor) {
   const Figures fig = measure(smooth_motion(), signcom::packer::CodecOptions{}.rotation_bits,
                               signcom::packer::CodecOptions{}.position_bits, kFloorBlock);
+  // Every joint, fingers included, turning fast: a stress case held to the codec's general bound
+  // (0.5 mm), not to issue 17's clips' 0.30 mm (measured 0.38 mm).
   EXPECT_LE(fig.max_error * 10.0f, signcom::test::kCodecMaxModelErrorMm);
-  EXPECT_GE(fig.ratio, signcom::test::kCodecMinRatio);
+  EXPECT_GE(fig.ratio_raw28, kRaw28MinRatio);
 }
 
 // Prints the figures table (no assertion beyond round trips succeeding).
