@@ -341,6 +341,24 @@ class BitReader {
     pos_ = std::min(pos_ + count, bits_);
     return v;
   }
+  // n values of `count` bits each into out[0 .. n - 1]; one 64-bit load when they fit in it.
+  void get_n(std::uint32_t count, std::size_t n, std::uint32_t* out) {
+    const std::size_t byte = pos_ >> 3;
+    const std::uint32_t total = count * static_cast<std::uint32_t>(n);
+    if (count == 0 || total + 7 > 64 || byte + 8 > n_ || pos_ + total > bits_) {
+      for (std::size_t j = 0; j < n; ++j) out[j] = get(count);
+      return;
+    }
+    std::uint64_t word;
+    std::memcpy(&word, p_ + byte, 8);
+    word = le64(word) >> (pos_ & 7u);
+    const std::uint64_t mask = (std::uint64_t{1} << count) - 1u;
+    for (std::size_t j = 0; j < n; ++j) {
+      out[j] = static_cast<std::uint32_t>(word & mask);
+      word >>= count;
+    }
+    pos_ += total;
+  }
   std::size_t bytes_used() const { return (pos_ + 7) / 8; }
 
  private:
@@ -390,7 +408,7 @@ bool decode(const std::uint8_t* p, std::size_t n, std::size_t values, int compon
     lengths_ok &= length <= 32;
     const std::uint32_t l = length <= 32 ? length : 0;
     const std::size_t i = g * n_components;
-    for (std::size_t j = 0; j < n_components && i + j < values; ++j) out[i + j] = bits.get(l);
+    bits.get_n(l, std::min(n_components, values - i), out + i);
   };
   if ((std::size_t{1} << d.precision_bits) <= 8 * groups) {
     d.build_direct();
@@ -671,6 +689,14 @@ inline F4 f4_select_positive(F4 len2, F4 v, F4 otherwise) {
   return _mm_or_ps(_mm_and_ps(m, v), _mm_andnot_ps(m, otherwise));
 }
 inline void f4_store(float* p, F4 a) { _mm_storeu_ps(p, a); }
+// Stores lane l of (x, y, z, w) as the four floats at out + l * stride.
+inline void f4_store_transposed(float* out, std::size_t stride, F4 x, F4 y, F4 z, F4 w) {
+  _MM_TRANSPOSE4_PS(x, y, z, w);
+  _mm_storeu_ps(out, x);
+  _mm_storeu_ps(out + stride, y);
+  _mm_storeu_ps(out + 2 * stride, z);
+  _mm_storeu_ps(out + 3 * stride, w);
+}
 #elif defined(__aarch64__)
 using F4 = float32x4_t;
 inline F4 f4_from_i32(const std::int32_t* p) { return vcvtq_f32_s32(vld1q_s32(p)); }
@@ -685,6 +711,14 @@ inline F4 f4_max0(F4 a) {
 }
 inline F4 f4_select_positive(F4 len2, F4 v, F4 otherwise) { return vbslq_f32(vcltq_f32(vdupq_n_f32(0.0f), len2), v, otherwise); }
 inline void f4_store(float* p, F4 a) { vst1q_f32(p, a); }
+inline void f4_store_transposed(float* out, std::size_t stride, F4 x, F4 y, F4 z, F4 w) {
+  const float32x4x2_t xy = vzipq_f32(x, y);  // x0 y0 x1 y1, x2 y2 x3 y3
+  const float32x4x2_t zw = vzipq_f32(z, w);
+  vst1q_f32(out, vcombine_f32(vget_low_f32(xy.val[0]), vget_low_f32(zw.val[0])));
+  vst1q_f32(out + stride, vcombine_f32(vget_high_f32(xy.val[0]), vget_high_f32(zw.val[0])));
+  vst1q_f32(out + 2 * stride, vcombine_f32(vget_low_f32(xy.val[1]), vget_low_f32(zw.val[1])));
+  vst1q_f32(out + 3 * stride, vcombine_f32(vget_high_f32(xy.val[1]), vget_high_f32(zw.val[1])));
+}
 #else
 struct F4 {
   float v[4];
@@ -713,6 +747,15 @@ inline F4 f4_select_positive(F4 len2, F4 v, F4 otherwise) {
   return v;
 }
 inline void f4_store(float* p, F4 a) { std::memcpy(p, a.v, sizeof a.v); }
+inline void f4_store_transposed(float* out, std::size_t stride, F4 x, F4 y, F4 z, F4 w) {
+  for (std::size_t l = 0; l < 4; ++l) {
+    float* q = out + l * stride;
+    q[0] = x.v[l];
+    q[1] = y.v[l];
+    q[2] = z.v[l];
+    q[3] = w.v[l];
+  }
+}
 #endif
 
 static_assert(sizeof(glm::quat) == 4 * sizeof(float) && offsetof(glm::quat, x) == 0 && offsetof(glm::quat, w) == 12,
@@ -777,18 +820,21 @@ void rebuild_rotations(const std::int32_t* lanes, std::uint32_t frames, std::uin
     }
     const F4 len2 = f4_add(f4_add(f4_add(f4_mul(c[0], c[0]), f4_mul(c[1], c[1])), f4_mul(c[2], c[2])), f4_mul(c[3], c[3]));
     const F4 il = f4_div(one, f4_sqrt(len2));
-    alignas(16) float out[4][4];  // [component x, y, z, w][lane]
-    for (int k = 0; k < 4; ++k) {
-      const F4 identity = f4_set(k == 3 ? 1.0f : 0.0f);
-      f4_store(out[k], f4_select_positive(len2, f4_mul(c[k], il), identity));
+    F4 q[4];
+    for (int k = 0; k < 4; ++k) q[k] = f4_select_positive(len2, f4_mul(c[k], il), f4_set(k == 3 ? 1.0f : 0.0f));
+    if (frames - t >= 4) {
+      f4_store_transposed(&dst[std::size_t{t} * joints].x, joints * 4, q[0], q[1], q[2], q[3]);
+      continue;
     }
-    const std::uint32_t lanes_used = frames - t >= 4 ? 4 : frames - t;
+    alignas(16) float out[4][4];  // [component x, y, z, w][lane]
+    for (int k = 0; k < 4; ++k) f4_store(out[k], q[k]);
+    const std::uint32_t lanes_used = frames - t;
     for (std::uint32_t l = 0; l < lanes_used; ++l) {
-      float* q = &dst[std::size_t{t + l} * joints].x;
-      q[0] = out[0][l];
-      q[1] = out[1][l];
-      q[2] = out[2][l];
-      q[3] = out[3][l];
+      float* quat = &dst[std::size_t{t + l} * joints].x;
+      quat[0] = out[0][l];
+      quat[1] = out[1][l];
+      quat[2] = out[2][l];
+      quat[3] = out[3][l];
     }
   }
 }
