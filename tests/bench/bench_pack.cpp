@@ -137,7 +137,7 @@ void read_decode_gloss(const PackReader& r, Pool& pool, std::uint32_t first) {
   const std::uint32_t seq = 3;
   const auto& q = r.sequences()[seq];
   for (std::uint32_t k = first / r.fragment_frames(); k <= (first + 63) / r.fragment_frames(); ++k) {
-    if (const auto* b = r.block_extent(seq, k)) {
+    if (const auto b = r.block_extent(seq, k)) {
       const std::size_t at = read_pages(r, pool, b->offset, b->offset + b->size);
       for (std::uint32_t pf : q.part_first)
         if (pf != signcom::pack::format::kNoFragment)

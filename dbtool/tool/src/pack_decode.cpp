@@ -25,7 +25,7 @@ Result<DecodedRange> decode_range(const pack::PackReader& reader, std::uint32_t 
   m.animated_translation.assign(reader.animated_translation().begin(), reader.animated_translation().end());
 
   const std::size_t markers = seq.marker_labels.size();
-  out.markers.labels = seq.marker_labels;
+  out.markers.labels.assign(seq.marker_labels.begin(), seq.marker_labels.end());
   out.markers.rate = seq.rate;
   out.markers.frame_count = markers ? frames : 0;
   out.markers.positions.assign(markers ? std::size_t{frames} * markers : 0, glm::vec3(0.0f));

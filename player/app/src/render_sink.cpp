@@ -359,13 +359,13 @@ Result<void> RenderSinkImpl::init(const PlayerOptions& o, const pack::PackReader
       auto ev = face::FaceEvaluator::create(std::move(*model), names);
       if (!ev) return std::unexpected(ev.error());
       face_.emplace(std::move(*ev));
-      const std::vector<std::string>* labels = nullptr;
+      std::span<const std::string> labels;
       for (const auto& seq : pack->sequences())
         if (!seq.marker_labels.empty()) {
-          labels = &seq.marker_labels;
+          labels = seq.marker_labels;
           break;
         }
-      marker_map_ = labels ? face_->marker_map(*labels) : std::vector<std::int32_t>(face_->marker_count(), -1);
+      marker_map_ = !labels.empty() ? face_->marker_map(labels) : std::vector<std::int32_t>(face_->marker_count(), -1);
       face_markers_.assign(marker_map_.size(), glm::vec3(0.0f));
       face_valid_.assign(marker_map_.size(), 0);
       face_weights_.assign(names.size(), 0.0f);

@@ -11,6 +11,7 @@
 #include <cerrno>
 #include <cmath>
 #include <cstring>
+#include <optional>
 #include <utility>
 
 #include "signcom/core/strfmt.h"
@@ -80,7 +81,17 @@ PackReader& PackReader::operator=(PackReader&& other) noexcept {
     sequences_ = std::move(other.sequences_);
     fragments_ = std::move(other.fragments_);
     blocks_ = std::move(other.blocks_);
+    records_ = other.records_;
+    frags_at_ = other.frags_at_;
+    blocks_at_ = other.blocks_at_;
+    fragment_count_ = other.fragment_count_;
+    block_count_ = other.block_count_;
+    sequence_first_fragment_ = std::move(other.sequence_first_fragment_);
+    fragment_damaged_ = std::move(other.fragment_damaged_);
+    block_damaged_ = std::move(other.block_damaged_);
+    max_shape_ = other.max_shape_;
     damage_ = std::move(other.damage_);
+    label_lists_ = std::move(other.label_lists_);
   }
   return *this;
 }
@@ -184,7 +195,9 @@ Result<void> PackReader::parse(std::span<const std::byte> bytes) {
   const SectionInfo& skeleton = sections_[section_index(SectionId::skeleton)];
   const SectionInfo& sequences = sections_[section_index(SectionId::sequences)];
   if (auto ok = parse_skeleton(bytes.subspan(skeleton.offset, skeleton.size)); !ok) return ok;
-  return parse_sequences(bytes.subspan(sequences.offset, sequences.size));
+  if (auto ok = parse_sequences(bytes.subspan(sequences.offset, sequences.size)); !ok) return ok;
+  settle();
+  return {};
 }
 
 Result<void> PackReader::parse_directory() {
@@ -413,11 +426,18 @@ Result<void> PackReader::parse_sequences(std::span<const std::byte> s) {
       return fail(ErrorCode::bad_value, where,
                   strfmt("{} marker labels [{}, +{}), expected to start at {} within {} labels", sw,
                          label_first, markers, next_label, label_count));
+    std::vector<std::string> labels;
+    labels.reserve(markers);
     for (std::uint32_t m = 0; m < markers; ++m) {
       auto label = string_at(s, labels_at + std::size_t{label_first + m} * kStringRefSize, strings_, where,
                              "marker label");
       if (!label) return std::unexpected(label.error());
-      q.marker_labels.push_back(std::move(*label));
+      labels.push_back(std::move(*label));
+    }
+    if (markers > 0) {
+      auto same = std::ranges::find(label_lists_, labels);
+      if (same == label_lists_.end()) same = label_lists_.insert(label_lists_.end(), std::move(labels));
+      q.marker_labels = *same;
     }
     next_label += markers;
     const PartMask parts = joint_parts | (markers > 0 ? part_bit(BodyPart::Face) : PartMask{0});
@@ -461,8 +481,15 @@ Result<void> PackReader::parse_sequences(std::span<const std::byte> s) {
   fragments_.reserve(frag_count);
   blocks_.clear();
   damage_.clear();
+  records_ = s;
+  frags_at_ = static_cast<std::size_t>(frags_at);
+  blocks_at_ = static_cast<std::size_t>(blocks_at);
+  fragment_count_ = frag_count;
+  block_count_ = version_ == kVersion1 ? 0 : static_cast<std::uint32_t>(next_block);
+  sequence_first_fragment_.clear();
   for (std::uint32_t i = 0; i < seq_count; ++i) {
     const SequenceInfo& q = sequences_[i];
+    sequence_first_fragment_.push_back(static_cast<std::uint32_t>(fragments_.size()));
     for (std::size_t p = 0; p < kBodyPartCount; ++p) {
       if ((q.parts & part_bit(static_cast<BodyPart>(p))) == 0) continue;
       for (std::uint32_t b = 0; b < q.block_count; ++b) {
@@ -766,15 +793,110 @@ void PackReader::mark_damaged(std::uint32_t index, std::uint64_t record_at, Erro
   damage_.push_back(std::move(d));
 }
 
+namespace {
+bool test_bit(const std::vector<std::uint64_t>& bits, std::size_t i) {
+  return (bits[i / 64] >> (i % 64) & 1) != 0;
+}
+}  // namespace
+
+void PackReader::settle() {
+  max_shape_ = MaxShape{};
+  for (std::uint32_t i = 0; i < fragments_.size(); ++i) {
+    const FragmentView v = fragment_shape(i);
+    max_shape_.rotations = std::max(max_shape_.rotations, std::size_t{v.frame_count} * v.joint_count);
+    max_shape_.translations = std::max(max_shape_.translations, std::size_t{v.frame_count} * v.translated_count);
+    max_shape_.markers = std::max(max_shape_.markers, std::size_t{v.frame_count} * v.marker_count);
+    if (!fragments_[i].damaged)
+      max_shape_.payload_bytes = std::max<std::size_t>(max_shape_.payload_bytes, fragments_[i].size);
+    FragmentView& m = max_shape_.part_shapes[static_cast<std::size_t>(fragments_[i].part)];
+    m.frame_count = std::max(m.frame_count, v.frame_count);
+    m.joint_count = std::max(m.joint_count, v.joint_count);
+    m.translated_count = std::max(m.translated_count, v.translated_count);
+    m.marker_count = std::max(m.marker_count, v.marker_count);
+  }
+  for (const BlockInfo& b : blocks_)
+    if (!b.damaged) max_shape_.block_bytes = std::max<std::size_t>(max_shape_.block_bytes, b.size);
+  fragment_damaged_.assign((fragments_.size() + 63) / 64, 0);
+  for (std::size_t i = 0; i < fragments_.size(); ++i)
+    if (fragments_[i].damaged) fragment_damaged_[i / 64] |= std::uint64_t{1} << (i % 64);
+  block_damaged_.assign((blocks_.size() + 63) / 64, 0);
+  for (std::size_t i = 0; i < blocks_.size(); ++i)
+    if (blocks_[i].damaged) block_damaged_[i / 64] |= std::uint64_t{1} << (i % 64);
+  std::vector<FragmentInfo>().swap(fragments_);  // (`= {}` would keep the capacity)
+  std::vector<BlockInfo>().swap(blocks_);
+  // The checks read every record through the mapping; the pages go back to the page cache.
+  release_table_pages();
+}
+
+void PackReader::release_table_pages() const {
+  // This process maps a page again when a record on it is read.
+  if (map_ == nullptr || records_.empty()) return;
+  const auto page = static_cast<std::uintptr_t>(::sysconf(_SC_PAGESIZE));
+  const auto begin = reinterpret_cast<std::uintptr_t>(records_.data()) / page * page;
+  const auto end = reinterpret_cast<std::uintptr_t>(records_.data() + records_.size());
+  ::madvise(reinterpret_cast<void*>(begin), end - begin, MADV_DONTNEED);
+}
+
+FragmentInfo PackReader::fragment(std::uint32_t index) const {
+  using namespace format;
+  if (!fragments_.empty()) return fragments_[index];  // while open() checks the pack
+  assert(index < fragment_count_);
+  const std::size_t at = frags_at_ + std::size_t{index} * kFragmentRecordSize;
+  FragmentInfo f;
+  f.offset = load<std::uint64_t>(records_, at + frag::kOffsetAt);
+  f.size = load<std::uint32_t>(records_, at + frag::kSizeAt);
+  f.first_frame = load<std::uint32_t>(records_, at + frag::kFirstFrameAt);
+  f.frame_count = load<std::uint32_t>(records_, at + frag::kFrameCountAt);
+  f.part = static_cast<BodyPart>(load<std::uint8_t>(records_, at + frag::kPartAt));
+  f.checksum = load<std::uint64_t>(records_, at + frag::kChecksumAt);
+  const auto it = std::ranges::upper_bound(sequence_first_fragment_, index);
+  f.sequence = static_cast<std::uint32_t>(it - sequence_first_fragment_.begin()) - 1;
+  f.damaged = test_bit(fragment_damaged_, index);
+  return f;
+}
+
+BlockInfo PackReader::block(std::size_t index) const {
+  using namespace format;
+  if (!blocks_.empty()) return blocks_[index];
+  assert(index < block_count_);
+  const std::size_t at = blocks_at_ + index * kBlockRecordSize;
+  BlockInfo b;
+  b.offset = load<std::uint64_t>(records_, at + block::kOffsetAt);
+  b.size = load<std::uint32_t>(records_, at + block::kSizeAt);
+  // The sequence whose blocks hold `index`.
+  const auto it = std::ranges::upper_bound(sequences_, static_cast<std::uint32_t>(index), {}, &SequenceInfo::block_first);
+  b.sequence = static_cast<std::uint32_t>(it - sequences_.begin()) - 1;
+  b.block = static_cast<std::uint32_t>(index) - sequences_[b.sequence].block_first;
+  b.damaged = test_bit(block_damaged_, index);
+  return b;
+}
+
+FragmentInfo PackReader::fragment_at(const void* self, std::size_t index) {
+  return static_cast<const PackReader*>(self)->fragment(static_cast<std::uint32_t>(index));
+}
+
+BlockInfo PackReader::block_at(const void* self, std::size_t index) {
+  return static_cast<const PackReader*>(self)->block(index);
+}
+
+RecordView<FragmentInfo> PackReader::fragments() const {
+  return {this, &fragment_at, 0, fragment_count_};
+}
+
+RecordView<BlockInfo> PackReader::blocks() const {
+  return {this, &block_at, 0, block_count_};
+}
+
 const FragmentDamage* PackReader::fragment_damage(std::uint32_t index) const {
-  if (index >= fragments_.size() || !fragments_[index].damaged) return nullptr;
+  if (index >= fragment_count_ || !fragment(index).damaged) return nullptr;
   const auto it = std::ranges::lower_bound(damage_, index, {}, &FragmentDamage::index);
   return it != damage_.end() && it->index == index ? &*it : nullptr;
 }
 
-const BlockInfo* PackReader::block_extent(std::uint32_t sequence, std::uint32_t block) const {
-  if (blocks_.empty() || sequence >= sequences_.size() || block >= sequences_[sequence].block_count) return nullptr;
-  return &blocks_[sequences_[sequence].block_first + block];
+std::optional<BlockInfo> PackReader::block_extent(std::uint32_t sequence, std::uint32_t block_index) const {
+  if (block_count_ == 0 || sequence >= sequences_.size() || block_index >= sequences_[sequence].block_count)
+    return std::nullopt;
+  return block(sequences_[sequence].block_first + block_index);
 }
 
 std::span<const std::uint16_t> PackReader::part_joints(BodyPart part) const {
@@ -795,12 +917,12 @@ std::optional<std::uint32_t> PackReader::find_sequence(std::string_view name) co
   return std::nullopt;
 }
 
-std::span<const FragmentInfo> PackReader::fragments(std::uint32_t sequence, BodyPart part) const {
+RecordView<FragmentInfo> PackReader::fragments(std::uint32_t sequence, BodyPart part) const {
   const auto p = static_cast<std::size_t>(part);
   if (sequence >= sequences_.size() || p >= kBodyPartCount) return {};
   const SequenceInfo& q = sequences_[sequence];
   if (q.part_first[p] == format::kNoFragment) return {};
-  return std::span<const FragmentInfo>(fragments_).subspan(q.part_first[p], q.block_count);
+  return {this, &fragment_at, q.part_first[p], q.block_count};
 }
 
 std::optional<std::uint32_t> PackReader::fragment_index(std::uint32_t sequence, BodyPart part,
@@ -813,8 +935,8 @@ std::optional<std::uint32_t> PackReader::fragment_index(std::uint32_t sequence, 
 }
 
 FragmentView PackReader::fragment_shape(std::uint32_t index) const {
-  assert(index < fragments_.size());
-  const FragmentInfo& f = fragments_[index];
+  assert(index < fragment_count_);
+  const FragmentInfo f = fragment(index);
   FragmentView v;
   v.frame_count = f.frame_count;
   if (f.part == BodyPart::Face) {
@@ -827,27 +949,17 @@ FragmentView PackReader::fragment_shape(std::uint32_t index) const {
 }
 
 PackReader::MaxShape PackReader::max_fragment_shape() const {
-  MaxShape m;
-  for (std::uint32_t i = 0; i < fragments_.size(); ++i) {
-    const FragmentView v = fragment_shape(i);
-    m.rotations = std::max(m.rotations, std::size_t{v.frame_count} * v.joint_count);
-    m.translations = std::max(m.translations, std::size_t{v.frame_count} * v.translated_count);
-    m.markers = std::max(m.markers, std::size_t{v.frame_count} * v.marker_count);
-    if (!fragments_[i].damaged) m.payload_bytes = std::max<std::size_t>(m.payload_bytes, fragments_[i].size);
-  }
-  for (const BlockInfo& b : blocks_)
-    if (!b.damaged) m.block_bytes = std::max<std::size_t>(m.block_bytes, b.size);
-  return m;
+  return max_shape_;
 }
 
 std::string PackReader::fragment_where(std::uint32_t index) const {
-  if (index >= fragments_.size()) return strfmt("fragment #{}", index);
-  return strfmt("{} @byte {}", fragment_label(index), fragments_[index].offset);
+  if (index >= fragment_count_) return strfmt("fragment #{}", index);
+  return strfmt("{} @byte {}", fragment_label(index), fragment(index).offset);
 }
 
 std::string PackReader::fragment_label(std::uint32_t index) const {
-  if (index >= fragments_.size()) return strfmt("fragment #{}", index);
-  const FragmentInfo& f = fragments_[index];
+  if (index >= fragment_count_) return strfmt("fragment #{}", index);
+  const FragmentInfo f = fragment(index);
   const SequenceInfo& q = sequences_[f.sequence];
   return strfmt("fragment seq {} '{}' part {} #{}", f.sequence, q.name, to_string(f.part),
                 f.first_frame / fragment_frames_);
@@ -864,11 +976,11 @@ Result<std::span<const std::byte>> PackReader::fragment_payload(std::uint32_t se
 }
 
 Result<std::span<const std::byte>> PackReader::fragment_payload(std::uint32_t index) const {
-  if (index >= fragments_.size())
+  if (index >= fragment_count_)
     return fail(ErrorCode::not_found, section_where(format::SectionId::sequences),
-                strfmt("no fragment {} ({} fragments)", index, fragments_.size()));
+                strfmt("no fragment {} ({} fragments)", index, fragment_count_));
   if (const FragmentDamage* d = fragment_damage(index)) return std::unexpected(d->error);
-  const FragmentInfo& f = fragments_[index];
+  const FragmentInfo f = fragment(index);
   if (!in_bounds(f.offset, f.size, bytes_.size()))
     return fail(ErrorCode::out_of_bounds, fragment_where(index), "payload ends past the end of the file");
   const auto payload = bytes_.subspan(f.offset, f.size);
@@ -877,11 +989,11 @@ Result<std::span<const std::byte>> PackReader::fragment_payload(std::uint32_t in
 }
 
 Result<void> PackReader::check_payload(std::uint32_t index, std::span<const std::byte> payload) const {
-  if (index >= fragments_.size())
+  if (index >= fragment_count_)
     return fail(ErrorCode::not_found, section_where(format::SectionId::sequences),
-                strfmt("no fragment {} ({} fragments)", index, fragments_.size()));
+                strfmt("no fragment {} ({} fragments)", index, fragment_count_));
   if (const FragmentDamage* d = fragment_damage(index)) return std::unexpected(d->error);
-  const FragmentInfo& f = fragments_[index];
+  const FragmentInfo f = fragment(index);
   if (payload.size() != f.size)
     return fail(ErrorCode::mismatch, fragment_where(index),
                 strfmt("payload has {} bytes, the table says {}", payload.size(), f.size));
@@ -951,14 +1063,14 @@ std::vector<VerifyIssue> PackReader::verify() const {
       }
   };
   if (version_ == format::kVersion1) {
-    for (std::uint32_t i = 0; i < fragments_.size(); ++i) {
-      const FragmentInfo& f = fragments_[i];
+    for (std::uint32_t i = 0; i < fragment_count_; ++i) {
+      const FragmentInfo f = fragment(i);
       if (!f.damaged) zeros(f.offset + f.size, format::align_up(f.offset + f.size, page_size_), fragment_where(i));
     }
   } else {
     std::uint64_t prev_end = fragments_offset_;
     bool prev_sound = true;
-    for (const BlockInfo& blk : blocks_) {
+    for (const BlockInfo blk : blocks()) {
       if (blk.damaged) {
         prev_sound = false;
         continue;
@@ -967,18 +1079,18 @@ std::vector<VerifyIssue> PackReader::verify() const {
                                     blk.block, blk.sequence);
       if (prev_sound) zeros(prev_end, blk.offset, bw);
       const SequenceInfo& q = sequences_[blk.sequence];
-      const FragmentInfo* prev = nullptr;
+      std::optional<FragmentInfo> prev;
       for (std::size_t p = 0; p < kBodyPartCount; ++p) {
         if (q.part_first[p] == format::kNoFragment) continue;
-        const FragmentInfo& f = fragments_[q.part_first[p] + blk.block];
-        if (prev != nullptr && !prev->damaged && !f.damaged) zeros(prev->offset + prev->size, f.offset, bw);
-        prev = &f;
+        const FragmentInfo f = fragment(q.part_first[p] + blk.block);
+        if (prev && !prev->damaged && !f.damaged) zeros(prev->offset + prev->size, f.offset, bw);
+        prev = f;
       }
       prev_end = blk.offset + blk.size;
       prev_sound = true;
     }
   }
-  for (std::uint32_t i = 0; i < fragments_.size(); ++i) {
+  for (std::uint32_t i = 0; i < fragment_count_; ++i) {
     if (const FragmentDamage* d = fragment_damage(i)) {
       issues.push_back({d->error.code, d->error.where, d->error.message});
       continue;

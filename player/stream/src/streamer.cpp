@@ -56,7 +56,8 @@ std::string errno_text(int e) { return std::error_code(e, std::generic_category(
 Result<std::unique_ptr<Streamer>> Streamer::create(const pack::PackReader& pack, StreamerConfig config) {
   std::size_t largest = 0;
   const auto frags = pack.fragments();
-  for (std::uint32_t i = 0; i < frags.size(); ++i) largest = std::max(largest, layout_of(pack.fragment_shape(i)).total);
+  // From the per-part maxima, without reading a million fragment records.
+  for (const pack::FragmentView& v : pack.max_fragment_shape().part_shapes) largest = std::max(largest, layout_of(v).total);
   const std::size_t slot_bytes = std::max<std::size_t>(kSlotAlign, pack::format::align_up(largest, kSlotAlign));
   const std::size_t slots = config.pool_budget_bytes / slot_bytes;
   if (!frags.empty() && slots < kMinSlots)
@@ -158,8 +159,24 @@ int Streamer::pin(std::uint32_t fragment) {
 
 void Streamer::unpin(int slot) { slots_[static_cast<std::size_t>(slot)].guard.fetch_sub(1, std::memory_order_release); }
 
-Streamer::SlotData Streamer::slot_data(int slot, std::uint32_t fragment) const {
-  const pack::FragmentView v = pack_.fragment_shape(fragment);
+pack::FragmentView Streamer::shape_of(std::uint32_t sequence, BodyPart part, std::uint32_t fragment) const {
+  // From the sequence table, not the fragment record: the frame thread reads no record.
+  const pack::SequenceInfo& q = pack_.sequences()[sequence];
+  const std::uint32_t ff = pack_.fragment_frames();
+  const std::uint32_t first = (fragment - q.part_first[static_cast<std::size_t>(part)]) * ff;
+  pack::FragmentView v;
+  v.frame_count = std::min(ff, q.frame_count - first);
+  if (part == BodyPart::Face) {
+    v.marker_count = static_cast<std::uint16_t>(q.marker_labels.size());
+  } else {
+    v.joint_count = static_cast<std::uint16_t>(pack_.part_joints(part).size());
+    v.translated_count = static_cast<std::uint16_t>(pack_.part_translated_joints(part).size());
+  }
+  return v;
+}
+
+Streamer::SlotData Streamer::slot_data(int slot, std::uint32_t fragment, std::uint32_t sequence, BodyPart part) const {
+  const pack::FragmentView v = shape_of(sequence, part, fragment);
   const SlotLayout l = layout_of(v);
   const std::byte* base = arena_.get() + static_cast<std::size_t>(slot) * slot_bytes_;
   SlotData d;
@@ -167,7 +184,8 @@ Streamer::SlotData Streamer::slot_data(int slot, std::uint32_t fragment) const {
   d.translations = reinterpret_cast<const glm::vec3*>(base + l.translations);
   d.markers = reinterpret_cast<const glm::vec3*>(base + l.markers);
   d.valid = reinterpret_cast<const std::uint8_t*>(base + l.valid);
-  d.first_frame = pack_.fragments()[fragment].first_frame;
+  d.first_frame = (fragment - pack_.sequences()[sequence].part_first[static_cast<std::size_t>(part)]) *
+                  pack_.fragment_frames();
   d.joint_count = v.joint_count;
   d.translated_count = v.translated_count;
   d.marker_count = v.marker_count;
@@ -228,8 +246,8 @@ bool Streamer::sample(std::uint32_t sequence, double frame, PartMask parts, cons
       (damaged ? damaged_any : underrun) = true;
       continue;
     }
-    const SlotData a = slot_data(s0, *pack_.fragment_index(sequence, part, fp.f0));
-    const SlotData b = s1 == s0 ? a : slot_data(s1, *pack_.fragment_index(sequence, part, fp.f1));
+    const SlotData a = slot_data(s0, *pack_.fragment_index(sequence, part, fp.f0), sequence, part);
+    const SlotData b = s1 == s0 ? a : slot_data(s1, *pack_.fragment_index(sequence, part, fp.f1), sequence, part);
     const std::size_t r0 = std::size_t{fp.f0 - a.first_frame} * a.joint_count;
     const std::size_t r1 = std::size_t{fp.f1 - b.first_frame} * b.joint_count;
     const auto joints = pack_.part_joints(part);
@@ -263,8 +281,9 @@ bool Streamer::sample_markers(std::uint32_t sequence, double frame, std::span<gl
     (damaged ? counters_.damaged_samples : counters_.underruns).fetch_add(1, std::memory_order_relaxed);
     return false;
   }
-  const SlotData a = slot_data(s0, *pack_.fragment_index(sequence, BodyPart::Face, fp.f0));
-  const SlotData b = s1 == s0 ? a : slot_data(s1, *pack_.fragment_index(sequence, BodyPart::Face, fp.f1));
+  const SlotData a = slot_data(s0, *pack_.fragment_index(sequence, BodyPart::Face, fp.f0), sequence, BodyPart::Face);
+  const SlotData b =
+      s1 == s0 ? a : slot_data(s1, *pack_.fragment_index(sequence, BodyPart::Face, fp.f1), sequence, BodyPart::Face);
   const std::size_t m0 = std::size_t{fp.f0 - a.first_frame} * a.marker_count;
   const std::size_t m1 = std::size_t{fp.f1 - b.first_frame} * b.marker_count;
   for (std::size_t m = 0; m < markers; ++m) {
@@ -327,6 +346,12 @@ void Streamer::run() {
       const Request r = ring_[t & ring_mask_];
       ring_tail_.store(t + 1, std::memory_order_release);
       handle(r);
+      // The fragment records read for the requests stay mapped into this process; dropping them
+      // now and then keeps the resident set from growing with the table over hours of playback.
+      if (++since_release_ >= kRequestsPerTableRelease) {
+        since_release_ = 0;
+        pack_.release_table_pages();
+      }
       handled_.fetch_add(1, std::memory_order_release);
       continue;
     }
@@ -385,8 +410,8 @@ void Streamer::handle(const Request& r) {
       wanted[n++] = i;
     }
     BlockRead block;
-    const pack::BlockInfo* extent = pack_.block_extent(r.sequence, k);
-    if (mode_ == ReadMode::pread && n > 1 && extent != nullptr && !extent->damaged) {
+    const std::optional<pack::BlockInfo> extent = pack_.block_extent(r.sequence, k);
+    if (mode_ == ReadMode::pread && n > 1 && extent && !extent->damaged) {
       // One read for the block: from the first wanted payload's page to the last one's end, in pages.
       std::uint64_t begin = ~std::uint64_t{0}, end = 0;
       for (std::size_t w = 0; w < n; ++w) {

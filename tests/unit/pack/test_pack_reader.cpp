@@ -101,7 +101,7 @@ void check_golden(const std::string& path, std::uint32_t version, float marker_t
   EXPECT_EQ(r.sequences()[0].name, g::kSeq0Name);
   EXPECT_EQ(r.sequences()[0].frame_count, g::kSeq0Frames);
   EXPECT_NEAR(r.sequences()[0].rate, 1.0 / g::kSeq0FrameTime, 1e-9);
-  EXPECT_EQ(r.sequences()[0].marker_labels, (std::vector<std::string>{"M0", "M1", "M2"}));
+  EXPECT_TRUE(std::ranges::equal(r.sequences()[0].marker_labels, std::vector<std::string>{"M0", "M1", "M2"}));
   EXPECT_EQ(r.sequences()[1].name, g::kSeq1Name);
   EXPECT_EQ(r.sequences()[1].frame_count, g::kSeq1Frames);
   EXPECT_NEAR(r.sequences()[1].rate, 1.0 / g::kSeq1FrameTime, 1e-9);

@@ -105,7 +105,7 @@ TEST(PackWriter, RoundTripWithinQuantisationTolerance) {
   EXPECT_EQ(qa.name, "seqA");
   EXPECT_EQ(qa.frame_count, kFramesA);
   EXPECT_DOUBLE_EQ(qa.rate, 100.0);
-  EXPECT_EQ(qa.marker_labels, fx.face.labels);
+  EXPECT_TRUE(std::ranges::equal(qa.marker_labels, fx.face.labels));
   EXPECT_EQ(qa.block_count, 3u);
   const signcom::PartMask joints = part_bit(BodyPart::LowerBody) | part_bit(BodyPart::RightUpper) |
                                    part_bit(BodyPart::RightFingers) | part_bit(BodyPart::LeftUpper);
@@ -335,9 +335,12 @@ TEST(PackWriter, Version2PacksEachBlockIntoOneExtent) {
   ASSERT_EQ(r->blocks().size(), 3u + 2u);
   std::uint64_t end = r->sections()[5].offset;
   std::uint64_t padding = 0;
-  for (const auto& b : r->blocks()) {
+  for (const auto b : r->blocks()) {
     const auto& q = r->sequences()[b.sequence];
-    EXPECT_EQ(r->block_extent(b.sequence, b.block), &b);
+    const auto again = r->block_extent(b.sequence, b.block);
+    ASSERT_TRUE(again);
+    EXPECT_EQ(again->offset, b.offset);
+    EXPECT_EQ(again->size, b.size);
     EXPECT_FALSE(b.damaged);
     EXPECT_EQ(b.offset, signcom::pack::format::place_extent(end, b.size, 4096));
     EXPECT_LE(signcom::pack::format::pages_touched(b.offset, b.size, 4096), (b.size + 4095) / 4096 + 1);
@@ -357,7 +360,7 @@ TEST(PackWriter, Version2PacksEachBlockIntoOneExtent) {
   EXPECT_EQ(padding, st.padding_bytes);
   EXPECT_EQ(st.metadata_bytes + st.packed_bytes + st.padding_bytes, st.file_bytes);
   EXPECT_TRUE(r->verify().empty());
-  EXPECT_EQ(r->block_extent(0, 3), nullptr);
+  EXPECT_FALSE(r->block_extent(0, 3));
   EXPECT_EQ(r->max_fragment_shape().block_bytes,
             std::ranges::max(r->blocks(), {}, &signcom::pack::BlockInfo::size).size);
 
@@ -370,7 +373,7 @@ TEST(PackWriter, Version2PacksEachBlockIntoOneExtent) {
   ASSERT_TRUE(r1) << r1.error().to_string();
   EXPECT_EQ(r1->format_version(), 1u);
   EXPECT_TRUE(r1->blocks().empty());
-  EXPECT_EQ(r1->block_extent(0, 0), nullptr);
+  EXPECT_FALSE(r1->block_extent(0, 0));
   EXPECT_EQ(st1.packed_bytes, st.packed_bytes);
   EXPECT_GT(st1.padding_bytes, st.padding_bytes);
   ASSERT_EQ(r1->fragments().size(), r->fragments().size());

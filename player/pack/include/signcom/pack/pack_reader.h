@@ -8,7 +8,9 @@
 // damaged (damaged_fragments()) and every read or decode of it returns the damage as an Error.
 
 #include <array>
+#include <cassert>
 #include <cstddef>
+#include <iterator>
 #include <cstdint>
 #include <filesystem>
 #include <optional>
@@ -48,6 +50,65 @@ struct FragmentInfo {
   bool damaged = false;
 };
 
+// A random-access range of records read from the pack's tables on access: the reader keeps its
+// fragment and block records in the file (mapped or given), not in memory, so that a pack of a
+// million fragments costs a bit per fragment in memory. Elements are values; a view stays valid as
+// long as its reader (and its bytes) do.
+template <class T>
+class RecordView {
+ public:
+  using Get = T (*)(const void* owner, std::size_t index);
+  class iterator {
+   public:
+    using iterator_concept = std::random_access_iterator_tag;
+    using iterator_category = std::input_iterator_tag;
+    using value_type = T;
+    using difference_type = std::ptrdiff_t;
+    using reference = T;
+    iterator() = default;
+    iterator(const RecordView* v, std::size_t i) : view_(v), i_(i) {}
+    T operator*() const { return (*view_)[i_]; }
+    T operator[](difference_type n) const { return (*view_)[static_cast<std::size_t>(static_cast<difference_type>(i_) + n)]; }
+    iterator& operator++() { ++i_; return *this; }
+    iterator operator++(int) { iterator t = *this; ++i_; return t; }
+    iterator& operator--() { --i_; return *this; }
+    iterator operator--(int) { iterator t = *this; --i_; return t; }
+    iterator& operator+=(difference_type n) { i_ = static_cast<std::size_t>(static_cast<difference_type>(i_) + n); return *this; }
+    iterator& operator-=(difference_type n) { return *this += -n; }
+    friend iterator operator+(iterator a, difference_type n) { return a += n; }
+    friend iterator operator+(difference_type n, iterator a) { return a += n; }
+    friend iterator operator-(iterator a, difference_type n) { return a -= n; }
+    friend difference_type operator-(const iterator& a, const iterator& b) {
+      return static_cast<difference_type>(a.i_) - static_cast<difference_type>(b.i_);
+    }
+    friend bool operator==(const iterator& a, const iterator& b) { return a.i_ == b.i_; }
+    friend auto operator<=>(const iterator& a, const iterator& b) { return a.i_ <=> b.i_; }
+
+   private:
+    const RecordView* view_ = nullptr;
+    std::size_t i_ = 0;
+  };
+
+  RecordView() = default;
+  RecordView(const void* owner, Get get, std::size_t first, std::size_t count)
+      : owner_(owner), get_(get), first_(first), count_(count) {}
+  T operator[](std::size_t i) const {
+    assert(i < count_);
+    return get_(owner_, first_ + i);
+  }
+  std::size_t size() const { return count_; }
+  bool empty() const { return count_ == 0; }
+  T front() const { return (*this)[0]; }
+  T back() const { return (*this)[count_ - 1]; }
+  iterator begin() const { return {this, 0}; }
+  iterator end() const { return {this, count_}; }
+
+ private:
+  const void* owner_ = nullptr;
+  Get get_ = nullptr;
+  std::size_t first_ = 0, count_ = 0;
+};
+
 // A fragment record found unusable at open: its payload location is wrong (or, in version 2, its
 // block's extent is), the rest of the pack is sound. `error.where` is the record's place ("pack section 'sequences' @byte N", with the file name
 // in front when opened from a file), `error.message` names the fragment and says what is wrong
@@ -72,7 +133,9 @@ struct SequenceInfo {
   std::string name;
   std::uint32_t frame_count = 0;
   double rate = 0.0;                       // frames per second
-  std::vector<std::string> marker_labels;  // face markers, empty when the sequence has none
+  // Face markers, empty when the sequence has none. Sequences with the same labels share one list,
+  // owned by the reader.
+  std::span<const std::string> marker_labels;
   PartMask parts = 0;                      // parts that have fragments
   std::uint32_t block_count = 0;           // fragments per part: ceil(frame_count / fragment_frames)
   // Index into fragments() of each part's first fragment, format::kNoFragment when absent.
@@ -132,17 +195,19 @@ class PackReader {
   // Index of the sequence named `name`.
   std::optional<std::uint32_t> find_sequence(std::string_view name) const;
   // All fragments, sequence by sequence, part by part (ascending BodyPart), block by block.
-  std::span<const FragmentInfo> fragments() const { return fragments_; }
+  RecordView<FragmentInfo> fragments() const;
+  // Fragment `index` (< fragments().size()).
+  FragmentInfo fragment(std::uint32_t index) const;
   // The records found damaged at open, in fragments() order; empty for a sound pack.
   std::span<const FragmentDamage> damaged_fragments() const { return damage_; }
   // The damage of fragment `index`, nullptr when its record is sound (or there is no such fragment).
   const FragmentDamage* fragment_damage(std::uint32_t index) const;
   // Version 2: every block extent, sequence by sequence, block by block (empty for version 1).
-  std::span<const BlockInfo> blocks() const { return blocks_; }
-  // Version 2: the extent of block `block` of `sequence`; nullptr for version 1 or no such block.
-  const BlockInfo* block_extent(std::uint32_t sequence, std::uint32_t block) const;
+  RecordView<BlockInfo> blocks() const;
+  // Version 2: the extent of block `block` of `sequence`; nullopt for version 1 or no such block.
+  std::optional<BlockInfo> block_extent(std::uint32_t sequence, std::uint32_t block) const;
   // The fragment table of one part of one sequence (empty when the part has none).
-  std::span<const FragmentInfo> fragments(std::uint32_t sequence, BodyPart part) const;
+  RecordView<FragmentInfo> fragments(std::uint32_t sequence, BodyPart part) const;
   // Index into fragments() of the fragment holding `frame`, in O(1); nullopt when the sequence,
   // part or frame does not exist.
   std::optional<std::uint32_t> fragment_index(std::uint32_t sequence, BodyPart part,
@@ -150,11 +215,15 @@ class PackReader {
 
   // The counts a FragmentView must state to decode fragment `index` (spans left empty).
   FragmentView fragment_shape(std::uint32_t index) const;
-  // Buffer sizes (in elements) that fit every fragment of this pack: for sizing pools once.
-  // payload_bytes leaves out damaged records (their size is not to be believed).
+  // Buffer sizes (in elements) that fit every fragment of this pack: for sizing pools once, without
+  // reading the fragment records. payload_bytes leaves out damaged records (their size is not to be
+  // believed).
   struct MaxShape {
     std::size_t rotations = 0, translations = 0, markers = 0, payload_bytes = 0;
     std::size_t block_bytes = 0;  // version 2: the largest sound block extent (0 for version 1)
+    // Per part, the largest counts of its fragments (spans empty; frame_count 0 for a part with
+    // none): what one slot must hold for any fragment of that part.
+    std::array<FragmentView, kBodyPartCount> part_shapes{};
   };
   MaxShape max_fragment_shape() const;
 
@@ -173,6 +242,10 @@ class PackReader {
   // Checks and decodes a payload read elsewhere as fragment `index`.
   Result<void> decode_payload(std::uint32_t index, std::span<const std::byte> payload,
                               const FragmentView& out) const;
+
+  // Gives the mapped pages of the fragment and block tables back to the page cache (they are read
+  // again on access); a no-op for from_bytes. Safe to call from any thread.
+  void release_table_pages() const;
 
   // "fragment seq 2 'take02' part RightFingers #3 @byte 81920".
   std::string fragment_where(std::uint32_t index) const;
@@ -195,6 +268,12 @@ class PackReader {
   void mark_block_damaged(std::size_t b, std::uint64_t record_at, ErrorCode code, const std::string& what);
   // True when every sound fragment of block `b` has its payload's checksum.
   bool block_checksums_ok(std::size_t b) const;
+  // After the checks: keeps the damage as bits, drops the parsed records (they are read from the
+  // tables again on access) and the mapped table pages.
+  void settle();
+  BlockInfo block(std::size_t index) const;
+  static FragmentInfo fragment_at(const void* self, std::size_t index);
+  static BlockInfo block_at(const void* self, std::size_t index);
   std::string section_where(format::SectionId id) const;
   // Marks fragment `index` (record at absolute byte `record_at`) damaged with `what`.
   void mark_damaged(std::uint32_t index, std::uint64_t record_at, ErrorCode code, std::string what);
@@ -223,9 +302,20 @@ class PackReader {
 
   std::uint32_t fragment_frames_ = 0;
   std::vector<SequenceInfo> sequences_;
+  // While open() checks the pack: every record, parsed. Afterwards empty; the records are read
+  // from `records_` (the sequences section) on access.
   std::vector<FragmentInfo> fragments_;
   std::vector<BlockInfo> blocks_;
+  std::span<const std::byte> records_;    // the sequences section
+  std::size_t frags_at_ = 0, blocks_at_ = 0;  // within records_
+  std::uint32_t fragment_count_ = 0, block_count_ = 0;
+  std::vector<std::uint32_t> sequence_first_fragment_;  // per sequence, for fragment -> sequence
+  std::vector<std::uint64_t> fragment_damaged_, block_damaged_;  // bit sets
+  MaxShape max_shape_;
   std::vector<FragmentDamage> damage_;
+  // The distinct marker-label lists that SequenceInfo::marker_labels point into (a list's buffer
+  // never moves once made).
+  std::vector<std::vector<std::string>> label_lists_;
 };
 
 }  // namespace signcom::pack

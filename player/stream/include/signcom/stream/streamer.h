@@ -157,7 +157,8 @@ class Streamer final : public anim::MotionSource {
   bool push(const Request& r);
   int pin(std::uint32_t fragment);
   void unpin(int slot);
-  SlotData slot_data(int slot, std::uint32_t fragment) const;
+  SlotData slot_data(int slot, std::uint32_t fragment, std::uint32_t sequence, BodyPart part) const;
+  pack::FragmentView shape_of(std::uint32_t sequence, BodyPart part, std::uint32_t fragment) const;
   bool acquire_pair(std::uint32_t sequence, BodyPart part, std::uint32_t f0, std::uint32_t f1, int& s0, int& s1,
                     bool& damaged);
   void note_underrun(std::uint32_t fragment, std::uint32_t sequence, BodyPart part, std::uint32_t frame);
@@ -185,6 +186,8 @@ class Streamer final : public anim::MotionSource {
   std::unique_ptr<Slot[]> slots_;
   std::unique_ptr<std::byte[]> arena_;  // slot_count_ * slot_bytes_
   std::byte* read_buffer_ = nullptr;    // page-aligned, read_buffer_bytes_
+  static constexpr std::uint32_t kRequestsPerTableRelease = 64;  // about a second of prefetches
+  std::uint32_t since_release_ = 0;     // streaming thread
   std::size_t read_buffer_bytes_ = 0;
   std::unique_ptr<std::atomic<std::uint32_t>[]> fragment_slot_;  // per fragment: slot or kNone
   std::unique_ptr<std::atomic<std::uint8_t>[]> fragment_flags_;  // per fragment: kBad, kReported
