@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cstdio>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -233,6 +234,44 @@ TEST(PackDamagedBlocks, EveryByteFlipIsDetected) {
     if (!r) continue;
     EXPECT_FALSE(r->verify().empty() && r->damaged_fragments().empty()) << "byte " << i;
   }
+}
+
+TEST(PackDamagedBlocks, RecordsReadFromTheMappedTableAfterItsPagesAreReleased) {
+  // The reader keeps records in the file: opened from a file, every record reads the same before
+  // and after its table's pages are given back, and damage stays attached to the right fragments.
+  auto b = v2_bytes();
+  fmt::store<std::uint32_t>(b, block_at(b, 1) + fmt::block::kSizeAt, 0);
+  fix_checksums(b);
+  const std::string path = ::testing::TempDir() + "released-tables.scpk";
+  {
+    std::FILE* f = std::fopen(path.c_str(), "wb");
+    ASSERT_NE(f, nullptr);
+    ASSERT_EQ(std::fwrite(b.data(), 1, b.size(), f), b.size());
+    std::fclose(f);
+  }
+  auto mem = PackReader::from_bytes(b);
+  auto file = PackReader::open(path);
+  ASSERT_TRUE(mem && file);
+  file->release_table_pages();
+  mem->release_table_pages();  // no mapping: nothing to do
+  ASSERT_EQ(file->fragments().size(), mem->fragments().size());
+  for (std::uint32_t i = 0; i < mem->fragments().size(); ++i) {
+    const auto a = mem->fragment(i), c = file->fragments()[i];
+    EXPECT_EQ(a.offset, c.offset);
+    EXPECT_EQ(a.size, c.size);
+    EXPECT_EQ(a.checksum, c.checksum);
+    EXPECT_EQ(a.sequence, c.sequence);
+    EXPECT_EQ(a.part, c.part);
+    EXPECT_EQ(a.first_frame, c.first_frame);
+    EXPECT_EQ(a.damaged, c.damaged);
+    EXPECT_EQ(c.damaged, file->fragment_damage(i) != nullptr);
+  }
+  ASSERT_EQ(file->blocks().size(), 3u);
+  EXPECT_TRUE(file->blocks()[1].damaged);
+  EXPECT_FALSE(file->blocks()[0].damaged || file->blocks()[2].damaged);
+  EXPECT_EQ(file->blocks()[2].sequence, 1u);
+  EXPECT_EQ(file->blocks()[2].block, 0u);
+  std::remove(path.c_str());
 }
 
 }  // namespace
