@@ -253,8 +253,12 @@ TEST_F(Workdir, SampleCorpusPacksAndHoldsBothStories) {
   }
 
   const json info = run_json("info " + pack + " --json");
-  EXPECT_GE(info["motion"]["compression_ratio"].get<double>(), 15.0);
+  // Default codec options: every joint and end site within 0.30 mm (docs/pack-format.md, "Rotation
+  // precision"), at 14:1 or better against the packer's raw motion (float32 root position and
+  // quaternions; 22:1 and more against raw28).
+  EXPECT_GE(info["motion"]["compression_ratio"].get<double>(), 14.0);
+  EXPECT_GE(info["raw28_motion_ratio"].get<double>(), 20.0);
   const json v = run_json("verify " + pack + " --manifest " + src + "/assets/corpus/corpus.toml --json");
   EXPECT_EQ(v["ok"], true);
-  EXPECT_LE(v["max_position_error_mm"].get<double>(), 0.5);
+  EXPECT_LE(v["max_position_error_mm"].get<double>(), 0.30);
 }
