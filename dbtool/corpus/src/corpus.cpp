@@ -112,6 +112,7 @@ Result<void> solve_take(Take& take, const std::filesystem::path& file, const Ske
   take.frame_flags = std::move(solved->frame_flags);
   if (solved->face) {
     take.markers = std::move(solved->face);
+    take.marker_mm_per_unit = manifest.unit == "mm" ? 1.0 : manifest.unit == "m" ? 1000.0 : 10.0;
     if (auto r = pick_face_markers(take, manifest, file.string(), warnings); !r) return r;
   }
   return {};
@@ -233,6 +234,7 @@ Result<Corpus> load_corpus(const Manifest& manifest) {
       auto c3d = import::read_c3d_file(spec.c3d);
       if (!c3d) return std::unexpected(c3d.error());
       take.markers = std::move(c3d->markers);
+      take.marker_mm_per_unit = c3d->units == "cm" ? 10.0 : c3d->units == "m" ? 1000.0 : 1.0;
       take.face_markers.clear();
       if (auto r = pick_face_markers(take, manifest, spec.c3d.string(), corpus.warnings); !r) return std::unexpected(r.error());
       const MarkerSet& ms = *take.markers;

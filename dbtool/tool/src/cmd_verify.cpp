@@ -59,7 +59,8 @@ void compare(const corpus::Take& take, const DecodedRange& decoded, double mm_pe
     for (std::size_t i = 0; i < n; ++i)
       if (grid.valid[i] && dm.valid[i])
         err.marker_mm = std::max(err.marker_mm,
-                                 static_cast<double>(glm::length(grid.positions[i] - dm.positions[i])) * mm_per_unit);
+                                 static_cast<double>(glm::length(grid.positions[i] - dm.positions[i])) *
+                                     take.marker_mm_per_unit);  // markers have their own unit
   }
 }
 

@@ -51,6 +51,13 @@ Result<PreparedPack> prepare_pack(const corpus::Corpus& corpus, const Quantisati
   p.input.codec.position_bits = overrides.pos_bits.value_or(q.pos_bits);
   p.input.fragment_frames = static_cast<std::uint32_t>(overrides.fragment_frames.value_or(q.fragment_frames));
   if (overrides.format_version) p.input.format_version = static_cast<std::uint32_t>(*overrides.format_version);
+  // Face markers on a grid of 0.1 mm (CodecOptions::marker_step is in the markers' unit); with
+  // takes in different units, the finest.
+  double marker_mm = 0.0;
+  for (const corpus::Take& take : corpus.takes)
+    if (take.markers && !take.face_markers.empty())
+      marker_mm = marker_mm == 0.0 ? take.marker_mm_per_unit : std::max(marker_mm, take.marker_mm_per_unit);
+  if (marker_mm > 0.0) p.input.codec.marker_step = static_cast<float>(0.1 / marker_mm);
 
   index::GlossIndexBuilder builder;
   for (const index::IndexEntry& e : corpus.entries) builder.add(e);

@@ -24,6 +24,9 @@ struct Take {
   std::string name;
   Motion motion;                     // skeleton.parts assigned
   std::optional<MarkerSet> markers;  // present when the take names a C3D file
+  // Millimetres per unit of the marker positions: the C3D's POINT:UNITS ("mm" when absent), or the
+  // manifest's unit for markers solved from a pose file.
+  double marker_mm_per_unit = 1.0;
   // Indices into markers->labels of the face markers ([[parts]] with part = "Face"; every marker
   // when the manifest has no Face patterns). Empty without markers.
   std::vector<std::uint32_t> face_markers;
