@@ -38,13 +38,13 @@ struct SectionInfo {
 // One fragment: `frame_count` frames of one body part of one sequence, one payload (version 1: on
 // its own page; version 2: inside its block's extent, 16-byte aligned).
 struct FragmentInfo {
-  std::uint64_t offset = 0;  // absolute
-  std::uint32_t size = 0;    // payload bytes
+  std::uint64_t offset = 0;    // absolute
+  std::uint64_t checksum = 0;  // XXH3-64 of the payload
+  std::uint32_t size = 0;      // payload bytes
   std::uint32_t first_frame = 0;
   std::uint32_t frame_count = 0;
-  BodyPart part = BodyPart::LowerBody;
   std::uint32_t sequence = 0;  // index into sequences()
-  std::uint64_t checksum = 0;  // XXH3-64 of the payload
+  BodyPart part = BodyPart::LowerBody;
   // True when the record's offset or size cannot be trusted (see FragmentDamage): offset and size
   // are then as stored, possibly outside the file, and must not be followed.
   bool damaged = false;
