@@ -107,7 +107,8 @@ void expect_damaged(std::vector<std::byte> bytes, const std::vector<std::uint32_
 }
 
 TEST(PackDamagedRecords, GoldenPackHasNone) {
-  auto r = PackReader::from_bytes(golden_bytes());
+  const auto bytes = golden_bytes();  // from_bytes reads them for as long as the reader lives
+  auto r = PackReader::from_bytes(bytes);
   ASSERT_TRUE(r);
   EXPECT_TRUE(r->damaged_fragments().empty());
   for (std::uint32_t i = 0; i < r->fragments().size(); ++i) EXPECT_EQ(r->fragment_damage(i), nullptr);

@@ -58,36 +58,7 @@ template <class T>
 class RecordView {
  public:
   using Get = T (*)(const void* owner, std::size_t index);
-  class iterator {
-   public:
-    using iterator_concept = std::random_access_iterator_tag;
-    using iterator_category = std::input_iterator_tag;
-    using value_type = T;
-    using difference_type = std::ptrdiff_t;
-    using reference = T;
-    iterator() = default;
-    iterator(const RecordView* v, std::size_t i) : view_(v), i_(i) {}
-    T operator*() const { return (*view_)[i_]; }
-    T operator[](difference_type n) const { return (*view_)[static_cast<std::size_t>(static_cast<difference_type>(i_) + n)]; }
-    iterator& operator++() { ++i_; return *this; }
-    iterator operator++(int) { iterator t = *this; ++i_; return t; }
-    iterator& operator--() { --i_; return *this; }
-    iterator operator--(int) { iterator t = *this; --i_; return t; }
-    iterator& operator+=(difference_type n) { i_ = static_cast<std::size_t>(static_cast<difference_type>(i_) + n); return *this; }
-    iterator& operator-=(difference_type n) { return *this += -n; }
-    friend iterator operator+(iterator a, difference_type n) { return a += n; }
-    friend iterator operator+(difference_type n, iterator a) { return a += n; }
-    friend iterator operator-(iterator a, difference_type n) { return a -= n; }
-    friend difference_type operator-(const iterator& a, const iterator& b) {
-      return static_cast<difference_type>(a.i_) - static_cast<difference_type>(b.i_);
-    }
-    friend bool operator==(const iterator& a, const iterator& b) { return a.i_ == b.i_; }
-    friend auto operator<=>(const iterator& a, const iterator& b) { return a.i_ <=> b.i_; }
-
-   private:
-    const RecordView* view_ = nullptr;
-    std::size_t i_ = 0;
-  };
+  class iterator;
 
   RecordView() = default;
   RecordView(const void* owner, Get get, std::size_t first, std::size_t count)
@@ -100,14 +71,56 @@ class RecordView {
   bool empty() const { return count_ == 0; }
   T front() const { return (*this)[0]; }
   T back() const { return (*this)[count_ - 1]; }
-  iterator begin() const { return {this, 0}; }
-  iterator end() const { return {this, count_}; }
+  iterator begin() const;
+  iterator end() const;
 
  private:
   const void* owner_ = nullptr;
   Get get_ = nullptr;
   std::size_t first_ = 0, count_ = 0;
 };
+
+// Holds a copy of its view, so that an iterator stays valid after the view it came from is gone.
+template <class T>
+class RecordView<T>::iterator {
+ public:
+  using iterator_concept = std::random_access_iterator_tag;
+  using iterator_category = std::input_iterator_tag;
+  using value_type = T;
+  using difference_type = std::ptrdiff_t;
+  using reference = T;
+  iterator() = default;
+  iterator(const RecordView& v, std::size_t i) : view_(v), i_(i) {}
+  T operator*() const { return view_[i_]; }
+  T operator[](difference_type n) const { return view_[static_cast<std::size_t>(static_cast<difference_type>(i_) + n)]; }
+  iterator& operator++() { ++i_; return *this; }
+  iterator operator++(int) { iterator t = *this; ++i_; return t; }
+  iterator& operator--() { --i_; return *this; }
+  iterator operator--(int) { iterator t = *this; --i_; return t; }
+  iterator& operator+=(difference_type n) { i_ = static_cast<std::size_t>(static_cast<difference_type>(i_) + n); return *this; }
+  iterator& operator-=(difference_type n) { return *this += -n; }
+  friend iterator operator+(iterator a, difference_type n) { return a += n; }
+  friend iterator operator+(difference_type n, iterator a) { return a += n; }
+  friend iterator operator-(iterator a, difference_type n) { return a -= n; }
+  friend difference_type operator-(const iterator& a, const iterator& b) {
+    return static_cast<difference_type>(a.i_) - static_cast<difference_type>(b.i_);
+  }
+  friend bool operator==(const iterator& a, const iterator& b) { return a.i_ == b.i_; }
+  friend auto operator<=>(const iterator& a, const iterator& b) { return a.i_ <=> b.i_; }
+
+ private:
+  RecordView view_;
+  std::size_t i_ = 0;
+};
+
+template <class T>
+typename RecordView<T>::iterator RecordView<T>::begin() const {
+  return {*this, 0};
+}
+template <class T>
+typename RecordView<T>::iterator RecordView<T>::end() const {
+  return {*this, count_};
+}
 
 // A fragment record found unusable at open: its payload location is wrong (or, in version 2, its
 // block's extent is), the rest of the pack is sound. `error.where` is the record's place ("pack section 'sequences' @byte N", with the file name
