@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "signcom/core/skeleton.h"
+#include "../support/cmu_parts.h"
 #include "signcom/import/bvh.h"
 #include "signcom/pack/fragment_codec.h"
 #include "signcom/packer/fragment_encoder.h"
@@ -103,20 +104,6 @@ struct ClipFixture {
   double max_error_mm = 0.0;
 };
 
-// Body parts of the pirouette skeleton by joint name (the file assigns none).
-signcom::BodyPart pirouette_part(const std::string& name) {
-  using signcom::BodyPart;
-  auto has = [&](const char* s) { return name.find(s) != std::string::npos; };
-  const bool finger = has("Thumb") || has("Index") || has("Mid") || has("Ring") || has("Pinky");
-  if (name == "abdomen" || name == "chest") return BodyPart::Spine;
-  if (name == "neck" || name == "head" || has("Eye")) return BodyPart::Head;
-  if (name[0] == 'r' && finger) return BodyPart::RightFingers;
-  if (name[0] == 'l' && finger) return BodyPart::LeftFingers;
-  if (has("Collar") || has("Shldr") || has("ForeArm") || has("Hand")) {
-    return name[0] == 'r' ? BodyPart::RightUpper : BodyPart::LeftUpper;
-  }
-  return BodyPart::LowerBody;
-}
 
 signcom::Motion read_clip(const std::string& path) {
   auto file = signcom::import::read_bvh_file(path);
@@ -210,7 +197,7 @@ ClipFixture make_clip(signcom::Motion motion) {
 const ClipFixture& pirouette() {
   static const ClipFixture fx = [] {
     signcom::Motion m = read_clip(SIGNCOM_TEST_DATA "/bvh/pirouette.bvh");
-    for (std::size_t j = 0; j < m.joint_count(); ++j) m.skeleton.parts[j] = pirouette_part(m.skeleton.names[j]);
+    for (std::size_t j = 0; j < m.joint_count(); ++j) m.skeleton.parts[j] = signcom::test::cmu_part(m.skeleton.names[j]);
     return make_clip(std::move(m));
   }();
   return fx;

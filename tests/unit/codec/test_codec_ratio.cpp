@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "signcom/core/skeleton.h"
+#include "cmu_parts.h"
 #include "signcom/import/bvh.h"
 #include "signcom/pack/fragment_codec.h"
 #include "signcom/packer/fragment_encoder.h"
@@ -105,19 +106,6 @@ Figures measure(const Motion& m, int rotation_bits, int position_bits, std::uint
   return {static_cast<double>(raw) / static_cast<double>(bytes), worst, bytes, raw28 / static_cast<double>(bytes)};
 }
 
-// Body parts of the pirouette skeleton by joint name (the file assigns none).
-BodyPart pirouette_part(const std::string& name) {
-  auto has = [&](const char* s) { return name.find(s) != std::string::npos; };
-  const bool finger = has("Thumb") || has("Index") || has("Mid") || has("Ring") || has("Pinky");
-  if (name == "abdomen" || name == "chest") return BodyPart::Spine;
-  if (name == "neck" || name == "head" || has("Eye")) return BodyPart::Head;
-  if (name[0] == 'r' && finger) return BodyPart::RightFingers;
-  if (name[0] == 'l' && finger) return BodyPart::LeftFingers;
-  if (has("Collar") || has("Shldr") || has("ForeArm") || has("Hand")) {
-    return name[0] == 'r' ? BodyPart::RightUpper : BodyPart::LeftUpper;
-  }
-  return BodyPart::LowerBody;
-}
 
 const Motion& pirouette() {
   static const Motion motion = [] {
@@ -127,7 +115,7 @@ const Motion& pirouette() {
       return Motion{};
     }
     Motion m = std::move(file->motion);
-    for (std::size_t j = 0; j < m.joint_count(); ++j) m.skeleton.parts[j] = pirouette_part(m.skeleton.names[j]);
+    for (std::size_t j = 0; j < m.joint_count(); ++j) m.skeleton.parts[j] = signcom::test::cmu_part(m.skeleton.names[j]);
     return m;
   }();
   return motion;

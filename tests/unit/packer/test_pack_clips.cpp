@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "cmu_parts.h"
 #include "signcom/core/skeleton.h"
 #include "signcom/import/bvh.h"
 #include "signcom/pack/pack_reader.h"
@@ -32,18 +33,6 @@ Motion read_clip(const std::string& path) {
   return file ? std::move(file->motion) : Motion{};
 }
 
-// Body parts of the CMU skeleton by joint name (the file assigns none).
-BodyPart cmu_part(const std::string& name) {
-  auto has = [&](const char* s) { return name.find(s) != std::string::npos; };
-  const bool finger = has("Thumb") || has("Index") || has("Mid") || has("Ring") || has("Pinky");
-  const bool right = name[0] == 'r';
-  if (name == "abdomen" || name == "chest") return BodyPart::Spine;
-  if (name == "neck" || name == "head" || has("Eye")) return BodyPart::Head;
-  if (finger) return right ? BodyPart::RightFingers : BodyPart::LeftFingers;
-  if (has("Collar") || has("Shldr") || has("ForeArm") || has("Hand"))
-    return right ? BodyPart::RightUpper : BodyPart::LeftUpper;
-  return BodyPart::LowerBody;
-}
 
 struct Figures {
   std::uint64_t payload = 0, padding = 0, metadata = 0, file = 0, raw28 = 0;
@@ -154,7 +143,7 @@ void report_and_check(const char* name, const Motion& m) {
 TEST(PackClips, Pirouette) {
   Motion m = read_clip(SIGNCOM_TEST_DATA "/bvh/pirouette.bvh");
   ASSERT_GT(m.frame_count, 0u);
-  for (std::size_t j = 0; j < m.joint_count(); ++j) m.skeleton.parts[j] = cmu_part(m.skeleton.names[j]);
+  for (std::size_t j = 0; j < m.joint_count(); ++j) m.skeleton.parts[j] = signcom::test::cmu_part(m.skeleton.names[j]);
   report_and_check("pirouette.bvh", m);
 }
 
