@@ -24,6 +24,9 @@ struct FrameOutput {
   std::span<const glm::vec3> markers;
   std::span<const std::uint8_t> marker_valid;
   float blink = 0.0f;
+  // The face model's blendshape weights for this frame (face::FaceJob, in the order of its
+  // blendshape names), the idle layer's blink already applied; empty when the pack has no face model.
+  std::span<const float> face_weights;
   // CLOCK_MONOTONIC nanoseconds read just before the timeline was evaluated for this frame (the
   // latency probe's "first frame sampled", docs/latency.md).
   std::int64_t sampled_ns = 0;
