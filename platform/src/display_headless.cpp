@@ -76,7 +76,7 @@ class HeadlessDisplay final : public Display {
 
   Result<FrameTiming> present() override {
     glFlush();
-    FrameTiming t{index_, static_cast<std::int64_t>(index_) * period_ns_};
+    FrameTiming t{.index = index_, .present_ns = static_cast<std::int64_t>(index_) * period_ns_, .frames_behind = 0};
     ++index_;
     return t;
   }

@@ -1,8 +1,8 @@
 // KMS display: GBM scan-out buffers rendered by EGL (EGL_PLATFORM_GBM_KHR), shown with KmsOutput
 // (atomic with TEST_ONLY, legacy fallback, page-flip events, at most one flip in flight). The
-// first present() does the modeset; each later one queues a flip and releases the buffer of the
-// frame before once its flip has completed. FrameTiming::present_ns is the flip's CLOCK_MONOTONIC
-// time of the previous frame's flip (the one that is known when present() returns).
+// first present() does the modeset; each later one queues this frame's flip, waits for its event
+// and then releases the buffer of the frame before. FrameTiming::present_ns is this frame's flip
+// time (frames_behind 0).
 
 #include <cerrno>
 #include <cstring>
@@ -98,7 +98,7 @@ class KmsDisplay final : public Display {
     }
     if (shown_ != nullptr) gbm_surface_release_buffer(gbm_surface_, shown_);
     shown_ = bo;
-    return FrameTiming{index_++, when};
+    return FrameTiming{.index = index_++, .present_ns = when, .frames_behind = 0};
   }
 
  private:

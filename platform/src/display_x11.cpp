@@ -88,7 +88,8 @@ class X11Display final : public Display {
     if (eglSwapBuffers(egl_.display, surface_) != EGL_TRUE) {
       return fail(ErrorCode::io, "display x11", strfmt("eglSwapBuffers failed: {}", egl_error_name(eglGetError())));
     }
-    return FrameTiming{index_++, monotonic_ns()};
+    // The swap of this frame has returned: the stamp is this frame's.
+    return FrameTiming{.index = index_++, .present_ns = monotonic_ns(), .frames_behind = 0};
   }
 
  private:

@@ -51,6 +51,8 @@ TEST(Display, HeadlessClockIsDeterministic) {
     ASSERT_TRUE(t);
     EXPECT_EQ(t->index, i);
     EXPECT_EQ(t->present_ns, static_cast<std::int64_t>(i) * 20000000);
+    EXPECT_EQ(t->frames_behind, 0);
+    EXPECT_EQ(t->stamped_index(), i);
   }
   DisplayOptions bad = o;
   bad.width = 0;
@@ -129,6 +131,7 @@ TEST(Display, X11WindowUnderXvfbRendersAndReadsBack) {
     ASSERT_TRUE(t) << t.error().to_string();
     EXPECT_EQ(t->index, static_cast<std::uint64_t>(frame));
     EXPECT_GT(t->present_ns, 0);
+    EXPECT_EQ(t->frames_behind, 0);  // the stamp is the return of this frame's swap
   }
 }
 

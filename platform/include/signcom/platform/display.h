@@ -45,12 +45,19 @@ struct GlInfo {
   bool gl_ext_color_buffer_float = false;
 };
 
-// When a frame reached the screen: `present_ns` is CLOCK_MONOTONIC nanoseconds of the page flip
-// (kms), of the return from eglSwapBuffers (x11), or index * period of the deterministic clock
-// (headless, starting at 0).
+// When a presented frame reached the screen. `index` counts present() calls from 0. The stamp
+// `present_ns` belongs to the frame presented `frames_behind` calls before this one (0: this frame,
+// 1: the frame before; stamped_index() names it), so that a caller never infers it from the kind of
+// display. `present_ns` is CLOCK_MONOTONIC nanoseconds of that frame's page flip (kms: the
+// kernel's page-flip event, or the return of the modeset for the first frame), of the return from
+// eglSwapBuffers (x11), or index * period of the deterministic clock (headless, starting at 0).
 struct FrameTiming {
   std::uint64_t index = 0;
   std::int64_t present_ns = 0;
+  int frames_behind = 0;  // 0 or 1, and never more than `index`
+
+  // The index of the frame whose flip or swap `present_ns` is.
+  std::uint64_t stamped_index() const { return index - static_cast<std::uint64_t>(frames_behind); }
 };
 
 class Display {
@@ -67,8 +74,9 @@ class Display {
   // current on the thread that opened the display.
   virtual unsigned framebuffer() const = 0;
   virtual const GlInfo& gl_info() const = 0;
-  // Shows the frame drawn into framebuffer() and returns its timing. kms waits for the previous flip
-  // (at most one in flight); headless only advances its clock.
+  // Shows the frame drawn into framebuffer() and returns its timing. kms queues this frame's flip
+  // and waits for it (one flip in flight at most, frames_behind 0); x11 returns after the swap;
+  // headless only advances its clock.
   virtual Result<FrameTiming> present() = 0;
 };
 
