@@ -20,7 +20,7 @@ namespace signcom::pack {
 
 namespace {
 
-using format::load;
+using format::get;
 using format::SectionId;
 
 constexpr std::uint32_t kSupportedVersions[] = {format::kVersion1, format::kVersion2};
@@ -144,29 +144,44 @@ std::string PackReader::section_where(SectionId id) const {
 }
 
 Result<void> PackReader::parse(std::span<const std::byte> bytes) {
-  using namespace format;
   bytes_ = bytes;
+  if (auto ok = parse_header(); !ok) return ok;
+  if (auto ok = parse_directory(); !ok) return ok;
+  const SectionInfo& skeleton = section(SectionId::skeleton);
+  const SectionInfo& sequences = section(SectionId::sequences);
+  if (auto ok = parse_skeleton(bytes.subspan(skeleton.offset, skeleton.size)); !ok) return ok;
+  if (auto ok = parse_sequences(bytes.subspan(sequences.offset, sequences.size)); !ok) return ok;
+  settle();
+  return {};
+}
+
+Result<void> PackReader::parse_header() {
+  using namespace format;
+  using H = HeaderLayout;
+  const std::span<const std::byte> bytes = bytes_;
   const std::string where = source_.empty() ? "pack header" : source_ + ": pack header";
-  if (bytes.size() < kHeaderFixedSize)
+  if (bytes.size() < H::kSize)
     return fail(ErrorCode::truncated, where,
-                strfmt("file has {} bytes, a pack header needs at least {}", bytes.size(), kHeaderFixedSize));
-  if (std::memcmp(bytes.data(), kMagic, 4) != 0)
+                strfmt("file has {} bytes, a pack header needs at least {}", bytes.size(), H::kSize));
+  if (std::memcmp(bytes.data() + H::magic.at, kMagic, H::magic.width) != 0)
     return fail(ErrorCode::bad_magic, where,
                 strfmt("found magic {:02x} {:02x} {:02x} {:02x}, expected \"SCPK\"",
                        std::to_integer<unsigned>(bytes[0]), std::to_integer<unsigned>(bytes[1]),
                        std::to_integer<unsigned>(bytes[2]), std::to_integer<unsigned>(bytes[3])));
-  version_ = load<std::uint32_t>(bytes, header::kVersionAt);
+  version_ = get(bytes, 0, H::version);
   if (std::ranges::find(kSupportedVersions, version_) == std::end(kSupportedVersions))
-    return fail(ErrorCode::bad_version, where,
-                strfmt("pack format version {}, this reader supports versions {}", version_, versions_text()));
-  page_size_ = load<std::uint32_t>(bytes, header::kPageSizeAt);
+    return fail(
+        ErrorCode::bad_version, where,
+        strfmt("pack format version {}, this reader supports versions {}", version_, versions_text()));
+  page_size_ = get(bytes, 0, H::page_size);
   if (page_size_ != kPageSize)
     return fail(ErrorCode::unsupported, where,
                 strfmt("page size {}, this reader supports {}", page_size_, kPageSize));
-  flags_ = load<std::uint32_t>(bytes, header::kFlagsAt);
+  flags_ = get(bytes, 0, H::flags);
   if (flags_ != 0)
-    return fail(ErrorCode::unsupported, where, strfmt("flags {:#x}, version {} defines none", flags_, version_));
-  const auto section_count = load<std::uint32_t>(bytes, header::kSectionCountAt);
+    return fail(ErrorCode::unsupported, where,
+                strfmt("flags {:#x}, version {} defines none", flags_, version_));
+  const auto section_count = get(bytes, 0, H::section_count);
   if (section_count != kSectionCount)
     return fail(ErrorCode::bad_value, where,
                 strfmt("{} sections, version {} has {}", section_count, version_, kSectionCount));
@@ -175,52 +190,44 @@ Result<void> PackReader::parse(std::span<const std::byte> bytes) {
                 strfmt("file has {} bytes, the header and directory need {}", bytes.size(), kHeaderSize));
   std::array<std::byte, kHeaderSize> h;
   std::memcpy(h.data(), bytes.data(), kHeaderSize);
-  std::memset(h.data() + header::kHeaderChecksumAt, 0, 8);
-  const auto stored = load<std::uint64_t>(bytes, header::kHeaderChecksumAt);
+  std::memset(h.data() + H::checksum.at, 0, H::checksum.width);
+  const auto stored = get(bytes, 0, H::checksum);
   const std::uint64_t computed = hash(h);
   if (stored != computed)
     return fail(ErrorCode::checksum, where,
                 strfmt("header checksum {} stored, {} computed", hex(stored), hex(computed)));
-  if (load<std::uint32_t>(bytes, header::kReserved0At) != 0 ||
-      load<std::uint64_t>(bytes, header::kReserved1At) != 0)
+  if (get(bytes, 0, H::reserved0) != 0 || get(bytes, 0, H::reserved1) != 0)
     return fail(ErrorCode::bad_value, where, "reserved header fields are not zero");
-  const auto file_size = load<std::uint64_t>(bytes, header::kFileSizeAt);
+  const auto file_size = get(bytes, 0, H::file_size);
   if (bytes.size() < file_size)
     return fail(ErrorCode::truncated, where,
                 strfmt("file has {} bytes, the header says {}", bytes.size(), file_size));
   if (bytes.size() > file_size)
     return fail(ErrorCode::bad_value, where,
                 strfmt("file has {} bytes, the header says {}: trailing bytes", bytes.size(), file_size));
-  if (auto ok = parse_directory(); !ok) return ok;
-  const SectionInfo& skeleton = sections_[section_index(SectionId::skeleton)];
-  const SectionInfo& sequences = sections_[section_index(SectionId::sequences)];
-  if (auto ok = parse_skeleton(bytes.subspan(skeleton.offset, skeleton.size)); !ok) return ok;
-  if (auto ok = parse_sequences(bytes.subspan(sequences.offset, sequences.size)); !ok) return ok;
-  settle();
   return {};
 }
 
 Result<void> PackReader::parse_directory() {
   using namespace format;
+  using D = DirectoryEntryLayout;
   const std::uint64_t file_size = bytes_.size();
   std::uint64_t prev_end = kHeaderSize;
   sections_.clear();
-  for (std::uint32_t i = 0; i < kSectionCount; ++i) {
-    const std::size_t at = kHeaderFixedSize + i * kDirectoryEntrySize;
-    const auto id = load<std::uint32_t>(bytes_, at + dir::kIdAt);
-    const auto expected_id = static_cast<SectionId>(i + 1);
+  for (const SectionId expected_id : kSectionOrder) {
+    const std::size_t at = directory_entry_at(expected_id);
+    const auto i = static_cast<std::uint32_t>(section_index(expected_id));
+    const auto id = get(bytes_, at, D::id);
     const std::string where = section_where(expected_id);
-    if (id != i + 1)
+    if (id != static_cast<std::uint32_t>(expected_id))
       return fail(ErrorCode::bad_value, where,
                   strfmt("directory entry {} has section id {}, expected {}", i, id, i + 1));
-    if (load<std::uint32_t>(bytes_, at + dir::kReservedAt) != 0)
+    if (get(bytes_, at, D::reserved) != 0)
       return fail(ErrorCode::bad_value, where, "reserved directory field is not zero");
-    SectionInfo s{expected_id, load<std::uint64_t>(bytes_, at + dir::kOffsetAt),
-                  load<std::uint64_t>(bytes_, at + dir::kSizeAt),
-                  load<std::uint64_t>(bytes_, at + dir::kChecksumAt)};
+    const SectionInfo s{expected_id, get(bytes_, at, D::offset), get(bytes_, at, D::size),
+                        get(bytes_, at, D::checksum)};
     const bool is_fragments = expected_id == SectionId::fragments;
-    const std::uint64_t fragments_alignment = version_ == kVersion1 ? page_size_ : kPayloadAlignment;
-    const std::uint64_t expected = align_up(prev_end, is_fragments ? fragments_alignment : kSectionAlignment);
+    const std::uint64_t expected = section_start(expected_id, prev_end, version_);
     if (s.offset != expected)
       return fail(ErrorCode::bad_value, where,
                   strfmt("section starts at byte {}, expected {}", s.offset, expected));
@@ -245,7 +252,6 @@ Result<void> PackReader::parse_directory() {
     prev_end = s.offset + s.size;
     sections_.push_back(s);
   }
-  const auto section = [&](SectionId id) { return sections_[section_index(id)]; };
   strings_ = bytes_.subspan(section(SectionId::strings).offset, section(SectionId::strings).size);
   index_ = bytes_.subspan(section(SectionId::index).offset, section(SectionId::index).size);
   face_ = bytes_.subspan(section(SectionId::face).offset, section(SectionId::face).size);
@@ -257,59 +263,77 @@ Result<void> PackReader::parse_directory() {
 
 namespace {
 
-// Reads a StringRef at `at` of `s` from `strings`.
+// Reads the StringRef at byte `at` of `s` from `strings`.
 Result<std::string> string_at(std::span<const std::byte> s, std::size_t at,
                               std::span<const std::byte> strings, const std::string& where,
                               std::string_view what) {
-  const auto off = load<std::uint32_t>(s, at);
-  const auto len = load<std::uint32_t>(s, at + 4);
-  if (!in_bounds(off, len, strings.size()))
+  const format::StringRef ref = format::load_ref(s, at);
+  if (!in_bounds(ref.offset, ref.length, strings.size()))
     return fail(ErrorCode::out_of_bounds, where,
-                strfmt("{} string [{}, +{}) lies outside the strings section ({} bytes) @byte {}", what, off,
-                       len, strings.size(), at));
-  return std::string(reinterpret_cast<const char*>(strings.data()) + off, len);
+                strfmt("{} string [{}, +{}) lies outside the strings section ({} bytes) @byte {}", what,
+                       ref.offset, ref.length, strings.size(), at));
+  return std::string(reinterpret_cast<const char*>(strings.data()) + ref.offset, ref.length);
 }
 
 bool finite(const glm::vec3& v) {
   return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z);
 }
 
-glm::vec3 load_vec3(std::span<const std::byte> s, std::size_t at) {
-  return {load<float>(s, at), load<float>(s, at + 4), load<float>(s, at + 8)};
+// The three floats of field `f` of the record at `record`.
+glm::vec3 get_vec3(std::span<const std::byte> s, std::size_t record, format::Field<float, 3> f) {
+  return {format::get(s, record, f, 0), format::get(s, record, f, 1), format::get(s, record, f, 2)};
 }
 
 }  // namespace
 
 Result<void> PackReader::parse_skeleton(std::span<const std::byte> s) {
   using namespace format;
+  using H = SkeletonHeaderLayout;
   const std::string where = section_where(SectionId::skeleton);
-  if (s.size() < kSkeletonHeaderSize)
+  if (s.size() < H::kSize)
     return fail(ErrorCode::truncated, where,
-                strfmt("section has {} bytes, expected at least {}", s.size(), kSkeletonHeaderSize));
-  const auto joints = load<std::uint32_t>(s, 0);
-  const auto ends = load<std::uint32_t>(s, 4);
+                strfmt("section has {} bytes, expected at least {}", s.size(), H::kSize));
+  const SkeletonLayout layout{get(s, 0, H::joint_count), get(s, 0, H::end_site_count)};
+  const auto joints = static_cast<std::uint32_t>(layout.joint_count);
+  const auto ends = static_cast<std::uint32_t>(layout.end_site_count);
   if (joints == 0 || joints > kMaxJoints)
     return fail(ErrorCode::bad_value, where, strfmt("{} joints, expected 1 to {}", joints, kMaxJoints));
-  const std::uint64_t expected = kSkeletonHeaderSize + std::uint64_t{joints} * kJointRecordSize +
-                                 std::uint64_t{ends} * kEndSiteRecordSize;
-  if (s.size() != expected)
-    return fail(
-        ErrorCode::bad_value, where,
-        strfmt("section has {} bytes, {} joints and {} end sites need {}", s.size(), joints, ends, expected));
-  auto unit = string_at(s, 8, strings_, where, "unit");
+  if (s.size() != layout.size())
+    return fail(ErrorCode::bad_value, where,
+                strfmt("section has {} bytes, {} joints and {} end sites need {}", s.size(), joints, ends,
+                       layout.size()));
+  auto unit = string_at(s, H::unit.at, strings_, where, "unit");
   if (!unit) return std::unexpected(unit.error());
   unit_ = std::move(*unit);
+  skeleton_ = Skeleton{};
+  if (auto ok = parse_joints(s, layout); !ok) return ok;
+  if (auto ok = parse_end_sites(s, layout); !ok) return ok;
+  assert(skeleton_.is_valid());
+  for (auto& v : part_joints_) v.clear();
+  for (auto& v : part_translated_) v.clear();
+  for (std::uint32_t j = 0; j < joints; ++j) {
+    const auto p = static_cast<std::size_t>(skeleton_.parts[j]);
+    part_joints_[p].push_back(static_cast<std::uint16_t>(j));
+    if (animated_translation_[j] != 0) part_translated_[p].push_back(static_cast<std::uint16_t>(j));
+  }
+  return {};
+}
+
+Result<void> PackReader::parse_joints(std::span<const std::byte> s, const format::SkeletonLayout& layout) {
+  using namespace format;
+  using R = JointRecordLayout;
+  const std::string where = section_where(SectionId::skeleton);
   Skeleton& k = skeleton_;
-  k = Skeleton{};
+  const auto joints = static_cast<std::uint32_t>(layout.joint_count);
   animated_translation_.assign(joints, 0);
   for (std::uint32_t j = 0; j < joints; ++j) {
-    const std::size_t at = kSkeletonHeaderSize + std::size_t{j} * kJointRecordSize;
-    auto name = string_at(s, at, strings_, where, "joint name");
+    const std::size_t at = layout.joint_at(j);
+    auto name = string_at(s, at + R::name.at, strings_, where, "joint name");
     if (!name) return std::unexpected(name.error());
-    const auto parent = load<std::int16_t>(s, at + 8);
-    const auto part = load<std::uint8_t>(s, at + 10);
-    const auto flags = load<std::uint8_t>(s, at + 11);
-    const glm::vec3 offset = load_vec3(s, at + 12);
+    const auto parent = get(s, at, R::parent);
+    const auto part = get(s, at, R::part);
+    const auto flags = get(s, at, R::flags);
+    const glm::vec3 offset = get_vec3(s, at, R::bind_offset);
     const bool parent_ok =
         j == 0 ? parent == kNoParent : parent >= 0 && static_cast<std::uint32_t>(parent) < j;
     if (!parent_ok)
@@ -332,198 +356,259 @@ Result<void> PackReader::parse_skeleton(std::span<const std::byte> s) {
     k.offsets.push_back(offset);
     animated_translation_[j] = flags & kJointAnimatedTranslation;
   }
-  for (std::uint32_t e = 0; e < ends; ++e) {
-    const std::size_t at =
-        kSkeletonHeaderSize + std::size_t{joints} * kJointRecordSize + std::size_t{e} * kEndSiteRecordSize;
-    const auto parent = load<std::int16_t>(s, at);
-    const glm::vec3 offset = load_vec3(s, at + 4);
+  return {};
+}
+
+Result<void> PackReader::parse_end_sites(std::span<const std::byte> s, const format::SkeletonLayout& layout) {
+  using namespace format;
+  using R = EndSiteRecordLayout;
+  const std::string where = section_where(SectionId::skeleton);
+  const auto joints = static_cast<std::uint32_t>(layout.joint_count);
+  for (std::uint32_t e = 0; e < layout.end_site_count; ++e) {
+    const std::size_t at = layout.end_site_at(e);
+    const auto parent = get(s, at, R::parent);
+    const glm::vec3 offset = get_vec3(s, at, R::offset);
     if (parent < 0 || static_cast<std::uint32_t>(parent) >= joints)
       return fail(ErrorCode::bad_value, where,
                   strfmt("end site {} has parent {}, expected 0 to {}", e, parent, joints - 1));
-    if (load<std::uint16_t>(s, at + 2) != 0)
+    if (get(s, at, R::reserved) != 0)
       return fail(ErrorCode::bad_value, where, strfmt("end site {}: reserved field is not zero", e));
     if (!finite(offset))
       return fail(ErrorCode::bad_value, where, strfmt("end site {} has a non-finite offset", e));
-    k.end_sites.push_back({parent, offset});
-  }
-  assert(k.is_valid());
-  for (auto& v : part_joints_) v.clear();
-  for (auto& v : part_translated_) v.clear();
-  for (std::uint32_t j = 0; j < joints; ++j) {
-    const auto p = static_cast<std::size_t>(k.parts[j]);
-    part_joints_[p].push_back(static_cast<std::uint16_t>(j));
-    if (animated_translation_[j] != 0) part_translated_[p].push_back(static_cast<std::uint16_t>(j));
+    skeleton_.end_sites.push_back({parent, offset});
   }
   return {};
 }
 
+// The sequences section's counts, and the running totals the records are checked against while
+// they are read: each sequence's first marker label, fragment and block are the totals before it.
+struct PackReader::SequencesCursor {
+  format::SequencesLayout layout;  // block_count 0 until the sequence records are read
+  PartMask joint_parts = 0;        // the parts that have joints in the skeleton
+  std::size_t max_part_joints = 0;
+  std::uint32_t next_label = 0;
+  std::uint64_t next_fragment = 0, next_block = 0;
+};
+
 Result<void> PackReader::parse_sequences(std::span<const std::byte> s) {
   using namespace format;
   const std::string where = section_where(SectionId::sequences);
-  if (s.size() < kSequencesHeaderSize)
+  auto cursor = parse_sequences_header(s);
+  if (!cursor) return std::unexpected(std::move(cursor.error()));
+  SequencesCursor& c = *cursor;
+  SequencesLayout& layout = c.layout;
+  sequences_.clear();
+  sequences_.reserve(layout.sequence_count);
+  for (std::uint32_t i = 0; i < layout.sequence_count; ++i)
+    if (auto ok = parse_sequence_record(s, i, c); !ok) return ok;
+  if (c.next_label != layout.marker_label_count || c.next_fragment != layout.fragment_count)
+    return fail(ErrorCode::bad_value, where,
+                strfmt("sequences use {} marker labels and {} fragments, the section has {} and {}",
+                       c.next_label, c.next_fragment, layout.marker_label_count, layout.fragment_count));
+  if (version_ != kVersion1) {
+    layout.block_count = c.next_block;
+    if (s.size() != layout.size())
+      return fail(
+          ErrorCode::bad_value, where,
+          strfmt("section has {} bytes, {} sequences, {} marker labels, {} fragments and {} blocks need {}",
+                 s.size(), layout.sequence_count, layout.marker_label_count, layout.fragment_count,
+                 layout.block_count, layout.size()));
+  }
+  if (auto ok = parse_fragment_records(s, layout); !ok) return ok;
+  if (version_ == kVersion1) return locate_v1(layout.fragment_at(0));
+  return locate_v2(s, layout.fragment_at(0), layout.block_at(0));
+}
+
+Result<PackReader::SequencesCursor> PackReader::parse_sequences_header(std::span<const std::byte> s) {
+  using namespace format;
+  using H = SequencesHeaderLayout;
+  const std::string where = section_where(SectionId::sequences);
+  if (s.size() < H::kSize)
     return fail(ErrorCode::truncated, where,
-                strfmt("section has {} bytes, expected at least {}", s.size(), kSequencesHeaderSize));
-  const auto seq_count = load<std::uint32_t>(s, 0);
-  fragment_frames_ = load<std::uint32_t>(s, 4);
-  const auto frag_count = load<std::uint32_t>(s, 8);
-  const auto label_count = load<std::uint32_t>(s, 12);
+                strfmt("section has {} bytes, expected at least {}", s.size(), H::kSize));
+  SequencesCursor c;
+  c.layout.sequence_count = get(s, 0, H::sequence_count);
+  fragment_frames_ = get(s, 0, H::fragment_frames);
+  c.layout.fragment_count = get(s, 0, H::fragment_count);
+  c.layout.marker_label_count = get(s, 0, H::marker_label_count);
   if (fragment_frames_ == 0 || fragment_frames_ > kMaxFragmentFrames)
     return fail(ErrorCode::bad_value, where,
                 strfmt("fragment_frames is {}, expected 1 to {}", fragment_frames_, kMaxFragmentFrames));
-  const std::uint64_t labels_at = kSequencesHeaderSize + std::uint64_t{seq_count} * kSequenceRecordSize;
-  const std::uint64_t frags_at = labels_at + std::uint64_t{label_count} * kStringRefSize;
-  const std::uint64_t blocks_at = frags_at + std::uint64_t{frag_count} * kFragmentRecordSize;
   // Version 2's block table follows; its length is known once the sequence records are read.
+  const std::uint64_t blocks_at = c.layout.block_at(0);
   if (version_ == kVersion1 ? s.size() != blocks_at : s.size() < blocks_at)
     return fail(ErrorCode::bad_value, where,
                 strfmt("section has {} bytes, {} sequences, {} marker labels and {} fragments need {}{}",
-                       s.size(), seq_count, label_count, frag_count, version_ == kVersion1 ? "" : "at least ",
-                       blocks_at));
-  PartMask joint_parts = 0;
-  std::size_t max_part_joints = 0;
+                       s.size(), c.layout.sequence_count, c.layout.marker_label_count,
+                       c.layout.fragment_count, version_ == kVersion1 ? "" : "at least ", blocks_at));
   for (std::size_t p = 0; p < kBodyPartCount; ++p) {
-    if (!part_joints_[p].empty()) joint_parts |= part_bit(static_cast<BodyPart>(p));
-    max_part_joints = std::max(max_part_joints, part_joints_[p].size());
+    if (!part_joints_[p].empty()) c.joint_parts |= part_bit(static_cast<BodyPart>(p));
+    c.max_part_joints = std::max(c.max_part_joints, part_joints_[p].size());
   }
+  return c;
+}
 
-  sequences_.clear();
-  sequences_.reserve(seq_count);
-  std::uint32_t next_label = 0;
-  std::uint64_t next_fragment = 0, next_block = 0;
-  for (std::uint32_t i = 0; i < seq_count; ++i) {
-    const std::size_t at = kSequencesHeaderSize + std::size_t{i} * kSequenceRecordSize;
-    SequenceInfo q;
-    auto name = string_at(s, at + seq::kNameAt, strings_, where, "sequence name");
-    if (!name) return std::unexpected(name.error());
-    q.name = std::move(*name);
-    const std::string sw = strfmt("sequence {} '{}'", i, q.name);
-    q.frame_count = load<std::uint32_t>(s, at + seq::kFrameCountAt);
-    const auto markers = load<std::uint32_t>(s, at + seq::kMarkerCountAt);
-    q.rate = load<double>(s, at + seq::kRateAt);
-    const auto label_first = load<std::uint32_t>(s, at + seq::kMarkerLabelFirstAt);
-    q.block_count = load<std::uint32_t>(s, at + seq::kBlockCountAt);
-    if (q.frame_count == 0) return fail(ErrorCode::bad_value, where, sw + " has no frames");
-    if (!std::isfinite(q.rate) || q.rate <= 0.0)
-      return fail(ErrorCode::bad_value, where,
-                  strfmt("{} has rate {}, expected a positive number", sw, q.rate));
-    if (markers > kMaxMarkers)
-      return fail(ErrorCode::bad_value, where,
-                  strfmt("{} has {} markers, at most {}", sw, markers, kMaxMarkers));
-    const std::uint64_t block_frames = std::min(fragment_frames_, q.frame_count);
-    const std::uint64_t channels = std::max<std::uint64_t>(max_part_joints, markers);
-    if (block_frames * channels > kMaxFragmentSamples)
-      return fail(ErrorCode::bad_value, where,
-                  strfmt("{}: fragments of {} frames x {} channels exceed {} samples", sw, block_frames,
-                         channels, kMaxFragmentSamples));
-    const std::uint32_t blocks = (q.frame_count - 1) / fragment_frames_ + 1;
-    q.block_first = static_cast<std::uint32_t>(next_block);
-    next_block += blocks;
-    if (q.block_count != blocks)
-      return fail(ErrorCode::bad_value, where,
-                  strfmt("{} has {} fragments per part, {} frames in blocks of {} need {}", sw, q.block_count,
-                         q.frame_count, fragment_frames_, blocks));
-    if (label_first != next_label || markers > label_count - next_label)
-      return fail(ErrorCode::bad_value, where,
-                  strfmt("{} marker labels [{}, +{}), expected to start at {} within {} labels", sw,
-                         label_first, markers, next_label, label_count));
-    std::vector<std::string> labels;
-    labels.reserve(markers);
-    for (std::uint32_t m = 0; m < markers; ++m) {
-      auto label = string_at(s, labels_at + std::size_t{label_first + m} * kStringRefSize, strings_, where,
-                             "marker label");
-      if (!label) return std::unexpected(label.error());
-      labels.push_back(std::move(*label));
-    }
-    if (markers > 0) {
-      auto same = std::ranges::find(label_lists_, labels);
-      if (same == label_lists_.end()) same = label_lists_.insert(label_lists_.end(), std::move(labels));
-      q.marker_labels = *same;
-    }
-    next_label += markers;
-    const PartMask parts = joint_parts | (markers > 0 ? part_bit(BodyPart::Face) : PartMask{0});
-    q.parts = parts;
-    for (std::size_t p = 0; p < kBodyPartCount; ++p) {
-      const auto first = load<std::uint32_t>(s, at + seq::kPartFirstAt + 4 * p);
-      const auto part = static_cast<BodyPart>(p);
-      const bool present = (parts & part_bit(part)) != 0;
-      if (!present && first != kNoFragment)
-        return fail(ErrorCode::bad_value, where,
-                    strfmt("{} part {} has fragment {}, expected none", sw, to_string(part), first));
-      if (present && first != next_fragment)
-        return fail(ErrorCode::bad_value, where,
-                    strfmt("{} part {} starts at fragment {}, expected {}", sw, to_string(part), first,
-                           next_fragment));
-      if (present) {
-        next_fragment += blocks;
-        if (next_fragment > frag_count)
-          return fail(ErrorCode::bad_value, where,
-                      strfmt("{} part {} needs fragments up to {}, the table has {}", sw, to_string(part),
-                             next_fragment, frag_count));
-      }
-      q.part_first[p] = first;
-    }
-    sequences_.push_back(std::move(q));
+Result<void> PackReader::parse_sequence_record(std::span<const std::byte> s, std::uint32_t i,
+                                               SequencesCursor& c) {
+  using namespace format;
+  using R = SequenceRecordLayout;
+  const std::string where = section_where(SectionId::sequences);
+  const std::size_t at = c.layout.sequence_at(i);
+  SequenceInfo q;
+  auto name = string_at(s, at + R::name.at, strings_, where, "sequence name");
+  if (!name) return std::unexpected(name.error());
+  q.name = std::move(*name);
+  const std::string sw = strfmt("sequence {} '{}'", i, q.name);
+  q.frame_count = get(s, at, R::frame_count);
+  const auto markers = get(s, at, R::marker_count);
+  q.rate = get(s, at, R::rate);
+  const auto label_first = get(s, at, R::marker_label_first);
+  q.block_count = get(s, at, R::block_count);
+  if (q.frame_count == 0) return fail(ErrorCode::bad_value, where, sw + " has no frames");
+  if (!std::isfinite(q.rate) || q.rate <= 0.0)
+    return fail(ErrorCode::bad_value, where,
+                strfmt("{} has rate {}, expected a positive number", sw, q.rate));
+  if (markers > kMaxMarkers)
+    return fail(ErrorCode::bad_value, where,
+                strfmt("{} has {} markers, at most {}", sw, markers, kMaxMarkers));
+  const std::uint64_t block_frames = std::min(fragment_frames_, q.frame_count);
+  const std::uint64_t channels = std::max<std::uint64_t>(c.max_part_joints, markers);
+  if (block_frames * channels > kMaxFragmentSamples)
+    return fail(ErrorCode::bad_value, where,
+                strfmt("{}: fragments of {} frames x {} channels exceed {} samples", sw, block_frames,
+                       channels, kMaxFragmentSamples));
+  const std::uint32_t blocks = (q.frame_count - 1) / fragment_frames_ + 1;
+  q.block_first = static_cast<std::uint32_t>(c.next_block);
+  c.next_block += blocks;
+  if (q.block_count != blocks)
+    return fail(ErrorCode::bad_value, where,
+                strfmt("{} has {} fragments per part, {} frames in blocks of {} need {}", sw, q.block_count,
+                       q.frame_count, fragment_frames_, blocks));
+  const std::uint64_t label_count = c.layout.marker_label_count;
+  if (label_first != c.next_label || markers > label_count - c.next_label)
+    return fail(ErrorCode::bad_value, where,
+                strfmt("{} marker labels [{}, +{}), expected to start at {} within {} labels", sw,
+                       label_first, markers, c.next_label, label_count));
+  if (auto ok = parse_marker_labels(s, c.layout, label_first, markers, q); !ok) return ok;
+  c.next_label += markers;
+  q.parts = c.joint_parts | (markers > 0 ? part_bit(BodyPart::Face) : PartMask{0});
+  if (auto ok = parse_part_firsts(s, at, sw, c, q); !ok) return ok;
+  sequences_.push_back(std::move(q));
+  return {};
+}
+
+Result<void> PackReader::parse_marker_labels(std::span<const std::byte> s,
+                                             const format::SequencesLayout& layout, std::uint32_t first,
+                                             std::uint32_t count, SequenceInfo& q) {
+  const std::string where = section_where(SectionId::sequences);
+  std::vector<std::string> labels;
+  labels.reserve(count);
+  for (std::uint32_t m = 0; m < count; ++m) {
+    auto label = string_at(s, layout.label_at(std::uint64_t{first} + m), strings_, where, "marker label");
+    if (!label) return std::unexpected(label.error());
+    labels.push_back(std::move(*label));
   }
-  if (next_label != label_count || next_fragment != frag_count)
-    return fail(ErrorCode::bad_value, where,
-                strfmt("sequences use {} marker labels and {} fragments, the section has {} and {}",
-                       next_label, next_fragment, label_count, frag_count));
+  if (count > 0) {
+    // Sequences with the same labels share one list.
+    auto same = std::ranges::find(label_lists_, labels);
+    if (same == label_lists_.end()) same = label_lists_.insert(label_lists_.end(), std::move(labels));
+    q.marker_labels = *same;
+  }
+  return {};
+}
 
-  if (version_ != kVersion1 && s.size() != blocks_at + next_block * kBlockRecordSize)
-    return fail(ErrorCode::bad_value, where,
-                strfmt("section has {} bytes, {} sequences, {} marker labels, {} fragments and {} blocks need {}",
-                       s.size(), seq_count, label_count, frag_count, next_block,
-                       blocks_at + next_block * kBlockRecordSize));
+Result<void> PackReader::parse_part_firsts(std::span<const std::byte> s, std::size_t at,
+                                           const std::string& sw, SequencesCursor& c, SequenceInfo& q) {
+  using namespace format;
+  using R = SequenceRecordLayout;
+  static_assert(R::part_first.count == kBodyPartCount);
+  const std::string where = section_where(SectionId::sequences);
+  const std::uint64_t frag_count = c.layout.fragment_count;
+  for (std::size_t p = 0; p < kBodyPartCount; ++p) {
+    const auto first = get(s, at, R::part_first, p);
+    const auto part = static_cast<BodyPart>(p);
+    const bool present = (q.parts & part_bit(part)) != 0;
+    if (!present && first != kNoFragment)
+      return fail(ErrorCode::bad_value, where,
+                  strfmt("{} part {} has fragment {}, expected none", sw, to_string(part), first));
+    if (present && first != c.next_fragment)
+      return fail(ErrorCode::bad_value, where,
+                  strfmt("{} part {} starts at fragment {}, expected {}", sw, to_string(part), first,
+                         c.next_fragment));
+    if (present) {
+      c.next_fragment += q.block_count;
+      if (c.next_fragment > frag_count)
+        return fail(ErrorCode::bad_value, where,
+                    strfmt("{} part {} needs fragments up to {}, the table has {}", sw, to_string(part),
+                           c.next_fragment, frag_count));
+    }
+    q.part_first[p] = first;
+  }
+  return {};
+}
 
+Result<void> PackReader::parse_fragment_records(std::span<const std::byte> s,
+                                                const format::SequencesLayout& layout) {
   // The records' structure: part and frames are the shapes readers size their buffers from and
   // stay strict. Offset and size only say where one payload lies: locate_v1 / locate_v2 check them.
   fragments_.clear();
-  fragments_.reserve(frag_count);
+  fragments_.reserve(layout.fragment_count);
   blocks_.clear();
   damage_.clear();
   records_ = s;
-  frags_at_ = static_cast<std::size_t>(frags_at);
-  blocks_at_ = static_cast<std::size_t>(blocks_at);
-  fragment_count_ = frag_count;
-  block_count_ = version_ == kVersion1 ? 0 : static_cast<std::uint32_t>(next_block);
+  frags_at_ = static_cast<std::size_t>(layout.fragment_at(0));
+  blocks_at_ = static_cast<std::size_t>(layout.block_at(0));
+  fragment_count_ = static_cast<std::uint32_t>(layout.fragment_count);
+  block_count_ = static_cast<std::uint32_t>(layout.block_count);
   sequence_first_fragment_.clear();
-  for (std::uint32_t i = 0; i < seq_count; ++i) {
+  for (std::uint32_t i = 0; i < sequences_.size(); ++i) {
     const SequenceInfo& q = sequences_[i];
     sequence_first_fragment_.push_back(static_cast<std::uint32_t>(fragments_.size()));
     for (std::size_t p = 0; p < kBodyPartCount; ++p) {
       if ((q.parts & part_bit(static_cast<BodyPart>(p))) == 0) continue;
-      for (std::uint32_t b = 0; b < q.block_count; ++b) {
-        const std::size_t index = fragments_.size();
-        const std::size_t at = frags_at + index * kFragmentRecordSize;
-        FragmentInfo f;
-        f.offset = load<std::uint64_t>(s, at + frag::kOffsetAt);
-        f.size = load<std::uint32_t>(s, at + frag::kSizeAt);
-        f.first_frame = load<std::uint32_t>(s, at + frag::kFirstFrameAt);
-        f.frame_count = load<std::uint32_t>(s, at + frag::kFrameCountAt);
-        const auto part = load<std::uint8_t>(s, at + frag::kPartAt);
-        f.part = static_cast<BodyPart>(p);
-        f.sequence = i;
-        f.checksum = load<std::uint64_t>(s, at + frag::kChecksumAt);
-        const bool reserved_zero = load<std::uint8_t>(s, at + frag::kReservedAt) == 0 &&
-                                   load<std::uint16_t>(s, at + frag::kReservedAt + 1) == 0;
-        const std::uint32_t first_frame = b * fragment_frames_;
-        const std::uint32_t frames = std::min(fragment_frames_, q.frame_count - first_frame);
-        fragments_.push_back(f);
-        const std::string fw =
-            (source_.empty() ? "" : source_ + ": ") + fragment_where(static_cast<std::uint32_t>(index));
-        if (part != p || !reserved_zero)
-          return fail(ErrorCode::bad_value, fw,
-                      strfmt("record says part {} (reserved bytes {}), expected part {}", part,
-                             reserved_zero ? "zero" : "not zero", p));
-        if (f.first_frame != first_frame || f.frame_count != frames)
-          return fail(ErrorCode::bad_value, fw,
-                      strfmt("frames [{}, +{}), expected [{}, +{})", f.first_frame, f.frame_count,
-                             first_frame, frames));
-      }
+      for (std::uint32_t b = 0; b < q.block_count; ++b)
+        if (auto ok = parse_fragment_record(s, layout, i, static_cast<BodyPart>(p), b); !ok) return ok;
     }
   }
-  if (version_ == kVersion1) return locate_v1(frags_at);
-  return locate_v2(s, frags_at, blocks_at);
+  return {};
+}
+
+Result<void> PackReader::parse_fragment_record(std::span<const std::byte> s,
+                                               const format::SequencesLayout& layout, std::uint32_t sequence,
+                                               BodyPart part, std::uint32_t b) {
+  using namespace format;
+  using R = FragmentRecordLayout;
+  const SequenceInfo& q = sequences_[sequence];
+  const std::size_t index = fragments_.size();
+  const std::size_t at = layout.fragment_at(index);
+  FragmentInfo f;
+  f.offset = get(s, at, R::offset);
+  f.size = get(s, at, R::size);
+  f.first_frame = get(s, at, R::first_frame);
+  f.frame_count = get(s, at, R::frame_count);
+  const auto stored_part = get(s, at, R::part);
+  f.part = part;
+  f.sequence = sequence;
+  f.checksum = get(s, at, R::checksum);
+  bool reserved_zero = true;
+  for (std::size_t r = 0; r < R::reserved.count; ++r) reserved_zero &= get(s, at, R::reserved, r) == 0;
+  const std::uint32_t first_frame = b * fragment_frames_;
+  const std::uint32_t frames = std::min(fragment_frames_, q.frame_count - first_frame);
+  fragments_.push_back(f);
+  // Built only for an error: open() reads every record.
+  const auto fw = [&] {
+    return (source_.empty() ? "" : source_ + ": ") + fragment_where(static_cast<std::uint32_t>(index));
+  };
+  const auto p = static_cast<unsigned>(part);
+  if (stored_part != p || !reserved_zero)
+    return fail(ErrorCode::bad_value, fw(),
+                strfmt("record says part {} (reserved bytes {}), expected part {}", stored_part,
+                       reserved_zero ? "zero" : "not zero", p));
+  if (f.first_frame != first_frame || f.frame_count != frames)
+    return fail(
+        ErrorCode::bad_value, fw(),
+        strfmt("frames [{}, +{}), expected [{}, +{})", f.first_frame, f.frame_count, first_frame, frames));
+  return {};
 }
 
 Result<void> PackReader::locate_v1(std::uint64_t frags_at) {
@@ -531,14 +616,14 @@ Result<void> PackReader::locate_v1(std::uint64_t frags_at) {
   // The expected layout is sequential: each payload at the padded end of the previous one. After a
   // damaged record the true end of its payload is unknown, so the next record may start anywhere at
   // or after the last trusted end.
-  const std::uint64_t section_at = sections_[section_index(SectionId::sequences)].offset;
+  const std::uint64_t section_at = section(SectionId::sequences).offset;
   const std::uint64_t end = fragments_offset_ + fragments_size_;
   std::uint64_t next_offset = fragments_offset_;
   bool previous_sound = true;  // the record before (or the section start) fixes next_offset exactly
   for (std::size_t index = 0; index < fragments_.size(); ++index) {
     const FragmentInfo f = fragments_[index];
     const auto fi = static_cast<std::uint32_t>(index);
-    const std::uint64_t record_at = section_at + frags_at + index * kFragmentRecordSize;
+    const std::uint64_t record_at = section_at + frags_at + index * FragmentRecordLayout::kSize;
     if (f.size == 0) {
       mark_damaged(fi, record_at, ErrorCode::bad_value, "has an empty payload (size 0)");
     } else if (f.offset % page_size_ != 0) {
@@ -558,7 +643,7 @@ Result<void> PackReader::locate_v1(std::uint64_t frags_at) {
       // The previous record disagrees with this offset and its payload fails its checksum: the
       // previous record is the wrong one (hashed only here, at no cost to a sound pack).
       const FragmentInfo& prev = fragments_[index - 1];
-      mark_damaged(fi - 1, record_at - kFragmentRecordSize, ErrorCode::bad_value,
+      mark_damaged(fi - 1, record_at - FragmentRecordLayout::kSize, ErrorCode::bad_value,
                    strfmt("disagrees with the next record (payload [{}, +{}) ends, padded, at byte {}, the "
                           "next payload is at byte {}) and fails its checksum",
                           prev.offset, prev.size, next_offset, f.offset));
@@ -586,7 +671,7 @@ Result<void> PackReader::locate_v1(std::uint64_t frags_at) {
     const auto last = static_cast<std::uint32_t>(fragments_.size() - 1);
     const FragmentInfo& f = fragments_[last];
     if (hash(bytes_.subspan(f.offset, f.size)) != f.checksum) {
-      mark_damaged(last, section_at + frags_at + std::uint64_t{last} * kFragmentRecordSize, ErrorCode::bad_value,
+      mark_damaged(last, section_at + frags_at + std::uint64_t{last} * FragmentRecordLayout::kSize, ErrorCode::bad_value,
                    strfmt("does not end the file (payload [{}, +{}) ends, padded, at byte {}, the file at {}) "
                           "and fails its checksum",
                           f.offset, f.size, next_offset, end));
@@ -626,7 +711,7 @@ Result<void> PackReader::locate_v2(std::span<const std::byte> s, std::uint64_t f
                                    std::uint64_t blocks_at) {
   using namespace format;
   const std::string where = section_where(SectionId::sequences);
-  const std::uint64_t section_at = sections_[section_index(SectionId::sequences)].offset;
+  const std::uint64_t section_at = section(SectionId::sequences).offset;
   const std::uint64_t end = fragments_offset_ + fragments_size_;
   // Blocks in file order (sequence, block): each extent where place_extent puts it after the end of
   // the previous one. After a damaged block the true end is unknown: the next extent may start at
@@ -637,14 +722,14 @@ Result<void> PackReader::locate_v2(std::span<const std::byte> s, std::uint64_t f
     const SequenceInfo& q = sequences_[i];
     for (std::uint32_t b = 0; b < q.block_count; ++b) {
       const std::size_t bi = blocks_.size();
-      const std::size_t at = blocks_at + bi * kBlockRecordSize;
+      const std::size_t at = blocks_at + bi * BlockRecordLayout::kSize;
       const std::uint64_t record_at = section_at + at;
       BlockInfo blk;
-      blk.offset = load<std::uint64_t>(s, at + block::kOffsetAt);
-      blk.size = load<std::uint32_t>(s, at + block::kSizeAt);
+      blk.offset = get(s, at, BlockRecordLayout::offset);
+      blk.size = get(s, at, BlockRecordLayout::size);
       blk.sequence = i;
       blk.block = b;
-      if (load<std::uint32_t>(s, at + block::kReservedAt) != 0)
+      if (get(s, at, BlockRecordLayout::reserved) != 0)
         return fail(ErrorCode::bad_value, strfmt("{} @byte {}", where, record_at),
                     strfmt("block {} of sequence {} '{}': reserved field is not zero", b, i, q.name));
       blocks_.push_back(blk);
@@ -670,7 +755,7 @@ Result<void> PackReader::locate_v2(std::span<const std::byte> s, std::uint64_t f
                  !block_checksums_ok(bi - 1)) {
         // The previous extent disagrees with this one and its payloads fail their checksums: the
         // previous record is the wrong one (hashed only here, at no cost to a sound pack).
-        damage(bi - 1, record_at - kBlockRecordSize, ErrorCode::bad_value,
+        damage(bi - 1, record_at - BlockRecordLayout::kSize, ErrorCode::bad_value,
                strfmt("disagrees with the next block's (which starts at byte {}, expected {}) and its payloads "
                       "fail their checksums",
                       blk.offset, expected));
@@ -696,7 +781,7 @@ Result<void> PackReader::locate_v2(std::span<const std::byte> s, std::uint64_t f
           if (q.part_first[p] == kNoFragment) continue;
           const std::uint32_t fi = q.part_first[p] + b;
           const FragmentInfo& f = fragments_[fi];
-          const std::uint64_t frec = section_at + frags_at + std::uint64_t{fi} * kFragmentRecordSize;
+          const std::uint64_t frec = section_at + frags_at + std::uint64_t{fi} * FragmentRecordLayout::kSize;
           const std::uint64_t want = align_up(part_next, kPayloadAlignment);
           if (f.size == 0) {
             mark_damaged(fi, frec, ErrorCode::bad_value, "has an empty payload (size 0)");
@@ -718,7 +803,7 @@ Result<void> PackReader::locate_v2(std::span<const std::byte> s, std::uint64_t f
                      hash(bytes_.subspan(fragments_[last].offset, fragments_[last].size)) !=
                          fragments_[last].checksum) {
             const FragmentInfo& prev = fragments_[last];
-            mark_damaged(last, section_at + frags_at + std::uint64_t{last} * kFragmentRecordSize,
+            mark_damaged(last, section_at + frags_at + std::uint64_t{last} * FragmentRecordLayout::kSize,
                          ErrorCode::bad_value,
                          strfmt("disagrees with the next record (payload [{}, +{}) ends at byte {}, the next "
                                 "payload is at byte {}) and fails its checksum",
@@ -749,7 +834,7 @@ Result<void> PackReader::locate_v2(std::span<const std::byte> s, std::uint64_t f
           // wrong when it fails its checksum, otherwise the block's is.
           const FragmentInfo& f = fragments_[last];
           if (hash(bytes_.subspan(f.offset, f.size)) != f.checksum)
-            mark_damaged(last, section_at + frags_at + std::uint64_t{last} * kFragmentRecordSize,
+            mark_damaged(last, section_at + frags_at + std::uint64_t{last} * FragmentRecordLayout::kSize,
                          ErrorCode::bad_value,
                          strfmt("does not end its block (payload [{}, +{}), the block ends at byte {}) and fails "
                                 "its checksum",
@@ -766,7 +851,7 @@ Result<void> PackReader::locate_v2(std::span<const std::byte> s, std::uint64_t f
   if (previous_sound && next != end && !blocks_.empty()) {
     const std::size_t last = blocks_.size() - 1;
     if (!block_checksums_ok(last)) {
-      mark_block_damaged(last, section_at + blocks_at + last * kBlockRecordSize, ErrorCode::bad_value,
+      mark_block_damaged(last, section_at + blocks_at + last * BlockRecordLayout::kSize, ErrorCode::bad_value,
                          strfmt("in block {} of sequence {} '{}' [{}, +{}): the block's extent does not end the "
                                 "file (at byte {}) and its payloads fail their checksums",
                                 blocks_[last].block, blocks_[last].sequence, sequences_[blocks_[last].sequence].name,
@@ -841,14 +926,14 @@ FragmentInfo PackReader::fragment(std::uint32_t index) const {
   using namespace format;
   if (!fragments_.empty()) return fragments_[index];  // while open() checks the pack
   assert(index < fragment_count_);
-  const std::size_t at = frags_at_ + std::size_t{index} * kFragmentRecordSize;
+  const std::size_t at = frags_at_ + std::size_t{index} * FragmentRecordLayout::kSize;
   FragmentInfo f;
-  f.offset = load<std::uint64_t>(records_, at + frag::kOffsetAt);
-  f.size = load<std::uint32_t>(records_, at + frag::kSizeAt);
-  f.first_frame = load<std::uint32_t>(records_, at + frag::kFirstFrameAt);
-  f.frame_count = load<std::uint32_t>(records_, at + frag::kFrameCountAt);
-  f.part = static_cast<BodyPart>(load<std::uint8_t>(records_, at + frag::kPartAt));
-  f.checksum = load<std::uint64_t>(records_, at + frag::kChecksumAt);
+  f.offset = get(records_, at, FragmentRecordLayout::offset);
+  f.size = get(records_, at, FragmentRecordLayout::size);
+  f.first_frame = get(records_, at, FragmentRecordLayout::first_frame);
+  f.frame_count = get(records_, at, FragmentRecordLayout::frame_count);
+  f.part = static_cast<BodyPart>(get(records_, at, FragmentRecordLayout::part));
+  f.checksum = get(records_, at, FragmentRecordLayout::checksum);
   const auto it = std::ranges::upper_bound(sequence_first_fragment_, index);
   f.sequence = static_cast<std::uint32_t>(it - sequence_first_fragment_.begin()) - 1;
   f.damaged = test_bit(fragment_damaged_, index);
@@ -859,10 +944,10 @@ BlockInfo PackReader::block(std::size_t index) const {
   using namespace format;
   if (!blocks_.empty()) return blocks_[index];
   assert(index < block_count_);
-  const std::size_t at = blocks_at_ + index * kBlockRecordSize;
+  const std::size_t at = blocks_at_ + index * BlockRecordLayout::kSize;
   BlockInfo b;
-  b.offset = load<std::uint64_t>(records_, at + block::kOffsetAt);
-  b.size = load<std::uint32_t>(records_, at + block::kSizeAt);
+  b.offset = get(records_, at, BlockRecordLayout::offset);
+  b.size = get(records_, at, BlockRecordLayout::size);
   // The sequence whose blocks hold `index`.
   const auto it = std::ranges::upper_bound(sequences_, static_cast<std::uint32_t>(index), {}, &SequenceInfo::block_first);
   b.sequence = static_cast<std::uint32_t>(it - sequences_.begin()) - 1;

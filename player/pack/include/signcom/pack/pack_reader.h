@@ -270,10 +270,28 @@ class PackReader {
 
  private:
   PackReader() = default;
+  // Each parse_ function reads and checks one part of the pack through format's record layouts and
+  // stops at the first problem with an Error naming the section (and the byte where it helps).
   Result<void> parse(std::span<const std::byte> bytes);
+  Result<void> parse_header();
   Result<void> parse_directory();
   Result<void> parse_skeleton(std::span<const std::byte> s);
+  Result<void> parse_joints(std::span<const std::byte> s, const format::SkeletonLayout& layout);
+  Result<void> parse_end_sites(std::span<const std::byte> s, const format::SkeletonLayout& layout);
+  // The sequences section: its header, each sequence record (its marker labels and the first
+  // fragment of each part), then each fragment record's part and frames.
+  struct SequencesCursor;
   Result<void> parse_sequences(std::span<const std::byte> s);
+  Result<SequencesCursor> parse_sequences_header(std::span<const std::byte> s);
+  Result<void> parse_sequence_record(std::span<const std::byte> s, std::uint32_t i, SequencesCursor& c);
+  Result<void> parse_marker_labels(std::span<const std::byte> s, const format::SequencesLayout& layout,
+                                   std::uint32_t first, std::uint32_t count, SequenceInfo& q);
+  Result<void> parse_part_firsts(std::span<const std::byte> s, std::size_t at, const std::string& sw,
+                                 SequencesCursor& c, SequenceInfo& q);
+  Result<void> parse_fragment_records(std::span<const std::byte> s, const format::SequencesLayout& layout);
+  Result<void> parse_fragment_record(std::span<const std::byte> s, const format::SequencesLayout& layout,
+                                     std::uint32_t sequence, BodyPart part, std::uint32_t b);
+  const SectionInfo& section(format::SectionId id) const { return sections_[format::section_index(id)]; }
   // The payload locations, after parse_sequences has read the records: version 1 and version 2.
   Result<void> locate_v1(std::uint64_t frags_at);
   Result<void> locate_v2(std::span<const std::byte> s, std::uint64_t frags_at, std::uint64_t blocks_at);
