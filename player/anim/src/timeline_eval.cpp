@@ -22,19 +22,18 @@ float controller_weight(const ControllerSpec& s, double start, double end, doubl
 
 }  // namespace
 
-bool Timeline::eval_controller(Ctrl& c, double t, FrameInfo& info) {
+Timeline::ControllerOutput Timeline::eval_controller(Ctrl& c, double t, const BlendPass& pass, FrameInfo& info) {
   const double local = t - c.start;
-  la_sampled_ = false;
   if (const auto* p = std::get_if<PlaybackParams>(&c.spec.params)) {
     const double frame = playback_frame(*p, local);
-    bool underrun = false;
-    if (lookahead_) {
-      // Gaze's look-ahead: only the parts that carry the head and the hand, into scratch, so that the
-      // controller's held pose and the underrun count stay the playhead's.
-      const PartMask parts = c.spec.parts & la_parts_;
-      la_sampled_ = parts != 0 && source_ && source_->sample(p->motion.sequence, frame, parts, PoseView{la_rot_, la_trans_});
-      return c.has_pose || la_sampled_;
+    if (!pass.sample_into.rotations.empty()) {
+      // Into the pass's scratch: the controller's held pose and the underrun count stay the playhead's.
+      const PartMask parts = c.spec.parts & pass.sample_parts;
+      if (parts != 0 && source_ && source_->sample(p->motion.sequence, frame, parts, pass.sample_into))
+        return ControllerOutput::pass;
+      return c.has_pose ? ControllerOutput::own : ControllerOutput::none;
     }
+    bool underrun = false;
     if ((c.spec.parts & kJointParts) != 0) {
       if (source_ && source_->sample(p->motion.sequence, frame, c.spec.parts & kJointParts, PoseView{c.rot, c.trans}))
         c.has_pose = true;
@@ -79,13 +78,13 @@ bool Timeline::eval_controller(Ctrl& c, double t, FrameInfo& info) {
     if ((c.spec.parts & part_bit(BodyPart::Face)) != 0)
       info.blink = std::max(info.blink, idle_blink(idle->params, t) * controller_weight(c.spec, c.start, c.end, t));
   }
-  return c.has_pose || c.has_markers;
+  return c.has_pose || c.has_markers ? ControllerOutput::own : ControllerOutput::none;
 }
 
-void Timeline::eval_blender(BlenderId id, double t, FrameInfo& info) {
+void Timeline::eval_blender(BlenderId id, double t, const BlendPass& pass, FrameInfo& info) {
   Node& node = nodes_[id];
   reset_accumulation(node.acc, node.rem);
-  reset_accumulation(node.macc, node.mrem);
+  if (pass.markers) reset_accumulation(node.macc, node.mrem);
   for (const TimelineChild& child : node.children) {
     std::span<const glm::quat> rot;
     std::span<const glm::vec3> trans;
@@ -95,39 +94,45 @@ void Timeline::eval_blender(BlenderId id, double t, FrameInfo& info) {
     float scale = 1.0f;
     bool joints = false, markers = false;
     if (child.blender) {
-      eval_blender(child.index, t, info);
+      eval_blender(child.index, t, pass, info);
       const Node& sub = nodes_[child.index];
       weights = sub.acc;
       scale = sub.spec.weight;
-      for (std::size_t m = 0; m < marker_weights_.size(); ++m) marker_weights_[m] = sub.macc[m] * sub.spec.weight;
       rot = sub.rot;
       trans = sub.trans;
-      mpos = sub.mpos;
-      mvalid = marker_valid_;
-      joints = markers = true;
+      joints = true;
+      if (pass.markers) {
+        for (std::size_t m = 0; m < marker_weights_.size(); ++m) marker_weights_[m] = sub.macc[m] * sub.spec.weight;
+        mpos = sub.mpos;
+        mvalid = marker_valid_;
+        markers = true;
+      }
     } else {
       if (!(t >= child.start) || !(t <= child.end)) continue;  // no weight outside the window
       Ctrl& c = controllers_[child.index];
       const float w = controller_weight(c.spec, c.start, c.end, t);
       if (!(w > 0.0f)) continue;
-      if (!eval_controller(c, t, info)) continue;
+      const ControllerOutput output = eval_controller(c, t, pass, info);
+      if (output == ControllerOutput::none) continue;
       ++info.active;
-      weights = lookahead_ ? c.lookahead_weights : c.joint_weights;
+      weights = c.*pass.weights;
       scale = w;
-      std::fill(marker_weights_.begin(), marker_weights_.end(), w);
-      rot = c.rot;
-      trans = c.trans;
-      mpos = c.mpos;
-      mvalid = c.mvalid;
-      joints = c.has_pose;
-      markers = c.has_markers && (c.spec.parts & part_bit(BodyPart::Face)) != 0;
-      if (la_sampled_) {
-        rot = la_rot_;
-        trans = la_trans_;
+      if (output == ControllerOutput::pass) {
+        rot = pass.sample_into.rotations;
+        trans = pass.sample_into.translations;
         joints = true;
+      } else {
+        rot = c.rot;
+        trans = c.trans;
+        joints = c.has_pose;
+      }
+      if (pass.markers) {
+        std::fill(marker_weights_.begin(), marker_weights_.end(), w);
+        mpos = c.mpos;
+        mvalid = c.mvalid;
+        markers = c.has_markers && (c.spec.parts & part_bit(BodyPart::Face)) != 0;
       }
     }
-    if (lookahead_) markers = false;
     if (joints && !node.rot.empty()) {
       BlendLayerJob job{rot, trans, weights, node.rot, node.trans, node.acc, node.rem, scale};
       job.Run();
@@ -137,6 +142,17 @@ void Timeline::eval_blender(BlenderId id, double t, FrameInfo& info) {
       job.Run();
     }
   }
+}
+
+void Timeline::run_pass(const BlendPass& pass, double t, const PoseView& out, FrameInfo& info) {
+  eval_blender(kRoot, t, pass, info);
+  Node& root = nodes_[kRoot];
+  BlendLayerJob rest{options_.rest_rotations, options_.rest_translations, pass.rest_weights,
+                     root.rot, root.trans, root.acc, root.rem};
+  rest.Run();
+  std::copy(root.rot.begin(), root.rot.end(), out.rotations.begin());
+  std::copy(root.trans.begin(), root.trans.end(), out.translations.begin());
+  apply_ik(t, out, info);
 }
 
 void Timeline::apply_ik(double t, const PoseView& out, FrameInfo& info) {
@@ -187,13 +203,10 @@ FrameInfo Timeline::evaluate(double t, const PoseView& out, const MarkerView& ma
     }
   }
 
-  eval_blender(kRoot, t, info);
+  BlendPass playhead;
+  playhead.rest_weights = ones_;
+  run_pass(playhead, t, out, info);
   Node& root = nodes_[kRoot];
-  BlendLayerJob rest{options_.rest_rotations, options_.rest_translations, ones_, root.rot, root.trans, root.acc, root.rem};
-  rest.Run();
-  std::copy(root.rot.begin(), root.rot.end(), out.rotations.begin());
-  std::copy(root.trans.begin(), root.trans.end(), out.translations.begin());
-  apply_ik(t, out, info);
 
   const std::size_t m = options_.marker_count;
   if (m > 0 && markers.positions.size() == m && markers.valid.size() == m) {

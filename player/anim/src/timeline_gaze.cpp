@@ -77,19 +77,18 @@ void Timeline::prepare_gaze() {
   gaze_ready_ = true;
 }
 
-// Evaluates the blend tree and IK at `tau` into the look-ahead pose (no markers, no prefetch, no
-// underrun counted, the controllers' held poses untouched) and gives the tracker the head and hand.
+// Evaluates the look-ahead pass at `tau` (the chains to the head, the gaze hand and the IK wrists; no
+// markers, no prefetch, no underrun counted, the controllers' held poses untouched) into gaze_rot_ /
+// gaze_trans_ and gives the tracker the head and hand.
 void Timeline::gaze_sample(double tau) {
+  BlendPass lookahead;
+  lookahead.weights = &Ctrl::lookahead_weights;
+  lookahead.rest_weights = la_ones_;
+  lookahead.sample_into = PoseView{la_rot_, la_trans_};
+  lookahead.sample_parts = la_parts_;
+  lookahead.markers = false;
   FrameInfo scratch;
-  lookahead_ = true;
-  eval_blender(kRoot, tau, scratch);
-  lookahead_ = false;
-  Node& root = nodes_[kRoot];
-  BlendLayerJob rest{options_.rest_rotations, options_.rest_translations, la_ones_, root.rot, root.trans, root.acc, root.rem};
-  rest.Run();
-  std::copy(root.rot.begin(), root.rot.end(), gaze_rot_.begin());
-  std::copy(root.trans.begin(), root.trans.end(), gaze_trans_.begin());
-  apply_ik(tau, PoseView{gaze_rot_, gaze_trans_}, scratch);
+  run_pass(lookahead, tau, PoseView{gaze_rot_, gaze_trans_}, scratch);
   glm::quat head, hand_rot;
   glm::vec3 head_pos, hand;
   if (!joint_to_model(skeleton_.parents, gaze_rot_, gaze_trans_, head_, head, head_pos) ||

@@ -2,6 +2,7 @@
 // The Timeline's node records (private to signcom::anim).
 
 #include <cstdint>
+#include <span>
 #include <vector>
 
 #include "signcom/anim/timeline.h"
@@ -23,6 +24,13 @@ struct TimelineChild {
 struct Timeline::PlaybackWindow {
   double start = 0.0, end = 0.0;
   std::uint32_t controller = 0;
+};
+
+// What a controller gives its blender in a pass.
+enum class Timeline::ControllerOutput : std::uint8_t {
+  none,  // no pose and no markers: the controller takes no weight
+  own,   // its own pose (Ctrl::rot, trans, mpos, mvalid, as has_pose and has_markers say)
+  pass,  // the pose it sampled into the pass's sample_into (joints only)
 };
 
 struct Timeline::Node {
@@ -63,6 +71,24 @@ struct Timeline::Ctrl {
   std::vector<std::uint16_t> key_joints;
   // IK chain.
   int shoulder = -1, elbow = -1, wrist = -1;
+};
+
+// One evaluation of the blend tree, the rest pose and IK at one time: what it reads and where it
+// writes. The playhead's pass (evaluate()) and gaze's look-ahead pass (timeline_gaze.cpp) differ only
+// in these fields. A pass never prefetches (evaluate() does, before the playhead's pass). Passes run
+// one after the other and share the blenders' accumulation buffers.
+struct Timeline::BlendPass {
+  // The joint weights each controller enters its blender with (a member of Ctrl, one per joint).
+  std::vector<float> Ctrl::*weights = &Ctrl::joint_weights;
+  // The rest pose's weight per joint, completing the root's result (one per joint).
+  std::span<const float> rest_weights;
+  // Empty: playback controllers sample their joint parts and face markers into their own pose (kept
+  // as their last good sample) and count underruns. Otherwise they sample only the parts in
+  // `sample_parts` into this pose (scratch, one entry per joint), keep their own pose and count
+  // nothing; a controller that samples nothing there enters with its own held pose.
+  PoseView sample_into;
+  PartMask sample_parts = 0;
+  bool markers = true;  // blend face markers (false: the blenders' marker accumulators are untouched)
 };
 
 }  // namespace signcom::anim

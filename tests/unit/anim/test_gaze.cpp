@@ -24,6 +24,9 @@ using signcom::test::kGazeVergenceCm;
 
 constexpr glm::vec3 kFwd(0, 0, 1);
 constexpr double kDt = 0.01;
+// Unit eye directions against recorded ones (about 0.006 degrees): the recording's 6 decimals and
+// the platforms' rounding.
+constexpr float kLookAheadDir = 1e-4f;
 
 float deg_between(glm::vec3 a, glm::vec3 b) {
   const float c = glm::dot(glm::normalize(a), glm::normalize(b));
@@ -413,6 +416,64 @@ TEST(Gaze, InvalidParamsOrNoEyesLeaveGazeOff) {
   r.at(0.5);
   EXPECT_EQ(r.rot[static_cast<std::size_t>(r.eyes[0])], glm::quat(1, 0, 0, 0));
   EXPECT_TRUE(gaze_params_valid(GazeParams{}));
+}
+
+// The look-ahead pass against the eye directions recorded from the playhead-flag implementation: a
+// recorded head turn, idle, a nested blender of keyframes on the head and an IK reach, glances on.
+// Eye directions (model space) of both eyes at a few frames, to kLookAheadDir.
+TEST(Gaze, LookAheadPassKeepsTheResults) {
+  GazeParams g;
+  g.glance_probability = 1.0f;
+  g.glance_interval = 0.3f;
+  Rig r(g);
+  play_all(r, r.source.add(head_turn(r.skeleton, 300, 1.0, 1.4, 40.0f)));
+  ControllerSpec idle;
+  idle.parts = kAllPartsMask;
+  idle.params = IdleControl{};
+  ASSERT_TRUE(r.timeline.add_controller(Timeline::kRoot, idle));
+  auto nested = r.timeline.add_blender(Timeline::kRoot, {"head", 3, 0.5f});
+  ASSERT_TRUE(nested);
+  ControllerSpec keys;
+  keys.parts = part_bit(BodyPart::Head);
+  keys.start = 0.2;
+  keys.fade_in = 0.3;
+  KeyframeParams kp;
+  kp.keys = {{0.0, {{static_cast<std::uint16_t>(r.neck), yaw(0.0f)}}},
+             {1.5, {{static_cast<std::uint16_t>(r.neck), yaw(-30.0f)}}}};
+  keys.params = kp;
+  ASSERT_TRUE(r.timeline.add_controller(*nested, keys));
+  ControllerSpec ik;
+  ik.parts = part_bit(BodyPart::RightUpper);
+  ik.start = 1.8;
+  ik.fade_in = 0.2;
+  ik.params = IkParams{Side::right, glm::vec3(-4, 152, 42), std::nullopt};
+  ASSERT_TRUE(r.timeline.add_controller(Timeline::kRoot, ik));
+  // Reference eye directions of this scenario, recorded to 6 decimals.
+  const glm::vec3 expected[] = {
+      {-0.021328f, 0.0f, 0.999773f}, {0.021328f, 0.0f, 0.999773f}, {-0.021115f, 0.0f, 0.999777f},
+      {0.021542f, 0.0f, 0.999768f},  {-0.020406f, 0.0f, 0.999792f}, {0.022152f, 0.0f, 0.999755f},
+      {-0.017126f, 0.0f, 0.999853f}, {0.025204f, 0.0f, 0.999682f},  {0.041534f, 0.0f, 0.999137f},
+      {0.083786f, 0.0f, 0.996484f},  {0.110012f, 0.0f, 0.993930f},  {0.152301f, 0.0f, 0.988334f},
+      {0.626303f, 0.0f, 0.779580f},  {0.658980f, 0.0f, 0.752161f},  {0.173648f, 0.0f, 0.984808f},
+      {0.173648f, 0.0f, 0.984808f},  {0.173648f, 0.0f, 0.984808f},  {0.173648f, 0.0f, 0.984808f},
+      {0.626303f, 0.0f, 0.779580f},  {0.658980f, 0.0f, 0.752161f}};
+  std::uint64_t hash = 1469598103934665603ull;  // FNV-1a of every output pose, printed for bit comparisons
+  const auto mix = [&hash](const void* p, std::size_t bytes) {
+    for (std::size_t i = 0; i < bytes; ++i) hash = (hash ^ static_cast<const unsigned char*>(p)[i]) * 1099511628211ull;
+  };
+  std::size_t k = 0;
+  for (int f = 0; f < 290; ++f) {
+    r.at(f * kDt);
+    mix(r.rot.data(), r.rot.size() * sizeof(glm::quat));
+    mix(r.trans.data(), r.trans.size() * sizeof(glm::vec3));
+    if (f % 29 != 0) continue;
+    for (int e = 0; e < 2; ++e, ++k)
+      EXPECT_LT(glm::length(r.forward(r.eyes[e]) - expected[k]), kLookAheadDir) << "frame " << f << " eye " << e;
+  }
+  EXPECT_EQ(k, std::size(expected));
+  EXPECT_EQ(r.timeline.gaze_state().fixations, 3u);
+  EXPECT_EQ(r.timeline.gaze_state().glances, 2u);
+  std::printf("look-ahead scenario: pose hash %016llx\n", static_cast<unsigned long long>(hash));
 }
 
 }  // namespace

@@ -131,8 +131,11 @@ class Timeline {
   struct Node;
   struct Ctrl;
   struct PlaybackWindow;
-  void eval_blender(BlenderId node, double t, FrameInfo& info);
-  bool eval_controller(Ctrl& c, double t, FrameInfo& info);
+  struct BlendPass;
+  enum class ControllerOutput : std::uint8_t;
+  void run_pass(const BlendPass& pass, double t, const PoseView& out, FrameInfo& info);
+  void eval_blender(BlenderId node, double t, const BlendPass& pass, FrameInfo& info);
+  ControllerOutput eval_controller(Ctrl& c, double t, const BlendPass& pass, FrameInfo& info);
   void apply_ik(double t, const PoseView& out, FrameInfo& info);
   void apply_gaze(double t, const PoseView& out);
   void gaze_sample(double tau);
@@ -159,12 +162,12 @@ class Timeline {
   // Gaze (timeline_gaze.cpp): the tracker, the look-ahead pose and the joints it needs.
   GazeTracker gaze_;
   bool gaze_ready_ = false;  // prepare() found the eye joints and valid parameters
-  bool lookahead_ = false;   // eval_blender() is evaluating the look-ahead pose
-  bool la_sampled_ = false;  // the last playback controller sampled into la_rot_ / la_trans_
   double gaze_last_t_ = 0.0;
   int left_eye_ = -1, right_eye_ = -1, gaze_hand_ = -1;
   glm::quat head_rest_model_{1, 0, 0, 0};
   glm::vec3 eye_center_rest_{0.0f};  // the point between the eyes minus the head, rest model space
+  // la_rot_ / la_trans_: where the look-ahead's playback controllers sample; gaze_rot_ / gaze_trans_:
+  // the look-ahead pass's output pose.
   std::vector<glm::quat> la_rot_, gaze_rot_;
   std::vector<glm::vec3> la_trans_, gaze_trans_;
   // The look-ahead reads only the chains from the root to the head, the gaze hand and the IK wrists:
