@@ -17,3 +17,6 @@ signcom_test(NAME test_pack_damaged_records SOURCES test_pack_damaged_records.cp
 # Version 2's block extents: a wrong part or block record damages that fragment or that block.
 signcom_test(NAME test_pack_damaged_blocks SOURCES test_pack_damaged_blocks.cpp
   LIBS signcom::pack signcom::packer signcom::core PkgConfig::XXHASH)
+# format's record layouts: each record kind of the golden packs read through the table and by the
+# literal offsets of docs/pack-format.md.
+signcom_test(NAME test_pack_layout SOURCES test_pack_layout.cpp LIBS signcom::pack signcom::core)
