@@ -88,7 +88,7 @@ Result<void> decode_fragment(std::span<const std::byte> payload, const FragmentV
 // Version 3 differs from version 2 in the marker section only: when it has points, its first
 // channel (frame_count - 1 points, before the moving markers' channels) is a common residual that
 // the decoder adds to every marker channel's residual of the same frame and component before
-// integrating. Version 2 payloads (no common channel) are read as before.
+// integrating. Version 2 payloads (the same without the common channel) are read too.
 namespace codec {
 inline constexpr std::uint8_t kMagic[4] = {'S', 'C', 'F', 'C'};
 inline constexpr std::uint8_t kVersion = 3;     // written by the encoder
