@@ -127,6 +127,7 @@ struct Renderer::State {
   bool has_head_top = false;
   glm::mat4 view_proj{1.0f};
   glm::vec3 camera_pos{0.0f};
+  CameraView view;
   FrameStats stats;
 
   ~State() {
@@ -369,10 +370,18 @@ struct Renderer::State {
   // Blended primitives far to near from the camera, by their rest-pose centres: a fixed order for
   // a fixed camera, so that overlapping transparent parts (hair cards, eyelashes) never swap from
   // one frame to the next.
+  // An insertion sort: stable (the order std::stable_sort gives) and without a buffer, so that a
+  // camera that moves frame by frame re-sorts without allocating.
   void sort_blended() {
-    std::stable_sort(blend_order.begin(), blend_order.end(), [&](const Blended& x, const Blended& y) {
+    const auto farther = [&](const Blended& x, const Blended& y) {
       return glm::length(x.centre - camera_pos) > glm::length(y.centre - camera_pos);
-    });
+    };
+    for (std::size_t i = 1; i < blend_order.size(); ++i) {
+      const Blended b = blend_order[i];
+      std::size_t j = i;
+      for (; j > 0 && farther(b, blend_order[j - 1]); --j) blend_order[j] = blend_order[j - 1];
+      blend_order[j] = b;
+    }
   }
 
   // The body's facing and the top of its head, from the humanoid bones of the rest pose.
@@ -425,8 +434,9 @@ struct Renderer::State {
     }
   }
 
-  // Frames the camera on [lo, hi] heights around horizontal centre `c`.
+  // Places the camera to show `half_height` above and below `centre` (times the margin).
   void frame(glm::vec3 centre, float half_height) {
+    view = CameraView{centre, half_height};
     const CameraOptions& c = options.camera;
     const float fov = glm::radians(std::clamp(c.vertical_fov_deg, 5.0f, 120.0f));
     const float distance = half_height * c.margin / std::tan(fov * 0.5f);
@@ -435,41 +445,50 @@ struct Renderer::State {
     const float pitch = glm::radians(c.pitch_deg);
     const glm::vec3 dir(std::sin(yaw) * std::cos(pitch), std::sin(pitch), std::cos(yaw) * std::cos(pitch));
     camera_pos = centre + dir * distance;
-    const glm::mat4 view = glm::lookAt(camera_pos, centre, glm::vec3(0.0f, 1.0f, 0.0f));
+    const glm::mat4 look_at = glm::lookAt(camera_pos, centre, glm::vec3(0.0f, 1.0f, 0.0f));
     const float aspect = static_cast<float>(width) / static_cast<float>(std::max(height, 1));
     const glm::mat4 proj = glm::perspective(fov, aspect, distance * 0.05f, distance * 20.0f);
-    view_proj = proj * view;
+    view_proj = proj * look_at;
   }
 
   // The framing rule (docs/rendering.md, "Camera"): the camera faces the body's front; centred on
   // the body's axis (hips and neck); upper_body spans from 12 % below the hips to 4 % above the top
   // of the head (the vertices the head and the bones under it move, not a raised arm), face from
-  // the chin to the head's top, full_body the whole rest bounds.
-  void frame_rest() {
-    const CameraOptions& c = options.camera;
+  // the chin to the head's top, full_body the whole rest bounds. Framing::node: the node's rest
+  // position (prepare() follows it).
+  CameraView framed(const CameraOptions& c) const {
     const glm::vec3 mid = (bounds_min + bounds_max) * 0.5f;
     const float height_m = std::max(bounds_max.y - bounds_min.y, 1e-3f);
     const glm::vec3 axis = 0.5f * (body.hips + body.neck);
     const float top = has_head_top ? head_top : bounds_max.y;
     switch (c.framing) {
       case CameraOptions::Framing::full_body:
-        frame(glm::vec3(axis.x, mid.y, axis.z), height_m * 0.5f);
-        break;
+        return {glm::vec3(axis.x, mid.y, axis.z), height_m * 0.5f};
       case CameraOptions::Framing::face: {
         const glm::vec3 head = body.head;
         const float half = std::max((top - head.y) * 0.62f, 0.05f * height_m);
-        frame(glm::vec3(head.x, head.y + 0.42f * (top - head.y), head.z), half);
-        break;
+        return {glm::vec3(head.x, head.y + 0.42f * (top - head.y), head.z), half};
       }
-      case CameraOptions::Framing::upper_body:
-      case CameraOptions::Framing::node: {
+      case CameraOptions::Framing::node:
+        if (const int n = avatar->find_node(c.node); n != kNone) {
+          AvatarPose rest = AvatarPose::rest(*avatar);
+          std::vector<glm::mat4> w(avatar->nodes.size());
+          world_matrices(*avatar, rest, w);
+          return {glm::vec3(w[static_cast<std::size_t>(n)][3]), c.node_half_height};
+        }
+        [[fallthrough]];
+      case CameraOptions::Framing::upper_body: {
         const float bottom = body.hips.y - 0.12f * (top - body.hips.y);
         // Headroom: hair stands in front of the axis the camera is centred on, and is drawn larger.
         const float room = top + 0.04f * (top - bottom);
-        frame(glm::vec3(axis.x, 0.5f * (room + bottom), axis.z), 0.5f * (room - bottom));
-        break;
+        return {glm::vec3(axis.x, 0.5f * (room + bottom), axis.z), 0.5f * (room - bottom)};
       }
     }
+    return view;
+  }
+
+  void look(const CameraView& v) {
+    frame(v.centre, v.half_height);
     sort_blended();
   }
 
@@ -569,7 +588,9 @@ Result<Renderer> Renderer::create(const Avatar& avatar, int width, int height, c
   if (auto r = s->build_targets(); !r) return std::unexpected(r.error());
   if (auto r = s->upload(); !r) return std::unexpected(r.error());
   s->compute_bounds();
-  s->frame_rest();
+  // A camera that follows a node starts at the upper_body framing; prepare() moves it to the node.
+  const bool follows = options.camera.framing == CameraOptions::Framing::node;
+  s->look(s->framed(follows ? CameraOptions{} : options.camera));
   if (const GLenum e = glGetError(); e != GL_NO_ERROR) {
     return fail(ErrorCode::unsupported, "renderer", strfmt("GL error 0x{:x} while uploading the avatar", e));
   }
@@ -578,8 +599,19 @@ Result<Renderer> Renderer::create(const Avatar& avatar, int width, int height, c
 
 void Renderer::set_camera(const CameraOptions& camera) {
   state_->options.camera = camera;
-  state_->frame_rest();
+  const bool follows = camera.framing == CameraOptions::Framing::node;
+  state_->look(state_->framed(follows ? CameraOptions{} : camera));
 }
+
+CameraView Renderer::framed_view(const CameraOptions& camera) const { return state_->framed(camera); }
+
+void Renderer::set_view(const CameraView& view) { state_->look(view); }
+
+CameraView Renderer::view() const { return state_->view; }
+
+const glm::mat4& Renderer::view_projection() const { return state_->view_proj; }
+
+void Renderer::finish() const { glFinish(); }
 
 glm::vec3 Renderer::camera_position() const { return state_->camera_pos; }
 const GlCaps& Renderer::caps() const { return state_->caps; }

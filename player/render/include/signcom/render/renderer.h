@@ -13,6 +13,7 @@
 #include <span>
 #include <string>
 
+#include <glm/mat4x4.hpp>
 #include <glm/vec3.hpp>
 #include <glm/vec4.hpp>
 
@@ -35,6 +36,15 @@ struct CameraOptions {
   float yaw_deg = 0.0f;          // turns the camera around the signer's vertical axis
   float pitch_deg = 0.0f;        // positive looks down from above
   float margin = 1.08f;          // framed height multiplier
+};
+
+// Where a fixed camera looks: the point it is aimed at and the height it shows above and below that
+// point (before CameraOptions::margin). The direction, field of view and margin are the renderer's
+// CameraOptions. Framings differ only here, so a camera moves between two of them by
+// interpolating these (camera_ease.h).
+struct CameraView {
+  glm::vec3 centre{0.0f};
+  float half_height = 1.0f;
 };
 
 struct RenderOptions {
@@ -80,9 +90,23 @@ class Renderer {
   // Reads `target` back as RGBA8, rows top first, into `out` (resized once).
   void read_back(unsigned target, Image& out) const;
 
-  // The camera after framing (for tests and tools).
+  // Frames the camera by `camera`'s rule on the rest pose (Framing::node: follows the node from the
+  // next prepare() on). The camera is placed at once.
   void set_camera(const CameraOptions& camera);
+  // The view `camera`'s framing gives on the rest pose (Framing::node: the node's rest position),
+  // with the direction and field of view of the renderer's CameraOptions. Allocates for node only.
+  CameraView framed_view(const CameraOptions& camera) const;
+  // Places the camera at `view` (direction and field of view unchanged) and re-sorts the blended
+  // primitives for it. No allocation: it may be called every frame. A camera that follows a node
+  // is re-framed on the node by the next prepare().
+  void set_view(const CameraView& view);
+  CameraView view() const;
+  // The projection times the view matrix of the camera now (for tests and tools).
+  const glm::mat4& view_projection() const;
   glm::vec3 camera_position() const;
+  // Waits until the GL has carried out every command issued so far (glFinish): a frame's time is
+  // then its cost where presenting does not wait for it (the headless display).
+  void finish() const;
   const GlCaps& caps() const;
   const FrameStats& last_frame() const;
   int samples() const;  // MSAA samples in use (0: none)
