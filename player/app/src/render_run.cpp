@@ -37,7 +37,7 @@ int run_gltf_animation(const PlayerOptions& options, std::ostream& out, std::ost
     err << "signcom-player: --gltf-animation: expected --display headless, x11 or kms (none draws nothing)\n";
     return 1;
   }
-  auto sink = RenderSink::open(options, nullptr, 0, err);
+  auto sink = RenderSink::open(options, nullptr, std::span<const std::string>{}, 0, err);
   if (!sink) {
     err << "signcom-player: " << sink.error().to_string() << '\n';
     return 1;

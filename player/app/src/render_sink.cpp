@@ -1,11 +1,13 @@
+// The rendering FrameSink (render_sink.h): wiring of the render library's parts. Per frame: the
+// pose retargeted onto the avatar, the face job's weights bound to its morph targets, the camera's
+// move, Renderer::prepare / submit, the overlay passes, a read-back when a capture wants the frame,
+// Display::present, the stamp and the timings, the capture. No GL call here.
+
 #include "signcom/app/render_sink.h"
 #include "signcom/app/frame_times.h"
 
-#include <GLES3/gl3.h>
-#include <unistd.h>
-
 #include <algorithm>
-#include <array>
+#include <cassert>
 #include <charconv>
 #include <chrono>
 #include <cmath>
@@ -14,15 +16,19 @@
 #include <vector>
 
 #include "signcom/app/pack_search.h"
-#include "signcom/face/face_evaluator.h"
+#include "signcom/face/face_job.h"
 #include "signcom/face/face_model.h"
 #include "signcom/platform/camera.h"
 #include "signcom/platform/clock.h"
 #include "signcom/platform/display.h"
 #include "signcom/render/avatar.h"
-#include "signcom/render/image.h"
-#include "signcom/render/pose.h"
+#include "signcom/render/camera_ease.h"
+#include "signcom/render/capture.h"
 #include "signcom/render/describe.h"
+#include "signcom/render/face_binding.h"
+#include "signcom/render/image.h"
+#include "signcom/render/overlay.h"
+#include "signcom/render/pose.h"
 #include "signcom/render/renderer.h"
 #include "signcom/render/retarget.h"
 
@@ -35,7 +41,7 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-// The index of the glTF animation named `spec`, or `spec` read as an index.
+// The index of the avatar's animation named `spec`, or `spec` read as an index.
 Result<int> find_animation(const render::Avatar& avatar, const std::string& spec) {
   if (const int i = avatar.find_animation(spec); i != render::kNone) return i;
   int index = -1;
@@ -47,28 +53,39 @@ Result<int> find_animation(const render::Avatar& avatar, const std::string& spec
   for (const auto& a : avatar.animations) names += (names.empty() ? "'" : ", '") + a.name + "'";
   return fail(ErrorCode::not_found, "--gltf-animation",
               "found no animation '" + spec + "' in " + avatar.source + ", expected a name or an index < " +
-                  std::to_string(avatar.animations.size()) + (names.empty() ? std::string(" (it has none)") : " (" + names + ")"));
+                  std::to_string(avatar.animations.size()) +
+                  (names.empty() ? std::string(" (it has none)") : " (" + names + ")"));
 }
 
-// --self-view: the user's V4L2 camera, mirrored, in the bottom-right corner of the screen, a quarter
-// of its width (8 px margin). One frame is dequeued per rendered frame without waiting; the panel
-// keeps the last frame until a new one comes. Owns GL objects: destroyed while the context exists.
-constexpr int kSelfViewDivisor = 4;  // the panel is 1/4 of the screen's width
-constexpr int kSelfViewMargin = 8;   // pixels from the right and bottom edges
+// The camera presets of --camera and RenderSink::set_camera.
+Result<render::CameraOptions::Framing> parse_camera_preset(std::string_view preset, std::string_view what) {
+  using F = render::CameraOptions::Framing;
+  if (preset == "upper_body") return F::upper_body;
+  if (preset == "face") return F::face;
+  if (preset == "full_body") return F::full_body;
+  return fail(ErrorCode::not_found, std::string(what),
+              "found no camera preset '" + std::string(preset) + "', expected upper_body, face or full_body");
+}
 
+// --self-view: the user's V4L2 camera feeding the renderer's self-view panel. One frame is
+// dequeued per rendered frame without waiting; the panel keeps the last good frame.
 struct SelfView {
   std::unique_ptr<platform::Camera> camera;
-  GLuint texture = 0, fbo = 0;
-  int width = 0, height = 0;  // of the camera's frames
-  std::vector<std::uint8_t> rgba;
-  bool have_frame = false;
+  render::SelfViewPanel panel;
   std::uint64_t frames = 0, errors = 0;
-  SelfView() = default;
-  SelfView(const SelfView&) = delete;
-  SelfView& operator=(const SelfView&) = delete;
-  ~SelfView() {
-    if (fbo != 0) glDeleteFramebuffers(1, &fbo);
-    if (texture != 0) glDeleteTextures(1, &texture);
+
+  void update() {
+    auto f = camera->capture(0);
+    if (!f) {
+      ++errors;
+      return;
+    }
+    const int w = panel.frame_width(), h = panel.frame_height();
+    if (*f && !(*f)->corrupt && static_cast<int>((*f)->width) == w && static_cast<int>((*f)->height) == h &&
+        (*f)->luma.size() == static_cast<std::size_t>(w) * static_cast<std::size_t>(h)) {
+      panel.upload_luma((*f)->luma);
+      ++frames;
+    }
   }
 };
 
@@ -77,30 +94,36 @@ Result<std::unique_ptr<SelfView>> open_self_view(const std::string& device) {
   cc.device = device;
   auto camera = platform::open_v4l2_camera(cc);
   if (!camera) return std::unexpected(camera.error());
-  auto v = std::make_unique<SelfView>();
-  v->camera = std::move(*camera);
-  const platform::CameraFormat f = v->camera->format();
-  if (f.width == 0 || f.height == 0 || f.width > 8192 || f.height > 8192)
-    return fail(ErrorCode::unsupported, "--self-view", device + ": camera frame size " + std::to_string(f.width) + "x" +
-                                                           std::to_string(f.height) + " out of range");
-  v->width = static_cast<int>(f.width);
-  v->height = static_cast<int>(f.height);
-  v->rgba.assign(static_cast<std::size_t>(v->width) * static_cast<std::size_t>(v->height) * 4, 255);
-  glActiveTexture(GL_TEXTURE3);
-  glGenTextures(1, &v->texture);
-  glBindTexture(GL_TEXTURE_2D, v->texture);
-  glTexStorage2D(GL_TEXTURE_2D, 1, GL_RGBA8, v->width, v->height);
-  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
-  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
-  glGenFramebuffers(1, &v->fbo);
-  glBindFramebuffer(GL_FRAMEBUFFER, v->fbo);
-  glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, v->texture, 0);
-  const GLenum status = glCheckFramebufferStatus(GL_FRAMEBUFFER);
-  glBindFramebuffer(GL_FRAMEBUFFER, 0);
-  glActiveTexture(GL_TEXTURE0);
-  if (status != GL_FRAMEBUFFER_COMPLETE)
-    return fail(ErrorCode::unsupported, "--self-view", "the camera texture's framebuffer is incomplete");
-  return v;
+  const platform::CameraFormat f = (*camera)->format();
+  constexpr auto kMax = static_cast<std::uint32_t>(render::SelfViewPanel::kMaxFrameSide);
+  if (f.width == 0 || f.height == 0 || f.width > kMax || f.height > kMax)
+    return fail(ErrorCode::unsupported, "--self-view",
+                device + ": camera frame size " + std::to_string(f.width) + "x" + std::to_string(f.height) +
+                    " out of range");
+  auto panel = render::SelfViewPanel::create(static_cast<int>(f.width), static_cast<int>(f.height));
+  if (!panel) return std::unexpected(panel.error());
+  return std::make_unique<SelfView>(SelfView{std::move(*camera), std::move(*panel)});
+}
+
+// The timings RenderStats reports, each over the last FrameTimes::kWindow frames.
+struct RenderTimes {
+  explicit RenderTimes(std::uint64_t frames) : frame_ms(frames), cpu_us(frames), interval_ms(frames) {}
+  FrameTimes frame_ms;     // present(): from its call to the return of Display::present
+  FrameTimes cpu_us;       // its part before the GL calls
+  FrameTimes interval_ms;  // between successive FrameTiming::present_ns
+  std::int64_t last_present_ns = 0;
+  std::uint64_t presented = 0;
+};
+
+// The stamp of a presented frame. Headless: no scan-out, its FrameTiming is a frame clock; the
+// frame is complete when present() returns (read back or Renderer::finish before it), stamped
+// here on CLOCK_MONOTONIC. kms: the previous frame's page flip. x11: the return from the swap.
+PresentStamp present_stamp(platform::DisplayKind kind, const platform::FrameTiming& t) {
+  switch (kind) {
+    case platform::DisplayKind::headless: return PresentStamp{platform::monotonic_ns(), false, 0};
+    case platform::DisplayKind::kms: return PresentStamp{t.present_ns, true, 1};
+    default: return PresentStamp{t.present_ns, false, 0};
+  }
 }
 
 class RenderSinkImpl final : public RenderSink {
@@ -109,351 +132,334 @@ class RenderSinkImpl final : public RenderSink {
     const auto t0 = Clock::now();
     if (retarget_ && frame.rotations.size() == joint_count_ && frame.translations.size() == joint_count_)
       retarget_->apply(frame.rotations, frame.translations, pose_);
-    if (face_) {
-      for (std::size_t i = 0; i < marker_map_.size(); ++i) {
-        const std::int32_t m = marker_map_[i];
-        const bool ok = m >= 0 && static_cast<std::size_t>(m) < frame.markers.size();
-        face_markers_[i] = ok ? frame.markers[static_cast<std::size_t>(m)] : glm::vec3(0.0f);
-        face_valid_[i] = ok && static_cast<std::size_t>(m) < frame.marker_valid.size()
-                             ? frame.marker_valid[static_cast<std::size_t>(m)]
-                             : std::uint8_t{0};
-      }
-      face_->evaluate_blendshapes(face_markers_, face_valid_, face_weights_);
-      // The idle layer's blinks close the eyelids over whatever the face model says.
-      for (const int b : {blink_left_, blink_right_})
-        if (b >= 0) face_weights_[static_cast<std::size_t>(b)] = std::max(face_weights_[static_cast<std::size_t>(b)], frame.blink);
-      binding_.apply(face_weights_, pose_);
+    if (face_bound_ && !frame.face_weights.empty()) {
+      assert(frame.face_weights.size() == face_count_);
+      binding_.apply(frame.face_weights, pose_);
     }
-    draw_and_present(frame.index, t0, frame.marker);
+    draw_and_present(frame.index, frame.time, t0, frame.marker);
   }
 
   void present_animation(std::uint64_t index, double time) override {
     const auto t0 = Clock::now();
     if (animation_ >= 0) render::sample_animation(*avatar_, animation_, static_cast<float>(time), pose_);
-    draw_and_present(index, t0, false);
+    draw_and_present(index, time, t0, false);
+  }
+
+  Result<void> set_camera(std::string_view preset) override {
+    auto framing = parse_camera_preset(preset, "set camera");
+    if (!framing) return std::unexpected(framing.error());
+    camera_.framing = *framing;
+    camera_ease_.start(renderer_->view(), renderer_->framed_view(camera_));
+    return {};
   }
 
   PresentStamp last_present() const override { return last_stamp_; }
 
   Result<void> finish() override {
-    if (y4m_) {
-      if (auto c = y4m_->close(); !c && !error_) error_ = c.error();
-    }
-    if (!strip_path_.empty() && !error_) {
-      const int columns = strip_.size() <= 8 ? 0 : 8;
-      auto sheet = render::contact_sheet(strip_, columns, 2, 0xffffffffu);
-      if (!sheet) return std::unexpected(sheet.error());
-      if (auto w = render::write_png(strip_path_, *sheet); !w) return w;
-    }
-    if (!snapshot_path_.empty() && !error_) {
-      if (!snapshot_taken_)
-        return fail(ErrorCode::bad_value, "--snapshot-at",
-                    "frame " + std::to_string(snapshot_index_) + " was never presented");
-      if (auto w = render::write_png(snapshot_path_, snapshot_); !w) return w;
-    }
+    if (auto c = captures_.finish(); !c && !error_) error_ = c.error();
     if (error_) return std::unexpected(*error_);
     return {};
   }
 
   RenderStats stats() const override {
     RenderStats s;
-    s.frames = presented_;
-    if (frame_ms_ && cpu_us_ && interval_ms_) {
-      s.frame_ms_p50 = frame_ms_->percentile(0.5);
-      s.frame_ms_p99 = frame_ms_->percentile(0.99);
-      s.frame_ms_max = frame_ms_->max();
-      s.cpu_us_p50 = cpu_us_->percentile(0.5);
-      s.cpu_us_p99 = cpu_us_->percentile(0.99);
-      s.present_interval_ms_p50 = interval_ms_->percentile(0.5);
-      s.present_interval_ms_p99 = interval_ms_->percentile(0.99);
-    }
+    s.frames = times_->presented;
+    s.frame_ms_p50 = times_->frame_ms.percentile(0.5);
+    s.frame_ms_p99 = times_->frame_ms.percentile(0.99);
+    s.frame_ms_max = times_->frame_ms.max();
+    s.cpu_us_p50 = times_->cpu_us.percentile(0.5);
+    s.cpu_us_p99 = times_->cpu_us.percentile(0.99);
+    s.present_interval_ms_p50 = times_->interval_ms.percentile(0.5);
+    s.present_interval_ms_p99 = times_->interval_ms.percentile(0.99);
     s.gl_renderer = display_->gl_info().renderer;
     return s;
   }
 
   double animation_duration() const override {
-    return animation_ >= 0 ? static_cast<double>(avatar_->animations[static_cast<std::size_t>(animation_)].duration) : 0.0;
+    if (animation_ < 0) return 0.0;
+    return static_cast<double>(avatar_->animations[static_cast<std::size_t>(animation_)].duration);
   }
 
   std::uint64_t frame_count() const override { return frame_count_; }
 
-  Result<void> init(const PlayerOptions& o, const pack::PackReader* pack, std::uint64_t frame_count, std::ostream& log);
+  Result<void> init(const PlayerOptions& o, const pack::PackReader* pack,
+                    std::span<const std::string> face_names, std::uint64_t frame_count, std::ostream& log);
 
  private:
-  // Latency probe mode: the marker rectangle (top-left origin) cleared to white when `lit`, else to
-  // black, over the rendered frame in framebuffer `fb` (bound by Renderer::submit).
-  void draw_marker(unsigned fb, bool lit) {
-    const int w = display_->width(), h = display_->height();
-    const int x0 = std::clamp(marker_rect_[0], 0, w), y0 = std::clamp(marker_rect_[1], 0, h);
-    const int x1 = std::clamp(marker_rect_[0] + marker_rect_[2], 0, w);
-    const int y1 = std::clamp(marker_rect_[1] + marker_rect_[3], 0, h);
-    if (x1 <= x0 || y1 <= y0) return;
-    glBindFramebuffer(GL_FRAMEBUFFER, fb);
-    glEnable(GL_SCISSOR_TEST);
-    glScissor(x0, h - y1, x1 - x0, y1 - y0);  // GL's origin is the bottom left
-    const float v = lit ? 1.0f : 0.0f;
-    glClearColor(v, v, v, 1.0f);
-    glClear(GL_COLOR_BUFFER_BIT);
-    glDisable(GL_SCISSOR_TEST);
-  }
+  Result<void> load_avatar(const PlayerOptions& o);
+  Result<void> bind_animation(const PlayerOptions& o, std::uint64_t& frame_count);
+  Result<void> bind_skeleton(const pack::PackReader& pack, std::ostream& log);
+  void bind_face(const PlayerOptions& o, std::span<const std::string> names, std::ostream& log);
+  Result<void> open_renderer(const PlayerOptions& o, platform::DisplayKind kind);
+  Result<void> open_captures(const PlayerOptions& o, std::uint64_t frame_count);
+  Result<void> open_overlays(const PlayerOptions& o, std::ostream& log);
 
-  // --self-view: uploads the camera's next frame (if one is ready) and blits the last one, mirrored
-  // left-right and upright, into the bottom-right corner of framebuffer `fb`.
-  void draw_self_view(unsigned fb) {
-    SelfView& v = *self_view_;
-    auto f = v.camera->capture(0);
-    if (!f) {
-      ++v.errors;
-    } else if (*f && !(*f)->corrupt && static_cast<int>((*f)->width) == v.width &&
-               static_cast<int>((*f)->height) == v.height && (*f)->luma.size() * 4 == v.rgba.size()) {
-      const auto luma = (*f)->luma;
-      for (std::size_t i = 0; i < luma.size(); ++i) {
-        std::uint8_t* p = v.rgba.data() + 4 * i;
-        p[0] = p[1] = p[2] = luma[i];
-      }
-      glActiveTexture(GL_TEXTURE3);
-      glBindTexture(GL_TEXTURE_2D, v.texture);
-      glTexSubImage2D(GL_TEXTURE_2D, 0, 0, 0, v.width, v.height, GL_RGBA, GL_UNSIGNED_BYTE, v.rgba.data());
-      glActiveTexture(GL_TEXTURE0);
-      v.have_frame = true;
-      ++v.frames;
-    }
-    if (!v.have_frame) return;
-    const int w = display_->width(), h = display_->height();
-    const int pw = w / kSelfViewDivisor, ph = pw * v.height / v.width;
-    const int x0 = w - pw - kSelfViewMargin, y0 = kSelfViewMargin;  // GL: y from the bottom
-    if (pw <= 0 || ph <= 0 || x0 < 0 || y0 + ph > h) return;
-    glBindFramebuffer(GL_READ_FRAMEBUFFER, v.fbo);
-    glBindFramebuffer(GL_DRAW_FRAMEBUFFER, fb);
-    // The texture's row 0 is the image's top: reversing both source axes gives upright and mirrored.
-    glBlitFramebuffer(v.width, v.height, 0, 0, x0, y0, x0 + pw, y0 + ph, GL_COLOR_BUFFER_BIT, GL_LINEAR);
-    glBindFramebuffer(GL_FRAMEBUFFER, fb);
-  }
-
-  void draw_and_present(std::uint64_t index, Clock::time_point t0, bool marker) {
+  void draw_and_present(std::uint64_t index, double time, Clock::time_point t0, bool marker) {
+    if (auto view = camera_ease_.advance(time)) renderer_->set_view(*view);
     renderer_->prepare(pose_);
     const auto t1 = Clock::now();
     const unsigned fb = display_->framebuffer();
     renderer_->submit(fb);
-    if (self_view_) draw_self_view(fb);
-    if (marker_enabled_) draw_marker(fb, marker);
-    const bool to_strip = strip_next_ < strip_index_.size() && strip_index_[strip_next_] == index;
-    const bool to_snapshot = !snapshot_path_.empty() && index == snapshot_index_;
-    if (y4m_ || to_strip || to_snapshot) {
+    if (self_view_) self_view_->update();
+    if (marker_) marker_->set_lit(marker);
+    for (render::OverlayPass* pass : overlays_) pass->draw(fb, display_->width(), display_->height());
+    const bool captured = captures_.wants(index);
+    if (captured) {
       renderer_->read_back(fb, frame_);
-      if (to_strip) std::copy(frame_.rgba.begin(), frame_.rgba.end(), strip_[strip_next_++].rgba.begin());
-      if (to_snapshot) {
-        std::copy(frame_.rgba.begin(), frame_.rgba.end(), snapshot_.rgba.begin());
-        snapshot_taken_ = true;
-      }
     } else if (display_->kind() == platform::DisplayKind::headless) {
-      glFinish();  // Headless present() only flushes: wait for the frame so that frame_ms is its cost.
+      renderer_->finish();  // headless present() only flushes: frame_ms is then the frame's cost
     }
     auto timing = display_->present();
     const auto t2 = Clock::now();
+    record_present(timing, t0, t1, t2);
+    // Captures take the frame after present (and its stamp): the y4m output is this frame leaving
+    // the display, which a reader of --out (a FIFO) may time as the frame's appearance.
+    if (captured && !error_) {
+      if (auto w = captures_.take(index, frame_); !w) error_ = w.error();
+    }
+  }
+
+  void record_present(const Result<platform::FrameTiming>& timing, Clock::time_point t0, Clock::time_point t1,
+                      Clock::time_point t2) {
+    RenderTimes& t = *times_;
     if (!timing) {
       if (!error_) error_ = timing.error();
       last_stamp_ = PresentStamp{};
     } else {
-      // Headless: no scan-out, its FrameTiming is a frame clock; the frame is complete when
-      // present() returns (read back or glFinish before it), stamped here on CLOCK_MONOTONIC.
-      switch (display_->kind()) {
-        case platform::DisplayKind::headless: last_stamp_ = PresentStamp{platform::monotonic_ns(), false, 0}; break;
-        case platform::DisplayKind::kms: last_stamp_ = PresentStamp{timing->present_ns, true, 1}; break;
-        default: last_stamp_ = PresentStamp{timing->present_ns, false, 0}; break;
-      }
-      if (presented_ > 0)
-        interval_ms_->add(static_cast<float>(static_cast<double>(timing->present_ns - last_present_ns_) * 1e-6));
-      last_present_ns_ = timing->present_ns;
+      last_stamp_ = present_stamp(display_->kind(), *timing);
+      const auto interval_ns = static_cast<double>(timing->present_ns - t.last_present_ns);
+      if (t.presented > 0) t.interval_ms.add(static_cast<float>(interval_ns * 1e-6));
+      t.last_present_ns = timing->present_ns;
     }
-    ++presented_;
-    frame_ms_->add(std::chrono::duration<float, std::milli>(t2 - t0).count());
-    cpu_us_->add(std::chrono::duration<float, std::micro>(t1 - t0).count());
-    // The y4m output is written after present (and its stamp): it is this frame leaving the display,
-    // which a reader of --out (a FIFO) may time as the frame's appearance.
-    if (y4m_ && !error_) {
-      if (auto w = y4m_->write(frame_); !w) error_ = w.error();
-    }
+    ++t.presented;
+    t.frame_ms.add(std::chrono::duration<float, std::milli>(t2 - t0).count());
+    t.cpu_us.add(std::chrono::duration<float, std::micro>(t1 - t0).count());
   }
 
   // Declared first: destroyed last, after the GL objects below (the context must still exist).
   std::unique_ptr<platform::Display> display_;
-  std::unique_ptr<SelfView> self_view_;  // --self-view (GL objects: destroyed before the display)
+  std::unique_ptr<SelfView> self_view_;       // --self-view (its panel holds GL objects)
+  std::optional<render::MarkerPatch> marker_;  // --probe-log: drawn lit or dark every frame
+  std::vector<render::OverlayPass*> overlays_;  // drawn in this order after the avatar
   std::unique_ptr<render::Avatar> avatar_;
   std::optional<render::Renderer> renderer_;
   std::optional<render::Retargeter> retarget_;
   std::size_t joint_count_ = 0;
-  std::optional<face::FaceEvaluator> face_;
   render::FaceBinding binding_;
-  std::vector<std::int32_t> marker_map_;
-  std::vector<glm::vec3> face_markers_;
-  std::vector<std::uint8_t> face_valid_;
-  std::vector<float> face_weights_;
-  int blink_left_ = -1, blink_right_ = -1;
+  bool face_bound_ = false;
+  std::size_t face_count_ = 0;  // FrameOutput::face_weights' size
+  render::CameraOptions camera_;
+  render::CameraEase camera_ease_;
   int animation_ = -1;
   render::AvatarPose pose_;
-  render::Image frame_;
-  std::optional<render::Y4mWriter> y4m_;
-  std::filesystem::path strip_path_, snapshot_path_;
-  std::vector<std::uint64_t> strip_index_;
-  std::vector<render::Image> strip_;
-  std::size_t strip_next_ = 0;
-  std::uint64_t snapshot_index_ = 0;
-  render::Image snapshot_;
-  bool snapshot_taken_ = false;
-  // Per-frame timings, the last FrameTimes::kWindow frames (frame_times.h); set by init().
-  std::optional<FrameTimes> frame_ms_, cpu_us_, interval_ms_;
-  std::int64_t last_present_ns_ = 0;
-  std::uint64_t presented_ = 0;
+  render::Image frame_;  // the read-back frame
+  render::CaptureSet captures_;
+  std::optional<RenderTimes> times_;
   std::uint64_t frame_count_ = 0;
   std::optional<Error> error_;
-  bool marker_enabled_ = false;  // --probe-log: the marker patch is drawn (lit or dark) every frame
-  std::array<int, 4> marker_rect_{};
   PresentStamp last_stamp_;
 };
 
-Result<void> RenderSinkImpl::init(const PlayerOptions& o, const pack::PackReader* pack, std::uint64_t frame_count,
+Result<void> RenderSinkImpl::load_avatar(const PlayerOptions& o) {
+  const std::filesystem::path path =
+      o.avatar.empty() ? default_avatar_path() : std::filesystem::path(o.avatar);
+  auto avatar = render::load_avatar(path);
+  if (!avatar) return std::unexpected(avatar.error());
+  avatar_ = std::make_unique<render::Avatar>(std::move(*avatar));
+  pose_ = render::AvatarPose::rest(*avatar_);
+  return {};
+}
+
+// --gltf-animation: the avatar's own animation; `frame_count` 0 becomes --duration (else the
+// animation's length) at --fps.
+Result<void> RenderSinkImpl::bind_animation(const PlayerOptions& o, std::uint64_t& frame_count) {
+  auto a = find_animation(*avatar_, *o.gltf_animation);
+  if (!a) return std::unexpected(a.error());
+  animation_ = *a;
+  if (frame_count == 0) {
+    const double d = o.duration ? *o.duration : std::max(0.0, animation_duration());
+    frame_count = static_cast<std::uint64_t>(std::floor(d * o.fps)) + 1;
+  }
+  return {};
+}
+
+Result<void> RenderSinkImpl::bind_skeleton(const pack::PackReader& pack, std::ostream& log) {
+  const Skeleton& sk = pack.skeleton();
+  joint_count_ = sk.joint_count();
+  auto map = render::RigMap::guess(sk, *avatar_);
+  if (!map) return std::unexpected(map.error());
+  auto rt = render::Retargeter::create(sk, *avatar_, *map);
+  if (!rt) return std::unexpected(rt.error());
+  retarget_.emplace(std::move(*rt));
+  const auto& unmapped = retarget_->report().corpus_unmapped;
+  if (!unmapped.empty()) {
+    log << "signcom-player: " << avatar_->source << " lacks " << unmapped.size()
+        << " corpus joints (they are not shown):";
+    for (const auto& n : unmapped) log << ' ' << n;
+    log << '\n';
+  }
+  return {};
+}
+
+void RenderSinkImpl::bind_face(const PlayerOptions& o, std::span<const std::string> names,
+                               std::ostream& log) {
+  if (!o.face) {
+    log << "signcom-player: the face is off (--no-face): it keeps its rest shape\n";
+    return;
+  }
+  if (names.empty()) {
+    log << "signcom-player: warning: the pack has no face section: the face keeps its rest shape\n";
+    return;
+  }
+  face_count_ = names.size();
+  binding_ = render::FaceBinding::create(*avatar_, names);
+  face_bound_ = binding_.scheme() != render::FaceBinding::Scheme::none;
+  if (!face_bound_) {
+    log << "signcom-player: " << avatar_->source
+        << " has no face target the player knows (ARKit, Rocketbox or VRM expressions): the face keeps its "
+           "rest shape (--describe-avatar)\n";
+  } else if (!binding_.missing().empty()) {
+    log << "signcom-player: " << avatar_->source << "'s face (" << render::scheme_name(binding_.scheme())
+        << ") shows " << names.size() - binding_.missing().size() << " of the face model's " << names.size()
+        << " blendshapes; not shown:";
+    for (const auto& n : binding_.missing()) log << ' ' << n;
+    log << '\n';
+  }
+}
+
+Result<void> RenderSinkImpl::open_renderer(const PlayerOptions& o, platform::DisplayKind kind) {
+  platform::DisplayOptions dopt;
+  dopt.width = o.width;
+  dopt.height = o.height;
+  dopt.frame_rate = o.fps;
+  auto display = platform::open_display(kind, dopt);
+  if (!display) return std::unexpected(display.error());
+  display_ = std::move(*display);
+  auto framing = parse_camera_preset(o.camera, "--camera");
+  if (!framing) return std::unexpected(framing.error());
+  render::RenderOptions ropt;
+  ropt.camera.framing = *framing;
+  camera_ = ropt.camera;
+  auto renderer = render::Renderer::create(*avatar_, display_->width(), display_->height(), ropt);
+  if (!renderer) return std::unexpected(renderer.error());
+  renderer_.emplace(std::move(*renderer));
+  return {};
+}
+
+Result<void> RenderSinkImpl::open_captures(const PlayerOptions& o, std::uint64_t frame_count) {
+  const int w = display_->width(), h = display_->height();
+  frame_.width = w;
+  frame_.height = h;
+  frame_.rgba.assign(static_cast<std::size_t>(w) * static_cast<std::size_t>(h) * 4, 0);
+  if (!o.out_y4m.empty()) {
+    auto y = render::open_y4m_capture(o.out_y4m, w, h, o.fps);
+    if (!y) return std::unexpected(y.error());
+    captures_.add(std::move(*y));
+  }
+  if (!o.strip.empty()) captures_.add(render::strip_capture(o.strip, w, h, frame_count, o.strip_frames));
+  if (o.snapshot_at) {
+    const std::uint64_t last = frame_count > 0 ? frame_count - 1 : 0;
+    const auto at = std::min(static_cast<std::uint64_t>(std::llround(*o.snapshot_at * o.fps)), last);
+    captures_.add(render::snapshot_capture(o.snapshot, w, h, at, "--snapshot-at"));
+  }
+  return {};
+}
+
+Result<void> RenderSinkImpl::open_overlays(const PlayerOptions& o, std::ostream& log) {
+  if (!o.self_view.empty()) {
+    auto v = open_self_view(o.self_view);
+    if (!v) return std::unexpected(v.error());
+    self_view_ = std::move(*v);
+    overlays_.push_back(&self_view_->panel);
+    log << "signcom-player: self-view " << o.self_view << ": " << self_view_->panel.frame_width() << "x"
+        << self_view_->panel.frame_height() << ", mirrored in the bottom-right corner\n";
+  }
+  if (!o.probe_log.empty()) {
+    const auto& r = o.marker_rect;
+    marker_.emplace(render::PixelRect{r[0], r[1], r[2], r[3]});
+    overlays_.push_back(&*marker_);
+  }
+  return {};
+}
+
+Result<void> RenderSinkImpl::init(const PlayerOptions& o, const pack::PackReader* pack,
+                                  std::span<const std::string> face_names, std::uint64_t frame_count,
                                   std::ostream& log) {
   auto kind = platform::parse_display_kind(o.display);
   if (!kind) return std::unexpected(kind.error());
   if (!o.out_y4m.empty() && (o.width % 2 != 0 || o.height % 2 != 0))
     return fail(ErrorCode::bad_value, "--size",
-                std::to_string(o.width) + "x" + std::to_string(o.height) + " is odd, expected even sizes for --out (4:2:0 y4m)");
-
-  const std::filesystem::path avatar_path = o.avatar.empty() ? default_avatar_path() : std::filesystem::path(o.avatar);
-  auto avatar = render::load_avatar(avatar_path);
-  if (!avatar) return std::unexpected(avatar.error());
-  avatar_ = std::make_unique<render::Avatar>(std::move(*avatar));
-
+                std::to_string(o.width) + "x" + std::to_string(o.height) +
+                    " is odd, expected even sizes for --out (4:2:0 y4m)");
+  if (auto r = load_avatar(o); !r) return r;
   if (o.gltf_animation) {
-    auto a = find_animation(*avatar_, *o.gltf_animation);
-    if (!a) return std::unexpected(a.error());
-    animation_ = *a;
-    if (frame_count == 0) {
-      const double d = o.duration ? *o.duration : std::max(0.0, animation_duration());
-      frame_count = static_cast<std::uint64_t>(std::floor(d * o.fps)) + 1;
-    }
+    if (auto r = bind_animation(o, frame_count); !r) return r;
   } else if (pack != nullptr) {
-    const Skeleton& sk = pack->skeleton();
-    joint_count_ = sk.joint_count();
-    auto map = render::RigMap::guess(sk, *avatar_);
-    if (!map) return std::unexpected(map.error());
-    auto rt = render::Retargeter::create(sk, *avatar_, *map);
-    if (!rt) return std::unexpected(rt.error());
-    retarget_.emplace(std::move(*rt));
-    if (!retarget_->report().corpus_unmapped.empty()) {
-      log << "signcom-player: " << avatar_path.string() << " lacks " << retarget_->report().corpus_unmapped.size()
-          << " corpus joints (they are not shown):";
-      for (const auto& n : retarget_->report().corpus_unmapped) log << ' ' << n;
-      log << '\n';
-    }
-    const auto section = pack->face_section();
-    if (!o.face) {
-      log << "signcom-player: the face is off (--no-face): it keeps its rest shape\n";
-    } else if (section.empty()) {
-      log << "signcom-player: warning: the pack has no face section: the face keeps its rest shape\n";
-    } else {
-      auto model = face::parse_face_section(section);
-      if (!model) return std::unexpected(model.error());
-      std::vector<std::string> names = model->blendshape_names;
-      auto ev = face::FaceEvaluator::create(std::move(*model), names);
-      if (!ev) return std::unexpected(ev.error());
-      face_.emplace(std::move(*ev));
-      std::span<const std::string> labels;
-      for (const auto& seq : pack->sequences())
-        if (!seq.marker_labels.empty()) {
-          labels = seq.marker_labels;
-          break;
-        }
-      marker_map_ = !labels.empty() ? face_->marker_map(labels) : std::vector<std::int32_t>(face_->marker_count(), -1);
-      face_markers_.assign(marker_map_.size(), glm::vec3(0.0f));
-      face_valid_.assign(marker_map_.size(), 0);
-      face_weights_.assign(names.size(), 0.0f);
-      for (std::size_t i = 0; i < names.size(); ++i) {
-        if (names[i] == "eyeBlinkLeft") blink_left_ = static_cast<int>(i);
-        if (names[i] == "eyeBlinkRight") blink_right_ = static_cast<int>(i);
-      }
-      binding_ = render::FaceBinding::create(*avatar_, names);
-      if (binding_.scheme() == render::FaceBinding::Scheme::none) {
-        log << "signcom-player: " << avatar_path.string()
-            << " has no face target the player knows (ARKit, Rocketbox or VRM expressions): the face keeps its "
-               "rest shape (--describe-avatar)\n";
-      } else if (!binding_.missing().empty()) {
-        log << "signcom-player: " << avatar_path.string() << "'s face (" << render::scheme_name(binding_.scheme())
-            << ") shows " << names.size() - binding_.missing().size() << " of the face model's " << names.size()
-            << " blendshapes; not shown:";
-        for (const auto& n : binding_.missing()) log << ' ' << n;
-        log << '\n';
-      }
-    }
+    if (auto r = bind_skeleton(*pack, log); !r) return r;
+    bind_face(o, face_names, log);
   }
-
-  platform::DisplayOptions dopt;
-  dopt.width = o.width;
-  dopt.height = o.height;
-  dopt.frame_rate = o.fps;
-  auto display = platform::open_display(*kind, dopt);
-  if (!display) return std::unexpected(display.error());
-  display_ = std::move(*display);
-  const int w = display_->width(), h = display_->height();
-
-  render::RenderOptions ropt;
-  using F = render::CameraOptions::Framing;
-  ropt.camera.framing = o.camera == "face" ? F::face : o.camera == "full_body" ? F::full_body : F::upper_body;
-  auto renderer = render::Renderer::create(*avatar_, w, h, ropt);
-  if (!renderer) return std::unexpected(renderer.error());
-  renderer_.emplace(std::move(*renderer));
-  pose_ = render::AvatarPose::rest(*avatar_);
-
-  frame_.width = w;
-  frame_.height = h;
-  frame_.rgba.assign(static_cast<std::size_t>(w) * static_cast<std::size_t>(h) * 4, 0);
-  if (!o.out_y4m.empty()) {
-    const bool integral = o.fps == std::floor(o.fps);
-    auto y = render::Y4mWriter::open(o.out_y4m, w, h, integral ? static_cast<int>(o.fps) : static_cast<int>(std::llround(o.fps * 1000.0)),
-                                     integral ? 1 : 1000);
-    if (!y) return std::unexpected(y.error());
-    y4m_.emplace(std::move(*y));
-  }
-  if (!o.strip.empty()) {
-    strip_path_ = o.strip;
-    const std::uint64_t n = std::min<std::uint64_t>(static_cast<std::uint64_t>(std::max(1, o.strip_frames)), frame_count);
-    for (std::uint64_t k = 0; k < n; ++k)
-      strip_index_.push_back(n == 1 ? frame_count / 2
-                                    : static_cast<std::uint64_t>(std::llround(static_cast<double>(k) *
-                                                                              static_cast<double>(frame_count - 1) /
-                                                                              static_cast<double>(n - 1))));
-    strip_.assign(n, frame_);
-  }
-  if (o.snapshot_at) {
-    snapshot_path_ = o.snapshot;
-    snapshot_index_ = std::min<std::uint64_t>(static_cast<std::uint64_t>(std::llround(*o.snapshot_at * o.fps)),
-                                              frame_count > 0 ? frame_count - 1 : 0);
-    snapshot_ = frame_;
-  }
-  if (!o.self_view.empty()) {
-    auto v = open_self_view(o.self_view);
-    if (!v) return std::unexpected(v.error());
-    self_view_ = std::move(*v);
-    log << "signcom-player: self-view " << o.self_view << ": " << self_view_->width << "x" << self_view_->height
-        << ", mirrored in the bottom-right corner\n";
-  }
-  marker_enabled_ = !o.probe_log.empty();
-  marker_rect_ = o.marker_rect;
+  if (auto r = open_renderer(o, *kind); !r) return r;
+  if (auto r = open_captures(o, frame_count); !r) return r;
+  if (auto r = open_overlays(o, log); !r) return r;
   frame_count_ = frame_count;
-  frame_ms_.emplace(frame_count);
-  cpu_us_.emplace(frame_count);
-  interval_ms_.emplace(frame_count);
+  times_.emplace(frame_count);
   return {};
 }
 
+// Runs the face job for frames that come without face weights (FaceJobRenderSink::present) and
+// forwards everything else to the sink it wraps.
+class FaceJobRenderSink final : public RenderSink {
+ public:
+  FaceJobRenderSink(std::unique_ptr<RenderSink> inner, face::FaceJob job)
+      : inner_(std::move(inner)), job_(std::move(job)), weights_(job_.blendshape_count(), 0.0f) {}
+
+  void present(const FrameOutput& frame) override {
+    if (!frame.face_weights.empty()) return inner_->present(frame);
+    job_.run(frame.markers, frame.marker_valid, frame.blink, weights_);
+    FrameOutput with_face = frame;
+    with_face.face_weights = weights_;
+    inner_->present(with_face);
+  }
+  PresentStamp last_present() const override { return inner_->last_present(); }
+  void present_animation(std::uint64_t index, double time) override {
+    inner_->present_animation(index, time);
+  }
+  Result<void> set_camera(std::string_view preset) override { return inner_->set_camera(preset); }
+  Result<void> finish() override { return inner_->finish(); }
+  RenderStats stats() const override { return inner_->stats(); }
+  double animation_duration() const override { return inner_->animation_duration(); }
+  std::uint64_t frame_count() const override { return inner_->frame_count(); }
+
+ private:
+  std::unique_ptr<RenderSink> inner_;
+  face::FaceJob job_;
+  std::vector<float> weights_;
+};
+
 }  // namespace
 
-Result<std::unique_ptr<RenderSink>> RenderSink::open(const PlayerOptions& options, const pack::PackReader* pack,
+Result<std::unique_ptr<RenderSink>> RenderSink::open(const PlayerOptions& options,
+                                                     const pack::PackReader* pack,
+                                                     std::span<const std::string> face_names,
                                                      std::uint64_t frame_count, std::ostream& log) {
   auto sink = std::make_unique<RenderSinkImpl>();
-  if (auto r = sink->init(options, pack, frame_count, log); !r) return std::unexpected(r.error());
+  if (auto r = sink->init(options, pack, face_names, frame_count, log); !r) return std::unexpected(r.error());
   return std::unique_ptr<RenderSink>(std::move(sink));
+}
+
+Result<std::unique_ptr<RenderSink>> RenderSink::open(const PlayerOptions& options,
+                                                     const pack::PackReader* pack, std::uint64_t frame_count,
+                                                     std::ostream& log) {
+  std::optional<face::FaceJob> job;
+  if (options.face && pack != nullptr) {
+    auto j = face::FaceJob::from_pack(*pack);
+    if (!j) return std::unexpected(j.error());
+    job = std::move(*j);
+  }
+  const std::span<const std::string> names = job ? job->blendshape_names() : std::span<const std::string>{};
+  auto sink = open(options, pack, names, frame_count, log);
+  if (!sink || !job) return sink;
+  return std::unique_ptr<RenderSink>(std::make_unique<FaceJobRenderSink>(std::move(*sink), std::move(*job)));
 }
 
 int side_by_side_cli(std::span<const std::string_view> args, std::ostream& out, std::ostream& err) {
@@ -471,7 +477,8 @@ int side_by_side_cli(std::span<const std::string_view> args, std::ostream& out, 
 }
 
 int describe_avatar(const PlayerOptions& o, std::ostream& out, std::ostream& err) {
-  const std::filesystem::path path = o.avatar.empty() ? default_avatar_path() : std::filesystem::path(o.avatar);
+  const std::filesystem::path path =
+      o.avatar.empty() ? default_avatar_path() : std::filesystem::path(o.avatar);
   auto avatar = render::load_avatar(path);
   if (!avatar) {
     err << "signcom-player: " << avatar.error().to_string() << '\n';

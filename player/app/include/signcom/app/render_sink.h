@@ -1,16 +1,20 @@
 #pragma once
-// The rendering FrameSink of signcom-player (--display headless|x11|kms): per frame, the corpus
-// pose retargeted onto the avatar (RigMap::guess), the face model's blendshape weights from the
-// frame's markers (pack face section, signcom::face) bound to morph targets by ARKit name, the eye
-// joints from the pose, Renderer::draw into the display's framebuffer, Display::present; the
-// present timestamps and frame times recorded (FrameSink::last_present: the swap's return for x11,
-// the previous frame's page flip for kms, CLOCK_MONOTONIC at present()'s return for headless).
-// Latency probe (--probe-log, docs/latency.md): the --marker-rect patch is cleared white in frames
-// with FrameOutput::marker and black in the others. --self-view DEVICE: a V4L2 camera's frames,
-// mirrored, in the bottom-right corner (a quarter of the width). Outputs: every frame into a y4m
-// file (written after present, so a FIFO reader sees each frame once it was presented), a contact
-// sheet of frames evenly spread over the run, one snapshot PNG. No GL type in this header: built
-// without GLES, open() fails with ErrorCode::unsupported (src/render_sink_none.cpp).
+// The rendering FrameSink of signcom-player (--display headless|x11|kms): thin wiring over the
+// render library. Per frame: the corpus pose retargeted onto the avatar (render::Retargeter,
+// RigMap::guess), FrameOutput::face_weights (the face job's, face/face_job.h) bound to morph
+// targets by name (render::FaceBinding), the camera's eased move (render::CameraEase), the
+// Renderer's prepare and submit into the display's framebuffer, the overlay passes
+// (render/overlay.h), a read-back only when a capture wants the frame, Display::present, then the
+// capture (render/capture.h). The present timestamps and frame times are recorded
+// (FrameSink::last_present: the swap's return for x11, the previous frame's page flip for kms,
+// CLOCK_MONOTONIC at present()'s return for headless). Latency probe (--probe-log,
+// docs/latency.md): the --marker-rect patch is lit in frames with FrameOutput::marker and dark in
+// the others. --self-view DEVICE: a V4L2 camera's frames, mirrored, in the bottom-right corner (a
+// quarter of the width). Outputs: every frame into a y4m file (written after present, so a FIFO
+// reader sees each frame once it was presented), a contact sheet of frames evenly spread over the
+// run, one snapshot PNG. No graphics-API type in this header and no graphics-API call in
+// signcom::app: built without the renderer, open() fails with ErrorCode::unsupported
+// (src/render_sink_none.cpp).
 
 #include <cstdint>
 #include <filesystem>
@@ -31,10 +35,10 @@ namespace signcom::app {
 // Timing of the rendered frames (percentiles over every presented frame).
 struct RenderStats {
   std::uint64_t frames = 0;
-  double frame_ms_p50 = 0.0;  // wall time of present(): retarget, face, draw, read-back, swap / flip
+  double frame_ms_p50 = 0.0;  // wall time of present(): retarget, face binding, draw, read-back, swap / flip
   double frame_ms_p99 = 0.0;
   double frame_ms_max = 0.0;
-  double cpu_us_p50 = 0.0;  // the part outside the GL driver: retarget + face + Renderer::prepare
+  double cpu_us_p50 = 0.0;  // the part before the driver: retarget + face binding + Renderer::prepare
   double cpu_us_p99 = 0.0;
   double present_interval_ms_p50 = 0.0;  // between successive FrameTiming::present_ns
   double present_interval_ms_p99 = 0.0;
@@ -44,16 +48,31 @@ struct RenderStats {
 class RenderSink : public FrameSink {
  public:
   // Opens the display named by options.display (not "none"), loads the avatar (options.avatar or
-  // default_avatar_path()), binds it to `pack`'s skeleton and face model (`pack` may be null with
-  // --gltf-animation) and opens the outputs. `frame_count` is the number of frames the run will
+  // default_avatar_path()), binds it to `pack`'s skeleton (`pack` may be null: with
+  // --gltf-animation, or to show the rest pose) and its morph targets to `face_names` (the names of
+  // FrameOutput::face_weights, face::FaceJob::blendshape_names(); empty: no face model, the face
+  // keeps its rest shape) and opens the outputs. `frame_count` is the number of frames the run will
   // present (the strip's and the snapshot's frame indices and the timing buffers depend on it); 0
   // with --gltf-animation: --duration, else the animation's length, at --fps.
   // Errors: display (unsupported / io), avatar (io, syntax, unsupported: named by the loader), no
-  // rig map (not_found), odd size with --out (bad_value), outputs not writable (io). Warnings
-  // (what the avatar lacks) go to `log`.
+  // rig map (not_found), unknown --camera (not_found), odd size with --out (bad_value), outputs not
+  // writable (io). Warnings (what the avatar lacks) go to `log`.
+  static Result<std::unique_ptr<RenderSink>> open(const PlayerOptions& options, const pack::PackReader* pack,
+                                                  std::span<const std::string> face_names,
+                                                  std::uint64_t frame_count, std::ostream& log);
+
+  // The same for a caller that does not run the face job itself: open() with the names of
+  // `pack`'s face job (face::FaceJob::from_pack, when options.face and `pack` is not null), which
+  // then runs inside present() for every frame that comes with empty FrameOutput::face_weights.
+  // Errors: those of FaceJob::from_pack and of open() above.
   static Result<std::unique_ptr<RenderSink>> open(const PlayerOptions& options, const pack::PackReader* pack,
                                                   std::uint64_t frame_count, std::ostream& log);
 
+  // Moves the camera to the framing of `preset` (upper_body, face or full_body, those of --camera)
+  // from wherever it is, over render::kCameraEaseSeconds (0.4 s) with a smoothstep, timed by the
+  // presented frames' FrameOutput::time (or present_animation's time): the frame presented next is
+  // one frame period into the move. Errors: not_found naming an unknown preset (the camera stays).
+  virtual Result<void> set_camera(std::string_view preset) = 0;
   // Draws frame `index` of the avatar's own animation (options.gltf_animation) at `time` seconds.
   virtual void present_animation(std::uint64_t index, double time) = 0;
   // Closes the y4m file and writes the strip and the snapshot; the first error met while
