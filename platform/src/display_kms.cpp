@@ -1,9 +1,13 @@
 // KMS display: GBM scan-out buffers rendered by EGL (EGL_PLATFORM_GBM_KHR), shown with KmsOutput
-// (atomic with TEST_ONLY, legacy fallback, page-flip events, at most one flip in flight). The
-// first present() does the modeset; each later one queues this frame's flip, waits for its event
-// and then releases the buffer of the frame before. FrameTiming::present_ns is this frame's flip
-// time (frames_behind 0).
+// (atomic with TEST_ONLY, legacy fallback, page-flip events, at most one flip in flight). Each
+// present() hands the frame's buffer to KmsOutput::present with FlipWait::own: the first frame is
+// the modeset, each later one queues its flip and waits for the flip's event, so that
+// FrameTiming::present_ns is this frame's flip time (frames_behind 0); the buffer that left the
+// screen is then released to GBM. The buffers locked here are the one on screen and, during a
+// call, the one being shown (docs/latency.md says why the flip is not left in flight).
 
+#include <array>
+#include <cassert>
 #include <cerrno>
 #include <cstring>
 
@@ -31,7 +35,8 @@ class KmsDisplay final : public Display {
     }
     destroy_context(egl_);
     if (gbm_surface_ != nullptr) {
-      if (shown_ != nullptr) gbm_surface_release_buffer(gbm_surface_, shown_);
+      for (Locked& l : locked_)
+        if (l.bo != nullptr) gbm_surface_release_buffer(gbm_surface_, l.bo);
       gbm_surface_destroy(gbm_surface_);
     }
     if (gbm_ != nullptr) gbm_device_destroy(gbm_);
@@ -85,20 +90,23 @@ class KmsDisplay final : public Display {
     gbm_bo* bo = gbm_surface_lock_front_buffer(gbm_surface_);
     if (bo == nullptr) return fail(ErrorCode::io, "display kms", "gbm_surface_lock_front_buffer failed");
     auto fb = framebuffer_of(bo);
-    if (!fb) return std::unexpected(fb.error());
-    std::int64_t when = 0;
-    if (index_ == 0) {
-      if (auto r = output_.modeset(*fb); !r) return std::unexpected(r.error());
-      when = monotonic_ns();
-    } else {
-      if (auto r = output_.queue_flip(*fb); !r) return std::unexpected(r.error());
-      auto t = output_.wait_for_flip();
-      if (!t) return std::unexpected(t.error());
-      when = *t;
+    if (!fb) {
+      gbm_surface_release_buffer(gbm_surface_, bo);
+      return std::unexpected(fb.error());
     }
-    if (shown_ != nullptr) gbm_surface_release_buffer(gbm_surface_, shown_);
-    shown_ = bo;
-    return FrameTiming{.index = index_++, .present_ns = when, .frames_behind = 0};
+    auto shown = output_.present(*fb, kFlipWait);
+    if (!shown) {
+      // A buffer whose flip was queued all the same stays locked until it has left the screen.
+      if (output_.flip_pending()) {
+        keep_locked(bo, *fb);
+      } else {
+        gbm_surface_release_buffer(gbm_surface_, bo);
+      }
+      return std::unexpected(shown.error());
+    }
+    keep_locked(bo, *fb);
+    if (shown->retired_fb != 0) release_locked(shown->retired_fb);
+    return shown->timing;
   }
 
  private:
@@ -114,17 +122,45 @@ class KmsDisplay final : public Display {
     return fb;
   }
 
+  // A buffer locked from the GBM surface: on screen, or queued for a flip.
+  struct Locked {
+    gbm_bo* bo = nullptr;
+    std::uint32_t fb = 0;
+  };
+
+  void keep_locked(gbm_bo* bo, std::uint32_t fb) {
+    for (Locked& l : locked_) {
+      if (l.bo == bo) return;
+      if (l.bo == nullptr) {
+        l = Locked{bo, fb};
+        return;
+      }
+    }
+    assert(false && "more buffers locked than one on screen, one in flight and one drawn");
+  }
+
+  void release_locked(std::uint32_t fb) {
+    for (Locked& l : locked_) {
+      if (l.bo != nullptr && l.fb == fb) {
+        gbm_surface_release_buffer(gbm_surface_, l.bo);
+        l = Locked{};
+      }
+    }
+  }
+
+  // This frame's flip is waited for: see the file comment and docs/latency.md.
+  static constexpr FlipWait kFlipWait = FlipWait::own;
+
   int fd_ = -1;
   KmsOutput output_;
   gbm_device* gbm_ = nullptr;
   gbm_surface* gbm_surface_ = nullptr;
-  gbm_bo* shown_ = nullptr;
+  std::array<Locked, 3> locked_{};
   EglSetup egl_;
   EGLSurface surface_ = EGL_NO_SURFACE;
   GlInfo info_;
   int width_ = 0;
   int height_ = 0;
-  std::uint64_t index_ = 0;
 };
 
 Result<std::unique_ptr<Display>> open_kms(const DisplayOptions& options) {

@@ -1,5 +1,6 @@
 #include "kms_output.h"
 
+#include <cassert>
 #include <cerrno>
 #include <cstring>
 #include <ctime>
@@ -45,6 +46,8 @@ KmsOutput::~KmsOutput() { release(); }
 KmsOutput::KmsOutput(KmsOutput&& o) noexcept { *this = std::move(o); }
 
 KmsOutput& KmsOutput::operator=(KmsOutput&& o) noexcept {
+  // A flip's event carries the address of the output that queued it.
+  assert(!o.pending_ && "a KmsOutput moves only with no flip in flight");
   if (this != &o) {
     release();
     fd_ = std::exchange(o.fd_, -1);
@@ -60,6 +63,10 @@ KmsOutput& KmsOutput::operator=(KmsOutput&& o) noexcept {
     props_ = o.props_;
     stats_ = o.stats_;
     last_flip_ns_ = o.last_flip_ns_;
+    frames_ = o.frames_;
+    in_flight_ = o.in_flight_;
+    on_screen_ = o.on_screen_;
+    retired_fb_ = o.retired_fb_;
   }
   return *this;
 }
@@ -226,6 +233,31 @@ Result<void> KmsOutput::modeset(std::uint32_t fb) {
   return {};
 }
 
+Result<KmsPresent> KmsOutput::present(std::uint32_t fb, FlipWait wait) {
+  retired_fb_ = 0;
+  const std::uint64_t index = frames_;
+  if (index == 0) {
+    if (auto r = modeset(fb); !r) return std::unexpected(r.error());
+    on_screen_ = Shown{fb, index, monotonic_ns(), 0};
+  } else {
+    if (auto r = queue_flip(fb); !r) return std::unexpected(r.error());  // completes the frame before
+    if (wait == FlipWait::own) {
+      if (auto t = wait_for_flip(); !t) return std::unexpected(t.error());
+    }
+  }
+  ++frames_;
+  // The frame on screen is the one whose flip completed last: this frame once its own flip is
+  // waited for, else the one before.
+  const std::uint64_t behind = index - on_screen_.index;
+  assert(behind <= 1);
+  KmsPresent p;
+  p.timing = FrameTiming{
+      .index = index, .present_ns = on_screen_.flip_ns, .frames_behind = static_cast<int>(behind)};
+  p.sequence = on_screen_.sequence;
+  p.retired_fb = retired_fb_;
+  return p;
+}
+
 Result<void> KmsOutput::queue_flip(std::uint32_t fb) {
   if (pending_) {
     ++stats_.waits_for_previous_flip;
@@ -239,17 +271,22 @@ Result<void> KmsOutput::queue_flip(std::uint32_t fb) {
     return ioctl_error("DRM_IOCTL_MODE_PAGE_FLIP");
   }
   pending_ = true;
+  in_flight_ = Shown{fb, frames_, 0, 0};
   ++stats_.flips_queued;
   return {};
 }
 
-void KmsOutput::on_flip(int, unsigned, unsigned sec, unsigned usec, void* data) {
+void KmsOutput::on_flip(int, unsigned sequence, unsigned sec, unsigned usec, void* data) {
   auto* self = static_cast<KmsOutput*>(data);
   self->pending_ = false;
   ++self->stats_.flips_completed;
   self->last_flip_ns_ = self->monotonic_timestamps_
                             ? static_cast<std::int64_t>(sec) * 1000000000 + static_cast<std::int64_t>(usec) * 1000
                             : monotonic_ns();
+  if (self->on_screen_.fb != self->in_flight_.fb) self->retired_fb_ = self->on_screen_.fb;
+  self->on_screen_ = self->in_flight_;
+  self->on_screen_.flip_ns = self->last_flip_ns_;
+  self->on_screen_.sequence = sequence;
 }
 
 Result<std::int64_t> KmsOutput::wait_for_flip(int timeout_ms) {

@@ -8,11 +8,20 @@
 // has no atomic support or refuses the test. At most one flip in flight: queue_flip() waits for
 // the previous flip's event first. Flip times are the event's timestamps (CLOCK_MONOTONIC when the
 // driver reports DRM_CAP_TIMESTAMP_MONOTONIC, else CLOCK_MONOTONIC when the event is read).
+//
+// present() is the display's per-frame step: the modeset for the first frame, a flip for each later
+// one, and the FrameTiming of the frame whose flip has completed. With FlipWait::own (what the KMS
+// display uses) it waits for the flip it queued: the stamp is this frame's (frames_behind 0) and
+// two buffers suffice, one on screen and one drawn. With FlipWait::previous it returns once the
+// flip is queued and waits for the previous frame's flip first: the stamp is the previous frame's
+// (frames_behind 1), a third buffer is drawn while one flip is in flight. docs/latency.md gives
+// what each costs, measured against the fake device on a simulated vblank schedule.
 
 #include <cstdint>
 #include <string>
 
 #include "signcom/core/error.h"
+#include "signcom/platform/display.h"
 
 namespace signcom::platform::detail {
 
@@ -21,6 +30,19 @@ struct KmsMode {
   int height = 0;
   int refresh_hz = 0;
   std::string name;
+};
+
+// Which flip KmsOutput::present() waits for before it returns.
+enum class FlipWait : std::uint8_t {
+  own,       // the flip it queued (frames_behind 0)
+  previous,  // the flip queued by the call before (frames_behind 1), one flip left in flight
+};
+
+// What one present() did.
+struct KmsPresent {
+  FrameTiming timing;           // present_ns: the flip time of frame timing.stamped_index()
+  std::uint32_t sequence = 0;   // that flip's vblank count (drm_event_vblank::sequence); 0 for the modeset
+  std::uint32_t retired_fb = 0;  // the framebuffer that left the screen during this call (0: none)
 };
 
 struct KmsStats {
@@ -58,6 +80,12 @@ class KmsOutput {
   // timeout or a read error; returns the last flip time when none is in flight.
   Result<std::int64_t> wait_for_flip(int timeout_ms = 1000);
 
+  // Shows `fb` as the next frame (index: the count of earlier successful calls) and returns the
+  // timing of the frame whose flip completed last, as `wait` says. `retired_fb`'s buffer may be
+  // drawn into again; `fb` must not be until it is retired. On an error the frame is not counted;
+  // flip_pending() then says whether `fb` was queued all the same.
+  Result<KmsPresent> present(std::uint32_t fb, FlipWait wait);
+
   bool flip_pending() const { return pending_; }
   bool atomic() const { return atomic_; }
   const KmsMode& mode() const { return mode_; }
@@ -81,6 +109,14 @@ class KmsOutput {
   void release();
   static void on_flip(int fd, unsigned sequence, unsigned sec, unsigned usec, void* data);
 
+  // A frame handed to present(): queued (in flight) or on screen.
+  struct Shown {
+    std::uint32_t fb = 0;
+    std::uint64_t index = 0;
+    std::int64_t flip_ns = 0;    // when it reached the screen (on screen only)
+    std::uint32_t sequence = 0;  // the vblank count of that flip (on screen only)
+  };
+
   int fd_ = -1;
   bool atomic_ = false;
   bool monotonic_timestamps_ = false;
@@ -94,6 +130,10 @@ class KmsOutput {
   Props props_;
   KmsStats stats_;
   std::int64_t last_flip_ns_ = 0;
+  std::uint64_t frames_ = 0;        // successful present() calls
+  Shown in_flight_;                 // the frame whose flip is queued (valid while pending_)
+  Shown on_screen_;                 // the frame whose flip completed last
+  std::uint32_t retired_fb_ = 0;    // set by on_flip: the framebuffer that left the screen
 };
 
 }  // namespace signcom::platform::detail

@@ -9,24 +9,31 @@
 // not run over this fake; the KMS backend keeps GBM apart from KmsOutput for that reason).
 //
 // One device (connector 51 connected, encoder 61, CRTC 41, primary plane 31), modes 640x480
-// (preferred) and 320x240 at 60 Hz. Flip events carry CLOCK_MONOTONIC times one 60 Hz period
-// apart. Errors follow the kernel: EINVAL for unknown objects/properties, a modeset without
-// ALLOW_MODESET or TEST_ONLY with PAGE_FLIP_EVENT; EBUSY for a flip while one is in flight.
+// (preferred) and 320x240 at 60 Hz. Flips complete at once (events one 60 Hz period apart) or on a
+// simulated vblank schedule (FakeDrmConfig::vblank_period_ns): then a flip completes at the first
+// vblank after it was queued and a thread of the fake writes its event at that time, with the
+// vblank's CLOCK_MONOTONIC time and count (drm_event_vblank::sequence) and the flip's user_data, as
+// the kernel does. Every completed flip is logged (fake_drm_flip_log). Errors follow the kernel:
+// EINVAL for unknown objects/properties, a modeset without ALLOW_MODESET or TEST_ONLY with
+// PAGE_FLIP_EVENT; EBUSY for a flip while one is queued and not yet completed. A mutex serialises
+// the ioctls and the vblank thread.
 
 #include <dlfcn.h>
 #include <fcntl.h>
 #include <time.h>
 #include <unistd.h>
 
-#include <asm/ioctls.h>
-
 #include <algorithm>
+#include <condition_variable>
 #include <cerrno>
 #include <cstdio>
 #include <cstdarg>
 #include <cstdint>
 #include <cstring>
 #include <map>
+#include <mutex>
+#include <optional>
+#include <thread>
 #include <vector>
 
 #include <drm.h>
@@ -44,6 +51,18 @@ enum Prop : std::uint32_t {
   kSrcX = 207, kSrcY, kSrcW, kSrcH, kCrtcX = 211, kCrtcY, kCrtcW, kCrtcH
 };
 
+constexpr std::int64_t kImmediatePeriodNs = 16666667;  // the spacing of event times without a schedule
+
+// A flip queued and not yet completed (only on a vblank schedule).
+struct PendingFlip {
+  std::uint32_t fb = 0;
+  std::uint64_t user_data = 0;
+  bool event = false;
+  std::int64_t queued_ns = 0;
+  std::int64_t vblank_ns = 0;  // when it completes
+  std::uint32_t sequence = 0;  // the count of that vblank
+};
+
 struct Device {
   int read_fd = -1;
   int write_fd = -1;
@@ -56,11 +75,24 @@ struct Device {
   std::uint32_t next_fb = 401;
   std::uint32_t sequence = 0;
   std::int64_t last_flip_ns = 0;
+  std::int64_t epoch_ns = 0;  // the last modeset: vblank 0 of the schedule
+  std::optional<PendingFlip> pending;
 };
 
+std::mutex g_mutex;  // guards everything below
+std::condition_variable g_vblank_cv;
+std::thread g_vblank_thread;
+bool g_vblank_stop = false;
 Device g_dev;
 FakeDrmStats g_stats;
 FakeDrmConfig g_config;
+FakeDrmFlipLog g_flip_log;
+
+std::int64_t now_ns() {
+  timespec now{};
+  clock_gettime(CLOCK_MONOTONIC, &now);
+  return static_cast<std::int64_t>(now.tv_sec) * 1000000000 + now.tv_nsec;
+}
 
 using IoctlFn = int (*)(int, unsigned long, ...);
 using OpenFn = int (*)(const char*, int, ...);
@@ -99,28 +131,89 @@ int fail(int err) {
   return -1;
 }
 
-bool flip_in_flight() {
-  int bytes = 0;
-  real_ioctl()(g_dev.read_fd, FIONREAD, &bytes);
-  return bytes > 0;
-}
+bool flip_in_flight() { return g_dev.pending.has_value(); }
 
-void send_flip_event(std::uint64_t user_data) {
-  timespec now{};
-  clock_gettime(CLOCK_MONOTONIC, &now);
-  std::int64_t t = static_cast<std::int64_t>(now.tv_sec) * 1000000000 + now.tv_nsec;
-  if (g_dev.last_flip_ns != 0 && t < g_dev.last_flip_ns + 16666667) t = g_dev.last_flip_ns + 16666667;
-  g_dev.last_flip_ns = t;
+// Completes a flip at `t_ns` (its vblank) with vblank count `sequence`: logs it, then writes its
+// event if it asked for one, so that a reader who has the event finds the flip in the log.
+void complete_flip(const PendingFlip& f, std::int64_t t_ns, std::uint32_t sequence) {
+  const std::int64_t t_us = t_ns / 1000;
+  g_dev.last_flip_ns = t_ns;
+  if (g_flip_log.count < FakeDrmFlipLog::kCapacity) {
+    g_flip_log.flips[g_flip_log.count] = FakeDrmFlip{f.fb, sequence, f.user_data, f.queued_ns, t_us * 1000};
+  }
+  ++g_flip_log.count;
+  if (!f.event) return;
   drm_event_vblank ev{};
   ev.base.type = DRM_EVENT_FLIP_COMPLETE;
   ev.base.length = sizeof(ev);
-  ev.user_data = user_data;
-  ev.tv_sec = static_cast<std::uint32_t>(t / 1000000000);
-  ev.tv_usec = static_cast<std::uint32_t>((t % 1000000000) / 1000);
-  ev.sequence = ++g_dev.sequence;
+  ev.user_data = f.user_data;
+  ev.tv_sec = static_cast<std::uint32_t>(t_us / 1000000);
+  ev.tv_usec = static_cast<std::uint32_t>(t_us % 1000000);
+  ev.sequence = sequence;
   ev.crtc_id = kCrtc;
-  if (write(g_dev.write_fd, &ev, sizeof(ev)) != static_cast<ssize_t>(sizeof(ev))) ++g_stats.errors;
   ++g_stats.flip_events;
+  if (write(g_dev.write_fd, &ev, sizeof(ev)) != static_cast<ssize_t>(sizeof(ev))) ++g_stats.errors;
+}
+
+// The vblank thread: completes the pending flip at its vblank. Runs with g_mutex held except while
+// it sleeps.
+void run_vblanks() {
+  std::unique_lock lock(g_mutex);
+  for (;;) {
+    g_vblank_cv.wait(lock, [] { return g_vblank_stop || g_dev.pending.has_value(); });
+    if (g_vblank_stop) return;
+    const std::int64_t at = g_dev.pending->vblank_ns;
+    lock.unlock();
+    const timespec ts{static_cast<time_t>(at / 1000000000), static_cast<long>(at % 1000000000)};
+    while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) == EINTR) {
+    }
+    lock.lock();
+    if (g_vblank_stop) return;
+    if (g_dev.pending && g_dev.pending->vblank_ns == at) {
+      const PendingFlip f = *g_dev.pending;
+      g_dev.pending.reset();
+      complete_flip(f, f.vblank_ns, f.sequence);
+    }
+  }
+}
+
+void stop_vblanks(std::unique_lock<std::mutex>& lock) {
+  if (!g_vblank_thread.joinable()) return;
+  g_vblank_stop = true;
+  g_vblank_cv.notify_all();
+  lock.unlock();
+  g_vblank_thread.join();
+  lock.lock();
+  g_vblank_stop = false;
+}
+
+// Stops the vblank thread at exit when a test left the device open.
+struct VblankThreadStopper {
+  ~VblankThreadStopper() {
+    std::unique_lock lock(g_mutex);
+    stop_vblanks(lock);
+  }
+} g_vblank_thread_stopper;
+
+// A flip to `fb` accepted by the device: completed now, or at the next vblank of the schedule.
+void queue_flip(std::uint32_t fb, std::uint64_t user_data, bool event) {
+  const std::int64_t now = now_ns();
+  PendingFlip f{fb, user_data, event, now, 0, 0};
+  const std::int64_t period = g_config.vblank_period_ns;
+  if (period <= 0) {
+    std::int64_t t = now;
+    if (g_dev.last_flip_ns != 0 && t < g_dev.last_flip_ns + kImmediatePeriodNs) {
+      t = g_dev.last_flip_ns + kImmediatePeriodNs;
+    }
+    complete_flip(f, t, ++g_dev.sequence);
+    return;
+  }
+  const std::int64_t k = (now - g_dev.epoch_ns) / period + 1;
+  f.vblank_ns = g_dev.epoch_ns + k * period;
+  f.sequence = static_cast<std::uint32_t>(k);
+  g_dev.pending = f;
+  if (!g_vblank_thread.joinable()) g_vblank_thread = std::thread(run_vblanks);
+  g_vblank_cv.notify_all();
 }
 
 // Which object a property belongs to.
@@ -216,8 +309,12 @@ int atomic(drm_mode_atomic* a) {
   }
   g_dev.state = next;
   ++g_stats.atomic_commits;
-  if (modeset) ++g_stats.modesets;
-  if (a->flags & DRM_MODE_PAGE_FLIP_EVENT) send_flip_event(a->user_data);
+  const bool event = (a->flags & DRM_MODE_PAGE_FLIP_EVENT) != 0;
+  if (modeset) {
+    ++g_stats.modesets;
+    g_dev.epoch_ns = now_ns();
+  }
+  if (!modeset || event) queue_flip(static_cast<std::uint32_t>(next[kFbId]), a->user_data, event);
   return 0;
 }
 
@@ -371,6 +468,7 @@ int handle(unsigned long request, void* arg) {
       g_dev.state[kPlaneCrtcId] = kCrtc;
       ++g_stats.legacy_setcrtc;
       ++g_stats.modesets;
+      g_dev.epoch_ns = now_ns();
       return 0;
     }
     case DRM_IOCTL_MODE_PAGE_FLIP: {
@@ -382,7 +480,7 @@ int handle(unsigned long request, void* arg) {
       }
       g_dev.state[kFbId] = f->fb_id;
       ++g_stats.legacy_page_flips;
-      if (f->flags & DRM_MODE_PAGE_FLIP_EVENT) send_flip_event(f->user_data);
+      queue_flip(f->fb_id, f->user_data, (f->flags & DRM_MODE_PAGE_FLIP_EVENT) != 0);
       return 0;
     }
     default:
@@ -393,9 +491,12 @@ int handle(unsigned long request, void* arg) {
 }
 
 int open_fake() {
+  std::unique_lock lock(g_mutex);
+  stop_vblanks(lock);
   int fds[2];
   if (pipe2(fds, O_CLOEXEC) != 0) return -1;
   g_dev = Device{};
+  g_flip_log.count = 0;
   g_dev.read_fd = fds[0];
   g_dev.write_fd = fds[1];
   ++g_stats.opens;
@@ -408,6 +509,7 @@ extern "C" {
 
 FakeDrmStats* fake_drm_stats() { return &g_stats; }
 FakeDrmConfig* fake_drm_config() { return &g_config; }
+const FakeDrmFlipLog* fake_drm_flip_log() { return &g_flip_log; }
 
 int open(const char* path, int flags, ...) {
   if (std::strcmp(path, kFakeDrmPath) == 0) return open_fake();
@@ -432,8 +534,11 @@ int open64(const char* path, int flags, ...) {
 int close(int fd) {
   static const auto next = reinterpret_cast<CloseFn>(dlsym(RTLD_NEXT, "close"));
   if (fd >= 0 && fd == g_dev.read_fd) {
+    std::unique_lock lock(g_mutex);
+    stop_vblanks(lock);
     next(g_dev.write_fd);
     g_dev.read_fd = g_dev.write_fd = -1;
+    g_dev.pending.reset();
   }
   return next(fd);
 }
@@ -443,7 +548,10 @@ int ioctl(int fd, unsigned long request, ...) {
   va_start(ap, request);
   void* arg = va_arg(ap, void*);
   va_end(ap);
-  if (fd >= 0 && fd == g_dev.read_fd) return handle(request, arg);
+  if (fd >= 0 && fd == g_dev.read_fd) {
+    const std::lock_guard lock(g_mutex);
+    return handle(request, arg);
+  }
   return real_ioctl()(fd, request, arg);
 }
 
