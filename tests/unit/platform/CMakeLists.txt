@@ -15,4 +15,14 @@ if(TARGET PkgConfig::LIBDRM AND TARGET PkgConfig::GBM)
   target_include_directories(test_kms_fake_drm PRIVATE ${PROJECT_SOURCE_DIR}/platform/src)
   add_dependencies(test_kms_fake_drm signcom_fake_drm)
   set_tests_properties(test_kms_fake_drm PROPERTIES ENVIRONMENT "LD_PRELOAD=$<TARGET_FILE:signcom_fake_drm>")
+
+  # What each FlipWait costs on the fake's vblank schedule (docs/latency.md); the test runs it short.
+  add_executable(kms_present_bench kms_present_bench.cpp)
+  target_link_libraries(kms_present_bench PRIVATE signcom::platform PkgConfig::LIBDRM ${CMAKE_DL_LIBS})
+  target_include_directories(kms_present_bench PRIVATE ${PROJECT_SOURCE_DIR}/platform/src)
+  signcom_warnings(kms_present_bench)
+  add_dependencies(kms_present_bench signcom_fake_drm)
+  add_test(NAME kms_present_bench_smoke COMMAND kms_present_bench 12 4 1)
+  set_tests_properties(kms_present_bench_smoke PROPERTIES
+    ENVIRONMENT "LD_PRELOAD=$<TARGET_FILE:signcom_fake_drm>")
 endif()
