@@ -51,31 +51,33 @@ bool IdleJob::Validate() const {
   for (std::uint16_t j : spine_joints)
     if (j >= rotations.size()) return false;
   const auto n = static_cast<int>(rotations.size());
-  return hips < n && head < n;
+  return hips < n && head < n && amount >= 0.0f && amount <= 1.0f;
 }
 
 bool IdleJob::Run() const {
   if (!Validate()) return false;
+  if (amount == 0.0f) return true;
   const IdleParams& p = *params;
   if (!spine_joints.empty() && p.breath_period > 0.0f) {
     const double phase = kTwoPi * time / static_cast<double>(p.breath_period);
-    const float per_joint =
-        p.breath_degrees * static_cast<float>(std::sin(phase)) / static_cast<float>(spine_joints.size());
+    const float per_joint = p.breath_degrees * amount * static_cast<float>(std::sin(phase)) /
+                            static_cast<float>(spine_joints.size());
     for (std::uint16_t j : spine_joints) rotations[j] = rotations[j] * axis_angle(per_joint, 1, 0, 0);
   }
   const double x = p.sway_period > 0.0f ? time / static_cast<double>(p.sway_period) : 0.0;
   if (hips >= 0) {
     const float shift = idle_noise(p.seed, x);
-    translations[static_cast<std::size_t>(hips)].x += p.sway_cm * shift;
-    rotations[static_cast<std::size_t>(hips)] =
-        rotations[static_cast<std::size_t>(hips)] * axis_angle(-p.sway_degrees * shift, 0, 0, 1) *
-        axis_angle(p.sway_degrees * idle_noise(p.seed + 1, x), 0, 1, 0);
+    const float sway = p.sway_degrees * amount;
+    translations[static_cast<std::size_t>(hips)].x += p.sway_cm * amount * shift;
+    rotations[static_cast<std::size_t>(hips)] = rotations[static_cast<std::size_t>(hips)] *
+                                                axis_angle(-sway * shift, 0, 0, 1) *
+                                                axis_angle(sway * idle_noise(p.seed + 1, x), 0, 1, 0);
   }
   if (head >= 0) {
-    rotations[static_cast<std::size_t>(head)] =
-        rotations[static_cast<std::size_t>(head)] *
-        axis_angle(p.head_degrees * idle_noise(p.seed + 2, x * 1.7), 1, 0, 0) *
-        axis_angle(p.head_degrees * idle_noise(p.seed + 3, x * 1.3), 0, 1, 0);
+    const float drift = p.head_degrees * amount;
+    rotations[static_cast<std::size_t>(head)] = rotations[static_cast<std::size_t>(head)] *
+                                                axis_angle(drift * idle_noise(p.seed + 2, x * 1.7), 1, 0, 0) *
+                                                axis_angle(drift * idle_noise(p.seed + 3, x * 1.3), 0, 1, 0);
   }
   return true;
 }

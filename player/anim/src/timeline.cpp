@@ -49,6 +49,11 @@ Timeline::Timeline(Skeleton skeleton, TimelineOptions options)
   for (std::uint16_t j : masks_.joints(BodyPart::Spine)) spine_joints_.push_back(j);
   if (n > 0) hips_ = 0;
   head_ = skeleton_.find("Head");
+  if (!options_.gaze_enabled) options_.gaze_source = GazeSource::off;
+  options_.gaze_enabled = options_.gaze_source != GazeSource::off;
+  if (options_.gaze_viewer) viewer_point_ = *options_.gaze_viewer;
+  idle_level_ = options_.idle_motion ? 1.0 : 0.0;
+  idle_amount_ = static_cast<float>(idle_level_);
 }
 
 Timeline::Timeline(Timeline&&) noexcept = default;

@@ -74,9 +74,11 @@ Timeline::ControllerOutput Timeline::eval_controller(Ctrl& c, double t, const Bl
     job.head = (c.spec.parts & part_bit(BodyPart::Head)) != 0 ? head_ : -1;
     job.rotations = c.rot;
     job.translations = c.trans;
+    job.amount = pass.idle_amount;
     c.has_pose = job.Run();
     if ((c.spec.parts & part_bit(BodyPart::Face)) != 0)
-      info.blink = std::max(info.blink, idle_blink(idle->params, t) * controller_weight(c.spec, c.start, c.end, t));
+      info.blink = std::max(
+          info.blink, idle_blink(idle->params, t) * controller_weight(c.spec, c.start, c.end, t) * pass.idle_amount);
   }
   return c.has_pose || c.has_markers ? ControllerOutput::own : ControllerOutput::none;
 }
@@ -203,8 +205,10 @@ FrameInfo Timeline::evaluate(double t, const PoseView& out, const MarkerView& ma
     }
   }
 
+  advance_eases(t);
   BlendPass playhead;
   playhead.rest_weights = ones_;
+  playhead.idle_amount = idle_amount_;
   run_pass(playhead, t, out, info);
   Node& root = nodes_[kRoot];
 
@@ -220,7 +224,7 @@ FrameInfo Timeline::evaluate(double t, const PoseView& out, const MarkerView& ma
       markers.valid[i] = root.macc[i] > 0.0f ? 1 : 0;
     }
   }
-  if (gaze_ready_ && options_.gaze_enabled) apply_gaze(t, out);
+  if (gaze_ready_) apply_gaze(t, out);
   underrun_total_ += info.underruns;
   return info;
 }

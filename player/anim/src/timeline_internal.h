@@ -89,6 +89,7 @@ struct Timeline::BlendPass {
   PoseView sample_into;
   PartMask sample_parts = 0;
   bool markers = true;  // blend face markers (false: the blenders' marker accumulators are untouched)
+  float idle_amount = 1.0f;  // idle controllers' offsets and blinks scale (IdleJob::amount)
 };
 
 }  // namespace signcom::anim

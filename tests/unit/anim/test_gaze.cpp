@@ -1,8 +1,13 @@
 // Generated gaze (gaze_job.h) on the signer skeleton: fixations with a still neck, glances at the
 // viewer, no new fixation while the neck turns, the eyes leading a recorded head turn, limits,
-// vergence, determinism, and no allocation in Timeline::evaluate with gaze on.
+// vergence, determinism, the look-ahead pass's results, and no allocation in Timeline::evaluate with
+// gaze on. The Timeline's gaze sources: the viewer point, off, the ease between them, and a fresh
+// Timeline's first frame.
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <iterator>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -401,7 +406,14 @@ TEST(Gaze, EvaluateAllocatesNothingWithGazeOn) {
   ASSERT_TRUE(r.timeline.gaze_enabled());
   r.at(0.0);  // warm-up: prepare() sizes the buffers
   const test::AllocationScope allocations;
-  for (int f = 0; f < 400; ++f) r.at(f / 60.0);
+  for (int f = 0; f < 400; ++f) {
+    if (f == 100) r.timeline.set_gaze_source(GazeSource::viewer);
+    if (f == 150) r.timeline.set_gaze_source(GazeSource::off);
+    if (f == 200) r.timeline.set_gaze_source(GazeSource::generated);
+    if (f == 250) r.timeline.set_idle_motion(false);
+    if (f == 300) r.timeline.set_idle_motion(true);
+    r.at(f / 60.0);
+  }
   r.at(1.0);  // a seek back restarts the gaze
   for (int f = 0; f < 60; ++f) r.at(1.0 + f / 60.0);
   EXPECT_EQ(allocations.total_count(), 0u);
@@ -474,6 +486,163 @@ TEST(Gaze, LookAheadPassKeepsTheResults) {
   EXPECT_EQ(r.timeline.gaze_state().fixations, 3u);
   EXPECT_EQ(r.timeline.gaze_state().glances, 2u);
   std::printf("look-ahead scenario: pose hash %016llx\n", static_cast<unsigned long long>(hash));
+}
+
+// The rest pose's point between the eyes (the signer's rest rotations are identity).
+glm::vec3 rest_eye_centre(const Rig& r) {
+  const std::vector<glm::quat> rest(r.skeleton.joint_count(), glm::quat(1, 0, 0, 0));
+  glm::quat q;
+  glm::vec3 left, right;
+  EXPECT_TRUE(joint_to_model(r.skeleton.parents, rest, r.skeleton.offsets, r.eyes[0], q, left));
+  EXPECT_TRUE(joint_to_model(r.skeleton.parents, rest, r.skeleton.offsets, r.eyes[1], q, right));
+  return 0.5f * (left + right);
+}
+
+// Largest angle between an eye's direction and the direction from the eye to `point`.
+float eyes_off_point(const Rig& r, const glm::vec3& point) {
+  float worst = 0.0f;
+  for (int e = 0; e < 2; ++e)
+    worst = std::max(worst, deg_between(r.forward(r.eyes[e]), point - r.position(r.eyes[e])));
+  return worst;
+}
+
+TEST(GazeSource, ViewerAimsTheEyesAtTheViewerPointAfterTheEase) {
+  GazeParams g;
+  g.glance_probability = 0.0f;
+  Rig r(g);
+  r.hold_neck(12.0f);  // the head turned away from the viewer, who stays within the eyes' limits
+  const glm::vec3 viewer = rest_eye_centre(r) + kFwd * g.viewer_distance;
+  for (int f = 0; f <= 100; ++f) r.at(f * kDt);
+  EXPECT_GT(eyes_off_point(r, viewer), 5.0f);  // generated: fixating ahead of the head
+  r.timeline.set_gaze_source(GazeSource::viewer);
+  EXPECT_EQ(r.timeline.gaze_source(), GazeSource::viewer);
+  EXPECT_TRUE(r.timeline.gaze_enabled());
+  const double ease = r.timeline.options().gaze_switch_time;
+  ASSERT_DOUBLE_EQ(ease, 0.2);
+  for (int f = 101; f <= 200; ++f) {
+    const double t = f * kDt;
+    r.at(t);
+    if (t < 1.0 + 0.5 * ease) {
+      EXPECT_GT(eyes_off_point(r, viewer), 1.0f) << t;  // still easing
+    }
+    if (t > 1.0 + ease + 1e-9) {
+      EXPECT_LT(eyes_off_point(r, viewer), kGazeDirDeg) << t;
+    }
+  }
+  // An explicit viewer point, to the signer's left and below the eyes.
+  const glm::vec3 other = viewer + glm::vec3(40.0f, -20.0f, 0.0f);
+  r.timeline.set_gaze_viewer(other);
+  r.at(2.01);
+  EXPECT_LT(eyes_off_point(r, other), kGazeDirDeg);
+}
+
+TEST(GazeSource, OffKeepsTheBlendedEyes) {
+  // Recorded eyes: a key turns both eyes 6 degrees; the neck is still.
+  const auto build = [](Rig& r) {
+    ControllerSpec c;
+    c.parts = part_bit(BodyPart::Head);
+    c.duration = 100.0;
+    KeyframeParams k;
+    k.keys = {{0.0,
+               {{static_cast<std::uint16_t>(r.neck), yaw(8.0f)},
+                {static_cast<std::uint16_t>(r.eyes[0]), yaw(6.0f)},
+                {static_cast<std::uint16_t>(r.eyes[1]), yaw(6.0f)}}}};
+    c.params = k;
+    ASSERT_TRUE(r.timeline.add_controller(Timeline::kRoot, c));
+  };
+  Rig r, blended;
+  build(r);
+  build(blended);
+  blended.timeline.set_gaze_source(GazeSource::off);
+  EXPECT_FALSE(blended.timeline.gaze_enabled());
+  bool aimed = false;
+  for (int f = 0; f <= 200; ++f) {
+    const double t = f * kDt;
+    if (f == 80) r.timeline.set_gaze_source(GazeSource::off);
+    r.at(t);
+    blended.at(t);
+    for (int e = 0; e < 2; ++e) {
+      const auto j = static_cast<std::size_t>(r.eyes[e]);
+      if (f < 80) aimed = aimed || quat_deg(r.rot[j], blended.rot[j]) > 1.0f;  // generated overrides the keys
+      if (t > 0.8 + 0.2 + 1e-9) {
+        EXPECT_EQ(r.rot[j], blended.rot[j]) << t;  // off: the blended eyes, exactly
+      }
+    }
+  }
+  EXPECT_TRUE(aimed);
+}
+
+// Per-frame eye rotation change through generated -> viewer -> off -> generated, and a switch to the
+// viewer in the middle of the last ease, at 100 Hz.
+float largest_eye_step(double switch_time) {
+  GazeParams g;
+  g.glance_probability = 0.0f;  // no glance saccades: the only fast eye motion would be a snap
+  TimelineOptions o;
+  o.gaze = g;
+  o.gaze_switch_time = switch_time;
+  Skeleton s = synth::make_signer_skeleton();
+  MemoryMotionSource source;
+  Timeline tl(s, o);
+  tl.set_source(&source);
+  const int neck = s.find("Neck"), eyes[2] = {s.find("LeftEye"), s.find("RightEye")};
+  ControllerSpec c;
+  c.parts = part_bit(BodyPart::Head);
+  c.duration = 100.0;
+  KeyframeParams k;
+  k.keys = {{0.0, {{static_cast<std::uint16_t>(neck), yaw(20.0f)}}}};
+  c.params = k;
+  EXPECT_TRUE(tl.add_controller(Timeline::kRoot, c));
+  std::vector<glm::quat> rot(s.joint_count()), last(2);
+  std::vector<glm::vec3> trans(s.joint_count());
+  float worst = 0.0f;
+  for (int f = 0; f <= 300; ++f) {
+    if (f == 100) tl.set_gaze_source(GazeSource::viewer);
+    if (f == 160) tl.set_gaze_source(GazeSource::off);
+    if (f == 220) tl.set_gaze_source(GazeSource::generated);
+    if (f == 230) tl.set_gaze_source(GazeSource::viewer);
+    tl.evaluate(f * kDt, PoseView{rot, trans});
+    for (int e = 0; e < 2; ++e) {
+      const glm::quat q = rot[static_cast<std::size_t>(eyes[e])];
+      if (f > 0) worst = std::max(worst, quat_deg(q, last[static_cast<std::size_t>(e)]));
+      last[static_cast<std::size_t>(e)] = q;
+    }
+  }
+  return worst;
+}
+
+TEST(GazeSource, SwitchesEaseWithoutAJump) {
+  // The sources differ by about 20 degrees here; the smooth curve's steepest slope is 1.5, so 0.2 s
+  // at 100 Hz moves about 20 * 1.5 * 0.01 / 0.2 = 1.5 degrees a frame (a little more where a switch
+  // lands in an ease).
+  constexpr float kStepDeg = 2.5f;
+  const float eased = largest_eye_step(0.2);
+  const float snapped = largest_eye_step(0.0);
+  std::printf("gaze switch: largest eye step %.2f deg eased, %.2f deg at once\n", static_cast<double>(eased),
+              static_cast<double>(snapped));
+  EXPECT_LT(eased, kStepDeg);
+  EXPECT_GT(snapped, 5.0f * kStepDeg);  // the scenario does jump without the ease
+}
+
+TEST(GazeSource, FreshTimelineShowsTheSourceFromItsFirstFrame) {
+  GazeParams g;
+  Rig r(g);
+  r.hold_neck(12.0f);
+  const glm::vec3 viewer = rest_eye_centre(r) + kFwd * g.viewer_distance;
+  r.timeline.set_gaze_source(GazeSource::viewer);  // before the first evaluate(): no ease
+  r.at(1.0 / 60.0);
+  EXPECT_LT(eyes_off_point(r, viewer), kGazeDirDeg);
+  r.at(2.0 / 60.0);
+  r.timeline.set_gaze_source(GazeSource::off, true);  // immediate
+  r.at(3.0 / 60.0);
+  EXPECT_EQ(r.rot[static_cast<std::size_t>(r.eyes[0])], glm::quat(1, 0, 0, 0));
+  r.timeline.set_gaze(true);
+  EXPECT_EQ(r.timeline.gaze_source(), GazeSource::generated);
+  // The options give the first frame's source too.
+  TimelineOptions o;
+  o.gaze_source = GazeSource::viewer;
+  EXPECT_EQ(Timeline(r.skeleton, o).gaze_source(), GazeSource::viewer);
+  o.gaze_enabled = false;
+  EXPECT_EQ(Timeline(r.skeleton, o).gaze_source(), GazeSource::off);
 }
 
 }  // namespace

@@ -1,6 +1,10 @@
 // The Timeline: playback styles frame for frame, fades, priorities, nested blenders, underruns, IK
-// and markers, against hand-computed poses over ramp motions (frame f = base + f degrees about Z).
+// and markers, against hand-computed poses over ramp motions (frame f = base + f degrees about Z);
+// idle ambient motion switched off and on.
 
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -305,6 +309,104 @@ TEST(Timeline, FaceMarkersBlendAndFallBackToNeutral) {
   EXPECT_NEAR(pos[0].y, 0.5f, 1e-4f);
   EXPECT_NEAR(pos[1].x, 10.0f, 1e-4f);
   EXPECT_EQ(valid[1], 1);
+}
+
+// An idle controller on every part over the rest pose, from time 0, evaluated at 100 Hz up to `until`
+// with idle motion switched off at `off_at` (never when negative); returns the pose at each frame.
+struct IdleRun {
+  std::vector<std::vector<glm::quat>> rot;
+  std::vector<std::vector<glm::vec3>> trans;
+  std::vector<float> blink;
+  std::vector<float> amount;
+};
+IdleRun run_idle(double off_at, double until, double fade = 0.5) {
+  TimelineOptions o;
+  o.idle_fade_time = fade;
+  Rig r;
+  r.timeline = Timeline(r.skeleton, o);
+  r.timeline.set_source(&r.source);
+  ControllerSpec idle;
+  idle.parts = kAllPartsMask;
+  idle.params = IdleControl{};
+  EXPECT_TRUE(r.timeline.add_controller(Timeline::kRoot, idle));
+  IdleRun run;
+  const int frames = static_cast<int>(std::lround(until * 100.0));
+  for (int f = 0; f <= frames; ++f) {
+    if (off_at >= 0.0 && f == static_cast<int>(std::lround(off_at * 100.0)))
+      r.timeline.set_idle_motion(false);
+    const FrameInfo info = r.at(f * 0.01);
+    run.rot.push_back(r.rot);
+    run.trans.push_back(r.trans);
+    run.blink.push_back(info.blink);
+    run.amount.push_back(r.timeline.idle_amount());
+  }
+  return run;
+}
+
+// Largest per-frame joint rotation change over frames [first, last].
+float largest_step(const IdleRun& run, std::size_t first, std::size_t last) {
+  float worst = 0.0f;
+  for (std::size_t f = first; f <= last; ++f)
+    for (std::size_t j = 0; j < run.rot[f].size(); ++j)
+      worst = std::max(worst, angle_between(run.rot[f][j], run.rot[f - 1][j]));
+  return worst;
+}
+
+TEST(Timeline, IdleMotionOffHoldsTheStillBasePose) {
+  const IdleRun on = run_idle(-1.0, 12.0), off = run_idle(1.0, 12.0);
+  // Idle on: the ambient offsets move the pose between two frames far apart, and it blinks.
+  float on_diff = 0.0f, on_blink = 0.0f;
+  for (std::size_t j = 0; j < on.rot[200].size(); ++j)
+    on_diff = std::max(on_diff, angle_between(on.rot[200][j], on.rot[700][j]));
+  for (float b : on.blink) on_blink = std::max(on_blink, b);
+  EXPECT_GT(on_diff, 0.05f);
+  EXPECT_GT(on_blink, 0.5f);
+  // Idle off from 1 s, faded over 0.5 s: after the fade every frame is the rest (base) pose, no blink.
+  const Skeleton s = test::tiny_skeleton();
+  EXPECT_GT(off.amount[120], 0.0f);
+  EXPECT_LT(off.amount[120], 1.0f);
+  for (std::size_t f = 151; f < off.rot.size(); ++f) {
+    ASSERT_EQ(off.rot[f], off.rot[150]) << f;
+    ASSERT_EQ(off.trans[f], off.trans[150]) << f;
+    EXPECT_EQ(off.blink[f], 0.0f) << f;
+  }
+  for (std::size_t j = 0; j < s.joint_count(); ++j) {
+    EXPECT_EQ(off.rot[700][j], glm::quat(1, 0, 0, 0)) << j;
+    EXPECT_EQ(off.trans[700][j], s.offsets[j]) << j;
+  }
+  // Before the switch both runs are the same; the fade has no jump (a switch at once has).
+  EXPECT_EQ(off.rot[99], on.rot[99]);
+  const float faded = largest_step(off, 100, 160), snapped = largest_step(run_idle(1.0, 1.6, 0.0), 100, 160);
+  std::printf("idle fade: largest joint step %.3f deg faded, %.3f deg at once\n", static_cast<double>(faded),
+              static_cast<double>(snapped));
+  EXPECT_LT(faded, 0.1f);
+  EXPECT_GT(snapped, 0.5f);
+}
+
+TEST(Timeline, IdleMotionSettableOnAFreshTimelineAndBackOn) {
+  Rig r;
+  ControllerSpec idle;
+  idle.parts = kAllPartsMask;
+  idle.params = IdleControl{};
+  ASSERT_TRUE(r.timeline.add_controller(Timeline::kRoot, idle));
+  r.timeline.set_idle_motion(false);  // before the first evaluate(): no fade
+  EXPECT_FALSE(r.timeline.idle_motion());
+  r.at(1.0 / 60.0);
+  const std::vector<glm::quat> first = r.rot;
+  EXPECT_EQ(r.timeline.idle_amount(), 0.0f);
+  r.at(1.0 / 60.0 + 0.01);
+  for (int f = 1; f <= 500; ++f) EXPECT_EQ(r.at(f * 0.01).blink, 0.0f);
+  EXPECT_EQ(r.rot, first);
+  r.timeline.set_idle_motion(true);  // fades back in over 0.5 s
+  r.at(5.01);
+  EXPECT_GT(r.timeline.idle_amount(), 0.0f);
+  EXPECT_LT(r.timeline.idle_amount(), 0.01f);
+  for (int f = 502; f <= 560; ++f) r.at(f * 0.01);
+  EXPECT_EQ(r.timeline.idle_amount(), 1.0f);
+  EXPECT_GT(angle_between(r.rot[1], first[1]), 0.05f);  // the spine breathes again
+  r.timeline.set_idle_motion(false, true);  // immediate
+  r.at(5.61);
+  EXPECT_EQ(r.rot, first);
 }
 
 }  // namespace

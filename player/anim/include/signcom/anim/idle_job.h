@@ -38,6 +38,8 @@ struct IdleJob {
   // Read and written: the base pose, on which the idle offsets are composed.
   std::span<glm::quat> rotations;
   std::span<glm::vec3> translations;
+  // Scales every offset, in [0, 1]: 1 the full idle motion, 0 leaves the base pose untouched.
+  float amount = 1.0f;
 
   bool Validate() const;
   bool Run() const;

@@ -13,6 +13,7 @@
 // never afterwards.
 
 #include <cstdint>
+#include <optional>
 #include <span>
 #include <vector>
 
@@ -38,6 +39,14 @@ struct MarkerView {
   std::span<std::uint8_t> valid;
 };
 
+// Where the eyes look (Timeline::set_gaze_source). Only the LeftEye and RightEye joints are written;
+// the head keeps its blended pose in every source.
+enum class GazeSource : std::uint8_t {
+  generated,  // the GazeTracker's fixations, glances and neck following (gaze_job.h)
+  viewer,     // both eyes aim at the viewer point (TimelineOptions::gaze_viewer), within the limits
+  off,        // the eyes keep the blended pose (recorded or rest)
+};
+
 struct TimelineOptions {
   // Face markers per frame (the marker count of the corpus's sequences); 0 for none.
   std::size_t marker_count = 0;
@@ -49,10 +58,25 @@ struct TimelineOptions {
   std::vector<glm::vec3> rest_translations;
   // Playback controllers starting within this many seconds ask the source to prefetch.
   double prefetch_ahead = 0.5;
-  // Generated gaze (gaze_job.h): after the blend and IK, evaluate() writes the local rotations of the
-  // LeftEye and RightEye joints (children of Head) and nothing else. Inert on skeletons without them.
+  // Gaze (gaze_job.h): after the blend and IK, evaluate() writes the local rotations of the LeftEye
+  // and RightEye joints (children of Head) and nothing else. Inert on skeletons without them or with
+  // invalid `gaze` parameters (gaze_params_valid), whatever the source.
+  // The source at the first frame: `gaze_source`, or GazeSource::off when `gaze_enabled` is false.
   bool gaze_enabled = true;
-  GazeParams gaze;  // invalid parameters (gaze_params_valid) leave gaze off
+  GazeSource gaze_source = GazeSource::generated;
+  GazeParams gaze;
+  // The viewer's point for GazeSource::viewer, model space (cm). nullopt: in front of the face, the
+  // rest pose's point between the eyes plus gaze.viewer_distance along +Z (the avatar's facing).
+  std::optional<glm::vec3> gaze_viewer;
+  // Seconds (timeline time) over which a change of gaze source eases the eye rotations, on a smooth
+  // (3u^2 - 2u^3) curve from the rotations last shown; <= 0 or not finite: at once.
+  double gaze_switch_time = 0.2;
+  // Idle controllers' ambient offsets (breathing, sway, head drift) and blinks at the first frame; off:
+  // idle controllers give their still base pose and no blink.
+  bool idle_motion = true;
+  // Seconds (timeline time) over which set_idle_motion() fades the ambient offsets and blinks (the
+  // base pose stays at full weight), smooth curve; <= 0 or not finite: at once.
+  double idle_fade_time = 0.5;
 };
 
 // What one evaluate() did.
@@ -116,11 +140,34 @@ class Timeline {
   // empty spans to skip). Returns what happened this frame.
   FrameInfo evaluate(double t, const PoseView& out, const MarkerView& markers = {});
 
-  // Gaze on or off (TimelineOptions::gaze_enabled at construction); turning it on starts afresh.
+  // Switches where the eyes look, callable between any two evaluate() calls; effective from the next
+  // one. The eye rotations ease from those last shown to the new source's over gaze_switch_time
+  // (timeline seconds, smooth curve), so the eyes do not snap. At once (no ease) when `immediate` is
+  // true, before the first evaluate() (a fresh Timeline shows the new source from its first frame),
+  // and at a seek (evaluate() at an earlier time or more than 0.25 s after the previous one). A switch
+  // to GazeSource::generated starts the tracker afresh; setting the current source does nothing.
+  void set_gaze_source(GazeSource source, bool immediate = false);
+  GazeSource gaze_source() const { return options_.gaze_source; }
+  // set_gaze_source(on ? GazeSource::generated : GazeSource::off).
   void set_gaze(bool on);
-  bool gaze_enabled() const { return options_.gaze_enabled; }
-  // New gaze parameters (taken at the next prepare(); invalid ones leave gaze off).
+  // True unless the source is GazeSource::off.
+  bool gaze_enabled() const { return options_.gaze_source != GazeSource::off; }
+  // New gaze parameters (taken at the next prepare(); invalid ones leave gaze off). The default viewer
+  // point follows their viewer_distance.
   void set_gaze_params(const GazeParams& params);
+  // A new viewer point (model space, cm; must be finite) for GazeSource::viewer, from the next
+  // evaluate() (no ease; switch sources to ease).
+  void set_gaze_viewer(const glm::vec3& point);
+
+  // Idle ambient motion on or off, callable between any two evaluate() calls. Idle controllers'
+  // offsets over their base pose (breathing, sway, head drift) and their blinks (FrameInfo::blink)
+  // fade out or in over idle_fade_time (timeline seconds, smooth curve) while the base pose keeps its
+  // weight: with idle off the avatar holds the still base pose. At once when `immediate` is true,
+  // before the first evaluate() and at a seek (as set_gaze_source()).
+  void set_idle_motion(bool on, bool immediate = false);
+  bool idle_motion() const { return options_.idle_motion; }
+  // The scale of the idle offsets and blinks at the last evaluate(), in [0, 1] (1: idle fully on).
+  float idle_amount() const { return idle_amount_; }
   // What the gaze did at the last evaluate().
   const GazeState& gaze_state() const { return gaze_.state(); }
 
@@ -137,7 +184,9 @@ class Timeline {
   void eval_blender(BlenderId node, double t, const BlendPass& pass, FrameInfo& info);
   ControllerOutput eval_controller(Ctrl& c, double t, const BlendPass& pass, FrameInfo& info);
   void apply_ik(double t, const PoseView& out, FrameInfo& info);
+  void advance_eases(double t);
   void apply_gaze(double t, const PoseView& out);
+  glm::vec3 generated_target(double t);
   void gaze_sample(double tau);
   void prepare_gaze();
 
@@ -174,6 +223,17 @@ class Timeline {
   // la_ones_ is 1 on those joints and 0 elsewhere; la_parts_ are their parts (within the gaze's).
   std::vector<float> la_ones_;
   PartMask la_parts_ = 0;
+  // Gaze source switching and the idle fade (timeline_gaze.cpp): progress in [0, 1] from the
+  // previous evaluate() time; eye_shown_ are the eyes' local rotations output last, eye_from_ those
+  // the current switch eases from.
+  bool shown_ = false;  // evaluate() has run
+  double last_t_ = 0.0;
+  double gaze_switch_ = 1.0;  // 1: no switch in progress
+  glm::quat eye_from_[2] = {glm::quat(1, 0, 0, 0), glm::quat(1, 0, 0, 0)};
+  glm::quat eye_shown_[2] = {glm::quat(1, 0, 0, 0), glm::quat(1, 0, 0, 0)};
+  glm::vec3 viewer_point_{0.0f};
+  double idle_level_ = 1.0;  // linear fade position (1: on)
+  float idle_amount_ = 1.0f;  // idle_level_ on the smooth curve
 };
 
 }  // namespace signcom::anim
