@@ -1,7 +1,7 @@
 # Unit tests mirror the libraries: tests/unit/<library>/.
 signcom_add_subdirectories(unit/core unit/codec unit/import unit/posesolve unit/pack unit/index unit/corpus unit/packer
                            unit/synth unit/anim unit/stream unit/face unit/facetrain unit/tool unit/ipc unit/render unit/platform
-                           unit/plan unit/app unit/latency
+                           unit/plan unit/director unit/app unit/latency
                            unit/reliability)
 
 # Every public header compiles on its own (a missing include fails the build), as ACL checks.
@@ -20,7 +20,7 @@ foreach(_h ${_public_headers})
   list(APPEND _header_sources ${_src})
 endforeach()
 add_library(signcom_header_check OBJECT ${_header_sources})
-foreach(_lib core platform pack index anim stream plan app latency face render ipc import posesolve corpus packer synth facetrain)
+foreach(_lib core platform pack index anim stream plan director app latency face render ipc import posesolve corpus packer synth facetrain)
   if(TARGET signcom::${_lib})
     target_link_libraries(signcom_header_check PRIVATE signcom::${_lib})
   endif()

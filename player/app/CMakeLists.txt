@@ -1,6 +1,6 @@
 # signcom-player: the executable (src/main.cpp) over signcom::app (options, frame loop, session),
-# which tests link to run the loop in-process. Renderer and socket server plug in through
-# FrameSink and CommandSource (frame_sink.h, docs/player.md).
+# which tests link to run the loop in-process. The renderer plugs in as the FrameSink
+# (frame_sink.h), the socket as the server and the Director the frame loop drives (frame_loop.h).
 signcom_library(NAME app
   SOURCES src/options.cpp src/frame_loop.cpp src/player.cpp
   PUBLIC_DEPS signcom::plan signcom::stream signcom::anim signcom::core
@@ -27,9 +27,10 @@ endif()
 add_executable(signcom-player src/main.cpp)
 target_link_libraries(signcom-player PRIVATE signcom::app signcom::latency)
 signcom_warnings(signcom-player)
-# The recognizer socket (--socket, src/ipc_player.h): Dispatcher, CommandSource and frame observer.
-target_sources(signcom_app PRIVATE src/ipc_player.cpp)
-target_link_libraries(signcom_app PRIVATE signcom::ipc)
+# The recognizer socket (--socket, src/socket_session.h): the server and the Director the frame
+# loop drives.
+target_sources(signcom_app PRIVATE src/socket_session.cpp)
+target_link_libraries(signcom_app PUBLIC signcom::director PRIVATE signcom::ipc)
 # The latency probe (--probe-log, src/probe_run.h, docs/latency.md).
 target_sources(signcom_app PRIVATE src/probe_run.cpp)
 target_link_libraries(signcom_app PRIVATE signcom::latency signcom::platform)

@@ -26,10 +26,10 @@ using namespace signcom::ipc;
 const std::string kSayLine =
     R"({"command":"say","request_id":12,"glosses":["MOI",{"gloss":"DEMANDER","speed":1.2},"AMI"],"priority":"queue"})";
 
-// Plans three fixed signs: the dispatcher's own cost is not what is measured.
-class FixedPlanner final : public Dispatcher {
+// Plans three fixed signs: the planner's own cost is not what is measured.
+class FixedPlanner {
  public:
-  Result<PlanSummary> say(const SayRequest& r) override {
+  Result<PlanSummary> say(const SayRequest& r) {
     PlanSummary p;
     p.utterance = ++next_;
     for (const auto& item : r.glosses) p.signs.push_back({item.gloss, false, 3, 100, 164, 0, 640'000'000});
@@ -37,11 +37,19 @@ class FixedPlanner final : public Dispatcher {
     p.planned_ns = platform::monotonic_ns();
     return p;
   }
-  Result<PlanSummary> replace(UtteranceId, const SayRequest& r) override { return say(r); }
-  Result<std::vector<UtteranceId>> cancel(std::optional<UtteranceId>) override { return std::vector<UtteranceId>{}; }
-  Result<std::vector<GlossCount>> list_glosses() override { return std::vector<GlossCount>{}; }
-  Result<PropertyValue> get_property(Property) override { return PropertyValue(1.0); }
-  Result<void> set_property(Property, const PropertyValue&) override { return {}; }
+  // Answers the server's queued requests as the player's frame loop does: a say gets its plan and
+  // the accepted event, anything else an empty object.
+  void serve(Server& server) {
+    while (const Incoming* in = server.next_request()) {
+      if (const auto* c = std::get_if<SayCommand>(&*in->command)) {
+        auto plan = say(c->say);
+        server.reply(in->client, in->request_id, plan_json(*plan));
+        server.publish_accepted(*plan, c->say.received_ns, in->request_id);
+      } else {
+        server.reply(in->client, in->request_id, "{}");
+      }
+    }
+  }
 
  private:
   UtteranceId next_ = 0;
@@ -121,14 +129,17 @@ void round_trip(benchmark::State& state, const std::string& line, int lines) {
   const std::string dir = mkdtemp(dir_template);
   config.socket_path = dir + "/bench.sock";
   config.use_socket_activation = false;
-  auto server = Server::open(config, planner);
+  auto server = Server::open(config);
   if (!server) {
     state.SkipWithError(server.error().to_string().c_str());
     return;
   }
   std::atomic<bool> stop{false};
   std::thread loop([&] {
-    while (!stop.load(std::memory_order_relaxed)) (*server)->poll(1);
+    while (!stop.load(std::memory_order_relaxed)) {
+      (*server)->poll(1);
+      planner.serve(**server);
+    }
   });
   const int fd = socket(AF_UNIX, SOCK_STREAM, 0);
   sockaddr_un addr{};

@@ -10,7 +10,7 @@
 
 #include "signcom/anim/script.h"
 #include "signcom/app/render_sink.h"
-#include "ipc_player.h"
+#include "socket_session.h"
 #include "watchdog.h"
 #include "probe_run.h"
 #include "signcom/plan/plan_json.h"
@@ -69,7 +69,7 @@ Result<Session> open_session(const PlayerOptions& options, std::ostream& log) {
   for (const std::string& w : s.planner->warnings()) log << "signcom-player: warning: " << w << '\n';
 
   if (options.socket && !options.say && !options.script) {
-    // --socket alone: idle until the first utterance arrives (ipc_player.h).
+    // --socket alone: idle until the first utterance arrives (socket_session.h).
     auto tl = s.planner->build_timeline(plan::Plan{});
     if (!tl) return std::unexpected(tl.error());
     s.timeline = std::make_unique<anim::Timeline>(std::move(*tl));
@@ -175,17 +175,18 @@ int run_player(const PlayerOptions& options, std::ostream& out, std::ostream& er
     }
     render_sink = std::move(*r);
   }
-  FrameSink& display_sink = render_sink ? static_cast<FrameSink&>(*render_sink) : null_sink;
-  std::unique_ptr<ProbeRun> probe;  // --probe-log: between the loop and the display (probe_run.h)
+  FrameSink& sink = render_sink ? static_cast<FrameSink&>(*render_sink) : null_sink;
+  FrameParts parts;
+  std::unique_ptr<ProbeRun> probe;  // --probe-log (probe_run.h)
   if (!options.probe_log.empty()) {
-    auto p = ProbeRun::open(options, display_sink, err);
+    auto p = ProbeRun::open(options, err);
     if (!p) {
       err << "signcom-player: " << p.error().to_string() << '\n';
       return 1;
     }
     probe = std::move(*p);
+    parts.probe = probe.get();
   }
-  FrameSink& sink = probe ? static_cast<FrameSink&>(*probe) : display_sink;
   std::unique_ptr<FrameWatchdog> watchdog;  // --watchdog-timeout: a stuck frame loop exits (watchdog.h)
   if (options.watchdog_s > 0) {
     auto w = FrameWatchdog::start(options.watchdog_s);
@@ -194,23 +195,23 @@ int run_player(const PlayerOptions& options, std::ostream& out, std::ostream& er
       return 1;
     }
     watchdog = std::move(*w);
+    parts.watchdog = watchdog.get();
   }
-  WatchdogSink watched(sink, watchdog.get());
-  FrameLoopConfig fc;
-  fc.fps = options.fps;
-  fc.duration = s.duration;
-  fc.realtime = options.realtime;
-  FrameLoop loop(*s.timeline, watched, s.streamer.get(), fc);
-  std::unique_ptr<IpcPlayer> socket;  // --socket: served from the frame loop until SIGTERM
+  std::unique_ptr<SocketSession> socket;  // --socket: served from the frame loop until SIGTERM
   if (options.socket) {
-    auto r = start_socket(options, s, loop, err);
+    auto r = start_socket(options, s, err);
     if (!r) {
       err << "signcom-player: " << r.error().to_string() << '\n';
       return 1;
     }
     socket = std::move(*r);
-    if (probe) probe->attach(*socket);
+    socket->attach(parts);
   }
+  FrameLoopConfig fc;
+  fc.fps = options.fps;
+  fc.duration = s.duration;
+  fc.realtime = options.realtime;
+  FrameLoop loop(*s.timeline, sink, s.streamer.get(), fc, parts);
   LoopStats st = loop.run();
   watchdog.reset();  // finishing the outputs is not a frame
   if (probe) out << probe->summary() << '\n';

@@ -5,19 +5,17 @@
 #include <cstdio>
 #include <ostream>
 
-#include "ipc_player.h"
 #include "signcom/platform/clock.h"
 
 namespace signcom::app {
 
-Result<std::unique_ptr<ProbeRun>> ProbeRun::open(const PlayerOptions& options, FrameSink& inner,
-                                                  std::ostream& log) {
+Result<std::unique_ptr<ProbeRun>> ProbeRun::open(const PlayerOptions& options, std::ostream& log) {
   if (!options.socket)
     return fail(ErrorCode::bad_value, "--probe-log",
                 "the probe measures glosses said over the socket: expected --socket PATH with --probe-log");
   auto file = latency::ProbeLog::create(options.probe_log, platform::monotonic_ns());
   if (!file) return std::unexpected(file.error());
-  auto run = std::unique_ptr<ProbeRun>(new ProbeRun(std::move(*file), inner));
+  auto run = std::unique_ptr<ProbeRun>(new ProbeRun(std::move(*file)));
   if (options.gpio_marker_line >= 0 || options.gpio_photodiode_line >= 0) {
     platform::GpioConfig gc;
     gc.chip = options.gpio_chip;
@@ -65,23 +63,14 @@ Result<std::unique_ptr<ProbeRun>> ProbeRun::open(const PlayerOptions& options, F
   return run;
 }
 
-void ProbeRun::attach(IpcPlayer& ipc) {
-  ipc_ = &ipc;
-  ipc.set_planned_hook(
-      [this](ipc::UtteranceId id, const plan::Plan& plan, std::int64_t received, std::int64_t planned) {
-        on_planned(id, plan, received, planned);
-      });
-}
-
-void ProbeRun::on_planned(std::uint64_t utterance, const plan::Plan& plan, std::int64_t received_ns,
-                          std::int64_t planned_ns) {
+void ProbeRun::on_accepted(const ipc::PlanSummary& plan, std::int64_t received_ns) {
   UtteranceIds& slot = ids_[ids_next_ % kUtterances];
   ++ids_next_;
-  slot = UtteranceIds{utterance, next_probe_id_, plan.signs.size()};
+  slot = UtteranceIds{plan.utterance, next_probe_id_, plan.signs.size()};
   for (std::size_t i = 0; i < plan.signs.size(); ++i) {
     const std::uint64_t id = next_probe_id_++;
     probe_->on_gloss(id, plan.signs[i].gloss, received_ns);
-    probe_->on_plan(id, planned_ns);
+    probe_->on_plan(id, plan.planned_ns);
   }
 }
 
@@ -91,18 +80,16 @@ std::optional<std::uint64_t> ProbeRun::probe_id(std::uint64_t utterance, std::si
   return std::nullopt;
 }
 
-void ProbeRun::present(const FrameOutput& frame) {
+bool ProbeRun::before_present(const FrameOutput& frame,
+                              std::optional<std::pair<std::uint64_t, std::size_t>> starting) {
   std::optional<std::uint64_t> started;
-  if (ipc_ != nullptr) {
-    if (const auto s = ipc_->sign_starting(frame.time)) started = probe_id(s->utterance, s->sign);
-  }
+  if (starting) started = probe_id(starting->first, starting->second);
   if (started) probe_->on_frame_sampled(*started, frame.sampled_ns);
-  FrameOutput out = frame;
-  out.marker = probe_->begin_frame(started);
-  inner_.present(out);
-  const std::int64_t returned = platform::monotonic_ns();
-  const PresentStamp stamp = inner_.last_present();
-  probe_->on_present(stamp.ns != 0 ? stamp.ns : returned,
+  return probe_->begin_frame(started);
+}
+
+void ProbeRun::after_present(const PresentStamp& stamp, std::int64_t returned_ns) {
+  probe_->on_present(stamp.ns != 0 ? stamp.ns : returned_ns,
                      stamp.page_flip ? latency::PresentSource::flip : latency::PresentSource::swap,
                      std::clamp(stamp.frames_behind, 0, 1));
   probe_->poll(platform::monotonic_ns());

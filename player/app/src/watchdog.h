@@ -3,7 +3,7 @@
 // heartbeat once per frame; a watchdog thread checks it a few times per timeout and, when no beat
 // came for the timeout, logs "signcom-player: watchdog: frame loop stuck for N s at frame F;
 // exiting" and ends the process with kWatchdogExitStatus, so that systemd (Restart=on-failure)
-// restarts it. The systemd watchdog (WATCHDOG=1, sent from the frame thread by IpcPlayer::poll)
+// restarts it. The systemd watchdog (WATCHDOG=1, sent from the frame thread at the start of each frame)
 // stops by itself when the frame thread is stuck; this one also covers runs without systemd.
 
 #include <atomic>
@@ -14,7 +14,6 @@
 #include <mutex>
 #include <thread>
 
-#include "signcom/app/frame_sink.h"
 #include "signcom/core/error.h"
 
 namespace signcom::app {
@@ -40,7 +39,10 @@ class FrameWatchdog {
   ~FrameWatchdog();
 
   // Frame thread, once per frame: lock-free, never allocates. The first beat arms the watchdog
-  // (the time before it, opening the pack and the preroll, is not watched).
+  // (the time before it, opening the pack and the preroll, is not watched). The frame loop beats
+  // just before each present() and arms the watchdog when the first present() has returned (it
+  // compiles the shaders and uploads the avatar, which takes seconds on a slow board's driver and
+  // minutes under emulation), so that a present() that never returns is seen as a stuck loop.
   void beat(std::uint64_t frame) noexcept;
   // True once the watchdog has fired.
   bool fired() const { return fired_.load(std::memory_order_acquire); }
@@ -59,29 +61,6 @@ class FrameWatchdog {
   std::condition_variable wake_;
   bool stop_ = false;  // guarded by mutex_
   std::thread thread_;
-};
-
-// A FrameSink that beats `watchdog` (may be null: then it only forwards) with the frame's index,
-// then presents the frame on `inner`. A present() that never returns is then seen as a stuck loop.
-// The first present() is not watched: it compiles the shaders and uploads the avatar, which takes
-// seconds on a slow board's driver (and minutes under emulation); the watchdog is armed when it
-// returns.
-class WatchdogSink final : public FrameSink {
- public:
-  WatchdogSink(FrameSink& inner, FrameWatchdog* watchdog) : inner_(inner), watchdog_(watchdog) {}
-  void present(const FrameOutput& frame) override {
-    if (watchdog_ != nullptr && armed_) watchdog_->beat(frame.index);
-    inner_.present(frame);
-    if (watchdog_ != nullptr && !armed_) {
-      armed_ = true;
-      watchdog_->beat(frame.index);
-    }
-  }
-
- private:
-  FrameSink& inner_;
-  FrameWatchdog* watchdog_;
-  bool armed_ = false;
 };
 
 }  // namespace signcom::app

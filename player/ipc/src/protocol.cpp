@@ -254,11 +254,21 @@ std::expected<PropertyValue, Error> get_property_value(const json& root, Propert
       if (!s) return std::unexpected(s.error());
       return PropertyValue(std::move(*s));
     }
-    case Property::idle:
-    case Property::gaze: {
+    case Property::idle: {
       auto b = get_bool(*v, "value");
       if (!b) return std::unexpected(b.error());
       return PropertyValue(*b);
+    }
+    case Property::gaze: {
+      // true or "generated", "viewer", false or "off"; kept as true, "viewer" or false.
+      if (v->is_boolean()) return PropertyValue(v->get<bool>());
+      if (v->is_string()) {
+        const auto& name = v->get_ref<const std::string&>();
+        if (name == "generated") return PropertyValue(true);
+        if (name == "off") return PropertyValue(false);
+        if (name == "viewer") return PropertyValue(std::string(kGazeViewer));
+      }
+      return wrong_type("value", "true, false, \"generated\", \"viewer\" or \"off\"", *v);
     }
   }
   return field_error("property", "unknown property");

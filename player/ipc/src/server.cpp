@@ -1,5 +1,5 @@
-// The socket server: accept, read, split lines, dispatch, queue and write; all non-blocking and
-// bounded per poll() call. See server.h for the threading contract and docs/protocol.md for limits.
+// The socket server: accept, read, split and parse lines into the request queue, queue and write
+// replies and events; all non-blocking and bounded per poll() call. See server.h for the threading contract and docs/protocol.md for limits.
 
 #include "signcom/ipc/server.h"
 
@@ -129,9 +129,18 @@ std::string default_socket_path() {
   return "/run/signcom/signcom.sock";
 }
 
+std::string stats_json(const ServerStats& stats, std::size_t clients, std::string_view player_json) {
+  std::string s = "{\"server\":{\"clients\":" + std::to_string(clients);
+  s += ",\"accepted\":" + std::to_string(stats.accepted) + ",\"refused\":" + std::to_string(stats.refused);
+  s += ",\"dropped\":" + std::to_string(stats.dropped) + ",\"requests\":" + std::to_string(stats.requests);
+  s += ",\"request_errors\":" + std::to_string(stats.request_errors);
+  s += ",\"events_published\":" + std::to_string(stats.events_published) + "},\"player\":";
+  s += player_json;
+  return s + "}";
+}
+
 struct Server::Impl {
   ServerConfig config;
-  Dispatcher& dispatcher;
   int listen_fd = -1;
   bool owns_path = false;  // unlink the socket file on close
   std::string path;
@@ -139,15 +148,20 @@ struct Server::Impl {
   std::vector<pollfd> pollfds;    // 1 + max_clients, reused
   std::vector<std::size_t> slot_of;  // pollfds[i + 1] -> clients slot
   std::string scratch;            // one encoded line, reused
+  // Parsed requests in arrival order; [requests_next, size) are not taken yet. Reused: cleared once
+  // every request was taken.
+  std::vector<Incoming> requests;
+  std::size_t requests_next = 0;
   std::uint32_t next_client_id = 1;
   std::size_t connected = 0;
   ServerStats stats;
 
-  Impl(const ServerConfig& c, Dispatcher& d) : config(c), dispatcher(d) {
+  explicit Impl(const ServerConfig& c) : config(c) {
     clients.resize(config.max_clients);
     pollfds.reserve(config.max_clients + 1);
     slot_of.reserve(config.max_clients);
     scratch.reserve(4096);
+    requests.reserve(config.max_clients * config.max_lines_per_poll);
   }
 
   ~Impl() {
@@ -273,16 +287,6 @@ struct Server::Impl {
     }
   }
 
-  std::string stats_json(std::string_view player) const {
-    std::string s = "{\"server\":{\"clients\":" + std::to_string(connected);
-    s += ",\"accepted\":" + std::to_string(stats.accepted) + ",\"refused\":" + std::to_string(stats.refused);
-    s += ",\"dropped\":" + std::to_string(stats.dropped) + ",\"requests\":" + std::to_string(stats.requests);
-    s += ",\"request_errors\":" + std::to_string(stats.request_errors);
-    s += ",\"events_published\":" + std::to_string(stats.events_published) + "},\"player\":";
-    s += player;
-    return s + "}";
-  }
-
   static std::string mask_json(EventMask mask) {
     std::string s = "{\"events\":[";
     bool first = true;
@@ -295,69 +299,58 @@ struct Server::Impl {
     return s + "]}";
   }
 
-  void handle_plan(Client& c, std::optional<std::int64_t> id, const Result<PlanSummary>& plan,
-                   std::int64_t received_ns) {
-    if (!plan) return reply_error(c, id, plan.error());
-    reply_ok(c, id, plan_json(*plan));
-    std::string line;
-    append_accepted_event(line, *plan, received_ns, id);
-    broadcast(line, EventKind::accepted);
-  }
-
-  void dispatch(Client& c, Request& r) {
-    const auto id = r.request_id;
-    std::visit(
-        [&](auto& cmd) {
-          using T = std::decay_t<decltype(cmd)>;
-          if constexpr (std::is_same_v<T, SayCommand>) {
-            cmd.say.client = c.id;
-            handle_plan(c, id, dispatcher.say(cmd.say), cmd.say.received_ns);
-          } else if constexpr (std::is_same_v<T, ReplaceCommand>) {
-            cmd.say.client = c.id;
-            handle_plan(c, id, dispatcher.replace(cmd.utterance, cmd.say), cmd.say.received_ns);
-          } else if constexpr (std::is_same_v<T, CancelCommand>) {
-            auto done = dispatcher.cancel(cmd.utterance);
-            if (!done) return reply_error(c, id, done.error());
-            std::string data = "{\"cancelled\":[";
-            for (std::size_t i = 0; i < done->size(); ++i) data += (i ? "," : "") + std::to_string((*done)[i]);
-            reply_ok(c, id, data + "]}");
-          } else if constexpr (std::is_same_v<T, ListGlossesCommand>) {
-            auto list = dispatcher.list_glosses();
-            if (!list) return reply_error(c, id, list.error());
-            reply_ok(c, id, gloss_counts_json(*list));
-          } else if constexpr (std::is_same_v<T, GetCommand>) {
-            auto value = dispatcher.get_property(cmd.property);
-            if (!value) return reply_error(c, id, value.error());
-            reply_ok(c, id, property_json(cmd.property, *value));
-          } else if constexpr (std::is_same_v<T, SetCommand>) {
-            auto done = dispatcher.set_property(cmd.property, cmd.value);
-            if (!done) return reply_error(c, id, done.error());
-            reply_ok(c, id, property_json(cmd.property, cmd.value));
-          } else if constexpr (std::is_same_v<T, SubscribeCommand>) {
-            c.events |= cmd.events;
-            reply_ok(c, id, mask_json(c.events));
-          } else if constexpr (std::is_same_v<T, UnsubscribeCommand>) {
-            c.events &= ~cmd.events;
-            reply_ok(c, id, mask_json(c.events));
-          } else if constexpr (std::is_same_v<T, StatsCommand>) {
-            auto player = dispatcher.stats(cmd.reset);
-            if (!player) return reply_error(c, id, player.error());
-            reply_ok(c, id, stats_json(*player));
-          } else {
-            reply_ok(c, id, "{\"now_ns\":" + std::to_string(platform::monotonic_ns()) + "}");
-          }
-        },
-        r.command);
+  Client* find_client(ClientId id) {
+    auto c = std::ranges::find_if(clients, [id](const Client& k) { return k.fd >= 0 && k.id == id; });
+    return c == clients.end() || c->drop ? nullptr : &*c;
   }
 
   void handle_line(Client& c, std::string_view line, std::int64_t received_ns) {
     ++stats.requests;
+    Incoming& in = requests.emplace_back();
+    in.client = c.id;
     auto request = parse_request(line, config.limits, received_ns);
-    if (!request) return reply_error(c, request.error().request_id, request.error().error);
-    try {
-      dispatch(c, *request);
-    } catch (const std::exception& e) {
-      reply_error(c, request->request_id, Error{ErrorCode::io, "dispatcher", std::string("internal error: ") + e.what()});
+    if (!request) {
+      in.request_id = request.error().request_id;
+      in.error = std::move(request.error().error);
+      return;
+    }
+    in.request_id = request->request_id;
+    in.command.emplace(std::move(request->command));
+    if (auto* say = std::get_if<SayCommand>(&*in.command)) say->say.client = c.id;
+    if (auto* rep = std::get_if<ReplaceCommand>(&*in.command)) rep->say.client = c.id;
+  }
+
+  // Answers `in` when it is the server's own (a malformed line, subscribe, unsubscribe, ping).
+  bool answer_own(const Incoming& in) {
+    Client* c = find_client(in.client);
+    if (!in.command) {
+      if (c != nullptr) reply_error(*c, in.request_id, in.error);
+      return true;
+    }
+    if (const auto* sub = std::get_if<SubscribeCommand>(&*in.command)) {
+      if (c != nullptr) {
+        c->events |= sub->events;
+        reply_ok(*c, in.request_id, mask_json(c->events));
+      }
+      return true;
+    }
+    if (const auto* unsub = std::get_if<UnsubscribeCommand>(&*in.command)) {
+      if (c != nullptr) {
+        c->events &= ~unsub->events;
+        reply_ok(*c, in.request_id, mask_json(c->events));
+      }
+      return true;
+    }
+    if (std::holds_alternative<PingCommand>(*in.command)) {
+      if (c != nullptr) reply_ok(*c, in.request_id, "{\"now_ns\":" + std::to_string(platform::monotonic_ns()) + "}");
+      return true;
+    }
+    return false;
+  }
+
+  void close_dropped() {
+    for (auto& c : clients) {
+      if (c.fd >= 0 && c.drop) close_client(c);
     }
   }
 
@@ -479,9 +472,9 @@ struct Server::Impl {
   }
 };
 
-Result<std::unique_ptr<Server>> Server::open(const ServerConfig& config, Dispatcher& dispatcher) {
+Result<std::unique_ptr<Server>> Server::open(const ServerConfig& config) {
   assert(config.max_clients > 0 && config.max_outbound_bytes > 0);
-  auto impl = std::make_unique<Impl>(config, dispatcher);
+  auto impl = std::make_unique<Impl>(config);
   if (config.use_socket_activation) {
     auto fds = listen_fds();
     if (!fds) return std::unexpected(fds.error());
@@ -524,14 +517,46 @@ std::size_t Server::poll_until(std::int64_t deadline_ns) {
   return impl_->poll_once(&ts, impl_->config.max_lines_per_poll);
 }
 
+const Incoming* Server::next_request() {
+  Impl& m = *impl_;
+  while (m.requests_next < m.requests.size()) {
+    const Incoming& in = m.requests[m.requests_next++];
+    if (!m.answer_own(in)) return &in;
+  }
+  m.requests.clear();
+  m.requests_next = 0;
+  m.close_dropped();
+  return nullptr;
+}
+
+void Server::reply(ClientId client, std::optional<std::int64_t> request_id, std::string_view data_json) {
+  if (Client* c = impl_->find_client(client)) {
+    impl_->reply_ok(*c, request_id, data_json);
+    impl_->flush(*c);
+  }
+}
+
+void Server::reply_error(ClientId client, std::optional<std::int64_t> request_id, const Error& error) {
+  if (Client* c = impl_->find_client(client)) {
+    impl_->reply_error(*c, request_id, error);
+    impl_->flush(*c);
+  }
+}
+
 void Server::publish(const Event& event) {
   ++impl_->stats.events_published;
   impl_->scratch.clear();
   append_event(impl_->scratch, event);
   impl_->broadcast(impl_->scratch, event.kind);
-  for (auto& c : impl_->clients) {
-    if (c.fd >= 0 && c.drop) impl_->close_client(c);
-  }
+  impl_->close_dropped();
+}
+
+void Server::publish_accepted(const PlanSummary& plan, std::int64_t received_ns,
+                              std::optional<std::int64_t> request_id) {
+  impl_->scratch.clear();
+  append_accepted_event(impl_->scratch, plan, received_ns, request_id);
+  impl_->broadcast(impl_->scratch, EventKind::accepted);
+  impl_->close_dropped();
 }
 
 const std::string& Server::socket_path() const { return impl_->path; }

@@ -27,7 +27,7 @@ foreach(_mode flood peers)
 endforeach()
 # The socket's prefetch of accepted plans on the simulated clock (sample pack by the real dbtool).
 signcom_test(NAME test_app_socket_prefetch SOURCES test_app_socket_prefetch.cpp
-  LIBS signcom::app signcom::ipc signcom::plan signcom::stream)
+  LIBS signcom::app signcom::ipc signcom::plan signcom::stream signcom::platform)
 target_compile_definitions(test_app_socket_prefetch PRIVATE SIGNCOM_DBTOOL="$<TARGET_FILE:signcom-dbtool>"
                                                             SIGNCOM_SAMPLE_PACK_NAME="app_socket_prefetch.scpk")
 add_dependencies(test_app_socket_prefetch signcom-dbtool)

@@ -1,4 +1,4 @@
-// The socket's prefetch of accepted plans (ipc_player.h, IpcPlayer::prefetch_start): an utterance
+// The socket's prefetch of accepted plans (director.h, Prefetch outputs): an utterance
 // queued behind another is prefetched when accepted, so that its first frames find their fragments
 // decoded. On the simulated clock (FrameLoop without --realtime: after each frame the loop waits for
 // the streamer to handle that frame's requests, its share of a real frame period) the queued
@@ -7,16 +7,15 @@
 
 #include <gtest/gtest.h>
 
-#include <unistd.h>
-
 #include <filesystem>
 #include <sstream>
 #include <string>
 
-#include "../../../player/app/src/ipc_player.h"
 #include "../plan/plan_test_util.h"
+#include "../../../player/app/src/socket_session.h"
 #include "signcom/app/frame_loop.h"
 #include "signcom/app/player.h"
+#include "signcom/platform/clock.h"
 
 namespace signcom::app {
 namespace {
@@ -25,14 +24,18 @@ constexpr double kFps = 60.0;
 // Frames of the queued utterance checked from its handover on.
 constexpr int kFirstFrames = 12;
 
-ipc::SayRequest say_one(const std::string& gloss) {
+ipc::Incoming say_one(const std::string& gloss) {
   ipc::SayRequest r;
   ipc::SayItem item;
   item.gloss = gloss;
   r.glosses.push_back(item);
   r.priority = ipc::Priority::queue;
-  return r;
+  ipc::Incoming in;
+  in.command.emplace(ipc::SayCommand{std::move(r)});
+  return in;
 }
+
+std::int64_t clock_ns() { return platform::monotonic_ns(); }
 
 // Runs: MOI said, then AMI queued behind it a few frames later; returns the stream underruns of
 // AMI's first kFirstFrames frames (from the frame that takes it over).
@@ -50,25 +53,21 @@ std::uint64_t queued_first_frame_underruns(bool prefetch) {
   fc.fps = kFps;
   fc.duration = 30.0;
   fc.realtime = false;
-  FrameLoop loop(*s->timeline, sink, s->streamer.get(), fc);
-  IpcPlayer ipc(*s->planner, s->streamer.get(), kFps);
-  ipc.set_prefetch_accepted(prefetch);
-  ipc::ServerConfig sc;
-  sc.use_socket_activation = false;
-  sc.socket_path = (std::filesystem::path(SIGNCOM_BINARY_DIR) /
-                    ("prefetch_" + std::to_string(getpid()) + (prefetch ? "_on" : "_off") + ".sock"))
-                       .string();
-  auto opened = ipc.open(sc);
-  EXPECT_TRUE(opened.has_value()) << (opened ? "" : opened.error().to_string());
-  if (!opened) return 0;
-  ipc.attach(loop);
+  director::DirectorConfig dc;
+  dc.fps = kFps;
+  dc.clock = &clock_ns;
+  dc.prefetch_accepted = prefetch;
+  director::Director director(*s->planner, dc);
+  FrameParts parts;
+  parts.director = &director;
+  FrameLoop loop(*s->timeline, sink, s->streamer.get(), fc, parts);
   loop.preroll();
 
-  EXPECT_TRUE(ipc.say(say_one("MOI")).has_value());
+  loop.handle_request(say_one("MOI"));
   for (int i = 0; i < 5; ++i) loop.step();
   EXPECT_EQ(loop.stats().commands, 1u);
-  auto queued = ipc.say(say_one("AMI"));
-  EXPECT_TRUE(queued.has_value()) << (queued ? "" : queued.error().to_string());
+  loop.handle_request(say_one("AMI"));
+  EXPECT_TRUE(director.busy());
   // Frames until AMI takes over (MOI's last sign has ended), then its first frames.
   std::uint64_t underruns = 0;
   int counted = 0;

@@ -52,7 +52,7 @@ int main(int argc, char** argv) {
   std::signal(SIGPIPE, SIG_IGN);
 
   ipc::test::StandInPlanner planner(sign_ms * 1'000'000);
-  auto server = ipc::Server::open(config, planner);
+  auto server = ipc::Server::open(config);
   if (!server) {
     std::fprintf(stderr, "signcom-ipc-echo-server: %s\n", server.error().to_string().c_str());
     return 1;
@@ -69,6 +69,7 @@ int main(int argc, char** argv) {
     const std::int64_t now = platform::monotonic_ns();
     const std::int64_t wait_ns = next_frame - now;
     (*server)->poll(wait_ns > 0 ? static_cast<int>(wait_ns / 1'000'000) : 0);
+    planner.serve(**server);
     if (platform::monotonic_ns() >= next_frame) {
       planner.advance(next_frame);
       watchdog.tick(next_frame);

@@ -108,7 +108,7 @@ Result<PropertyValue> StandInPlanner::get_property(Property property) {
     case Property::speed: return Result<PropertyValue>(std::in_place, std::in_place_type<double>, speed_);
     case Property::camera: return Result<PropertyValue>(std::in_place, std::in_place_type<std::string>, camera_);
     case Property::idle: return Result<PropertyValue>(std::in_place, std::in_place_type<bool>, idle_);
-    case Property::gaze: return Result<PropertyValue>(std::in_place, std::in_place_type<bool>, gaze_);
+    case Property::gaze: return Result<PropertyValue>(gaze_);
   }
   return fail(ErrorCode::not_found, "property", "unknown");
 }
@@ -125,9 +125,50 @@ Result<void> StandInPlanner::set_property(Property property, const PropertyValue
       break;
     }
     case Property::idle: idle_ = std::get<bool>(value); break;
-    case Property::gaze: gaze_ = std::get<bool>(value); break;
+    case Property::gaze: gaze_ = value; break;
   }
   return {};
+}
+
+void StandInPlanner::serve(Server& server) {
+  while (const Incoming* in = server.next_request()) {
+    auto reply = [&](auto&& result, auto&& to_json) {
+      if (result) {
+        server.reply(in->client, in->request_id, to_json(*result));
+      } else {
+        server.reply_error(in->client, in->request_id, result.error());
+      }
+    };
+    auto plan_reply = [&](const Result<PlanSummary>& plan, std::int64_t received_ns) {
+      reply(plan, [](const PlanSummary& p) { return plan_json(p); });
+      if (plan) server.publish_accepted(*plan, received_ns, in->request_id);
+    };
+    const Command& command = *in->command;
+    if (const auto* c = std::get_if<SayCommand>(&command)) {
+      plan_reply(say(c->say), c->say.received_ns);
+    } else if (const auto* r = std::get_if<ReplaceCommand>(&command)) {
+      plan_reply(replace(r->utterance, r->say), r->say.received_ns);
+    } else if (const auto* k = std::get_if<CancelCommand>(&command)) {
+      reply(cancel(k->utterance), [](const std::vector<UtteranceId>& ids) {
+        std::string data = "{\"cancelled\":[";
+        for (std::size_t i = 0; i < ids.size(); ++i) data += (i ? "," : "") + std::to_string(ids[i]);
+        return data + "]}";
+      });
+    } else if (std::holds_alternative<ListGlossesCommand>(command)) {
+      reply(list_glosses(), [](const std::vector<GlossCount>& g) { return gloss_counts_json(g); });
+    } else if (const auto* g = std::get_if<GetCommand>(&command)) {
+      reply(get_property(g->property), [&](const PropertyValue& v) { return property_json(g->property, v); });
+    } else if (const auto* st = std::get_if<SetCommand>(&command)) {
+      auto done = set_property(st->property, st->value);
+      if (done) {
+        server.reply(in->client, in->request_id, property_json(st->property, st->value));
+      } else {
+        server.reply_error(in->client, in->request_id, done.error());
+      }
+    } else if (std::holds_alternative<StatsCommand>(command)) {
+      server.reply(in->client, in->request_id, stats_json(server.stats(), server.client_count(), "{}"));
+    }
+  }
 }
 
 void StandInPlanner::finish(Utterance& u, DoneReason reason, std::int64_t now_ns) {

@@ -1,7 +1,8 @@
 #pragma once
-// A stand-in for the player's planner, for the socket tests: a fixed gloss table, every sign the same
-// duration, and a frame-loop step (advance) that publishes sign-start, sign-end and utterance-done
-// through the real Server at the times a player would.
+// A stand-in for the player's Director, for the socket tests: a fixed gloss table, every sign the
+// same duration; serve() answers the server's queued requests as the player's frame loop does, and a
+// frame-loop step (advance) publishes sign-start, sign-end and utterance-done through the real
+// Server at the times a player would.
 
 #include <cstdint>
 #include <deque>
@@ -10,12 +11,13 @@
 #include <string>
 #include <vector>
 
-#include "signcom/ipc/dispatcher.h"
+#include "signcom/core/error.h"
+#include "signcom/ipc/protocol.h"
 #include "signcom/ipc/server.h"
 
 namespace signcom::ipc::test {
 
-class StandInPlanner final : public Dispatcher {
+class StandInPlanner {
  public:
   // Glosses MOI (3 instances), DEMANDER (2), AMI (4), BONJOUR (1); the letters A..Z (1 each) for
   // fingerspelling. Each sign lasts sign_ns (scaled by 1 / speed, times repeat).
@@ -24,12 +26,17 @@ class StandInPlanner final : public Dispatcher {
   // The server to publish events through; the planner publishes nothing until it is set.
   void attach(Server* server) { server_ = server; }
 
-  Result<PlanSummary> say(const SayRequest& request) override;
-  Result<PlanSummary> replace(UtteranceId utterance, const SayRequest& request) override;
-  Result<std::vector<UtteranceId>> cancel(std::optional<UtteranceId> utterance) override;
-  Result<std::vector<GlossCount>> list_glosses() override;
-  Result<PropertyValue> get_property(Property property) override;
-  Result<void> set_property(Property property, const PropertyValue& value) override;
+  Result<PlanSummary> say(const SayRequest& request);
+  Result<PlanSummary> replace(UtteranceId utterance, const SayRequest& request);
+  Result<std::vector<UtteranceId>> cancel(std::optional<UtteranceId> utterance);
+  Result<std::vector<GlossCount>> list_glosses();
+  Result<PropertyValue> get_property(Property property);
+  Result<void> set_property(Property property, const PropertyValue& value);
+
+  // Answers every request queued in the server (say, replace, cancel, list_glosses, get, set, and
+  // stats with an empty player object); replies, then the accepted event, then the events a request
+  // raised.
+  void serve(Server& server);
 
   // One frame at time now_ns: publishes the events due (shown_ns = now_ns).
   void advance(std::int64_t now_ns);
@@ -56,7 +63,7 @@ class StandInPlanner final : public Dispatcher {
   double speed_ = 1.0;
   std::string camera_ = "front";
   bool idle_ = true;
-  bool gaze_ = true;
+  PropertyValue gaze_ = true;
 };
 
 }  // namespace signcom::ipc::test

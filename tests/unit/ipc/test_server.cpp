@@ -64,15 +64,16 @@ class IpcServer : public ::testing::Test {
   void start(ServerConfig config = {}) {
     config.socket_path = dir_ + "/player.sock";
     config.use_socket_activation = false;
-    auto s = Server::open(config, planner_);
+    auto s = Server::open(config);
     ASSERT_TRUE(s) << s.error().to_string();
     server_ = std::move(*s);
     planner_.attach(server_.get());
   }
 
-  // One frame of the player: the server's poll step, then the planner's.
+  // One frame of the player: the server's poll step, its requests answered, then the planner's step.
   void pump() {
     server_->poll(0);
+    planner_.serve(*server_);
     planner_.advance(platform::monotonic_ns());
   }
 
@@ -358,7 +359,9 @@ TEST_F(IpcServer, AFloodingClientDoesNotStarveAnother) {
   ASSERT_EQ(send(good, ping.data(), ping.size(), MSG_NOSIGNAL), static_cast<ssize_t>(ping.size()));
   // One poll handles at most 32 lines per client: the good client's request is among the first served.
   EXPECT_LE(server_->poll(0), 64u);
+  planner_.serve(*server_);
   EXPECT_LE(server_->poll(0), 64u);
+  planner_.serve(*server_);
   char tmp[4096];
   const ssize_t n = recv(good, tmp, sizeof tmp, MSG_DONTWAIT);
   ASSERT_GT(n, 0);
@@ -457,8 +460,7 @@ TEST_F(IpcServer, SocketFileIs0660AndStaleOnesAreReplaced) {
   ServerConfig config;
   config.socket_path = path;
   config.use_socket_activation = false;
-  test::StandInPlanner other;
-  auto second = Server::open(config, other);
+  auto second = Server::open(config);
   ASSERT_FALSE(second);
   EXPECT_NE(second.error().message.find("another server"), std::string::npos);
   server_.reset();
@@ -476,7 +478,7 @@ TEST_F(IpcServer, SocketFileIs0660AndStaleOnesAreReplaced) {
   server_.reset();
   const int f = open(path.c_str(), O_CREAT | O_WRONLY, 0600);
   close(f);
-  EXPECT_FALSE(Server::open(config, other));
+  EXPECT_FALSE(Server::open(config));
   unlink(path.c_str());
 }
 

@@ -116,28 +116,37 @@ class StallingSink final : public FrameSink {
   bool released_ = false;
 };
 
-TEST(FrameWatchdog, TheRealFrameLoopStuckInPresentIsFound) {
-  const std::filesystem::path pack = std::filesystem::path(SIGNCOM_BINARY_DIR) / "reliability_watchdog.scpk";
-  const std::string cmd = std::string("\"") + SIGNCOM_DBTOOL + "\" pack \"" + SIGNCOM_TEST_DATA +
-                          "/corpus/corpus.toml\" -o \"" + pack.string() + "\" > /dev/null 2>&1";
-  ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
+// A session saying two signs over the test corpus's pack (built once by the real dbtool).
+Result<Session> watchdog_session() {
+  static const std::filesystem::path pack = [] {
+    const std::filesystem::path p = std::filesystem::path(SIGNCOM_BINARY_DIR) / "reliability_watchdog.scpk";
+    const std::string cmd = std::string("\"") + SIGNCOM_DBTOOL + "\" pack \"" + SIGNCOM_TEST_DATA +
+                            "/corpus/corpus.toml\" -o \"" + p.string() + "\" > /dev/null 2>&1";
+    EXPECT_EQ(std::system(cmd.c_str()), 0) << cmd;
+    return p;
+  }();
   PlayerOptions o;
   o.pack = pack.string();
   o.say = "BONJOUR MERCI";
   std::ostringstream log;
-  auto s = open_session(o, log);
+  return open_session(o, log);
+}
+
+TEST(FrameWatchdog, TheRealFrameLoopStuckInPresentIsFound) {
+  auto s = watchdog_session();
   ASSERT_TRUE(s.has_value()) << s.error().to_string();
 
   Fired fired;
   auto w = FrameWatchdog::start(1.0, fired.fn());
   ASSERT_TRUE(w.has_value());
   StallingSink stalling(12);
-  WatchdogSink watched(stalling, w->get());
   FrameLoopConfig fc;
   fc.fps = 60.0;
   fc.duration = s->duration;
   fc.realtime = true;
-  FrameLoop loop(*s->timeline, watched, s->streamer.get(), fc);
+  FrameParts parts;
+  parts.watchdog = w->get();
+  FrameLoop loop(*s->timeline, stalling, s->streamer.get(), fc, parts);
   LoopStats st;
   std::thread frame_thread([&] { st = loop.run(); });
   const bool ok = fired.wait(10000ms);
@@ -151,19 +160,23 @@ TEST(FrameWatchdog, TheRealFrameLoopStuckInPresentIsFound) {
 }
 
 // The first present() compiles shaders and uploads the avatar (seconds on a slow board's driver):
-// the sink arms the watchdog only once it returns, so a long first frame is not a hang; a stall
-// at the second frame still is.
+// the frame loop arms the watchdog only once it returns, so a long first frame is not a hang; no
+// frame after it still is.
 TEST(FrameWatchdog, TheFirstPresentIsNotWatched) {
+  auto s = watchdog_session();
+  ASSERT_TRUE(s.has_value()) << s.error().to_string();
   Fired fired;
   auto w = FrameWatchdog::start(0.3, fired.fn());
   ASSERT_TRUE(w.has_value());
   StallingSink slow_first(0);
-  WatchdogSink watched(slow_first, w->get());
-  std::thread frame_thread([&] {
-    FrameOutput f;
-    f.index = 0;
-    watched.present(f);  // blocks until released below
-  });
+  FrameLoopConfig fc;
+  fc.fps = 60.0;
+  fc.duration = s->duration;
+  FrameParts parts;
+  parts.watchdog = w->get();
+  FrameLoop loop(*s->timeline, slow_first, s->streamer.get(), fc, parts);
+  loop.preroll();
+  std::thread frame_thread([&] { loop.step(); });  // blocks in present until released below
   std::this_thread::sleep_for(900ms);  // three timeouts
   EXPECT_FALSE(fired.wait(0ms)) << "the watchdog fired during the first present: " << fired.line;
   slow_first.release();

@@ -1,29 +1,74 @@
 #pragma once
-// The frame loop: per frame, evaluate the timeline (sample, blend, IK), hand the result to the
-// FrameSink, pace. Frames run at 1/fps steps of timeline time, either paced by CLOCK_MONOTONIC
-// (realtime) or as fast as possible on a simulated clock; with a simulated clock the loop waits,
-// after each frame, until the streamer has handled the prefetch requests that frame issued (the
-// streamer's share of a real frame period), so that prefetch works as it would in real time.
-// Before the first frame, preroll() evaluates t = 0 once (sizing the timeline's buffers) and waits
-// for the streamer to be idle. No allocation in step() after the first frame (issue 4).
+// The frame loop: one frame of signcom-player, top to bottom, in FrameLoop::step():
+//
+//   1. requests   the socket's queued requests go to the Director (or to the server, or the loop's
+//                 `stats`); the Director's replies, events and prefetch ranges are carried out
+//   2. director   Director::begin_frame: the timeline that takes over at this frame, if any
+//   3. timeline   Timeline::evaluate at this frame's time (sample, blend, IK, gaze)
+//   4. face       the face model's blendshape weights from the frame's markers (FaceJob)
+//   5. present    the sink: retarget, draw, present (FrameSink::present)
+//   6. observe    the latency probe, the frame times, the watchdog
+//   7. publish    Director::frame_shown: sign-start, sign-end, utterance-done, underrun
+//   8. pace       realtime: serve the socket until the next frame's deadline; simulated clock:
+//                 wait until the streamer has handled this frame's prefetch requests
+//
+// Frames run at 1/fps steps of timeline time, paced by CLOCK_MONOTONIC (realtime) or as fast as
+// possible on a simulated clock (the streamer then gets, after each frame, the share of a real
+// frame period it would have had). Before the first frame, preroll() evaluates t = 0 once (sizing
+// the timeline's buffers) and waits for the streamer to be idle. Without a socket, step()
+// allocates nothing after the first frame; with one, only requests and events allocate.
 
+#include <csignal>
 #include <cstdint>
-#include <functional>
 #include <optional>
+#include <string>
 #include <vector>
 
 #include "signcom/anim/timeline.h"
 #include "signcom/app/frame_sink.h"
 #include "signcom/app/frame_times.h"
 #include "signcom/core/error.h"
+#include "signcom/director/director.h"
 #include "signcom/stream/streamer.h"
 
+namespace signcom::ipc {
+class Server;
+struct Incoming;
+class Watchdog;
+}  // namespace signcom::ipc
+namespace signcom::face {
+class FaceJob;
+}  // namespace signcom::face
+
 namespace signcom::app {
+
+class ProbeRun;
+class FrameWatchdog;
 
 struct FrameLoopConfig {
   double fps = 60.0;
   double duration = 1.0;  // seconds of timeline time; frames = floor(duration x fps) + 1
   bool realtime = false;
+};
+
+// Request lines per client handled at the start of a realtime frame, just before sampling (the
+// socket is served without this bound while the loop waits for the frame's deadline: a flooding
+// client costs the frame itself at most this many lines).
+inline constexpr std::size_t kFrameStartLinesPerClient = 4;
+// Frames whose times the `stats` request reports (the last ones since its last reset).
+inline constexpr std::size_t kFrameTimeWindow = 8192;
+
+// The parts of a frame besides the timeline and the sink; every one may be null. They must outlive
+// the loop.
+struct FrameParts {
+  ipc::Server* server = nullptr;          // --socket: the recognizer socket
+  director::Director* director = nullptr; // --socket: the utterances it asks for (set with server)
+  ipc::Watchdog* systemd = nullptr;       // --socket: WATCHDOG=1 where systemd asks for it
+  face::FaceJob* face = nullptr;          // the pack's face model
+  ProbeRun* probe = nullptr;              // --probe-log
+  FrameWatchdog* watchdog = nullptr;      // --watchdog-timeout
+  // Set by SIGTERM / SIGINT: the loop ends after the current frame.
+  const volatile std::sig_atomic_t* stop_flag = nullptr;
 };
 
 struct LoopStats {
@@ -36,7 +81,9 @@ struct LoopStats {
                                        // the last FrameTimes::kWindow frames; max over all)
   double anim_us_p99 = 0.0;
   double anim_us_max = 0.0;
-  std::uint64_t commands = 0;          // utterances taken from the CommandSource
+  double face_us_p50 = 0.0;            // the face job per frame, microseconds (0 without a face model)
+  double face_us_p99 = 0.0;
+  std::uint64_t commands = 0;          // timelines handed over by the Director
   // Rendering (display other than none; filled from RenderSink::stats, render_sink.h): wall time
   // of FrameSink::present per frame (draw, read-back, swap / flip), its part outside the GL driver,
   // and the interval between successive present timestamps (FrameTiming::present_ns).
@@ -50,62 +97,68 @@ struct LoopStats {
   double present_interval_ms_p99 = 0.0;
 };
 
-// Turns a command into the timeline that replaces the current one (allocates: called only when a
-// command arrives).
-using Replanner = std::function<Result<anim::Timeline>(const Command&)>;
-
 class FrameLoop {
  public:
   // `timeline`, `sink` and `streamer` (may be null: the timeline's source is then whatever it was
   // given) must outlive the loop.
-  FrameLoop(anim::Timeline& timeline, FrameSink& sink, stream::Streamer* streamer, FrameLoopConfig config);
-
-  // Incoming utterances: polled once per frame, before the timeline is sampled; a new timeline
-  // replaces the current one at that frame, which samples it at t = one frame period (its t = 0 is
-  // the previous frame, whose pose a handover hold can keep).
-  void set_commands(CommandSource* source, Replanner replan);
-  // Called after each frame's present() with that frame (the socket's events, issue 7).
-  void set_observer(std::function<void(const FrameOutput&)> observer) { observer_ = std::move(observer); }
-  // Realtime only: called after each frame instead of sleeping until the next frame's deadline
-  // (CLOCK_MONOTONIC ns); it must return at (or just after) that deadline and may do bounded work
-  // meanwhile (the socket, issue 7). Default: clock_nanosleep until the deadline.
-  void set_idle_wait(std::function<void(std::int64_t deadline_ns)> wait) { idle_wait_ = std::move(wait); }
-  // Ends the run after the current frame (step() then returns false).
-  void stop() { frame_total_ = std::min(frame_total_, frame_ + 1); }
+  FrameLoop(anim::Timeline& timeline, FrameSink& sink, stream::Streamer* streamer, FrameLoopConfig config,
+            FrameParts parts = {});
 
   // Evaluates t = 0 once and waits (at most `timeout_ms`) for the streamer to be idle.
   void preroll(int timeout_ms = 5000);
-  // One frame; false once the duration is over.
+  // One frame (the steps above); false once the duration is over.
   bool step();
   // preroll() then step() until done; returns the statistics.
   LoopStats run();
   LoopStats stats();
+  // Ends the run after the current frame (step() then returns false).
+  void stop() { frame_total_ = std::min(frame_total_, frame_ + 1); }
+
+  // What step 1 does with one request: the Director's answer carried out (the reply and events go
+  // to FrameParts::server when there is one, the prefetch ranges to the streamer). In-process tests
+  // hand requests in here.
+  void handle_request(const ipc::Incoming& request);
 
   std::uint64_t frame() const { return frame_; }
   std::uint64_t frame_count() const { return frame_total_; }
+  // The timeline the loop evaluates now (the Director's last handover, or the one it was given).
+  const anim::Timeline& timeline() const { return *timeline_; }
 
  private:
+  void run_face_job(FrameOutput& out);
+  void serve_requests();
+  void carry_out();
+  void install(anim::Timeline timeline, double t_abs);
+  void apply_settings(bool immediate);
+  void pace();
+  std::string player_stats_json(bool reset);
+
   anim::Timeline* timeline_;
   FrameSink& sink_;
   stream::Streamer* streamer_;
   FrameLoopConfig config_;
-  CommandSource* commands_ = nullptr;
-  Replanner replan_;
-  std::function<void(const FrameOutput&)> observer_;
-  std::function<void(std::int64_t)> idle_wait_;
-  std::optional<anim::Timeline> replaced_;  // owns a timeline made from a command
-  Command command_;
+  FrameParts parts_;
+  std::optional<anim::Timeline> replaced_;  // owns a timeline the Director handed over
+  std::vector<director::Output> outputs_;   // the Director's, carried out and cleared at once
   double time_origin_ = 0.0;
   std::uint64_t frame_ = 0, frame_total_ = 0, command_count_ = 0, late_ = 0;
   std::int64_t start_ns_ = 0;
   std::uint64_t preroll_underruns_ = 0;
   std::uint64_t preroll_stream_underruns_ = 0;
+  bool ready_sent_ = false;        // READY=1 went to systemd (at the first frame)
+  bool waits_seen_ = false;        // the socket is served between frames (realtime)
+  bool watchdog_armed_ = false;    // the first present() returned (it is not watched)
   std::vector<glm::quat> rot_;
   std::vector<glm::vec3> trans_;
   std::vector<glm::vec3> markers_;
   std::vector<std::uint8_t> valid_;
-  // Timeline::evaluate per frame, microseconds: the last FrameTimes::kWindow frames (frame_times.h).
-  std::optional<FrameTimes> anim_us_;
+  std::vector<float> face_weights_;
+  // Per frame, microseconds: the last FrameTimes::kWindow frames (frame_times.h).
+  std::optional<FrameTimes> anim_us_, face_us_;
+  // The `stats` request's frame times (milliseconds): the start of the frame to the return of
+  // present, and present to present; the last kFrameTimeWindow since its last reset.
+  FrameTimes frame_ms_{kFrameTimeWindow}, interval_ms_{kFrameTimeWindow};
+  std::int64_t last_shown_ns_ = 0;
 };
 
 }  // namespace signcom::app

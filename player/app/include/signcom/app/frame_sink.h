@@ -1,16 +1,15 @@
 #pragma once
-// The seams of the frame loop toward the outside: where each frame's pose goes (FrameSink: the
-// renderer plugs in here) and where new utterances come from (CommandSource: the socket server
-// plugs in here). Both are called on the frame thread only.
+// Where each frame's pose goes: the FrameSink (the renderer plugs in here; --display none has the
+// NullSink). Called on the frame thread only.
 
 #include <cstdint>
 #include <span>
+#include <string_view>
 
 #include <glm/gtc/quaternion.hpp>
 #include <glm/vec3.hpp>
 
-#include "signcom/plan/planner.h"
-#include "signcom/plan/utterance.h"
+#include "signcom/core/error.h"
 
 namespace signcom::app {
 
@@ -51,6 +50,12 @@ class FrameSink {
   virtual void present(const FrameOutput& frame) = 0;
   // The present time of the last present() call (see PresentStamp); none by default.
   virtual PresentStamp last_present() const { return {}; }
+  // Moves the view to a camera preset (director::kCameraPresets) with the sink's ease; a sink that
+  // shows nothing accepts every preset and does nothing.
+  virtual Result<void> set_camera(std::string_view preset) {
+    (void)preset;
+    return {};
+  }
 };
 
 // --display none: motion only.
@@ -61,19 +66,6 @@ class NullSink final : public FrameSink {
 
  private:
   std::uint64_t frames_ = 0;
-};
-
-// A new utterance to say, as the socket's `say` delivers it.
-struct Command {
-  plan::Utterance utterance;
-  plan::PlanOptions options;
-};
-
-class CommandSource {
- public:
-  virtual ~CommandSource() = default;
-  // Non-blocking: true and `out` filled when a command arrived since the last call.
-  virtual bool poll(Command& out) = 0;
 };
 
 }  // namespace signcom::app

@@ -67,7 +67,10 @@ struct SayRequest {
 // Properties of `get` / `set`, with the type each takes: speed (number in [kMinSpeed, kMaxSpeed]),
 // camera (string: a camera preset the player knows), idle (bool: idle motion on/off), gaze (bool).
 enum class Property : std::uint8_t { speed, camera, idle, gaze };
+// speed: double; camera: string; idle: bool; gaze: true (generated gaze), false (off) or the string
+// kGazeViewer (looking at the viewer).
 using PropertyValue = std::variant<bool, double, std::string>;
+inline constexpr std::string_view kGazeViewer = "viewer";
 
 std::string_view to_string(Property property);
 std::optional<Property> property_from_string(std::string_view name);
