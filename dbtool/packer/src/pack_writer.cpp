@@ -24,7 +24,6 @@ namespace {
 
 namespace fmt = signcom::pack::format;
 using fmt::align_up;
-using fmt::store;
 
 // Where the bytes go: memory (build_pack_bytes) or the temporary file (write_pack). Bytes never
 // written read as zero.
@@ -83,7 +82,7 @@ class FileSink final : public Sink {
 // The strings section: each distinct string stored once.
 class StringTable {
  public:
-  std::pair<std::uint32_t, std::uint32_t> add(const std::string& s) {
+  fmt::StringRef add(const std::string& s) {
     auto it = offsets_.find(s);
     if (it == offsets_.end()) {
       it = offsets_.emplace(s, static_cast<std::uint32_t>(bytes.size())).first;
@@ -97,11 +96,6 @@ class StringTable {
  private:
   std::unordered_map<std::string, std::uint32_t> offsets_;
 };
-
-void store_ref(std::span<std::byte> b, std::size_t at, std::pair<std::uint32_t, std::uint32_t> ref) {
-  store(b, at, ref.first);
-  store(b, at + 4, ref.second);
-}
 
 std::string seq_where(std::size_t i, const SequenceInput& s) {
   return strfmt("pack input sequence {} '{}'", i, s.name);
@@ -253,102 +247,227 @@ std::uint64_t hash(std::span<const std::byte> b) {
   return XXH3_64bits(b.data(), b.size());
 }
 
-Result<PackStats> write_to(const PackInput& in, Sink& sink, const ProgressFn& progress) {
-  const Skeleton& k = in.skeleton;
-  const std::uint32_t ff = in.fragment_frames;
-  const std::vector<std::uint8_t> animated = in.sequences.empty()
-                                                 ? std::vector<std::uint8_t>(k.joint_count(), 0)
-                                                 : in.sequences[0].motion->animated_translation;
-
+// Everything the writer knows before it writes a byte: the part layouts, the strings, the counts
+// and where every section lies (every metadata size depends only on counts).
+struct Plan {
+  std::vector<std::uint8_t> animated;  // per joint, the flag all sequences share
   // Part layouts: the part's joints in index order and those with animated translation.
   std::array<std::vector<std::uint16_t>, kBodyPartCount> part_joints, part_translated;
-  for (std::size_t j = 0; j < k.joint_count(); ++j) {
-    const auto p = static_cast<std::size_t>(k.parts[j]);
-    part_joints[p].push_back(static_cast<std::uint16_t>(j));
-    if (animated[j] != 0) part_translated[p].push_back(static_cast<std::uint16_t>(j));
-  }
-  const PartMask jparts = joint_parts(k);
+  PartMask joint_parts = 0;
   // Each joint's rotations are quantised in proportion to its lever (its effect on model space).
-  const std::vector<float> precision = rotation_precision_from_skeleton(k);
-
-  // Strings and counts, then the layout: every metadata size is known before any fragment is encoded.
+  std::vector<float> precision;
   StringTable strings;
-  const auto unit_ref = strings.add(in.unit);
-  std::vector<std::pair<std::uint32_t, std::uint32_t>> joint_refs, seq_refs, label_refs;
-  for (const std::string& n : k.names) joint_refs.push_back(strings.add(n));
+  fmt::StringRef unit_ref;
+  std::vector<fmt::StringRef> joint_refs, seq_refs, label_refs;
+  fmt::SkeletonLayout skeleton;
+  fmt::SequencesLayout sequences;  // block_count 0 in version 1
+  fmt::PerSection<std::uint64_t> offset, size, checksum;
+};
+
+PartMask sequence_parts(const Plan& plan, const SequenceInput& s) {
+  return plan.joint_parts | (marker_count(s) > 0 ? part_bit(BodyPart::Face) : PartMask{0});
+}
+
+// The strings and the counts, and the stats that follow from the input alone.
+Result<void> count_pack(const PackInput& in, Plan& plan, PackStats& st) {
+  const Skeleton& k = in.skeleton;
+  plan.unit_ref = plan.strings.add(in.unit);
+  for (const std::string& n : k.names) plan.joint_refs.push_back(plan.strings.add(n));
   std::uint64_t fragment_count = 0, block_count = 0;
-  PackStats st;
   for (const SequenceInput& s : in.sequences) {
-    seq_refs.push_back(strings.add(s.name));
+    plan.seq_refs.push_back(plan.strings.add(s.name));
     if (s.face != nullptr)
-      for (const std::string& l : s.face->labels) label_refs.push_back(strings.add(l));
-    const std::uint64_t blocks = (s.motion->frame_count - 1) / ff + 1;
-    const PartMask parts = jparts | (marker_count(s) > 0 ? part_bit(BodyPart::Face) : PartMask{0});
-    fragment_count += blocks * static_cast<std::uint64_t>(std::popcount(parts));
+      for (const std::string& l : s.face->labels) plan.label_refs.push_back(plan.strings.add(l));
+    const std::uint64_t blocks = (s.motion->frame_count - 1) / in.fragment_frames + 1;
+    fragment_count += blocks * static_cast<std::uint64_t>(std::popcount(sequence_parts(plan, s)));
     block_count += blocks;
     st.frames += s.motion->frame_count;
     st.raw_motion_bytes += std::uint64_t{s.motion->frame_count} * (12 + 16 * k.joint_count());
     st.raw_face_bytes += std::uint64_t{s.motion->frame_count} * 12 * marker_count(s);
   }
-  if (fragment_count > 0xFFFFFFFEu || label_refs.size() > 0xFFFFFFFFu || strings.bytes.size() > 0xFFFFFFFFu)
+  if (fragment_count > 0xFFFFFFFEu || plan.label_refs.size() > 0xFFFFFFFFu ||
+      plan.strings.bytes.size() > 0xFFFFFFFFu)
     return fail(ErrorCode::unsupported, "pack input",
                 "more fragments, labels or string bytes than 32 bits count");
   st.raw_bytes = st.raw_motion_bytes + st.raw_face_bytes;
   st.sequences = in.sequences.size();
   st.fragments = fragment_count;
+  plan.sequences = {in.sequences.size(), plan.label_refs.size(), fragment_count,
+                    in.format_version == fmt::kVersion1 ? 0 : block_count};
+  return {};
+}
 
-  std::array<std::uint64_t, fmt::kSectionCount> off{}, size{}, sum{};
-  size[0] = strings.bytes.size();
-  size[1] = fmt::kSkeletonHeaderSize + k.joint_count() * fmt::kJointRecordSize +
-            k.end_sites.size() * fmt::kEndSiteRecordSize;
-  size[2] = in.index_section.size();
-  const std::uint64_t labels_at = fmt::kSequencesHeaderSize + in.sequences.size() * fmt::kSequenceRecordSize;
-  const std::uint64_t frags_at = labels_at + label_refs.size() * fmt::kStringRefSize;
-  const std::uint64_t blocks_at = frags_at + fragment_count * fmt::kFragmentRecordSize;
-  size[3] = blocks_at + (in.format_version == fmt::kVersion1 ? 0 : block_count * fmt::kBlockRecordSize);
-  size[4] = in.face_section.size();
-  std::uint64_t end = fmt::kHeaderSize;
-  for (std::size_t i = 0; i < 5; ++i) {
-    off[i] = align_up(end, fmt::kSectionAlignment);
-    end = off[i] + size[i];
+Result<Plan> plan_pack(const PackInput& in, PackStats& st) {
+  using fmt::SectionId;
+  const Skeleton& k = in.skeleton;
+  Plan plan;
+  plan.animated = in.sequences.empty() ? std::vector<std::uint8_t>(k.joint_count(), 0)
+                                       : in.sequences[0].motion->animated_translation;
+  for (std::size_t j = 0; j < k.joint_count(); ++j) {
+    const auto p = static_cast<std::size_t>(k.parts[j]);
+    plan.part_joints[p].push_back(static_cast<std::uint16_t>(j));
+    if (plan.animated[j] != 0) plan.part_translated[p].push_back(static_cast<std::uint16_t>(j));
   }
-  off[5] = align_up(end, in.format_version == fmt::kVersion1 ? fmt::kPageSize : fmt::kPayloadAlignment);
-  st.metadata_bytes = off[5];
+  plan.joint_parts = joint_parts(k);
+  plan.precision = rotation_precision_from_skeleton(k);
+  if (auto ok = count_pack(in, plan, st); !ok) return std::unexpected(std::move(ok.error()));
+  plan.skeleton = {k.joint_count(), k.end_sites.size()};
+  plan.size[SectionId::strings] = plan.strings.bytes.size();
+  plan.size[SectionId::skeleton] = plan.skeleton.size();
+  plan.size[SectionId::index] = in.index_section.size();
+  plan.size[SectionId::sequences] = plan.sequences.size();
+  plan.size[SectionId::face] = in.face_section.size();
+  std::uint64_t end = fmt::kHeaderSize;
+  for (const SectionId id : fmt::kSectionOrder) {
+    plan.offset[id] = fmt::section_start(id, end, in.format_version);
+    end = plan.offset[id] + plan.size[id];
+  }
+  st.metadata_bytes = plan.offset[SectionId::fragments];
+  return plan;
+}
 
-  // Fragment records are in table order (sequence, part ascending, block); payloads are in that
-  // order in version 1 (each on its own page) and block by block in version 2 (the parts of a block
-  // back to back in one extent placed by format::place_extent).
-  std::vector<std::byte> seqs(size[3]);
-  store(std::span(seqs), 0, static_cast<std::uint32_t>(in.sequences.size()));
-  store(std::span(seqs), 4, ff);
-  store(std::span(seqs), 8, static_cast<std::uint32_t>(fragment_count));
-  store(std::span(seqs), 12, static_cast<std::uint32_t>(label_refs.size()));
-  for (std::size_t i = 0; i < label_refs.size(); ++i)
-    store_ref(seqs, labels_at + i * fmt::kStringRefSize, label_refs[i]);
-  XxhState frag_hash;
+// The sequences section's header and marker-label refs (the records are stored as the fragments
+// are written).
+std::vector<std::byte> sequences_section(const PackInput& in, const Plan& plan) {
+  using H = fmt::SequencesHeaderLayout;
+  std::vector<std::byte> seqs(plan.size[fmt::SectionId::sequences]);
+  fmt::put(seqs, 0, H::sequence_count, static_cast<std::uint32_t>(plan.sequences.sequence_count));
+  fmt::put(seqs, 0, H::fragment_frames, in.fragment_frames);
+  fmt::put(seqs, 0, H::fragment_count, static_cast<std::uint32_t>(plan.sequences.fragment_count));
+  fmt::put(seqs, 0, H::marker_label_count, static_cast<std::uint32_t>(plan.sequences.marker_label_count));
+  for (std::size_t i = 0; i < plan.label_refs.size(); ++i)
+    fmt::store_ref(seqs, plan.sequences.label_at(i), plan.label_refs[i]);
+  return seqs;
+}
+
+// Writes the fragments section (payloads and padding) through the sink, and stores the fragment,
+// sequence and block records into the sequences section. Fragment records are in table order
+// (sequence, part ascending, block); payloads are in that order in version 1 (each on its own page)
+// and block by block in version 2 (the parts of a block back to back in one extent placed by
+// format::place_extent).
+class FragmentWriter {
+ public:
+  FragmentWriter(const PackInput& in, const Plan& plan, Sink& sink, std::vector<std::byte>& seqs,
+                 PackStats& st, const ProgressFn& progress)
+      : in_(in),
+        plan_(plan),
+        sink_(sink),
+        seqs_(seqs),
+        st_(st),
+        progress_(progress),
+        at_(plan.offset[fmt::SectionId::fragments]) {}
+
+  // Writes every sequence's fragments; returns the end of the fragments section.
+  Result<std::uint64_t> write_all() {
+    for (std::size_t i = 0; i < in_.sequences.size(); ++i) {
+      const auto part_first = store_sequence_record(i);
+      const auto ok =
+          in_.format_version == fmt::kVersion1 ? write_v1(i, part_first) : write_v2(i, part_first);
+      if (!ok) return std::unexpected(std::move(ok.error()));
+    }
+    return at_;
+  }
+  std::uint64_t checksum() const { return XXH3_64bits_digest(hash_.s); }
+
+ private:
+  using PartFirst = std::array<std::uint32_t, kBodyPartCount>;
   static constexpr std::array<std::byte, fmt::kPageSize> kZeros{};
-  SourceBuffers buffers;
-  std::uint64_t at = off[5];
-  std::uint32_t fragment = 0, label_first = 0, block_first = 0;
-  std::size_t done = 0;
-  // Zeros of the fragments section from `at` up to `to`.
-  auto pad_to = [&](std::uint64_t to) -> Result<void> {
-    assert(to >= at && to - at <= kZeros.size());
-    const auto zeros = std::span(kZeros).first(static_cast<std::size_t>(to - at));
-    if (auto ok = sink.write_at(at, zeros); !ok) return ok;
-    XXH3_64bits_update(frag_hash.s, zeros.data(), zeros.size());
-    st.padding_bytes += zeros.size();
-    at = to;
+
+  std::uint32_t frames(std::size_t i) const { return in_.sequences[i].motion->frame_count; }
+  std::uint32_t blocks(std::size_t i) const { return (frames(i) - 1) / in_.fragment_frames + 1; }
+  std::uint32_t block_frames(std::size_t i, std::uint32_t b) const {
+    return std::min(in_.fragment_frames, frames(i) - b * in_.fragment_frames);
+  }
+
+  // Stores sequence `i`'s record; returns the first fragment of each part (or kNoFragment).
+  PartFirst store_sequence_record(std::size_t i) {
+    using R = fmt::SequenceRecordLayout;
+    const SequenceInput& s = in_.sequences[i];
+    const std::size_t rec = plan_.sequences.sequence_at(i);
+    const auto markers = static_cast<std::uint32_t>(marker_count(s));
+    fmt::put(seqs_, rec, R::name, plan_.seq_refs[i]);
+    fmt::put(seqs_, rec, R::frame_count, frames(i));
+    fmt::put(seqs_, rec, R::marker_count, markers);
+    fmt::put(seqs_, rec, R::rate, 1.0 / s.motion->frame_time);
+    fmt::put(seqs_, rec, R::marker_label_first, label_first_);
+    fmt::put(seqs_, rec, R::block_count, blocks(i));
+    label_first_ += markers;
+    const PartMask parts = sequence_parts(plan_, s);
+    PartFirst part_first{};
+    for (std::size_t p = 0; p < kBodyPartCount; ++p) {
+      const bool present = (parts & part_bit(static_cast<BodyPart>(p))) != 0;
+      part_first[p] = present ? fragment_ : fmt::kNoFragment;
+      if (present) fragment_ += blocks(i);
+      fmt::put(seqs_, rec, R::part_first, part_first[p], p);
+    }
+    return part_first;
+  }
+
+  // Version 1: part by part, block by block, each payload on its own page.
+  Result<void> write_v1(std::size_t i, const PartFirst& part_first) {
+    for (std::size_t p = 0; p < kBodyPartCount; ++p) {
+      if (part_first[p] == fmt::kNoFragment) continue;
+      const auto part = static_cast<BodyPart>(p);
+      for (std::uint32_t b = 0; b < blocks(i); ++b) {
+        auto payload = encode(i, part, b);
+        if (!payload) return std::unexpected(std::move(payload.error()));
+        if (auto ok = place(part_first[p] + b, *payload, part, b, i); !ok) return ok;
+        if (auto ok = pad_to(align_up(at_, fmt::kPageSize)); !ok) return ok;
+      }
+    }
     return {};
-  };
-  auto encode = [&](std::size_t i, BodyPart part, std::uint32_t b, std::uint32_t count)
-      -> Result<std::vector<std::byte>> {
-    const SequenceInput& s = in.sequences[i];
+  }
+
+  // Version 2: block by block, the parts of a block in one extent.
+  Result<void> write_v2(std::size_t i, const PartFirst& part_first) {
+    for (std::uint32_t b = 0; b < blocks(i); ++b, ++block_first_) {
+      std::uint64_t extent = 0;
+      for (std::size_t p = 0; p < kBodyPartCount; ++p) {
+        block_payloads_[p].clear();
+        if (part_first[p] == fmt::kNoFragment) continue;
+        auto payload = encode(i, static_cast<BodyPart>(p), b);
+        if (!payload) return std::unexpected(std::move(payload.error()));
+        block_payloads_[p] = std::move(*payload);
+        extent = align_up(extent, fmt::kPayloadAlignment) + block_payloads_[p].size();
+      }
+      if (extent > 0xFFFFFFFFu)
+        return fail(ErrorCode::unsupported, seq_where(i, in_.sequences[i]),
+                    strfmt("block {} holds {} bytes, more than 32 bits count", b, extent));
+      const std::uint64_t start = fmt::place_extent(at_, extent, fmt::kPageSize);
+      if (auto ok = pad_to(start); !ok) return ok;
+      const std::size_t br = plan_.sequences.block_at(block_first_);
+      fmt::put(seqs_, br, fmt::BlockRecordLayout::offset, start);
+      fmt::put(seqs_, br, fmt::BlockRecordLayout::size, static_cast<std::uint32_t>(extent));
+      for (std::size_t p = 0; p < kBodyPartCount; ++p) {
+        if (part_first[p] == fmt::kNoFragment) continue;
+        if (auto ok = pad_to(align_up(at_, fmt::kPayloadAlignment)); !ok) return ok;
+        if (auto ok = place(part_first[p] + b, block_payloads_[p], static_cast<BodyPart>(p), b, i); !ok)
+          return ok;
+      }
+      assert(at_ == start + extent);
+    }
+    return {};
+  }
+
+  // Zeros of the fragments section from at_ up to `to`.
+  Result<void> pad_to(std::uint64_t to) {
+    assert(to >= at_ && to - at_ <= kZeros.size());
+    const auto zeros = std::span(kZeros).first(static_cast<std::size_t>(to - at_));
+    if (auto ok = sink_.write_at(at_, zeros); !ok) return ok;
+    XXH3_64bits_update(hash_.s, zeros.data(), zeros.size());
+    st_.padding_bytes += zeros.size();
+    at_ = to;
+    return {};
+  }
+
+  // The payload of block `b` of part `part` of sequence `i`.
+  Result<std::vector<std::byte>> encode(std::size_t i, BodyPart part, std::uint32_t b) {
+    const SequenceInput& s = in_.sequences[i];
     const auto p = static_cast<std::size_t>(part);
-    const FragmentSource src =
-        gather(s, part, part_joints[p], part_translated[p], precision, b * ff, count, buffers);
+    const FragmentSource src = gather(s, part, plan_.part_joints[p], plan_.part_translated[p],
+                                      plan_.precision, b * in_.fragment_frames, block_frames(i, b), buffers_);
     const std::string fw = strfmt("{}: fragment part {} #{}", seq_where(i, s), to_string(part), b);
-    auto payload = encode_fragment(src, in.codec);
+    auto payload = encode_fragment(src, in_.codec);
     if (!payload) {
       Error e = std::move(payload.error());
       e.message = (e.where.empty() ? "" : e.where + ": ") + e.message;
@@ -358,141 +477,124 @@ Result<PackStats> write_to(const PackInput& in, Sink& sink, const ProgressFn& pr
     if (payload->empty() || payload->size() > 0xFFFFFFFFu)
       return fail(ErrorCode::bad_value, fw, strfmt("the encoder gave {} bytes", payload->size()));
     return payload;
-  };
-  // Writes `payload` at `at` and its record (table index `index`).
-  auto place = [&](std::uint32_t index, std::span<const std::byte> payload, BodyPart part, std::uint32_t first,
-                   std::uint32_t count, std::size_t i) -> Result<void> {
-    if (auto ok = sink.write_at(at, payload); !ok) return ok;
-    XXH3_64bits_update(frag_hash.s, payload.data(), payload.size());
-    const std::size_t fr = frags_at + std::size_t{index} * fmt::kFragmentRecordSize;
-    store(std::span(seqs), fr + fmt::frag::kOffsetAt, at);
-    store(std::span(seqs), fr + fmt::frag::kSizeAt, static_cast<std::uint32_t>(payload.size()));
-    store(std::span(seqs), fr + fmt::frag::kFirstFrameAt, first);
-    store(std::span(seqs), fr + fmt::frag::kFrameCountAt, count);
-    store(std::span(seqs), fr + fmt::frag::kPartAt, static_cast<std::uint8_t>(part));
-    store(std::span(seqs), fr + fmt::frag::kChecksumAt, hash(payload));
-    st.packed_bytes += payload.size();
-    if (part == BodyPart::Face) st.packed_face_bytes += payload.size();
-    at += payload.size();
-    ++done;
-    if (progress && !progress(PackProgress{done, fragment_count, i}))
+  }
+
+  // Writes `payload` at at_ and its record (table index `index`, block `b` of sequence `i`).
+  Result<void> place(std::uint32_t index, std::span<const std::byte> payload, BodyPart part, std::uint32_t b,
+                     std::size_t i) {
+    using R = fmt::FragmentRecordLayout;
+    if (auto ok = sink_.write_at(at_, payload); !ok) return ok;
+    XXH3_64bits_update(hash_.s, payload.data(), payload.size());
+    const std::size_t fr = plan_.sequences.fragment_at(index);
+    fmt::put(seqs_, fr, R::offset, at_);
+    fmt::put(seqs_, fr, R::size, static_cast<std::uint32_t>(payload.size()));
+    fmt::put(seqs_, fr, R::first_frame, b * in_.fragment_frames);
+    fmt::put(seqs_, fr, R::frame_count, block_frames(i, b));
+    fmt::put(seqs_, fr, R::part, static_cast<std::uint8_t>(part));
+    fmt::put(seqs_, fr, R::checksum, hash(payload));
+    st_.packed_bytes += payload.size();
+    if (part == BodyPart::Face) st_.packed_face_bytes += payload.size();
+    at_ += payload.size();
+    ++done_;
+    if (progress_ && !progress_(PackProgress{done_, plan_.sequences.fragment_count, i}))
       return fail(ErrorCode::io, "pack output", "cancelled by the progress callback");
     return {};
-  };
-  std::vector<std::vector<std::byte>> block_payloads(kBodyPartCount);
-  for (std::size_t i = 0; i < in.sequences.size(); ++i) {
-    const SequenceInput& s = in.sequences[i];
-    const std::uint32_t frames = s.motion->frame_count;
-    const std::uint32_t blocks = (frames - 1) / ff + 1;
-    const std::size_t rec = fmt::kSequencesHeaderSize + i * fmt::kSequenceRecordSize;
-    store_ref(seqs, rec + fmt::seq::kNameAt, seq_refs[i]);
-    store(std::span(seqs), rec + fmt::seq::kFrameCountAt, frames);
-    store(std::span(seqs), rec + fmt::seq::kMarkerCountAt, static_cast<std::uint32_t>(marker_count(s)));
-    store(std::span(seqs), rec + fmt::seq::kRateAt, 1.0 / s.motion->frame_time);
-    store(std::span(seqs), rec + fmt::seq::kMarkerLabelFirstAt, label_first);
-    store(std::span(seqs), rec + fmt::seq::kBlockCountAt, blocks);
-    label_first += static_cast<std::uint32_t>(marker_count(s));
-    const PartMask parts = jparts | (marker_count(s) > 0 ? part_bit(BodyPart::Face) : PartMask{0});
-    std::array<std::uint32_t, kBodyPartCount> part_first{};
-    for (std::size_t p = 0; p < kBodyPartCount; ++p) {
-      const bool present = (parts & part_bit(static_cast<BodyPart>(p))) != 0;
-      part_first[p] = present ? fragment : fmt::kNoFragment;
-      if (present) fragment += blocks;
-      store(std::span(seqs), rec + fmt::seq::kPartFirstAt + 4 * p, part_first[p]);
-    }
-    if (in.format_version == fmt::kVersion1) {
-      for (std::size_t p = 0; p < kBodyPartCount; ++p) {
-        if (part_first[p] == fmt::kNoFragment) continue;
-        const auto part = static_cast<BodyPart>(p);
-        for (std::uint32_t b = 0; b < blocks; ++b) {
-          const std::uint32_t count = std::min(ff, frames - b * ff);
-          auto payload = encode(i, part, b, count);
-          if (!payload) return std::unexpected(std::move(payload.error()));
-          if (auto ok = place(part_first[p] + b, *payload, part, b * ff, count, i); !ok)
-            return std::unexpected(std::move(ok.error()));
-          if (auto ok = pad_to(align_up(at, fmt::kPageSize)); !ok) return std::unexpected(std::move(ok.error()));
-        }
-      }
-      continue;
-    }
-    for (std::uint32_t b = 0; b < blocks; ++b, ++block_first) {
-      const std::uint32_t count = std::min(ff, frames - b * ff);
-      std::uint64_t extent = 0;
-      for (std::size_t p = 0; p < kBodyPartCount; ++p) {
-        block_payloads[p].clear();
-        if (part_first[p] == fmt::kNoFragment) continue;
-        auto payload = encode(i, static_cast<BodyPart>(p), b, count);
-        if (!payload) return std::unexpected(std::move(payload.error()));
-        block_payloads[p] = std::move(*payload);
-        extent = align_up(extent, fmt::kPayloadAlignment) + block_payloads[p].size();
-      }
-      if (extent > 0xFFFFFFFFu)
-        return fail(ErrorCode::unsupported, seq_where(i, s), strfmt("block {} holds {} bytes, more than 32 bits count", b, extent));
-      const std::uint64_t start = fmt::place_extent(at, extent, fmt::kPageSize);
-      if (auto ok = pad_to(start); !ok) return std::unexpected(std::move(ok.error()));
-      const std::size_t br = blocks_at + std::size_t{block_first} * fmt::kBlockRecordSize;
-      store(std::span(seqs), br + fmt::block::kOffsetAt, start);
-      store(std::span(seqs), br + fmt::block::kSizeAt, static_cast<std::uint32_t>(extent));
-      for (std::size_t p = 0; p < kBodyPartCount; ++p) {
-        if (part_first[p] == fmt::kNoFragment) continue;
-        if (auto ok = pad_to(align_up(at, fmt::kPayloadAlignment)); !ok) return std::unexpected(std::move(ok.error()));
-        if (auto ok = place(part_first[p] + b, block_payloads[p], static_cast<BodyPart>(p), b * ff, count, i); !ok)
-          return std::unexpected(std::move(ok.error()));
-      }
-      assert(at == start + extent);
-    }
   }
-  size[5] = at - off[5];
-  sum[5] = XXH3_64bits_digest(frag_hash.s);
-  st.file_bytes = at;
 
-  // Skeleton section.
-  std::vector<std::byte> skel(size[1]);
-  store(std::span(skel), 0, static_cast<std::uint32_t>(k.joint_count()));
-  store(std::span(skel), 4, static_cast<std::uint32_t>(k.end_sites.size()));
-  store_ref(skel, 8, unit_ref);
+  const PackInput& in_;
+  const Plan& plan_;
+  Sink& sink_;
+  std::vector<std::byte>& seqs_;
+  PackStats& st_;
+  const ProgressFn& progress_;
+  XxhState hash_;
+  SourceBuffers buffers_;
+  std::array<std::vector<std::byte>, kBodyPartCount> block_payloads_;
+  std::uint64_t at_;
+  std::uint32_t fragment_ = 0, label_first_ = 0, block_first_ = 0;
+  std::size_t done_ = 0;
+};
+
+std::vector<std::byte> skeleton_section(const Skeleton& k, const Plan& plan) {
+  using J = fmt::JointRecordLayout;
+  using E = fmt::EndSiteRecordLayout;
+  using H = fmt::SkeletonHeaderLayout;
+  std::vector<std::byte> skel(plan.size[fmt::SectionId::skeleton]);
+  fmt::put(skel, 0, H::joint_count, static_cast<std::uint32_t>(k.joint_count()));
+  fmt::put(skel, 0, H::end_site_count, static_cast<std::uint32_t>(k.end_sites.size()));
+  fmt::put(skel, 0, H::unit, plan.unit_ref);
   for (std::size_t j = 0; j < k.joint_count(); ++j) {
-    const std::size_t r = fmt::kSkeletonHeaderSize + j * fmt::kJointRecordSize;
-    store_ref(skel, r, joint_refs[j]);
-    store(std::span(skel), r + 8, k.parents[j]);
-    store(std::span(skel), r + 10, static_cast<std::uint8_t>(k.parts[j]));
-    store(std::span(skel), r + 11,
-          static_cast<std::uint8_t>(animated[j] != 0 ? fmt::kJointAnimatedTranslation : 0));
-    for (int c = 0; c < 3; ++c)
-      store(std::span(skel), r + 12 + 4 * static_cast<std::size_t>(c), k.offsets[j][c]);
+    const std::size_t r = plan.skeleton.joint_at(j);
+    fmt::put(skel, r, J::name, plan.joint_refs[j]);
+    fmt::put(skel, r, J::parent, k.parents[j]);
+    fmt::put(skel, r, J::part, static_cast<std::uint8_t>(k.parts[j]));
+    fmt::put(skel, r, J::flags, plan.animated[j] != 0 ? fmt::kJointAnimatedTranslation : std::uint8_t{0});
+    for (std::size_t c = 0; c < 3; ++c)
+      fmt::put(skel, r, J::bind_offset, k.offsets[j][static_cast<int>(c)], c);
   }
   for (std::size_t e = 0; e < k.end_sites.size(); ++e) {
-    const std::size_t r =
-        fmt::kSkeletonHeaderSize + k.joint_count() * fmt::kJointRecordSize + e * fmt::kEndSiteRecordSize;
-    store(std::span(skel), r, k.end_sites[e].parent);
-    for (int c = 0; c < 3; ++c)
-      store(std::span(skel), r + 4 + 4 * static_cast<std::size_t>(c), k.end_sites[e].offset[c]);
+    const std::size_t r = plan.skeleton.end_site_at(e);
+    fmt::put(skel, r, E::parent, k.end_sites[e].parent);
+    for (std::size_t c = 0; c < 3; ++c)
+      fmt::put(skel, r, E::offset, k.end_sites[e].offset[static_cast<int>(c)], c);
   }
+  return skel;
+}
 
-  const std::array<std::span<const std::byte>, 5> meta = {strings.bytes, skel, in.index_section, seqs,
-                                                          in.face_section};
-  for (std::size_t i = 0; i < 5; ++i) {
-    assert(meta[i].size() == size[i]);
-    sum[i] = hash(meta[i]);
-    if (auto ok = sink.write_at(off[i], meta[i]); !ok) return std::unexpected(std::move(ok.error()));
-  }
-
+// The header and the section directory, with the header checksum.
+std::array<std::byte, fmt::kHeaderSize> header(std::uint32_t version, const Plan& plan,
+                                               std::uint64_t file_size) {
+  using H = fmt::HeaderLayout;
+  using D = fmt::DirectoryEntryLayout;
   std::array<std::byte, fmt::kHeaderSize> h{};
-  std::memcpy(h.data(), fmt::kMagic, 4);
-  store(std::span(h), fmt::header::kVersionAt, in.format_version);
-  store(std::span(h), fmt::header::kPageSizeAt, fmt::kPageSize);
-  store(std::span(h), fmt::header::kFlagsAt, std::uint32_t{0});
-  store(std::span(h), fmt::header::kFileSizeAt, st.file_bytes);
-  store(std::span(h), fmt::header::kSectionCountAt, fmt::kSectionCount);
-  for (std::uint32_t i = 0; i < fmt::kSectionCount; ++i) {
-    const std::size_t d = fmt::kHeaderFixedSize + i * fmt::kDirectoryEntrySize;
-    store(std::span(h), d + fmt::dir::kIdAt, i + 1);
-    store(std::span(h), d + fmt::dir::kOffsetAt, off[i]);
-    store(std::span(h), d + fmt::dir::kSizeAt, size[i]);
-    store(std::span(h), d + fmt::dir::kChecksumAt, sum[i]);
+  std::memcpy(h.data() + H::magic.at, fmt::kMagic, H::magic.width);
+  fmt::put(h, 0, H::version, version);
+  fmt::put(h, 0, H::page_size, fmt::kPageSize);
+  fmt::put(h, 0, H::flags, 0);
+  fmt::put(h, 0, H::file_size, file_size);
+  fmt::put(h, 0, H::section_count, fmt::kSectionCount);
+  for (const fmt::SectionId id : fmt::kSectionOrder) {
+    const std::size_t d = fmt::directory_entry_at(id);
+    fmt::put(h, d, D::id, static_cast<std::uint32_t>(id));
+    fmt::put(h, d, D::offset, plan.offset[id]);
+    fmt::put(h, d, D::size, plan.size[id]);
+    fmt::put(h, d, D::checksum, plan.checksum[id]);
   }
-  store(std::span(h), fmt::header::kHeaderChecksumAt, hash(h));
-  if (auto ok = sink.write_at(0, h); !ok) return std::unexpected(std::move(ok.error()));
+  fmt::put(h, 0, H::checksum, hash(h));
+  return h;
+}
+
+// Fragments first (the fragments section's start is known from the counts), then the metadata
+// sections, then the header.
+Result<PackStats> write_to(const PackInput& in, Sink& sink, const ProgressFn& progress) {
+  using fmt::SectionId;
+  PackStats st;
+  auto plan = plan_pack(in, st);
+  if (!plan) return std::unexpected(std::move(plan.error()));
+  std::vector<std::byte> seqs = sequences_section(in, *plan);
+  FragmentWriter fragments(in, *plan, sink, seqs, st, progress);
+  auto end = fragments.write_all();
+  if (!end) return std::unexpected(std::move(end.error()));
+  plan->size[SectionId::fragments] = *end - plan->offset[SectionId::fragments];
+  plan->checksum[SectionId::fragments] = fragments.checksum();
+  st.file_bytes = *end;
+
+  const std::vector<std::byte> skel = skeleton_section(in.skeleton, *plan);
+  fmt::PerSection<std::span<const std::byte>> meta;
+  meta[SectionId::strings] = plan->strings.bytes;
+  meta[SectionId::skeleton] = skel;
+  meta[SectionId::index] = in.index_section;
+  meta[SectionId::sequences] = seqs;
+  meta[SectionId::face] = in.face_section;
+  for (const SectionId id : fmt::kSectionOrder) {
+    if (id == SectionId::fragments) continue;
+    assert(meta[id].size() == plan->size[id]);
+    plan->checksum[id] = hash(meta[id]);
+    if (auto ok = sink.write_at(plan->offset[id], meta[id]); !ok)
+      return std::unexpected(std::move(ok.error()));
+  }
+  if (auto ok = sink.write_at(0, header(in.format_version, *plan, st.file_bytes)); !ok)
+    return std::unexpected(std::move(ok.error()));
   if (auto ok = sink.finish(st.file_bytes); !ok) return std::unexpected(std::move(ok.error()));
   return st;
 }
