@@ -76,7 +76,10 @@ class HeadlessDisplay final : public Display {
 
   Result<FrameTiming> present() override {
     glFlush();
-    FrameTiming t{.index = index_, .present_ns = static_cast<std::int64_t>(index_) * period_ns_, .frames_behind = 0};
+    FrameTiming t{.index = index_,
+                  .present_ns = static_cast<std::int64_t>(index_) * period_ns_,
+                  .frames_behind = 0,
+                  .source = StampSource::frame_clock};
     ++index_;
     return t;
   }

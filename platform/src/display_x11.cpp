@@ -89,7 +89,8 @@ class X11Display final : public Display {
       return fail(ErrorCode::io, "display x11", strfmt("eglSwapBuffers failed: {}", egl_error_name(eglGetError())));
     }
     // The swap of this frame has returned: the stamp is this frame's.
-    return FrameTiming{.index = index_++, .present_ns = monotonic_ns(), .frames_behind = 0};
+    return FrameTiming{.index = index_++, .present_ns = monotonic_ns(), .frames_behind = 0,
+                       .source = StampSource::swap};
   }
 
  private:

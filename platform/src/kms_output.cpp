@@ -251,8 +251,10 @@ Result<KmsPresent> KmsOutput::present(std::uint32_t fb, FlipWait wait) {
   const std::uint64_t behind = index - on_screen_.index;
   assert(behind <= 1);
   KmsPresent p;
-  p.timing = FrameTiming{
-      .index = index, .present_ns = on_screen_.flip_ns, .frames_behind = static_cast<int>(behind)};
+  p.timing = FrameTiming{.index = index,
+                         .present_ns = on_screen_.flip_ns,
+                         .frames_behind = static_cast<int>(behind),
+                         .source = StampSource::page_flip};
   p.sequence = on_screen_.sequence;
   p.retired_fb = retired_fb_;
   return p;

@@ -109,8 +109,8 @@ TEST_F(LatencyProbeTest, ASignStartingUnderTheMarkerIsCountedAsMerged) {
   probe.poll(0);  // without GPIO, nothing to do
 }
 
-// kms: present() returns the page flip of the frame before, so each stamp is given one frame behind
-// (frames_behind = 1) and must land on that frame's marker state, not the one begun last.
+// A display whose present() returns the page flip of the frame before (FrameTiming::frames_behind 1)
+// gives each stamp one frame behind: it must land on that frame's marker state, not the one begun last.
 TEST_F(LatencyProbeTest, APresentStampOneFrameBehindBelongsToTheFrameBefore) {
   auto log = ProbeLog::create(path_, 0);
   ASSERT_TRUE(log);

@@ -230,6 +230,7 @@ TEST_P(KmsPresentStamps, EachStampIsTheFlipOfTheFrameItNames) {
     ASSERT_TRUE(p) << p.error().to_string();
     const FrameTiming& t = p->timing;
     ASSERT_EQ(t.index, i);
+    EXPECT_EQ(t.source, StampSource::page_flip);
     const int behind = wait == FlipWait::own || i == 0 ? 0 : 1;
     EXPECT_EQ(t.frames_behind, behind) << "frame " << i;
     EXPECT_EQ(t.stamped_index(), i - static_cast<std::uint32_t>(t.frames_behind));

@@ -53,6 +53,7 @@ TEST(Display, HeadlessClockIsDeterministic) {
     EXPECT_EQ(t->present_ns, static_cast<std::int64_t>(i) * 20000000);
     EXPECT_EQ(t->frames_behind, 0);
     EXPECT_EQ(t->stamped_index(), i);
+    EXPECT_EQ(t->source, StampSource::frame_clock);
   }
   DisplayOptions bad = o;
   bad.width = 0;
@@ -132,6 +133,7 @@ TEST(Display, X11WindowUnderXvfbRendersAndReadsBack) {
     EXPECT_EQ(t->index, static_cast<std::uint64_t>(frame));
     EXPECT_GT(t->present_ns, 0);
     EXPECT_EQ(t->frames_behind, 0);  // the stamp is the return of this frame's swap
+    EXPECT_EQ(t->source, StampSource::swap);
   }
 }
 

@@ -45,6 +45,13 @@ struct GlInfo {
   bool gl_ext_color_buffer_float = false;
 };
 
+// What a FrameTiming's `present_ns` is.
+enum class StampSource : std::uint8_t {
+  frame_clock,  // index * period of a deterministic clock, not CLOCK_MONOTONIC (headless)
+  swap,         // CLOCK_MONOTONIC at the return from eglSwapBuffers (x11)
+  page_flip,    // CLOCK_MONOTONIC of the page flip (kms: the kernel's event, or the modeset's return)
+};
+
 // When a presented frame reached the screen. `index` counts present() calls from 0. The stamp
 // `present_ns` belongs to the frame presented `frames_behind` calls before this one (0: this frame,
 // 1: the frame before; stamped_index() names it), so that a caller never infers it from the kind of
@@ -55,6 +62,7 @@ struct FrameTiming {
   std::uint64_t index = 0;
   std::int64_t present_ns = 0;
   int frames_behind = 0;  // 0 or 1, and never more than `index`
+  StampSource source = StampSource::frame_clock;
 
   // The index of the frame whose flip or swap `present_ns` is.
   std::uint64_t stamped_index() const { return index - static_cast<std::uint64_t>(frames_behind); }

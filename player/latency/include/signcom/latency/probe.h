@@ -11,7 +11,7 @@
 //   on_frame_sampled(id, t)    is called by begin_frame's caller with the sampling time of that frame
 //   on_present(t, source, k)   after a present (t: page-flip event time, or the return from
 //                              eglSwapBuffers) for the frame begun k frames before the last one
-//                              (k = 1 on kms, whose present() returns the previous frame's flip)
+//                              (k: the display's FrameTiming::frames_behind, 0 or 1)
 //   poll(now)                  once per frame (or when gpio()->event_fd() is readable): ends the
 //                              marker pulse and logs every queued photodiode edge
 //
