@@ -4,7 +4,7 @@
 signcom_library(NAME app
   SOURCES src/options.cpp src/frame_loop.cpp src/player.cpp
   PUBLIC_DEPS signcom::plan signcom::stream signcom::anim signcom::core
-  PRIVATE_DEPS signcom::platform nlohmann_json::nlohmann_json)
+  PRIVATE_DEPS signcom::platform signcom::face nlohmann_json::nlohmann_json)
 # The configuration file (--config, --print-config; signcom/app/config.h) and its settings table.
 target_sources(signcom_app PRIVATE src/config.cpp)
 target_link_libraries(signcom_app PRIVATE tomlplusplus::tomlplusplus)

@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include "probe_run.h"
+#include "signcom/face/face_job.h"
 #include "signcom/ipc/server.h"
 #include "signcom/ipc/systemd.h"
 #include "signcom/platform/clock.h"
@@ -44,6 +45,7 @@ FrameLoop::FrameLoop(anim::Timeline& timeline, FrameSink& sink, stream::Streamer
   anim_us_.emplace(frame_total_);
   face_us_.emplace(frame_total_);
   outputs_.reserve(64);
+  if (parts_.face) face_weights_.assign(parts_.face->blendshape_count(), 0.0f);
   if (parts_.director) apply_settings(true);
 }
 
@@ -144,7 +146,11 @@ bool FrameLoop::step() {
 }
 
 void FrameLoop::run_face_job(FrameOutput& out) {
-  (void)out;
+  if (!parts_.face) return;
+  const auto a = std::chrono::steady_clock::now();
+  parts_.face->run(out.markers, out.marker_valid, out.blink, face_weights_);
+  face_us_->add(micros(std::chrono::steady_clock::now() - a));
+  out.face_weights = face_weights_;
 }
 
 void FrameLoop::serve_requests() {
@@ -214,9 +220,12 @@ void FrameLoop::install(anim::Timeline timeline, double t_abs) {
 }
 
 void FrameLoop::apply_settings(bool immediate) {
-  (void)immediate;
   const director::Settings& s = parts_.director->settings();
-  timeline_->set_gaze(s.gaze != director::Gaze::off);
+  const anim::GazeSource gaze = s.gaze == director::Gaze::generated ? anim::GazeSource::generated
+                                : s.gaze == director::Gaze::viewer  ? anim::GazeSource::viewer
+                                                                    : anim::GazeSource::off;
+  timeline_->set_gaze_source(gaze, immediate);
+  timeline_->set_idle_motion(s.idle, immediate);
 }
 
 void FrameLoop::pace() {

@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "signcom/anim/script.h"
+#include "signcom/face/face_job.h"
 #include "signcom/app/render_sink.h"
 #include "socket_session.h"
 #include "watchdog.h"
@@ -130,6 +131,8 @@ std::string stats_to_json(const LoopStats& st, const PlayerOptions& options, dou
                             {"anim_us_p50", st.anim_us_p50},
                             {"anim_us_p99", st.anim_us_p99},
                             {"anim_us_max", st.anim_us_max},
+                            {"face_us_p50", st.face_us_p50},
+                            {"face_us_p99", st.face_us_p99},
                             {"resident_bytes_max", resident_bytes_max()},
                             {"fps", options.fps},
                             {"duration_s", duration},
@@ -164,11 +167,23 @@ int run_player(const PlayerOptions& options, std::ostream& out, std::ostream& er
       return 1;
     }
   }
+  // The face model, a job of every frame (with --display none too): the pack's face section.
+  std::optional<face::FaceJob> face_job;
+  if (options.face) {
+    auto f = face::FaceJob::from_pack(*s.pack);
+    if (!f) {
+      err << "signcom-player: " << f.error().to_string() << '\n';
+      return 1;
+    }
+    face_job = std::move(*f);
+  }
   NullSink null_sink;
   std::unique_ptr<RenderSink> render_sink;
   if (options.display != "none") {
     const auto frames = static_cast<std::uint64_t>(std::floor(std::max(0.0, s.duration) * options.fps)) + 1;
-    auto r = RenderSink::open(options, s.pack.get(), frames, err);
+    const std::span<const std::string> face_names =
+        face_job ? face_job->blendshape_names() : std::span<const std::string>();
+    auto r = RenderSink::open(options, s.pack.get(), face_names, frames, err);
     if (!r) {
       err << "signcom-player: " << r.error().to_string() << '\n';
       return 1;
@@ -177,6 +192,7 @@ int run_player(const PlayerOptions& options, std::ostream& out, std::ostream& er
   }
   FrameSink& sink = render_sink ? static_cast<FrameSink&>(*render_sink) : null_sink;
   FrameParts parts;
+  if (face_job) parts.face = &*face_job;
   std::unique_ptr<ProbeRun> probe;  // --probe-log (probe_run.h)
   if (!options.probe_log.empty()) {
     auto p = ProbeRun::open(options, err);

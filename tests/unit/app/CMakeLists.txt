@@ -8,6 +8,15 @@ target_compile_definitions(test_app PRIVATE SIGNCOM_DBTOOL="$<TARGET_FILE:signco
 add_dependencies(test_app signcom-dbtool signcom-player)
 include(${CMAKE_CURRENT_SOURCE_DIR}/test_app_render.cmake)
 add_test(NAME ipc_player_socket COMMAND ${PROJECT_SOURCE_DIR}/build/pyenv/bin/python ${PROJECT_SOURCE_DIR}/tests/python/ipc_player_socket.py $<TARGET_FILE:signcom-dbtool> $<TARGET_FILE:signcom-player> ${PROJECT_SOURCE_DIR}/assets/corpus/corpus.toml ${PROJECT_SOURCE_DIR}/player/clients/python ${CMAKE_CURRENT_BINARY_DIR}/ipc_player_socket)
+# Every socket property has its effect, seen in the rendered frames (headless, y4m): idle, camera,
+# gaze (tests/python/ipc_player_properties.py).
+if(TARGET signcom::render)
+  add_test(NAME ipc_player_properties COMMAND ${PROJECT_SOURCE_DIR}/build/pyenv/bin/python
+           ${PROJECT_SOURCE_DIR}/tests/python/ipc_player_properties.py $<TARGET_FILE:signcom-dbtool>
+           $<TARGET_FILE:signcom-player> ${PROJECT_SOURCE_DIR}/assets/corpus/corpus.toml
+           ${PROJECT_SOURCE_DIR}/player/clients/python ${CMAKE_CURRENT_BINARY_DIR}/ipc_player_properties)
+  set_tests_properties(ipc_player_properties PROPERTIES TIMEOUT 180 WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+endif()
 signcom_test(NAME test_app_socket SOURCES test_app_socket.cpp LIBS signcom::app signcom::ipc signcom::plan)
 # The configuration file: TOML onto PlayerOptions, flags over it, file:line:col errors, --print-config
 # round trip, the packaged conffile equal to the defaults.
