@@ -115,15 +115,15 @@ struct RenderTimes {
   std::uint64_t presented = 0;
 };
 
-// The stamp of a presented frame. Headless: no scan-out, its FrameTiming is a frame clock; the
-// frame is complete when present() returns (read back or Renderer::finish before it), stamped
-// here on CLOCK_MONOTONIC. kms: the previous frame's page flip. x11: the return from the swap.
+// The stamp of a presented frame: which frame it belongs to is the display's
+// (FrameTiming::frames_behind). What FrameTiming does not carry is its clock: headless counts a
+// simulated frame clock, so its frame (complete when present() returns: read back or
+// Renderer::finish before it) is stamped here on CLOCK_MONOTONIC; kms stamps the kernel's
+// page-flip event; x11 the return from the swap.
 PresentStamp present_stamp(platform::DisplayKind kind, const platform::FrameTiming& t) {
-  switch (kind) {
-    case platform::DisplayKind::headless: return PresentStamp{platform::monotonic_ns(), false, 0};
-    case platform::DisplayKind::kms: return PresentStamp{t.present_ns, true, 1};
-    default: return PresentStamp{t.present_ns, false, 0};
-  }
+  const bool simulated_clock = kind == platform::DisplayKind::headless;
+  return PresentStamp{simulated_clock ? platform::monotonic_ns() : t.present_ns,
+                      kind == platform::DisplayKind::kms, t.frames_behind};
 }
 
 class RenderSinkImpl final : public RenderSink {
@@ -151,6 +151,11 @@ class RenderSinkImpl final : public RenderSink {
     camera_.framing = *framing;
     camera_ease_.start(renderer_->view(), renderer_->framed_view(camera_));
     return {};
+  }
+
+  CameraAim camera_aim() const override {
+    const render::CameraView v = renderer_->view();
+    return CameraAim{v.centre, v.half_height};
   }
 
   PresentStamp last_present() const override { return last_stamp_; }
@@ -394,9 +399,11 @@ Result<void> RenderSinkImpl::init(const PlayerOptions& o, const pack::PackReader
   if (auto r = load_avatar(o); !r) return r;
   if (o.gltf_animation) {
     if (auto r = bind_animation(o, frame_count); !r) return r;
-  } else if (pack != nullptr) {
-    if (auto r = bind_skeleton(*pack, log); !r) return r;
-    bind_face(o, face_names, log);
+  } else {
+    if (pack != nullptr) {
+      if (auto r = bind_skeleton(*pack, log); !r) return r;
+    }
+    if (pack != nullptr || !face_names.empty()) bind_face(o, face_names, log);
   }
   if (auto r = open_renderer(o, *kind); !r) return r;
   if (auto r = open_captures(o, frame_count); !r) return r;
@@ -425,6 +432,7 @@ class FaceJobRenderSink final : public RenderSink {
     inner_->present_animation(index, time);
   }
   Result<void> set_camera(std::string_view preset) override { return inner_->set_camera(preset); }
+  CameraAim camera_aim() const override { return inner_->camera_aim(); }
   Result<void> finish() override { return inner_->finish(); }
   RenderStats stats() const override { return inner_->stats(); }
   double animation_duration() const override { return inner_->animation_duration(); }

@@ -6,8 +6,8 @@
 // Renderer's prepare and submit into the display's framebuffer, the overlay passes
 // (render/overlay.h), a read-back only when a capture wants the frame, Display::present, then the
 // capture (render/capture.h). The present timestamps and frame times are recorded
-// (FrameSink::last_present: the swap's return for x11, the previous frame's page flip for kms,
-// CLOCK_MONOTONIC at present()'s return for headless). Latency probe (--probe-log,
+// (FrameSink::last_present: the frame FrameTiming::frames_behind names; the swap's return for
+// x11, the page flip for kms, CLOCK_MONOTONIC at present()'s return for headless). Latency probe (--probe-log,
 // docs/latency.md): the --marker-rect patch is lit in frames with FrameOutput::marker and dark in
 // the others. --self-view DEVICE: a V4L2 camera's frames, mirrored, in the bottom-right corner (a
 // quarter of the width). Outputs: every frame into a y4m file (written after present, so a FIFO
@@ -23,6 +23,8 @@
 #include <span>
 #include <string>
 #include <string_view>
+
+#include <glm/vec3.hpp>
 
 #include "signcom/app/frame_loop.h"
 #include "signcom/app/frame_sink.h"
@@ -43,6 +45,13 @@ struct RenderStats {
   double present_interval_ms_p50 = 0.0;  // between successive FrameTiming::present_ns
   double present_interval_ms_p99 = 0.0;
   std::string gl_renderer;  // GL_RENDERER of the display's context
+};
+
+// Where the camera looks (render::CameraView): the point it is aimed at, in the avatar's metres,
+// and the height it shows above and below that point.
+struct CameraAim {
+  glm::vec3 centre{0.0f};
+  float half_height = 0.0f;
 };
 
 class RenderSink : public FrameSink {
@@ -73,6 +82,8 @@ class RenderSink : public FrameSink {
   // presented frames' FrameOutput::time (or present_animation's time): the frame presented next is
   // one frame period into the move. Errors: not_found naming an unknown preset (the camera stays).
   virtual Result<void> set_camera(std::string_view preset) = 0;
+  // Where the camera of the frame presented last looked (during a move: that frame's point of it).
+  virtual CameraAim camera_aim() const = 0;
   // Draws frame `index` of the avatar's own animation (options.gltf_animation) at `time` seconds.
   virtual void present_animation(std::uint64_t index, double time) = 0;
   // Closes the y4m file and writes the strip and the snapshot; the first error met while
