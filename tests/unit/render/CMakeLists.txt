@@ -30,3 +30,10 @@ add_test(NAME test_render_avatar_oracle
           ${PROJECT_SOURCE_DIR}/tests/data/gltf/Godette_vrm_v4.vrm
           ${PROJECT_SOURCE_DIR}/tests/data/gltf/MeshoptFilters.glb)
 set_tests_properties(test_render_avatar_oracle PROPERTIES TIMEOUT 300)
+
+# The player's rendering sink (signcom::app's RenderSink) on llvmpipe: the eased `set camera`, face
+# weights from the frame, the marker patch. Pure parts (camera ease, captures): test_render_parts.
+signcom_test(NAME test_render_sink SOURCES test_render_sink.cpp
+  LIBS signcom::app signcom::render signcom::platform)
+set_tests_properties(test_render_sink PROPERTIES ENVIRONMENT "LIBGL_ALWAYS_SOFTWARE=1")
+signcom_test(NAME test_render_parts SOURCES test_render_parts.cpp LIBS signcom::render)
