@@ -43,42 +43,40 @@ void Director::done(const Utterance& u, ipc::DoneReason reason, std::vector<Outp
 std::optional<anim::Timeline> Director::begin_frame(std::vector<Output>& out) {
   // A queued utterance about to take over: its first fragments again, in case they were evicted
   // while it waited.
-  if (!pending_.empty() && !pending_.front().prefetched_near && pending_.front().timeline && !next_ &&
+  if (!pending_.empty() && !pending_.front().prefetched_near && pending_.front().timeline && !handover_ &&
       (!current_ || current_->times.empty() ||
        current_->times.back().end - last_time_ <= pending_.front().timeline->options().prefetch_ahead)) {
     pending_.front().prefetched_near = true;
     prefetch_start(pending_.front(), out);
   }
   // The next queued utterance takes over once the playing one's last sign has ended.
-  if (!switch_ && !pending_.empty() && (!current_ || current_->next_end == current_->times.size())) {
+  if (!handover_ && !pending_.empty() && (!current_ || current_->next_end == current_->times.size())) {
     if (current_) done(*current_, ipc::DoneReason::finished, out);
     current_.reset();
-    next_ = std::move(pending_.front());
+    handover_.emplace(Handover{std::move(pending_.front())});
     pending_.pop_front();
-    switch_ = true;
   }
-  if (!switch_) return std::nullopt;
-  switch_ = false;
-  auto tl = handover_timeline();
+  if (!handover_) return std::nullopt;
+  std::optional<Utterance> to = std::move(handover_->to);
+  handover_.reset();
+  auto tl = handover_timeline(to);
   if (!tl) {
     Event e;
     e.kind = ipc::EventKind::error;
-    e.utterance = next_ ? next_->id : 0;
+    e.utterance = to ? to->id : 0;
     e.message = "cannot build the timeline: " + tl.error().to_string();
     out.emplace_back(std::move(e));
-    next_.reset();
     return std::nullopt;
   }
-  current_ = std::move(next_);
-  next_.reset();
+  current_ = std::move(to);
   return std::move(*tl);
 }
 
-Result<anim::Timeline> Director::handover_timeline() {
+Result<anim::Timeline> Director::handover_timeline(std::optional<Utterance>& to) {
   static const plan::Plan kIdle;
-  Result<anim::Timeline> tl = next_ && next_->timeline ? Result<anim::Timeline>(std::move(*next_->timeline))
-                                                       : planner_.build_timeline(next_ ? next_->plan : kIdle);
-  if (next_) next_->timeline.reset();
+  Result<anim::Timeline> tl = to && to->timeline ? Result<anim::Timeline>(std::move(*to->timeline))
+                                                 : planner_.build_timeline(to ? to->plan : kIdle);
+  if (to) to->timeline.reset();
   if (!tl || !have_pose_) return tl;
   anim::KeyPose key;
   key.time = 0.0;

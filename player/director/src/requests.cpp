@@ -103,7 +103,7 @@ double Director::queued_seconds() const {
   double total = 0.0;
   auto last_end = [](const Utterance& u) { return u.times.empty() ? 0.0 : u.times.back().end; };
   if (current_) total += std::max(0.0, last_end(*current_) - last_time_);
-  if (next_) total += last_end(*next_);
+  if (handover_ && handover_->to) total += last_end(*handover_->to);
   for (const Utterance& u : pending_) total += last_end(u);
   return total;
 }
@@ -116,12 +116,11 @@ Result<ipc::PlanSummary> Director::say(const ipc::SayRequest& request, std::vect
   if (request.priority == ipc::Priority::interrupt) {
     for (const Utterance& p : pending_) done(p, ipc::DoneReason::cancelled, out);
     pending_.clear();
-    if (next_) done(*next_, ipc::DoneReason::cancelled, out);
+    if (handover_ && handover_->to) done(*handover_->to, ipc::DoneReason::cancelled, out);
     if (current_) done(*current_, ipc::DoneReason::cancelled, out);
     current_.reset();
     const ipc::PlanSummary s = summary(*u, now);
-    next_ = std::move(*u);
-    switch_ = true;
+    handover_.emplace(Handover{std::move(*u)});
     return s;
   }
   const ipc::PlanSummary s = summary(*u, now + to_ns(queued_seconds()));
@@ -134,7 +133,7 @@ Result<ipc::PlanSummary> Director::replace(ipc::UtteranceId utterance, const ipc
   auto match = [utterance](const Utterance& u) { return u.id == utterance; };
   const auto it = std::find_if(pending_.begin(), pending_.end(), match);
   const bool playing = current_ && current_->id == utterance;
-  const bool taking_over = next_ && next_->id == utterance;
+  const bool taking_over = handover_ && handover_->to && handover_->to->id == utterance;
   if (!playing && !taking_over && it == pending_.end())
     return fail(ErrorCode::not_found, "utterance",
                 "utterance " + std::to_string(utterance) + " is neither pending nor playing");
@@ -143,11 +142,10 @@ Result<ipc::PlanSummary> Director::replace(ipc::UtteranceId utterance, const ipc
   prefetch_start(*u, out);
   const std::int64_t now = config_.clock();
   if (playing || taking_over) {
-    done(playing ? *current_ : *next_, ipc::DoneReason::replaced, out);
+    done(playing ? *current_ : *handover_->to, ipc::DoneReason::replaced, out);
     current_.reset();
     const ipc::PlanSummary s = summary(*u, now);
-    next_ = std::move(*u);
-    switch_ = true;
+    handover_.emplace(Handover{std::move(*u)});
     return s;
   }
   done(*it, ipc::DoneReason::replaced, out);
@@ -158,15 +156,16 @@ Result<ipc::PlanSummary> Director::replace(ipc::UtteranceId utterance, const ipc
 Result<std::vector<ipc::UtteranceId>> Director::cancel(std::optional<ipc::UtteranceId> utterance,
                                                        std::vector<Output>& out) {
   std::vector<ipc::UtteranceId> ids;
+  // What plays (or was about to) blends to idle.
   auto cancel_shown = [&](std::optional<Utterance>& u) {
     if (!u || (utterance && u->id != *utterance)) return;
     ids.push_back(u->id);
     done(*u, ipc::DoneReason::cancelled, out);
     u.reset();
-    switch_ = true;  // blend what plays (or was about to) to idle
+    if (!handover_) handover_.emplace();
   };
   cancel_shown(current_);
-  cancel_shown(next_);
+  if (handover_) cancel_shown(handover_->to);
   for (auto it = pending_.begin(); it != pending_.end();) {
     if (!utterance || it->id == *utterance) {
       ids.push_back(it->id);

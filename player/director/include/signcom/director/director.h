@@ -165,7 +165,7 @@ class Director {
 
   const Settings& settings() const { return settings_; }
   // True while an utterance plays, is taking over or is pending.
-  bool busy() const { return current_ || next_ || !pending_.empty(); }
+  bool busy() const { return current_ || (handover_ && handover_->to) || !pending_.empty(); }
 
  private:
   struct SignTimes {
@@ -199,7 +199,7 @@ class Director {
   void prefetch_start(const Utterance& u, std::vector<Output>& out) const;
   // director.cpp
   void done(const Utterance& u, ipc::DoneReason reason, std::vector<Output>& out) const;
-  Result<anim::Timeline> handover_timeline();
+  Result<anim::Timeline> handover_timeline(std::optional<Utterance>& to);
   // sign_events.cpp: the sign event due at timeline time `t` after the events [0, start) /
   // [0, end) (advancing that counter), or none: one rule for frame_shown() and sign_starting().
   static std::optional<ipc::EventKind> next_sign_event(const Utterance& u, double t, std::size_t& start,
@@ -211,10 +211,13 @@ class Director {
   Settings settings_;
 
   ipc::UtteranceId next_id_ = 1;
-  std::optional<Utterance> current_;  // on the timeline handed out last
-  std::deque<Utterance> pending_;
-  std::optional<Utterance> next_;     // taking over at the next begin_frame (none with switch_: idle)
-  bool switch_ = false;               // a handover is due at the next begin_frame
+  // A handover due at the next begin_frame(): to `to`, or to the idle timeline when it is empty.
+  struct Handover {
+    std::optional<Utterance> to;
+  };
+  std::optional<Utterance> current_;  // plays on the timeline handed out last
+  std::deque<Utterance> pending_;     // queued behind it, in order
+  std::optional<Handover> handover_;
 
   // The last frame shown.
   std::vector<glm::quat> last_rotations_;
