@@ -16,7 +16,6 @@
 #include <vector>
 
 #include "signcom/app/pack_search.h"
-#include "signcom/face/face_job.h"
 #include "signcom/face/face_model.h"
 #include "signcom/platform/camera.h"
 #include "signcom/platform/clock.h"
@@ -115,15 +114,14 @@ struct RenderTimes {
   std::uint64_t presented = 0;
 };
 
-// The stamp of a presented frame: which frame it belongs to is the display's
-// (FrameTiming::frames_behind). What FrameTiming does not carry is its clock: headless counts a
-// simulated frame clock, so its frame (complete when present() returns: read back or
-// Renderer::finish before it) is stamped here on CLOCK_MONOTONIC; kms stamps the kernel's
-// page-flip event; x11 the return from the swap.
-PresentStamp present_stamp(platform::DisplayKind kind, const platform::FrameTiming& t) {
-  const bool simulated_clock = kind == platform::DisplayKind::headless;
-  return PresentStamp{simulated_clock ? platform::monotonic_ns() : t.present_ns,
-                      kind == platform::DisplayKind::kms, t.frames_behind};
+// The stamp of a presented frame, from its FrameTiming alone: the frame it belongs to
+// (frames_behind) and what present_ns is (source). A frame clock is no CLOCK_MONOTONIC time: such a
+// display only flushes, so the frame (read back or Renderer::finish after present) is stamped here,
+// complete, on CLOCK_MONOTONIC.
+PresentStamp present_stamp(const platform::FrameTiming& t) {
+  using platform::StampSource;
+  const std::int64_t ns = t.source == StampSource::frame_clock ? platform::monotonic_ns() : t.present_ns;
+  return PresentStamp{ns, t.source == StampSource::page_flip, t.frames_behind};
 }
 
 class RenderSinkImpl final : public RenderSink {
@@ -209,12 +207,10 @@ class RenderSinkImpl final : public RenderSink {
     if (marker_) marker_->set_lit(marker);
     for (render::OverlayPass* pass : overlays_) pass->draw(fb, display_->width(), display_->height());
     const bool captured = captures_.wants(index);
-    if (captured) {
-      renderer_->read_back(fb, frame_);
-    } else if (display_->kind() == platform::DisplayKind::headless) {
-      renderer_->finish();  // headless present() only flushes: frame_ms is then the frame's cost
-    }
+    if (captured) renderer_->read_back(fb, frame_);
     auto timing = display_->present();
+    // A frame-clock display only flushes: the frame's time is then its cost, and its stamp its end.
+    if (timing && timing->source == platform::StampSource::frame_clock && !captured) renderer_->finish();
     const auto t2 = Clock::now();
     record_present(timing, t0, t1, t2);
     // Captures take the frame after present (and its stamp): the y4m output is this frame leaving
@@ -231,7 +227,7 @@ class RenderSinkImpl final : public RenderSink {
       if (!error_) error_ = timing.error();
       last_stamp_ = PresentStamp{};
     } else {
-      last_stamp_ = present_stamp(display_->kind(), *timing);
+      last_stamp_ = present_stamp(*timing);
       const auto interval_ns = static_cast<double>(timing->present_ns - t.last_present_ns);
       if (t.presented > 0) t.interval_ms.add(static_cast<float>(interval_ns * 1e-6));
       t.last_present_ns = timing->present_ns;
@@ -413,37 +409,6 @@ Result<void> RenderSinkImpl::init(const PlayerOptions& o, const pack::PackReader
   return {};
 }
 
-// Runs the face job for frames that come without face weights (FaceJobRenderSink::present) and
-// forwards everything else to the sink it wraps.
-class FaceJobRenderSink final : public RenderSink {
- public:
-  FaceJobRenderSink(std::unique_ptr<RenderSink> inner, face::FaceJob job)
-      : inner_(std::move(inner)), job_(std::move(job)), weights_(job_.blendshape_count(), 0.0f) {}
-
-  void present(const FrameOutput& frame) override {
-    if (!frame.face_weights.empty()) return inner_->present(frame);
-    job_.run(frame.markers, frame.marker_valid, frame.blink, weights_);
-    FrameOutput with_face = frame;
-    with_face.face_weights = weights_;
-    inner_->present(with_face);
-  }
-  PresentStamp last_present() const override { return inner_->last_present(); }
-  void present_animation(std::uint64_t index, double time) override {
-    inner_->present_animation(index, time);
-  }
-  Result<void> set_camera(std::string_view preset) override { return inner_->set_camera(preset); }
-  CameraAim camera_aim() const override { return inner_->camera_aim(); }
-  Result<void> finish() override { return inner_->finish(); }
-  RenderStats stats() const override { return inner_->stats(); }
-  double animation_duration() const override { return inner_->animation_duration(); }
-  std::uint64_t frame_count() const override { return inner_->frame_count(); }
-
- private:
-  std::unique_ptr<RenderSink> inner_;
-  face::FaceJob job_;
-  std::vector<float> weights_;
-};
-
 }  // namespace
 
 Result<std::unique_ptr<RenderSink>> RenderSink::open(const PlayerOptions& options,
@@ -453,21 +418,6 @@ Result<std::unique_ptr<RenderSink>> RenderSink::open(const PlayerOptions& option
   auto sink = std::make_unique<RenderSinkImpl>();
   if (auto r = sink->init(options, pack, face_names, frame_count, log); !r) return std::unexpected(r.error());
   return std::unique_ptr<RenderSink>(std::move(sink));
-}
-
-Result<std::unique_ptr<RenderSink>> RenderSink::open(const PlayerOptions& options,
-                                                     const pack::PackReader* pack, std::uint64_t frame_count,
-                                                     std::ostream& log) {
-  std::optional<face::FaceJob> job;
-  if (options.face && pack != nullptr) {
-    auto j = face::FaceJob::from_pack(*pack);
-    if (!j) return std::unexpected(j.error());
-    job = std::move(*j);
-  }
-  const std::span<const std::string> names = job ? job->blendshape_names() : std::span<const std::string>{};
-  auto sink = open(options, pack, names, frame_count, log);
-  if (!sink || !job) return sink;
-  return std::unique_ptr<RenderSink>(std::make_unique<FaceJobRenderSink>(std::move(*sink), std::move(*job)));
 }
 
 int side_by_side_cli(std::span<const std::string_view> args, std::ostream& out, std::ostream& err) {

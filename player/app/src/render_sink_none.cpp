@@ -18,12 +18,6 @@ Result<std::unique_ptr<RenderSink>> RenderSink::open(const PlayerOptions& option
   return fail(ErrorCode::unsupported, "--display", "display " + options.display + " " + kNoRenderer);
 }
 
-Result<std::unique_ptr<RenderSink>> RenderSink::open(const PlayerOptions& options,
-                                                     const pack::PackReader* pack, std::uint64_t frame_count,
-                                                     std::ostream& log) {
-  return open(options, pack, {}, frame_count, log);
-}
-
 std::filesystem::path default_avatar_path() { return "assets/avatars/VALID_White_F_1_Casual.glb"; }
 
 int side_by_side_cli(std::span<const std::string_view>, std::ostream&, std::ostream& err) {

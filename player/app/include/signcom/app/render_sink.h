@@ -6,8 +6,9 @@
 // Renderer's prepare and submit into the display's framebuffer, the overlay passes
 // (render/overlay.h), a read-back only when a capture wants the frame, Display::present, then the
 // capture (render/capture.h). The present timestamps and frame times are recorded
-// (FrameSink::last_present: the frame FrameTiming::frames_behind names; the swap's return for
-// x11, the page flip for kms, CLOCK_MONOTONIC at present()'s return for headless). Latency probe (--probe-log,
+// (FrameSink::last_present, from FrameTiming alone: the frame frames_behind names; the page flip
+// or the swap's return as its source says; for a frame clock (headless), CLOCK_MONOTONIC once the
+// frame is complete after present()). Latency probe (--probe-log,
 // docs/latency.md): the --marker-rect patch is lit in frames with FrameOutput::marker and dark in
 // the others. --self-view DEVICE: a V4L2 camera's frames, mirrored, in the bottom-right corner (a
 // quarter of the width). Outputs: every frame into a y4m file (written after present, so a FIFO
@@ -70,18 +71,11 @@ class RenderSink : public FrameSink {
                                                   std::span<const std::string> face_names,
                                                   std::uint64_t frame_count, std::ostream& log);
 
-  // The same for a caller that does not run the face job itself: open() with the names of
-  // `pack`'s face job (face::FaceJob::from_pack, when options.face and `pack` is not null), which
-  // then runs inside present() for every frame that comes with empty FrameOutput::face_weights.
-  // Errors: those of FaceJob::from_pack and of open() above.
-  static Result<std::unique_ptr<RenderSink>> open(const PlayerOptions& options, const pack::PackReader* pack,
-                                                  std::uint64_t frame_count, std::ostream& log);
-
   // Moves the camera to the framing of `preset` (upper_body, face or full_body, those of --camera)
   // from wherever it is, over render::kCameraEaseSeconds (0.4 s) with a smoothstep, timed by the
   // presented frames' FrameOutput::time (or present_animation's time): the frame presented next is
   // one frame period into the move. Errors: not_found naming an unknown preset (the camera stays).
-  virtual Result<void> set_camera(std::string_view preset) = 0;
+  Result<void> set_camera(std::string_view preset) override = 0;
   // Where the camera of the frame presented last looked (during a move: that frame's point of it).
   virtual CameraAim camera_aim() const = 0;
   // Draws frame `index` of the avatar's own animation (options.gltf_animation) at `time` seconds.
