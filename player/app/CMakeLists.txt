@@ -18,7 +18,7 @@ set_source_files_properties(src/pack_search.cpp PROPERTIES
 target_sources(signcom_app PRIVATE src/render_run.cpp)
 if(TARGET signcom::render)
   target_sources(signcom_app PRIVATE src/render_sink.cpp)
-  target_link_libraries(signcom_app PRIVATE signcom::render signcom::platform signcom::face PkgConfig::GLESV2)
+  target_link_libraries(signcom_app PRIVATE signcom::render signcom::platform signcom::face)
   set_source_files_properties(src/render_sink.cpp PROPERTIES
     COMPILE_DEFINITIONS "SIGNCOM_INSTALL_PREFIX=\"${CMAKE_INSTALL_PREFIX}\"")
 else()
