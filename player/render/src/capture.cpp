@@ -39,7 +39,7 @@ class StripCapture final : public FrameCapture {
     return next_ < indices_.size() && indices_[next_] == index;
   }
 
-  Result<void> take(std::uint64_t index, const Image& frame) override {
+  Result<void> take([[maybe_unused]] std::uint64_t index, const Image& frame) override {
     assert(wants(index) && frame.rgba.size() == frames_[next_].rgba.size());
     std::copy(frame.rgba.begin(), frame.rgba.end(), frames_[next_++].rgba.begin());
     return {};
@@ -66,7 +66,7 @@ class SnapshotCapture final : public FrameCapture {
 
   bool wants(std::uint64_t index) const override { return index == index_; }
 
-  Result<void> take(std::uint64_t index, const Image& frame) override {
+  Result<void> take([[maybe_unused]] std::uint64_t index, const Image& frame) override {
     assert(wants(index) && frame.rgba.size() == frame_.rgba.size());
     std::copy(frame.rgba.begin(), frame.rgba.end(), frame_.rgba.begin());
     taken_ = true;
