@@ -117,7 +117,7 @@ cross-arm64:
 	@cmake --build build/cross-arm64 -j $(JOBS)
 	@bash scripts/smoke-arm64.sh build/cross-arm64 build/sysroot-arm64
 
-# Soak (issue 9, docs/reliability.md "Soak"): the player with --socket --realtime --display none
+# Soak (docs/reliability.md "Soak"): the player with --socket --realtime --display none
 # under several talking clients, a flooder and a client that never reads, for SOAK_SECONDS; fails
 # on an underrun, a crash, or RSS / fd growth beyond the bounds (scripts/soak_driver.py). It uses
 # SOAK_BUILD's binaries; by default the release build, built first. CI, after make test:

@@ -32,7 +32,7 @@ signcom_library(NAME platform SOURCES ${_platform_sources}
   PUBLIC_DEPS signcom::core ${_platform_deps})
 target_compile_definitions(signcom_platform PRIVATE ${_platform_defs})
 
-# GPIO and camera backends for latency measurement (owner: latency). One file per backend: gpiod
+# GPIO and camera backends for latency measurement. One file per backend: gpiod
 # with libgpiod 1.6, else none; v4l2 with libjpeg (MJPEG to luminance), else none. Files and
 # synthetic cameras are always built.
 pkg_check_modules(LIBGPIOD IMPORTED_TARGET GLOBAL libgpiod>=1.6)

@@ -1,4 +1,4 @@
-"""Soak of signcom-player under socket load (issue 9, docs/reliability.md "Soak").
+"""Soak of signcom-player under socket load (docs/reliability.md "Soak").
 
 Usage: soak_driver.py --build DIR [--seconds N] [--workdir DIR] [--display none|headless]
                       [--talkers K] [--rss-growth-kib N] [--fd-growth N]

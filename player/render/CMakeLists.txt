@@ -14,7 +14,7 @@ signcom_library(NAME render
   PRIVATE_DEPS signcom::gltf draco::draco meshoptimizer::meshoptimizer PkgConfig::WEBP nlohmann_json::nlohmann_json PNG::PNG
                PkgConfig::GLESV2)
 
-# signcom-render-check: renders a glb at a pose or animation time to PNG (tests, the lead's tools).
+# signcom-render-check: renders a glb at a pose or animation time to PNG (tests and tools).
 add_executable(signcom-render-check tools/render_check.cpp)
 target_link_libraries(signcom-render-check PRIVATE signcom::render signcom::platform)
 signcom_warnings(signcom-render-check)

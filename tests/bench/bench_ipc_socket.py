@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Recognizer socket measurements and checks with the REAL player (issue 7, docs/protocol.md).
+"""Recognizer socket measurements and checks with the REAL player (docs/protocol.md).
 
 Usage: bench_ipc_socket.py [--build DIR] [--work DIR] MODE [options]
   flood    one client sends --rate malformed lines per second for --seconds while another says

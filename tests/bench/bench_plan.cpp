@@ -1,4 +1,4 @@
-// Planning a 10-gloss utterance on the sample pack (issue 4): parse, candidates, the dynamic
+// Planning a 10-gloss utterance on the sample pack: parse, candidates, the dynamic
 // programme over join costs, timing and non-manuals; and building its Timeline. The pack is
 // $SIGNCOM_BENCH_PLAN_PACK (default /tmp/signcom_bench_plan.scpk), made beforehand with
 // `signcom-dbtool pack assets/corpus/corpus.toml -o /tmp/signcom_bench_plan.scpk`.

@@ -1,4 +1,4 @@
-"""Integration test of the recognizer socket with the REAL player (issue 7).
+"""Integration test of the recognizer socket with the REAL player.
 
 Usage: ipc_player_socket.py DBTOOL PLAYER CORPUS_TOML CLIENT_DIR WORKDIR
 

@@ -10,7 +10,7 @@ inline constexpr float kBvhTextDegrees = 1e-4f;
 inline constexpr float kQuatFloat = 1e-5f;
 // C3D INT storage: one count of POINT:SCALE (the four Eb015 files use scale -0.0833 / 0.0833 mm).
 inline constexpr float kC3dIntScaleSlack = 1.0f;  // multiplied by |scale|
-// --- c3d (owner: c3d) ---
+// --- c3d ---
 // C3D positions and residuals against the Python `c3d` reader: both compute the same float products,
 // so the slack is float rounding on values up to about 2 m.
 inline constexpr float kC3dOracleMm = 1e-3f;
@@ -38,14 +38,14 @@ constexpr float codec_position(float range, int bits, float magnitude) {
 inline constexpr double kCodecMinRatio = 15.0;
 inline constexpr float kCodecMaxModelErrorMm = 0.5f;
 
-// --- synth avatar (engineer avatar) ---
+// --- synth avatar ---
 // Face markers are bisected onto the skin's distance field to float precision (cm).
 inline constexpr float kFaceSurfaceCm = 1e-3f;
 // glTF skin weights are normalised in float; readers accept 1e-3 around 1.
 inline constexpr float kSkinWeightSum = 1e-3f;
 }  // namespace signcom::test
 
-// --- stream (engineer stream) ---
+// --- stream ---
 namespace signcom::test {
 // The streamer copies decoded floats and interpolates in float: at integer frames it must equal the
 // reader's decode up to float rounding of the copy (exact, in practice).
@@ -56,17 +56,17 @@ inline constexpr float kStreamSlerp = 2e-5f;
 }  // namespace signcom::test
 // --- end stream ---
 
-// --- anim (owner: anim) ---
+// --- anim ---
 namespace signcom::test {
 // Float slerp/FK of a few joints: angles in degrees, positions in cm (values up to ~200 cm).
 inline constexpr float kAnimAngleDeg = 1e-3f;
 inline constexpr float kAnimPosition = 1e-3f;
-// Two-bone IK: the wrist within this of a reachable target (issue 4: 1e-3).
+// Two-bone IK: the wrist within this of a reachable target.
 inline constexpr float kIkReachCm = 1e-3f;
 }  // namespace signcom::test
 // --- end anim ---
 
-// --- face (engineer face) ---
+// --- face ---
 namespace signcom::test {
 // Online GP without deletion vs the batch posterior (both double, Cholesky vs rank-one updates).
 inline constexpr double kFaceGpBatchEquality = 1e-7;
@@ -77,7 +77,7 @@ inline constexpr double kFaceSklearn = 1e-6;
 }  // namespace signcom::test
 // --- end face ---
 
-// --- render (engineer render) ---
+// --- render ---
 namespace signcom::test {
 // Golden images on Mesa llvmpipe: minimum PSNR (dB, RGB) of a render against its reference PNG.
 // Identical Mesa builds give infinity; other llvmpipe versions differ by edge pixels (> 40 dB).
@@ -89,7 +89,7 @@ inline constexpr float kRetargetIdentity = 1e-5f;
 }  // namespace signcom::test
 // --- end render ---
 
-// ---- latency (owner: latency) ----
+// ---- latency ----
 namespace signcom::test {
 // A flat grey image through libjpeg at quality 90 and back: the DC coefficient's quantisation step
 // is 3 (the luminance table's 16 x 20%), 3/16 of a level on the mean, and the IFAST IDCT rounds;
@@ -98,7 +98,7 @@ inline constexpr int kJpegFlatLuma = 2;
 }  // namespace signcom::test
 // ---- end latency ----
 
-// --- gaze (engineer gaze) ---
+// --- gaze ---
 namespace signcom::test {
 // Eye directions are composed in float from a few quaternion products: well under 0.05 degree.
 inline constexpr float kGazeDirDeg = 0.05f;
@@ -111,7 +111,7 @@ inline constexpr float kGazeOnsetDeg = 0.5f;
 }  // namespace signcom::test
 // --- end gaze ---
 
-// --- avatar loading: KHR_mesh_quantization and EXT_meshopt_compression filters (owner: render) ---
+// --- avatar loading: KHR_mesh_quantization and EXT_meshopt_compression filters ---
 namespace signcom::test {
 // A normalised integer of `bits` bits (signed: max = 2^(bits-1) - 1, unsigned: 2^bits - 1) holds
 // round(v * max): error <= 0.5 / max, plus float rounding.

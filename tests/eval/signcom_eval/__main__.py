@@ -24,7 +24,7 @@ from .video import sign_spans
 ROOT = Path(__file__).resolve().parents[3]
 CI_SIGNS = ("ESSEN", "KLEINE")
 CI_LETTERS = ("B",)
-# The floors of issue 15 (docs/evaluation.md "What it must show").
+# The floors the kit asserts (docs/evaluation.md "What it must show").
 MIN_LETTERS_RECOGNISED = 0.85
 MIN_HAND_DETECTION = 0.95
 # The fixed cameras (player presets, docs/evaluation.md "Rendering"): the signs move down to the

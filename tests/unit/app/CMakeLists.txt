@@ -24,7 +24,7 @@ signcom_test(NAME test_config SOURCES test_config.cpp LIBS signcom::app)
 target_compile_definitions(test_config PRIVATE SIGNCOM_PLAYER="$<TARGET_FILE:signcom-player>")
 add_dependencies(test_config signcom-player)
 include(${CMAKE_CURRENT_SOURCE_DIR}/test_app_probe.cmake)
-# The socket with the real player (issue 7): a short flood (2.5 s of 10,000 malformed lines/s beside
+# The socket with the real player: a short flood (2.5 s of 10,000 malformed lines/s beside
 # a good client: functional checks only) and the peer allow-list / client cap. The full measurement:
 # tests/bench/bench_ipc_socket.py flood|latency (scripts/bench.sh).
 foreach(_mode flood peers)

@@ -1,4 +1,4 @@
-# The latency probe end to end (issue 8, tests/unit/app/test_app_probe.py): signcom-player headless
+# The latency probe end to end (tests/unit/app/test_app_probe.py): signcom-player headless
 # with --socket and --probe-log against the fake gpiochip (LD_PRELOAD, tests/fakes), a test-side
 # photodiode driven by the marker patch as rendered (read from the --out y4m FIFO), and
 # `signcom-player latency-report` on the log. Needs the renderer and libgpiod (the fake's target is

@@ -1,4 +1,4 @@
-"""End-to-end latency measurement on the host (issue 8): the REAL player, headless, against uAPI fakes.
+"""End-to-end latency measurement on the host: the REAL player, headless, against uAPI fakes.
 
 Usage: test_app_probe.py DBTOOL PLAYER CORPUS_TOML CLIENT_DIR AVATAR FAKE_GPIOCHIP FAKE_V4L2 WORKDIR [N] [KEEP_DIR]
 

@@ -1,4 +1,4 @@
-"""The self-view panel (--self-view DEVICE, issue 8) end to end on the host against the fake V4L2 device.
+"""The self-view panel (--self-view DEVICE) end to end on the host against the fake V4L2 device.
 
 Usage: test_app_probe_selfview.py DBTOOL PLAYER CORPUS_TOML AVATAR FAKE_V4L2 WORKDIR
 

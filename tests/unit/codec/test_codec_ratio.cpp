@@ -1,7 +1,7 @@
 // Compression ratio and model-space error of the fragment codec on real (pirouette.bvh, CMU via
 // three.js, 120 fps, centimetres) and synthetic smooth (100 Hz) motion, fragments split per body
 // part and per block of frames as the packer does. The floor tests fail when the default options
-// miss issue 17's payload target (>= 20:1 against raw28 at <= 0.30 mm, end sites included);
+// miss the payload target (>= 20:1 against raw28 at <= 0.30 mm, end sites included);
 // ReportTable prints the figures (ratio against 16 B per joint + 12 B per frame) for rot bits
 // 10..16 and blocks 64..1024.
 
@@ -34,7 +34,7 @@ struct Figures {
   double ratio_raw28 = 0.0;  // against frames x joints x (4 + 3) x 4 bytes
 };
 
-// Issue 17's target for the payload: >= 20:1 against raw28 at <= 0.30 mm (end sites included).
+// The payload's target: >= 20:1 against raw28 at <= 0.30 mm (end sites included).
 constexpr double kRaw28MinRatio = 20.0;
 constexpr float kIssue17MaxErrorMm = 0.30f;
 
@@ -170,7 +170,7 @@ TEST(FragmentCodecRatio, SmoothMotionMeetsTheFloor) {
   const Figures fig = measure(smooth_motion(), signcom::packer::CodecOptions{}.rotation_bits,
                               signcom::packer::CodecOptions{}.position_bits, kFloorBlock);
   // Every joint, fingers included, turning fast: a stress case held to the codec's general bound
-  // (0.5 mm), not to issue 17's clips' 0.30 mm (measured 0.38 mm).
+  // (0.5 mm), not to the clips' 0.30 mm of the pack floor (measured 0.38 mm).
   EXPECT_LE(fig.max_error * 10.0f, signcom::test::kCodecMaxModelErrorMm);
   EXPECT_GE(fig.ratio_raw28, kRaw28MinRatio);
 }

@@ -156,7 +156,7 @@ TEST(C3dRealFiles, SamePositionsInAllFourFormats) {
 }
 
 // ---------------------------------------------------------------------------------------------------
-// Real files that other readers read and this one once refused (issue 14).
+// Real files that other readers read and this one once refused.
 
 struct OddFile {
   const char* name;

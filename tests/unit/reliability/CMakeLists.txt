@@ -1,4 +1,4 @@
-# Reliability (issue 9, docs/reliability.md): the watchdog in-process; damaged packs, read errors
+# Reliability (docs/reliability.md): the watchdog in-process; damaged packs, read errors
 # during playback, I/O faults while packing and the watchdog through the real binaries (Python
 # drivers run by SIGNCOM_PYTHON, with the fault injector tests/fakes/fault_io.cpp as LD_PRELOAD).
 set(SIGNCOM_PYTHON ${PROJECT_SOURCE_DIR}/build/pyenv/bin/python)

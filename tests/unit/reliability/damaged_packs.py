@@ -1,4 +1,4 @@
-"""Damaged packs during playback, with the REAL binaries (issue 9, docs/reliability.md).
+"""Damaged packs during playback, with the REAL binaries (docs/reliability.md).
 
 Usage: damaged_packs.py DBTOOL PLAYER FAULT_IO_SO CORPUS_TOML WORKDIR
 

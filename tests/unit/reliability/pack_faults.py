@@ -1,4 +1,4 @@
-"""I/O faults while packing, with the REAL signcom-dbtool pack (issue 9, docs/reliability.md).
+"""I/O faults while packing, with the REAL signcom-dbtool pack (docs/reliability.md).
 
 Usage: pack_faults.py DBTOOL PLAYER FAULT_IO_SO CORPUS_TOML WORKDIR
 

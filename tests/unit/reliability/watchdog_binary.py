@@ -1,4 +1,4 @@
-"""The watchdog through the REAL player (issue 9, docs/reliability.md "Watchdog").
+"""The watchdog through the REAL player (docs/reliability.md "Watchdog").
 
 Usage: watchdog_binary.py DBTOOL PLAYER FAULT_IO_SO CORPUS_TOML WORKDIR AVATAR_GLB
 
