@@ -11,7 +11,8 @@
 // The stages of one frame run alone in BM_AnimSample (the 3 source samples), BM_AnimBlend (the 3
 // layers and the rest pose), BM_AnimGazeTrack (the gaze at the playhead: tracker, head, two eyes) and
 // BM_AnimFK (local to model); the neck look-ahead is what BM_AnimFrame3Layers adds to
-// BM_AnimFrame3LayersNoGaze beyond BM_AnimGazeTrack.
+// BM_AnimFrame3LayersNoGaze beyond BM_AnimGazeTrack. BM_AnimFrame3LayersViewerGaze aims the eyes at
+// the viewer point (GazeSource::viewer: no tracker, no look-ahead).
 
 #include <cmath>
 #include <cstdio>
@@ -85,7 +86,8 @@ Motion layer_clip(const Skeleton& s, Input input, int layer) {
   m.frame_time = take.frame_time;
   m.frame_count = kLayerFrames;
   m.animated_translation = take.animated_translation;
-  const auto first = static_cast<std::ptrdiff_t>(std::size_t{kLayerFrames} * static_cast<std::size_t>(layer) * n);
+  const auto first =
+      static_cast<std::ptrdiff_t>(std::size_t{kLayerFrames} * static_cast<std::size_t>(layer) * n);
   const auto count = static_cast<std::ptrdiff_t>(std::size_t{kLayerFrames} * n);
   m.rotations.assign(take.rotations.begin() + first, take.rotations.begin() + first + count);
   m.translations.assign(take.translations.begin() + first, take.translations.begin() + first + count);
@@ -94,9 +96,9 @@ Motion layer_clip(const Skeleton& s, Input input, int layer) {
 
 // The frame's inputs: the skeleton, the 3 clips in a MemoryMotionSource and a Timeline playing them.
 struct Frame {
-  explicit Frame(Input input, bool gaze) : skeleton(synth::make_signer_skeleton()), timeline(skeleton) {
+  explicit Frame(Input input, GazeSource gaze) : skeleton(synth::make_signer_skeleton()), timeline(skeleton) {
     timeline.set_source(&source);
-    timeline.set_gaze(gaze);
+    timeline.set_gaze_source(gaze);
     for (int i = 0; i < 3; ++i) {
       const auto seq = source.add(layer_clip(skeleton, input, i));
       ControllerSpec c;
@@ -130,7 +132,7 @@ struct Frame {
   std::vector<glm::vec3> trans, model_pos;
 };
 
-void run_frames(benchmark::State& state, Input input, bool gaze) {
+void run_frames(benchmark::State& state, Input input, GazeSource gaze) {
   Frame f(input, gaze);
   if (!f.ok) state.SkipWithError("add_controller");
   double t = 0.0;
@@ -144,14 +146,21 @@ void run_frames(benchmark::State& state, Input input, bool gaze) {
   state.counters["joints"] = static_cast<double>(f.skeleton.joint_count());
 }
 
-void BM_AnimFrame3Layers(benchmark::State& state) { run_frames(state, Input::wave, true); }
-void BM_AnimFrame3LayersNoGaze(benchmark::State& state) { run_frames(state, Input::wave, false); }
-void BM_AnimFrame3LayersTake01(benchmark::State& state) { run_frames(state, Input::take01, true); }
-void BM_AnimFrame3LayersTake01NoGaze(benchmark::State& state) { run_frames(state, Input::take01, false); }
+void BM_AnimFrame3Layers(benchmark::State& state) { run_frames(state, Input::wave, GazeSource::generated); }
+void BM_AnimFrame3LayersNoGaze(benchmark::State& state) { run_frames(state, Input::wave, GazeSource::off); }
+void BM_AnimFrame3LayersViewerGaze(benchmark::State& state) {
+  run_frames(state, Input::wave, GazeSource::viewer);
+}
+void BM_AnimFrame3LayersTake01(benchmark::State& state) {
+  run_frames(state, Input::take01, GazeSource::generated);
+}
+void BM_AnimFrame3LayersTake01NoGaze(benchmark::State& state) {
+  run_frames(state, Input::take01, GazeSource::off);
+}
 
 // The three layers' source samples alone (the controllers' masks, the joint parts only).
 void BM_AnimSample(benchmark::State& state) {
-  Frame f(Input::take01, false);
+  Frame f(Input::take01, GazeSource::off);
   std::vector<glm::quat> rot[3] = {f.rot, f.rot, f.rot};
   std::vector<glm::vec3> trans[3] = {f.trans, f.trans, f.trans};
   double t = 0.0;
@@ -166,7 +175,7 @@ void BM_AnimSample(benchmark::State& state) {
 
 // Algorithm 1 alone: the three layers (mask x weight) and the rest pose, on take01 poses.
 void BM_AnimBlend(benchmark::State& state) {
-  Frame f(Input::take01, false);
+  Frame f(Input::take01, GazeSource::off);
   const std::size_t n = f.skeleton.joint_count();
   const SkeletonMasks masks(f.skeleton);
   std::vector<glm::quat> rot[3];
@@ -201,9 +210,10 @@ void BM_AnimBlend(benchmark::State& state) {
 // The gaze at the playhead alone: the tracker's decision and gaze point, the head's model transform
 // and the two eyes aimed, with a new neck sample every other frame (30 Hz at 60 Hz).
 void BM_AnimGazeTrack(benchmark::State& state) {
-  Frame f(Input::take01, false);
+  Frame f(Input::take01, GazeSource::off);
   const Skeleton& s = f.skeleton;
-  const int head = s.find("Head"), hand = s.find("RightHand"), eyes[] = {s.find("LeftEye"), s.find("RightEye")};
+  const int head = s.find("Head"), hand = s.find("RightHand");
+  const int eyes[] = {s.find("LeftEye"), s.find("RightEye")};
   // Neck samples of the take, 0.23 s ahead of each frame.
   constexpr int kSamples = 512;
   struct Neck {
@@ -254,7 +264,7 @@ void BM_AnimGazeTrack(benchmark::State& state) {
 
 // Forward kinematics alone, on a take01 pose.
 void BM_AnimFK(benchmark::State& state) {
-  Frame f(Input::take01, false);
+  Frame f(Input::take01, GazeSource::off);
   f.timeline.evaluate(12.34, PoseView{f.rot, f.trans});
   for (auto _ : state) {
     LocalToModelJob fk{f.skeleton.parents, f.rot, f.trans, f.model_rot, f.model_pos, {}};
@@ -263,9 +273,11 @@ void BM_AnimFK(benchmark::State& state) {
   }
 }
 
-#define SIGNCOM_ANIM_BENCH(fn) BENCHMARK(fn)->Repetitions(9)->DisplayAggregatesOnly(true)->Unit(benchmark::kMicrosecond)
+#define SIGNCOM_ANIM_BENCH(fn) \
+  BENCHMARK(fn)->Repetitions(9)->DisplayAggregatesOnly(true)->Unit(benchmark::kMicrosecond)
 SIGNCOM_ANIM_BENCH(BM_AnimFrame3Layers);
 SIGNCOM_ANIM_BENCH(BM_AnimFrame3LayersNoGaze);
+SIGNCOM_ANIM_BENCH(BM_AnimFrame3LayersViewerGaze);
 SIGNCOM_ANIM_BENCH(BM_AnimFrame3LayersTake01);
 SIGNCOM_ANIM_BENCH(BM_AnimFrame3LayersTake01NoGaze);
 SIGNCOM_ANIM_BENCH(BM_AnimSample);

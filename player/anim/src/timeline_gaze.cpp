@@ -199,10 +199,11 @@ void Timeline::apply_gaze(double t, const PoseView& out) {
       }
     }
   }
-  const float u = smooth(gaze_switch_);
+  const bool easing = gaze_switch_ < 1.0;
+  const float u = easing ? smooth(gaze_switch_) : 1.0f;
   for (std::size_t i = 0; i < 2; ++i) {
     glm::quat& eye = out.rotations[static_cast<std::size_t>(eyes[i])];
-    if (gaze_switch_ < 1.0) eye = glm::normalize(detail::slerp(eye_from_[i], eye, u));
+    if (easing) eye = glm::normalize(detail::slerp(eye_from_[i], eye, u));
     eye_shown_[i] = eye;
   }
 }

@@ -9,6 +9,10 @@
 // controller keeps its last good pose (a controller that never had one takes no weight) and the
 // underrun is counted.
 //
+// Last, the eyes are aimed by the gaze source (set_gaze_source). Idle controllers' ambient motion can
+// be faded out and in (set_idle_motion). Both settings can be changed at any frame and ease over a
+// short time; set before the first evaluate(), they hold from the first frame.
+//
 // Building (add_*) allocates; evaluate() allocates only the first time after a change (prepare()),
 // never afterwards.
 
@@ -43,7 +47,8 @@ struct MarkerView {
 // the head keeps its blended pose in every source.
 enum class GazeSource : std::uint8_t {
   generated,  // the GazeTracker's fixations, glances and neck following (gaze_job.h)
-  viewer,     // both eyes aim at the viewer point (TimelineOptions::gaze_viewer), within the limits
+  viewer,     // both eyes aim at the viewer point (TimelineOptions::gaze_viewer), within the gaze
+              // parameters' yaw and pitch limits
   off,        // the eyes keep the blended pose (recorded or rest)
 };
 
@@ -166,9 +171,10 @@ class Timeline {
   // before the first evaluate() and at a seek (as set_gaze_source()).
   void set_idle_motion(bool on, bool immediate = false);
   bool idle_motion() const { return options_.idle_motion; }
-  // The scale of the idle offsets and blinks at the last evaluate(), in [0, 1] (1: idle fully on).
+  // The scale of the idle offsets and blinks at the last evaluate() (before the first one: at the
+  // first one), in [0, 1] (1: idle fully on, 0: the still base pose).
   float idle_amount() const { return idle_amount_; }
-  // What the gaze did at the last evaluate().
+  // What the generated gaze did at the last evaluate() that ran it (source GazeSource::generated).
   const GazeState& gaze_state() const { return gaze_.state(); }
 
   // Underruns counted by evaluate() since construction.
