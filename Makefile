@@ -96,6 +96,16 @@ bench: build
 clean:
 	rm -rf build
 
+# The C++ layout: .clang-format as clang-format 14 lays it out (scripts/format.sh). `make format`
+# rewrites the tracked sources; `make format-check` fails listing those that differ (CI's first stage).
+.PHONY: format format-check
+format:
+	@bash scripts/install-deps.sh format
+	@bash scripts/format.sh
+format-check:
+	@bash scripts/install-deps.sh format
+	@bash scripts/format.sh --check
+
 # libFuzzer targets (clang 16, ASan + UBSan): each runs FUZZ_SECONDS seconds from its seeds
 # (docs/reliability.md); fails when one crashes. `scripts/fuzz.sh SECONDS TARGET...` runs some.
 FUZZ_SECONDS ?= 60

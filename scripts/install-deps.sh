@@ -8,7 +8,8 @@
 # libraries (libFuzzer, ASan, UBSan) for `make fuzz`; `install-deps.sh package` the tools of
 # `make package-check` (dpkg-shlibdeps, systemd-analyze); `install-deps.sh arm64` the aarch64 cross
 # compiler, qemu-user and mmdebstrap for `make cross-arm64` (the arm64 libraries go into a sysroot,
-# scripts/arm64-sysroot.sh); with no argument the build and test packages below are installed.
+# scripts/arm64-sysroot.sh); `install-deps.sh format` only clang-format 14 (`make format-check`,
+# scripts/format.sh); with no argument the build and test packages below are installed.
 set -euo pipefail
 group="${1:-}"
 
@@ -41,7 +42,8 @@ case "$group" in
   fuzz) packages+=(clang-16 libclang-rt-16-dev) ;;  # clang 14 lacks what libstdc++ 12's <expected> needs
   package) packages+=(dpkg-dev systemd adduser init-system-helpers) ;;  # make package-check: shlibdeps, systemd-analyze
   arm64) packages+=(g++-aarch64-linux-gnu qemu-user mmdebstrap file) ;;  # make cross-arm64; sysroot: arm64-sysroot.sh
-  *) echo "install-deps: unknown group '$group' (known: demo, eval, fuzz, package, arm64)" >&2; exit 2 ;;
+  format) packages=(clang-format-14 git) ;;  # make format-check: the version that lays out the tree
+  *) echo "install-deps: unknown group '$group' (known: demo, eval, fuzz, package, arm64, format)" >&2; exit 2 ;;
 esac
 
 missing=()
