@@ -13,6 +13,8 @@ command -v "$cf" >/dev/null || { echo "format.sh: $cf not found; run scripts/ins
 mapfile -t files < <(git ls-files -- 'player/*.cpp' 'player/*.h' 'platform/*.cpp' 'platform/*.h' \
   'dbtool/*.cpp' 'dbtool/*.h' 'tests/*.cpp' 'tests/*.h' | grep -v '^tests/data/')
 if [[ "${1:-}" != "--check" ]]; then
+  # Twice: a few array initialisers settle only on the second pass.
+  "$cf" -i --style=file "${files[@]}"
   "$cf" -i --style=file "${files[@]}"
   echo "format.sh: ${#files[@]} files laid out by $("$cf" --version | sed 's/.*version //')"
   exit 0

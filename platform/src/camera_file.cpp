@@ -15,18 +15,24 @@ namespace signcom::platform {
 
 std::string_view to_string(PixelFormat format) {
   switch (format) {
-    case PixelFormat::yuyv: return "yuyv";
-    case PixelFormat::mjpeg: return "mjpeg";
-    case PixelFormat::gray: return "gray";
+    case PixelFormat::yuyv:
+      return "yuyv";
+    case PixelFormat::mjpeg:
+      return "mjpeg";
+    case PixelFormat::gray:
+      return "gray";
   }
   return "?";
 }
 
 std::string_view to_string(FrameClock clock) {
   switch (clock) {
-    case FrameClock::monotonic: return "monotonic";
-    case FrameClock::dequeue: return "dequeue";
-    case FrameClock::synthetic: return "synthetic";
+    case FrameClock::monotonic:
+      return "monotonic";
+    case FrameClock::dequeue:
+      return "dequeue";
+    case FrameClock::synthetic:
+      return "synthetic";
   }
   return "?";
 }
@@ -46,8 +52,12 @@ class Y4mCamera final : public Camera {
  public:
   Y4mCamera(std::unique_ptr<std::FILE, FileCloser> file, std::string path, CameraFormat format,
             std::size_t chroma_bytes, std::int64_t start_ns)
-      : file_(std::move(file)), path_(std::move(path)), format_(format), chroma_bytes_(chroma_bytes),
-        start_ns_(start_ns), luma_(std::size_t{format.width} * format.height) {}
+      : file_(std::move(file)),
+        path_(std::move(path)),
+        format_(format),
+        chroma_bytes_(chroma_bytes),
+        start_ns_(start_ns),
+        luma_(std::size_t{format.width} * format.height) {}
 
   CameraFormat format() const override { return format_; }
 
@@ -57,18 +67,21 @@ class Y4mCamera final : public Camera {
     const std::size_t got = std::fread(tag, 1, 5, file_.get());
     if (got == 0 && std::feof(file_.get())) return std::optional<LumaFrame>{};
     if (got != 5 || std::memcmp(tag, "FRAME", 5) != 0) {
-      return fail(ErrorCode::syntax, where(), "expected \"FRAME\" at the start of frame " + std::to_string(index_));
+      return fail(ErrorCode::syntax, where(),
+                  "expected \"FRAME\" at the start of frame " + std::to_string(index_));
     }
     int c = 0;
     std::size_t param_bytes = 0;
     while ((c = std::fgetc(file_.get())) != '\n') {
       if (c == EOF || ++param_bytes > 1024) {
-        return fail(ErrorCode::truncated, where(), "frame " + std::to_string(index_) + " header has no end of line");
+        return fail(ErrorCode::truncated, where(),
+                    "frame " + std::to_string(index_) + " header has no end of line");
       }
     }
     if (std::fread(luma_.data(), 1, luma_.size(), file_.get()) != luma_.size() ||
         (chroma_bytes_ > 0 && std::fseek(file_.get(), static_cast<long>(chroma_bytes_), SEEK_CUR) != 0)) {
-      return fail(ErrorCode::truncated, where(), "frame " + std::to_string(index_) + " ends before its planes do");
+      return fail(ErrorCode::truncated, where(),
+                  "frame " + std::to_string(index_) + " ends before its planes do");
     }
     LumaFrame frame;
     frame.luma = luma_;
@@ -160,16 +173,23 @@ Result<std::unique_ptr<Camera>> open_y4m_camera(const std::string& path, std::in
     const std::string_view value = token.substr(1);
     bool ok = true;
     switch (token[0]) {
-      case 'W': ok = parse_u32(value, format.width); break;
-      case 'H': ok = parse_u32(value, format.height); break;
+      case 'W':
+        ok = parse_u32(value, format.width);
+        break;
+      case 'H':
+        ok = parse_u32(value, format.height);
+        break;
       case 'F': {
         const std::size_t colon = value.find(':');
         ok = colon != std::string_view::npos && parse_u32(value.substr(0, colon), fps_num) &&
              parse_u32(value.substr(colon + 1), fps_den) && fps_num > 0 && fps_den > 0;
         break;
       }
-      case 'C': colorspace = std::string(value); break;
-      default: break;  // I (interlacing), A (aspect), X (extensions) do not change the Y plane
+      case 'C':
+        colorspace = std::string(value);
+        break;
+      default:
+        break;  // I (interlacing), A (aspect), X (extensions) do not change the Y plane
     }
     if (!ok) return fail(ErrorCode::syntax, path + ":1", "bad header token \"" + std::string(token) + "\"");
   }
@@ -192,7 +212,8 @@ Result<std::unique_ptr<Camera>> open_y4m_camera(const std::string& path, std::in
   format.bytes_per_line = format.width;
   format.buffers = 1;
   format.frame_period_ns = static_cast<std::int64_t>(fps_den) * 1'000'000'000 / fps_num;
-  return std::unique_ptr<Camera>(std::make_unique<Y4mCamera>(std::move(file), path, format, chroma, start_ns));
+  return std::unique_ptr<Camera>(
+      std::make_unique<Y4mCamera>(std::move(file), path, format, chroma, start_ns));
 }
 
 std::unique_ptr<Camera> make_synthetic_camera(SyntheticCameraConfig config) {

@@ -5,7 +5,8 @@
 namespace signcom::platform {
 
 Result<std::unique_ptr<Camera>> open_v4l2_camera(const CameraConfig& config) {
-  return fail(ErrorCode::unsupported, config.device, "this build has no V4L2 camera backend (libjpeg was not found)");
+  return fail(ErrorCode::unsupported, config.device,
+              "this build has no V4L2 camera backend (libjpeg was not found)");
 }
 
 }  // namespace signcom::platform

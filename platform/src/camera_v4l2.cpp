@@ -39,7 +39,9 @@ int xioctl(int fd, unsigned long request, void* arg) {
   return r;
 }
 
-std::string errno_text() { return std::strerror(errno); }
+std::string errno_text() {
+  return std::strerror(errno);
+}
 
 std::string hex(std::uint32_t value) {
   char text[16];
@@ -188,11 +190,13 @@ class V4l2Camera final : public Camera {
     frame.width = format_.width;
     frame.height = format_.height;
     frame.sequence = buf.sequence;
-    frame.dropped = have_sequence_ && buf.sequence > last_sequence_ + 1 ? buf.sequence - last_sequence_ - 1 : 0;
+    frame.dropped =
+        have_sequence_ && buf.sequence > last_sequence_ + 1 ? buf.sequence - last_sequence_ - 1 : 0;
     have_sequence_ = true;
     last_sequence_ = buf.sequence;
     if ((buf.flags & V4L2_BUF_FLAG_TIMESTAMP_MASK) == V4L2_BUF_FLAG_TIMESTAMP_MONOTONIC) {
-      frame.timestamp_ns = std::int64_t{buf.timestamp.tv_sec} * 1'000'000'000 + std::int64_t{buf.timestamp.tv_usec} * 1000;
+      frame.timestamp_ns =
+          std::int64_t{buf.timestamp.tv_sec} * 1'000'000'000 + std::int64_t{buf.timestamp.tv_usec} * 1000;
       frame.clock = FrameClock::monotonic;
       frame.start_of_exposure = (buf.flags & V4L2_BUF_FLAG_TSTAMP_SRC_MASK) == V4L2_BUF_FLAG_TSTAMP_SRC_SOE;
     } else {
@@ -201,7 +205,8 @@ class V4l2Camera final : public Camera {
     }
     const MappedBuffer& mapped = buffers_[buf.index];
     const std::size_t used = std::min<std::size_t>(buf.bytesused, mapped.length);
-    frame.corrupt = (buf.flags & V4L2_BUF_FLAG_ERROR) != 0 || !to_luma(static_cast<const std::uint8_t*>(mapped.start), used);
+    frame.corrupt = (buf.flags & V4L2_BUF_FLAG_ERROR) != 0 ||
+                    !to_luma(static_cast<const std::uint8_t*>(mapped.start), used);
     frame.luma = luma_;
     if (auto r = queue(buf.index); !r) return std::unexpected(r.error());
     return std::optional<LumaFrame>{frame};
@@ -213,11 +218,12 @@ class V4l2Camera final : public Camera {
     if (xioctl(fd_, VIDIOC_QUERYCAP, &cap) != 0) {
       return fail(ErrorCode::io, device_, "VIDIOC_QUERYCAP failed (not a V4L2 device?): " + errno_text());
     }
-    const std::uint32_t caps = (cap.capabilities & V4L2_CAP_DEVICE_CAPS) != 0 ? cap.device_caps : cap.capabilities;
+    const std::uint32_t caps =
+        (cap.capabilities & V4L2_CAP_DEVICE_CAPS) != 0 ? cap.device_caps : cap.capabilities;
     if ((caps & V4L2_CAP_VIDEO_CAPTURE) == 0 || (caps & V4L2_CAP_STREAMING) == 0) {
-      return fail(ErrorCode::unsupported, device_,
-                  "the device has no single-planar video capture with streaming I/O (caps " +
-                      hex(caps) + ")");
+      return fail(
+          ErrorCode::unsupported, device_,
+          "the device has no single-planar video capture with streaming I/O (caps " + hex(caps) + ")");
     }
     return {};
   }
@@ -231,11 +237,14 @@ class V4l2Camera final : public Camera {
       desc.type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
       if (xioctl(fd_, VIDIOC_ENUM_FMT, &desc) != 0) break;  // EINVAL ends the list
       has_yuyv = has_yuyv || desc.pixelformat == V4L2_PIX_FMT_YUYV;
-      has_mjpeg = has_mjpeg || desc.pixelformat == V4L2_PIX_FMT_MJPEG || desc.pixelformat == V4L2_PIX_FMT_JPEG;
+      has_mjpeg =
+          has_mjpeg || desc.pixelformat == V4L2_PIX_FMT_MJPEG || desc.pixelformat == V4L2_PIX_FMT_JPEG;
       seen += (seen.empty() ? "" : ", ") + fourcc_text(desc.pixelformat);
     }
     const PixelFormat other = preferred == PixelFormat::mjpeg ? PixelFormat::yuyv : PixelFormat::mjpeg;
-    auto has = [&](PixelFormat f) { return f == PixelFormat::mjpeg ? has_mjpeg : f == PixelFormat::yuyv && has_yuyv; };
+    auto has = [&](PixelFormat f) {
+      return f == PixelFormat::mjpeg ? has_mjpeg : f == PixelFormat::yuyv && has_yuyv;
+    };
     if (has(preferred)) return preferred;
     if (has(other)) return other;
     return fail(ErrorCode::unsupported, device_, "the device offers [" + seen + "], expected YUYV or MJPG");
@@ -254,19 +263,21 @@ class V4l2Camera final : public Camera {
     const v4l2_pix_format& pix = fmt.fmt.pix;
     const bool mjpeg = pix.pixelformat == V4L2_PIX_FMT_MJPEG || pix.pixelformat == V4L2_PIX_FMT_JPEG;
     if (pix.pixelformat != V4L2_PIX_FMT_YUYV && !mjpeg) {
-      return fail(ErrorCode::unsupported, device_, "VIDIOC_S_FMT gave " + fourcc_text(pix.pixelformat) +
-                                                       ", expected " + fourcc_text(fourcc_of(format)));
+      return fail(ErrorCode::unsupported, device_,
+                  "VIDIOC_S_FMT gave " + fourcc_text(pix.pixelformat) + ", expected " +
+                      fourcc_text(fourcc_of(format)));
     }
     if (pix.width == 0 || pix.height == 0 || pix.width > 8192 || pix.height > 8192) {
       return fail(ErrorCode::bad_value, device_,
                   "VIDIOC_S_FMT gave " + std::to_string(pix.width) + "x" + std::to_string(pix.height) +
                       ", expected 1..8192 on each side");
     }
-    if (!mjpeg && (pix.bytesperline < pix.width * 2 || std::size_t{pix.sizeimage} < std::size_t{pix.bytesperline} * pix.height)) {
+    if (!mjpeg && (pix.bytesperline < pix.width * 2 ||
+                   std::size_t{pix.sizeimage} < std::size_t{pix.bytesperline} * pix.height)) {
       return fail(ErrorCode::bad_value, device_,
                   "YUYV line of " + std::to_string(pix.bytesperline) + " bytes and image of " +
-                      std::to_string(pix.sizeimage) + " bytes are too small for " + std::to_string(pix.width) +
-                      "x" + std::to_string(pix.height));
+                      std::to_string(pix.sizeimage) + " bytes are too small for " +
+                      std::to_string(pix.width) + "x" + std::to_string(pix.height));
     }
     format_.width = pix.width;
     format_.height = pix.height;
@@ -309,7 +320,8 @@ class V4l2Camera final : public Camera {
       buf.memory = V4L2_MEMORY_MMAP;
       buf.index = i;
       if (xioctl(fd_, VIDIOC_QUERYBUF, &buf) != 0) {
-        return fail(ErrorCode::io, device_, "VIDIOC_QUERYBUF " + std::to_string(i) + " failed: " + errno_text());
+        return fail(ErrorCode::io, device_,
+                    "VIDIOC_QUERYBUF " + std::to_string(i) + " failed: " + errno_text());
       }
       if (format_.format == PixelFormat::yuyv &&
           buf.length < std::size_t{format_.bytes_per_line} * format_.height) {
@@ -319,7 +331,8 @@ class V4l2Camera final : public Camera {
       }
       void* start = mmap(nullptr, buf.length, PROT_READ | PROT_WRITE, MAP_SHARED, fd_, buf.m.offset);
       if (start == MAP_FAILED) {
-        return fail(ErrorCode::io, device_, "mmap of buffer " + std::to_string(i) + " failed: " + errno_text());
+        return fail(ErrorCode::io, device_,
+                    "mmap of buffer " + std::to_string(i) + " failed: " + errno_text());
       }
       buffers_[i] = {start, buf.length};
       buffer_count_ = i + 1;
@@ -334,7 +347,8 @@ class V4l2Camera final : public Camera {
     buf.memory = V4L2_MEMORY_MMAP;
     buf.index = index;
     if (xioctl(fd_, VIDIOC_QBUF, &buf) != 0) {
-      return fail(ErrorCode::io, device_, "VIDIOC_QBUF " + std::to_string(index) + " failed: " + errno_text());
+      return fail(ErrorCode::io, device_,
+                  "VIDIOC_QBUF " + std::to_string(index) + " failed: " + errno_text());
     }
     return {};
   }

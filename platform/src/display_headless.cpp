@@ -27,10 +27,12 @@ class HeadlessDisplay final : public Display {
   Result<void> open(const DisplayOptions& options) {
     const char* where = "display headless";
     if (options.width <= 0 || options.height <= 0 || options.width > 16384 || options.height > 16384) {
-      return fail(ErrorCode::bad_value, where, strfmt("size {}x{} (expected 1..16384)", options.width, options.height));
+      return fail(ErrorCode::bad_value, where,
+                  strfmt("size {}x{} (expected 1..16384)", options.width, options.height));
     }
     if (!(options.frame_rate > 0.0 && options.frame_rate <= 1000.0)) {
-      return fail(ErrorCode::bad_value, where, strfmt("frame rate {} (expected (0, 1000])", options.frame_rate));
+      return fail(ErrorCode::bad_value, where,
+                  strfmt("frame rate {} (expected (0, 1000])", options.frame_rate));
     }
     width_ = options.width;
     height_ = options.height;
@@ -46,9 +48,10 @@ class HeadlessDisplay final : public Display {
     if (!setup) return std::unexpected(setup.error());
     egl_ = *setup;
     if (eglMakeCurrent(egl_.display, EGL_NO_SURFACE, EGL_NO_SURFACE, egl_.context) != EGL_TRUE) {
-      return fail(ErrorCode::unsupported, where,
-                  strfmt("eglMakeCurrent without a surface failed ({}): EGL_KHR_surfaceless_context is required",
-                              egl_error_name(eglGetError())));
+      return fail(
+          ErrorCode::unsupported, where,
+          strfmt("eglMakeCurrent without a surface failed ({}): EGL_KHR_surfaceless_context is required",
+                 egl_error_name(eglGetError())));
     }
     query_gl_info(egl_.display, info_);
     glGenFramebuffers(1, &fbo_);
@@ -62,7 +65,8 @@ class HeadlessDisplay final : public Display {
     glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_STENCIL_ATTACHMENT, GL_RENDERBUFFER, rbo_[1]);
     const GLenum status = glCheckFramebufferStatus(GL_FRAMEBUFFER);
     if (status != GL_FRAMEBUFFER_COMPLETE) {
-      return fail(ErrorCode::unsupported, where, strfmt("the RGBA8 + depth FBO is incomplete (0x{:x})", status));
+      return fail(ErrorCode::unsupported, where,
+                  strfmt("the RGBA8 + depth FBO is incomplete (0x{:x})", status));
     }
     glViewport(0, 0, width_, height_);
     return {};

@@ -11,16 +11,16 @@
 #include <cerrno>
 #include <cstring>
 
+#include <GLES3/gl3.h>
 #include <fcntl.h>
 #include <gbm.h>
 #include <unistd.h>
-#include <GLES3/gl3.h>
 
 #include "display_backends.h"
 #include "egl_common.h"
 #include "kms_output.h"
-#include "signcom/platform/clock.h"
 #include "signcom/core/strfmt.h"
+#include "signcom/platform/clock.h"
 
 namespace signcom::platform::detail {
 namespace {
@@ -54,10 +54,13 @@ class KmsDisplay final : public Display {
     width_ = output_.mode().width;
     height_ = output_.mode().height;
     gbm_ = gbm_create_device(fd_);
-    if (gbm_ == nullptr) return fail(ErrorCode::unsupported, where, "gbm_create_device failed (no GBM driver for this device)");
-    gbm_surface_ = gbm_surface_create(gbm_, static_cast<std::uint32_t>(width_), static_cast<std::uint32_t>(height_),
-                                      GBM_FORMAT_XRGB8888, GBM_BO_USE_SCANOUT | GBM_BO_USE_RENDERING);
-    if (gbm_surface_ == nullptr) return fail(ErrorCode::unsupported, where, "gbm_surface_create (XRGB8888, scanout) failed");
+    if (gbm_ == nullptr)
+      return fail(ErrorCode::unsupported, where, "gbm_create_device failed (no GBM driver for this device)");
+    gbm_surface_ =
+        gbm_surface_create(gbm_, static_cast<std::uint32_t>(width_), static_cast<std::uint32_t>(height_),
+                           GBM_FORMAT_XRGB8888, GBM_BO_USE_SCANOUT | GBM_BO_USE_RENDERING);
+    if (gbm_surface_ == nullptr)
+      return fail(ErrorCode::unsupported, where, "gbm_surface_create (XRGB8888, scanout) failed");
     const EglClient& client = egl_client();
     EGLDisplay dpy = client.khr_platform_gbm && client.get_platform_display != nullptr
                          ? client.get_platform_display(EGL_PLATFORM_GBM_KHR, gbm_, nullptr)
@@ -65,9 +68,11 @@ class KmsDisplay final : public Display {
     auto setup = create_context(dpy, EGL_WINDOW_BIT, GBM_FORMAT_XRGB8888, where.c_str());
     if (!setup) return std::unexpected(setup.error());
     egl_ = *setup;
-    surface_ = eglCreateWindowSurface(egl_.display, egl_.config, reinterpret_cast<EGLNativeWindowType>(gbm_surface_), nullptr);
+    surface_ = eglCreateWindowSurface(egl_.display, egl_.config,
+                                      reinterpret_cast<EGLNativeWindowType>(gbm_surface_), nullptr);
     if (surface_ == EGL_NO_SURFACE) {
-      return fail(ErrorCode::io, where, strfmt("eglCreateWindowSurface failed: {}", egl_error_name(eglGetError())));
+      return fail(ErrorCode::io, where,
+                  strfmt("eglCreateWindowSurface failed: {}", egl_error_name(eglGetError())));
     }
     if (eglMakeCurrent(egl_.display, surface_, surface_, egl_.context) != EGL_TRUE) {
       return fail(ErrorCode::io, where, strfmt("eglMakeCurrent failed: {}", egl_error_name(eglGetError())));
@@ -85,7 +90,8 @@ class KmsDisplay final : public Display {
 
   Result<FrameTiming> present() override {
     if (eglSwapBuffers(egl_.display, surface_) != EGL_TRUE) {
-      return fail(ErrorCode::io, "display kms", strfmt("eglSwapBuffers failed: {}", egl_error_name(eglGetError())));
+      return fail(ErrorCode::io, "display kms",
+                  strfmt("eglSwapBuffers failed: {}", egl_error_name(eglGetError())));
     }
     gbm_bo* bo = gbm_surface_lock_front_buffer(gbm_surface_);
     if (bo == nullptr) return fail(ErrorCode::io, "display kms", "gbm_surface_lock_front_buffer failed");
@@ -116,7 +122,8 @@ class KmsDisplay final : public Display {
       return static_cast<std::uint32_t>(reinterpret_cast<std::uintptr_t>(data));
     }
     auto fb = output_.add_framebuffer(gbm_bo_get_handle(bo).u32, static_cast<int>(gbm_bo_get_width(bo)),
-                                      static_cast<int>(gbm_bo_get_height(bo)), gbm_bo_get_stride(bo), gbm_bo_get_format(bo));
+                                      static_cast<int>(gbm_bo_get_height(bo)), gbm_bo_get_stride(bo),
+                                      gbm_bo_get_format(bo));
     if (!fb) return fb;
     gbm_bo_set_user_data(bo, reinterpret_cast<void*>(static_cast<std::uintptr_t>(*fb)), nullptr);
     return fb;

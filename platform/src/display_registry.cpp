@@ -34,10 +34,14 @@ const std::array<DisplayKind, kBuilt> kBuiltKinds = [] {
 
 std::string_view to_string(DisplayKind kind) {
   switch (kind) {
-    case DisplayKind::none: return "none";
-    case DisplayKind::headless: return "headless";
-    case DisplayKind::x11: return "x11";
-    case DisplayKind::kms: return "kms";
+    case DisplayKind::none:
+      return "none";
+    case DisplayKind::headless:
+      return "headless";
+    case DisplayKind::x11:
+      return "x11";
+    case DisplayKind::kms:
+      return "kms";
   }
   return "?";
 }
@@ -49,7 +53,9 @@ Result<DisplayKind> parse_display_kind(std::string_view text) {
   return fail(ErrorCode::bad_value, "--display", strfmt("'{}' (expected headless, x11, kms or none)", text));
 }
 
-std::span<const DisplayKind> built_displays() { return kBuiltKinds; }
+std::span<const DisplayKind> built_displays() {
+  return kBuiltKinds;
+}
 
 Result<std::unique_ptr<Display>> open_display(DisplayKind kind, const DisplayOptions& options) {
   if (kind == DisplayKind::none) {

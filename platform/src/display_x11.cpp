@@ -3,9 +3,9 @@
 
 #include "signcom/core/strfmt.h"
 
+#include <GLES3/gl3.h>
 #include <X11/Xlib.h>
 #include <X11/Xutil.h>
-#include <GLES3/gl3.h>
 
 #include "display_backends.h"
 #include "egl_common.h"
@@ -31,12 +31,14 @@ class X11Display final : public Display {
   Result<void> open(const DisplayOptions& options) {
     const char* where = "display x11";
     if (options.width <= 0 || options.height <= 0 || options.width > 16384 || options.height > 16384) {
-      return fail(ErrorCode::bad_value, where, strfmt("size {}x{} (expected 1..16384)", options.width, options.height));
+      return fail(ErrorCode::bad_value, where,
+                  strfmt("size {}x{} (expected 1..16384)", options.width, options.height));
     }
     width_ = options.width;
     height_ = options.height;
     x_ = XOpenDisplay(nullptr);
-    if (x_ == nullptr) return fail(ErrorCode::io, where, "XOpenDisplay failed (is DISPLAY set and the server running?)");
+    if (x_ == nullptr)
+      return fail(ErrorCode::io, where, "XOpenDisplay failed (is DISPLAY set and the server running?)");
     const EglClient& client = egl_client();
     EGLDisplay dpy = client.khr_platform_x11 && client.get_platform_display != nullptr
                          ? client.get_platform_display(EGL_PLATFORM_X11_KHR, x_, nullptr)
@@ -50,20 +52,23 @@ class X11Display final : public Display {
     templ.visualid = static_cast<VisualID>(visual_id);
     int count = 0;
     XVisualInfo* vi = XGetVisualInfo(x_, VisualIDMask, &templ, &count);
-    if (vi == nullptr || count == 0) return fail(ErrorCode::unsupported, where, strfmt("no X visual 0x{:x}", visual_id));
+    if (vi == nullptr || count == 0)
+      return fail(ErrorCode::unsupported, where, strfmt("no X visual 0x{:x}", visual_id));
     const Window root = RootWindow(x_, vi->screen);
     XSetWindowAttributes attrs{};
     attrs.colormap = XCreateColormap(x_, root, vi->visual, AllocNone);
     attrs.event_mask = StructureNotifyMask | ExposureMask;
-    window_ = XCreateWindow(x_, root, 0, 0, static_cast<unsigned>(width_), static_cast<unsigned>(height_), 0, vi->depth,
-                            InputOutput, vi->visual, CWColormap | CWEventMask, &attrs);
+    window_ = XCreateWindow(x_, root, 0, 0, static_cast<unsigned>(width_), static_cast<unsigned>(height_), 0,
+                            vi->depth, InputOutput, vi->visual, CWColormap | CWEventMask, &attrs);
     XFree(vi);
     XStoreName(x_, window_, options.title.c_str());
     XMapWindow(x_, window_);
     XSync(x_, False);
-    surface_ = eglCreateWindowSurface(egl_.display, egl_.config, static_cast<EGLNativeWindowType>(window_), nullptr);
+    surface_ =
+        eglCreateWindowSurface(egl_.display, egl_.config, static_cast<EGLNativeWindowType>(window_), nullptr);
     if (surface_ == EGL_NO_SURFACE) {
-      return fail(ErrorCode::io, where, strfmt("eglCreateWindowSurface failed: {}", egl_error_name(eglGetError())));
+      return fail(ErrorCode::io, where,
+                  strfmt("eglCreateWindowSurface failed: {}", egl_error_name(eglGetError())));
     }
     if (eglMakeCurrent(egl_.display, surface_, surface_, egl_.context) != EGL_TRUE) {
       return fail(ErrorCode::io, where, strfmt("eglMakeCurrent failed: {}", egl_error_name(eglGetError())));
@@ -86,11 +91,12 @@ class X11Display final : public Display {
       XNextEvent(x_, &e);
     }
     if (eglSwapBuffers(egl_.display, surface_) != EGL_TRUE) {
-      return fail(ErrorCode::io, "display x11", strfmt("eglSwapBuffers failed: {}", egl_error_name(eglGetError())));
+      return fail(ErrorCode::io, "display x11",
+                  strfmt("eglSwapBuffers failed: {}", egl_error_name(eglGetError())));
     }
     // The swap of this frame has returned: the stamp is this frame's.
-    return FrameTiming{.index = index_++, .present_ns = monotonic_ns(), .frames_behind = 0,
-                       .source = StampSource::swap};
+    return FrameTiming{
+        .index = index_++, .present_ns = monotonic_ns(), .frames_behind = 0, .source = StampSource::swap};
   }
 
  private:

@@ -25,8 +25,10 @@ const EglClient& egl_client() {
     const char* ext = eglQueryString(EGL_NO_DISPLAY, EGL_EXTENSIONS);
     c.ext_platform_base = has_extension(ext, "EGL_EXT_platform_base");
     c.mesa_platform_surfaceless = has_extension(ext, "EGL_MESA_platform_surfaceless");
-    c.khr_platform_x11 = has_extension(ext, "EGL_KHR_platform_x11") || has_extension(ext, "EGL_EXT_platform_x11");
-    c.khr_platform_gbm = has_extension(ext, "EGL_KHR_platform_gbm") || has_extension(ext, "EGL_MESA_platform_gbm");
+    c.khr_platform_x11 =
+        has_extension(ext, "EGL_KHR_platform_x11") || has_extension(ext, "EGL_EXT_platform_x11");
+    c.khr_platform_gbm =
+        has_extension(ext, "EGL_KHR_platform_gbm") || has_extension(ext, "EGL_MESA_platform_gbm");
     if (c.ext_platform_base) {
       c.get_platform_display =
           reinterpret_cast<PFNEGLGETPLATFORMDISPLAYEXTPROC>(eglGetProcAddress("eglGetPlatformDisplayEXT"));
@@ -40,26 +42,43 @@ const EglClient& egl_client() {
 
 std::string egl_error_name(EGLint error) {
   switch (error) {
-    case EGL_SUCCESS: return "EGL_SUCCESS";
-    case EGL_NOT_INITIALIZED: return "EGL_NOT_INITIALIZED";
-    case EGL_BAD_ACCESS: return "EGL_BAD_ACCESS";
-    case EGL_BAD_ALLOC: return "EGL_BAD_ALLOC";
-    case EGL_BAD_ATTRIBUTE: return "EGL_BAD_ATTRIBUTE";
-    case EGL_BAD_CONFIG: return "EGL_BAD_CONFIG";
-    case EGL_BAD_CONTEXT: return "EGL_BAD_CONTEXT";
-    case EGL_BAD_CURRENT_SURFACE: return "EGL_BAD_CURRENT_SURFACE";
-    case EGL_BAD_DISPLAY: return "EGL_BAD_DISPLAY";
-    case EGL_BAD_MATCH: return "EGL_BAD_MATCH";
-    case EGL_BAD_NATIVE_PIXMAP: return "EGL_BAD_NATIVE_PIXMAP";
-    case EGL_BAD_NATIVE_WINDOW: return "EGL_BAD_NATIVE_WINDOW";
-    case EGL_BAD_PARAMETER: return "EGL_BAD_PARAMETER";
-    case EGL_BAD_SURFACE: return "EGL_BAD_SURFACE";
-    case EGL_CONTEXT_LOST: return "EGL_CONTEXT_LOST";
-    default: return strfmt("EGL error 0x{:x}", error);
+    case EGL_SUCCESS:
+      return "EGL_SUCCESS";
+    case EGL_NOT_INITIALIZED:
+      return "EGL_NOT_INITIALIZED";
+    case EGL_BAD_ACCESS:
+      return "EGL_BAD_ACCESS";
+    case EGL_BAD_ALLOC:
+      return "EGL_BAD_ALLOC";
+    case EGL_BAD_ATTRIBUTE:
+      return "EGL_BAD_ATTRIBUTE";
+    case EGL_BAD_CONFIG:
+      return "EGL_BAD_CONFIG";
+    case EGL_BAD_CONTEXT:
+      return "EGL_BAD_CONTEXT";
+    case EGL_BAD_CURRENT_SURFACE:
+      return "EGL_BAD_CURRENT_SURFACE";
+    case EGL_BAD_DISPLAY:
+      return "EGL_BAD_DISPLAY";
+    case EGL_BAD_MATCH:
+      return "EGL_BAD_MATCH";
+    case EGL_BAD_NATIVE_PIXMAP:
+      return "EGL_BAD_NATIVE_PIXMAP";
+    case EGL_BAD_NATIVE_WINDOW:
+      return "EGL_BAD_NATIVE_WINDOW";
+    case EGL_BAD_PARAMETER:
+      return "EGL_BAD_PARAMETER";
+    case EGL_BAD_SURFACE:
+      return "EGL_BAD_SURFACE";
+    case EGL_CONTEXT_LOST:
+      return "EGL_CONTEXT_LOST";
+    default:
+      return strfmt("EGL error 0x{:x}", error);
   }
 }
 
-Result<EglSetup> create_context(EGLDisplay display, EGLint surface_type, EGLint visual_id, const char* where) {
+Result<EglSetup> create_context(EGLDisplay display, EGLint surface_type, EGLint visual_id,
+                                const char* where) {
   EglSetup s;
   EGLint major = 0;
   EGLint minor = 0;
@@ -71,16 +90,26 @@ Result<EglSetup> create_context(EGLDisplay display, EGLint surface_type, EGLint 
     destroy_context(s);
     return fail(ErrorCode::unsupported, where, "eglBindAPI(EGL_OPENGL_ES_API) failed");
   }
-  const EGLint attribs[] = {EGL_RENDERABLE_TYPE, EGL_OPENGL_ES3_BIT, EGL_SURFACE_TYPE, surface_type,
-                            EGL_RED_SIZE, 8, EGL_GREEN_SIZE, 8, EGL_BLUE_SIZE, 8,
-                            EGL_DEPTH_SIZE, surface_type != 0 ? 24 : 0, EGL_NONE};
+  const EGLint attribs[] = {EGL_RENDERABLE_TYPE,
+                            EGL_OPENGL_ES3_BIT,
+                            EGL_SURFACE_TYPE,
+                            surface_type,
+                            EGL_RED_SIZE,
+                            8,
+                            EGL_GREEN_SIZE,
+                            8,
+                            EGL_BLUE_SIZE,
+                            8,
+                            EGL_DEPTH_SIZE,
+                            surface_type != 0 ? 24 : 0,
+                            EGL_NONE};
   EGLConfig configs[64];
   EGLint count = 0;
   if (eglChooseConfig(display, attribs, configs, 64, &count) != EGL_TRUE || count == 0) {
     destroy_context(s);
     return fail(ErrorCode::unsupported, where,
                 strfmt("no EGL config with OpenGL ES 3 and RGB888 (EGL {}.{}): {}", major, minor,
-                            egl_error_name(eglGetError())));
+                       egl_error_name(eglGetError())));
   }
   s.config = configs[0];
   if (visual_id != 0) {
@@ -95,7 +124,8 @@ Result<EglSetup> create_context(EGLDisplay display, EGLint surface_type, EGLint 
     }
     if (!found) {
       destroy_context(s);
-      return fail(ErrorCode::unsupported, where, strfmt("no EGL config matches native visual 0x{:x}", visual_id));
+      return fail(ErrorCode::unsupported, where,
+                  strfmt("no EGL config matches native visual 0x{:x}", visual_id));
     }
   }
   const EGLint ctx_attribs[] = {EGL_CONTEXT_MAJOR_VERSION, 3, EGL_CONTEXT_MINOR_VERSION, 0, EGL_NONE};
@@ -103,7 +133,8 @@ Result<EglSetup> create_context(EGLDisplay display, EGLint surface_type, EGLint 
   if (s.context == EGL_NO_CONTEXT) {
     const EGLint err = eglGetError();
     destroy_context(s);
-    return fail(ErrorCode::unsupported, where, strfmt("eglCreateContext (ES 3.0) failed: {}", egl_error_name(err)));
+    return fail(ErrorCode::unsupported, where,
+                strfmt("eglCreateContext (ES 3.0) failed: {}", egl_error_name(err)));
   }
   return s;
 }

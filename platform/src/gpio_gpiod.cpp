@@ -23,7 +23,9 @@ std::int64_t realtime_ns() {
   return std::int64_t{ts.tv_sec} * 1'000'000'000 + ts.tv_nsec;
 }
 
-std::string errno_text() { return std::strerror(errno); }
+std::string errno_text() {
+  return std::strerror(errno);
+}
 
 class GpiodGpio final : public Gpio {
  public:
@@ -74,13 +76,12 @@ class GpiodGpio final : public Gpio {
       return fail(ErrorCode::unsupported, chip_name_, "no photodiode line configured");
     }
     const int value = gpiod_line_get_value(photodiode_);
-    if (value < 0) return fail(ErrorCode::io, chip_name_, "reading the photodiode line failed: " + errno_text());
+    if (value < 0)
+      return fail(ErrorCode::io, chip_name_, "reading the photodiode line failed: " + errno_text());
     return value == 1;
   }
 
-  int event_fd() const override {
-    return photodiode_ == nullptr ? -1 : gpiod_line_event_get_fd(photodiode_);
-  }
+  int event_fd() const override { return photodiode_ == nullptr ? -1 : gpiod_line_event_get_fd(photodiode_); }
 
   Result<std::size_t> read_events(std::span<GpioEdgeEvent> out, int timeout_ms) override {
     if (photodiode_ == nullptr) {
@@ -93,7 +94,8 @@ class GpiodGpio final : public Gpio {
       first = false;
       timespec timeout{wait_ms / 1000, static_cast<long>(wait_ms % 1000) * 1'000'000};
       const int ready = gpiod_line_event_wait(photodiode_, wait_ms < 0 ? nullptr : &timeout);
-      if (ready < 0) return fail(ErrorCode::io, chip_name_, "waiting for line events failed: " + errno_text());
+      if (ready < 0)
+        return fail(ErrorCode::io, chip_name_, "waiting for line events failed: " + errno_text());
       if (ready == 0) break;
       std::array<gpiod_line_event, kGpioKernelEventFifo> batch{};
       const std::size_t want = std::min(batch.size(), out.size() - count);
@@ -161,6 +163,8 @@ Result<std::unique_ptr<Gpio>> open_gpio(const GpioConfig& config) {
   return std::unique_ptr<Gpio>(std::move(gpio));
 }
 
-std::string_view gpio_backend_name() { return "gpiod"; }
+std::string_view gpio_backend_name() {
+  return "gpiod";
+}
 
 }  // namespace signcom::platform

@@ -10,8 +10,8 @@
 #include <xf86drm.h>
 #include <xf86drmMode.h>
 
-#include "signcom/platform/clock.h"
 #include "signcom/core/strfmt.h"
+#include "signcom/platform/clock.h"
 
 namespace signcom::platform::detail {
 namespace {
@@ -23,7 +23,8 @@ std::unexpected<Error> ioctl_error(const char* call) {
 }
 
 // Property id named `name` on object `id` of `type`, or 0.
-std::uint32_t find_property(int fd, std::uint32_t id, std::uint32_t type, const char* name, std::uint64_t* value = nullptr) {
+std::uint32_t find_property(int fd, std::uint32_t id, std::uint32_t type, const char* name,
+                            std::uint64_t* value = nullptr) {
   drmModeObjectProperties* props = drmModeObjectGetProperties(fd, id, type);
   if (props == nullptr) return 0;
   std::uint32_t found = 0;
@@ -41,9 +42,13 @@ std::uint32_t find_property(int fd, std::uint32_t id, std::uint32_t type, const 
 
 }  // namespace
 
-KmsOutput::~KmsOutput() { release(); }
+KmsOutput::~KmsOutput() {
+  release();
+}
 
-KmsOutput::KmsOutput(KmsOutput&& o) noexcept { *this = std::move(o); }
+KmsOutput::KmsOutput(KmsOutput&& o) noexcept {
+  *this = std::move(o);
+}
 
 KmsOutput& KmsOutput::operator=(KmsOutput&& o) noexcept {
   // A flip's event carries the address of the output that queued it.
@@ -110,7 +115,8 @@ Result<KmsOutput> KmsOutput::open(int fd, bool force_legacy) {
     }
   }
   std::memcpy(k.mode_info_, mode, sizeof(k.mode_info_));
-  k.mode_ = KmsMode{mode->hdisplay, mode->vdisplay, static_cast<int>(mode->vrefresh), std::string(mode->name)};
+  k.mode_ =
+      KmsMode{mode->hdisplay, mode->vdisplay, static_cast<int>(mode->vrefresh), std::string(mode->name)};
   // The encoder's current CRTC, else the first CRTC any of the connector's encoders can drive.
   for (int e = 0; e < conn->count_encoders && k.crtc_id_ == 0; ++e) {
     drmModeEncoder* enc = drmModeGetEncoder(fd, conn->encoders[e]);
@@ -140,7 +146,8 @@ Result<KmsOutput> KmsOutput::open(int fd, bool force_legacy) {
       if (plane == nullptr) continue;
       std::uint64_t type = 0;
       if ((plane->possible_crtcs & (1u << crtc_index)) != 0 &&
-          find_property(fd, plane->plane_id, DRM_MODE_OBJECT_PLANE, "type", &type) != 0 && type == DRM_PLANE_TYPE_PRIMARY) {
+          find_property(fd, plane->plane_id, DRM_MODE_OBJECT_PLANE, "type", &type) != 0 &&
+          type == DRM_PLANE_TYPE_PRIMARY) {
         k.plane_id_ = plane->plane_id;
       }
       drmModeFreePlane(plane);
@@ -166,18 +173,20 @@ Result<void> KmsOutput::find_atomic_props() {
     p.plane_crtc[i] = find_property(fd_, plane_id_, DRM_MODE_OBJECT_PLANE, dst[i]);
     ok = ok && p.plane_src[i] != 0 && p.plane_crtc[i] != 0;
   }
-  if (!ok) return fail(ErrorCode::not_found, "kms", "an atomic property (CRTC_ID, MODE_ID, ACTIVE, FB_ID, SRC_*, CRTC_*) is missing");
+  if (!ok)
+    return fail(ErrorCode::not_found, "kms",
+                "an atomic property (CRTC_ID, MODE_ID, ACTIVE, FB_ID, SRC_*, CRTC_*) is missing");
   return {};
 }
 
-Result<std::uint32_t> KmsOutput::add_framebuffer(std::uint32_t handle, int width, int height, std::uint32_t stride,
-                                                 std::uint32_t fourcc) {
+Result<std::uint32_t> KmsOutput::add_framebuffer(std::uint32_t handle, int width, int height,
+                                                 std::uint32_t stride, std::uint32_t fourcc) {
   const std::uint32_t handles[4] = {handle, 0, 0, 0};
   const std::uint32_t pitches[4] = {stride, 0, 0, 0};
   const std::uint32_t offsets[4] = {0, 0, 0, 0};
   std::uint32_t fb = 0;
-  if (drmModeAddFB2(fd_, static_cast<std::uint32_t>(width), static_cast<std::uint32_t>(height), fourcc, handles, pitches,
-                    offsets, &fb, 0) != 0) {
+  if (drmModeAddFB2(fd_, static_cast<std::uint32_t>(width), static_cast<std::uint32_t>(height), fourcc,
+                    handles, pitches, offsets, &fb, 0) != 0) {
     return ioctl_error("DRM_IOCTL_MODE_ADDFB2");
   }
   return fb;
@@ -229,7 +238,8 @@ Result<void> KmsOutput::modeset(std::uint32_t fb) {
   std::uint32_t conn = connector_id_;
   drmModeModeInfo mode;
   std::memcpy(&mode, mode_info_, sizeof(mode));
-  if (drmModeSetCrtc(fd_, crtc_id_, fb, 0, 0, &conn, 1, &mode) != 0) return ioctl_error("DRM_IOCTL_MODE_SETCRTC");
+  if (drmModeSetCrtc(fd_, crtc_id_, fb, 0, 0, &conn, 1, &mode) != 0)
+    return ioctl_error("DRM_IOCTL_MODE_SETCRTC");
   return {};
 }
 
@@ -282,9 +292,9 @@ void KmsOutput::on_flip(int, unsigned sequence, unsigned sec, unsigned usec, voi
   auto* self = static_cast<KmsOutput*>(data);
   self->pending_ = false;
   ++self->stats_.flips_completed;
-  self->last_flip_ns_ = self->monotonic_timestamps_
-                            ? static_cast<std::int64_t>(sec) * 1000000000 + static_cast<std::int64_t>(usec) * 1000
-                            : monotonic_ns();
+  self->last_flip_ns_ = self->monotonic_timestamps_ ? static_cast<std::int64_t>(sec) * 1000000000 +
+                                                          static_cast<std::int64_t>(usec) * 1000
+                                                    : monotonic_ns();
   if (self->on_screen_.fb != self->in_flight_.fb) self->retired_fb_ = self->on_screen_.fb;
   self->on_screen_ = self->in_flight_;
   self->on_screen_.flip_ns = self->last_flip_ns_;

@@ -40,8 +40,8 @@ enum class FlipWait : std::uint8_t {
 
 // What one present() did.
 struct KmsPresent {
-  FrameTiming timing;           // present_ns: the flip time of frame timing.stamped_index()
-  std::uint32_t sequence = 0;   // that flip's vblank count (drm_event_vblank::sequence); 0 for the modeset
+  FrameTiming timing;            // present_ns: the flip time of frame timing.stamped_index()
+  std::uint32_t sequence = 0;    // that flip's vblank count (drm_event_vblank::sequence); 0 for the modeset
   std::uint32_t retired_fb = 0;  // the framebuffer that left the screen during this call (0: none)
 };
 
@@ -130,10 +130,10 @@ class KmsOutput {
   Props props_;
   KmsStats stats_;
   std::int64_t last_flip_ns_ = 0;
-  std::uint64_t frames_ = 0;        // successful present() calls
-  Shown in_flight_;                 // the frame whose flip is queued (valid while pending_)
-  Shown on_screen_;                 // the frame whose flip completed last
-  std::uint32_t retired_fb_ = 0;    // set by on_flip: the framebuffer that left the screen
+  std::uint64_t frames_ = 0;      // successful present() calls
+  Shown in_flight_;               // the frame whose flip is queued (valid while pending_)
+  Shown on_screen_;               // the frame whose flip completed last
+  std::uint32_t retired_fb_ = 0;  // set by on_flip: the framebuffer that left the screen
 };
 
 }  // namespace signcom::platform::detail

@@ -146,8 +146,12 @@ void run_frames(benchmark::State& state, Input input, GazeSource gaze) {
   state.counters["joints"] = static_cast<double>(f.skeleton.joint_count());
 }
 
-void BM_AnimFrame3Layers(benchmark::State& state) { run_frames(state, Input::wave, GazeSource::generated); }
-void BM_AnimFrame3LayersNoGaze(benchmark::State& state) { run_frames(state, Input::wave, GazeSource::off); }
+void BM_AnimFrame3Layers(benchmark::State& state) {
+  run_frames(state, Input::wave, GazeSource::generated);
+}
+void BM_AnimFrame3LayersNoGaze(benchmark::State& state) {
+  run_frames(state, Input::wave, GazeSource::off);
+}
 void BM_AnimFrame3LayersViewerGaze(benchmark::State& state) {
   run_frames(state, Input::wave, GazeSource::viewer);
 }

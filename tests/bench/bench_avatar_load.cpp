@@ -40,8 +40,12 @@ void load(benchmark::State& state, const std::string& file) {
 
 }  // namespace
 
-void bench_avatar_load(benchmark::State& state) { load(state, "assets/avatars/VALID_White_F_1_Casual.glb"); }
-void bench_avatar_load_signer_baseline(benchmark::State& state) { load(state, "assets/avatar/signer.glb"); }
+void bench_avatar_load(benchmark::State& state) {
+  load(state, "assets/avatars/VALID_White_F_1_Casual.glb");
+}
+void bench_avatar_load_signer_baseline(benchmark::State& state) {
+  load(state, "assets/avatar/signer.glb");
+}
 
 BENCHMARK(bench_avatar_load)->Unit(benchmark::kMillisecond)->UseRealTime()->Repetitions(5);
 BENCHMARK(bench_avatar_load_signer_baseline)->Unit(benchmark::kMillisecond)->UseRealTime()->Repetitions(5);

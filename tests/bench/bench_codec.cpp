@@ -17,8 +17,8 @@
 #include <string>
 #include <vector>
 
-#include "signcom/core/skeleton.h"
 #include "../support/cmu_parts.h"
+#include "signcom/core/skeleton.h"
 #include "signcom/import/bvh.h"
 #include "signcom/pack/fragment_codec.h"
 #include "signcom/packer/fragment_encoder.h"
@@ -50,10 +50,12 @@ Fixture make(std::uint16_t joints, std::uint16_t translated, std::uint16_t marke
       rot[f * joints + j] = glm::angleAxis(0.8f * std::sin(2.0f * t + a), glm::vec3(1, 0, 0)) *
                             glm::angleAxis(0.5f * std::cos(1.3f * t + a), glm::vec3(0, 1, 0));
     }
-    for (std::uint16_t k = 0; k < translated; ++k) tr[f * translated + k] = glm::vec3(10.0f * t, 90.0f, 3.0f * std::sin(t));
+    for (std::uint16_t k = 0; k < translated; ++k)
+      tr[f * translated + k] = glm::vec3(10.0f * t, 90.0f, 3.0f * std::sin(t));
     for (std::uint16_t m = 0; m < markers; ++m) {
       const float a = static_cast<float>(m);
-      mk[f * markers + m] = glm::vec3(std::sin(a), 160.0f + 0.3f * std::sin(3.0f * t + a), 8.0f + 0.2f * std::cos(t));
+      mk[f * markers + m] =
+          glm::vec3(std::sin(a), 160.0f + 0.3f * std::sin(3.0f * t + a), 8.0f + 0.2f * std::cos(t));
     }
   }
   const std::vector<std::uint8_t> valid(mk.size(), 1);
@@ -104,7 +106,6 @@ struct ClipFixture {
   double max_error_mm = 0.0;
 };
 
-
 signcom::Motion read_clip(const std::string& path) {
   auto file = signcom::import::read_bvh_file(path);
   if (!file) {
@@ -137,13 +138,20 @@ ClipFixture make_clip(signcom::Motion motion) {
       std::vector<glm::quat> rot(std::size_t{n} * joints.size());
       std::vector<glm::vec3> tr(std::size_t{n} * translated.size());
       for (std::uint32_t f = 0; f < n; ++f) {
-        for (std::size_t k = 0; k < joints.size(); ++k) rot[f * joints.size() + k] = m.rotations[(first + f) * jc + joints[k]];
+        for (std::size_t k = 0; k < joints.size(); ++k)
+          rot[f * joints.size() + k] = m.rotations[(first + f) * jc + joints[k]];
         for (std::size_t k = 0; k < translated.size(); ++k) {
           tr[f * translated.size() + k] = m.translations[(first + f) * jc + translated[k]];
         }
       }
-      const signcom::packer::FragmentSource src{n, static_cast<std::uint16_t>(joints.size()),
-                                                static_cast<std::uint16_t>(translated.size()), 0, rot, tr, {}, {},
+      const signcom::packer::FragmentSource src{n,
+                                                static_cast<std::uint16_t>(joints.size()),
+                                                static_cast<std::uint16_t>(translated.size()),
+                                                0,
+                                                rot,
+                                                tr,
+                                                {},
+                                                {},
                                                 part_precision};
       auto payload = signcom::packer::encode_fragment(src, {});
       if (!payload) std::abort();
@@ -197,7 +205,8 @@ ClipFixture make_clip(signcom::Motion motion) {
 const ClipFixture& pirouette() {
   static const ClipFixture fx = [] {
     signcom::Motion m = read_clip(SIGNCOM_TEST_DATA "/bvh/pirouette.bvh");
-    for (std::size_t j = 0; j < m.joint_count(); ++j) m.skeleton.parts[j] = signcom::test::cmu_part(m.skeleton.names[j]);
+    for (std::size_t j = 0; j < m.joint_count(); ++j)
+      m.skeleton.parts[j] = signcom::test::cmu_part(m.skeleton.names[j]);
     return make_clip(std::move(m));
   }();
   return fx;
@@ -226,7 +235,8 @@ void run_clip(benchmark::State& state, const ClipFixture& fx) {
     }
     benchmark::ClobberMemory();
   }
-  const double raw28 = static_cast<double>(fx.motion.frame_count) * static_cast<double>(fx.motion.joint_count()) * 28.0;
+  const double raw28 =
+      static_cast<double>(fx.motion.frame_count) * static_cast<double>(fx.motion.joint_count()) * 28.0;
   state.counters["us_per_pose"] =
       benchmark::Counter(static_cast<double>(fx.motion.frame_count) * 1e-6,
                          benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
@@ -235,8 +245,12 @@ void run_clip(benchmark::State& state, const ClipFixture& fx) {
   state.counters["max_error_mm"] = fx.max_error_mm;
 }
 
-void BM_DecodePosePirouette(benchmark::State& state) { run_clip(state, pirouette()); }
-void BM_DecodePoseTake01(benchmark::State& state) { run_clip(state, take01()); }
+void BM_DecodePosePirouette(benchmark::State& state) {
+  run_clip(state, pirouette());
+}
+void BM_DecodePoseTake01(benchmark::State& state) {
+  run_clip(state, take01());
+}
 
 BENCHMARK(BM_DecodePosePirouette);
 BENCHMARK(BM_DecodePoseTake01);

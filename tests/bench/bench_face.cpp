@@ -86,7 +86,8 @@ void BM_FaceEvaluatorFrame(benchmark::State& state) {
   std::vector<float> morph(trained->model.blendshape_names.size());
   std::uint32_t f = 0;
   for (auto _ : state) {
-    ev->evaluate({take.markers.data() + std::size_t{f} * n, n}, {take.valid.data() + std::size_t{f} * n, n}, morph);
+    ev->evaluate({take.markers.data() + std::size_t{f} * n, n}, {take.valid.data() + std::size_t{f} * n, n},
+                 morph);
     benchmark::DoNotOptimize(morph.data());
     f = (f + 1) % take.frames;
   }

@@ -173,7 +173,9 @@ void BM_SocketRoundTripPing(benchmark::State& state) {
 BENCHMARK(BM_SocketRoundTripPing)->UseRealTime();
 
 // Reply and accepted event: two lines back.
-void BM_SocketRoundTripSay(benchmark::State& state) { round_trip(state, kSayLine, 2); }
+void BM_SocketRoundTripSay(benchmark::State& state) {
+  round_trip(state, kSayLine, 2);
+}
 BENCHMARK(BM_SocketRoundTripSay)->UseRealTime();
 
 }  // namespace

@@ -114,7 +114,8 @@ struct Pool {
 // pool buffer; the offset of `begin` in it.
 std::size_t read_pages(const PackReader& r, Pool& pool, std::uint64_t begin, std::uint64_t end) {
   const std::uint64_t at = begin / 4096 * 4096;
-  const std::uint64_t to = std::min<std::uint64_t>(signcom::pack::format::align_up(end, 4096), r.bytes().size());
+  const std::uint64_t to =
+      std::min<std::uint64_t>(signcom::pack::format::align_up(end, 4096), r.bytes().size());
   const ssize_t n = ::pread(r.native_handle(), pool.read.data(), to - at, static_cast<off_t>(at));
   if (n < static_cast<ssize_t>(end - at)) std::abort();
   return static_cast<std::size_t>(begin - at);
@@ -141,7 +142,8 @@ void read_decode_gloss(const PackReader& r, Pool& pool, std::uint32_t first) {
       const std::size_t at = read_pages(r, pool, b->offset, b->offset + b->size);
       for (std::uint32_t pf : q.part_first)
         if (pf != signcom::pack::format::kNoFragment)
-          decode_from(r, pool, pf + k, at + static_cast<std::size_t>(r.fragments()[pf + k].offset - b->offset));
+          decode_from(r, pool, pf + k,
+                      at + static_cast<std::size_t>(r.fragments()[pf + k].offset - b->offset));
       continue;
     }
     for (std::uint32_t pf : q.part_first) {
@@ -156,7 +158,8 @@ void read_decode_gloss(const PackReader& r, Pool& pool, std::uint32_t first) {
 constexpr std::uint32_t kGlossFirst = 1000;
 
 void BM_GlossReadDecodeWarm(benchmark::State& state) {
-  const PackReader& r = pack_for(static_cast<std::uint32_t>(state.range(0)), static_cast<std::uint32_t>(state.range(1)));
+  const PackReader& r =
+      pack_for(static_cast<std::uint32_t>(state.range(0)), static_cast<std::uint32_t>(state.range(1)));
   Pool pool(r);
   read_decode_gloss(r, pool, kGlossFirst);  // warm the page cache
   for (auto _ : state) read_decode_gloss(r, pool, kGlossFirst);
@@ -167,7 +170,8 @@ BENCHMARK(BM_GlossReadDecodeWarm)
     ->Unit(benchmark::kMicrosecond);
 
 void BM_GlossReadDecodeCold(benchmark::State& state) {
-  const PackReader& r = pack_for(static_cast<std::uint32_t>(state.range(0)), static_cast<std::uint32_t>(state.range(1)));
+  const PackReader& r =
+      pack_for(static_cast<std::uint32_t>(state.range(0)), static_cast<std::uint32_t>(state.range(1)));
   Pool pool(r);
   for (auto _ : state) {
     state.PauseTiming();

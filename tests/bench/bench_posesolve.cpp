@@ -21,8 +21,8 @@ void BM_SolvePose(benchmark::State& state) {
     return;
   }
   signcom::posesolve::SolveOptions opt;
-  opt.face_neutral = {{"EyeOuterL", {5.0f, 8.0f, 8.5f}}, {"EyeOuterR", {-5.0f, 8.0f, 8.5f}},
-                      {"UpperNose", {0.0f, 8.4f, 10.0f}}, {"LipCornerL", {2.25f, 3.3f, 8.6f}},
+  opt.face_neutral = {{"EyeOuterL", {5.0f, 8.0f, 8.5f}},    {"EyeOuterR", {-5.0f, 8.0f, 8.5f}},
+                      {"UpperNose", {0.0f, 8.4f, 10.0f}},   {"LipCornerL", {2.25f, 3.3f, 8.6f}},
                       {"LipCornerR", {-2.25f, 3.3f, 8.6f}}, {"Chin", {0.0f, 0.4f, 9.0f}}};
   std::uint32_t frames = 0;
   for (auto _ : state) {
@@ -30,7 +30,8 @@ void BM_SolvePose(benchmark::State& state) {
     benchmark::DoNotOptimize(solved);
     frames += solved ? solved->motion.frame_count : 0;
   }
-  state.counters["frames_per_s"] = benchmark::Counter(static_cast<double>(frames), benchmark::Counter::kIsRate);
+  state.counters["frames_per_s"] =
+      benchmark::Counter(static_cast<double>(frames), benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_SolvePose)->Unit(benchmark::kMillisecond);
 

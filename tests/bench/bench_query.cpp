@@ -17,12 +17,14 @@ using signcom::index::GlossIndex;
 using signcom::index::GlossIndexBuilder;
 using signcom::index::MotionId;
 
-constexpr signcom::PartMask kRight = signcom::part_bit(signcom::BodyPart::RightUpper) |
-                                     signcom::part_bit(signcom::BodyPart::RightFingers);
-constexpr signcom::PartMask kLeft = signcom::part_bit(signcom::BodyPart::LeftUpper) |
-                                    signcom::part_bit(signcom::BodyPart::LeftFingers);
+constexpr signcom::PartMask kRight =
+    signcom::part_bit(signcom::BodyPart::RightUpper) | signcom::part_bit(signcom::BodyPart::RightFingers);
+constexpr signcom::PartMask kLeft =
+    signcom::part_bit(signcom::BodyPart::LeftUpper) | signcom::part_bit(signcom::BodyPart::LeftFingers);
 
-std::string gloss_name(int g) { return "GLOSS_" + std::to_string(g * 7919 % 100000); }
+std::string gloss_name(int g) {
+  return "GLOSS_" + std::to_string(g * 7919 % 100000);
+}
 
 // `glosses` glosses with 6 instances each, spread over 40 takes of 6000 frames; the right-hand and
 // left-hand tiers alternate, with a phonetic and a grammatical field on each instance.
@@ -35,8 +37,13 @@ GlossIndexBuilder make_builder(int glosses) {
       const std::uint32_t seq = rng() % 40;
       const std::uint32_t in = rng() % 5900;
       const bool right = (g + i) % 2 == 0;
-      b.add({gloss_name(g), seq, in, in + 30 + rng() % 60, right ? kRight : kLeft,
-             right ? "RH-gloss" : "LH-gloss", {{"phonetic", "B"}, {"grammatical", "none"}}});
+      b.add({gloss_name(g),
+             seq,
+             in,
+             in + 30 + rng() % 60,
+             right ? kRight : kLeft,
+             right ? "RH-gloss" : "LH-gloss",
+             {{"phonetic", "B"}, {"grammatical", "none"}}});
     }
   // One pair that surely co-occurs, so that the AND query finds a match.
   b.add({"PAIR_A", 3, 100, 160, kRight, "RH-gloss", {}});

@@ -65,7 +65,8 @@ struct Scene {
   void animate(int frame) {
     const float t = 0.02f * static_cast<float>(frame);
     for (std::size_t j = 0; j < rotations.size(); ++j) {
-      rotations[j] = glm::angleAxis(0.2f * std::sin(t + 0.3f * static_cast<float>(j)), glm::vec3(0.0f, 0.0f, 1.0f));
+      rotations[j] =
+          glm::angleAxis(0.2f * std::sin(t + 0.3f * static_cast<float>(j)), glm::vec3(0.0f, 0.0f, 1.0f));
     }
     for (std::size_t k = 0; k < 10; ++k) weights[k * 5] = 0.5f + 0.5f * std::sin(t + static_cast<float>(k));
     retarget->apply(rotations, translations, pose);
@@ -113,7 +114,11 @@ void BM_RenderFrameLlvmpipe(benchmark::State& state) {
   state.counters["draw_calls"] = renderer->last_frame().draw_calls;
   state.counters["msaa"] = renderer->samples();
 }
-BENCHMARK(BM_RenderFrameLlvmpipe)->Args({320, 240})->Args({1280, 720})->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_RenderFrameLlvmpipe)
+    ->Args({320, 240})
+    ->Args({1280, 720})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 
 // The CPU work of a frame outside the GL driver at 1280x720 (the budget): retarget + face + prepare.
 void BM_FrameCpuOutsideGl(benchmark::State& state) {

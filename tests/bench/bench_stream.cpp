@@ -53,7 +53,8 @@ std::uint64_t proc_status_kb(const std::string& key) {
   std::ifstream f("/proc/self/status");
   std::string line;
   while (std::getline(f, line))
-    if (line.rfind(key + ":", 0) == 0) return std::strtoull(line.c_str() + key.size() + 1, nullptr, 10) * 1024;
+    if (line.rfind(key + ":", 0) == 0)
+      return std::strtoull(line.c_str() + key.size() + 1, nullptr, 10) * 1024;
   return 0;
 }
 
@@ -68,7 +69,8 @@ constexpr std::size_t kMarkers = 43;
 
 // The synthetic corpus: 8 distinct takes of 40 to 75 s, repeated under new names until the pack
 // reaches the size asked for (the motions are shared, the fragments are all written).
-signcom::packer::PackInput corpus_input(const signcom::Skeleton& skeleton, const std::vector<signcom::Motion>& motions,
+signcom::packer::PackInput corpus_input(const signcom::Skeleton& skeleton,
+                                        const std::vector<signcom::Motion>& motions,
                                         const std::vector<signcom::MarkerSet>& faces, std::size_t sequences) {
   signcom::packer::PackInput in;
   in.skeleton = skeleton;
@@ -119,7 +121,8 @@ const PackReader& big_pack() {
       const pid_t pid = ::fork();
       if (pid == 0) ::_exit(build_pack(path, static_cast<std::uint64_t>(mb) << 20));
       int status = 0;
-      if (pid < 0 || ::waitpid(pid, &status, 0) != pid || !WIFEXITED(status) || WEXITSTATUS(status) != 0) std::abort();
+      if (pid < 0 || ::waitpid(pid, &status, 0) != pid || !WIFEXITED(status) || WEXITSTATUS(status) != 0)
+        std::abort();
       std::fprintf(stderr, "bench_stream: pack written in %.1f s\n",
                    std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
       r = PackReader::open(path);
@@ -178,18 +181,21 @@ void BM_StreamUtterances(benchmark::State& state) {
     // The utterance is known 100 ms (simulated) before its first sign plays.
     s.prefetch(cur.sequence, cur.first, cur.first + kLookahead, kAllPartsMask);
     const auto period = std::chrono::duration<double>(1.0 / (kDisplayHz * speedup));
-    auto deadline = std::chrono::steady_clock::now() + std::chrono::duration_cast<std::chrono::nanoseconds>(period * 6);
+    auto deadline =
+        std::chrono::steady_clock::now() + std::chrono::duration_cast<std::chrono::nanoseconds>(period * 6);
     std::this_thread::sleep_until(deadline);
     for (std::size_t f = 0; f < frames; ++f) {
       s.begin_frame();
       const auto x = static_cast<std::uint32_t>(pos);
-      s.prefetch(cur.sequence, cur.first + x, cur.first + std::min(cur.frames - 1, x + kLookahead), kAllPartsMask);
+      s.prefetch(cur.sequence, cur.first + x, cur.first + std::min(cur.frames - 1, x + kLookahead),
+                 kAllPartsMask);
       if (x + kLookahead >= cur.frames)
         s.prefetch(next.sequence, next.first, next.first + (x + kLookahead - cur.frames), kAllPartsMask);
       const auto t0 = std::chrono::steady_clock::now();
       const bool ok = s.sample(cur.sequence, cur.first + pos, kAllPartsMask, {rot, tr}) &&
                       s.sample_markers(cur.sequence, cur.first + pos, markers, valid);
-      sample_us.push_back(std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count());
+      sample_us.push_back(
+          std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count());
       if (!ok) ++failed;
       benchmark::DoNotOptimize(rot.data());
       pos += 100.0 / kDisplayHz;

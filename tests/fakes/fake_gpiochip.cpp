@@ -30,11 +30,11 @@
 #include <array>
 #include <cerrno>
 #include <cstdarg>
+#include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <deque>
 #include <map>
-#include <cstdio>
-#include <cstdlib>
 #include <mutex>
 #include <string>
 #include <thread>
@@ -107,9 +107,13 @@ void signal_ready(int fd, bool ready) {
   }
 }
 
-int new_fd() { return eventfd(0, EFD_NONBLOCK | EFD_CLOEXEC); }
+int new_fd() {
+  return eventfd(0, EFD_NONBLOCK | EFD_CLOEXEC);
+}
 
-int logical(const Line& line) { return line.active_low ? !line.level : line.level; }
+int logical(const Line& line) {
+  return line.active_low ? !line.level : line.level;
+}
 
 // Sets a line's physical level; queues an edge event to the request watching it.
 void set_level(unsigned offset, int level, std::uint64_t stamp) {
@@ -121,7 +125,8 @@ void set_level(unsigned offset, int level, std::uint64_t stamp) {
     if (it != g_fds.end() && it->second.kind == FdKind::event) {
       Request& req = it->second;
       const bool rising_logical = logical(line) == 1;
-      const std::uint32_t wanted = rising_logical ? GPIOEVENT_REQUEST_RISING_EDGE : GPIOEVENT_REQUEST_FALLING_EDGE;
+      const std::uint32_t wanted =
+          rising_logical ? GPIOEVENT_REQUEST_RISING_EDGE : GPIOEVENT_REQUEST_FALLING_EDGE;
       if ((req.eventflags & wanted) != 0) {
         if (req.fifo.size() >= kFifo) {
           ++g_stats.events_dropped;
@@ -152,10 +157,10 @@ void copy_label(char* dst, const char* src) {
 }
 
 bool valid_handle_flags(std::uint32_t flags) {
-  const std::uint32_t known = GPIOHANDLE_REQUEST_INPUT | GPIOHANDLE_REQUEST_OUTPUT | GPIOHANDLE_REQUEST_ACTIVE_LOW |
-                              GPIOHANDLE_REQUEST_OPEN_DRAIN | GPIOHANDLE_REQUEST_OPEN_SOURCE |
-                              GPIOHANDLE_REQUEST_BIAS_PULL_UP | GPIOHANDLE_REQUEST_BIAS_PULL_DOWN |
-                              GPIOHANDLE_REQUEST_BIAS_DISABLE;
+  const std::uint32_t known = GPIOHANDLE_REQUEST_INPUT | GPIOHANDLE_REQUEST_OUTPUT |
+                              GPIOHANDLE_REQUEST_ACTIVE_LOW | GPIOHANDLE_REQUEST_OPEN_DRAIN |
+                              GPIOHANDLE_REQUEST_OPEN_SOURCE | GPIOHANDLE_REQUEST_BIAS_PULL_UP |
+                              GPIOHANDLE_REQUEST_BIAS_PULL_DOWN | GPIOHANDLE_REQUEST_BIAS_DISABLE;
   if ((flags & ~known) != 0) return false;
   const bool in = (flags & GPIOHANDLE_REQUEST_INPUT) != 0, out = (flags & GPIOHANDLE_REQUEST_OUTPUT) != 0;
   if (in && out) return false;
@@ -354,8 +359,12 @@ int open_common(const char* path, int flags, int mode, const char* next_name) {
 
 extern "C" {
 
-FakeGpiochipStats* fake_gpiochip_stats() { return &g_stats; }
-FakeGpiochipConfig* fake_gpiochip_config() { return &g_config; }
+FakeGpiochipStats* fake_gpiochip_stats() {
+  return &g_stats;
+}
+FakeGpiochipConfig* fake_gpiochip_config() {
+  return &g_config;
+}
 
 int fake_gpiochip_drive(unsigned line, int level, std::uint64_t timestamp_ns) {
   std::lock_guard lock(g_mutex);

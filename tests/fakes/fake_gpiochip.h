@@ -19,7 +19,7 @@ struct FakeGpiochipStats {
   std::uint64_t opens = 0;
   std::uint64_t ioctls = 0;
   std::uint64_t unknown_ioctls = 0;
-  std::uint64_t errors = 0;          // ioctls or reads refused (EINVAL, EBUSY, EPERM, EAGAIN)
+  std::uint64_t errors = 0;  // ioctls or reads refused (EINVAL, EBUSY, EPERM, EAGAIN)
   std::uint64_t handle_requests = 0;
   std::uint64_t event_requests = 0;
   std::uint64_t events_queued = 0;

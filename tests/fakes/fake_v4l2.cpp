@@ -32,9 +32,9 @@
 
 #include <algorithm>
 #include <array>
-#include <cstdlib>
 #include <cerrno>
 #include <cstdarg>
+#include <cstdlib>
 #include <cstring>
 #include <deque>
 #include <mutex>
@@ -77,8 +77,8 @@ struct FedFrame {
 };
 
 std::recursive_mutex g_mutex;
-bool g_feed = false;             // feed mode (FAKE_V4L2_FEED)
-std::deque<FedFrame> g_fed;      // pending fed frames, oldest first
+bool g_feed = false;         // feed mode (FAKE_V4L2_FEED)
+std::deque<FedFrame> g_fed;  // pending fed frames, oldest first
 Device g_dev;
 FakeV4l2Config g_config;
 FakeV4l2Stats g_stats;
@@ -203,9 +203,10 @@ void fill(std::uint32_t index, v4l2_buffer* buf) {
   const std::int64_t stamp =
       fed_ns >= 0 ? fed_ns : g_dev.stream_start_ns + std::int64_t{g_dev.frame} * 1'000'000'000 / fps;
   buf->bytesused = used;
-  buf->flags = (g_config.timestamp_flags != 0 ? g_config.timestamp_flags
-                                               : V4L2_BUF_FLAG_TIMESTAMP_MONOTONIC | V4L2_BUF_FLAG_TSTAMP_SRC_EOF) |
-               V4L2_BUF_FLAG_MAPPED | V4L2_BUF_FLAG_DONE;
+  buf->flags =
+      (g_config.timestamp_flags != 0 ? g_config.timestamp_flags
+                                     : V4L2_BUF_FLAG_TIMESTAMP_MONOTONIC | V4L2_BUF_FLAG_TSTAMP_SRC_EOF) |
+      V4L2_BUF_FLAG_MAPPED | V4L2_BUF_FLAG_DONE;
   buf->field = V4L2_FIELD_NONE;
   buf->timestamp.tv_sec = stamp / 1'000'000'000;
   buf->timestamp.tv_usec = (stamp % 1'000'000'000) / 1000;
@@ -235,11 +236,13 @@ void free_buffers() {
 }
 
 bool offered(std::uint32_t fourcc) {
-  return (fourcc == V4L2_PIX_FMT_YUYV && g_config.offer_yuyv) || (fourcc == V4L2_PIX_FMT_MJPEG && g_config.offer_mjpeg);
+  return (fourcc == V4L2_PIX_FMT_YUYV && g_config.offer_yuyv) ||
+         (fourcc == V4L2_PIX_FMT_MJPEG && g_config.offer_mjpeg);
 }
 
 void adjust_format(v4l2_pix_format* pix) {
-  if (!offered(pix->pixelformat)) pix->pixelformat = g_config.offer_yuyv ? V4L2_PIX_FMT_YUYV : V4L2_PIX_FMT_MJPEG;
+  if (!offered(pix->pixelformat))
+    pix->pixelformat = g_config.offer_yuyv ? V4L2_PIX_FMT_YUYV : V4L2_PIX_FMT_MJPEG;
   std::uint32_t best = 0, best_cost = ~0u;
   for (std::uint32_t i = 0; i < kSizes.size(); ++i) {
     const auto dw = static_cast<std::int64_t>(kSizes[i][0]) - pix->width;
@@ -324,17 +327,19 @@ int handle(unsigned long request, void* arg) {
     }
     case VIDIOC_REQBUFS: {
       auto* req = static_cast<v4l2_requestbuffers*>(arg);
-      if (req->type != V4L2_BUF_TYPE_VIDEO_CAPTURE || req->memory != V4L2_MEMORY_MMAP) return fail_errno(EINVAL);
+      if (req->type != V4L2_BUF_TYPE_VIDEO_CAPTURE || req->memory != V4L2_MEMORY_MMAP)
+        return fail_errno(EINVAL);
       if (g_dev.streaming) return fail_errno(EBUSY);
       free_buffers();
       if (req->count == 0) return 0;
       req->count = std::clamp(req->count, 2u, kMaxBuffers);
       const long page = sysconf(_SC_PAGESIZE);
-      g_dev.buffer_size = (g_dev.pix.sizeimage + static_cast<std::size_t>(page) - 1) / static_cast<std::size_t>(page) *
-                          static_cast<std::size_t>(page);
+      g_dev.buffer_size = (g_dev.pix.sizeimage + static_cast<std::size_t>(page) - 1) /
+                          static_cast<std::size_t>(page) * static_cast<std::size_t>(page);
       g_dev.count = req->count;
       g_dev.memfd = memfd_create("fake-v4l2-buffers", MFD_CLOEXEC);
-      if (ftruncate(g_dev.memfd, static_cast<off_t>(g_dev.buffer_size * g_dev.count)) != 0) return fail_errno(ENOMEM);
+      if (ftruncate(g_dev.memfd, static_cast<off_t>(g_dev.buffer_size * g_dev.count)) != 0)
+        return fail_errno(ENOMEM);
       g_dev.memory = static_cast<std::uint8_t*>(next_fn<MmapFn>("mmap")(
           nullptr, g_dev.buffer_size * g_dev.count, PROT_READ | PROT_WRITE, MAP_SHARED, g_dev.memfd, 0));
       for (std::uint32_t i = 0; i < g_dev.count; ++i) g_dev.buffers[i] = {i * g_dev.buffer_size, false, 0};
@@ -349,8 +354,8 @@ int handle(unsigned long request, void* arg) {
     }
     case VIDIOC_QBUF: {
       auto* buf = static_cast<v4l2_buffer*>(arg);
-      if (buf->type != V4L2_BUF_TYPE_VIDEO_CAPTURE || buf->memory != V4L2_MEMORY_MMAP || buf->index >= g_dev.count ||
-          g_dev.buffers[buf->index].queued) {
+      if (buf->type != V4L2_BUF_TYPE_VIDEO_CAPTURE || buf->memory != V4L2_MEMORY_MMAP ||
+          buf->index >= g_dev.count || g_dev.buffers[buf->index].queued) {
         return fail_errno(EINVAL);
       }
       g_dev.buffers[buf->index].queued = true;
@@ -406,7 +411,9 @@ int handle(unsigned long request, void* arg) {
   }
 }
 
-bool read_all(std::FILE* f, void* out, std::size_t n) { return std::fread(out, 1, n, f) == n; }
+bool read_all(std::FILE* f, void* out, std::size_t n) {
+  return std::fread(out, 1, n, f) == n;
+}
 
 // Feed mode: reads fed frames until EOF (see the top of this file).
 void feed_thread(std::string path) {
@@ -414,7 +421,8 @@ void feed_thread(std::string path) {
   if (f == nullptr) return;
   for (;;) {
     FedFrame frame;
-    if (!read_all(f, &frame.width, 4) || !read_all(f, &frame.height, 4) || !read_all(f, &frame.t_ns, 8)) break;
+    if (!read_all(f, &frame.width, 4) || !read_all(f, &frame.height, 4) || !read_all(f, &frame.t_ns, 8))
+      break;
     if (frame.width == 0 || frame.height == 0 || frame.width > 4096 || frame.height > 4096) break;
     frame.luma.resize(std::size_t{frame.width} * frame.height);
     if (!read_all(f, frame.luma.data(), frame.luma.size())) break;
@@ -468,7 +476,8 @@ void* map_common(void* addr, size_t length, int prot, int flags, int fd, off_t o
     if (fd >= 0 && fd == g_dev.fd) {
       const auto off = static_cast<std::size_t>(offset);
       bool ok = false;
-      for (std::uint32_t i = 0; i < g_dev.count; ++i) ok = ok || (g_dev.buffers[i].offset == off && length <= g_dev.buffer_size);
+      for (std::uint32_t i = 0; i < g_dev.count; ++i)
+        ok = ok || (g_dev.buffers[i].offset == off && length <= g_dev.buffer_size);
       if (!ok || (flags & MAP_SHARED) == 0) {
         fail_errno(EINVAL);
         return MAP_FAILED;
@@ -484,8 +493,12 @@ void* map_common(void* addr, size_t length, int prot, int flags, int fd, off_t o
 
 extern "C" {
 
-FakeV4l2Config* fake_v4l2_config() { return &g_config; }
-FakeV4l2Stats* fake_v4l2_stats() { return &g_stats; }
+FakeV4l2Config* fake_v4l2_config() {
+  return &g_config;
+}
+FakeV4l2Stats* fake_v4l2_stats() {
+  return &g_stats;
+}
 
 int open(const char* path, int flags, ...) {
   va_list ap;

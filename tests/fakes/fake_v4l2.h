@@ -18,10 +18,10 @@ struct FakeV4l2Config {
   // The buffer timestamp flags (V4L2_BUF_FLAG_TIMESTAMP_* | V4L2_BUF_FLAG_TSTAMP_SRC_*); 0 means
   // MONOTONIC | SRC_EOF.
   std::uint32_t timestamp_flags = 0;
-  std::uint32_t fps = 30;             // frame k is stamped STREAMON time + k / fps
-  std::uint32_t skip_every = 0;       // every n-th sequence number is skipped (a dropped frame); 0: none
+  std::uint32_t fps = 30;        // frame k is stamped STREAMON time + k / fps
+  std::uint32_t skip_every = 0;  // every n-th sequence number is skipped (a dropped frame); 0: none
   int jpeg_quality = 90;
-  FakeV4l2PaintFn paint = nullptr;    // nullptr: the default pattern (see fake_v4l2.cpp)
+  FakeV4l2PaintFn paint = nullptr;  // nullptr: the default pattern (see fake_v4l2.cpp)
 };
 
 struct FakeV4l2Stats {

@@ -46,11 +46,10 @@ Call call_from(const char* s) {
     const char* name;
     Call call;
   };
-  static const Name names[] = {{"write", Call::write},         {"pwrite", Call::pwrite},
-                               {"pread", Call::pread},         {"read", Call::read},
-                               {"fsync", Call::fsync},         {"fdatasync", Call::fdatasync},
-                               {"ftruncate", Call::ftruncate}, {"close", Call::close},
-                               {"rename", Call::rename}};
+  static const Name names[] = {
+      {"write", Call::write},         {"pwrite", Call::pwrite}, {"pread", Call::pread},
+      {"read", Call::read},           {"fsync", Call::fsync},   {"fdatasync", Call::fdatasync},
+      {"ftruncate", Call::ftruncate}, {"close", Call::close},   {"rename", Call::rename}};
   for (const Name& n : names)
     if (std::strcmp(s, n.name) == 0) return n.call;
   return Call::none;

@@ -38,10 +38,12 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   view.marker_valid = valid;
   const std::span<const std::byte> payload(reinterpret_cast<const std::byte*>(data + 8), size - 8);
   auto result = decode_fragment(payload, view);
-  if (result && short_buffers && frames > 0 && (view.joint_count + view.translated_count + view.marker_count) > 0)
+  if (result && short_buffers && frames > 0 &&
+      (view.joint_count + view.translated_count + view.marker_count) > 0)
     std::abort();  // too-small buffers must be refused
   if (result)
     for (const glm::quat& q : rotations)
-      if (!std::isfinite(q.w) || !std::isfinite(q.x) || !std::isfinite(q.y) || !std::isfinite(q.z)) std::abort();
+      if (!std::isfinite(q.w) || !std::isfinite(q.x) || !std::isfinite(q.y) || !std::isfinite(q.z))
+        std::abort();
   return 0;
 }

@@ -33,7 +33,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   std::vector<glm::vec3> translations, markers;
   std::vector<std::uint8_t> valid;
   const auto fragments = reader->fragments();
-  const auto count = static_cast<std::uint32_t>(std::min<std::size_t>(fragments.size(), kMaxDecodedFragments));
+  const auto count =
+      static_cast<std::uint32_t>(std::min<std::size_t>(fragments.size(), kMaxDecodedFragments));
   for (std::uint32_t i = 0; i < count; ++i) {
     FragmentView view = reader->fragment_shape(i);
     const std::size_t frames = view.frame_count;

@@ -15,7 +15,8 @@ inline BodyPart cmu_part(const std::string& name) {
   if (name == "abdomen" || name == "chest") return BodyPart::Spine;
   if (name == "neck" || name == "head" || has("Eye")) return BodyPart::Head;
   if (finger) return right ? BodyPart::RightFingers : BodyPart::LeftFingers;
-  if (has("Collar") || has("Shldr") || has("ForeArm") || has("Hand")) return right ? BodyPart::RightUpper : BodyPart::LeftUpper;
+  if (has("Collar") || has("Shldr") || has("ForeArm") || has("Hand"))
+    return right ? BodyPart::RightUpper : BodyPart::LeftUpper;
   return BodyPart::LowerBody;
 }
 

@@ -36,9 +36,10 @@ std::string ann_where(std::string_view source, const import::EafAnnotation& a) {
 }  // namespace
 
 Result<std::vector<index::IndexEntry>> index_entries(const import::EafFile& eaf, std::string_view eaf_source,
-                                                      const Manifest& manifest, std::uint32_t sequence,
-                                                      double eaf_offset, double frame_time,
-                                                      std::uint32_t frame_count, std::vector<Error>& warnings) {
+                                                     const Manifest& manifest, std::uint32_t sequence,
+                                                     double eaf_offset, double frame_time,
+                                                     std::uint32_t frame_count,
+                                                     std::vector<Error>& warnings) {
   std::vector<index::IndexEntry> entries;
   std::vector<GlossSpan> spans;
   // (tier id, annotation id) of gloss annotations -> entry; annotation id -> (tier, annotation).

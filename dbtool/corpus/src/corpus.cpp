@@ -79,22 +79,27 @@ Result<void> pick_face_markers(Take& take, const Manifest& manifest, const std::
     if (face)
       take.face_markers.push_back(static_cast<std::uint32_t>(m));
     else
-      warnings.push_back({ErrorCode::not_found, source, "marker '" + ms.labels[m] + "' matches no Face pattern, not a face marker"});
+      warnings.push_back({ErrorCode::not_found, source,
+                          "marker '" + ms.labels[m] + "' matches no Face pattern, not a face marker"});
   }
   bool has_reference = false;
-  for (std::uint32_t m : take.face_markers) has_reference = has_reference || ms.labels[m] == manifest.reference_marker;
+  for (std::uint32_t m : take.face_markers)
+    has_reference = has_reference || ms.labels[m] == manifest.reference_marker;
   if (!has_reference)
     return fail(ErrorCode::not_found, source,
-                "no face marker '" + manifest.reference_marker + "' ([face] reference_marker) in take '" + take.name + "'");
+                "no face marker '" + manifest.reference_marker + "' ([face] reference_marker) in take '" +
+                    take.name + "'");
   return {};
 }
 
-float units_per_metre(const Manifest& m) { return m.unit == "mm" ? 1000.0f : (m.unit == "m" ? 1.0f : 100.0f); }
+float units_per_metre(const Manifest& m) {
+  return m.unit == "mm" ? 1000.0f : (m.unit == "m" ? 1.0f : 100.0f);
+}
 
 // Solves a pose-format file onto the corpus skeleton; the take gets the motion, the face markers
 // and the fit.
-Result<void> solve_take(Take& take, const std::filesystem::path& file, const Skeleton& skeleton, const Manifest& manifest,
-                        std::vector<Error>& warnings) {
+Result<void> solve_take(Take& take, const std::filesystem::path& file, const Skeleton& skeleton,
+                        const Manifest& manifest, std::vector<Error>& warnings) {
   auto pose = import::read_pose_file(file);
   if (!pose) return std::unexpected(pose.error());
   posesolve::SolveOptions opt;
@@ -148,17 +153,21 @@ Take cut_take(const Take& take, std::uint32_t in, std::uint32_t out) {
     cut.frame_flags.assign(take.frame_flags.begin() + in, take.frame_flags.begin() + out);
   if (take.markers) {
     const MarkerSet& ms = *take.markers;
-    // Marker frame k lies at take frame first + k * step; keep those from just before `in` to just after `out`.
+    // Marker frame k lies at take frame first + k * step; keep those from just before `in` to just after
+    // `out`.
     const double k_in = (in - take.marker_first_frame) / take.marker_frame_step;
     const double k_out = (out - take.marker_first_frame) / take.marker_frame_step;
-    const auto lo = static_cast<std::uint32_t>(std::clamp(std::floor(k_in) - 1.0, 0.0, double(ms.frame_count)));
-    const auto hi = static_cast<std::uint32_t>(std::clamp(std::ceil(k_out) + 2.0, double(lo), double(ms.frame_count)));
+    const auto lo =
+        static_cast<std::uint32_t>(std::clamp(std::floor(k_in) - 1.0, 0.0, double(ms.frame_count)));
+    const auto hi =
+        static_cast<std::uint32_t>(std::clamp(std::ceil(k_out) + 2.0, double(lo), double(ms.frame_count)));
     MarkerSet m;
     m.labels = ms.labels;
     m.rate = ms.rate;
     m.frame_count = hi - lo;
     const std::size_t n = ms.marker_count();
-    m.positions.assign(ms.positions.begin() + std::ptrdiff_t(lo * n), ms.positions.begin() + std::ptrdiff_t(hi * n));
+    m.positions.assign(ms.positions.begin() + std::ptrdiff_t(lo * n),
+                       ms.positions.begin() + std::ptrdiff_t(hi * n));
     m.valid.assign(ms.valid.begin() + std::ptrdiff_t(lo * n), ms.valid.begin() + std::ptrdiff_t(hi * n));
     cut.markers = std::move(m);
     cut.face_markers = take.face_markers;
@@ -221,11 +230,12 @@ Result<Corpus> load_corpus(const Manifest& manifest) {
         if (auto r = assign_parts(corpus.skeleton, manifest); !r) return std::unexpected(r.error());
         have_skeleton = true;
       } else if (!corpus.skeleton.same_hierarchy(take.motion.skeleton, kOffsetTolerance)) {
-        return fail(ErrorCode::mismatch, spec.bvh.string(),
-                    "take '" + spec.name + "' has another hierarchy than " +
-                        (manifest.skeleton.empty() ? "take '" + manifest.takes[0].name + "'"
-                                                   : "[corpus] skeleton '" + manifest.skeleton.string() + "'") +
-                        ": " + first_difference(corpus.skeleton, take.motion.skeleton));
+        return fail(
+            ErrorCode::mismatch, spec.bvh.string(),
+            "take '" + spec.name + "' has another hierarchy than " +
+                (manifest.skeleton.empty() ? "take '" + manifest.takes[0].name + "'"
+                                           : "[corpus] skeleton '" + manifest.skeleton.string() + "'") +
+                ": " + first_difference(corpus.skeleton, take.motion.skeleton));
       }
     }
     take.motion.skeleton.parts = corpus.skeleton.parts;
@@ -236,10 +246,12 @@ Result<Corpus> load_corpus(const Manifest& manifest) {
       take.markers = std::move(c3d->markers);
       take.marker_mm_per_unit = c3d->units == "cm" ? 10.0 : c3d->units == "m" ? 1000.0 : 1.0;
       take.face_markers.clear();
-      if (auto r = pick_face_markers(take, manifest, spec.c3d.string(), corpus.warnings); !r) return std::unexpected(r.error());
+      if (auto r = pick_face_markers(take, manifest, spec.c3d.string(), corpus.warnings); !r)
+        return std::unexpected(r.error());
       const MarkerSet& ms = *take.markers;
       if (!(ms.rate > 0.0))
-        return fail(ErrorCode::bad_value, spec.c3d.string(), "marker rate " + std::to_string(ms.rate) + ", expected > 0");
+        return fail(ErrorCode::bad_value, spec.c3d.string(),
+                    "marker rate " + std::to_string(ms.rate) + ", expected > 0");
       take.marker_first_frame = spec.c3d_offset / take.motion.frame_time;
       take.marker_frame_step = 1.0 / (ms.rate * take.motion.frame_time);
     }
@@ -247,13 +259,15 @@ Result<Corpus> load_corpus(const Manifest& manifest) {
     auto eaf = import::read_eaf_file(spec.eaf);
     if (!eaf) return std::unexpected(eaf.error());
     take.eaf = std::move(*eaf);
-    auto entries = index_entries(take.eaf, spec.eaf.string(), manifest, static_cast<std::uint32_t>(corpus.takes.size()),
-                                 spec.eaf_offset, take.motion.frame_time, take.motion.frame_count, corpus.warnings);
+    auto entries =
+        index_entries(take.eaf, spec.eaf.string(), manifest, static_cast<std::uint32_t>(corpus.takes.size()),
+                      spec.eaf_offset, take.motion.frame_time, take.motion.frame_count, corpus.warnings);
     if (!entries) return std::unexpected(entries.error());
     if (!spec.pack) {
       if (!take.markers || spec.face_weights.empty())
         return fail(ErrorCode::bad_value, manifest.where(spec.at),
-                    "take '" + spec.name + "' has pack = false but no " + (take.markers ? "face_weights" : "c3d") +
+                    "take '" + spec.name + "' has pack = false but no " +
+                        (take.markers ? "face_weights" : "c3d") +
                         ", expected a face-training take (c3d and face_weights): it is not packed");
       corpus.training_takes.push_back(std::move(take));
       continue;
@@ -265,10 +279,11 @@ Result<Corpus> load_corpus(const Manifest& manifest) {
     }
     // `glosses`: each annotation of these glosses becomes a sequence of its own; the rest is left out.
     for (const std::string& g : spec.glosses)
-      if (std::none_of(entries->begin(), entries->end(), [&](const index::IndexEntry& e) { return e.gloss == g; }))
+      if (std::none_of(entries->begin(), entries->end(),
+                       [&](const index::IndexEntry& e) { return e.gloss == g; }))
         return fail(ErrorCode::not_found, manifest.where(spec.glosses_at),
-                    "take '" + spec.name + "' has no annotation '" + g + "' on its gloss tiers (" + spec.eaf.string() +
-                        "), expected every gloss of 'glosses' to be annotated");
+                    "take '" + spec.name + "' has no annotation '" + g + "' on its gloss tiers (" +
+                        spec.eaf.string() + "), expected every gloss of 'glosses' to be annotated");
     for (index::IndexEntry& e : *entries) {
       if (std::find(spec.glosses.begin(), spec.glosses.end(), e.gloss) == spec.glosses.end()) continue;
       Take cut = cut_take(take, e.frame_in, e.frame_out);
@@ -311,10 +326,11 @@ Result<Corpus> load_corpus(const Manifest& manifest) {
         if (frame_at(row.end_ms) > n) ++clamped;
       }
       if (out <= in)
-        return fail(ErrorCode::out_of_bounds, row.where,
-                    strfmt("start {} ms, end {} ms lie outside the file's {} frames at {} fps, expected a range "
-                           "inside it (or 0,0 for the whole file)",
-                           row.start_ms, row.end_ms, n, manifest.rate));
+        return fail(
+            ErrorCode::out_of_bounds, row.where,
+            strfmt("start {} ms, end {} ms lie outside the file's {} frames at {} fps, expected a range "
+                   "inside it (or 0,0 for the whole file)",
+                   row.start_ms, row.end_ms, n, manifest.rate));
       index::IndexEntry e;
       e.gloss = row.gloss;
       e.sequence = static_cast<std::uint32_t>(corpus.takes.size());
@@ -327,8 +343,9 @@ Result<Corpus> load_corpus(const Manifest& manifest) {
       corpus.takes.push_back(std::move(take));
     }
     if (clamped > 0)
-      corpus.warnings.push_back({ErrorCode::out_of_bounds, (lex.dir / "index.csv").string(),
-                                 strfmt("{} row(s) end after their file; clamped to the file's end", clamped)});
+      corpus.warnings.push_back(
+          {ErrorCode::out_of_bounds, (lex.dir / "index.csv").string(),
+           strfmt("{} row(s) end after their file; clamped to the file's end", clamped)});
   }
   if (corpus.takes.empty())
     return fail(ErrorCode::not_found, manifest.path.string(), "no take and no lexicon row to pack");

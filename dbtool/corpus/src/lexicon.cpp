@@ -5,15 +5,16 @@
 #include <sstream>
 
 #include "corpus_detail.h"
-#include "signcom/corpus/corpus.h"
 #include "signcom/core/strfmt.h"
+#include "signcom/corpus/corpus.h"
 #include "signcom/synth/face_rig.h"
 
 namespace signcom::corpus {
 
 std::vector<posesolve::FaceNeutral> pose_face_neutral() {
   std::vector<posesolve::FaceNeutral> out;
-  for (const synth::FaceMarkerSite& s : synth::face_marker_sites()) out.push_back({std::string(s.name), s.neutral});
+  for (const synth::FaceMarkerSite& s : synth::face_marker_sites())
+    out.push_back({std::string(s.name), s.neutral});
   return out;
 }
 
@@ -64,8 +65,8 @@ Result<std::vector<LexiconRow>> read_lexicon_index(const LexiconSpec& spec) {
   if (!in) return fail(ErrorCode::io, csv.string(), "cannot open the lexicon's index.csv for reading");
   std::string line;
   std::vector<std::string> f;
-  constexpr std::string_view kColumns[] = {"path", "spoken_language", "signed_language", "start", "end",
-                                           "words", "glosses", "priority"};
+  constexpr std::string_view kColumns[] = {"path", "spoken_language", "signed_language", "start",
+                                           "end",  "words",           "glosses",         "priority"};
   if (!std::getline(in, line) || !split_csv(line, f))
     return fail(ErrorCode::syntax, csv.string() + ":1", "no header line, expected path,spoken_language,...");
   int col[8];
@@ -84,7 +85,11 @@ Result<std::vector<LexiconRow>> read_lexicon_index(const LexiconSpec& spec) {
     if (trim(line).empty()) continue;
     const std::string where = strfmt("{}:{}", csv.string(), n);
     if (!split_csv(line, f)) return fail(ErrorCode::syntax, where, "a quoted field is not closed");
-    auto field = [&](int c) { return col[c] >= 0 && static_cast<std::size_t>(col[c]) < f.size() ? trim(f[static_cast<std::size_t>(col[c])]) : std::string(); };
+    auto field = [&](int c) {
+      return col[c] >= 0 && static_cast<std::size_t>(col[c]) < f.size()
+                 ? trim(f[static_cast<std::size_t>(col[c])])
+                 : std::string();
+    };
     LexiconRow r;
     r.where = where;
     r.path = spec.dir / field(0);
@@ -101,7 +106,8 @@ Result<std::vector<LexiconRow>> read_lexicon_index(const LexiconSpec& spec) {
       (c == 3 ? r.start_ms : r.end_ms) = ms;
     }
     if (field(0).empty()) return fail(ErrorCode::bad_value, where, "empty 'path', expected a .pose file");
-    if (r.gloss.empty()) return fail(ErrorCode::bad_value, where, "empty 'glosses', expected the sign's gloss");
+    if (r.gloss.empty())
+      return fail(ErrorCode::bad_value, where, "empty 'glosses', expected the sign's gloss");
     if (!spec.signed_language.empty() && r.signed_language != spec.signed_language) continue;
     if (std::find(spec.exclude.begin(), spec.exclude.end(), r.gloss) != spec.exclude.end()) continue;
     std::error_code ec;

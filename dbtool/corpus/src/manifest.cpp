@@ -2,13 +2,13 @@
 
 #include "signcom/corpus/manifest.h"
 
+#include <toml++/toml.h>
 #include <cmath>
 #include <fstream>
 #include <initializer_list>
 #include <optional>
 #include <set>
 #include <sstream>
-#include <toml++/toml.h>
 
 namespace signcom::corpus {
 
@@ -38,16 +38,26 @@ namespace {
 
 std::string_view type_name(toml::node_type t) {
   switch (t) {
-    case toml::node_type::table: return "a table";
-    case toml::node_type::array: return "an array";
-    case toml::node_type::string: return "a string";
-    case toml::node_type::integer: return "an integer";
-    case toml::node_type::floating_point: return "a float";
-    case toml::node_type::boolean: return "a boolean";
-    case toml::node_type::date: return "a date";
-    case toml::node_type::time: return "a time";
-    case toml::node_type::date_time: return "a date-time";
-    case toml::node_type::none: break;
+    case toml::node_type::table:
+      return "a table";
+    case toml::node_type::array:
+      return "an array";
+    case toml::node_type::string:
+      return "a string";
+    case toml::node_type::integer:
+      return "an integer";
+    case toml::node_type::floating_point:
+      return "a float";
+    case toml::node_type::boolean:
+      return "a boolean";
+    case toml::node_type::date:
+      return "a date";
+    case toml::node_type::time:
+      return "a time";
+    case toml::node_type::date_time:
+      return "a date-time";
+    case toml::node_type::none:
+      break;
   }
   return "nothing";
 }
@@ -61,13 +71,16 @@ class ManifestParser {
   explicit ManifestParser(Manifest& m) : m_(m) {}
 
   Result<void> run(const toml::table& root) {
-    if (auto r = keys(root, "the manifest", {"corpus", "take", "lexicon", "parts", "face", "tiers", "quantisation"}); !r)
+    if (auto r = keys(root, "the manifest",
+                      {"corpus", "take", "lexicon", "parts", "face", "tiers", "quantisation"});
+        !r)
       return r;
     if (auto r = corpus(root); !r) return r;
     if (auto r = takes(root); !r) return r;
     if (auto r = lexicons(root); !r) return r;
     if (m_.takes.empty() && m_.lexicons.empty())
-      return error(ErrorCode::not_found, root.source(), "no [[take]] and no [[lexicon]], expected at least one");
+      return error(ErrorCode::not_found, root.source(),
+                   "no [[take]] and no [[lexicon]], expected at least one");
     if (auto r = parts(root); !r) return r;
     if (auto r = face(root); !r) return r;
     if (auto r = tiers(root); !r) return r;
@@ -80,7 +93,8 @@ class ManifestParser {
   }
 
   // Every key of `t` must be in `allowed`: a typo is an error naming the key.
-  Result<void> keys(const toml::table& t, std::string_view ctx, std::initializer_list<std::string_view> allowed) {
+  Result<void> keys(const toml::table& t, std::string_view ctx,
+                    std::initializer_list<std::string_view> allowed) {
     for (const auto& [key, node] : t) {
       bool ok = false;
       for (std::string_view a : allowed) ok = ok || key.str() == a;
@@ -88,8 +102,8 @@ class ManifestParser {
       std::string list;
       for (std::string_view a : allowed) list += (list.empty() ? "'" : ", '") + std::string(a) + "'";
       return error(ErrorCode::bad_value, key.source(),
-                   "unknown key '" + std::string(key.str()) + "' in " + std::string(ctx) + ", expected one of " +
-                       list);
+                   "unknown key '" + std::string(key.str()) + "' in " + std::string(ctx) +
+                       ", expected one of " + list);
     }
     return {};
   }
@@ -143,8 +157,9 @@ class ManifestParser {
                        std::string(type_name(n->type())) + ", expected a string");
     if (s->get().empty() && !allow_empty)
       return error(ErrorCode::bad_value, n->source(),
-                   "key '" + std::string(key) + "' in " + std::string(ctx) + ": found an empty string, expected "
-                   "a non-empty one");
+                   "key '" + std::string(key) + "' in " + std::string(ctx) +
+                       ": found an empty string, expected "
+                       "a non-empty one");
     return std::optional<std::string>{s->get()};
   }
 
@@ -181,8 +196,8 @@ class ManifestParser {
       const std::string found =
           i ? "found " + std::to_string(i->get()) : "found " + std::string(type_name(n->type()));
       return error(ErrorCode::bad_value, n->source(),
-                   "key '" + std::string(key) + "' in " + std::string(ctx) + ": " + found + ", expected an integer " +
-                       std::to_string(lo) + ".." + std::to_string(hi));
+                   "key '" + std::string(key) + "' in " + std::string(ctx) + ": " + found +
+                       ", expected an integer " + std::to_string(lo) + ".." + std::to_string(hi));
     }
     out = static_cast<int>(i->get());
     return {};
@@ -194,7 +209,8 @@ class ManifestParser {
     std::vector<std::pair<std::string, SourceLine>> out;
     const toml::node* n = t.get(key);
     const std::string what = "key '" + std::string(key) + "' in " + std::string(ctx);
-    if (!n) return error(ErrorCode::not_found, t.source(), "missing " + what + ", expected an array of strings");
+    if (!n)
+      return error(ErrorCode::not_found, t.source(), "missing " + what + ", expected an array of strings");
     const toml::array* a = n->as_array();
     if (!a)
       return error(ErrorCode::bad_value, n->source(),
@@ -204,7 +220,8 @@ class ManifestParser {
       const auto* s = e.as_string();
       if (!s || s->get().empty())
         return error(ErrorCode::bad_value, e.source(),
-                     what + ": found " + (s ? std::string("an empty string") : std::string(type_name(e.type()))) +
+                     what + ": found " +
+                         (s ? std::string("an empty string") : std::string(type_name(e.type()))) +
                          ", expected a non-empty string");
       out.emplace_back(s->get(), line_of(e.source()));
     }
@@ -235,7 +252,8 @@ class ManifestParser {
   Result<void> corpus(const toml::table& root) {
     auto t = table(root, "corpus", "the manifest");
     if (!t) return std::unexpected(t.error());
-    if (!*t) return error(ErrorCode::not_found, root.source(), "missing table [corpus], expected name and rate");
+    if (!*t)
+      return error(ErrorCode::not_found, root.source(), "missing table [corpus], expected name and rate");
     const toml::table& c = **t;
     if (auto r = keys(c, "[corpus]", {"name", "unit", "rate", "skeleton"}); !r) return r;
     auto skeleton = string(c, "skeleton", "[corpus]", false);
@@ -269,7 +287,10 @@ class ManifestParser {
     for (std::size_t i = 0; i < list->size(); ++i) {
       const toml::table& t = *(*list)[i];
       const std::string ctx = "[[take]] " + std::to_string(i + 1);
-      if (auto r = keys(t, ctx, {"name", "bvh", "pose", "c3d", "eaf", "c3d_offset", "eaf_offset", "face_weights", "glosses", "pack"}); !r)
+      if (auto r = keys(t, ctx,
+                        {"name", "bvh", "pose", "c3d", "eaf", "c3d_offset", "eaf_offset", "face_weights",
+                         "glosses", "pack"});
+          !r)
         return r;
       TakeSpec spec;
       spec.at = line_of(t.source());
@@ -277,8 +298,9 @@ class ManifestParser {
       if (!name) return std::unexpected(name.error());
       spec.name = **name;
       if (!names.insert(spec.name).second)
-        return error(ErrorCode::bad_value, t.get("name")->source(),
-                     "key 'name' in " + ctx + ": found '" + spec.name + "' again, expected unique take names");
+        return error(
+            ErrorCode::bad_value, t.get("name")->source(),
+            "key 'name' in " + ctx + ": found '" + spec.name + "' again, expected unique take names");
       auto bvh = string(t, "bvh", ctx, false);
       if (!bvh) return std::unexpected(bvh.error());
       auto pose = string(t, "pose", ctx, false);
@@ -315,7 +337,8 @@ class ManifestParser {
         const auto* b = pk->as_boolean();
         if (!b)
           return error(ErrorCode::bad_value, pk->source(),
-                       "key 'pack' in " + ctx + ": found " + std::string(type_name(pk->type())) + ", expected true or false");
+                       "key 'pack' in " + ctx + ": found " + std::string(type_name(pk->type())) +
+                           ", expected true or false");
         spec.pack = b->get();
       }
       if (t.get("glosses")) {
@@ -325,7 +348,9 @@ class ManifestParser {
         for (const auto& [gloss, at] : *gl) spec.glosses.push_back(gloss);
         if (!spec.pack)
           return error(ErrorCode::bad_value, t.get("glosses")->source(),
-                       ctx + " has both 'glosses' and pack = false, expected one: a take not packed has no glosses to keep");
+                       ctx +
+                           " has both 'glosses' and pack = false, expected one: a take not packed has no "
+                           "glosses to keep");
       }
       m_.takes.push_back(std::move(spec));
     }
@@ -373,10 +398,11 @@ class ManifestParser {
       if (!name) return std::unexpected(name.error());
       const auto part = parse_body_part(**name);
       if (!part)
-        return error(ErrorCode::bad_value, t.get("part")->source(),
-                     "key 'part' in " + ctx + ": found '" + **name +
-                         "', expected a leaf part (LowerBody, Spine, Head, RightUpper, RightFingers, LeftUpper, "
-                         "LeftFingers, Face)");
+        return error(
+            ErrorCode::bad_value, t.get("part")->source(),
+            "key 'part' in " + ctx + ": found '" + **name +
+                "', expected a leaf part (LowerBody, Spine, Head, RightUpper, RightFingers, LeftUpper, "
+                "LeftFingers, Face)");
       const bool face = *part == BodyPart::Face;
       const std::string_view want = face ? "markers" : "joints";
       const std::string_view other = face ? "joints" : "markers";
@@ -411,7 +437,8 @@ class ManifestParser {
     if (!t) return std::unexpected(t.error());
     // Lexicons index their rows themselves: a manifest of lexicons only needs no EAF tiers.
     if (!*t && m_.takes.empty()) return {};
-    if (!*t) return error(ErrorCode::not_found, root.source(), "missing [[tiers.gloss]], expected at least one");
+    if (!*t)
+      return error(ErrorCode::not_found, root.source(), "missing [[tiers.gloss]], expected at least one");
     if (auto r = keys(**t, "[tiers]", {"gloss", "field"}); !r) return r;
     auto gloss = table_array(**t, "gloss", "[tiers]");
     if (!gloss) return std::unexpected(gloss.error());

@@ -11,7 +11,9 @@ namespace {
 void put_u32(std::vector<std::byte>& out, std::uint32_t v) {
   for (int i = 0; i < 4; ++i) out.push_back(static_cast<std::byte>((v >> (8 * i)) & 0xFFu));
 }
-void put_f32(std::vector<std::byte>& out, float v) { put_u32(out, std::bit_cast<std::uint32_t>(v)); }
+void put_f32(std::vector<std::byte>& out, float v) {
+  put_u32(out, std::bit_cast<std::uint32_t>(v));
+}
 void put_floats(std::vector<std::byte>& out, const std::vector<float>& v) {
   for (float x : v) put_f32(out, x);
 }

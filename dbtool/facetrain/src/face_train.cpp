@@ -16,12 +16,17 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-inline double dbl(float v) { return static_cast<double>(v); }
+inline double dbl(float v) {
+  return static_cast<double>(v);
+}
 
-double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+double seconds_since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
 
 bool held_out(std::uint32_t frame, const FaceTrainOptions& o) {
-  return o.hold_out_every > 0 && o.hold_out_block > 0 && (frame / o.hold_out_block) % o.hold_out_every == o.hold_out_every - 1;
+  return o.hold_out_every > 0 && o.hold_out_block > 0 &&
+         (frame / o.hold_out_block) % o.hold_out_every == o.hold_out_every - 1;
 }
 
 // Conditioned (not normalised) features of every frame of a take.
@@ -32,8 +37,8 @@ std::vector<float> condition_take(face::MarkerConditioner& c, const FaceTake& ta
   std::vector<float> out(std::size_t{take.frames} * d);
   for (std::uint32_t f = 0; f < take.frames; ++f) {
     const face::ConditionStatus st =
-        c.condition({take.markers.data() + std::size_t{f} * n, n}, {take.valid.data() + std::size_t{f} * n, n},
-                    {out.data() + std::size_t{f} * d, d});
+        c.condition({take.markers.data() + std::size_t{f} * n, n},
+                    {take.valid.data() + std::size_t{f} * n, n}, {out.data() + std::size_t{f} * d, d});
     if (swaps) *swaps += st.swaps_fixed;
     if (filled) *filled += st.filled;
   }
@@ -42,17 +47,18 @@ std::vector<float> condition_take(face::MarkerConditioner& c, const FaceTake& ta
 
 // Everything the methods share: the model's conditioning and normalisation, and the training rows.
 struct Prepared {
-  face::FaceModel model;  // without basis and alpha
-  std::vector<std::vector<float>> features;  // per take, frames x d (conditioned)
+  face::FaceModel model;                                 // without basis and alpha
+  std::vector<std::vector<float>> features;              // per take, frames x d (conditioned)
   std::vector<std::uint32_t> train_frames, held_frames;  // frames of the training take
-  DenseMatrix x, y;                                       // training rows, normalised
+  DenseMatrix x, y;                                      // training rows, normalised
   std::uint64_t swaps = 0, filled = 0;
 };
 
 Result<Prepared> prepare(const FaceDataset& ds, const FaceTrainOptions& opt) {
   const std::size_t n = ds.marker_names.size(), k = ds.blendshape_names.size();
   if (n < 4 || ds.reference_marker >= n || k == 0 || ds.training_take >= ds.takes.size())
-    return fail(ErrorCode::bad_value, "face training", "need at least 4 markers, a reference marker, blendshapes and a training take");
+    return fail(ErrorCode::bad_value, "face training",
+                "need at least 4 markers, a reference marker, blendshapes and a training take");
   const FaceTake& tt = ds.takes[ds.training_take];
   const std::uint32_t ref = ds.reference_marker;
   Prepared p;
@@ -70,10 +76,13 @@ Result<Prepared> prepare(const FaceDataset& ds, const FaceTrainOptions& opt) {
       vals.clear();
       for (std::uint32_t f = 0; f < tt.frames; ++f) {
         const std::size_t i = std::size_t{f} * n;
-        if (tt.valid[i + mk] && tt.valid[i + ref]) vals.push_back(tt.markers[i + mk][c] - tt.markers[i + ref][c]);
+        if (tt.valid[i + mk] && tt.valid[i + ref])
+          vals.push_back(tt.markers[i + mk][c] - tt.markers[i + ref][c]);
       }
       if (vals.empty())
-        return fail(ErrorCode::bad_value, "face training", "marker '" + ds.marker_names[mk] + "' is never seen with the reference in the training take");
+        return fail(
+            ErrorCode::bad_value, "face training",
+            "marker '" + ds.marker_names[mk] + "' is never seen with the reference in the training take");
       std::nth_element(vals.begin(), vals.begin() + static_cast<std::ptrdiff_t>(vals.size() / 2), vals.end());
       tmpl[3 * mk + static_cast<std::size_t>(c)] = vals[vals.size() / 2];
     }
@@ -104,14 +113,17 @@ Result<Prepared> prepare(const FaceDataset& ds, const FaceTrainOptions& opt) {
     std::vector<double> spread;
     for (std::size_t mk = 0; mk < n; ++mk)
       if (mk != ref && cnt[mk] > 0) {
-        for (std::size_t c = 0; c < 3; ++c) tmpl[3 * mk + c] = static_cast<float>(sum[3 * mk + c] / static_cast<double>(cnt[mk]));
+        for (std::size_t c = 0; c < 3; ++c)
+          tmpl[3 * mk + c] = static_cast<float>(sum[3 * mk + c] / static_cast<double>(cnt[mk]));
         sq[mk] /= static_cast<double>(cnt[mk]);
         spread.push_back(sq[mk]);
       }
     if (pass == 0 && !spread.empty()) {
-      std::nth_element(spread.begin(), spread.begin() + static_cast<std::ptrdiff_t>(spread.size() / 2), spread.end());
+      std::nth_element(spread.begin(), spread.begin() + static_cast<std::ptrdiff_t>(spread.size() / 2),
+                       spread.end());
       const double v0 = std::max(0.1 * spread[spread.size() / 2], 1e-12);
-      for (std::size_t mk = 0; mk < n; ++mk) weights[mk] = mk == ref ? 1.0f : static_cast<float>(v0 / (sq[mk] + v0));
+      for (std::size_t mk = 0; mk < n; ++mk)
+        weights[mk] = mk == ref ? 1.0f : static_cast<float>(v0 / (sq[mk] + v0));
       const float top = *std::max_element(weights.begin(), weights.end());
       for (float& w : weights) w /= top;
     }
@@ -123,7 +135,8 @@ Result<Prepared> prepare(const FaceDataset& ds, const FaceTrainOptions& opt) {
   const std::size_t d = cond.feature_dim();
   for (const FaceTake& t : ds.takes) p.features.push_back(condition_take(cond, t, n, &p.swaps, &p.filled));
 
-  for (std::uint32_t f = 0; f < tt.frames; ++f) (held_out(f, opt) ? p.held_frames : p.train_frames).push_back(f);
+  for (std::uint32_t f = 0; f < tt.frames; ++f)
+    (held_out(f, opt) ? p.held_frames : p.train_frames).push_back(f);
   if (p.train_frames.size() > opt.max_train_frames && opt.max_train_frames > 0) {
     std::vector<std::uint32_t> sub;
     for (std::size_t i = 0; i < opt.max_train_frames; ++i)
@@ -131,7 +144,9 @@ Result<Prepared> prepare(const FaceDataset& ds, const FaceTrainOptions& opt) {
     p.train_frames = std::move(sub);
   }
   if (p.train_frames.size() < 10)
-    return fail(ErrorCode::bad_value, "face training", "take '" + tt.name + "' has " + std::to_string(p.train_frames.size()) + " training frames; expected at least 10");
+    return fail(ErrorCode::bad_value, "face training",
+                "take '" + tt.name + "' has " + std::to_string(p.train_frames.size()) +
+                    " training frames; expected at least 10");
 
   // Normalisation: inputs centred with one scale for all coordinates (so near-static markers are
   // not amplified), outputs centred and scaled per blendshape.
@@ -146,8 +161,10 @@ Result<Prepared> prepare(const FaceDataset& ds, const FaceTrainOptions& opt) {
   for (double& v : omean) v /= nt;
   double total_var = 0.0;
   for (std::uint32_t f : p.train_frames) {
-    for (std::size_t j = 0; j < d; ++j) total_var += (dbl(tf[f * d + j]) - mean[j]) * (dbl(tf[f * d + j]) - mean[j]);
-    for (std::size_t b = 0; b < k; ++b) ovar[b] += (dbl(tt.weights[f * k + b]) - omean[b]) * (dbl(tt.weights[f * k + b]) - omean[b]);
+    for (std::size_t j = 0; j < d; ++j)
+      total_var += (dbl(tf[f * d + j]) - mean[j]) * (dbl(tf[f * d + j]) - mean[j]);
+    for (std::size_t b = 0; b < k; ++b)
+      ovar[b] += (dbl(tt.weights[f * k + b]) - omean[b]) * (dbl(tt.weights[f * k + b]) - omean[b]);
   }
   const double in_scale = std::max(std::sqrt(total_var / (nt * static_cast<double>(d))), 1e-6);
   m.input_mean.resize(d);
@@ -164,8 +181,10 @@ Result<Prepared> prepare(const FaceDataset& ds, const FaceTrainOptions& opt) {
   p.y = DenseMatrix(p.train_frames.size(), k);
   for (std::size_t r = 0; r < p.train_frames.size(); ++r) {
     const std::uint32_t f = p.train_frames[r];
-    for (std::size_t j = 0; j < d; ++j) p.x(r, j) = dbl(tf[f * d + j] - m.input_mean[j]) / dbl(m.input_scale[j]);
-    for (std::size_t b = 0; b < k; ++b) p.y(r, b) = dbl(tt.weights[f * k + b] - m.output_mean[b]) / dbl(m.output_scale[b]);
+    for (std::size_t j = 0; j < d; ++j)
+      p.x(r, j) = dbl(tf[f * d + j] - m.input_mean[j]) / dbl(m.input_scale[j]);
+    for (std::size_t b = 0; b < k; ++b)
+      p.y(r, b) = dbl(tt.weights[f * k + b] - m.output_mean[b]) / dbl(m.output_scale[b]);
   }
   return p;
 }
@@ -258,7 +277,8 @@ Result<TrainedFace> train_face_model(const FaceDataset& ds, const FaceTrainOptio
   return out;
 }
 
-Result<std::vector<std::byte>> train_face_section(const corpus::Corpus& corpus, const FaceTrainOptions& options) {
+Result<std::vector<std::byte>> train_face_section(const corpus::Corpus& corpus,
+                                                  const FaceTrainOptions& options) {
   if (!has_face_training_data(corpus)) return std::vector<std::byte>{};
   auto ds = load_face_dataset(corpus, options.training_take);
   if (!ds) return std::unexpected(ds.error());
@@ -302,7 +322,8 @@ Result<FaceEvalReport> evaluate_face_methods(const FaceDataset& ds, const FaceTr
   DenseMatrix xe(rows.size(), d);
   for (std::size_t r = 0; r < rows.size(); ++r)
     for (std::size_t j = 0; j < d; ++j)
-      xe(r, j) = dbl(p.features[rows[r].take][rows[r].frame * d + j] - m.input_mean[j]) / dbl(m.input_scale[j]);
+      xe(r, j) =
+          dbl(p.features[rows[r].take][rows[r].frame * d + j] - m.input_mean[j]) / dbl(m.input_scale[j]);
   auto truth = [&](std::size_t r, std::size_t b) {
     return static_cast<double>(ds.takes[rows[r].take].weights[std::size_t{rows[r].frame} * k + b]);
   };
@@ -325,7 +346,9 @@ Result<FaceEvalReport> evaluate_face_methods(const FaceDataset& ds, const FaceTr
       std::vector<std::int32_t> v;
       for (const std::string& b : ds.blendshape_names) {
         const auto it = std::find(fm.blendshape_names.begin(), fm.blendshape_names.end(), b);
-        v.push_back(it == fm.blendshape_names.end() ? -1 : static_cast<std::int32_t>(it - fm.blendshape_names.begin()));
+        v.push_back(it == fm.blendshape_names.end()
+                        ? -1
+                        : static_cast<std::int32_t>(it - fm.blendshape_names.begin()));
       }
       return v;
     }();
@@ -340,13 +363,16 @@ Result<FaceEvalReport> evaluate_face_methods(const FaceDataset& ds, const FaceTr
         for (std::size_t i = 0; i < mk.size(); ++i) {
           const std::int32_t src = mm[i];
           valid[i] = src >= 0 && take.valid[std::size_t{f} * n + static_cast<std::size_t>(src)];
-          mk[i] = src >= 0 ? take.markers[std::size_t{f} * n + static_cast<std::size_t>(src)] : glm::vec3(0.0f);
+          mk[i] =
+              src >= 0 ? take.markers[std::size_t{f} * n + static_cast<std::size_t>(src)] : glm::vec3(0.0f);
         }
         ev->evaluate_blendshapes(mk, valid, w);
         const bool in_train_take = t == ds.training_take;
         if (in_train_take && !held_out(f, opt)) continue;
         for (std::size_t q = 0; q < k; ++q)
-          (in_train_take ? a : b).add(bm[q] >= 0 ? dbl(w[static_cast<std::size_t>(bm[q])]) : 0.0, dbl(take.weights[std::size_t{f} * k + q]));
+          (in_train_take ? a : b)
+              .add(bm[q] >= 0 ? dbl(w[static_cast<std::size_t>(bm[q])]) : 0.0,
+                   dbl(take.weights[std::size_t{f} * k + q]));
       }
     }
     s.rmse = a.rmse();
@@ -372,7 +398,8 @@ Result<FaceEvalReport> evaluate_face_methods(const FaceDataset& ds, const FaceTr
     const auto t1 = Clock::now();
     ExactGp gp;
     if (!gp.fit(p.x, p.y, h))
-      return fail(ErrorCode::bad_value, "face training", "the exact GP's kernel matrix is not positive definite");
+      return fail(ErrorCode::bad_value, "face training",
+                  "the exact GP's kernel matrix is not positive definite");
     s.train_seconds = seconds_since(t1);
     s.basis = p.x.rows;
     score_normalised(s, gp.predict(xe));
@@ -426,7 +453,8 @@ FaceTrace trace_take(const face::FaceModel& model, const FaceTake& take, const F
   for (std::uint32_t f = 0; f < take.frames; ++f) {
     for (std::size_t i = 0; i < mm.size(); ++i) {
       valid[i] = mm[i] >= 0 && take.valid[std::size_t{f} * n + static_cast<std::size_t>(mm[i])];
-      mk[i] = mm[i] >= 0 ? take.markers[std::size_t{f} * n + static_cast<std::size_t>(mm[i])] : glm::vec3(0.0f);
+      mk[i] =
+          mm[i] >= 0 ? take.markers[std::size_t{f} * n + static_cast<std::size_t>(mm[i])] : glm::vec3(0.0f);
     }
     ev->evaluate_blendshapes(mk, valid, {tr.predicted.data() + std::size_t{f} * k, k});
   }

@@ -24,7 +24,8 @@ Eigen::Map<const RowMatrix> view(const DenseMatrix& m) {
 DenseMatrix to_dense(const MatrixXd& m) {
   DenseMatrix out(static_cast<std::size_t>(m.rows()), static_cast<std::size_t>(m.cols()));
   for (Eigen::Index r = 0; r < m.rows(); ++r)
-    for (Eigen::Index c = 0; c < m.cols(); ++c) out(static_cast<std::size_t>(r), static_cast<std::size_t>(c)) = m(r, c);
+    for (Eigen::Index c = 0; c < m.cols(); ++c)
+      out(static_cast<std::size_t>(r), static_cast<std::size_t>(c)) = m(r, c);
   return out;
 }
 
@@ -113,8 +114,8 @@ GpHyper select_hyperparameters(const DenseMatrix& x, const DenseMatrix& y, bool 
         const double logdet = 2.0 * llt.matrixL().toDenseMatrix().diagonal().array().log().sum();
         const double quad = (ym.array() * llt.solve(ym).array()).sum();
         const double s2 = std::max(quad / (n * k), 1e-12);
-        const double ml =
-            -0.5 * n * k - 0.5 * k * (logdet + n * std::log(s2)) - 0.5 * n * k * std::log(2.0 * std::numbers::pi);
+        const double ml = -0.5 * n * k - 0.5 * k * (logdet + n * std::log(s2)) -
+                          0.5 * n * k * std::log(2.0 * std::numbers::pi);
         if (ml > best_ml) {
           best_ml = ml;
           best = {l, s2, ratio * s2, lin / mean_sq * s2};
@@ -170,8 +171,8 @@ struct SparseGp::Impl {
   std::size_t dim, outputs;
   GpHyper h;
   SparseGpOptions opt;
-  Eigen::Index n = 0;           // current basis size
-  MatrixXd bv, alpha, c, q;     // capacity M + 1
+  Eigen::Index n = 0;        // current basis size
+  MatrixXd bv, alpha, c, q;  // capacity M + 1
   std::size_t removed = 0;
 
   VectorXd kvec(const VectorXd& x) const {
@@ -277,17 +278,25 @@ void SparseGp::remove(std::size_t index) {
   const VectorXd qcol = s.q.col(l).head(l), ccol = s.c.col(l).head(l);
   const Eigen::RowVectorXd as = s.alpha.row(l);
   s.alpha.topRows(l) -= (qcol / qs) * as;
-  s.c.topLeftCorner(l, l) += (cs / (qs * qs)) * qcol * qcol.transpose() -
-                             (qcol * ccol.transpose() + ccol * qcol.transpose()) / qs;
+  s.c.topLeftCorner(l, l) +=
+      (cs / (qs * qs)) * qcol * qcol.transpose() - (qcol * ccol.transpose() + ccol * qcol.transpose()) / qs;
   s.q.topLeftCorner(l, l) -= qcol * qcol.transpose() / qs;
   s.n = l;
   ++s.removed;
 }
 
-std::size_t SparseGp::basis_count() const { return static_cast<std::size_t>(impl_->n); }
-std::size_t SparseGp::removed_count() const { return impl_->removed; }
-DenseMatrix SparseGp::basis() const { return to_dense(impl_->bv.topRows(impl_->n)); }
-DenseMatrix SparseGp::alpha() const { return to_dense(impl_->alpha.topRows(impl_->n)); }
+std::size_t SparseGp::basis_count() const {
+  return static_cast<std::size_t>(impl_->n);
+}
+std::size_t SparseGp::removed_count() const {
+  return impl_->removed;
+}
+DenseMatrix SparseGp::basis() const {
+  return to_dense(impl_->bv.topRows(impl_->n));
+}
+DenseMatrix SparseGp::alpha() const {
+  return to_dense(impl_->alpha.topRows(impl_->n));
+}
 
 DenseMatrix SparseGp::predict(const DenseMatrix& x) const {
   const Impl& s = *impl_;

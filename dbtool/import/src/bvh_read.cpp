@@ -25,12 +25,16 @@ namespace signcom::import {
 namespace {
 
 // Limits that keep hostile input from costing unbounded memory or time.
-constexpr std::size_t kMaxJoints = 32767;           // parents are int16
-constexpr std::size_t kMaxDepth = 256;              // nested JOINT blocks
+constexpr std::size_t kMaxJoints = 32767;                  // parents are int16
+constexpr std::size_t kMaxDepth = 256;                     // nested JOINT blocks
 constexpr std::size_t kMaxSamples = std::size_t{1} << 26;  // frames x joints kept in memory
 
-bool is_blank(char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\v' || c == '\f'; }
-bool is_space(char c) { return is_blank(c) || c == '\n'; }
+bool is_blank(char c) {
+  return c == ' ' || c == '\t' || c == '\r' || c == '\v' || c == '\f';
+}
+bool is_space(char c) {
+  return is_blank(c) || c == '\n';
+}
 
 bool iequals(std::string_view a, std::string_view b) {
   if (a.size() != b.size()) return false;
@@ -138,8 +142,8 @@ class Reader {
     std::size_t p = pos_;
     for (char want : label) {
       while (p < text_.size() && is_blank(text_[p])) ++p;
-      if (p >= text_.size() ||
-          std::tolower(static_cast<unsigned char>(text_[p])) != std::tolower(static_cast<unsigned char>(want)))
+      if (p >= text_.size() || std::tolower(static_cast<unsigned char>(text_[p])) !=
+                                   std::tolower(static_cast<unsigned char>(want)))
         return false;
       ++p;
     }
@@ -171,8 +175,10 @@ Result<glm::vec3> Reader::offset_values() {
 Result<std::vector<BvhChannel>> Reader::channel_list() {
   const Token count_tok = next();
   unsigned count = 0;
-  const auto res = std::from_chars(count_tok.text.data(), count_tok.text.data() + count_tok.text.size(), count);
-  if (count_tok.text.empty() || res.ec != std::errc() || res.ptr != count_tok.text.data() + count_tok.text.size())
+  const auto res =
+      std::from_chars(count_tok.text.data(), count_tok.text.data() + count_tok.text.size(), count);
+  if (count_tok.text.empty() || res.ec != std::errc() ||
+      res.ptr != count_tok.text.data() + count_tok.text.size())
     return expected(count_tok, "a channel count");
   if (count > 6)
     return error(ErrorCode::bad_value, count_tok.pos,
@@ -188,8 +194,8 @@ Result<std::vector<BvhChannel>> Reader::channel_list() {
     if (found < 0) return expected(t, "a channel name (Xposition ... Zrotation)");
     const auto ch = static_cast<BvhChannel>(found);
     if (std::find(channels.begin(), channels.end(), ch) != channels.end())
-      return error(ErrorCode::bad_value, t.pos, "expected each channel once per joint, found " +
-                                                    quoted(t.text) + " twice");
+      return error(ErrorCode::bad_value, t.pos,
+                   "expected each channel once per joint, found " + quoted(t.text) + " twice");
     channels.push_back(ch);
   }
   return channels;
@@ -220,8 +226,8 @@ Result<void> Reader::hierarchy(BvhFile& file) {
     if (stack.size() >= kMaxDepth)
       return error(ErrorCode::unsupported, name.pos, "expected joints nested at most 256 deep, found deeper");
     if (sk.find(name.text) >= 0)
-      return error(ErrorCode::bad_value, name.pos, "expected unique joint names, found " + quoted(name.text) +
-                                                       " a second time");
+      return error(ErrorCode::bad_value, name.pos,
+                   "expected unique joint names, found " + quoted(name.text) + " a second time");
     const Token brace = next();
     if (brace.text != "{") return expected(brace, "'{' after joint name");
     sk.names.emplace_back(name.text);
@@ -268,7 +274,8 @@ Result<void> Reader::hierarchy(BvhFile& file) {
       const Token brace = next();
       if (brace.text != "{") return expected(brace, "'{' after End Site");
       if (stack.size() >= kMaxDepth)
-        return error(ErrorCode::unsupported, brace.pos, "expected joints nested at most 256 deep, found deeper");
+        return error(ErrorCode::unsupported, brace.pos,
+                     "expected joints nested at most 256 deep, found deeper");
       if (sk.end_sites.size() >= kMaxJoints)
         return error(ErrorCode::unsupported, brace.pos, "expected at most 32767 end sites, found more");
       sk.end_sites.push_back({static_cast<std::int16_t>(top.joint), glm::vec3(0.0f)});
@@ -320,8 +327,8 @@ Result<void> Reader::motion(BvhFile& file, const BvhReadOptions& options) {
   auto frame_time = number(time_tok, "a frame time");
   if (!frame_time) return std::unexpected(frame_time.error());
   if (!(*frame_time > 0.0))
-    return error(ErrorCode::bad_value, time_tok.pos, "expected a positive frame time, found " +
-                                                         quoted(time_tok.text));
+    return error(ErrorCode::bad_value, time_tok.pos,
+                 "expected a positive frame time, found " + quoted(time_tok.text));
   m.frame_time = *frame_time;
   if (const Token extra = next_on_line(); !extra.text.empty()) return expected(extra, "end of line");
 
@@ -349,9 +356,9 @@ Result<void> Reader::motion(BvhFile& file, const BvhReadOptions& options) {
   }
   const std::size_t to_read = channel_count == 0 ? 0 : std::min<std::size_t>(announced, lines_present);
   if (n != 0 && to_read > kMaxSamples / n)
-    return error(ErrorCode::unsupported, pos_, "expected at most " + std::to_string(kMaxSamples / n) +
-                                                   " frames for " + std::to_string(n) + " joints, found " +
-                                                   std::to_string(to_read));
+    return error(ErrorCode::unsupported, pos_,
+                 "expected at most " + std::to_string(kMaxSamples / n) + " frames for " + std::to_string(n) +
+                     " joints, found " + std::to_string(to_read));
   m.rotations.reserve(to_read * n);
   m.translations.reserve(to_read * n);
 
@@ -387,12 +394,24 @@ Result<void> Reader::motion(BvhFile& file, const BvhReadOptions& options) {
       for (BvhChannel c : file.channels[j]) {
         const double v = values[k++];
         switch (c) {
-          case BvhChannel::Xposition: tr.x = static_cast<float>(v); break;
-          case BvhChannel::Yposition: tr.y = static_cast<float>(v); break;
-          case BvhChannel::Zposition: tr.z = static_cast<float>(v); break;
-          case BvhChannel::Xrotation: q = q * detail::axis_rotation(0, v); break;
-          case BvhChannel::Yrotation: q = q * detail::axis_rotation(1, v); break;
-          case BvhChannel::Zrotation: q = q * detail::axis_rotation(2, v); break;
+          case BvhChannel::Xposition:
+            tr.x = static_cast<float>(v);
+            break;
+          case BvhChannel::Yposition:
+            tr.y = static_cast<float>(v);
+            break;
+          case BvhChannel::Zposition:
+            tr.z = static_cast<float>(v);
+            break;
+          case BvhChannel::Xrotation:
+            q = q * detail::axis_rotation(0, v);
+            break;
+          case BvhChannel::Yrotation:
+            q = q * detail::axis_rotation(1, v);
+            break;
+          case BvhChannel::Zrotation:
+            q = q * detail::axis_rotation(2, v);
+            break;
         }
       }
       m.rotations.push_back(glm::quat(glm::normalize(q)));

@@ -62,7 +62,9 @@ void append_float(std::string& out, float v) {
   out.append(buf.data(), static_cast<std::size_t>(res.ptr - buf.data()));
 }
 
-void indent(std::string& out, std::size_t depth) { out.append(2 * depth, ' '); }
+void indent(std::string& out, std::size_t depth) {
+  out.append(2 * depth, ' ');
+}
 
 void append_offset(std::string& out, std::size_t depth, const glm::vec3& o) {
   indent(out, depth);
@@ -121,8 +123,8 @@ void write_bvh(const Motion& motion, std::ostream& out) {
   assert(motion.translations.size() == std::size_t{motion.frame_count} * n);
   assert(motion.animated_translation.size() == n);
 
-  HierarchyWriter w{motion, std::vector<std::vector<std::size_t>>(n), std::vector<std::vector<std::size_t>>(n),
-                    {}};
+  HierarchyWriter w{
+      motion, std::vector<std::vector<std::size_t>>(n), std::vector<std::vector<std::size_t>>(n), {}};
   std::vector<std::size_t> roots;
   for (std::size_t j = 0; j < n; ++j) {
     const int p = sk.parents[j];

@@ -17,16 +17,19 @@
 
 namespace signcom::import {
 
+using c3d_detail::c3d_where;
 using c3d_detail::C3dBytes;
 using c3d_detail::C3dParameter;
 using c3d_detail::C3dParameters;
-using c3d_detail::c3d_where;
 
 std::string_view to_string(C3dProcessor p) {
   switch (p) {
-    case C3dProcessor::intel: return "intel";
-    case C3dProcessor::dec: return "dec";
-    case C3dProcessor::mips: return "mips";
+    case C3dProcessor::intel:
+      return "intel";
+    case C3dProcessor::dec:
+      return "dec";
+    case C3dProcessor::mips:
+      return "mips";
   }
   return "unknown";
 }
@@ -140,8 +143,8 @@ Result<Layout> read_layout(const C3dBytes& b, const Header& h, const C3dParamete
       if (!(q >= 0.0) || q > 65535.0 || std::abs(q - std::round(q)) > 1e-3) {
         return fail(ErrorCode::unsupported, c3d_where(source, analog_rate->data_offset),
                     strfmt("ANALOG:RATE {} over POINT:RATE {} is {}, expected a whole number of analog "
-                                "samples per frame",
-                                *r, l.rate, q));
+                           "samples per frame",
+                           *r, l.rate, q));
       }
       ratio = static_cast<std::uint64_t>(std::llround(q));
     }
@@ -172,9 +175,9 @@ Result<void> read_points(const C3dBytes& b, const Layout& l, std::string_view so
     if (complete < l.frames) {
       return fail(ErrorCode::truncated, c3d_where(source, data_offset + complete * frame_bytes),
                   strfmt("found the end of the file (size {}) in frame {} of {} ({} bytes per frame from "
-                              "DATA_START block {}), expected {} bytes",
-                              size, complete + 1, l.frames, frame_bytes, l.data_start,
-                              data_offset + l.frames * frame_bytes));
+                         "DATA_START block {}), expected {} bytes",
+                         size, complete + 1, l.frames, frame_bytes, l.data_start,
+                         data_offset + l.frames * frame_bytes));
     }
   }
   MarkerSet& m = out.markers;
@@ -246,18 +249,24 @@ Result<C3dFile> read_c3d(std::span<const std::byte> bytes, std::string_view sour
   const std::size_t param_offset = (std::size_t{param_block} - 1u) * kBlock;
   if (!b.has(param_offset, 4)) {
     return fail(ErrorCode::out_of_bounds, c3d_where(source, 0),
-                strfmt("parameter block {} starts at byte {}, past the end of the file (size {})", param_block,
-                            param_offset, bytes.size()));
+                strfmt("parameter block {} starts at byte {}, past the end of the file (size {})",
+                       param_block, param_offset, bytes.size()));
   }
   C3dFile out;
   switch (b.u8(param_offset + 3)) {
-    case 84: out.processor = C3dProcessor::intel; break;
-    case 85: out.processor = C3dProcessor::dec; break;
-    case 86: out.processor = C3dProcessor::mips; break;
+    case 84:
+      out.processor = C3dProcessor::intel;
+      break;
+    case 85:
+      out.processor = C3dProcessor::dec;
+      break;
+    case 86:
+      out.processor = C3dProcessor::mips;
+      break;
     default:
       return fail(ErrorCode::bad_value, c3d_where(source, param_offset + 3),
                   strfmt("found processor type {}, expected 84 (Intel), 85 (DEC) or 86 (SGI/MIPS)",
-                              b.u8(param_offset + 3)));
+                         b.u8(param_offset + 3)));
   }
   b.set_processor(out.processor);
   const Header header = read_header(b);
@@ -278,8 +287,9 @@ Result<C3dFile> read_c3d(std::span<const std::byte> bytes, std::string_view sour
   out.last_frame =
       static_cast<std::uint32_t>(std::min<std::uint64_t>(last, std::numeric_limits<std::uint32_t>::max()));
   if (layout->analog_per_frame > std::numeric_limits<std::uint32_t>::max()) {
-    return fail(ErrorCode::bad_value, c3d_where(source, 4),
-                strfmt("found {} analog samples per frame, expected at most 2^32-1", layout->analog_per_frame));
+    return fail(
+        ErrorCode::bad_value, c3d_where(source, 4),
+        strfmt("found {} analog samples per frame, expected at most 2^32-1", layout->analog_per_frame));
   }
   out.analog_per_frame = static_cast<std::uint32_t>(layout->analog_per_frame);
   if (const C3dParameter* p = params->find("POINT", "UNITS"); p != nullptr && p->type == -1) {

@@ -65,7 +65,7 @@ class C3dBytes {
     }
     const std::uint32_t b0 = u8(offset), b1 = u8(offset + 1), b2 = u8(offset + 2), b3 = u8(offset + 3);
     const std::uint32_t bits = processor_ == C3dProcessor::mips ? (b0 << 24) | (b1 << 16) | (b2 << 8) | b3
-                                                                 : (b3 << 24) | (b2 << 16) | (b1 << 8) | b0;
+                                                                : (b3 << 24) | (b2 << 16) | (b1 << 8) | b0;
     return std::bit_cast<float>(bits);
   }
 

@@ -34,21 +34,28 @@ std::string_view trim_right(std::string_view s) {
 
 std::unexpected<Error> truncated_at(std::string_view source, std::size_t offset, std::string_view what,
                                     std::size_t need, std::size_t size) {
-  return fail(ErrorCode::truncated, c3d_where(source, offset),
-              strfmt("found the end of the file (size {}) inside {}, expected {} more bytes", size, what,
-                          need));
+  return fail(
+      ErrorCode::truncated, c3d_where(source, offset),
+      strfmt("found the end of the file (size {}) inside {}, expected {} more bytes", size, what, need));
 }
 
 // "GROUP:NAME" of a parameter, escaped for a message.
-std::string full_name(const C3dParameter& p) { return c3d_escaped(p.group) + ":" + c3d_escaped(p.name); }
+std::string full_name(const C3dParameter& p) {
+  return c3d_escaped(p.group) + ":" + c3d_escaped(p.name);
+}
 
 std::string type_name(std::int8_t type) {
   switch (type) {
-    case -1: return "char";
-    case 1: return "byte";
-    case 2: return "int16";
-    case 4: return "float";
-    default: return strfmt("type {}", type);
+    case -1:
+      return "char";
+    case 1:
+      return "byte";
+    case 2:
+      return "int16";
+    case 4:
+      return "float";
+    default:
+      return strfmt("type {}", type);
   }
 }
 
@@ -83,8 +90,8 @@ const C3dParameter* C3dParameters::find(std::string_view group, std::string_view
   return nullptr;
 }
 
-Result<C3dParameters> parse_c3d_parameters(const C3dBytes& bytes, std::size_t offset,
-                                           std::size_t section_end, std::string_view source) {
+Result<C3dParameters> parse_c3d_parameters(const C3dBytes& bytes, std::size_t offset, std::size_t section_end,
+                                           std::string_view source) {
   C3dParameters out;
   std::map<std::int8_t, std::string> groups;
   const std::size_t end = std::min(section_end, bytes.size());
@@ -165,8 +172,10 @@ Result<std::uint32_t> c3d_parameter_count(const C3dBytes& bytes, const C3dParame
                 strfmt("parameter {} has no elements, expected a number", full_name(p)));
   }
   switch (p.type) {
-    case 1: return bytes.u8(p.data_offset);
-    case 2: return bytes.u16(p.data_offset);
+    case 1:
+      return bytes.u8(p.data_offset);
+    case 2:
+      return bytes.u16(p.data_offset);
     case 4: {
       const float v = bytes.f32(p.data_offset);
       if (!(v >= 0.0f) || !(v <= 4294967295.0f)) {
@@ -187,8 +196,10 @@ Result<float> c3d_parameter_float(const C3dBytes& bytes, const C3dParameter& p, 
                 strfmt("parameter {} has no elements, expected a number", full_name(p)));
   }
   switch (p.type) {
-    case 1: return static_cast<float>(bytes.u8(p.data_offset));
-    case 2: return static_cast<float>(bytes.i16(p.data_offset));
+    case 1:
+      return static_cast<float>(bytes.u8(p.data_offset));
+    case 2:
+      return static_cast<float>(bytes.i16(p.data_offset));
     case 4: {
       const float v = bytes.f32(p.data_offset);
       if (!std::isfinite(v)) {

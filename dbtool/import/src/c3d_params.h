@@ -45,8 +45,8 @@ struct C3dParameters {
 // reader `c3d` also reads past: sample02/sgi_*.c3d of the c3d.org sample set stores its last
 // record's offset in Intel byte order, c3d.org sample18 ends with an offset of -1. A record's
 // data must lie inside the file. `source` names the input in errors ("<source>@byte N").
-Result<C3dParameters> parse_c3d_parameters(const C3dBytes& bytes, std::size_t offset,
-                                           std::size_t section_end, std::string_view source);
+Result<C3dParameters> parse_c3d_parameters(const C3dBytes& bytes, std::size_t offset, std::size_t section_end,
+                                           std::string_view source);
 
 // Typed reads of the first element. Errors name the parameter's data offset.
 // As an unsigned count: int16 read as unsigned 16-bit (writers store counts above 32767 that way),

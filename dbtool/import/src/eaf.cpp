@@ -272,9 +272,9 @@ Result<void> Reader::read_constraints(pugi::xml_node root) const {
     auto stereotype = required(node, "STEREOTYPE");
     if (!stereotype) return std::unexpected(stereotype.error());
     if (!parse_constraint(*stereotype)) {
-      return fail_at(node, ErrorCode::bad_value,
-                     "CONSTRAINT STEREOTYPE is '" + std::string(*stereotype) + "'; expected " +
-                         kConstraintNames);
+      return fail_at(
+          node, ErrorCode::bad_value,
+          "CONSTRAINT STEREOTYPE is '" + std::string(*stereotype) + "'; expected " + kConstraintNames);
     }
   }
   return {};
@@ -503,9 +503,9 @@ Result<void> Reader::resolve_references() {
           cycle += file_.tiers[p->tier].annotations[p->index].id + " -> ";
         }
         cycle += file_.tiers[cur.tier].annotations[cur.index].id;
-        return fail(ErrorCode::bad_value, where(sources_[cur.tier][cur.index].offset),
-                    "REF_ANNOTATION chain is a cycle (" + cycle +
-                        "); expected it to end at an ALIGNABLE_ANNOTATION");
+        return fail(
+            ErrorCode::bad_value, where(sources_[cur.tier][cur.index].offset),
+            "REF_ANNOTATION chain is a cycle (" + cycle + "); expected it to end at an ALIGNABLE_ANNOTATION");
       }
       const EafAnnotation target = file_.tiers[cur.tier].annotations[cur.index];
       for (const AnnotationPlace& p : path) {
@@ -546,7 +546,9 @@ Result<EafFile> Reader::run() {
 
 }  // namespace
 
-Result<EafFile> read_eaf(std::string_view xml, std::string_view source) { return Reader(xml, source).run(); }
+Result<EafFile> read_eaf(std::string_view xml, std::string_view source) {
+  return Reader(xml, source).run();
+}
 
 Result<EafFile> read_eaf_file(const std::filesystem::path& path) {
   std::ifstream in(path, std::ios::binary);

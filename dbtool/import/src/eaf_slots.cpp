@@ -23,10 +23,7 @@
 namespace signcom::import::eaf_detail {
 
 SlotTimes::SlotTimes(std::vector<std::optional<std::int64_t>> declared)
-    : times_(std::move(declared)),
-      declared_(times_.size()),
-      before_(times_.size()),
-      after_(times_.size()) {
+    : times_(std::move(declared)), declared_(times_.size()), before_(times_.size()), after_(times_.size()) {
   std::optional<std::int64_t> last;
   for (std::size_t i = 0; i < times_.size(); ++i) {
     declared_[i] = times_[i].has_value();

@@ -74,7 +74,8 @@ class Cursor {
     } else {
       for (std::size_t i = 0; i < n; ++i) {
         std::uint32_t v = 0;
-        for (int k = 3; k >= 0; --k) v = (v << 8) | std::to_integer<std::uint32_t>(bytes_[offset_ + i * 4 + k]);
+        for (int k = 3; k >= 0; --k)
+          v = (v << 8) | std::to_integer<std::uint32_t>(bytes_[offset_ + i * 4 + k]);
         out[i] = std::bit_cast<float>(v);
       }
     }
@@ -254,13 +255,15 @@ Result<PoseFile> read_pose(std::span<const std::byte> bytes, std::string_view so
     frames = *stored_frames;
   }
   if (!std::isfinite(out.fps) || out.fps <= 0.0f || out.fps > 10000.0f) {
-    return fail(ErrorCode::bad_value, in.where(body_at), strfmt("frame rate {}; expected 0 < fps <= 10000", out.fps));
+    return fail(ErrorCode::bad_value, in.where(body_at),
+                strfmt("frame rate {}; expected 0 < fps <= 10000", out.fps));
   }
   const std::size_t people_at = in.offset();
   auto people = in.u16("the people count");
   if (!people) return std::unexpected(people.error());
   if (*people == 0 || *people > kMaxPeople) {
-    return fail(ErrorCode::bad_value, in.where(people_at), strfmt("{} people; expected 1 to {}", *people, kMaxPeople));
+    return fail(ErrorCode::bad_value, in.where(people_at),
+                strfmt("{} people; expected 1 to {}", *people, kMaxPeople));
   }
   out.people_count = *people;
   const std::uint64_t per_frame = std::uint64_t{out.people_count} * out.point_count * (out.dims + 1) * 4;

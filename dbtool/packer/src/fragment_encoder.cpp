@@ -116,14 +116,15 @@ Result<std::vector<std::byte>> draco_encode(const std::vector<std::int32_t>& val
     for (std::size_t i = 0; i < values.size(); ++i) {
       const std::int32_t v = values[i];
       // Non-negative v: 2 v; negative v: 2 (-v - 1) + 1, computed without overflow.
-      symbols[i] = v >= 0 ? static_cast<std::uint32_t>(v) << 1
-                          : ((static_cast<std::uint32_t>(-(v + 1))) << 1) | 1u;
+      symbols[i] =
+          v >= 0 ? static_cast<std::uint32_t>(v) << 1 : ((static_cast<std::uint32_t>(-(v + 1))) << 1) | 1u;
     }
     draco::Options options;
     if (method != draco::NUM_SYMBOL_CODING_METHODS) draco::SetSymbolEncodingMethod(&options, method);
     draco::SetSymbolEncodingCompressionLevel(&options, 10);
     draco::EncoderBuffer buffer;
-    if (!draco::EncodeSymbols(symbols.data(), static_cast<int>(symbols.size()), components, &options, &buffer)) {
+    if (!draco::EncodeSymbols(symbols.data(), static_cast<int>(symbols.size()), components, &options,
+                              &buffer)) {
       return fail(ErrorCode::decode, "draco", "Draco's symbol encoder refused the section");
     }
     static constexpr std::uint8_t kHeader[11] = {'D', 'R', 'A', 'C', 'O', 2, 3, 0, 0, 0, 0};
@@ -142,7 +143,8 @@ Result<std::vector<std::byte>> draco_encode(const std::vector<std::int32_t>& val
 }
 
 // Writes one section: the better of prediction orders 1 and 2, or an empty section.
-Result<void> write_section(Writer& w, const Channels& ch, draco::SymbolCodingMethod method, bool common_mode = false) {
+Result<void> write_section(Writer& w, const Channels& ch, draco::SymbolCodingMethod method,
+                           bool common_mode = false) {
   if (ch.count() == 0 || ch.frames < 2) {
     w.u8(0);
     w.u32(0);
@@ -166,14 +168,19 @@ Result<void> write_section(Writer& w, const Channels& ch, draco::SymbolCodingMet
 
 float component(const glm::quat& q, int k) {
   switch (k) {
-    case 0: return q.x;
-    case 1: return q.y;
-    case 2: return q.z;
-    default: return q.w;
+    case 0:
+      return q.x;
+    case 1:
+      return q.y;
+    case 2:
+      return q.z;
+    default:
+      return q.w;
   }
 }
 
-Result<void> encode_rotations(Writer& w, const FragmentSource& src, int bits, draco::SymbolCodingMethod method) {
+Result<void> encode_rotations(Writer& w, const FragmentSource& src, int bits,
+                              draco::SymbolCodingMethod method) {
   const std::uint32_t frames = src.frame_count;
   const std::size_t joints = src.joint_count;
   const int max_scale = codec::rotation_scale(bits);
@@ -187,9 +194,11 @@ Result<void> encode_rotations(Writer& w, const FragmentSource& src, int bits, dr
   std::vector<glm::quat> track(frames);
   std::vector<std::int32_t> quantised(std::size_t{frames} * 4);
   for (std::size_t j = 0; j < joints; ++j) {
-    const float precision = src.rotation_precision.empty() ? 1.0f : std::clamp(src.rotation_precision[j], 0.0f, 1.0f);
+    const float precision =
+        src.rotation_precision.empty() ? 1.0f : std::clamp(src.rotation_precision[j], 0.0f, 1.0f);
     const int joint_scale = std::min(
-        max_scale, std::max(kMinRotationScale, static_cast<int>(std::lround(static_cast<float>(max_scale) * precision))));
+        max_scale, std::max(kMinRotationScale,
+                            static_cast<int>(std::lround(static_cast<float>(max_scale) * precision))));
     scales[j] = static_cast<std::uint16_t>(joint_scale);
     const float scale = static_cast<float>(joint_scale);
     // Hemisphere continuity along time.
@@ -225,17 +234,20 @@ Result<void> encode_rotations(Writer& w, const FragmentSource& src, int bits, dr
     bool constant = true;
     for (std::uint32_t t = 1; t < frames && constant; ++t) {
       for (int k = 0; k < n; ++k) {
-        if (quantised[std::size_t{t} * 4 + static_cast<std::size_t>(k)] != quantised[static_cast<std::size_t>(k)]) {
+        if (quantised[std::size_t{t} * 4 + static_cast<std::size_t>(k)] !=
+            quantised[static_cast<std::size_t>(k)]) {
           constant = false;
         }
       }
     }
     modes[j] = static_cast<std::uint8_t>(dropped | (constant ? codec::kModeConstant : 0));
-    for (int k = 0; k < n; ++k) firsts.push_back(static_cast<std::int16_t>(quantised[static_cast<std::size_t>(k)]));
+    for (int k = 0; k < n; ++k)
+      firsts.push_back(static_cast<std::int16_t>(quantised[static_cast<std::size_t>(k)]));
     if (!constant) {
       Channels& s = sections[n == 4 ? 1 : 0];
       for (std::uint32_t t = 0; t < frames; ++t) {
-        for (int k = 0; k < n; ++k) s.values.push_back(quantised[std::size_t{t} * 4 + static_cast<std::size_t>(k)]);
+        for (int k = 0; k < n; ++k)
+          s.values.push_back(quantised[std::size_t{t} * 4 + static_cast<std::size_t>(k)]);
       }
     }
   }
@@ -256,7 +268,9 @@ std::vector<glm::vec3> fill_invalid(std::span<const glm::vec3> values, std::span
   std::vector<glm::vec3> out(values.begin(), values.begin() + static_cast<std::ptrdiff_t>(frames * channels));
   if (valid.empty()) return out;
   const long n = static_cast<long>(frames);
-  auto at = [&](long t, std::size_t c) -> glm::vec3& { return out[static_cast<std::size_t>(t) * channels + c]; };
+  auto at = [&](long t, std::size_t c) -> glm::vec3& {
+    return out[static_cast<std::size_t>(t) * channels + c];
+  };
   for (std::size_t c = 0; c < channels; ++c) {
     long prev = -1;
     for (long t = 0; t <= n; ++t) {
@@ -264,7 +278,8 @@ std::vector<glm::vec3> fill_invalid(std::span<const glm::vec3> values, std::span
       // Samples prev + 1 .. t - 1 are invalid; prev and t (when in range) are valid.
       for (long u = prev + 1; u < t; ++u) {
         if (prev >= 0 && t < n) {
-          at(u, c) = glm::mix(at(prev, c), at(t, c), static_cast<float>(u - prev) / static_cast<float>(t - prev));
+          at(u, c) =
+              glm::mix(at(prev, c), at(t, c), static_cast<float>(u - prev) / static_cast<float>(t - prev));
         } else if (prev >= 0) {
           at(u, c) = at(prev, c);
         } else if (t < n) {
@@ -281,9 +296,10 @@ std::vector<glm::vec3> fill_invalid(std::span<const glm::vec3> values, std::span
 
 // Quantises `values` on a grid of `step` (0: the fragment's range over 2^bits - 1 levels) and
 // writes their position table and section.
-Result<void> encode_positions(Writer& w, std::span<const glm::vec3> values, std::span<const std::uint8_t> valid,
-                              std::uint32_t frames, std::size_t channels, int bits, float absolute_step,
-                              bool common_mode, draco::SymbolCodingMethod method) {
+Result<void> encode_positions(Writer& w, std::span<const glm::vec3> values,
+                              std::span<const std::uint8_t> valid, std::uint32_t frames, std::size_t channels,
+                              int bits, float absolute_step, bool common_mode,
+                              draco::SymbolCodingMethod method) {
   // The range covers valid samples only; filled-in samples lie inside it.
   glm::vec3 lo{std::numeric_limits<float>::max()};
   glm::vec3 hi{std::numeric_limits<float>::lowest()};
@@ -331,7 +347,8 @@ Result<void> encode_positions(Writer& w, std::span<const glm::vec3> values, std:
         const long level = step > 0.0f ? std::lround((v - lo[k]) / step) : 0;
         q[std::size_t{t} * 3 + static_cast<std::size_t>(k)] =
             static_cast<std::int32_t>(std::clamp(level, 0L, static_cast<long>(levels)));
-        if (q[std::size_t{t} * 3 + static_cast<std::size_t>(k)] != q[static_cast<std::size_t>(k)]) constant = false;
+        if (q[std::size_t{t} * 3 + static_cast<std::size_t>(k)] != q[static_cast<std::size_t>(k)])
+          constant = false;
       }
     }
     modes[c] = constant ? codec::kModeConstant : 0;
@@ -348,7 +365,8 @@ Result<void> encode_positions(Writer& w, std::span<const glm::vec3> values, std:
 Result<std::vector<std::byte>> encode_fragment(const FragmentSource& source, const CodecOptions& options) {
   const std::size_t f = source.frame_count;
   if (f == 0) return fail(ErrorCode::bad_value, "fragment source", "fragment has no frames");
-  if (source.rotations.size() < f * source.joint_count || source.translations.size() < f * source.translated_count ||
+  if (source.rotations.size() < f * source.joint_count ||
+      source.translations.size() < f * source.translated_count ||
       source.markers.size() < f * source.marker_count ||
       (!source.marker_valid.empty() && source.marker_valid.size() < f * source.marker_count) ||
       (!source.rotation_precision.empty() && source.rotation_precision.size() < source.joint_count)) {
@@ -357,7 +375,8 @@ Result<std::vector<std::byte>> encode_fragment(const FragmentSource& source, con
   if (options.rotation_bits < codec::kMinBits || options.rotation_bits > codec::kMaxBits ||
       options.position_bits < codec::kMinBits || options.position_bits > codec::kMaxBits) {
     return fail(ErrorCode::bad_value, "codec options",
-                "bits must lie in [" + std::to_string(codec::kMinBits) + ", " + std::to_string(codec::kMaxBits) + "]");
+                "bits must lie in [" + std::to_string(codec::kMinBits) + ", " +
+                    std::to_string(codec::kMaxBits) + "]");
   }
   if (!std::isfinite(options.marker_step) || options.marker_step < 0.0f) {
     return fail(ErrorCode::bad_value, "codec options", "marker step must be finite and >= 0");
@@ -378,7 +397,8 @@ Result<std::vector<std::byte>> encode_fragment(const FragmentSource& source, con
   w.u16(0);
   const Channels empty;
   if (source.joint_count > 0) {
-    if (auto ok = encode_rotations(w, source, options.rotation_bits, method); !ok) return std::unexpected(ok.error());
+    if (auto ok = encode_rotations(w, source, options.rotation_bits, method); !ok)
+      return std::unexpected(ok.error());
   } else {
     (void)write_section(w, empty, method);
     (void)write_section(w, empty, method);
@@ -400,8 +420,9 @@ Result<std::vector<std::byte>> encode_fragment(const FragmentSource& source, con
       if (ok) mask[i / 8] = static_cast<std::uint8_t>(mask[i / 8] | (1u << (i % 8)));
     }
     for (auto b : mask) w.u8(b);
-    if (auto ok = encode_positions(w, source.markers, source.marker_valid, source.frame_count, source.marker_count,
-                                   options.position_bits, options.marker_step, true, method);
+    if (auto ok =
+            encode_positions(w, source.markers, source.marker_valid, source.frame_count, source.marker_count,
+                             options.position_bits, options.marker_step, true, method);
         !ok) {
       return std::unexpected(ok.error());
     }
@@ -431,7 +452,8 @@ std::vector<float> rotation_precision_from_skeleton(const Skeleton& skeleton) {
   const float largest = n == 0 ? 0.0f : *std::max_element(lever.begin(), lever.end());
   std::vector<float> precision(n, 1.0f);
   if (largest <= 0.0f) return precision;
-  for (std::size_t j = 0; j < n; ++j) precision[j] = std::clamp(std::pow(lever[j] / largest, kLeverExponent), 0.01f, 1.0f);
+  for (std::size_t j = 0; j < n; ++j)
+    precision[j] = std::clamp(std::pow(lever[j] / largest, kLeverExponent), 0.01f, 1.0f);
   return precision;
 }
 

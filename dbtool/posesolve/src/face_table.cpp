@@ -43,31 +43,58 @@ constexpr Ix<2> kCheekLowerLFb{291, 361}, kCheekLowerRFb{61, 132};
 constexpr Ix<2> kLipChinFoldFb{17, 152};
 constexpr Ix<0> kNone{};
 
-#define SIGNCOM_FACE_ROW(name, fb) FaceMarkerSource{#name, k##name, fb}
-#define SIGNCOM_FACE_SAME(name) FaceMarkerSource{#name, k##name, k##name}
+#define SIGNCOM_FACE_ROW(name, fb) \
+  FaceMarkerSource {               \
+#name, k##name, fb             \
+  }
+#define SIGNCOM_FACE_SAME(name) \
+  FaceMarkerSource {            \
+#name, k##name, k##name     \
+  }
 
 const std::array<FaceMarkerSource, 43> kTable{
-    SIGNCOM_FACE_ROW(UpperNose, kUpperNoseFb), SIGNCOM_FACE_ROW(ForeheadC, kForeheadCFb),
-    SIGNCOM_FACE_SAME(ForeheadL),              SIGNCOM_FACE_SAME(ForeheadR),
-    SIGNCOM_FACE_SAME(BrowInnerL),             SIGNCOM_FACE_SAME(BrowMidL),
-    SIGNCOM_FACE_SAME(BrowOuterL),             SIGNCOM_FACE_SAME(BrowInnerR),
-    SIGNCOM_FACE_SAME(BrowMidR),               SIGNCOM_FACE_SAME(BrowOuterR),
-    SIGNCOM_FACE_SAME(UpperLidL),              SIGNCOM_FACE_SAME(LowerLidL),
-    SIGNCOM_FACE_SAME(UpperLidR),              SIGNCOM_FACE_SAME(LowerLidR),
-    SIGNCOM_FACE_SAME(EyeOuterL),              SIGNCOM_FACE_SAME(EyeOuterR),
-    SIGNCOM_FACE_SAME(TempleL),                SIGNCOM_FACE_SAME(TempleR),
-    SIGNCOM_FACE_ROW(CheekUpperL, kNone),      SIGNCOM_FACE_ROW(CheekUpperR, kNone),
-    SIGNCOM_FACE_ROW(CheekL, kCheekLFb),       SIGNCOM_FACE_ROW(CheekR, kCheekRFb),
-    SIGNCOM_FACE_ROW(CheekLowerL, kCheekLowerLFb), SIGNCOM_FACE_ROW(CheekLowerR, kCheekLowerRFb),
-    SIGNCOM_FACE_ROW(NoseTip, kNone),          SIGNCOM_FACE_ROW(NostrilL, kNone),
-    SIGNCOM_FACE_ROW(NostrilR, kNone),         SIGNCOM_FACE_ROW(NasolabialL, kNone),
-    SIGNCOM_FACE_ROW(NasolabialR, kNone),      SIGNCOM_FACE_SAME(UpperLipC),
-    SIGNCOM_FACE_SAME(UpperLipL),              SIGNCOM_FACE_SAME(UpperLipR),
-    SIGNCOM_FACE_SAME(LowerLipC),              SIGNCOM_FACE_SAME(LowerLipL),
-    SIGNCOM_FACE_SAME(LowerLipR),              SIGNCOM_FACE_SAME(LipCornerL),
-    SIGNCOM_FACE_SAME(LipCornerR),             SIGNCOM_FACE_ROW(LipChinFold, kLipChinFoldFb),
-    SIGNCOM_FACE_SAME(Chin),                   SIGNCOM_FACE_SAME(ChinL),
-    SIGNCOM_FACE_SAME(ChinR),                  SIGNCOM_FACE_SAME(JawL),
+    SIGNCOM_FACE_ROW(UpperNose, kUpperNoseFb),
+    SIGNCOM_FACE_ROW(ForeheadC, kForeheadCFb),
+    SIGNCOM_FACE_SAME(ForeheadL),
+    SIGNCOM_FACE_SAME(ForeheadR),
+    SIGNCOM_FACE_SAME(BrowInnerL),
+    SIGNCOM_FACE_SAME(BrowMidL),
+    SIGNCOM_FACE_SAME(BrowOuterL),
+    SIGNCOM_FACE_SAME(BrowInnerR),
+    SIGNCOM_FACE_SAME(BrowMidR),
+    SIGNCOM_FACE_SAME(BrowOuterR),
+    SIGNCOM_FACE_SAME(UpperLidL),
+    SIGNCOM_FACE_SAME(LowerLidL),
+    SIGNCOM_FACE_SAME(UpperLidR),
+    SIGNCOM_FACE_SAME(LowerLidR),
+    SIGNCOM_FACE_SAME(EyeOuterL),
+    SIGNCOM_FACE_SAME(EyeOuterR),
+    SIGNCOM_FACE_SAME(TempleL),
+    SIGNCOM_FACE_SAME(TempleR),
+    SIGNCOM_FACE_ROW(CheekUpperL, kNone),
+    SIGNCOM_FACE_ROW(CheekUpperR, kNone),
+    SIGNCOM_FACE_ROW(CheekL, kCheekLFb),
+    SIGNCOM_FACE_ROW(CheekR, kCheekRFb),
+    SIGNCOM_FACE_ROW(CheekLowerL, kCheekLowerLFb),
+    SIGNCOM_FACE_ROW(CheekLowerR, kCheekLowerRFb),
+    SIGNCOM_FACE_ROW(NoseTip, kNone),
+    SIGNCOM_FACE_ROW(NostrilL, kNone),
+    SIGNCOM_FACE_ROW(NostrilR, kNone),
+    SIGNCOM_FACE_ROW(NasolabialL, kNone),
+    SIGNCOM_FACE_ROW(NasolabialR, kNone),
+    SIGNCOM_FACE_SAME(UpperLipC),
+    SIGNCOM_FACE_SAME(UpperLipL),
+    SIGNCOM_FACE_SAME(UpperLipR),
+    SIGNCOM_FACE_SAME(LowerLipC),
+    SIGNCOM_FACE_SAME(LowerLipL),
+    SIGNCOM_FACE_SAME(LowerLipR),
+    SIGNCOM_FACE_SAME(LipCornerL),
+    SIGNCOM_FACE_SAME(LipCornerR),
+    SIGNCOM_FACE_ROW(LipChinFold, kLipChinFoldFb),
+    SIGNCOM_FACE_SAME(Chin),
+    SIGNCOM_FACE_SAME(ChinL),
+    SIGNCOM_FACE_SAME(ChinR),
+    SIGNCOM_FACE_SAME(JawL),
     SIGNCOM_FACE_SAME(JawR),
 };
 
@@ -76,6 +103,8 @@ const std::array<FaceMarkerSource, 43> kTable{
 
 }  // namespace
 
-std::span<const FaceMarkerSource> face_marker_table() { return kTable; }
+std::span<const FaceMarkerSource> face_marker_table() {
+  return kTable;
+}
 
 }  // namespace signcom::posesolve

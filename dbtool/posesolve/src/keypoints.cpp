@@ -17,13 +17,28 @@ constexpr float kMinBoneRatio = 0.5f, kMaxBoneRatio = 2.0f;
 
 constexpr std::array<std::string_view, kBodyPoints> kBodyNames{
     "LEFT_SHOULDER", "RIGHT_SHOULDER", "LEFT_ELBOW", "RIGHT_ELBOW", "LEFT_WRIST", "RIGHT_WRIST",
-    "LEFT_HIP",      "RIGHT_HIP",      "NOSE",       "LEFT_EAR",   "RIGHT_EAR"};
-constexpr std::array<std::string_view, kHandPoints> kHandNames{
-    "WRIST",            "THUMB_CMC",         "THUMB_MCP",         "THUMB_IP",         "THUMB_TIP",
-    "INDEX_FINGER_MCP", "INDEX_FINGER_PIP",  "INDEX_FINGER_DIP",  "INDEX_FINGER_TIP", "MIDDLE_FINGER_MCP",
-    "MIDDLE_FINGER_PIP", "MIDDLE_FINGER_DIP", "MIDDLE_FINGER_TIP", "RING_FINGER_MCP", "RING_FINGER_PIP",
-    "RING_FINGER_DIP",  "RING_FINGER_TIP",   "PINKY_MCP",         "PINKY_PIP",        "PINKY_DIP",
-    "PINKY_TIP"};
+    "LEFT_HIP",      "RIGHT_HIP",      "NOSE",       "LEFT_EAR",    "RIGHT_EAR"};
+constexpr std::array<std::string_view, kHandPoints> kHandNames{"WRIST",
+                                                               "THUMB_CMC",
+                                                               "THUMB_MCP",
+                                                               "THUMB_IP",
+                                                               "THUMB_TIP",
+                                                               "INDEX_FINGER_MCP",
+                                                               "INDEX_FINGER_PIP",
+                                                               "INDEX_FINGER_DIP",
+                                                               "INDEX_FINGER_TIP",
+                                                               "MIDDLE_FINGER_MCP",
+                                                               "MIDDLE_FINGER_PIP",
+                                                               "MIDDLE_FINGER_DIP",
+                                                               "MIDDLE_FINGER_TIP",
+                                                               "RING_FINGER_MCP",
+                                                               "RING_FINGER_PIP",
+                                                               "RING_FINGER_DIP",
+                                                               "RING_FINGER_TIP",
+                                                               "PINKY_MCP",
+                                                               "PINKY_PIP",
+                                                               "PINKY_DIP",
+                                                               "PINKY_TIP"};
 
 int point_index(const import::PoseComponent& c, std::string_view name) {
   for (std::size_t i = 0; i < c.points.size(); ++i)
@@ -31,7 +46,9 @@ int point_index(const import::PoseComponent& c, std::string_view name) {
   return -1;
 }
 
-bool finite(const glm::vec3& v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); }
+bool finite(const glm::vec3& v) {
+  return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z);
+}
 
 // Mean coefficient of variation of the lengths of `bones` (pairs of slots) over the frames where both
 // ends are valid, with raw z multiplied by `s` (raw points hold (x, -y, -z_raw)).
@@ -74,7 +91,8 @@ float best_depth_scale(const Keypoints& k, std::span<const std::array<std::uint3
   return best;
 }
 
-glm::vec3 catmull_rom(const glm::vec3& p0, const glm::vec3& p1, const glm::vec3& p2, const glm::vec3& p3, float t) {
+glm::vec3 catmull_rom(const glm::vec3& p0, const glm::vec3& p1, const glm::vec3& p2, const glm::vec3& p3,
+                      float t) {
   const float t2 = t * t, t3 = t2 * t;
   return 0.5f * ((2.0f * p1) + (-p0 + p2) * t + (2.0f * p0 - 5.0f * p1 + 4.0f * p2 - p3) * t2 +
                  (-p0 + 3.0f * p1 - 3.0f * p2 + p3) * t3);
@@ -92,7 +110,8 @@ Result<Keypoints> extract(const import::PoseFile& pose, std::uint32_t person, fl
                           std::string_view source) {
   const std::string where(source);
   if (person >= pose.people_count)
-    return fail(ErrorCode::bad_value, where, strfmt("person {} asked for; the file holds {}", person, pose.people_count));
+    return fail(ErrorCode::bad_value, where,
+                strfmt("person {} asked for; the file holds {}", person, pose.people_count));
   if (pose.dims < 2) return fail(ErrorCode::unsupported, where, "points with fewer than 2 coordinates");
   const import::PoseComponent* world = pose.find("POSE_WORLD_LANDMARKS");
   const import::PoseComponent* image = pose.find("POSE_LANDMARKS");
@@ -100,17 +119,20 @@ Result<Keypoints> extract(const import::PoseFile& pose, std::uint32_t person, fl
   // shoulders (x, y as the camera saw them), the world landmarks only for depth (below) or where the
   // file has no image landmarks. docs/pose-import.md, "Keypoints": in the fingerspelling files the
   // world landmarks put the wrists 0.2 to 0.65 shoulder widths away from where the video shows them.
-  const bool image_ok = image && point_index(*image, "LEFT_SHOULDER") >= 0 && point_index(*image, "RIGHT_SHOULDER") >= 0;
+  const bool image_ok =
+      image && point_index(*image, "LEFT_SHOULDER") >= 0 && point_index(*image, "RIGHT_SHOULDER") >= 0;
   const import::PoseComponent* body = image_ok ? image : world;
   const import::PoseComponent* depth = image_ok && world && point_index(*world, "LEFT_SHOULDER") >= 0 &&
                                                point_index(*world, "RIGHT_SHOULDER") >= 0
                                            ? world
                                            : nullptr;
   if (!body || point_index(*body, "LEFT_SHOULDER") < 0 || point_index(*body, "RIGHT_SHOULDER") < 0)
-    return fail(ErrorCode::not_found, where,
-                "no POSE_LANDMARKS (or POSE_WORLD_LANDMARKS) component with LEFT_SHOULDER and RIGHT_SHOULDER; "
-                "expected a MediaPipe Holistic file");
-  const import::PoseComponent* hands[2] = {pose.find("LEFT_HAND_LANDMARKS"), pose.find("RIGHT_HAND_LANDMARKS")};
+    return fail(
+        ErrorCode::not_found, where,
+        "no POSE_LANDMARKS (or POSE_WORLD_LANDMARKS) component with LEFT_SHOULDER and RIGHT_SHOULDER; "
+        "expected a MediaPipe Holistic file");
+  const import::PoseComponent* hands[2] = {pose.find("LEFT_HAND_LANDMARKS"),
+                                           pose.find("RIGHT_HAND_LANDMARKS")};
   const import::PoseComponent* face = pose.find("FACE_LANDMARKS");
 
   Keypoints k;
@@ -200,12 +222,14 @@ Result<Keypoints> extract(const import::PoseFile& pose, std::uint32_t person, fl
     for (std::uint32_t base : {kLeftHand, kRightHand}) {
       bool all = true;
       for (std::uint32_t p = 0; p < kHandPoints; ++p) all = all && k.valid(f, base + p);
-      for (std::uint32_t p = 0; p < kHandPoints; ++p) k.ok[std::size_t{f} * k.per_frame + base + p] = all ? 1 : 0;
+      for (std::uint32_t p = 0; p < kHandPoints; ++p)
+        k.ok[std::size_t{f} * k.per_frame + base + p] = all ? 1 : 0;
       any_hand = any_hand || all;
     }
     if (k.has_face) {
       bool all = true;
-      for (std::uint16_t m : kHeadFramePoints) all = all && k.valid(f, kFirstFace + static_cast<std::uint32_t>(k.face_slot(m)));
+      for (std::uint16_t m : kHeadFramePoints)
+        all = all && k.valid(f, kFirstFace + static_cast<std::uint32_t>(k.face_slot(m)));
       if (!all)
         for (std::uint32_t s = kFirstFace; s < k.per_frame; ++s) k.ok[std::size_t{f} * k.per_frame + s] = 0;
     }
@@ -217,7 +241,8 @@ Result<Keypoints> extract(const import::PoseFile& pose, std::uint32_t person, fl
 
   // Depth scales for the image components: MediaPipe's z is relative (to the hips, the wrist, the
   // face centre) and its scale is only roughly the width's; take the one that keeps bones rigid.
-  constexpr std::array<std::array<std::uint32_t, 2>, 4> kArmBones{{{kLS, kLE}, {kLE, kLW}, {kRS, kRE}, {kRE, kRW}}};
+  constexpr std::array<std::array<std::uint32_t, 2>, 4> kArmBones{
+      {{kLS, kLE}, {kLE, kLW}, {kRS, kRE}, {kRE, kRW}}};
   std::vector<std::array<std::uint32_t, 2>> hand_bones;
   for (std::uint32_t base : {kLeftHand, kRightHand})
     for (auto [a, b] : std::initializer_list<std::array<std::uint32_t, 2>>{
@@ -231,8 +256,10 @@ Result<Keypoints> extract(const import::PoseFile& pose, std::uint32_t person, fl
     for (std::uint32_t f = 0; f < k.frames; ++f) {
       const std::size_t wf = std::size_t{f} * kBodyPoints;
       if (!k.valid(f, kLS) || !k.valid(f, kRS) || !world_ok[wf + kLS] || !world_ok[wf + kRS]) continue;
-      const glm::vec3 l = pose.point(f, person, depth->first_point + static_cast<std::uint32_t>(world_index[kLS]));
-      const glm::vec3 r = pose.point(f, person, depth->first_point + static_cast<std::uint32_t>(world_index[kRS]));
+      const glm::vec3 l =
+          pose.point(f, person, depth->first_point + static_cast<std::uint32_t>(world_index[kLS]));
+      const glm::vec3 r =
+          pose.point(f, person, depth->first_point + static_cast<std::uint32_t>(world_index[kRS]));
       const float world_width = glm::length(glm::vec3(l.x / w - r.x / w, l.y / hgt - r.y / hgt, l.z - r.z));
       const glm::vec3 d = k.at(f, kLS) - k.at(f, kRS);
       const float image_width = std::hypot(d.x, d.y);
@@ -240,7 +267,8 @@ Result<Keypoints> extract(const import::PoseFile& pose, std::uint32_t person, fl
     }
     k.body_depth_scale = 0.0f;
     if (!ratio.empty()) {
-      std::nth_element(ratio.begin(), ratio.begin() + static_cast<std::ptrdiff_t>(ratio.size() / 2), ratio.end());
+      std::nth_element(ratio.begin(), ratio.begin() + static_cast<std::ptrdiff_t>(ratio.size() / 2),
+                       ratio.end());
       k.body_depth_scale = ratio[ratio.size() / 2];
     }
     for (std::uint32_t f = 0; f < k.frames; ++f)
@@ -287,7 +315,8 @@ void lift_arms(Keypoints& k) {
     v.z = z0[std::size_t{f} * kBodyPoints + p];
     return v;
   };
-  for (auto [a, b] : std::initializer_list<std::array<std::uint32_t, 2>>{{kLS, kLE}, {kLE, kLW}, {kRS, kRE}, {kRE, kRW}}) {
+  for (auto [a, b] :
+       std::initializer_list<std::array<std::uint32_t, 2>>{{kLS, kLE}, {kLE, kLW}, {kRS, kRE}, {kRE, kRW}}) {
     std::vector<float> l3, l2;
     for (std::uint32_t f = 0; f < k.frames; ++f) {
       if (!k.valid(f, a) || !k.valid(f, b)) continue;
@@ -321,15 +350,32 @@ void reject_implausible_hands(Keypoints& k) {
   // A hand whose bones are far from their usual lengths in this file is a failed detection (a hand
   // seen edge-on, merged with the other, or a face): it is treated as missing rather than solved.
   for (std::uint32_t base : {kLeftHand, kRightHand}) {
-    constexpr std::array<std::array<std::uint32_t, 2>, 19> kBones{{{0, 1}, {1, 2}, {2, 3}, {3, 4}, {0, 5}, {5, 6}, {6, 7}, {7, 8},
-                                                              {0, 9}, {9, 10}, {10, 11}, {11, 12}, {0, 13}, {13, 14},
-                                                              {14, 15}, {15, 16}, {0, 17}, {17, 18}, {18, 19}}};
+    constexpr std::array<std::array<std::uint32_t, 2>, 19> kBones{{{0, 1},
+                                                                   {1, 2},
+                                                                   {2, 3},
+                                                                   {3, 4},
+                                                                   {0, 5},
+                                                                   {5, 6},
+                                                                   {6, 7},
+                                                                   {7, 8},
+                                                                   {0, 9},
+                                                                   {9, 10},
+                                                                   {10, 11},
+                                                                   {11, 12},
+                                                                   {0, 13},
+                                                                   {13, 14},
+                                                                   {14, 15},
+                                                                   {15, 16},
+                                                                   {0, 17},
+                                                                   {17, 18},
+                                                                   {18, 19}}};
     std::array<float, kBones.size()> median{};
     bool enough = true;
     for (std::size_t b = 0; b < kBones.size() && enough; ++b) {
       std::vector<float> v;
       for (std::uint32_t f = 0; f < k.frames; ++f)
-        if (k.valid(f, base)) v.push_back(glm::length(k.at(f, base + kBones[b][0]) - k.at(f, base + kBones[b][1])));
+        if (k.valid(f, base))
+          v.push_back(glm::length(k.at(f, base + kBones[b][0]) - k.at(f, base + kBones[b][1])));
       enough = v.size() >= 3;
       if (!enough) break;
       std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
@@ -412,8 +458,10 @@ Keypoints resample(const Keypoints& k, double rate) {
       if (!v1 || (t > 1e-6f && !v2)) continue;
       const glm::vec3& p1 = k.at(f1, s);
       const glm::vec3& p2 = v2 ? k.at(f2, s) : p1;
-      const glm::vec3& p0 = k.valid(static_cast<std::uint32_t>(i0), s) ? k.at(static_cast<std::uint32_t>(i0), s) : p1;
-      const glm::vec3& p3 = k.valid(static_cast<std::uint32_t>(i3), s) ? k.at(static_cast<std::uint32_t>(i3), s) : p2;
+      const glm::vec3& p0 =
+          k.valid(static_cast<std::uint32_t>(i0), s) ? k.at(static_cast<std::uint32_t>(i0), s) : p1;
+      const glm::vec3& p3 =
+          k.valid(static_cast<std::uint32_t>(i3), s) ? k.at(static_cast<std::uint32_t>(i3), s) : p2;
       out.points[std::size_t{f} * out.per_frame + s] = catmull_rom(p0, p1, p2, p3, t);
       out.ok[std::size_t{f} * out.per_frame + s] = 1;
     }

@@ -27,17 +27,19 @@ inline constexpr std::array<std::uint16_t, 6> kHeadFramePoints{33, 133, 362, 263
 
 struct Keypoints {
   std::uint32_t frames = 0;
-  std::uint32_t per_frame = 0;      // kFirstFace + face_indices.size()
-  double rate = 0.0;                // frames per second
-  std::vector<glm::vec3> points;    // frames x per_frame, signer space
-  std::vector<std::uint8_t> ok;     // frames x per_frame
+  std::uint32_t per_frame = 0;              // kFirstFace + face_indices.size()
+  double rate = 0.0;                        // frames per second
+  std::vector<glm::vec3> points;            // frames x per_frame, signer space
+  std::vector<std::uint8_t> ok;             // frames x per_frame
   std::vector<std::uint16_t> face_indices;  // canonical mesh index of each face point
-  bool world_body = false;          // body from POSE_WORLD_LANDMARKS (metres): the file has no image landmarks
-  bool world_depth = false;         // body depth from POSE_WORLD_LANDMARKS, x and y from the image
+  bool world_body = false;   // body from POSE_WORLD_LANDMARKS (metres): the file has no image landmarks
+  bool world_depth = false;  // body depth from POSE_WORLD_LANDMARKS, x and y from the image
   bool has_face = false;
   float body_depth_scale = 0.0f, hand_depth_scale = 0.0f;  // z multipliers chosen (image components)
 
-  const glm::vec3& at(std::uint32_t f, std::uint32_t k) const { return points[std::size_t{f} * per_frame + k]; }
+  const glm::vec3& at(std::uint32_t f, std::uint32_t k) const {
+    return points[std::size_t{f} * per_frame + k];
+  }
   bool valid(std::uint32_t f, std::uint32_t k) const { return ok[std::size_t{f} * per_frame + k] != 0; }
   // Slot of face-mesh index `mesh` among the face points, or -1.
   int face_slot(std::uint16_t mesh) const;

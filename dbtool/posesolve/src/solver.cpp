@@ -43,9 +43,13 @@ quat frame(const vec3& p, const vec3& s) {
 }
 
 // q^t (t in [0, 1]) along the short way.
-quat power(const quat& q, float t) { return glm::slerp(kIdentity, q.w < 0.0f ? -q : q, t); }
+quat power(const quat& q, float t) {
+  return glm::slerp(kIdentity, q.w < 0.0f ? -q : q, t);
+}
 
-float angle_of(const quat& q) { return 2.0f * std::acos(std::clamp(std::fabs(q.w), 0.0f, 1.0f)); }
+float angle_of(const quat& q) {
+  return 2.0f * std::acos(std::clamp(std::fabs(q.w), 0.0f, 1.0f));
+}
 
 // q limited to at most `max_angle` radians.
 quat clamp_angle(const quat& q, float max_angle) {
@@ -97,16 +101,17 @@ constexpr float kThumbRoll = 60.0f;
 constexpr float kFarPastLimit = 12.0f;
 
 // Rest-pose flexion of each finger joint (degrees): a relaxed hand.
-constexpr float kRestFlex[5][4] = {{10, 10, 10, 0}, {3, 12, 15, 8}, {3, 14, 17, 9}, {3, 16, 19, 10}, {3, 18, 21, 11}};
+constexpr float kRestFlex[5][4] = {
+    {10, 10, 10, 0}, {3, 12, 15, 8}, {3, 14, 17, 9}, {3, 16, 19, 10}, {3, 18, 21, 11}};
 
 struct Finger {
   std::array<int, 4> joints{-1, -1, -1, -1};  // chain, parent first
   int count = 0;
-  std::array<std::uint32_t, 4> to{};          // hand landmark each bone ends at
-  std::array<std::uint32_t, 4> from{};        // and starts at (kVirtualBase: the joint's own place)
+  std::array<std::uint32_t, 4> to{};    // hand landmark each bone ends at
+  std::array<std::uint32_t, 4> from{};  // and starts at (kVirtualBase: the joint's own place)
   std::array<Limit, 4> limits{};
-  int tip_site = -1;                           // end site after the last joint
-  bool metacarpal = false;                     // first joint is Index0-style (wrist to knuckle)
+  int tip_site = -1;        // end site after the last joint
+  bool metacarpal = false;  // first joint is Index0-style (wrist to knuckle)
 };
 constexpr std::uint32_t kVirtualBase = 0xffffffffu;
 
@@ -143,9 +148,12 @@ Result<Rig> build_rig(const Skeleton& sk) {
   rig.sk = &sk;
   rig.bind_pos.resize(sk.joint_count() + sk.end_sites.size());
   for (std::size_t j = 0; j < sk.joint_count(); ++j)
-    rig.bind_pos[j] = (sk.parents[j] < 0 ? vec3(0.0f) : rig.bind_pos[static_cast<std::size_t>(sk.parents[j])]) + sk.offsets[j];
+    rig.bind_pos[j] =
+        (sk.parents[j] < 0 ? vec3(0.0f) : rig.bind_pos[static_cast<std::size_t>(sk.parents[j])]) +
+        sk.offsets[j];
   for (std::size_t e = 0; e < sk.end_sites.size(); ++e)
-    rig.bind_pos[sk.joint_count() + e] = rig.bind_pos[static_cast<std::size_t>(sk.end_sites[e].parent)] + sk.end_sites[e].offset;
+    rig.bind_pos[sk.joint_count() + e] =
+        rig.bind_pos[static_cast<std::size_t>(sk.end_sites[e].parent)] + sk.end_sites[e].offset;
   for (const char* n : {"Spine", "Spine1", "Spine2", "Spine3"})
     if (int j = sk.find(n); j >= 0) rig.spine.push_back(j);
   rig.neck = sk.find("Neck");
@@ -172,7 +180,8 @@ Result<Rig> build_rig(const Skeleton& sk) {
       Finger& f = sd.fingers[static_cast<std::size_t>(fi)];
       const std::string stem = p + "Hand" + kFingerNames[fi];
       if (fi == 0) {
-        for (int k = 1; k <= 3; ++k) f.joints[static_cast<std::size_t>(f.count++)] = sk.find(stem + std::to_string(k));
+        for (int k = 1; k <= 3; ++k)
+          f.joints[static_cast<std::size_t>(f.count++)] = sk.find(stem + std::to_string(k));
         f.from = {base + 1, base + 2, base + 3, 0};
         f.to = {base + 2, base + 3, base + 4, 0};
         f.limits = {kThumbCmc, kThumbMcp, kThumbIp, kThumbIp};
@@ -270,8 +279,9 @@ Proportions measure(const Keypoints& k) {
         arm[s].push_back(glm::length(k.at(f, el) - k.at(f, sh)) + glm::length(k.at(f, wr) - k.at(f, el)));
       const std::uint32_t b = s == 0 ? kLeftHand : kRightHand;
       if (k.valid(f, b))
-        hand[s].push_back(glm::length(k.at(f, b + 9) - k.at(f, b)) + glm::length(k.at(f, b + 10) - k.at(f, b + 9)) +
-                          glm::length(k.at(f, b + 11) - k.at(f, b + 10)) + glm::length(k.at(f, b + 12) - k.at(f, b + 11)));
+        hand[s].push_back(
+            glm::length(k.at(f, b + 9) - k.at(f, b)) + glm::length(k.at(f, b + 10) - k.at(f, b + 9)) +
+            glm::length(k.at(f, b + 11) - k.at(f, b + 10)) + glm::length(k.at(f, b + 12) - k.at(f, b + 11)));
     }
     if (e33 >= 0 && e263 >= 0 && k.valid(f, kFirstFace + static_cast<std::uint32_t>(e33)))
       face.push_back(glm::length(k.at(f, kFirstFace + static_cast<std::uint32_t>(e263)) -
@@ -286,7 +296,8 @@ Proportions measure(const Keypoints& k) {
   }
   // A missing side borrows the other's.
   for (int s = 0; s < 2; ++s) {
-    if (p.arm_len[s] <= 0.0f) p.arm_len[s] = p.arm_len[1 - s] > 0.0f ? p.arm_len[1 - s] : 2.0f * p.shoulder_width;
+    if (p.arm_len[s] <= 0.0f)
+      p.arm_len[s] = p.arm_len[1 - s] > 0.0f ? p.arm_len[1 - s] : 2.0f * p.shoulder_width;
     if (p.hand_len[s] <= 0.0f) p.hand_len[s] = p.hand_len[1 - s];
   }
   p.face_width = static_cast<float>(percentile(face, 0.5));
@@ -311,7 +322,8 @@ std::vector<float> ease_weights(const std::vector<std::uint8_t>& valid, float ea
     dist[i] = std::min(dist[i], d);
   }
   std::vector<float> w(n);
-  for (std::size_t i = 0; i < n; ++i) w[i] = ease <= 0.0f ? (valid[i] ? 1.0f : 0.0f) : smoothstep(0.0f, ease, dist[i]);
+  for (std::size_t i = 0; i < n; ++i)
+    w[i] = ease <= 0.0f ? (valid[i] ? 1.0f : 0.0f) : smoothstep(0.0f, ease, dist[i]);
   return w;
 }
 
@@ -324,7 +336,8 @@ struct FramePose {
 
 class Solver {
  public:
-  Solver(const Rig& rig, const Proportions& prop, const SolveOptions& opt) : rig_(rig), prop_(prop), opt_(opt) {
+  Solver(const Rig& rig, const Proportions& prop, const SolveOptions& opt)
+      : rig_(rig), prop_(prop), opt_(opt) {
     const std::size_t n = rig.sk->joint_count();
     pose_.local.assign(n, kIdentity);
     pose_.world.assign(n, kIdentity);
@@ -339,7 +352,8 @@ class Solver {
   std::uint64_t finger_joints_at_limit() const { return at_limit_; }
 
   // Solves frame f of k; weights: arm[2], hand[2], in [0, 1]. Fills locals into out (joint_count).
-  void solve(const Keypoints& k, std::uint32_t f, const float arm_w[2], const float hand_w[2], std::span<quat> out);
+  void solve(const Keypoints& k, std::uint32_t f, const float arm_w[2], const float hand_w[2],
+             std::span<quat> out);
 
  private:
   void set(int j, const quat& local) {
@@ -363,7 +377,8 @@ class Solver {
   // The joint's local rotation taking its bind bone direction c onto d_local (the parent's frame),
   // flexion and abduction clamped to the joint's limits; *clamped says whether either was
   // kFarPastLimit or more beyond them.
-  quat limited(const Side& sd, const Finger& f, int k, const vec3& c, const vec3& d_local, bool* clamped) const;
+  quat limited(const Side& sd, const Finger& f, int k, const vec3& c, const vec3& d_local,
+               bool* clamped) const;
   // l rolled about its bone (within the finger's roll limit) so the next bend follows bend_local,
   // the cross product of the next two source bones (unit lengths) in the parent's frame.
   quat rolled(const Side& sd, const Finger& f, const vec3& c, const quat& l, const vec3& bend_local) const;
@@ -394,14 +409,16 @@ void Solver::arm_rotations(const Side& sd, const vec3& u, const vec3& v, quat& u
   fore = from_to(glm::normalize(upper * sd.fore_dir), v) * upper;
 }
 
-quat Solver::limited(const Side& sd, const Finger& f, int k, const vec3& c, const vec3& d_local, bool* clamped) const {
+quat Solver::limited(const Side& sd, const Finger& f, int k, const vec3& c, const vec3& d_local,
+                     bool* clamped) const {
   // Flexion toward the palm normal, abduction across, in the joint's bind frame (the hand's axes).
   const vec3 n = glm::normalize(sd.palm_normal - glm::dot(sd.palm_normal, c) * c);
   const vec3 l = glm::cross(c, n);
   const Limit& lim = f.limits[static_cast<std::size_t>(k)];
   float flex = std::atan2(glm::dot(d_local, n), glm::dot(d_local, c)) / kDeg;
   float abd = std::asin(std::clamp(glm::dot(d_local, l), -1.0f, 1.0f)) / kDeg;
-  const float flex_c = std::clamp(flex, lim.flex_min, lim.flex_max), abd_c = std::clamp(abd, -lim.abd, lim.abd);
+  const float flex_c = std::clamp(flex, lim.flex_min, lim.flex_max),
+              abd_c = std::clamp(abd, -lim.abd, lim.abd);
   if (clamped) {
     const vec3 d = std::cos(abd_c * kDeg) * (std::cos(flex_c * kDeg) * c + std::sin(flex_c * kDeg) * n) +
                    std::sin(abd_c * kDeg) * l;
@@ -413,7 +430,8 @@ quat Solver::limited(const Side& sd, const Finger& f, int k, const vec3& c, cons
   return glm::angleAxis(flex_c * kDeg, l) * glm::angleAxis(-abd_c * kDeg, n);
 }
 
-quat Solver::rolled(const Side& sd, const Finger& f, const vec3& c, const quat& l, const vec3& bend_local) const {
+quat Solver::rolled(const Side& sd, const Finger& f, const vec3& c, const quat& l,
+                    const vec3& bend_local) const {
   // The finger's next bend lies in the plane of its next two source bones; roll this joint about its
   // bone so that the child's flexion axis (the bind lateral axis, carried by l) is that plane's normal.
   const float bend = glm::length(bend_local);  // sin of the bend between the two bones
@@ -479,7 +497,9 @@ void Solver::solve(const Keypoints& k, std::uint32_t f, const float arm_w[2], co
     bool have = false;
     quat head = kIdentity;
     if (k.has_face && k.valid(f, kFirstFace)) {
-      auto fp = [&](std::uint16_t m) { return k.at(f, kFirstFace + static_cast<std::uint32_t>(k.face_slot(m))); };
+      auto fp = [&](std::uint16_t m) {
+        return k.at(f, kFirstFace + static_cast<std::uint32_t>(k.face_slot(m)));
+      };
       const vec3 right = 0.5f * (fp(33) + fp(133)), left = 0.5f * (fp(263) + fp(362));
       const vec3 x = safe_normalize(left - right, vec3(1, 0, 0));
       const vec3 up = 0.5f * (left + right) - fp(152);
@@ -509,7 +529,8 @@ void Solver::solve(const Keypoints& k, std::uint32_t f, const float arm_w[2], co
     if (sd.shoulder >= 0) set(sd.shoulder, kIdentity);
     const std::uint32_t sh = s == 0 ? kLS : kRS, el = s == 0 ? kLE : kRE, wr = s == 0 ? kLW : kRW;
     const std::uint32_t hb = s == 0 ? kLeftHand : kRightHand;
-    const quat rest_arm = rest_[static_cast<std::size_t>(sd.arm)], rest_fore = rest_[static_cast<std::size_t>(sd.forearm)];
+    const quat rest_arm = rest_[static_cast<std::size_t>(sd.arm)],
+               rest_fore = rest_[static_cast<std::size_t>(sd.forearm)];
     quat upper_l = rest_arm, fore_l = rest_fore, hand_l = kIdentity;
     quat hand_world = kIdentity;
     bool hand_solved = false;
@@ -584,7 +605,8 @@ void Solver::solve(const Keypoints& k, std::uint32_t f, const float arm_w[2], co
         if (fg.from[static_cast<std::size_t>(kk)] == kVirtualBase) {
           // Where this joint sits on the signer's hand: the wrist plus its bind offset from the
           // skeleton's wrist, turned with the palm and scaled to the signer's hand.
-          const vec3 off = rig_.bind_pos[static_cast<std::size_t>(j)] - rig_.bind_pos[static_cast<std::size_t>(sd.hand)];
+          const vec3 off =
+              rig_.bind_pos[static_cast<std::size_t>(j)] - rig_.bind_pos[static_cast<std::size_t>(sd.hand)];
           from = k.at(f, hb) + hand_scale * (hand_world * off);
         } else {
           from = k.at(f, fg.from[static_cast<std::size_t>(kk)]);
@@ -593,15 +615,17 @@ void Solver::solve(const Keypoints& k, std::uint32_t f, const float arm_w[2], co
         const vec3 d_local = glm::normalize(glm::inverse(parent_world(j)) * t);
         bool clamped = false;
         quat l = limited(sd, fg, kk, c, d_local, &clamped);
-        if (fg.from[static_cast<std::size_t>(kk)] != kVirtualBase && hw >= 1.0f) {  // the phalanges the fit measures
+        if (fg.from[static_cast<std::size_t>(kk)] != kVirtualBase &&
+            hw >= 1.0f) {  // the phalanges the fit measures
           if (clamped) ++at_limit_;
           ++finger_joints_;
         }
         const int roll_joint = (&fg == &sd.fingers[0] || !fg.metacarpal) ? 0 : 1;
         if (kk == roll_joint && kk + 1 < fg.count) {
           const auto bone = [&](int b) {
-            return safe_normalize(k.at(f, fg.to[static_cast<std::size_t>(b)]) - k.at(f, fg.from[static_cast<std::size_t>(b)]),
-                                  vec3(0.0f));
+            return safe_normalize(
+                k.at(f, fg.to[static_cast<std::size_t>(b)]) - k.at(f, fg.from[static_cast<std::size_t>(b)]),
+                vec3(0.0f));
           };
           l = rolled(sd, fg, c, l, glm::inverse(parent_world(j)) * glm::cross(bone(kk), bone(kk + 1)));
         }
@@ -627,8 +651,8 @@ ErrorStats stats(std::vector<double>& v) {
 
 }  // namespace
 
-Result<SolvedPose> solve_pose(const import::PoseFile& pose, const Skeleton& skeleton, const SolveOptions& options,
-                              std::string_view source) {
+Result<SolvedPose> solve_pose(const import::PoseFile& pose, const Skeleton& skeleton,
+                              const SolveOptions& options, std::string_view source) {
   using namespace detail;
   auto rig = build_rig(skeleton);
   if (!rig) return std::unexpected(rig.error());
@@ -649,10 +673,12 @@ Result<SolvedPose> solve_pose(const import::PoseFile& pose, const Skeleton& skel
   SolvedPose out;
   for (int s = 0; s < 2; ++s)
     if (prop.hand_len[s] <= 0.0f)
-      out.warnings.push_back({ErrorCode::not_found, std::string(source),
-                              std::string(s == 0 ? "the left" : "the right") + " hand is never seen; it stays at rest"});
+      out.warnings.push_back(
+          {ErrorCode::not_found, std::string(source),
+           std::string(s == 0 ? "the left" : "the right") + " hand is never seen; it stays at rest"});
   if (!k.has_face && !options.face_neutral.empty())
-    out.warnings.push_back({ErrorCode::not_found, std::string(source), "no face landmarks; no face markers made"});
+    out.warnings.push_back(
+        {ErrorCode::not_found, std::string(source), "no face landmarks; no face markers made"});
 
   // Chain validity and ease weights per output frame.
   const std::uint32_t n = k.frames;
@@ -681,7 +707,8 @@ Result<SolvedPose> solve_pose(const import::PoseFile& pose, const Skeleton& skel
   mo.rotations.assign(std::size_t{n} * nj, kIdentity);
   mo.translations.resize(std::size_t{n} * nj);
   for (std::uint32_t f = 0; f < n; ++f)
-    std::copy(skeleton.offsets.begin(), skeleton.offsets.end(), mo.translations.begin() + static_cast<std::ptrdiff_t>(f * nj));
+    std::copy(skeleton.offsets.begin(), skeleton.offsets.end(),
+              mo.translations.begin() + static_cast<std::ptrdiff_t>(f * nj));
   mo.animated_translation.assign(nj, 0);
   if (nj > 0) mo.animated_translation[0] = 1;
   out.frame_flags.assign(n, 0);
@@ -719,26 +746,32 @@ Result<SolvedPose> solve_pose(const import::PoseFile& pose, const Skeleton& skel
       if (!(hand_w[s][f] >= 1.0f && arm_w[s][f] >= 1.0f && ref.valid(f, hb))) continue;
       for (int q = 0; q < 4; ++q)
         if (sd.knuckles[q] >= 0)
-          e_palm.push_back(angle_between(mp(sd.knuckles[q]) - mp(sd.hand),
-                                         ref.at(f, hb + 5 + 4 * static_cast<std::uint32_t>(q)) - ref.at(f, hb)) / kDeg);
+          e_palm.push_back(
+              angle_between(mp(sd.knuckles[q]) - mp(sd.hand),
+                            ref.at(f, hb + 5 + 4 * static_cast<std::uint32_t>(q)) - ref.at(f, hb)) /
+              kDeg);
       const float hand_scale_src = sd.hand_len > 0.0f ? prop.hand_len[s] / sd.hand_len : 1.0f;
       const vec3 fingers = ref.at(f, hb + 9) - ref.at(f, hb), across = ref.at(f, hb + 5) - ref.at(f, hb + 17);
       const bool palm_ok = glm::length(glm::cross(fingers, across)) > 1e-6f && glm::length(fingers) > 1e-6f;
-      const quat palm = palm_ok ? frame(glm::normalize(fingers), across) * glm::inverse(sd.hand_bind_frame) : kIdentity;
+      const quat palm =
+          palm_ok ? frame(glm::normalize(fingers), across) * glm::inverse(sd.hand_bind_frame) : kIdentity;
       for (const Finger& fg : sd.fingers) {
         for (int kk = 0; kk < fg.count; ++kk) {
           if (fg.from[static_cast<std::size_t>(kk)] == kVirtualBase) continue;  // the palm's bones, above
           const int j = fg.joints[static_cast<std::size_t>(kk)];
-          const vec3 end = kk + 1 < fg.count ? mp(fg.joints[static_cast<std::size_t>(kk + 1)])
-                                             : (fg.tip_site >= 0 ? model[static_cast<std::size_t>(fg.tip_site)] : mp(j));
+          const vec3 end = kk + 1 < fg.count
+                               ? mp(fg.joints[static_cast<std::size_t>(kk + 1)])
+                               : (fg.tip_site >= 0 ? model[static_cast<std::size_t>(fg.tip_site)] : mp(j));
           e_phal.push_back(angle_between(end - mp(j), ref.at(f, fg.to[static_cast<std::size_t>(kk)]) -
-                                                          ref.at(f, fg.from[static_cast<std::size_t>(kk)])) / kDeg);
+                                                          ref.at(f, fg.from[static_cast<std::size_t>(kk)])) /
+                           kDeg);
         }
         if (fg.count > 0 && fg.tip_site >= 0 && sd.hand_len > 0.0f && palm_ok) {
           // The source finger normalised to the skeleton: its first joint where the skeleton's sits
           // on the source palm, then each bone at the skeleton's length along the source's direction.
           const int j0 = fg.joints[0];
-          const vec3 off = rig->bind_pos[static_cast<std::size_t>(j0)] - rig->bind_pos[static_cast<std::size_t>(sd.hand)];
+          const vec3 off =
+              rig->bind_pos[static_cast<std::size_t>(j0)] - rig->bind_pos[static_cast<std::size_t>(sd.hand)];
           vec3 src = mp(sd.hand) + palm * off;
           const vec3 base = ref.at(f, hb) + hand_scale_src * (palm * off);
           for (int kk = 0; kk < fg.count; ++kk) {
@@ -790,7 +823,9 @@ Result<SolvedPose> solve_pose(const import::PoseFile& pose, const Skeleton& skel
     if (rig_width > 0.0f) {
       const std::size_t nm = options.face_neutral.size();
       std::vector<vec3> local(std::size_t{n} * nm, vec3(0.0f));
-      auto fp = [&](std::uint32_t f, int slot) { return k.at(f, kFirstFace + static_cast<std::uint32_t>(slot)); };
+      auto fp = [&](std::uint32_t f, int slot) {
+        return k.at(f, kFirstFace + static_cast<std::uint32_t>(slot));
+      };
       for (std::uint32_t f = 0; f < n; ++f) {
         if (!k.valid(f, kFirstFace)) continue;
         const vec3 right = 0.5f * (fp(f, k.face_slot(33)) + fp(f, k.face_slot(133)));

@@ -36,9 +36,9 @@ struct MaterialSpec {
 };
 
 constexpr MaterialSpec kMaterials[] = {
-    {"skin", 238, 190, 160, 0.7},  {"shirt", 46, 72, 120, 0.9},  {"trousers", 50, 52, 60, 0.9},
-    {"shoes", 40, 32, 28, 0.6},    {"hair", 90, 58, 38, 0.8},     {"sclera", 245, 245, 240, 0.3},
-    {"iris", 92, 64, 40, 0.3},     {"pupil", 10, 10, 12, 0.2},    {"mouth", 120, 40, 45, 0.8},
+    {"skin", 238, 190, 160, 0.7}, {"shirt", 46, 72, 120, 0.9}, {"trousers", 50, 52, 60, 0.9},
+    {"shoes", 40, 32, 28, 0.6},   {"hair", 90, 58, 38, 0.8},   {"sclera", 245, 245, 240, 0.3},
+    {"iris", 92, 64, 40, 0.3},    {"pupil", 10, 10, 12, 0.2},  {"mouth", 120, 40, 45, 0.8},
 };
 
 // Appends typed arrays to the model's single buffer, one buffer view each (4-byte aligned).
@@ -98,8 +98,8 @@ int vec3_accessor(BufferWriter& w, std::span<const glm::vec3> v, int target, boo
 }
 
 // A morph-target delta accessor, sparse (only `rows`) or dense. The bounds cover every vertex.
-int delta_accessor(BufferWriter& w, const std::vector<glm::vec3>& delta, const std::vector<std::uint32_t>& rows,
-                   bool sparse, bool with_bounds) {
+int delta_accessor(BufferWriter& w, const std::vector<glm::vec3>& delta,
+                   const std::vector<std::uint32_t>& rows, bool sparse, bool with_bounds) {
   if (!sparse) return vec3_accessor(w, delta, TINYGLTF_TARGET_ARRAY_BUFFER, with_bounds);
   std::vector<glm::vec3> values;
   values.reserve(rows.size());
@@ -142,14 +142,18 @@ tinygltf::Primitive write_primitive(BufferWriter& w, const mesh::Primitive& prim
   out.material = materials.at(prim.material);
   out.attributes["POSITION"] = vec3_accessor(w, metres, TINYGLTF_TARGET_ARRAY_BUFFER, true);
   out.attributes["NORMAL"] = vec3_accessor(w, prim.normals, TINYGLTF_TARGET_ARRAY_BUFFER, false);
-  const int jv = w.view(prim.joints.data(), prim.joints.size() * sizeof(prim.joints[0]), TINYGLTF_TARGET_ARRAY_BUFFER);
+  const int jv =
+      w.view(prim.joints.data(), prim.joints.size() * sizeof(prim.joints[0]), TINYGLTF_TARGET_ARRAY_BUFFER);
   out.attributes["JOINTS_0"] =
       w.accessor(jv, TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT, TINYGLTF_TYPE_VEC4, prim.joints.size());
-  const int wv = w.view(prim.weights.data(), prim.weights.size() * sizeof(prim.weights[0]), TINYGLTF_TARGET_ARRAY_BUFFER);
-  out.attributes["WEIGHTS_0"] = w.accessor(wv, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC4, prim.weights.size());
+  const int wv = w.view(prim.weights.data(), prim.weights.size() * sizeof(prim.weights[0]),
+                        TINYGLTF_TARGET_ARRAY_BUFFER);
+  out.attributes["WEIGHTS_0"] =
+      w.accessor(wv, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC4, prim.weights.size());
   const int iv = w.view(prim.indices.data(), prim.indices.size() * sizeof(std::uint32_t),
                         TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER);
-  out.indices = w.accessor(iv, TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT, TINYGLTF_TYPE_SCALAR, prim.indices.size());
+  out.indices =
+      w.accessor(iv, TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT, TINYGLTF_TYPE_SCALAR, prim.indices.size());
   counts.primitives += 1;
   counts.vertices += prim.positions.size();
   counts.triangles += prim.triangle_count();
@@ -164,7 +168,8 @@ void add_targets(BufferWriter& w, const avatar::MorphPrimitive& m, bool sparse, 
     const std::vector<glm::vec3>& dn = m.target_normals[k];
     std::vector<std::uint32_t> rows;
     for (std::size_t v = 0; v < n; ++v) {
-      if (dp[v] != glm::vec3(0.0f) || glm::length(dn[v]) > 1e-5f) rows.push_back(static_cast<std::uint32_t>(v));
+      if (dp[v] != glm::vec3(0.0f) || glm::length(dn[v]) > 1e-5f)
+        rows.push_back(static_cast<std::uint32_t>(v));
     }
     // A sparse accessor holds at least one entry: a blendshape that leaves this primitive alone
     // stores vertex 0's (zero) delta.
@@ -221,7 +226,8 @@ tinygltf::Model build_model(const SynthAvatarOptions& options, SynthAvatarReport
     skin.joints.push_back(static_cast<int>(i));
   }
   const int ibm_view = w.view(ibm.data(), ibm.size() * sizeof(float), 0);
-  skin.inverseBindMatrices = w.accessor(ibm_view, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_MAT4, joint_count);
+  skin.inverseBindMatrices =
+      w.accessor(ibm_view, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_MAT4, joint_count);
   model.skins.push_back(std::move(skin));
 
   tinygltf::Scene scene;
@@ -236,7 +242,8 @@ tinygltf::Model build_model(const SynthAvatarOptions& options, SynthAvatarReport
   for (const avatar::MeshPart& part : parts) {
     tinygltf::Mesh mesh;
     mesh.name = part.name;
-    for (const mesh::Primitive& prim : part.primitives) mesh.primitives.push_back(write_primitive(w, prim, materials, counts));
+    for (const mesh::Primitive& prim : part.primitives)
+      mesh.primitives.push_back(write_primitive(w, prim, materials, counts));
     if (!part.morph_primitives.empty()) {
       for (const avatar::MorphPrimitive& m : part.morph_primitives) {
         tinygltf::Primitive prim = write_primitive(w, m.prim, materials, counts);
@@ -288,7 +295,8 @@ Result<std::vector<std::uint8_t>> build_sample_avatar_glb(const SynthAvatarOptio
   return std::vector<std::uint8_t>(bytes.begin(), bytes.end());
 }
 
-Result<SynthAvatarReport> write_sample_avatar(const std::filesystem::path& out_glb, const SynthAvatarOptions& options) {
+Result<SynthAvatarReport> write_sample_avatar(const std::filesystem::path& out_glb,
+                                              const SynthAvatarOptions& options) {
   const std::filesystem::path folder = out_glb.parent_path();
   std::error_code ec;
   if (!folder.empty() && !std::filesystem::is_directory(folder, ec)) {
@@ -301,7 +309,8 @@ Result<SynthAvatarReport> write_sample_avatar(const std::filesystem::path& out_g
   if (!out) return fail(ErrorCode::io, out_glb.string(), "cannot open the file for writing");
   out.write(reinterpret_cast<const char*>(glb->data()), static_cast<std::streamsize>(glb->size()));
   out.close();
-  if (!out) return fail(ErrorCode::io, out_glb.string(), "writing " + std::to_string(glb->size()) + " bytes failed");
+  if (!out)
+    return fail(ErrorCode::io, out_glb.string(), "writing " + std::to_string(glb->size()) + " bytes failed");
   return report;
 }
 

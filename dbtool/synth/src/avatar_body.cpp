@@ -84,8 +84,8 @@ Primitive neck(const Skeleton& sk, const mesh::Bones& bones) {
     rings.push_back({{0.0f, 136.0f + 19.0f * t, 1.2f * t}, kZ, kX, 6.0f - 0.6f * t, 6.5f - 0.9f * t});
   }
   Primitive p = mesh::loft(rings, 32, 0.5f, 0.5f);
-  const Influence inf[] = {{joint_index(sk, "Spine2"), kSpineScale}, {joint_index(sk, "Neck")},
-                           {joint_index(sk, "Head")}};
+  const Influence inf[] = {
+      {joint_index(sk, "Spine2"), kSpineScale}, {joint_index(sk, "Neck")}, {joint_index(sk, "Head")}};
   mesh::skin_smooth(p, bones, inf, 2.5f);
   return p;
 }
@@ -124,15 +124,19 @@ ArmParts arm(const Skeleton& sk, const mesh::Bones& bones, bool left) {
   }
   ArmParts out;
   out.sleeve = mesh::loft(rings, 32, 1.0f, 0.4f);
-  const Influence arm_inf[] = {{joint_index(sk, side + "Shoulder")}, {joint_index(sk, side + "Arm")},
-                               {joint_index(sk, side + "ForeArm")}, {joint_index(sk, side + "Hand")}};
+  const Influence arm_inf[] = {{joint_index(sk, side + "Shoulder")},
+                               {joint_index(sk, side + "Arm")},
+                               {joint_index(sk, side + "ForeArm")},
+                               {joint_index(sk, side + "Hand")}};
   mesh::skin_smooth(out.sleeve, bones, arm_inf, 1.8f);
 
   // Wrist and palm (skin).
   Primitive wrist = mesh::capsule(hand_pos - kX * (s * 4.0f), hand_pos + kX * (s * 1.5f), 3.1f, 3.1f, 20, 3);
   mesh::skin_smooth(wrist, bones, arm_inf, 1.2f);
-  Primitive palm = mesh::superellipsoid(hand_pos + glm::vec3(s * 5.2f, -0.1f, -0.3f), {5.8f, 1.7f, 3.7f}, 3.0f, 10, 24);
-  std::vector<Influence> palm_inf = {{joint_index(sk, side + "Hand")}, {joint_index(sk, side + "HandThumb1")}};
+  Primitive palm =
+      mesh::superellipsoid(hand_pos + glm::vec3(s * 5.2f, -0.1f, -0.3f), {5.8f, 1.7f, 3.7f}, 3.0f, 10, 24);
+  std::vector<Influence> palm_inf = {{joint_index(sk, side + "Hand")},
+                                     {joint_index(sk, side + "HandThumb1")}};
   for (const char* f : {"Index", "Middle", "Ring", "Pinky"}) {
     palm_inf.push_back({joint_index(sk, side + "Hand" + f + "0")});
   }
@@ -183,12 +187,14 @@ LegParts leg(const Skeleton& sk, const mesh::Bones& bones, bool left) {
   for (const auto& [y, rx, rz] : kProfile) rings.push_back({{hip.x, y, 0.0f}, kX, kZ, rx, rz});
   LegParts out;
   out.trouser = mesh::loft(rings, 32, 0.5f, 0.5f);
-  const Influence inf[] = {{joint_index(sk, "Hips"), {0.2f, 1.0f, 0.2f}}, {joint_index(sk, side + "UpLeg")},
-                           {joint_index(sk, side + "Leg")}, {joint_index(sk, side + "Foot")}};
+  const Influence inf[] = {{joint_index(sk, "Hips"), {0.2f, 1.0f, 0.2f}},
+                           {joint_index(sk, side + "UpLeg")},
+                           {joint_index(sk, side + "Leg")},
+                           {joint_index(sk, side + "Foot")}};
   mesh::skin_smooth(out.trouser, bones, inf, 2.0f);
   out.shoe = mesh::superellipsoid({foot.x, 4.6f, 6.5f}, {6.2f, 4.6f, 12.6f}, 2.6f, 12, 28);
-  const Influence shoe_inf[] = {{joint_index(sk, side + "Leg")}, {joint_index(sk, side + "Foot")},
-                                {joint_index(sk, side + "ToeBase")}};
+  const Influence shoe_inf[] = {
+      {joint_index(sk, side + "Leg")}, {joint_index(sk, side + "Foot")}, {joint_index(sk, side + "ToeBase")}};
   mesh::skin_smooth(out.shoe, bones, shoe_inf, 1.5f);
   return out;
 }

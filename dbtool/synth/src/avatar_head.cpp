@@ -20,7 +20,8 @@ constexpr int kColumns = 112;  // around the head
 constexpr int kRows = 84;      // pole to pole
 
 glm::vec3 direction(float azimuth, float elevation) {
-  return {std::cos(elevation) * std::sin(azimuth), std::sin(elevation), std::cos(elevation) * std::cos(azimuth)};
+  return {std::cos(elevation) * std::sin(azimuth), std::sin(elevation),
+          std::cos(elevation) * std::cos(azimuth)};
 }
 
 glm::vec3 skin_point(float azimuth, float elevation) {
@@ -29,9 +30,10 @@ glm::vec3 skin_point(float azimuth, float elevation) {
 
 glm::vec3 skin_normal(const glm::vec3& p) {
   constexpr float h = 0.01f;
-  const glm::vec3 g{face_surface_distance(p + glm::vec3(h, 0, 0)) - face_surface_distance(p - glm::vec3(h, 0, 0)),
-                    face_surface_distance(p + glm::vec3(0, h, 0)) - face_surface_distance(p - glm::vec3(0, h, 0)),
-                    face_surface_distance(p + glm::vec3(0, 0, h)) - face_surface_distance(p - glm::vec3(0, 0, h))};
+  const glm::vec3 g{
+      face_surface_distance(p + glm::vec3(h, 0, 0)) - face_surface_distance(p - glm::vec3(h, 0, 0)),
+      face_surface_distance(p + glm::vec3(0, h, 0)) - face_surface_distance(p - glm::vec3(0, h, 0)),
+      face_surface_distance(p + glm::vec3(0, 0, h)) - face_surface_distance(p - glm::vec3(0, 0, h))};
   return glm::normalize(g);
 }
 
@@ -52,7 +54,8 @@ std::vector<float> row_elevations(int& mouth_row) {
   const float em = face_layout().mouth_elevation;
   mouth_row = 1;
   for (int j = 1; j < kRows; ++j) {
-    if (std::abs(e[static_cast<std::size_t>(j)] - em) < std::abs(e[static_cast<std::size_t>(mouth_row)] - em)) mouth_row = j;
+    if (std::abs(e[static_cast<std::size_t>(j)] - em) < std::abs(e[static_cast<std::size_t>(mouth_row)] - em))
+      mouth_row = j;
   }
   e[static_cast<std::size_t>(mouth_row)] = em;
   return e;
@@ -66,9 +69,12 @@ mesh::Primitive face_skin() {
   skin.material = "skin";
   const auto n = static_cast<std::uint32_t>(kColumns);
   for (int j = 1; j < kRows; ++j) {
-    for (int i = 0; i < kColumns; ++i) skin.add_vertex(skin_point(column_azimuth(i), elev[static_cast<std::size_t>(j)]));
+    for (int i = 0; i < kColumns; ++i)
+      skin.add_vertex(skin_point(column_azimuth(i), elev[static_cast<std::size_t>(j)]));
   }
-  auto index = [n](int i, int j) { return static_cast<std::uint32_t>(j - 1) * n + static_cast<std::uint32_t>(i) % n; };
+  auto index = [n](int i, int j) {
+    return static_cast<std::uint32_t>(j - 1) * n + static_cast<std::uint32_t>(i) % n;
+  };
   // The mouth: vertices of the mouth row inside the mouth get an upper copy (the row's own vertex,
   // moved up by the lip gap) and a lower copy; the corners stay shared.
   std::vector<std::uint32_t> lower_copy(n);
@@ -79,7 +85,8 @@ mesh::Primitive face_skin() {
     if (std::abs(p.x) < layout.mouth_half_width && p.z > layout.ray_centre.z) {
       const float a = column_azimuth(i);
       skin.positions[v] = skin_point(a, layout.mouth_elevation + layout.lip_gap);
-      lower_copy[static_cast<std::size_t>(i)] = skin.add_vertex(skin_point(a, layout.mouth_elevation - layout.lip_gap));
+      lower_copy[static_cast<std::size_t>(i)] =
+          skin.add_vertex(skin_point(a, layout.mouth_elevation - layout.lip_gap));
     }
   }
   const std::uint32_t south = skin.add_vertex(skin_point(0.0f, -0.5f * kPi));
@@ -93,7 +100,8 @@ mesh::Primitive face_skin() {
       const std::uint32_t c0 = index(i, j + 1);
       const std::uint32_t d0 = index(i + 1, j + 1);
       const std::uint32_t c = j + 1 == mouth_row ? lower_copy[static_cast<std::size_t>(i)] : c0;
-      const std::uint32_t d = j + 1 == mouth_row ? lower_copy[static_cast<std::size_t>((i + 1) % kColumns)] : d0;
+      const std::uint32_t d =
+          j + 1 == mouth_row ? lower_copy[static_cast<std::size_t>((i + 1) % kColumns)] : d0;
       skin.add_triangle(a, b, c);
       skin.add_triangle(b, d, c);
     }
@@ -131,7 +139,8 @@ mesh::Primitive eyelids() {
       for (int j = 0; j <= kUp; ++j) {
         const float t = static_cast<float>(j) / kUp;
         // Rows denser toward the top, where the rig's rotation falls off and stretches the lid.
-        out.add_vertex(eye + radius * direction(lon, kEdge + (kTop - kEdge) * (1.0f - (1.0f - t) * (1.0f - t))));
+        out.add_vertex(eye +
+                       radius * direction(lon, kEdge + (kTop - kEdge) * (1.0f - (1.0f - t) * (1.0f - t))));
       }
     }
     const auto rows = static_cast<std::uint32_t>(kUp + 1);
@@ -295,7 +304,8 @@ MeshPart build_hair(const Skeleton& skeleton, const mesh::Bones& bones) {
   const glm::vec3 origin = bones.head[head];
   const glm::vec3 centre = face_layout().ray_centre;
   // Hairline elevation by |azimuth|: high on the forehead, above the ears, low at the nape.
-  constexpr float kLine[][2] = {{0.0f, 0.68f}, {0.8f, 0.62f}, {1.25f, 0.42f}, {1.75f, 0.36f}, {2.3f, 0.0f}, {kPi, -0.45f}};
+  constexpr float kLine[][2] = {{0.0f, 0.68f},  {0.8f, 0.62f}, {1.25f, 0.42f},
+                                {1.75f, 0.36f}, {2.3f, 0.0f},  {kPi, -0.45f}};
   auto hairline = [&](float azimuth) {
     const float a = std::abs(azimuth);
     for (std::size_t k = 0; k + 1 < std::size(kLine); ++k) {
@@ -337,7 +347,8 @@ MeshPart build_hair(const Skeleton& skeleton, const mesh::Bones& bones) {
       hair.add_triangle(b, d, c);
     }
   }
-  for (std::uint32_t i = 0; i < n; ++i) hair.add_triangle((kUp - 1) * n + i, (kUp - 1) * n + (i + 1) % n, pole);
+  for (std::uint32_t i = 0; i < n; ++i)
+    hair.add_triangle((kUp - 1) * n + i, (kUp - 1) * n + (i + 1) % n, pole);
   mesh::compute_normals(hair.positions, hair.indices, hair.normals);
   mesh::skin_rigid(hair, head);
   MeshPart part;

@@ -15,7 +15,9 @@ namespace {
 
 constexpr std::size_t kBlock = 512;
 
-void put_u8(std::vector<std::byte>& b, std::uint8_t v) { b.push_back(static_cast<std::byte>(v)); }
+void put_u8(std::vector<std::byte>& b, std::uint8_t v) {
+  b.push_back(static_cast<std::byte>(v));
+}
 void put_i16(std::vector<std::byte>& b, std::int16_t v) {
   const auto u = static_cast<std::uint16_t>(v);
   put_u8(b, static_cast<std::uint8_t>(u & 0xFFu));
@@ -57,7 +59,8 @@ struct ParamWriter {
     begin_item(name, static_cast<std::int8_t>(-id));
     end_item(desc);
   }
-  void header(std::string_view name, std::int8_t group, std::int8_t type, std::span<const std::uint8_t> dims) {
+  void header(std::string_view name, std::int8_t group, std::int8_t type,
+              std::span<const std::uint8_t> dims) {
     link_next();
     begin_item(name, group);
     put_u8(b, static_cast<std::uint8_t>(type));
@@ -69,7 +72,8 @@ struct ParamWriter {
     put_i16(b, v);
     end_item(desc);
   }
-  void i16_array(std::string_view name, std::int8_t group, std::span<const std::int16_t> v, std::string_view desc) {
+  void i16_array(std::string_view name, std::int8_t group, std::span<const std::int16_t> v,
+                 std::string_view desc) {
     const std::uint8_t dims[1] = {static_cast<std::uint8_t>(v.size())};
     header(name, group, 2, dims);
     for (std::int16_t x : v) put_i16(b, x);
@@ -80,8 +84,8 @@ struct ParamWriter {
     put_f32(b, v);
     end_item(desc);
   }
-  void chars(std::string_view name, std::int8_t group, std::span<const std::string> values, std::uint8_t width,
-             std::string_view desc) {
+  void chars(std::string_view name, std::int8_t group, std::span<const std::string> values,
+             std::uint8_t width, std::string_view desc) {
     if (values.size() == 1 && width == 0) {
       const std::uint8_t dims[1] = {static_cast<std::uint8_t>(values[0].size())};
       header(name, group, -1, dims);
@@ -90,7 +94,8 @@ struct ParamWriter {
       const std::uint8_t dims[2] = {width, static_cast<std::uint8_t>(values.size())};
       header(name, group, -1, dims);
       for (const std::string& v : values)
-        for (std::size_t i = 0; i < width; ++i) put_u8(b, static_cast<std::uint8_t>(i < v.size() ? v[i] : ' '));
+        for (std::size_t i = 0; i < width; ++i)
+          put_u8(b, static_cast<std::uint8_t>(i < v.size() ? v[i] : ' '));
     }
     end_item(desc);
   }
@@ -110,10 +115,12 @@ std::vector<std::byte> c3d_bytes(const MarkerSet& ms, std::span<const float> res
   pw.f32("SCALE", 1, kC3dScale, "3-D scale factor (mm per integer step)");
   pw.f32("RATE", 1, rate, "3-D frame rate (Hz)");
   pw.i16("DATA_START", 1, 0, "Number of the first block of 3-D and analog data");
-  const std::size_t data_start_at = pw.b.size() - 1 - std::string_view("Number of the first block of 3-D and analog data").size() - 2;
+  const std::size_t data_start_at =
+      pw.b.size() - 1 - std::string_view("Number of the first block of 3-D and analog data").size() - 2;
   pw.i16("FRAMES", 1, static_cast<std::int16_t>(ms.frame_count), "Number of frames");
   std::uint8_t width = 4;
-  for (const std::string& l : ms.labels) width = std::max<std::uint8_t>(width, static_cast<std::uint8_t>(std::min<std::size_t>(l.size(), 32)));
+  for (const std::string& l : ms.labels)
+    width = std::max<std::uint8_t>(width, static_cast<std::uint8_t>(std::min<std::size_t>(l.size(), 32)));
   pw.chars("LABELS", 1, ms.labels, width, "Point labels");
   std::vector<std::string> descs(nm, "face marker");
   pw.chars("DESCRIPTIONS", 1, descs, 11, "Point descriptions");
@@ -139,19 +146,21 @@ std::vector<std::byte> c3d_bytes(const MarkerSet& ms, std::span<const float> res
   out[0] = std::byte{2};
   out[1] = std::byte{0x50};
   set_i16(out, 2, static_cast<std::int16_t>(nm));
-  set_i16(out, 4, 0);                                                  // analog measurements per frame
-  set_i16(out, 6, 1);                                                  // first frame
-  set_i16(out, 8, static_cast<std::int16_t>(ms.frame_count));          // last frame
-  set_i16(out, 10, 10);                                                // max interpolation gap
+  set_i16(out, 4, 0);                                          // analog measurements per frame
+  set_i16(out, 6, 1);                                          // first frame
+  set_i16(out, 8, static_cast<std::int16_t>(ms.frame_count));  // last frame
+  set_i16(out, 10, 10);                                        // max interpolation gap
   {
     const auto u = std::bit_cast<std::uint32_t>(kC3dScale);
-    for (int i = 0; i < 4; ++i) out[12 + static_cast<std::size_t>(i)] = static_cast<std::byte>((u >> (8 * i)) & 0xFFu);
+    for (int i = 0; i < 4; ++i)
+      out[12 + static_cast<std::size_t>(i)] = static_cast<std::byte>((u >> (8 * i)) & 0xFFu);
   }
   set_i16(out, 16, static_cast<std::int16_t>(data_block));
   set_i16(out, 18, 0);  // analog samples per frame
   {
     const auto u = std::bit_cast<std::uint32_t>(rate);
-    for (int i = 0; i < 4; ++i) out[20 + static_cast<std::size_t>(i)] = static_cast<std::byte>((u >> (8 * i)) & 0xFFu);
+    for (int i = 0; i < 4; ++i)
+      out[20 + static_cast<std::size_t>(i)] = static_cast<std::byte>((u >> (8 * i)) & 0xFFu);
   }
   // Parameter section: 4-byte header (processor type 84 = Intel).
   put_u8(out, 1);

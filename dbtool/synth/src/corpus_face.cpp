@@ -41,12 +41,14 @@ void add_face_markers(TakeData& take, CorpusRng& rng) {
       p += r * mo.translations[k];
       r = r * mo.rotations[k];
     }
-    const std::span<const float> w(take.weights.data() + std::size_t{f} * kArkitBlendshapeCount, kArkitBlendshapeCount);
+    const std::span<const float> w(take.weights.data() + std::size_t{f} * kArkitBlendshapeCount,
+                                   kArkitBlendshapeCount);
     for (std::size_t m = 0; m < nm; ++m) {
       drift[m] = 0.98f * drift[m] + 0.02f * glm::vec3(rng.gauss(), rng.gauss(), rng.gauss()) * 0.6f;
       const glm::vec3 local = deform_face_point(sites[m].neutral, w);
       const glm::vec3 world_mm = (p + r * local) * 10.0f;
-      ms.positions[std::size_t{f} * nm + m] = world_mm + drift[m] + glm::vec3(rng.gauss(), rng.gauss(), rng.gauss()) * 0.15f;
+      ms.positions[std::size_t{f} * nm + m] =
+          world_mm + drift[m] + glm::vec3(rng.gauss(), rng.gauss(), rng.gauss()) * 0.15f;
     }
   }
   if (mo.frame_count < 200 || nm < 3) return;

@@ -28,14 +28,26 @@ float min_jerk(float u) {
   return u * u * u * (10.0f + u * (-15.0f + 6.0f * u));
 }
 
-glm::quat axis_angle(glm::vec3 axis, float radians) { return glm::angleAxis(radians, glm::normalize(axis)); }
-glm::quat rx(float r) { return axis_angle({1, 0, 0}, r); }
-glm::quat ry(float r) { return axis_angle({0, 1, 0}, r); }
-glm::quat rz(float r) { return axis_angle({0, 0, 1}, r); }
+glm::quat axis_angle(glm::vec3 axis, float radians) {
+  return glm::angleAxis(radians, glm::normalize(axis));
+}
+glm::quat rx(float r) {
+  return axis_angle({1, 0, 0}, r);
+}
+glm::quat ry(float r) {
+  return axis_angle({0, 1, 0}, r);
+}
+glm::quat rz(float r) {
+  return axis_angle({0, 0, 1}, r);
+}
 
 // Mirrors a rotation across the body's mid-plane (x -> -x).
-glm::quat mirror(const glm::quat& q) { return glm::quat(q.w, q.x, -q.y, -q.z); }
-glm::vec3 mirror(const glm::vec3& v) { return {-v.x, v.y, v.z}; }
+glm::quat mirror(const glm::quat& q) {
+  return glm::quat(q.w, q.x, -q.y, -q.z);
+}
+glm::vec3 mirror(const glm::vec3& v) {
+  return {-v.x, v.y, v.z};
+}
 
 // `v` made perpendicular to unit `d`; `fallback` when `v` is (nearly) parallel.
 glm::vec3 perpendicular(glm::vec3 v, glm::vec3 d, glm::vec3 fallback) {
@@ -89,12 +101,12 @@ HandPose blend(const HandPose& a, const HandPose& b, float u) {
 struct HandSegment {
   double t0 = 0.0, stroke_end = 0.0, t1 = 0.0;
   const SignDescription* sign = nullptr;
-  bool weak = false;      // the weak hand's hold in a dominant_weak sign
-  bool left = false;      // the pose is mirrored
+  bool weak = false;  // the weak hand's hold in a dominant_weak sign
+  bool left = false;  // the pose is mirrored
   bool reverse = false;
   float amp = 1.0f;
-  float phase = 0.0f;     // cycles, for alternating movements
-  glm::vec3 offset{0.0f};  // per-instance placement variation (cm)
+  float phase = 0.0f;       // cycles, for alternating movements
+  glm::vec3 offset{0.0f};   // per-instance placement variation (cm)
   glm::vec3 coartic{0.0f};  // start displacement toward the previous sign, fading out in the stroke
 };
 
@@ -111,7 +123,8 @@ class Synth {
   HandPose sign_pose(const HandSegment& s, double t) const {
     if (s.sign == nullptr) {
       HandPose p = rest_;
-      p.pos += glm::vec3(0.6f * std::sin(0.9f * static_cast<float>(t)), 0.4f * std::sin(1.3f * static_cast<float>(t)), 0.0f);
+      p.pos += glm::vec3(0.6f * std::sin(0.9f * static_cast<float>(t)),
+                         0.4f * std::sin(1.3f * static_cast<float>(t)), 0.0f);
       return p;
     }
     const SignDescription& d = *s.sign;
@@ -134,7 +147,8 @@ class Synth {
     const glm::vec3 b = d.end + s.offset;
     glm::vec3 pos = a;
     glm::vec3 palm = d.palm, fingers = d.fingers;
-    Handshape shape = lerp_shape(lex_.handshapes.at(d.handshape_start), lex_.handshapes.at(d.handshape_end), e);
+    Handshape shape =
+        lerp_shape(lex_.handshapes.at(d.handshape_start), lex_.handshapes.at(d.handshape_end), e);
     switch (d.movement) {
       case SignMovement::hold:
         pos = a + glm::vec3(0.0f, 0.3f * std::sin(kPi * u), 0.0f);
@@ -147,7 +161,9 @@ class Synth {
         break;
       case SignMovement::arc: {
         const glm::vec3 chord = d.has_end_location ? (b - a) * (0.8f + 0.2f * s.amp) : d.direction * size;
-        const glm::vec3 up = perpendicular({0.0f, 1.0f, 0.0f}, glm::length(chord) > 1e-3f ? glm::normalize(chord) : glm::vec3(0, 0, 1), {0, 0, 1});
+        const glm::vec3 up =
+            perpendicular({0.0f, 1.0f, 0.0f},
+                          glm::length(chord) > 1e-3f ? glm::normalize(chord) : glm::vec3(0, 0, 1), {0, 0, 1});
         pos = a + chord * e + up * (0.3f * glm::length(chord) * std::sin(kPi * e));
         break;
       }
@@ -175,7 +191,8 @@ class Synth {
       case SignMovement::wiggle:
         pos = a + (b - a) * e;
         for (std::size_t f = 1; f < 5; ++f)
-          shape.curl[f] = std::clamp(shape.curl[f] + 0.25f * std::sin(cyc + 1.3f * static_cast<float>(f)), 0.0f, 1.0f);
+          shape.curl[f] =
+              std::clamp(shape.curl[f] + 0.25f * std::sin(cyc + 1.3f * static_cast<float>(f)), 0.0f, 1.0f);
         break;
       case SignMovement::twist: {
         pos = a + (b - a) * e;
@@ -237,7 +254,8 @@ float envelope(const Span& s, double t, double ramp) {
 
 std::string phonetic_of(const SignDescription& d, bool reverse) {
   static constexpr const char* kHands[] = {"one", "symmetric", "alternating", "dominant_weak"};
-  static constexpr const char* kMov[] = {"hold", "point", "straight", "arc", "circle", "repeated", "zigzag", "wiggle", "twist"};
+  static constexpr const char* kMov[] = {"hold",     "point",  "straight", "arc",  "circle",
+                                         "repeated", "zigzag", "wiggle",   "twist"};
   std::string s = "hs=" + d.handshape_start;
   if (d.handshape_end != d.handshape_start) s += ">" + d.handshape_end;
   s += " loc=" + d.location_start;
@@ -250,7 +268,9 @@ std::string phonetic_of(const SignDescription& d, bool reverse) {
   return s;
 }
 
-std::int64_t to_ms(double t) { return static_cast<std::int64_t>(std::llround(t * 100.0)) * 10; }
+std::int64_t to_ms(double t) {
+  return static_cast<std::int64_t>(std::llround(t * 100.0)) * 10;
+}
 
 // Local rotations of one hand's fingers for a handshape, in the left hand's convention (the right
 // hand mirrors them). `rot` is indexed by joint; `first` is the hand's first finger joint index.
@@ -318,7 +338,8 @@ BodyJoints body_joints(const Skeleton& sk) {
 }
 
 // Arm rotations for one side from a hand target in the chest frame (already expressed there).
-void solve_arm(const Skeleton& sk, const BodyJoints& bj, int side, const HandPose& target_c, std::span<glm::quat> rot) {
+void solve_arm(const Skeleton& sk, const BodyJoints& bj, int side, const HandPose& target_c,
+               std::span<glm::quat> rot) {
   const float sx = side == 0 ? 1.0f : -1.0f;
   const glm::vec3 xb(sx, 0.0f, 0.0f);
   const std::size_t js = static_cast<std::size_t>(bj.shoulder[side]);
@@ -363,7 +384,8 @@ void solve_arm(const Skeleton& sk, const BodyJoints& bj, int side, const HandPos
   const glm::quat q_hand = frame_rotation(xb, {0.0f, -1.0f, 0.0f}, fingers, palm);
   // The forearm's twist follows the palm halfway between the elbow's natural roll and the hand.
   const glm::vec3 natural = q_up * glm::vec3(0.0f, -1.0f, 0.0f);
-  const glm::vec3 roll_ref = glm::normalize(perpendicular(natural, fore_dir, palm) + perpendicular(palm, fore_dir, natural));
+  const glm::vec3 roll_ref =
+      glm::normalize(perpendicular(natural, fore_dir, palm) + perpendicular(palm, fore_dir, natural));
   const glm::quat q_fore = frame_rotation(xb, {0.0f, -1.0f, 0.0f}, fore_dir, roll_ref);
   rot[ja] = glm::inverse(q_clav) * q_up;
   rot[jf] = glm::inverse(q_up) * q_fore;
@@ -446,7 +468,8 @@ Result<TakeData> synthesize_take(const SignLexicon& lex, const std::string& name
       const StoryToken& tok = u.tokens[i];
       auto it = lex.signs.find(tok.gloss);
       if (it == lex.signs.end())
-        return fail(ErrorCode::not_found, name + " \"" + u.text + "\"", "gloss '" + tok.gloss + "' is not in the sign file");
+        return fail(ErrorCode::not_found, name + " \"" + u.text + "\"",
+                    "gloss '" + tok.gloss + "' is not in the sign file");
       const SignDescription& d = it->second;
       bool reverse = false, big = false, small = false;
       double speed = 1.0;
@@ -501,7 +524,8 @@ Result<TakeData> synthesize_take(const SignLexicon& lex, const std::string& name
 
       const std::string gloss = tok.gloss;
       if (utt_t0 < 0.0) utt_t0 = rs.t0;
-      take.annotations.push_back({"RH-gloss", to_ms(rs.t0), to_ms(rs.t1), gloss, phonetic_of(d, reverse), d.gram_class});
+      take.annotations.push_back(
+          {"RH-gloss", to_ms(rs.t0), to_ms(rs.t1), gloss, phonetic_of(d, reverse), d.gram_class});
       if (left_used) take.annotations.push_back({"LH-gloss", to_ms(rs.t0), to_ms(rs.t1), gloss, {}, {}});
       std::vector<std::string> exprs = d.face;
       if (reverse) exprs.push_back("negation");
@@ -554,9 +578,10 @@ Result<TakeData> synthesize_take(const SignLexicon& lex, const std::string& name
   t += 0.3;
   add_rest(t, t + 0.5);
   t += 0.5;
-  std::stable_sort(take.annotations.begin(), take.annotations.end(), [](const TakeAnnotation& a, const TakeAnnotation& b) {
-    return a.tier != b.tier ? a.tier < b.tier : a.start_ms < b.start_ms;
-  });
+  std::stable_sort(take.annotations.begin(), take.annotations.end(),
+                   [](const TakeAnnotation& a, const TakeAnnotation& b) {
+                     return a.tier != b.tier ? a.tier < b.tier : a.start_ms < b.start_ms;
+                   });
   // Face annotations of one tier must not overlap: merge overlapping ones.
   {
     std::vector<TakeAnnotation> merged;
@@ -587,7 +612,8 @@ Result<TakeData> synthesize_take(const SignLexicon& lex, const std::string& name
   const BodyJoints bj = body_joints(sk);
   Jitter jitter{std::vector<glm::vec3>(nj, glm::vec3(0.0f)), std::vector<float>(nj, 0.12f * kDeg)};
   for (std::size_t j = 0; j < nj; ++j)
-    if (sk.parts[j] == BodyPart::LeftFingers || sk.parts[j] == BodyPart::RightFingers) jitter.sigma[j] = 0.3f * kDeg;
+    if (sk.parts[j] == BodyPart::LeftFingers || sk.parts[j] == BodyPart::RightFingers)
+      jitter.sigma[j] = 0.3f * kDeg;
   // No jitter where markers would not see it: metacarpals (rigid in the palm) and the legs.
   for (std::size_t j = 1; j < nj; ++j)
     if (sk.names[j].ends_with('0') || sk.parts[j] == BodyPart::LowerBody) jitter.sigma[j] = 0.0f;
@@ -604,7 +630,7 @@ Result<TakeData> synthesize_take(const SignLexicon& lex, const std::string& name
   const std::size_t blink_l = bs("eyeBlinkLeft"), blink_r = bs("eyeBlinkRight"), jaw = bs("jawOpen");
   const struct {
     std::size_t down_l, down_r, up_l, up_r, in_l, in_r, out_l, out_r;
-  } look{bs("eyeLookDownLeft"), bs("eyeLookDownRight"), bs("eyeLookUpLeft"), bs("eyeLookUpRight"),
+  } look{bs("eyeLookDownLeft"), bs("eyeLookDownRight"), bs("eyeLookUpLeft"),  bs("eyeLookUpRight"),
          bs("eyeLookInLeft"),   bs("eyeLookInRight"),   bs("eyeLookOutLeft"), bs("eyeLookOutRight")};
   float jaw_noise = 0.0f;
 
@@ -615,8 +641,9 @@ Result<TakeData> synthesize_take(const SignLexicon& lex, const std::string& name
     std::span<glm::vec3> tr(mo.translations.data() + std::size_t{f} * nj, nj);
     for (std::size_t j = 0; j < nj; ++j) tr[j] = sk.offsets[j];
     const float breath = std::sin(2.0f * kPi * tf / 4.2f + phase_a);
-    tr[0] = sk.offsets[0] + glm::vec3(0.4f * std::sin(2.0f * kPi * tf / 9.1f + phase_b), 0.25f * breath,
-                                      0.3f * std::sin(2.0f * kPi * tf / 7.3f)) +
+    tr[0] = sk.offsets[0] +
+            glm::vec3(0.4f * std::sin(2.0f * kPi * tf / 9.1f + phase_b), 0.25f * breath,
+                      0.3f * std::sin(2.0f * kPi * tf / 7.3f)) +
             glm::vec3(rng.gauss(), rng.gauss(), rng.gauss()) * 0.03f;
     rot[static_cast<std::size_t>(bj.hips)] = ry(1.0f * kDeg * std::sin(2.0f * kPi * tf / 11.0f + phase_a));
     float lean = 0.0f, nod = 0.0f, shake = 0.0f, tilt = 0.0f;
@@ -630,7 +657,8 @@ Result<TakeData> synthesize_take(const SignLexicon& lex, const std::string& name
       if (s.kind == "forward") lean += s.gain * e * 5.0f * kDeg;
     }
     rot[static_cast<std::size_t>(bj.spine)] = rx(0.4f * kDeg * breath);
-    rot[static_cast<std::size_t>(bj.spine1)] = rx(0.8f * kDeg * breath) * ry(0.8f * kDeg * std::sin(2.0f * kPi * tf / 7.0f));
+    rot[static_cast<std::size_t>(bj.spine1)] =
+        rx(0.8f * kDeg * breath) * ry(0.8f * kDeg * std::sin(2.0f * kPi * tf / 7.0f));
     rot[static_cast<std::size_t>(bj.spine2)] = rx(0.6f * kDeg * breath + 0.3f * lean);
     rot[static_cast<std::size_t>(bj.neck)] = rx(0.4f * (nod + lean) + 1.5f * kDeg) * ry(0.4f * shake);
     rot[static_cast<std::size_t>(bj.head)] = rx(0.6f * nod + 0.5f * lean) * ry(0.6f * shake) * rz(tilt);
@@ -660,12 +688,16 @@ Result<TakeData> synthesize_take(const SignLexicon& lex, const std::string& name
     std::string gkind;
     for (const Span& s : gaze)
       if (tt >= s.t0 && tt <= s.t1) gkind = s.kind;
-    if (gkind == "up") want = {-14.0f, 0.0f};
-    else if (gkind == "down") want = {16.0f, 0.0f};
-    else if (gkind == "side") want = {2.0f, -18.0f};
+    if (gkind == "up")
+      want = {-14.0f, 0.0f};
+    else if (gkind == "down")
+      want = {16.0f, 0.0f};
+    else if (gkind == "side")
+      want = {2.0f, -18.0f};
     else if (gkind == "hands") {
       const glm::vec3 dir = glm::normalize(hp[1].pos - glm::vec3(0.0f, 160.0f, 9.0f));
-      want = {std::clamp(-std::asin(dir.y) / kDeg, -25.0f, 25.0f), std::clamp(std::atan2(dir.x, dir.z) / kDeg, -25.0f, 25.0f)};
+      want = {std::clamp(-std::asin(dir.y) / kDeg, -25.0f, 25.0f),
+              std::clamp(std::atan2(dir.x, dir.z) / kDeg, -25.0f, 25.0f)};
     }
     if (tt >= gz.next_saccade) {
       gz.target = glm::vec2(rng.gauss(), rng.gauss()) * 2.5f;
@@ -711,10 +743,12 @@ Result<TakeData> synthesize_take(const SignLexicon& lex, const std::string& name
   return take;
 }
 
-TakeData synthesize_face_training_take(const SignLexicon& lex, const std::string& name, float seconds, CorpusRng& rng) {
+TakeData synthesize_face_training_take(const SignLexicon& lex, const std::string& name, float seconds,
+                                       CorpusRng& rng) {
   TakeData take;
   take.name = name;
-  const std::uint32_t frames = static_cast<std::uint32_t>(std::ceil(static_cast<double>(seconds) * kCorpusRate));
+  const std::uint32_t frames =
+      static_cast<std::uint32_t>(std::ceil(static_cast<double>(seconds) * kCorpusRate));
   Motion& mo = take.motion;
   mo.skeleton = make_signer_skeleton();
   mo.frame_time = 1.0 / kCorpusRate;

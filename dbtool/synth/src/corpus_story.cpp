@@ -44,9 +44,12 @@ Result<StoryUtterance> parse_utterance(std::string_view line, std::string_view w
       continue;
     }
     if (tok.starts_with('#')) {
-      if (tok.size() < 2) return fail(ErrorCode::syntax, at, "'#' must be followed by letters to fingerspell");
+      if (tok.size() < 2)
+        return fail(ErrorCode::syntax, at, "'#' must be followed by letters to fingerspell");
       for (char c : tok.substr(1)) {
-        if (c < 'A' || c > 'Z') return fail(ErrorCode::syntax, at, "fingerspelling: expected letters A-Z, found '" + std::string(1, c) + "'");
+        if (c < 'A' || c > 'Z')
+          return fail(ErrorCode::syntax, at,
+                      "fingerspelling: expected letters A-Z, found '" + std::string(1, c) + "'");
         u.tokens.push_back({std::string(1, c), {}, true, clause, false, false});
       }
       continue;
@@ -57,10 +60,14 @@ Result<StoryUtterance> parse_utterance(std::string_view line, std::string_view w
     t.gloss = std::string(tok.substr(0, open));
     if (t.gloss.empty()) return fail(ErrorCode::syntax, at, "expected a gloss before '('");
     for (char c : t.gloss)
-      if (!(std::isupper(static_cast<unsigned char>(c)) || std::isdigit(static_cast<unsigned char>(c)) || c == '-' || c == '_'))
-        return fail(ErrorCode::syntax, at, "gloss '" + t.gloss + "': expected upper-case letters, digits, '-' or '_'");
+      if (!(std::isupper(static_cast<unsigned char>(c)) || std::isdigit(static_cast<unsigned char>(c)) ||
+            c == '-' || c == '_'))
+        return fail(ErrorCode::syntax, at,
+                    "gloss '" + t.gloss + "': expected upper-case letters, digits, '-' or '_'");
     if (open != std::string_view::npos) {
-      if (!tok.ends_with(')')) return fail(ErrorCode::syntax, at, "modifiers: expected ')' at the end of '" + std::string(tok) + "'");
+      if (!tok.ends_with(')'))
+        return fail(ErrorCode::syntax, at,
+                    "modifiers: expected ')' at the end of '" + std::string(tok) + "'");
       std::string_view mods = tok.substr(open + 1, tok.size() - open - 2);
       std::size_t mp = 0;
       while (mp <= mods.size()) {

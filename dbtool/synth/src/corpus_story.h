@@ -22,7 +22,7 @@ struct StoryToken {
 };
 
 struct StoryUtterance {
-  std::string text;                    // the line as written (the sign's context)
+  std::string text;  // the line as written (the sign's context)
   std::vector<StoryToken> tokens;
 };
 

@@ -27,11 +27,11 @@ struct TakeAnnotation {
 struct TakeData {
   std::string name;
   Motion motion;
-  std::vector<float> weights;          // frame-major, kArkitBlendshapeCount per frame
-  MarkerSet markers;                   // face markers, mm, world frame
-  std::vector<float> residuals;        // per sample; -1 where invalid
-  std::uint32_t dropouts = 0;          // invalid samples
-  std::uint32_t swaps = 0;             // label-swap stretches
+  std::vector<float> weights;               // frame-major, kArkitBlendshapeCount per frame
+  MarkerSet markers;                        // face markers, mm, world frame
+  std::vector<float> residuals;             // per sample; -1 where invalid
+  std::uint32_t dropouts = 0;               // invalid samples
+  std::uint32_t swaps = 0;                  // label-swap stretches
   std::vector<TakeAnnotation> annotations;  // sorted by tier then start
 };
 
@@ -41,7 +41,8 @@ Result<TakeData> synthesize_take(const SignLexicon& lex, const std::string& name
 
 // Synthesizes the face-training take: idle body; a solo pass (each blendshape alone to a peak in
 // [0.6, 1] and back) then varied combinations, including `lex`'s expressions, eye looks and blinks.
-TakeData synthesize_face_training_take(const SignLexicon& lex, const std::string& name, float seconds, CorpusRng& rng);
+TakeData synthesize_face_training_take(const SignLexicon& lex, const std::string& name, float seconds,
+                                       CorpusRng& rng);
 
 // Face markers of `take` from its motion and weights: the face rig's nonlinear deformation, the
 // head's transform, then capture artefacts (noise, dropouts, label swaps).

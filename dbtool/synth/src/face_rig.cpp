@@ -18,35 +18,86 @@ namespace signcom::synth {
 namespace {
 
 constexpr std::string_view kArkitNames[kArkitBlendshapeCount] = {
-    "eyeBlinkLeft",     "eyeLookDownLeft",  "eyeLookInLeft",       "eyeLookOutLeft",
-    "eyeLookUpLeft",    "eyeSquintLeft",    "eyeWideLeft",         "eyeBlinkRight",
-    "eyeLookDownRight", "eyeLookInRight",   "eyeLookOutRight",     "eyeLookUpRight",
-    "eyeSquintRight",   "eyeWideRight",     "jawForward",          "jawLeft",
-    "jawRight",         "jawOpen",          "mouthClose",          "mouthFunnel",
-    "mouthPucker",      "mouthLeft",        "mouthRight",          "mouthSmileLeft",
-    "mouthSmileRight",  "mouthFrownLeft",   "mouthFrownRight",     "mouthDimpleLeft",
-    "mouthDimpleRight", "mouthStretchLeft", "mouthStretchRight",   "mouthRollLower",
-    "mouthRollUpper",   "mouthShrugLower",  "mouthShrugUpper",     "mouthPressLeft",
-    "mouthPressRight",  "mouthLowerDownLeft", "mouthLowerDownRight", "mouthUpperUpLeft",
-    "mouthUpperUpRight", "browDownLeft",    "browDownRight",       "browInnerUp",
-    "browOuterUpLeft",  "browOuterUpRight", "cheekPuff",           "cheekSquintLeft",
-    "cheekSquintRight", "noseSneerLeft",    "noseSneerRight",      "tongueOut",
+    "eyeBlinkLeft",      "eyeLookDownLeft",    "eyeLookInLeft",
+    "eyeLookOutLeft",    "eyeLookUpLeft",      "eyeSquintLeft",
+    "eyeWideLeft",       "eyeBlinkRight",      "eyeLookDownRight",
+    "eyeLookInRight",    "eyeLookOutRight",    "eyeLookUpRight",
+    "eyeSquintRight",    "eyeWideRight",       "jawForward",
+    "jawLeft",           "jawRight",           "jawOpen",
+    "mouthClose",        "mouthFunnel",        "mouthPucker",
+    "mouthLeft",         "mouthRight",         "mouthSmileLeft",
+    "mouthSmileRight",   "mouthFrownLeft",     "mouthFrownRight",
+    "mouthDimpleLeft",   "mouthDimpleRight",   "mouthStretchLeft",
+    "mouthStretchRight", "mouthRollLower",     "mouthRollUpper",
+    "mouthShrugLower",   "mouthShrugUpper",    "mouthPressLeft",
+    "mouthPressRight",   "mouthLowerDownLeft", "mouthLowerDownRight",
+    "mouthUpperUpLeft",  "mouthUpperUpRight",  "browDownLeft",
+    "browDownRight",     "browInnerUp",        "browOuterUpLeft",
+    "browOuterUpRight",  "cheekPuff",          "cheekSquintLeft",
+    "cheekSquintRight",  "noseSneerLeft",      "noseSneerRight",
+    "tongueOut",
 };
 
 // Indices into the ARKit order.
 enum Shape : int {
-  kEyeBlinkL, kEyeLookDownL, kEyeLookInL, kEyeLookOutL, kEyeLookUpL, kEyeSquintL, kEyeWideL,
-  kEyeBlinkR, kEyeLookDownR, kEyeLookInR, kEyeLookOutR, kEyeLookUpR, kEyeSquintR, kEyeWideR,
-  kJawForward, kJawLeft, kJawRight, kJawOpen, kMouthClose, kMouthFunnel, kMouthPucker, kMouthLeft,
-  kMouthRight, kMouthSmileL, kMouthSmileR, kMouthFrownL, kMouthFrownR, kMouthDimpleL, kMouthDimpleR,
-  kMouthStretchL, kMouthStretchR, kMouthRollLower, kMouthRollUpper, kMouthShrugLower, kMouthShrugUpper,
-  kMouthPressL, kMouthPressR, kMouthLowerDownL, kMouthLowerDownR, kMouthUpperUpL, kMouthUpperUpR,
-  kBrowDownL, kBrowDownR, kBrowInnerUp, kBrowOuterUpL, kBrowOuterUpR, kCheekPuff, kCheekSquintL,
-  kCheekSquintR, kNoseSneerL, kNoseSneerR, kTongueOut,
+  kEyeBlinkL,
+  kEyeLookDownL,
+  kEyeLookInL,
+  kEyeLookOutL,
+  kEyeLookUpL,
+  kEyeSquintL,
+  kEyeWideL,
+  kEyeBlinkR,
+  kEyeLookDownR,
+  kEyeLookInR,
+  kEyeLookOutR,
+  kEyeLookUpR,
+  kEyeSquintR,
+  kEyeWideR,
+  kJawForward,
+  kJawLeft,
+  kJawRight,
+  kJawOpen,
+  kMouthClose,
+  kMouthFunnel,
+  kMouthPucker,
+  kMouthLeft,
+  kMouthRight,
+  kMouthSmileL,
+  kMouthSmileR,
+  kMouthFrownL,
+  kMouthFrownR,
+  kMouthDimpleL,
+  kMouthDimpleR,
+  kMouthStretchL,
+  kMouthStretchR,
+  kMouthRollLower,
+  kMouthRollUpper,
+  kMouthShrugLower,
+  kMouthShrugUpper,
+  kMouthPressL,
+  kMouthPressR,
+  kMouthLowerDownL,
+  kMouthLowerDownR,
+  kMouthUpperUpL,
+  kMouthUpperUpR,
+  kBrowDownL,
+  kBrowDownR,
+  kBrowInnerUp,
+  kBrowOuterUpL,
+  kBrowOuterUpR,
+  kCheekPuff,
+  kCheekSquintL,
+  kCheekSquintR,
+  kNoseSneerL,
+  kNoseSneerR,
+  kTongueOut,
 };
 
 constexpr float kPi = std::numbers::pi_v<float>;
-constexpr float deg(float d) { return d * kPi / 180.0f; }
+constexpr float deg(float d) {
+  return d * kPi / 180.0f;
+}
 
 // The neutral layout. Eye centres match make_signer_skeleton() (LeftEye/RightEye under Head).
 constexpr glm::vec3 kRayCentre{0.0f, 7.5f, 0.5f};
@@ -86,20 +137,20 @@ float smooth_min(float a, float b, float k) {
 
 constexpr Ellipsoid kCranium{{0.0f, 9.8f, -0.2f}, {8.0f, 9.0f, 9.9f}};
 constexpr Ellipsoid kParts[] = {
-    {{0.0f, 3.2f, 3.2f}, {6.0f, 4.8f, 5.8f}},     // lower face and jaw
-    {{0.0f, 0.7f, 7.0f}, {2.5f, 1.9f, 1.7f}},     // chin
-    {{3.7f, 5.2f, 6.0f}, {2.6f, 2.4f, 2.6f}},     // left cheek
-    {{-3.7f, 5.2f, 6.0f}, {2.6f, 2.4f, 2.6f}},    // right cheek
-    {{0.0f, 6.2f, 9.4f}, {1.15f, 1.3f, 1.4f}},    // nose tip
-    {{0.0f, 8.3f, 9.0f}, {0.75f, 1.7f, 0.8f}},    // nose bridge
-    {{0.95f, 5.6f, 8.9f}, {0.6f, 0.5f, 0.6f}},    // left nostril wing
-    {{-0.95f, 5.6f, 8.9f}, {0.6f, 0.5f, 0.6f}},   // right nostril wing
-    {{0.0f, 3.75f, 8.55f}, {2.1f, 0.65f, 0.75f}}, // upper lip
-    {{0.0f, 2.6f, 8.4f}, {1.9f, 0.6f, 0.75f}},    // lower lip
-    {{3.1f, 10.2f, 8.2f}, {2.3f, 0.6f, 0.9f}},    // left brow ridge
-    {{-3.1f, 10.2f, 8.2f}, {2.3f, 0.6f, 0.9f}},   // right brow ridge
-    {{7.9f, 7.8f, -0.5f}, {0.9f, 2.4f, 1.6f}},    // left ear
-    {{-7.9f, 7.8f, -0.5f}, {0.9f, 2.4f, 1.6f}},   // right ear
+    {{0.0f, 3.2f, 3.2f}, {6.0f, 4.8f, 5.8f}},      // lower face and jaw
+    {{0.0f, 0.7f, 7.0f}, {2.5f, 1.9f, 1.7f}},      // chin
+    {{3.7f, 5.2f, 6.0f}, {2.6f, 2.4f, 2.6f}},      // left cheek
+    {{-3.7f, 5.2f, 6.0f}, {2.6f, 2.4f, 2.6f}},     // right cheek
+    {{0.0f, 6.2f, 9.4f}, {1.15f, 1.3f, 1.4f}},     // nose tip
+    {{0.0f, 8.3f, 9.0f}, {0.75f, 1.7f, 0.8f}},     // nose bridge
+    {{0.95f, 5.6f, 8.9f}, {0.6f, 0.5f, 0.6f}},     // left nostril wing
+    {{-0.95f, 5.6f, 8.9f}, {0.6f, 0.5f, 0.6f}},    // right nostril wing
+    {{0.0f, 3.75f, 8.55f}, {2.1f, 0.65f, 0.75f}},  // upper lip
+    {{0.0f, 2.6f, 8.4f}, {1.9f, 0.6f, 0.75f}},     // lower lip
+    {{3.1f, 10.2f, 8.2f}, {2.3f, 0.6f, 0.9f}},     // left brow ridge
+    {{-3.1f, 10.2f, 8.2f}, {2.3f, 0.6f, 0.9f}},    // right brow ridge
+    {{7.9f, 7.8f, -0.5f}, {0.9f, 2.4f, 1.6f}},     // left ear
+    {{-7.9f, 7.8f, -0.5f}, {0.9f, 2.4f, 1.6f}},    // right ear
 };
 
 float smoothstep(float e0, float e1, float x) {
@@ -118,9 +169,10 @@ float bump(const glm::vec3& p, const glm::vec3& c, const glm::vec3& r) {
 
 glm::vec3 gradient(const glm::vec3& p) {
   constexpr float h = 0.01f;
-  const glm::vec3 g{face_surface_distance(p + glm::vec3(h, 0, 0)) - face_surface_distance(p - glm::vec3(h, 0, 0)),
-                    face_surface_distance(p + glm::vec3(0, h, 0)) - face_surface_distance(p - glm::vec3(0, h, 0)),
-                    face_surface_distance(p + glm::vec3(0, 0, h)) - face_surface_distance(p - glm::vec3(0, 0, h))};
+  const glm::vec3 g{
+      face_surface_distance(p + glm::vec3(h, 0, 0)) - face_surface_distance(p - glm::vec3(h, 0, 0)),
+      face_surface_distance(p + glm::vec3(0, h, 0)) - face_surface_distance(p - glm::vec3(0, h, 0)),
+      face_surface_distance(p + glm::vec3(0, 0, h)) - face_surface_distance(p - glm::vec3(0, 0, h))};
   const float n = glm::length(g);
   return n > 1e-8f ? g / n : glm::vec3(0.0f, 0.0f, 1.0f);
 }
@@ -193,15 +245,17 @@ glm::vec3 eyelids(glm::vec3 q, const glm::vec3& p, float side, float blink, floa
   const float up = smoothstep(-0.15f, 0.35f, e) * (1.0f - smoothstep(1.05f, 1.5f, e)) * around;
   const float lo = smoothstep(0.15f, -0.35f, e) * (1.0f - smoothstep(1.05f, 1.5f, -e)) * around;
   // Positive angles lower a point (rotation about +X).
-  const float angle = up * (1.3f * blink + 0.25f * squint - 0.3f * wide - 0.2f * look_up + 0.3f * look_down) +
-                      lo * (-0.4f * blink - 0.35f * squint + 0.12f * wide + 0.12f * look_down - 0.06f * look_up);
+  const float angle =
+      up * (1.3f * blink + 0.25f * squint - 0.3f * wide - 0.2f * look_up + 0.3f * look_down) +
+      lo * (-0.4f * blink - 0.35f * squint + 0.12f * wide + 0.12f * look_down - 0.06f * look_up);
   const float yaw = (up + lo) * 0.14f * (look_out - look_in) * side;
   if (angle == 0.0f && yaw == 0.0f) return q;
   glm::vec3 dq = q - eye;
   const float rq = glm::length(dq);
   if (rq > 1e-6f) {
     const float cover = std::min(1.0f, std::abs(angle) / 0.3f);
-    const float push = std::max(0.0f, kLidRadius - rq) * smoothstep(kEyeRadius - 0.3f, kEyeRadius, rq) * cover;
+    const float push =
+        std::max(0.0f, kLidRadius - rq) * smoothstep(kEyeRadius - 0.3f, kEyeRadius, rq) * cover;
     dq *= (rq + push) / rq;
   }
   dq = rotate_about(dq, glm::vec3(0.0f), kX, angle);
@@ -210,7 +264,9 @@ glm::vec3 eyelids(glm::vec3 q, const glm::vec3& p, float side, float blink, floa
 }
 
 // Lip corner of one side on the neutral face (cm).
-glm::vec3 lip_corner(float side) { return {side * kMouthHalfWidth, 3.3f, 8.1f}; }
+glm::vec3 lip_corner(float side) {
+  return {side * kMouthHalfWidth, 3.3f, 8.1f};
+}
 
 glm::vec3 deform(const glm::vec3& p, const Weights& w) {
   glm::vec3 q = p;
@@ -259,7 +315,8 @@ glm::vec3 deform(const glm::vec3& p, const Weights& w) {
       const float cheek = bump(p, {side * 3.6f, 5.6f, 7.4f}, {2.3f, 1.8f, 2.3f});
       const float puff = w[kCheekPuff];
       bulge += puff_region * 1.1f * (1.0f - std::exp(-2.5f * puff)) / (1.0f - std::exp(-2.5f));
-      bulge += cheek * 0.25f * (w[s == 0 ? kMouthSmileL : kMouthSmileR] + w[s == 0 ? kCheekSquintL : kCheekSquintR]);
+      bulge += cheek * 0.25f *
+               (w[s == 0 ? kMouthSmileL : kMouthSmileR] + w[s == 0 ? kCheekSquintL : kCheekSquintR]);
     }
     if (bulge > 0.0f) q += gradient(q) * bulge;
   }
@@ -290,7 +347,8 @@ glm::vec3 deform(const glm::vec3& p, const Weights& w) {
                                  w[kMouthUpperUpR] * smoothstep(-0.6f, 1.0f, -p.x));
     const float angle = upper_lip * (0.9f * w[kMouthRollUpper] - 0.45f * w[kMouthFunnel] - raise);
     q = rotate_about(q, upper_root, kX, angle);
-    q += upper_lip * (w[kMouthShrugUpper] * glm::vec3(0.0f, 0.3f, 0.2f) + raise * glm::vec3(0.0f, 0.5f, 0.0f));
+    q +=
+        upper_lip * (w[kMouthShrugUpper] * glm::vec3(0.0f, 0.3f, 0.2f) + raise * glm::vec3(0.0f, 0.5f, 0.0f));
   }
   if (lower_lip > 0.0f) {
     const float drop = 0.45f * (w[kMouthLowerDownL] * smoothstep(-0.6f, 1.0f, p.x) +
@@ -318,7 +376,8 @@ glm::vec3 deform(const glm::vec3& p, const Weights& w) {
     const float close = std::min(w[kMouthClose], open);
     const float lower_tight = bump(p, {0.0f, 2.6f, 8.5f}, {2.6f, 1.2f, 1.7f}) * low;
     const float upper_tight = bump(p, {0.0f, 3.75f, 8.6f}, {2.6f, 1.1f, 1.7f}) * upp;
-    const float angle = kJawOpenAngle * (open * jaw_region - 0.6f * close * lower_tight + 0.4f * close * upper_tight);
+    const float angle =
+        kJawOpenAngle * (open * jaw_region - 0.6f * close * lower_tight + 0.4f * close * upper_tight);
     q = rotate_about(q, kJawHinge, kX, angle);
     // mouthClose on its own presses the lips into each other (as ARKit's target does).
     q += w[kMouthClose] * 0.12f * glm::vec3(0.0f, lower_tight - upper_tight, 0.0f);
@@ -335,38 +394,41 @@ struct MarkerSpec {
 };
 
 constexpr MarkerSpec kMarkerSpecs[] = {
-    {"UpperNose", {0.0f, 8.4f, 10.0f}},     {"ForeheadC", {0.0f, 13.5f, 9.0f}},
-    {"ForeheadL", {3.0f, 13.0f, 9.0f}},     {"ForeheadR", {-3.0f, 13.0f, 9.0f}},
-    {"BrowInnerL", {1.3f, 10.4f, 9.5f}},    {"BrowMidL", {3.0f, 10.8f, 9.5f}},
-    {"BrowOuterL", {4.7f, 10.4f, 8.5f}},    {"BrowInnerR", {-1.3f, 10.4f, 9.5f}},
-    {"BrowMidR", {-3.0f, 10.8f, 9.5f}},     {"BrowOuterR", {-4.7f, 10.4f, 8.5f}},
-    {"UpperLidL", {3.2f, 9.3f, 9.6f}},      {"LowerLidL", {3.2f, 6.8f, 9.6f}},
-    {"UpperLidR", {-3.2f, 9.3f, 9.6f}},     {"LowerLidR", {-3.2f, 6.8f, 9.6f}},
-    {"EyeOuterL", {5.0f, 8.0f, 8.5f}},      {"EyeOuterR", {-5.0f, 8.0f, 8.5f}},
-    {"TempleL", {6.6f, 9.5f, 6.0f}},        {"TempleR", {-6.6f, 9.5f, 6.0f}},
-    {"CheekUpperL", {3.8f, 6.3f, 9.0f}},    {"CheekUpperR", {-3.8f, 6.3f, 9.0f}},
-    {"CheekL", {4.6f, 4.8f, 8.0f}},         {"CheekR", {-4.6f, 4.8f, 8.0f}},
-    {"CheekLowerL", {4.4f, 2.8f, 7.0f}},    {"CheekLowerR", {-4.4f, 2.8f, 7.0f}},
-    {"NoseTip", {0.0f, 6.1f, 11.0f}},       {"NostrilL", {1.2f, 5.5f, 9.6f}},
-    {"NostrilR", {-1.2f, 5.5f, 9.6f}},      {"NasolabialL", {2.4f, 4.6f, 9.0f}},
-    {"NasolabialR", {-2.4f, 4.6f, 9.0f}},   {"UpperLipC", {0.0f, 3.8f, 9.5f}},
-    {"UpperLipL", {1.1f, 3.7f, 9.5f}},      {"UpperLipR", {-1.1f, 3.7f, 9.5f}},
-    {"LowerLipC", {0.0f, 2.6f, 9.5f}},      {"LowerLipL", {1.0f, 2.7f, 9.5f}},
-    {"LowerLipR", {-1.0f, 2.7f, 9.5f}},     {"LipCornerL", {2.25f, 3.3f, 8.6f}},
-    {"LipCornerR", {-2.25f, 3.3f, 8.6f}},   {"LipChinFold", {0.0f, 1.7f, 9.2f}},
-    {"Chin", {0.0f, 0.4f, 9.0f}},           {"ChinL", {1.8f, 0.8f, 8.5f}},
-    {"ChinR", {-1.8f, 0.8f, 8.5f}},         {"JawL", {5.6f, 1.5f, 5.0f}},
+    {"UpperNose", {0.0f, 8.4f, 10.0f}},   {"ForeheadC", {0.0f, 13.5f, 9.0f}},
+    {"ForeheadL", {3.0f, 13.0f, 9.0f}},   {"ForeheadR", {-3.0f, 13.0f, 9.0f}},
+    {"BrowInnerL", {1.3f, 10.4f, 9.5f}},  {"BrowMidL", {3.0f, 10.8f, 9.5f}},
+    {"BrowOuterL", {4.7f, 10.4f, 8.5f}},  {"BrowInnerR", {-1.3f, 10.4f, 9.5f}},
+    {"BrowMidR", {-3.0f, 10.8f, 9.5f}},   {"BrowOuterR", {-4.7f, 10.4f, 8.5f}},
+    {"UpperLidL", {3.2f, 9.3f, 9.6f}},    {"LowerLidL", {3.2f, 6.8f, 9.6f}},
+    {"UpperLidR", {-3.2f, 9.3f, 9.6f}},   {"LowerLidR", {-3.2f, 6.8f, 9.6f}},
+    {"EyeOuterL", {5.0f, 8.0f, 8.5f}},    {"EyeOuterR", {-5.0f, 8.0f, 8.5f}},
+    {"TempleL", {6.6f, 9.5f, 6.0f}},      {"TempleR", {-6.6f, 9.5f, 6.0f}},
+    {"CheekUpperL", {3.8f, 6.3f, 9.0f}},  {"CheekUpperR", {-3.8f, 6.3f, 9.0f}},
+    {"CheekL", {4.6f, 4.8f, 8.0f}},       {"CheekR", {-4.6f, 4.8f, 8.0f}},
+    {"CheekLowerL", {4.4f, 2.8f, 7.0f}},  {"CheekLowerR", {-4.4f, 2.8f, 7.0f}},
+    {"NoseTip", {0.0f, 6.1f, 11.0f}},     {"NostrilL", {1.2f, 5.5f, 9.6f}},
+    {"NostrilR", {-1.2f, 5.5f, 9.6f}},    {"NasolabialL", {2.4f, 4.6f, 9.0f}},
+    {"NasolabialR", {-2.4f, 4.6f, 9.0f}}, {"UpperLipC", {0.0f, 3.8f, 9.5f}},
+    {"UpperLipL", {1.1f, 3.7f, 9.5f}},    {"UpperLipR", {-1.1f, 3.7f, 9.5f}},
+    {"LowerLipC", {0.0f, 2.6f, 9.5f}},    {"LowerLipL", {1.0f, 2.7f, 9.5f}},
+    {"LowerLipR", {-1.0f, 2.7f, 9.5f}},   {"LipCornerL", {2.25f, 3.3f, 8.6f}},
+    {"LipCornerR", {-2.25f, 3.3f, 8.6f}}, {"LipChinFold", {0.0f, 1.7f, 9.2f}},
+    {"Chin", {0.0f, 0.4f, 9.0f}},         {"ChinL", {1.8f, 0.8f, 8.5f}},
+    {"ChinR", {-1.8f, 0.8f, 8.5f}},       {"JawL", {5.6f, 1.5f, 5.0f}},
     {"JawR", {-5.6f, 1.5f, 5.0f}},
 };
 static_assert(std::size(kMarkerSpecs) == 43);
 
 }  // namespace
 
-std::span<const std::string_view> arkit_blendshape_names() { return kArkitNames; }
+std::span<const std::string_view> arkit_blendshape_names() {
+  return kArkitNames;
+}
 
 const FaceLayout& face_layout() {
-  static const FaceLayout layout{kRayCentre, mouth_elevation_value(), kLipGap,   kMouthHalfWidth,
-                                 kLeftEye,   kRightEye,              kEyeRadius, kJawHinge};
+  static const FaceLayout layout{
+      kRayCentre, mouth_elevation_value(), kLipGap, kMouthHalfWidth, kLeftEye, kRightEye, kEyeRadius,
+      kJawHinge};
   return layout;
 }
 

@@ -144,7 +144,8 @@ Primitive superellipsoid(const glm::vec3& centre, const glm::vec3& radii, float 
     const float beta = -0.5f * kPi + kPi * static_cast<float>(j) / static_cast<float>(stacks);
     const float c = profile(std::cos(beta), exponent);
     rings.push_back({centre + glm::vec3(0.0f, radii.y * profile(std::sin(beta), exponent), 0.0f),
-                     glm::vec3(0.0f, 0.0f, 1.0f), glm::vec3(1.0f, 0.0f, 0.0f), radii.z * c, radii.x * c, exponent});
+                     glm::vec3(0.0f, 0.0f, 1.0f), glm::vec3(1.0f, 0.0f, 0.0f), radii.z * c, radii.x * c,
+                     exponent});
   }
   const float start_depth = radii.y + (rings.front().centre.y - centre.y);
   const float end_depth = radii.y - (rings.back().centre.y - centre.y);
@@ -166,7 +167,8 @@ Primitive sphere_band(const glm::vec3& centre, float radius, float theta0, float
   const float start_depth = front_pole ? radius - (rings.front().centre.z - centre.z) : -1.0f;
   const float end_depth = back_pole ? radius + (rings.back().centre.z - centre.z) : -1.0f;
   Primitive out = loft(rings, slices, start_depth, end_depth);
-  for (std::size_t i = 0; i < out.positions.size(); ++i) out.normals[i] = glm::normalize(out.positions[i] - centre);
+  for (std::size_t i = 0; i < out.positions.size(); ++i)
+    out.normals[i] = glm::normalize(out.positions[i] - centre);
   return out;
 }
 

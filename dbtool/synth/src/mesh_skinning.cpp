@@ -29,7 +29,8 @@ Bones make_bones(const Skeleton& s) {
   bones.head.resize(n);
   for (std::size_t i = 0; i < n; ++i) {
     const std::int16_t parent = s.parents[i];
-    bones.head[i] = parent == kNoParent ? s.offsets[i] : bones.head[static_cast<std::size_t>(parent)] + s.offsets[i];
+    bones.head[i] =
+        parent == kNoParent ? s.offsets[i] : bones.head[static_cast<std::size_t>(parent)] + s.offsets[i];
   }
   bones.tail = bones.head;
   for (std::size_t i = 0; i < n; ++i) {

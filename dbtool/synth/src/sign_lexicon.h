@@ -33,22 +33,22 @@ struct SignDescription {
   SignHands hands = SignHands::one;
   std::string handshape_start, handshape_end;  // names (end == start when no change)
   std::string location_start, location_end;
-  glm::vec3 start{0.0f}, end{0.0f};            // resolved locations, right hand, body frame (cm)
+  glm::vec3 start{0.0f}, end{0.0f};  // resolved locations, right hand, body frame (cm)
   bool has_end_location = false;
   SignMovement movement = SignMovement::hold;
-  glm::vec3 direction{0.0f, 0.0f, 1.0f};       // unit, right-hand frame
-  float size = 0.0f;                           // cm
+  glm::vec3 direction{0.0f, 0.0f, 1.0f};  // unit, right-hand frame
+  float size = 0.0f;                      // cm
   int repeat = 1;
-  std::string plane = "front";                 // circle plane: front | horizontal | side
+  std::string plane = "front";  // circle plane: front | horizontal | side
   std::string palm_name, fingers_name;
   glm::vec3 palm{0.0f, -1.0f, 0.0f}, fingers{0.0f, 0.0f, 1.0f};  // unit, right-hand frame
   std::string weak_handshape, weak_location_name;
-  glm::vec3 weak_location{0.0f};               // right-hand frame (mirrored for the left hand)
+  glm::vec3 weak_location{0.0f};  // right-hand frame (mirrored for the left hand)
   glm::vec3 weak_palm{0.0f, 1.0f, 0.0f}, weak_fingers{0.0f, 0.0f, 1.0f};
-  std::vector<std::string> face;               // expression names
-  std::string head;                            // "", nod, shake, tilt, forward
-  std::string gaze;                            // "", addressee, hands, up, down, side
-  float duration = 0.5f;                       // nominal stroke duration, seconds
+  std::vector<std::string> face;  // expression names
+  std::string head;               // "", nod, shake, tilt, forward
+  std::string gaze;               // "", addressee, hands, up, down, side
+  float duration = 0.5f;          // nominal stroke duration, seconds
 };
 
 struct SignTake {

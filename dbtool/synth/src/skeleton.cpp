@@ -19,7 +19,9 @@ std::int16_t add_joint(Skeleton& s, std::string name, std::int16_t parent, glm::
   return static_cast<std::int16_t>(s.names.size() - 1);
 }
 
-void add_end_site(Skeleton& s, std::int16_t parent, glm::vec3 offset) { s.end_sites.push_back({parent, offset}); }
+void add_end_site(Skeleton& s, std::int16_t parent, glm::vec3 offset) {
+  s.end_sites.push_back({parent, offset});
+}
 
 struct FingerShape {
   std::string_view name;

@@ -25,7 +25,8 @@ Result<Args> Args::parse(const std::vector<std::string>& argv, const std::set<st
     }
     if (flags.contains(key)) {
       if (inline_value)
-        return fail(ErrorCode::bad_value, "--" + key, "this flag takes no value, found '" + *inline_value + "'");
+        return fail(ErrorCode::bad_value, "--" + key,
+                    "this flag takes no value, found '" + *inline_value + "'");
       a.flags_.insert(key);
     } else if (options.contains(key)) {
       if (!inline_value) {

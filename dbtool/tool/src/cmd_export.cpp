@@ -20,7 +20,8 @@ Result<std::uint32_t> parse_number(std::string_view s, std::string_view where) {
   std::uint32_t n = 0;
   const auto [ptr, ec] = std::from_chars(s.data(), s.data() + s.size(), n);
   if (ec != std::errc{} || ptr != s.data() + s.size() || s.empty())
-    return fail(ErrorCode::bad_value, std::string(where), "expected a non-negative integer, found '" + std::string(s) + "'");
+    return fail(ErrorCode::bad_value, std::string(where),
+                "expected a non-negative integer, found '" + std::string(s) + "'");
   return n;
 }
 
@@ -29,8 +30,9 @@ Result<index::MotionId> select_motion(const index::GlossIndex& idx, const Args& 
     auto n = parse_number(*id, "--motion");
     if (!n) return std::unexpected(n.error());
     if (*n >= idx.motion_count())
-      return fail(ErrorCode::not_found, "--motion",
-                  "MotionID " + *id + " does not exist (the pack has " + std::to_string(idx.motion_count()) + ")");
+      return fail(
+          ErrorCode::not_found, "--motion",
+          "MotionID " + *id + " does not exist (the pack has " + std::to_string(idx.motion_count()) + ")");
     return idx.motions()[*n];
   }
   const std::string spec = *args.value("gloss");
@@ -58,7 +60,8 @@ int cmd_export(const Argv& argv) {
   auto args = Args::parse(argv, {}, {"motion", "gloss", "o", "output"});
   if (!args) return print_error(args.error()), 2;
   const auto out = args->value("o") ? args->value("o") : args->value("output");
-  if (args->positionals().size() != 1 || !out || (args->value("motion").has_value() == args->value("gloss").has_value()))
+  if (args->positionals().size() != 1 || !out ||
+      (args->value("motion").has_value() == args->value("gloss").has_value()))
     return usage_error("export", kUsage);
 
   auto reader = pack::PackReader::open(args->positionals()[0]);
@@ -68,9 +71,9 @@ int cmd_export(const Argv& argv) {
   auto motion = select_motion(*idx, *args);
   if (!motion) return print_error(motion.error()), 1;
   if (motion->sequence >= reader->sequences().size()) {
-    print_error({ErrorCode::out_of_bounds, "index", "MotionID names sequence " + std::to_string(motion->sequence) +
-                                                        " but the pack has " +
-                                                        std::to_string(reader->sequences().size())});
+    print_error({ErrorCode::out_of_bounds, "index",
+                 "MotionID names sequence " + std::to_string(motion->sequence) + " but the pack has " +
+                     std::to_string(reader->sequences().size())});
     return 1;
   }
   auto decoded = decode_range(*reader, motion->sequence, motion->frame_in, motion->frame_out);
@@ -85,8 +88,10 @@ int cmd_export(const Argv& argv) {
     if (!file) return std::remove(tmp.c_str()), print_error({ErrorCode::io, tmp, "write failed"}), 1;
   }
   if (std::rename(tmp.c_str(), out->c_str()) != 0)
-    return std::remove(tmp.c_str()), print_error({ErrorCode::io, *out, "cannot rename the temporary file"}), 1;
-  std::printf("%s: %s, %s frames %u-%u (%u frames)\n", out->c_str(), std::string(idx->gloss_name(motion->gloss)).c_str(),
+    return std::remove(tmp.c_str()), print_error({ErrorCode::io, *out, "cannot rename the temporary file"}),
+           1;
+  std::printf("%s: %s, %s frames %u-%u (%u frames)\n", out->c_str(),
+              std::string(idx->gloss_name(motion->gloss)).c_str(),
               reader->sequences()[motion->sequence].name.c_str(), motion->frame_in, motion->frame_out,
               motion->frame_out - motion->frame_in);
   return 0;

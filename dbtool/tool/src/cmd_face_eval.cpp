@@ -41,13 +41,15 @@ Result<std::vector<std::size_t>> parse_sweep(const std::string& text) {
     } catch (...) {
       v = 0;
     }
-    if (v < 1 || v > 4000) return fail(ErrorCode::bad_value, "--sweep", "'" + item + "'; expected basis sizes 1-4000");
+    if (v < 1 || v > 4000)
+      return fail(ErrorCode::bad_value, "--sweep", "'" + item + "'; expected basis sizes 1-4000");
     out.push_back(v);
   }
   return out;
 }
 
-Result<void> write_trace(const std::string& path, const face::FaceModel& model, const facetrain::FaceDataset& ds) {
+Result<void> write_trace(const std::string& path, const face::FaceModel& model,
+                         const facetrain::FaceDataset& ds) {
   const std::size_t t = ds.takes.size() > 1 ? (ds.training_take == 0 ? 1 : 0) : ds.training_take;
   const facetrain::FaceTrace tr = facetrain::trace_take(model, ds.takes[t], ds);
   std::ofstream out(path);
@@ -118,8 +120,11 @@ int cmd_face_eval(const Argv& argv) {
   for (const facetrain::MethodScore& m : rep->methods) j[m.method] = score_json(m);
   j["training_take"] = rep->training_take;
   j["held_out_takes"] = rep->held_out_takes;
-  j["frames"] = {{"train", rep->train_frames}, {"held_out", rep->held_out_frames}, {"held_out_takes", rep->held_out_take_frames}};
-  j["hyper"] = {{"length_scale", rep->hyper.length_scale}, {"signal_variance", rep->hyper.signal_variance},
+  j["frames"] = {{"train", rep->train_frames},
+                 {"held_out", rep->held_out_frames},
+                 {"held_out_takes", rep->held_out_take_frames}};
+  j["hyper"] = {{"length_scale", rep->hyper.length_scale},
+                {"signal_variance", rep->hyper.signal_variance},
                 {"noise_variance", rep->hyper.noise_variance}};
   j["conditioning"] = {{"swaps_fixed", rep->swaps_fixed}, {"markers_filled", rep->markers_filled}};
   if (const auto sweep = args->value("sweep")) {
@@ -132,8 +137,12 @@ int cmd_face_eval(const Argv& argv) {
       auto r = facetrain::evaluate_face_methods(*ds, o);
       if (!r) return print_error(r.error()), 1;
       const facetrain::MethodScore* s = r->find("sparse_gp");
-      rows.push_back({{"max_basis", m}, {"basis", s->basis}, {"rmse", s->rmse}, {"take_rmse", s->take_rmse},
-                      {"rbf_rmse", r->find("rbf")->rmse}, {"rbf_take_rmse", r->find("rbf")->take_rmse},
+      rows.push_back({{"max_basis", m},
+                      {"basis", s->basis},
+                      {"rmse", s->rmse},
+                      {"take_rmse", s->take_rmse},
+                      {"rbf_rmse", r->find("rbf")->rmse},
+                      {"rbf_take_rmse", r->find("rbf")->take_rmse},
                       {"train_seconds", s->train_seconds}});
     }
     j["sweep"] = rows;
@@ -153,13 +162,16 @@ int cmd_face_eval(const Argv& argv) {
     std::cout << j.dump(2) << "\n";
     return 0;
   }
-  std::printf("face model trained on '%s' (%zu frames), scored on %zu held-out frames and %zu frames of %zu other take%s\n",
-              rep->training_take.c_str(), rep->train_frames, rep->held_out_frames, rep->held_out_take_frames,
-              rep->held_out_takes.size(), rep->held_out_takes.size() == 1 ? "" : "s");
-  std::printf("%-10s %6s %10s %10s %10s %10s\n", "method", "basis", "rmse", "max_err", "take_rmse", "take_max");
+  std::printf(
+      "face model trained on '%s' (%zu frames), scored on %zu held-out frames and %zu frames of %zu other "
+      "take%s\n",
+      rep->training_take.c_str(), rep->train_frames, rep->held_out_frames, rep->held_out_take_frames,
+      rep->held_out_takes.size(), rep->held_out_takes.size() == 1 ? "" : "s");
+  std::printf("%-10s %6s %10s %10s %10s %10s\n", "method", "basis", "rmse", "max_err", "take_rmse",
+              "take_max");
   for (const facetrain::MethodScore& m : rep->methods)
-    std::printf("%-10s %6zu %10.4f %10.4f %10.4f %10.4f\n", m.method.c_str(), m.basis, m.rmse, m.max_err, m.take_rmse,
-                m.take_max_err);
+    std::printf("%-10s %6zu %10.4f %10.4f %10.4f %10.4f\n", m.method.c_str(), m.basis, m.rmse, m.max_err,
+                m.take_rmse, m.take_max_err);
   return 0;
 }
 

@@ -32,7 +32,6 @@ double ratio(std::uint64_t raw, std::uint64_t packed) {
   return packed ? static_cast<double>(raw) / static_cast<double>(packed) : 0.0;
 }
 
-
 }  // namespace
 
 int cmd_info(const Argv& argv) {
@@ -59,25 +58,34 @@ int cmd_info(const Argv& argv) {
       nlohmann::json frags = nlohmann::json::array();
       for (const pack::FragmentInfo& f : table) {
         (part == BodyPart::Face ? packed_face : packed_motion) += f.size;
-        frags.push_back({{"offset", f.offset}, {"size", f.size}, {"first_frame", f.first_frame},
+        frags.push_back({{"offset", f.offset},
+                         {"size", f.size},
+                         {"first_frame", f.first_frame},
                          {"frames", f.frame_count}});
       }
       parts.push_back({{"part", std::string(to_string(part))}, {"fragments", frags}});
     }
-    sequences.push_back({{"name", seq.name}, {"frames", seq.frame_count}, {"rate", seq.rate},
-                         {"markers", seq.marker_labels.size()}, {"parts", parts}});
+    sequences.push_back({{"name", seq.name},
+                         {"frames", seq.frame_count},
+                         {"rate", seq.rate},
+                         {"markers", seq.marker_labels.size()},
+                         {"parts", parts}});
   }
   nlohmann::json sections = nlohmann::json::array();
   for (const pack::SectionInfo& sec : reader->sections())
-    sections.push_back({{"name", std::string(pack::format::section_name(sec.id))}, {"offset", sec.offset}, {"size", sec.size}});
+    sections.push_back({{"name", std::string(pack::format::section_name(sec.id))},
+                        {"offset", sec.offset},
+                        {"size", sec.size}});
   const std::uint64_t raw = raw_motion + raw_face, packed = packed_motion + packed_face;
   const std::uint64_t file_bytes = reader->bytes().size();
   // Everything before the fragments section is metadata; the section's bytes that no payload holds
   // are padding.
-  const pack::SectionInfo& frag_section = reader->sections()[pack::format::section_index(pack::format::SectionId::fragments)];
+  const pack::SectionInfo& frag_section =
+      reader->sections()[pack::format::section_index(pack::format::SectionId::fragments)];
   const std::uint64_t metadata = frag_section.offset;
   const std::uint64_t padding = frag_section.size - packed;
-  const double padding_percent = file_bytes ? 100.0 * static_cast<double>(padding) / static_cast<double>(file_bytes) : 0.0;
+  const double padding_percent =
+      file_bytes ? 100.0 * static_cast<double>(padding) / static_cast<double>(file_bytes) : 0.0;
 
   if (args->has("json")) {
     nlohmann::json j = {{"format_version", reader->format_version()},
@@ -97,10 +105,14 @@ int cmd_info(const Argv& argv) {
                         {"raw28_motion_ratio", ratio(raw28, packed_motion)},
                         {"raw28_file_ratio", ratio(raw28, file_bytes)},
                         {"blocks", reader->blocks().size()},
-                        {"motion", {{"raw_bytes", raw_motion}, {"packed_bytes", packed_motion},
-                                    {"compression_ratio", ratio(raw_motion, packed_motion)}}},
-                        {"face", {{"raw_bytes", raw_face}, {"packed_bytes", packed_face},
-                                  {"compression_ratio", ratio(raw_face, packed_face)}}},
+                        {"motion",
+                         {{"raw_bytes", raw_motion},
+                          {"packed_bytes", packed_motion},
+                          {"compression_ratio", ratio(raw_motion, packed_motion)}}},
+                        {"face",
+                         {{"raw_bytes", raw_face},
+                          {"packed_bytes", packed_face},
+                          {"compression_ratio", ratio(raw_face, packed_face)}}},
                         {"glosses", index->gloss_count()},
                         {"motion_ids", index->motion_count()},
                         {"fragments", reader->fragments().size()},
@@ -109,27 +121,29 @@ int cmd_info(const Argv& argv) {
     std::cout << j.dump(2) << "\n";
     return 0;
   }
-  std::printf("pack format %u, page %u B, %zu joints (%s), %u frames per fragment\n", reader->format_version(),
-              reader->page_size(), reader->skeleton().joint_count(), std::string(reader->unit()).c_str(),
-              reader->fragment_frames());
+  std::printf("pack format %u, page %u B, %zu joints (%s), %u frames per fragment\n",
+              reader->format_version(), reader->page_size(), reader->skeleton().joint_count(),
+              std::string(reader->unit()).c_str(), reader->fragment_frames());
   std::printf("%zu glosses, %zu MotionIDs, %zu sequences, %zu fragments\n", index->gloss_count(),
               index->motion_count(), reader->sequences().size(), reader->fragments().size());
   std::printf("motion: raw %llu B (float32 root position + quaternion per joint), packed %llu B (%.1f:1)\n",
               static_cast<unsigned long long>(raw_motion), static_cast<unsigned long long>(packed_motion),
               ratio(raw_motion, packed_motion));
-  std::printf("motion against raw28 (float32 quaternion + translation per joint, %llu B): %.1f:1 payload, "
-              "%.1f:1 file\n",
-              static_cast<unsigned long long>(raw28), ratio(raw28, packed_motion), ratio(raw28, file_bytes));
+  std::printf(
+      "motion against raw28 (float32 quaternion + translation per joint, %llu B): %.1f:1 payload, "
+      "%.1f:1 file\n",
+      static_cast<unsigned long long>(raw28), ratio(raw28, packed_motion), ratio(raw28, file_bytes));
   std::printf("face markers: raw %llu B, packed %llu B (%.1f:1)\n", static_cast<unsigned long long>(raw_face),
               static_cast<unsigned long long>(packed_face), ratio(raw_face, packed_face));
-  std::printf("all: raw %llu B, payload %llu B (%.1f:1), padding %llu B (%.1f%% of the file), metadata %llu B, "
-              "file %llu B (%.1f:1)\n",
-              static_cast<unsigned long long>(raw), static_cast<unsigned long long>(packed), ratio(raw, packed),
-              static_cast<unsigned long long>(padding), padding_percent, static_cast<unsigned long long>(metadata),
-              static_cast<unsigned long long>(file_bytes), ratio(raw, file_bytes));
+  std::printf(
+      "all: raw %llu B, payload %llu B (%.1f:1), padding %llu B (%.1f%% of the file), metadata %llu B, "
+      "file %llu B (%.1f:1)\n",
+      static_cast<unsigned long long>(raw), static_cast<unsigned long long>(packed), ratio(raw, packed),
+      static_cast<unsigned long long>(padding), padding_percent, static_cast<unsigned long long>(metadata),
+      static_cast<unsigned long long>(file_bytes), ratio(raw, file_bytes));
   for (const pack::SequenceInfo& seq : reader->sequences())
-    std::printf("  %-20s %6u frames at %.0f Hz, %zu face markers\n", seq.name.c_str(), seq.frame_count, seq.rate,
-                seq.marker_labels.size());
+    std::printf("  %-20s %6u frames at %.0f Hz, %zu face markers\n", seq.name.c_str(), seq.frame_count,
+                seq.rate, seq.marker_labels.size());
   return 0;
 }
 

@@ -1,10 +1,10 @@
 // `inspect FILE [--json] [--frame N]`: what one BVH, C3D, EAF or pose-format (.pose) file holds.
 
 #include <cstdio>
-#include <optional>
-#include <vector>
 #include <filesystem>
 #include <iostream>
+#include <optional>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -192,8 +192,7 @@ int inspect_pose(const std::filesystem::path& path, bool as_json, std::optional<
     std::printf("%s: pose-format %.1f, %ux%ux%u, %u frames at %g fps, %u %s, %u points of %u dimensions\n",
                 path.string().c_str(), version, pose->width, pose->height, pose->depth, pose->frame_count,
                 static_cast<double>(pose->fps), pose->people_count,
-                pose->people_count == 1 ? "person" : "people",
-                pose->point_count, pose->dims);
+                pose->people_count == 1 ? "person" : "people", pose->point_count, pose->dims);
     for (const auto& c : pose->components) {
       const PoseComponentStats s = pose_component_stats(*pose, c);
       std::printf("  %-24s %-5s %4zu points %4zu limbs  mean confidence %.4f\n", c.name.c_str(),

@@ -36,7 +36,8 @@ Result<PartMask> parse_parts(std::string_view list) {
 nlohmann::json parts_json(PartMask mask) {
   nlohmann::json a = nlohmann::json::array();
   for (int p = 0; p < kBodyPartCount; ++p)
-    if (mask & part_bit(static_cast<BodyPart>(p))) a.push_back(std::string(to_string(static_cast<BodyPart>(p))));
+    if (mask & part_bit(static_cast<BodyPart>(p)))
+      a.push_back(std::string(to_string(static_cast<BodyPart>(p))));
   return a;
 }
 
@@ -68,7 +69,8 @@ int cmd_query(const Argv& argv) {
 
   std::vector<std::string_view> glosses(gloss_args.begin(), gloss_args.end());
   const bool any = args->has("any") || glosses.size() == 1;
-  const std::vector<index::MotionId> found = any ? idx->any_of(glosses, filter) : idx->all_of(glosses, filter);
+  const std::vector<index::MotionId> found =
+      any ? idx->any_of(glosses, filter) : idx->all_of(glosses, filter);
   const auto all = idx->motions();
 
   nlohmann::json results = nlohmann::json::array();
@@ -80,16 +82,17 @@ int cmd_query(const Argv& argv) {
       const index::Field f = idx->field(m, k);
       fields[std::string(f.key)] = std::string(f.value);
     }
-    results.push_back({{"gloss", std::string(idx->gloss_name(m.gloss))},
-                       {"motion_id", id},
-                       {"sequence", m.sequence < reader->sequences().size() ? reader->sequences()[m.sequence].name
-                                                                              : std::string("?")},
-                       {"sequence_index", m.sequence},
-                       {"frame_in", m.frame_in},
-                       {"frame_out", m.frame_out},
-                       {"parts", parts_json(m.parts)},
-                       {"tier", std::string(idx->tier_name(m.tier))},
-                       {"fields", fields}});
+    results.push_back(
+        {{"gloss", std::string(idx->gloss_name(m.gloss))},
+         {"motion_id", id},
+         {"sequence",
+          m.sequence < reader->sequences().size() ? reader->sequences()[m.sequence].name : std::string("?")},
+         {"sequence_index", m.sequence},
+         {"frame_in", m.frame_in},
+         {"frame_out", m.frame_out},
+         {"parts", parts_json(m.parts)},
+         {"tier", std::string(idx->tier_name(m.tier))},
+         {"fields", fields}});
   }
   if (args->has("json")) {
     std::cout << nlohmann::json{{"results", results}}.dump(2) << "\n";

@@ -12,7 +12,8 @@
 namespace signcom::tool {
 namespace {
 
-constexpr std::string_view kUsage = "corpus OUTDIR [--seed N] [--signs FILE] | synth avatar OUT.glb [--dense-morphs]";
+constexpr std::string_view kUsage =
+    "corpus OUTDIR [--seed N] [--signs FILE] | synth avatar OUT.glb [--dense-morphs]";
 
 int synth_corpus(const Args& args) {
   if (args.positionals().size() != 2) return usage_error("synth", kUsage);
@@ -24,8 +25,8 @@ int synth_corpus(const Args& args) {
   auto report = synth::write_sample_corpus(args.positionals()[1], options);
   if (!report) return print_error(report.error()), 1;
   for (const synth::SynthTakeReport& t : report->takes)
-    std::printf("%-14s %6u frames, %4u glosses, %3u marker dropouts, %2u marker swaps\n", t.name.c_str(), t.frames,
-                t.annotations, t.dropouts, t.swaps);
+    std::printf("%-14s %6u frames, %4u glosses, %3u marker dropouts, %2u marker swaps\n", t.name.c_str(),
+                t.frames, t.annotations, t.dropouts, t.swaps);
   std::printf("%zu files, %u frames, %zu glosses written to %s\n", report->files.size(), report->total_frames,
               report->gloss_instances.size(), args.positionals()[1].c_str());
   return 0;
@@ -37,10 +38,11 @@ int synth_avatar(const Args& args) {
   options.sparse_morph_targets = !args.has("dense-morphs");
   auto report = synth::write_sample_avatar(args.positionals()[1], options);
   if (!report) return print_error(report.error()), 1;
-  std::printf("%s: %zu joints, %zu meshes, %zu primitives, %zu vertices, %zu triangles, %zu morph targets, "
-              "%ju bytes\n",
-              args.positionals()[1].c_str(), report->joints, report->meshes, report->primitives, report->vertices,
-              report->triangles, report->morph_targets, report->file_bytes);
+  std::printf(
+      "%s: %zu joints, %zu meshes, %zu primitives, %zu vertices, %zu triangles, %zu morph targets, "
+      "%ju bytes\n",
+      args.positionals()[1].c_str(), report->joints, report->meshes, report->primitives, report->vertices,
+      report->triangles, report->morph_targets, report->file_bytes);
   return 0;
 }
 

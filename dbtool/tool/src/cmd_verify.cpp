@@ -41,7 +41,8 @@ void compare(const corpus::Take& take, const DecodedRange& decoded, double mm_pe
   const std::uint32_t frames = std::min(src.frame_count, dec.frame_count);
   for (std::uint32_t f = 0; f < frames; ++f) {
     const auto ra = src.frame_rotations(f), rb = dec.frame_rotations(f);
-    for (std::size_t j = 0; j < joints; ++j) err.rotation_deg = std::max(err.rotation_deg, angle_deg(ra[j], rb[j]));
+    for (std::size_t j = 0; j < joints; ++j)
+      err.rotation_deg = std::max(err.rotation_deg, angle_deg(ra[j], rb[j]));
     model_space_positions(sk, ra, src.frame_translations(f), a);
     model_space_positions(sk, rb, dec.frame_translations(f), b);
     for (std::size_t i = 0; i < a.size(); ++i) {
@@ -70,12 +71,17 @@ nlohmann::json fit_json(const corpus::Take& take) {
     return nlohmann::json{{"median", e.median}, {"p95", e.p95}, {"max", e.max}, {"count", e.count}};
   };
   const posesolve::FitReport& f = *take.fit;
-  return {{"take", take.name},          {"source", take.source},
-          {"frames", f.frames},         {"flagged_frames", f.flagged_frames},
-          {"upper_arm_deg", stats(f.upper_arm)}, {"forearm_deg", stats(f.forearm)},
-          {"palm_deg", stats(f.palm)},  {"phalanx_deg", stats(f.phalanx)},
+  return {{"take", take.name},
+          {"source", take.source},
+          {"frames", f.frames},
+          {"flagged_frames", f.flagged_frames},
+          {"upper_arm_deg", stats(f.upper_arm)},
+          {"forearm_deg", stats(f.forearm)},
+          {"palm_deg", stats(f.palm)},
+          {"phalanx_deg", stats(f.phalanx)},
           {"fingertip_hand_length", stats(f.fingertip)},
-          {"finger_joints", f.finger_joints}, {"finger_joints_at_limit", f.finger_joints_at_limit}};
+          {"finger_joints", f.finger_joints},
+          {"finger_joints_at_limit", f.finger_joints_at_limit}};
 }
 }  // namespace
 
@@ -93,17 +99,20 @@ int cmd_verify(const Argv& argv) {
 
   auto reader = pack::PackReader::open(args->positionals()[0]);
   if (!reader) {
-    errors.push_back({{"where", reader.error().where}, {"what", reader.error().message},
+    errors.push_back({{"where", reader.error().where},
+                      {"what", reader.error().message},
                       {"code", std::string(to_string(reader.error().code))}});
   } else {
     fragments_checked = reader->fragments().size();
     for (const pack::VerifyIssue& issue : reader->verify())
-      errors.push_back({{"where", issue.where}, {"what", issue.what}, {"code", std::string(to_string(issue.code))}});
+      errors.push_back(
+          {{"where", issue.where}, {"what", issue.what}, {"code", std::string(to_string(issue.code))}});
     if (const auto manifest_path = args->value("manifest"); manifest_path && errors.empty()) {
       auto manifest = corpus::load_manifest(*manifest_path);
       auto corpus = manifest ? corpus::load_corpus(*manifest) : std::unexpected(manifest.error());
       if (!corpus) {
-        errors.push_back({{"where", corpus.error().where}, {"what", corpus.error().message},
+        errors.push_back({{"where", corpus.error().where},
+                          {"what", corpus.error().message},
                           {"code", std::string(to_string(corpus.error().code))}});
       } else {
         const double mm = millimetres_per_unit(corpus->manifest.unit);
@@ -112,19 +121,22 @@ int cmd_verify(const Argv& argv) {
           const auto s = reader->find_sequence(take.name);
           if (!s) {
             errors.push_back({{"where", "sequence '" + take.name + "'"},
-                              {"what", "the manifest's take is missing from the pack"}, {"code", "not_found"}});
+                              {"what", "the manifest's take is missing from the pack"},
+                              {"code", "not_found"}});
             continue;
           }
           if (reader->sequences()[*s].frame_count != take.motion.frame_count) {
-            errors.push_back({{"where", "sequence '" + take.name + "'"},
-                              {"what", "frame count " + std::to_string(reader->sequences()[*s].frame_count) +
-                                           " differs from the source's " + std::to_string(take.motion.frame_count)},
-                              {"code", "mismatch"}});
+            errors.push_back(
+                {{"where", "sequence '" + take.name + "'"},
+                 {"what", "frame count " + std::to_string(reader->sequences()[*s].frame_count) +
+                              " differs from the source's " + std::to_string(take.motion.frame_count)},
+                 {"code", "mismatch"}});
             continue;
           }
           auto decoded = decode_range(*reader, *s, 0, take.motion.frame_count);
           if (!decoded) {
-            errors.push_back({{"where", decoded.error().where}, {"what", decoded.error().message},
+            errors.push_back({{"where", decoded.error().where},
+                              {"what", decoded.error().message},
                               {"code", std::string(to_string(decoded.error().code))}});
             continue;
           }
@@ -148,37 +160,43 @@ int cmd_verify(const Argv& argv) {
     std::cout << j.dump(2) << "\n";
   } else {
     for (const auto& e : errors)
-      std::printf("error: %s: %s\n", e["where"].get<std::string>().c_str(), e["what"].get<std::string>().c_str());
-    std::printf("%s: %zu fragments checked, %zu error%s\n", ok ? "ok" : "FAILED", fragments_checked, errors.size(),
-                errors.size() == 1 ? "" : "s");
+      std::printf("error: %s: %s\n", e["where"].get<std::string>().c_str(),
+                  e["what"].get<std::string>().c_str());
+    std::printf("%s: %zu fragments checked, %zu error%s\n", ok ? "ok" : "FAILED", fragments_checked,
+                errors.size(), errors.size() == 1 ? "" : "s");
     if (!fits.empty()) {
-      std::printf("pose solver fit (bone directions, deg: median / p95; fingertips, %% of hand length; "
-                  "finger joints the signer bent 12 deg or more past their limits, %%):\n");
-      std::printf("  %-28s %6s %6s %13s %13s %13s %13s %13s %8s\n", "take", "frames", "flagd", "upper arm", "forearm",
-                  "palm", "phalanx", "fingertip", "at limit");
+      std::printf(
+          "pose solver fit (bone directions, deg: median / p95; fingertips, %% of hand length; "
+          "finger joints the signer bent 12 deg or more past their limits, %%):\n");
+      std::printf("  %-28s %6s %6s %13s %13s %13s %13s %13s %8s\n", "take", "frames", "flagd", "upper arm",
+                  "forearm", "palm", "phalanx", "fingertip", "at limit");
       for (const auto& f : fits) {
         auto pair = [&](const char* k, double scale) {
           const auto& e = f[k];
           if (e["count"].get<std::uint32_t>() == 0) return std::string("            -");
           char b[32];
-          std::snprintf(b, sizeof b, "%6.1f /%6.1f", e["median"].get<double>() * scale, e["p95"].get<double>() * scale);
+          std::snprintf(b, sizeof b, "%6.1f /%6.1f", e["median"].get<double>() * scale,
+                        e["p95"].get<double>() * scale);
           return std::string(b);
         };
         const auto joints = f["finger_joints"].get<std::uint64_t>();
         char at_limit[16] = "       -";
         if (joints > 0)
           std::snprintf(at_limit, sizeof at_limit, "%8.1f",
-                        100.0 * static_cast<double>(f["finger_joints_at_limit"].get<std::uint64_t>()) / static_cast<double>(joints));
-        std::printf("  %-28s %6u %6u %s %s %s %s %s %s\n", f["take"].get<std::string>().c_str(), f["frames"].get<std::uint32_t>(),
-                    f["flagged_frames"].get<std::uint32_t>(), pair("upper_arm_deg", 1).c_str(), pair("forearm_deg", 1).c_str(),
-                    pair("palm_deg", 1).c_str(), pair("phalanx_deg", 1).c_str(), pair("fingertip_hand_length", 100).c_str(),
-                    at_limit);
+                        100.0 * static_cast<double>(f["finger_joints_at_limit"].get<std::uint64_t>()) /
+                            static_cast<double>(joints));
+        std::printf("  %-28s %6u %6u %s %s %s %s %s %s\n", f["take"].get<std::string>().c_str(),
+                    f["frames"].get<std::uint32_t>(), f["flagged_frames"].get<std::uint32_t>(),
+                    pair("upper_arm_deg", 1).c_str(), pair("forearm_deg", 1).c_str(),
+                    pair("palm_deg", 1).c_str(), pair("phalanx_deg", 1).c_str(),
+                    pair("fingertip_hand_length", 100).c_str(), at_limit);
       }
     }
     if (measured)
-      std::printf("against the sources: max rotation error %.4f deg, max joint position error %.4f mm (%s), "
-                  "max face marker error %.4f mm\n",
-                  err.rotation_deg, err.position_mm, err.worst_joint.c_str(), err.marker_mm);
+      std::printf(
+          "against the sources: max rotation error %.4f deg, max joint position error %.4f mm (%s), "
+          "max face marker error %.4f mm\n",
+          err.rotation_deg, err.position_mm, err.worst_joint.c_str(), err.marker_mm);
   }
   return ok ? 0 : 1;
 }

@@ -17,13 +17,17 @@ struct Command {
 };
 
 constexpr Command kCommands[] = {
-    {"pack", signcom::tool::cmd_pack, "pack corpus.toml -o out.scpk [--rot-bits N] [--pos-bits N] [--fragment-frames N] [--format-version 1|2]"},
+    {"pack", signcom::tool::cmd_pack,
+     "pack corpus.toml -o out.scpk [--rot-bits N] [--pos-bits N] [--fragment-frames N] [--format-version "
+     "1|2]"},
     {"info", signcom::tool::cmd_info, "info PACK [--json]"},
-    {"query", signcom::tool::cmd_query, "query PACK --gloss G [--gloss G2 ...] [--any] [--parts P1,P2] [--json]"},
+    {"query", signcom::tool::cmd_query,
+     "query PACK --gloss G [--gloss G2 ...] [--any] [--parts P1,P2] [--json]"},
     {"verify", signcom::tool::cmd_verify, "verify PACK [--manifest corpus.toml] [--json]"},
     {"export", signcom::tool::cmd_export, "export PACK (--motion ID | --gloss G[#k]) -o out.bvh"},
     {"inspect", signcom::tool::cmd_inspect, "inspect FILE.{bvh,c3d,eaf,pose} [--json] [--frame N]"},
-    {"face-eval", signcom::tool::cmd_face_eval, "face-eval PACK [--manifest corpus.toml] [--json] [--trace OUT.csv] [--sweep M1,M2,...]"},
+    {"face-eval", signcom::tool::cmd_face_eval,
+     "face-eval PACK [--manifest corpus.toml] [--json] [--trace OUT.csv] [--sweep M1,M2,...]"},
     {"synth", signcom::tool::cmd_synth, "synth corpus OUTDIR [--seed N] | synth avatar OUT.glb"},
 };
 

@@ -50,7 +50,8 @@ Result<DecodedRange> decode_range(const pack::PackReader& reader, std::uint32_t 
         for (std::size_t j = 0; j < part_joints.size(); ++j)
           m.rotations[dst * joints + part_joints[j]] = view.rotations[local * view.joint_count + j];
         for (std::size_t j = 0; j < part_translated.size(); ++j)
-          m.translations[dst * joints + part_translated[j]] = view.translations[local * view.translated_count + j];
+          m.translations[dst * joints + part_translated[j]] =
+              view.translations[local * view.translated_count + j];
         for (std::size_t i = 0; i < view.marker_count && i < markers; ++i) {
           out.markers.positions[dst * markers + i] = view.markers[local * view.marker_count + i];
           out.markers.valid[dst * markers + i] = view.marker_valid[local * view.marker_count + i];

@@ -50,7 +50,8 @@ Result<PreparedPack> prepare_pack(const corpus::Corpus& corpus, const Quantisati
   p.input.codec.rotation_bits = overrides.rot_bits.value_or(q.rot_bits);
   p.input.codec.position_bits = overrides.pos_bits.value_or(q.pos_bits);
   p.input.fragment_frames = static_cast<std::uint32_t>(overrides.fragment_frames.value_or(q.fragment_frames));
-  if (overrides.format_version) p.input.format_version = static_cast<std::uint32_t>(*overrides.format_version);
+  if (overrides.format_version)
+    p.input.format_version = static_cast<std::uint32_t>(*overrides.format_version);
   // Face markers on a grid of 0.1 mm (CodecOptions::marker_step is in the markers' unit); with
   // takes in different units, the finest.
   double marker_mm = 0.0;

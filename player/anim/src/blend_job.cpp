@@ -8,8 +8,8 @@ namespace signcom::anim {
 namespace {
 
 // Algorithm 1 for joints [j, j + 4) of spans that hold at least j + 4 entries.
-void blend4(const BlendLayerJob& job, const glm::quat* layer_rot, const glm::vec3* layer_trans, const float* weights,
-            glm::quat* rot, glm::vec3* trans, float* acc, float* rem) {
+void blend4(const BlendLayerJob& job, const glm::quat* layer_rot, const glm::vec3* layer_trans,
+            const float* weights, glm::quat* rot, glm::vec3* trans, float* acc, float* rem) {
   using namespace simd;
   const F4 zero = splat(0.0f);
   const F4 w = load(weights) * splat(job.weight_scale);
@@ -47,8 +47,8 @@ bool BlendLayerJob::Run() const {
   const std::size_t n = rotations.size();
   std::size_t j = 0;
   for (; j + 4 <= n; j += 4)
-    blend4(*this, &layer_rotations[j], &layer_translations[j], &layer_weights[j], &rotations[j], &translations[j],
-           &accumulated[j], &remaining[j]);
+    blend4(*this, &layer_rotations[j], &layer_translations[j], &layer_weights[j], &rotations[j],
+           &translations[j], &accumulated[j], &remaining[j]);
   if (j == n) return true;
   // The last joints through four-lane scratch; the lanes past the end take no weight.
   glm::quat lr[4], r[4];

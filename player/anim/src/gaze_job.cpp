@@ -13,7 +13,9 @@ namespace {
 
 constexpr glm::vec3 kForward(0.0f, 0.0f, 1.0f);
 
-bool positive(float v) { return std::isfinite(v) && v > 0.0f; }
+bool positive(float v) {
+  return std::isfinite(v) && v > 0.0f;
+}
 
 // Minimum-jerk position profile on [0, 1].
 float min_jerk(double u) {
@@ -41,9 +43,9 @@ bool gaze_params_valid(const GazeParams& p) {
   return std::isfinite(p.still_threshold_dps) && p.still_threshold_dps > 0.0f && positive(p.min_still) &&
          std::isfinite(p.lead) && p.lead >= 0.0f && positive(p.saccade_duration) &&
          p.glance_probability >= 0.0f && p.glance_probability <= 1.0f && positive(p.glance_interval) &&
-         positive(p.glance_duration) && positive(p.viewer_distance) && p.yaw_limit > 0.0f && p.yaw_limit < 90.0f &&
-         p.pitch_limit > 0.0f && p.pitch_limit < 90.0f && p.hand_cone >= 0.0f && p.hand_cone < 90.0f &&
-         p.sample_rate >= 1.0f && p.sample_rate <= 1000.0f;
+         positive(p.glance_duration) && positive(p.viewer_distance) && p.yaw_limit > 0.0f &&
+         p.yaw_limit < 90.0f && p.pitch_limit > 0.0f && p.pitch_limit < 90.0f && p.hand_cone >= 0.0f &&
+         p.hand_cone < 90.0f && p.sample_rate >= 1.0f && p.sample_rate <= 1000.0f;
 }
 
 bool joint_to_model(std::span<const std::int16_t> parents, std::span<const glm::quat> local_rotations,
@@ -72,7 +74,8 @@ bool joint_to_model(std::span<const std::int16_t> parents, std::span<const glm::
 
 void GazeTracker::prepare(const GazeParams& params) {
   params_ = params;
-  const auto window = static_cast<std::size_t>(std::ceil(static_cast<double>(params.min_still) * static_cast<double>(params.sample_rate)));
+  const auto window = static_cast<std::size_t>(
+      std::ceil(static_cast<double>(params.min_still) * static_cast<double>(params.sample_rate)));
   ring_.assign(window + 8, Sample{});
   reset();
 }
@@ -90,7 +93,8 @@ double GazeTracker::newest_time() const {
   return size_ == 0 ? -std::numeric_limits<double>::infinity() : sample(size_ - 1).time;
 }
 
-void GazeTracker::push(double time, const glm::quat& frame, const glm::vec3& eye_center, const glm::vec3& hand) {
+void GazeTracker::push(double time, const glm::quat& frame, const glm::vec3& eye_center,
+                       const glm::vec3& hand) {
   if (ring_.empty() || !(time > newest_time())) return;
   Sample s;
   s.time = time;
@@ -172,7 +176,8 @@ glm::vec3 GazeTracker::update(double t) {
         state_.hand_target = false;
       } else if (sigma >= next_check_) {
         ++checks_;
-        if (settled && uniform(params_.seed, state_.fixations, 2 * checks_) < static_cast<double>(params_.glance_probability)) {
+        if (settled && uniform(params_.seed, state_.fixations, 2 * checks_) <
+                           static_cast<double>(params_.glance_probability)) {
           saccade(t, now, false, eye + kForward * params_.viewer_distance);
           state_.mode = GazeMode::glance;
           ++state_.glances;
@@ -198,7 +203,8 @@ glm::vec3 GazeTracker::update(double t) {
 }
 
 bool EyeAimJob::Validate() const {
-  return eye_local != nullptr && yaw_limit > 0.0f && yaw_limit < 90.0f && pitch_limit > 0.0f && pitch_limit < 90.0f;
+  return eye_local != nullptr && yaw_limit > 0.0f && yaw_limit < 90.0f && pitch_limit > 0.0f &&
+         pitch_limit < 90.0f;
 }
 
 bool EyeAimJob::Run() const {

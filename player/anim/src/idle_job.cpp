@@ -39,8 +39,8 @@ float idle_blink(const IdleParams& p, double t) {
   if (!(p.blink_interval > 0.0f) || !(p.blink_duration > 0.0f) || !(t >= 0.0)) return 0.0f;
   const double interval = std::max<double>(p.blink_interval, p.blink_duration);
   const double cell = std::floor(t / interval);
-  const double start = cell * interval +
-                       hash01(p.seed ^ 0xb1u, static_cast<std::int64_t>(cell)) * (interval - static_cast<double>(p.blink_duration));
+  const double start = cell * interval + hash01(p.seed ^ 0xb1u, static_cast<std::int64_t>(cell)) *
+                                             (interval - static_cast<double>(p.blink_duration));
   const double u = (t - start) / static_cast<double>(p.blink_duration);
   if (u < 0.0 || u > 1.0) return 0.0f;
   return static_cast<float>(std::sin(u * 3.141592653589793));

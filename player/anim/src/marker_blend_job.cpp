@@ -6,8 +6,8 @@ namespace signcom::anim {
 
 bool MarkerBlendJob::Validate() const {
   const std::size_t n = positions.size();
-  return layer_positions.size() == n && layer_valid.size() == n && layer_weights.size() == n && accumulated.size() == n &&
-         remaining.size() == n;
+  return layer_positions.size() == n && layer_valid.size() == n && layer_weights.size() == n &&
+         accumulated.size() == n && remaining.size() == n;
 }
 
 bool MarkerBlendJob::Run() const {

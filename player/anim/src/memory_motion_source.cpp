@@ -36,8 +36,8 @@ void slerp_joints(const glm::quat* a, const glm::quat* b, std::span<const std::u
   const simd::F4 t = simd::splat(u);
   for (std::size_t k = 0; k < joints.size(); k += 4) {
     const std::size_t last = joints.size() - 1;
-    const std::uint16_t j0 = joints[k], j1 = joints[std::min(k + 1, last)], j2 = joints[std::min(k + 2, last)],
-                        j3 = joints[std::min(k + 3, last)];
+    const std::uint16_t j0 = joints[k], j1 = joints[std::min(k + 1, last)],
+                        j2 = joints[std::min(k + 2, last)], j3 = joints[std::min(k + 3, last)];
     const simd::Q4 q = simd::slerp(simd::load_quats(&a[j0], &a[j1], &a[j2], &a[j3]),
                                    simd::load_quats(&b[j0], &b[j1], &b[j2], &b[j3]), t);
     simd::store_quats(q, &out[j0], &out[j1], &out[j2], &out[j3]);
@@ -74,7 +74,8 @@ bool MemoryMotionSource::sample(std::uint32_t sequence, double frame, PartMask p
   const Motion& m = s.motion;
   const std::size_t n = m.joint_count();
   if (s.unavailable || m.frame_count == 0 || out.rotations.size() < n || out.translations.size() < n ||
-      m.rotations.size() < std::size_t{m.frame_count} * n || m.translations.size() < std::size_t{m.frame_count} * n)
+      m.rotations.size() < std::size_t{m.frame_count} * n ||
+      m.translations.size() < std::size_t{m.frame_count} * n)
     return false;
   const FramePair fp = frame_pair(frame, m.frame_count);
   const glm::quat* r0 = m.rotations.data() + std::size_t{fp.f0} * n;
@@ -108,7 +109,8 @@ bool MemoryMotionSource::sample_markers(std::uint32_t sequence, double frame, st
   const MarkerSet& ms = s.markers;
   const std::size_t k = ms.marker_count();
   if (s.unavailable || k == 0 || ms.frame_count == 0 || out.size() != k || valid.size() != k ||
-      ms.positions.size() < std::size_t{ms.frame_count} * k || ms.valid.size() < std::size_t{ms.frame_count} * k)
+      ms.positions.size() < std::size_t{ms.frame_count} * k ||
+      ms.valid.size() < std::size_t{ms.frame_count} * k)
     return false;
   // Marker frames are on the motion's frame grid (same rate).
   const FramePair fp = frame_pair(frame, ms.frame_count);
@@ -121,6 +123,8 @@ bool MemoryMotionSource::sample_markers(std::uint32_t sequence, double frame, st
   return true;
 }
 
-void MemoryMotionSource::prefetch(std::uint32_t, std::uint32_t, std::uint32_t, PartMask) { ++prefetch_calls_; }
+void MemoryMotionSource::prefetch(std::uint32_t, std::uint32_t, std::uint32_t, PartMask) {
+  ++prefetch_calls_;
+}
 
 }  // namespace signcom::anim

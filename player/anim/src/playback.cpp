@@ -35,9 +35,12 @@ double playback_frame(const PlaybackParams& p, double local_time) {
   const double span = std::max(0.0, r.last - r.first);
   const double lf = std::max(0.0, local_time) * p.motion.rate * p.speed;
   switch (p.style) {
-    case PlayStyle::once: return r.first + std::min(lf, span);
-    case PlayStyle::reverse: return r.last - std::min(lf, span);
-    case PlayStyle::repeat: return std::min(r.first + std::fmod(lf, span + 1.0), r.first + span);
+    case PlayStyle::once:
+      return r.first + std::min(lf, span);
+    case PlayStyle::reverse:
+      return r.last - std::min(lf, span);
+    case PlayStyle::repeat:
+      return std::min(r.first + std::fmod(lf, span + 1.0), r.first + span);
   }
   return r.first;
 }

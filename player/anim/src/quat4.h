@@ -29,7 +29,9 @@ inline Q4 load_quats(const glm::quat* q0, const glm::quat* q1, const glm::quat* 
   transpose(r.x, r.y, r.z, r.w);
   return r;
 }
-inline Q4 load_quats(const glm::quat* q) { return load_quats(q, q + 1, q + 2, q + 3); }
+inline Q4 load_quats(const glm::quat* q) {
+  return load_quats(q, q + 1, q + 2, q + 3);
+}
 inline void store_quats(Q4 r, glm::quat* q0, glm::quat* q1, glm::quat* q2, glm::quat* q3) {
   transpose(r.x, r.y, r.z, r.w);
   store(&q0->x, r.x);
@@ -37,7 +39,9 @@ inline void store_quats(Q4 r, glm::quat* q0, glm::quat* q1, glm::quat* q2, glm::
   store(&q2->x, r.z);
   store(&q3->x, r.w);
 }
-inline void store_quats(const Q4& r, glm::quat* q) { store_quats(r, q, q + 1, q + 2, q + 3); }
+inline void store_quats(const Q4& r, glm::quat* q) {
+  store_quats(r, q, q + 1, q + 2, q + 3);
+}
 
 inline V4 load_vecs(const glm::vec3* v0, const glm::vec3* v1, const glm::vec3* v2, const glm::vec3* v3) {
   alignas(16) float x[4] = {v0->x, v1->x, v2->x, v3->x}, y[4] = {v0->y, v1->y, v2->y, v3->y},
@@ -57,7 +61,9 @@ inline void store_vecs(const V4& r, glm::vec3* v0, glm::vec3* v1, glm::vec3* v2,
   glm::vec3* out[4] = {v0, v1, v2, v3};
   for (int i = 0; i < 4; ++i) *out[i] = glm::vec3(x[i], y[i], z[i]);
 }
-inline void store_vecs(const V4& r, glm::vec3* v) { store3(&v->x, r.x, r.y, r.z); }
+inline void store_vecs(const V4& r, glm::vec3* v) {
+  store3(&v->x, r.x, r.y, r.z);
+}
 
 inline Q4 select(F4 mask, const Q4& a, const Q4& b) {
   return {select(mask, a.x, b.x), select(mask, a.y, b.y), select(mask, a.z, b.z), select(mask, a.w, b.w)};
@@ -65,7 +71,9 @@ inline Q4 select(F4 mask, const Q4& a, const Q4& b) {
 inline V4 select(F4 mask, const V4& a, const V4& b) {
   return {select(mask, a.x, b.x), select(mask, a.y, b.y), select(mask, a.z, b.z)};
 }
-inline F4 dot(const Q4& a, const Q4& b) { return (a.w * b.w + a.x * b.x) + (a.y * b.y + a.z * b.z); }
+inline F4 dot(const Q4& a, const Q4& b) {
+  return (a.w * b.w + a.x * b.x) + (a.y * b.y + a.z * b.z);
+}
 
 // Arc cosine on [0, 1] (half-angle form above 0.5), absolute error under 3e-7.
 inline F4 acos01(F4 c) {
@@ -74,7 +82,9 @@ inline F4 acos01(F4 c) {
   const F4 z = select(high, half * (splat(1.0f) - c), c * c);
   const F4 s = select(high, sqrt(z), c);
   const F4 p = ((((splat(4.2163199048e-2f) * z + splat(2.4181311049e-2f)) * z + splat(4.5470025998e-2f)) * z +
-                 splat(7.4953002686e-2f)) * z + splat(1.6666752422e-1f));
+                 splat(7.4953002686e-2f)) *
+                    z +
+                splat(1.6666752422e-1f));
   const F4 a = s + s * z * p;  // asin(s)
   return select(high, a + a, splat(1.57079632679f) - a);
 }
@@ -82,10 +92,11 @@ inline F4 acos01(F4 c) {
 // Sine on [0, pi / 2], absolute error under 2e-7.
 inline F4 sin_quadrant(F4 x) {
   const F4 x2 = x * x;
-  const F4 p = splat(1.0f) +
-               x2 * (splat(-1.0f / 6.0f) +
-                     x2 * (splat(1.0f / 120.0f) +
-                           x2 * (splat(-1.0f / 5040.0f) + x2 * (splat(1.0f / 362880.0f) + x2 * splat(-1.0f / 39916800.0f)))));
+  const F4 p =
+      splat(1.0f) + x2 * (splat(-1.0f / 6.0f) +
+                          x2 * (splat(1.0f / 120.0f) +
+                                x2 * (splat(-1.0f / 5040.0f) +
+                                      x2 * (splat(1.0f / 362880.0f) + x2 * splat(-1.0f / 39916800.0f)))));
   return x * p;
 }
 

@@ -3,7 +3,9 @@
 namespace signcom::anim::script {
 namespace {
 
-bool is_blank(char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\f' || c == '\v'; }
+bool is_blank(char c) {
+  return c == ' ' || c == '\t' || c == '\r' || c == '\f' || c == '\v';
+}
 bool is_punct(char c) {
   return c == '=' || c == ',' || c == '(' || c == ')' || c == '{' || c == '}' || c == '#' || c == ':';
 }
@@ -40,14 +42,30 @@ std::vector<Token> lex(std::string_view text) {
     if (is_punct(c)) {
       Tok k = Tok::equals;
       switch (c) {
-        case '=': k = Tok::equals; break;
-        case ',': k = Tok::comma; break;
-        case '(': k = Tok::lparen; break;
-        case ')': k = Tok::rparen; break;
-        case '{': k = Tok::lbrace; break;
-        case '}': k = Tok::rbrace; break;
-        case '#': k = Tok::hash; break;
-        default: k = Tok::colon; break;
+        case '=':
+          k = Tok::equals;
+          break;
+        case ',':
+          k = Tok::comma;
+          break;
+        case '(':
+          k = Tok::lparen;
+          break;
+        case ')':
+          k = Tok::rparen;
+          break;
+        case '{':
+          k = Tok::lbrace;
+          break;
+        case '}':
+          k = Tok::rbrace;
+          break;
+        case '#':
+          k = Tok::hash;
+          break;
+        default:
+          k = Tok::colon;
+          break;
       }
       out.push_back({k, text.substr(i, 1), line, col});
       advance(1);
@@ -64,9 +82,12 @@ std::vector<Token> lex(std::string_view text) {
 
 std::string_view describe(const Token& t) {
   switch (t.kind) {
-    case Tok::newline: return "end of line";
-    case Tok::end: return "end of input";
-    default: return t.text;
+    case Tok::newline:
+      return "end of line";
+    case Tok::end:
+      return "end of input";
+    default:
+      return t.text;
   }
 }
 

@@ -8,7 +8,19 @@
 
 namespace signcom::anim::script {
 
-enum class Tok : std::uint8_t { word, equals, comma, lparen, rparen, lbrace, rbrace, hash, colon, newline, end };
+enum class Tok : std::uint8_t {
+  word,
+  equals,
+  comma,
+  lparen,
+  rparen,
+  lbrace,
+  rbrace,
+  hash,
+  colon,
+  newline,
+  end
+};
 
 struct Token {
   Tok kind = Tok::end;

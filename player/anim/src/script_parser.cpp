@@ -20,7 +20,10 @@ constexpr std::size_t kMaxDepth = 16;
 class Parser {
  public:
   Parser(std::string_view text, const Skeleton& skeleton, const ScriptOptions& options)
-      : tokens_(script::lex(text)), skeleton_(skeleton), options_(options), timeline_(skeleton, options.timeline) {}
+      : tokens_(script::lex(text)),
+        skeleton_(skeleton),
+        options_(options),
+        timeline_(skeleton, options.timeline) {}
 
   Result<Timeline> run() {
     if (auto r = block(Timeline::kRoot, 0); !r) return std::unexpected(r.error());
@@ -50,7 +53,8 @@ class Parser {
     return fail(code, where(t), msg);
   }
   std::unexpected<Error> expected(const std::string& what) const {
-    return error_at(peek(), ErrorCode::syntax, "found '" + std::string(script::describe(peek())) + "', expected " + what);
+    return error_at(peek(), ErrorCode::syntax,
+                    "found '" + std::string(script::describe(peek())) + "', expected " + what);
   }
   void skip_newlines() {
     while (accept(Tok::newline)) {
@@ -68,7 +72,8 @@ class Parser {
     if (!s.empty() && s.front() == '+') s.remove_prefix(1);
     double v = 0.0;
     const auto [p, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
-    if (ec != std::errc() || p != s.data() + s.size() || s.empty() || !std::isfinite(v)) return expected(what);
+    if (ec != std::errc() || p != s.data() + s.size() || s.empty() || !std::isfinite(v))
+      return expected(what);
     next();
     return v;
   }
@@ -88,7 +93,8 @@ class Parser {
       if (i > 0 && !accept(Tok::comma)) return expected("',' between vector components");
       auto c = number("a number");
       if (!c) return std::unexpected(c.error());
-      if (std::abs(*c) > 1e6) return error_at(tokens_[pos_ - 1], ErrorCode::bad_value, "vector component beyond 1e6");
+      if (std::abs(*c) > 1e6)
+        return error_at(tokens_[pos_ - 1], ErrorCode::bad_value, "vector component beyond 1e6");
       v[i] = static_cast<float>(*c);
     }
     if (!accept(Tok::rparen)) return expected("')' closing the vector");
@@ -110,7 +116,9 @@ class Parser {
     const Token& t = peek();
     if (t.kind != Tok::word) return expected("a joint name");
     const int j = skeleton_.find(t.text);
-    if (j < 0) return error_at(t, ErrorCode::not_found, "no joint named '" + std::string(t.text) + "' in the skeleton");
+    if (j < 0)
+      return error_at(t, ErrorCode::not_found,
+                      "no joint named '" + std::string(t.text) + "' in the skeleton");
     next();
     return static_cast<std::uint16_t>(j);
   }
@@ -125,10 +133,14 @@ class Parser {
       if (!n) return std::unexpected(n.error());
       k = *n;
     }
-    if (!options_.lookup) return error_at(gloss, ErrorCode::not_found, "no gloss lookup given to resolve '" + std::string(gloss.text) + "'");
+    if (!options_.lookup)
+      return error_at(gloss, ErrorCode::not_found,
+                      "no gloss lookup given to resolve '" + std::string(gloss.text) + "'");
     std::optional<MotionRef> m;
     if (k <= 0xffffffffu) m = options_.lookup(gloss.text, static_cast<std::uint32_t>(k));
-    if (!m) return error_at(gloss, ErrorCode::not_found, "gloss '" + std::string(gloss.text) + "' has no instance " + std::to_string(k));
+    if (!m)
+      return error_at(gloss, ErrorCode::not_found,
+                      "gloss '" + std::string(gloss.text) + "' has no instance " + std::to_string(k));
     return *m;
   }
   Result<std::pair<double, double>> pair() {
@@ -179,7 +191,8 @@ class Parser {
         if (!v) return std::unexpected(v.error());
         spec.weight = static_cast<float>(*v);
       } else {
-        return error_at(key, ErrorCode::syntax, "found '" + std::string(key.text) + "', expected name=, priority=, weight= or '{'");
+        return error_at(key, ErrorCode::syntax,
+                        "found '" + std::string(key.text) + "', expected name=, priority=, weight= or '{'");
       }
     }
     if (!accept(Tok::lbrace)) return expected("'{' opening the blender");
@@ -207,7 +220,8 @@ class Parser {
         gap = *g;
       }
       if (!std::isfinite(last_end_))
-        return error_at(head, ErrorCode::bad_value, "'after' needs a previous play controller with a finite end");
+        return error_at(head, ErrorCode::bad_value,
+                        "'after' needs a previous play controller with a finite end");
       start = last_end_ + gap;
     }
     if (std::abs(start) > 1e7) return error_at(head, ErrorCode::bad_value, "start time beyond 1e7 s");
@@ -246,7 +260,9 @@ class Parser {
       spec.label = "keys";
       spec.params = KeyframeParams{};
     } else {
-      return error_at(kind, ErrorCode::syntax, "found '" + std::string(kind.text) + "', expected a controller ('play', 'ik', 'idle', 'keys')");
+      return error_at(
+          kind, ErrorCode::syntax,
+          "found '" + std::string(kind.text) + "', expected a controller ('play', 'ik', 'idle', 'keys')");
     }
     bool target_given = false;
     while (peek().kind == Tok::word) {
@@ -262,7 +278,8 @@ class Parser {
     } else if (auto r = end_of_line(); !r) {
       return r;
     }
-    if (spec.parts == 0) return error_at(kind, ErrorCode::bad_value, "the controller drives no body part: give parts=");
+    if (spec.parts == 0)
+      return error_at(kind, ErrorCode::bad_value, "the controller drives no body part: give parts=");
     auto id = timeline_.add_controller(parent, std::move(spec));
     if (!id) return error_at(kind, id.error().code, id.error().message);
     // 'after' and 'at +' count from the previous play controller: the signs form the stream, IK,
@@ -281,7 +298,8 @@ class Parser {
     auto* idle = std::get_if<IdleControl>(&spec.params);
     auto* keyed = std::get_if<KeyframeParams>(&spec.params);
     auto bad = [&] {
-      return error_at(key, ErrorCode::syntax, "option '" + std::string(k) + "' does not apply to this controller");
+      return error_at(key, ErrorCode::syntax,
+                      "option '" + std::string(k) + "' does not apply to this controller");
     };
     auto num = [&](double& out, const char* what) -> Status {
       auto v = number(what);
@@ -318,9 +336,12 @@ class Parser {
       return {};
     }
     if (k == "curve") {
-      if (accept_word("linear")) spec.curve = FadeCurve::linear;
-      else if (accept_word("smooth")) spec.curve = FadeCurve::smooth;
-      else return expected("linear or smooth");
+      if (accept_word("linear"))
+        spec.curve = FadeCurve::linear;
+      else if (accept_word("smooth"))
+        spec.curve = FadeCurve::smooth;
+      else
+        return expected("linear or smooth");
       return {};
     }
     if (k == "weights") {
@@ -336,10 +357,14 @@ class Parser {
     }
     if (play) {
       if (k == "style") {
-        if (accept_word("once")) play->style = PlayStyle::once;
-        else if (accept_word("repeat")) play->style = PlayStyle::repeat;
-        else if (accept_word("reverse")) play->style = PlayStyle::reverse;
-        else return expected("once, repeat or reverse");
+        if (accept_word("once"))
+          play->style = PlayStyle::once;
+        else if (accept_word("repeat"))
+          play->style = PlayStyle::repeat;
+        else if (accept_word("reverse"))
+          play->style = PlayStyle::reverse;
+        else
+          return expected("once, repeat or reverse");
         return {};
       }
       if (k == "speed") return num(play->speed, "a speed > 0");
@@ -353,7 +378,8 @@ class Parser {
       if (k == "repeat") {
         auto n = integer("a repeat count >= 1");
         if (!n) return std::unexpected(n.error());
-        if (*n == 0 || *n > 10000) return error_at(key, ErrorCode::bad_value, "repeat count must be in 1..10000");
+        if (*n == 0 || *n > 10000)
+          return error_at(key, ErrorCode::bad_value, "repeat count must be in 1..10000");
         play->repeat_count = static_cast<std::uint32_t>(*n);
         play->style = PlayStyle::repeat;
         return {};
@@ -379,8 +405,8 @@ class Parser {
         idle->params.seed = *n;
         return {};
       }
-      float* f = k == "breath" ? &idle->params.breath_degrees
-                 : k == "sway" ? &idle->params.sway_cm
+      float* f = k == "breath"  ? &idle->params.breath_degrees
+                 : k == "sway"  ? &idle->params.sway_cm
                  : k == "blink" ? &idle->params.blink_interval
                                 : nullptr;
       if (f) {
@@ -397,9 +423,12 @@ class Parser {
       }
     }
     if (keyed && k == "interp") {
-      if (accept_word("slerp")) keyed->interp = KeyInterp::slerp;
-      else if (accept_word("squad")) keyed->interp = KeyInterp::squad;
-      else return expected("slerp or squad");
+      if (accept_word("slerp"))
+        keyed->interp = KeyInterp::slerp;
+      else if (accept_word("squad"))
+        keyed->interp = KeyInterp::squad;
+      else
+        return expected("slerp or squad");
       return {};
     }
     return bad();

@@ -12,7 +12,9 @@
 namespace signcom::anim {
 namespace {
 
-bool finite_nonneg(double v) { return std::isfinite(v) && v >= 0.0; }
+bool finite_nonneg(double v) {
+  return std::isfinite(v) && v >= 0.0;
+}
 
 std::string where_of(const std::string& label, std::size_t index) {
   return label.empty() ? "controller " + std::to_string(index) : label;
@@ -62,7 +64,8 @@ Timeline::~Timeline() = default;
 
 Result<BlenderId> Timeline::add_blender(BlenderId parent, BlenderSpec spec) {
   if (parent >= nodes_.size())
-    return fail(ErrorCode::not_found, spec.label, "parent blender " + std::to_string(parent) + " does not exist");
+    return fail(ErrorCode::not_found, spec.label,
+                "parent blender " + std::to_string(parent) + " does not exist");
   if (!(spec.weight >= 0.0f && spec.weight <= 1.0f))
     return fail(ErrorCode::bad_value, spec.label, "blender weight must be in [0, 1]");
   const auto id = static_cast<BlenderId>(nodes_.size());
@@ -86,14 +89,16 @@ Result<ControllerId> Timeline::add_controller(BlenderId parent, ControllerSpec s
     return fail(ErrorCode::bad_value, where, "parts must name at least one body part");
   if (!std::isfinite(spec.start) || !finite_nonneg(spec.fade_in) || !finite_nonneg(spec.fade_out) ||
       !(spec.duration >= 0.0))
-    return fail(ErrorCode::bad_value, where, "start, duration and fades must be finite, fades and duration >= 0");
+    return fail(ErrorCode::bad_value, where,
+                "start, duration and fades must be finite, fades and duration >= 0");
   if (!(spec.weight >= 0.0f && spec.weight <= 1.0f))
     return fail(ErrorCode::bad_value, where, "weight must be in [0, 1]");
   Ctrl c;
   c.joint_weights.assign(n, 0.0f);
   masks_.fill_weights(spec.parts, 1.0f, c.joint_weights);
   for (const auto& [joint, w] : spec.joint_weights) {
-    if (joint >= n) return fail(ErrorCode::bad_value, where, "joint " + std::to_string(joint) + " is outside the skeleton");
+    if (joint >= n)
+      return fail(ErrorCode::bad_value, where, "joint " + std::to_string(joint) + " is outside the skeleton");
     if (!(w >= 0.0f && w <= 1.0f)) return fail(ErrorCode::bad_value, where, "joint weight must be in [0, 1]");
     if (masks_.contains(spec.parts, joint)) c.joint_weights[joint] = w;
   }
@@ -101,8 +106,9 @@ Result<ControllerId> Timeline::add_controller(BlenderId parent, ControllerSpec s
   double natural = kForever;
   if (const auto* p = std::get_if<PlaybackParams>(&spec.params)) {
     if (!playback_valid(*p))
-      return fail(ErrorCode::bad_value, where,
-                  "playback needs frame_out > frame_in, rate and speed > 0, trims >= 0 leaving a frame, repeat >= 1");
+      return fail(
+          ErrorCode::bad_value, where,
+          "playback needs frame_out > frame_in, rate and speed > 0, trims >= 0 leaving a frame, repeat >= 1");
     natural = play_length(*p);
   } else if (const auto* k = std::get_if<KeyframeParams>(&spec.params)) {
     if (k->keys.empty()) return fail(ErrorCode::bad_value, where, "keyframes need at least one key");
@@ -169,7 +175,8 @@ Result<ControllerId> Timeline::add_controller(BlenderId parent, ControllerSpec s
     if (idle->base) {
       PlaybackParams probe;
       probe.motion = *idle->base;
-      if (!playback_valid(probe)) return fail(ErrorCode::bad_value, where, "idle base needs a valid motion range");
+      if (!playback_valid(probe))
+        return fail(ErrorCode::bad_value, where, "idle base needs a valid motion range");
     }
   }
 
@@ -187,8 +194,12 @@ Result<ControllerId> Timeline::add_controller(BlenderId parent, ControllerSpec s
   return id;
 }
 
-std::size_t Timeline::controller_count() const { return controllers_.size(); }
-std::size_t Timeline::blender_count() const { return nodes_.size(); }
+std::size_t Timeline::controller_count() const {
+  return controllers_.size();
+}
+std::size_t Timeline::blender_count() const {
+  return nodes_.size();
+}
 
 ControllerInfo Timeline::controller(ControllerId i) const {
   assert(i < controllers_.size());

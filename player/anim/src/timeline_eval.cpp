@@ -22,7 +22,8 @@ float controller_weight(const ControllerSpec& s, double start, double end, doubl
 
 }  // namespace
 
-Timeline::ControllerOutput Timeline::eval_controller(Ctrl& c, double t, const BlendPass& pass, FrameInfo& info) {
+Timeline::ControllerOutput Timeline::eval_controller(Ctrl& c, double t, const BlendPass& pass,
+                                                     FrameInfo& info) {
   const double local = t - c.start;
   if (const auto* p = std::get_if<PlaybackParams>(&c.spec.params)) {
     const double frame = playback_frame(*p, local);
@@ -35,7 +36,8 @@ Timeline::ControllerOutput Timeline::eval_controller(Ctrl& c, double t, const Bl
     }
     bool underrun = false;
     if ((c.spec.parts & kJointParts) != 0) {
-      if (source_ && source_->sample(p->motion.sequence, frame, c.spec.parts & kJointParts, PoseView{c.rot, c.trans}))
+      if (source_ &&
+          source_->sample(p->motion.sequence, frame, c.spec.parts & kJointParts, PoseView{c.rot, c.trans}))
         c.has_pose = true;
       else
         underrun = true;
@@ -77,8 +79,8 @@ Timeline::ControllerOutput Timeline::eval_controller(Ctrl& c, double t, const Bl
     job.amount = pass.idle_amount;
     c.has_pose = job.Run();
     if ((c.spec.parts & part_bit(BodyPart::Face)) != 0)
-      info.blink = std::max(
-          info.blink, idle_blink(idle->params, t) * controller_weight(c.spec, c.start, c.end, t) * pass.idle_amount);
+      info.blink = std::max(info.blink, idle_blink(idle->params, t) *
+                                            controller_weight(c.spec, c.start, c.end, t) * pass.idle_amount);
   }
   return c.has_pose || c.has_markers ? ControllerOutput::own : ControllerOutput::none;
 }
@@ -104,7 +106,8 @@ void Timeline::eval_blender(BlenderId id, double t, const BlendPass& pass, Frame
       trans = sub.trans;
       joints = true;
       if (pass.markers) {
-        for (std::size_t m = 0; m < marker_weights_.size(); ++m) marker_weights_[m] = sub.macc[m] * sub.spec.weight;
+        for (std::size_t m = 0; m < marker_weights_.size(); ++m)
+          marker_weights_[m] = sub.macc[m] * sub.spec.weight;
         mpos = sub.mpos;
         mvalid = marker_valid_;
         markers = true;
@@ -149,8 +152,13 @@ void Timeline::eval_blender(BlenderId id, double t, const BlendPass& pass, Frame
 void Timeline::run_pass(const BlendPass& pass, double t, const PoseView& out, FrameInfo& info) {
   eval_blender(kRoot, t, pass, info);
   Node& root = nodes_[kRoot];
-  BlendLayerJob rest{options_.rest_rotations, options_.rest_translations, pass.rest_weights,
-                     root.rot, root.trans, root.acc, root.rem};
+  BlendLayerJob rest{options_.rest_rotations,
+                     options_.rest_translations,
+                     pass.rest_weights,
+                     root.rot,
+                     root.trans,
+                     root.acc,
+                     root.rem};
   rest.Run();
   std::copy(root.rot.begin(), root.rot.end(), out.rotations.begin());
   std::copy(root.trans.begin(), root.trans.end(), out.translations.begin());
@@ -161,7 +169,8 @@ void Timeline::apply_ik(double t, const PoseView& out, FrameInfo& info) {
   bool fk_current = false;
   for (std::uint32_t i : ik_order_) {
     Ctrl& c = controllers_[i];
-    const float w = controller_weight(c.spec, c.start, c.end, t) * c.joint_weights[static_cast<std::size_t>(c.elbow)];
+    const float w =
+        controller_weight(c.spec, c.start, c.end, t) * c.joint_weights[static_cast<std::size_t>(c.elbow)];
     if (!(w > 0.0f)) continue;
     if (!fk_current) {
       LocalToModelJob fk{skeleton_.parents, out.rotations, out.translations, model_rot_, model_pos_, {}};
@@ -216,7 +225,8 @@ FrameInfo Timeline::evaluate(double t, const PoseView& out, const MarkerView& ma
   if (m > 0 && markers.positions.size() == m && markers.valid.size() == m) {
     if (!options_.neutral_markers.empty()) {
       std::fill(marker_weights_.begin(), marker_weights_.end(), 1.0f);
-      MarkerBlendJob neutral{options_.neutral_markers, marker_valid_, marker_weights_, root.mpos, root.macc, root.mrem};
+      MarkerBlendJob neutral{
+          options_.neutral_markers, marker_valid_, marker_weights_, root.mpos, root.macc, root.mrem};
       neutral.Run();
     }
     for (std::size_t i = 0; i < m; ++i) {

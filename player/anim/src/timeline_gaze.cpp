@@ -6,9 +6,9 @@
 #include <cassert>
 #include <cmath>
 
+#include "quat_math.h"
 #include "signcom/anim/blend_job.h"
 #include "signcom/anim/gaze_job.h"
-#include "quat_math.h"
 #include "signcom/anim/timeline.h"
 #include "timeline_internal.h"
 
@@ -21,11 +21,13 @@ constexpr double kSeekGap = 0.25;
 constexpr glm::vec3 kForward(0.0f, 0.0f, 1.0f);
 // The parts gaze's look-ahead samples at most: the head's and both arms' chains (not the fingers or
 // the face).
-constexpr PartMask kGazeParts = static_cast<PartMask>(part_bit(BodyPart::LowerBody) | part_bit(BodyPart::Spine) |
-                                                      part_bit(BodyPart::Head) | part_bit(BodyPart::RightUpper) |
-                                                      part_bit(BodyPart::LeftUpper));
+constexpr PartMask kGazeParts = static_cast<PartMask>(
+    part_bit(BodyPart::LowerBody) | part_bit(BodyPart::Spine) | part_bit(BodyPart::Head) |
+    part_bit(BodyPart::RightUpper) | part_bit(BodyPart::LeftUpper));
 
-bool positive_time(double seconds) { return std::isfinite(seconds) && seconds > 0.0; }
+bool positive_time(double seconds) {
+  return std::isfinite(seconds) && seconds > 0.0;
+}
 
 // 3u^2 - 2u^3 on [0, 1] (the smooth fade curve).
 float smooth(double u) {
@@ -49,7 +51,9 @@ void Timeline::set_gaze_source(GazeSource source, bool immediate) {
   gaze_switch_ = 0.0;
 }
 
-void Timeline::set_gaze(bool on) { set_gaze_source(on ? GazeSource::generated : GazeSource::off); }
+void Timeline::set_gaze(bool on) {
+  set_gaze_source(on ? GazeSource::generated : GazeSource::off);
+}
 
 void Timeline::set_gaze_params(const GazeParams& params) {
   options_.gaze = params;
@@ -106,8 +110,10 @@ void Timeline::prepare_gaze() {
   glm::quat r;
   if (!joint_to_model(skeleton_.parents, options_.rest_rotations, options_.rest_translations, head_,
                       head_rest_model_, head_pos) ||
-      !joint_to_model(skeleton_.parents, options_.rest_rotations, options_.rest_translations, left_eye_, r, left) ||
-      !joint_to_model(skeleton_.parents, options_.rest_rotations, options_.rest_translations, right_eye_, r, right))
+      !joint_to_model(skeleton_.parents, options_.rest_rotations, options_.rest_translations, left_eye_, r,
+                      left) ||
+      !joint_to_model(skeleton_.parents, options_.rest_rotations, options_.rest_translations, right_eye_, r,
+                      right))
     return;
   eye_center_rest_ = 0.5f * (left + right) - head_pos;
   viewer_point_ =
@@ -167,7 +173,8 @@ glm::vec3 Timeline::generated_target(double t) {
   if (!gaze_.empty() && (t < gaze_last_t_ || t - gaze_last_t_ > kSeekGap)) gaze_.reset();
   if (gaze_.empty()) {
     // Fill the window ahead: from one step before t + lead to t + horizon.
-    const auto k = static_cast<int>(std::ceil((horizon - static_cast<double>(gaze_.params().lead)) / step)) + 1;
+    const auto k =
+        static_cast<int>(std::ceil((horizon - static_cast<double>(gaze_.params().lead)) / step)) + 1;
     for (int i = k; i >= 0; --i) gaze_sample(t + horizon - i * step);
   } else if (t + horizon - gaze_.newest_time() >= step - 1e-9) {
     gaze_sample(t + horizon);

@@ -88,7 +88,7 @@ struct Timeline::BlendPass {
   // nothing; a controller that samples nothing there enters with its own held pose.
   PoseView sample_into;
   PartMask sample_parts = 0;
-  bool markers = true;  // blend face markers (false: the blenders' marker accumulators are untouched)
+  bool markers = true;       // blend face markers (false: the blenders' marker accumulators are untouched)
   float idle_amount = 1.0f;  // idle controllers' offsets and blinks scale (IdleJob::amount)
 };
 

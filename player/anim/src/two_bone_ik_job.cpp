@@ -32,7 +32,8 @@ bool TwoBoneIkJob::Run() const {
   // The bending plane: the pole's part perpendicular to the reach axis, else the current elbow's.
   glm::vec3 v = pole - u * glm::dot(pole, u);
   if (glm::dot(v, v) < 1e-8f) v = (elbow - shoulder) - u * glm::dot(elbow - shoulder, u);
-  if (glm::dot(v, v) < 1e-8f) v = glm::cross(u, std::abs(u.y) < 0.9f ? glm::vec3(0, 1, 0) : glm::vec3(1, 0, 0));
+  if (glm::dot(v, v) < 1e-8f)
+    v = glm::cross(u, std::abs(u.y) < 0.9f ? glm::vec3(0, 1, 0) : glm::vec3(1, 0, 0));
   v = glm::normalize(v);
 
   // Law of cosines at the shoulder gives the elbow; the wrist goes along the reach axis.
@@ -41,8 +42,8 @@ bool TwoBoneIkJob::Run() const {
   const glm::vec3 new_elbow = shoulder + l1 * (cos_a * u + sin_a * v);
   const glm::vec3 new_wrist = shoulder + d * u;
 
-  const glm::quat q1 = detail::rotation_between(glm::normalize(elbow - shoulder),
-                                                glm::normalize(new_elbow - shoulder));
+  const glm::quat q1 =
+      detail::rotation_between(glm::normalize(elbow - shoulder), glm::normalize(new_elbow - shoulder));
   const glm::vec3 forearm = q1 * (wrist - elbow);
   const glm::quat q2 =
       detail::rotation_between(glm::normalize(forearm), glm::normalize(new_wrist - new_elbow));

@@ -29,12 +29,14 @@ void sleep_until_ns(std::int64_t ns) {
   }
 }
 
-float micros(std::chrono::steady_clock::duration d) { return std::chrono::duration<float, std::micro>(d).count(); }
+float micros(std::chrono::steady_clock::duration d) {
+  return std::chrono::duration<float, std::micro>(d).count();
+}
 
 }  // namespace
 
-FrameLoop::FrameLoop(anim::Timeline& timeline, FrameSink& sink, stream::Streamer* streamer, FrameLoopConfig config,
-                     FrameParts parts)
+FrameLoop::FrameLoop(anim::Timeline& timeline, FrameSink& sink, stream::Streamer* streamer,
+                     FrameLoopConfig config, FrameParts parts)
     : timeline_(&timeline), sink_(sink), streamer_(streamer), config_(config), parts_(parts) {
   const std::size_t n = timeline.skeleton().joint_count();
   rot_.resize(n);
@@ -88,8 +90,8 @@ bool FrameLoop::step() {
   if (streamer_) streamer_->begin_frame();
   const std::int64_t sampled_ns = monotonic_ns();
   const auto a = std::chrono::steady_clock::now();
-  const anim::FrameInfo info =
-      timeline_->evaluate(t_abs - time_origin_, anim::PoseView{rot_, trans_}, anim::MarkerView{markers_, valid_});
+  const anim::FrameInfo info = timeline_->evaluate(t_abs - time_origin_, anim::PoseView{rot_, trans_},
+                                                   anim::MarkerView{markers_, valid_});
   const auto b = std::chrono::steady_clock::now();
   anim_us_->add(micros(b - a));
 
@@ -121,7 +123,8 @@ bool FrameLoop::step() {
   // it compiles the shaders and uploads the avatar, which takes seconds on a slow board).
   if (parts_.probe) parts_.probe->after_present(sink_.last_present(), shown_ns);
   frame_ms_.add(static_cast<float>(static_cast<double>(shown_ns - frame_start_ns) * 1e-6));
-  if (last_shown_ns_ != 0) interval_ms_.add(static_cast<float>(static_cast<double>(shown_ns - last_shown_ns_) * 1e-6));
+  if (last_shown_ns_ != 0)
+    interval_ms_.add(static_cast<float>(static_cast<double>(shown_ns - last_shown_ns_) * 1e-6));
   last_shown_ns_ = shown_ns;
   if (parts_.watchdog && !watchdog_armed_) {
     watchdog_armed_ = true;
@@ -168,7 +171,8 @@ void FrameLoop::handle_request(const ipc::Incoming& in) {
       server->reply(in.client, in.request_id,
                     ipc::stats_json(server->stats(), server->client_count(), player_stats_json(s->reset)));
     } else {
-      server->reply_error(in.client, in.request_id, Error{ErrorCode::unsupported, "command", "not served by this player"});
+      server->reply_error(in.client, in.request_id,
+                          Error{ErrorCode::unsupported, "command", "not served by this player"});
     }
   } catch (const std::exception& e) {
     outputs_.clear();
@@ -230,7 +234,8 @@ void FrameLoop::apply_settings(bool immediate) {
 
 void FrameLoop::pace() {
   if (config_.realtime) {
-    const auto deadline = start_ns_ + static_cast<std::int64_t>(static_cast<double>(frame_) / config_.fps * 1e9);
+    const auto deadline =
+        start_ns_ + static_cast<std::int64_t>(static_cast<double>(frame_) / config_.fps * 1e9);
     if (monotonic_ns() > deadline) ++late_;
     if (!parts_.server) {
       sleep_until_ns(deadline);

@@ -15,7 +15,8 @@ int main(int argc, char** argv) {
   if (!args.empty() && args[0] == "latency-report")
     return signcom::latency::report_cli(std::span<const std::string_view>(args).subspan(1));
   if (!args.empty() && args[0] == "side-by-side")
-    return signcom::app::side_by_side_cli(std::span<const std::string_view>(args).subspan(1), std::cout, std::cerr);
+    return signcom::app::side_by_side_cli(std::span<const std::string_view>(args).subspan(1), std::cout,
+                                          std::cerr);
   auto options = signcom::app::parse_options(args);
   if (!options) {
     std::cerr << "signcom-player: " << options.error().to_string() << '\n';

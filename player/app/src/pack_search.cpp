@@ -62,8 +62,8 @@ Result<fs::path> find_default_pack(const PackSearchOrigin& origin) {
     if (is_file(p)) return p;
   std::string looked;
   for (const fs::path& p : candidates) looked += "\n  " + p.string();
-  const bool in_checkout = !find_checkout(origin.executable.parent_path()).empty() ||
-                           !find_checkout(origin.current_dir).empty();
+  const bool in_checkout =
+      !find_checkout(origin.executable.parent_path()).empty() || !find_checkout(origin.current_dir).empty();
   const std::string no_checkout =
       in_checkout ? "" : "; no checkout was found above the executable or the working directory";
   return fail(ErrorCode::not_found, "--pack",

@@ -8,13 +8,13 @@
 
 #include <nlohmann/json.hpp>
 
+#include "probe_run.h"
 #include "signcom/anim/script.h"
-#include "signcom/face/face_job.h"
 #include "signcom/app/render_sink.h"
+#include "signcom/face/face_job.h"
+#include "signcom/plan/plan_json.h"
 #include "socket_session.h"
 #include "watchdog.h"
-#include "probe_run.h"
-#include "signcom/plan/plan_json.h"
 
 namespace signcom::app {
 namespace {
@@ -52,10 +52,14 @@ std::uint64_t resident_bytes_max() {
 }
 
 Result<Session> open_session(const PlayerOptions& options, std::ostream& log) {
-  if (options.display != "none" && options.display != "headless" && options.display != "x11" && options.display != "kms")
-    return fail(ErrorCode::bad_value, "--display", "found '" + options.display + "', expected headless, x11, kms or none");
-  if (options.display == "none" && (!options.out_y4m.empty() || !options.strip.empty() || options.snapshot_at))
-    return fail(ErrorCode::bad_value, "--display", "--out, --strip and --snapshot-at need --display headless, x11 or kms");
+  if (options.display != "none" && options.display != "headless" && options.display != "x11" &&
+      options.display != "kms")
+    return fail(ErrorCode::bad_value, "--display",
+                "found '" + options.display + "', expected headless, x11, kms or none");
+  if (options.display == "none" &&
+      (!options.out_y4m.empty() || !options.strip.empty() || options.snapshot_at))
+    return fail(ErrorCode::bad_value, "--display",
+                "--out, --strip and --snapshot-at need --display headless, x11 or kms");
   Session s;
   auto pack = pack::PackReader::open(options.pack);
   if (!pack) return std::unexpected(pack.error());
@@ -74,8 +78,7 @@ Result<Session> open_session(const PlayerOptions& options, std::ostream& log) {
     auto tl = s.planner->build_timeline(plan::Plan{});
     if (!tl) return std::unexpected(tl.error());
     s.timeline = std::make_unique<anim::Timeline>(std::move(*tl));
-  } else
-  if (options.say) {
+  } else if (options.say) {
     auto u = plan::parse_utterance(*options.say, "--say");
     if (!u) return std::unexpected(u.error());
     plan::PlanOptions po;
@@ -93,7 +96,8 @@ Result<Session> open_session(const PlayerOptions& options, std::ostream& log) {
     if (!text) return std::unexpected(text.error());
     anim::ScriptOptions so;
     so.name = *options.script;
-    so.lookup = anim::index_lookup(s.planner->index(), s.pack->sequences().empty() ? 100.0 : s.pack->sequences()[0].rate);
+    so.lookup = anim::index_lookup(s.planner->index(),
+                                   s.pack->sequences().empty() ? 100.0 : s.pack->sequences()[0].rate);
     so.timeline = s.planner->timeline_options();
     auto tl = anim::parse_script(*text, s.pack->skeleton(), so);
     if (!tl) return std::unexpected(tl.error());
@@ -124,20 +128,20 @@ Result<Session> open_session(const PlayerOptions& options, std::ostream& log) {
 
 std::string stats_to_json(const LoopStats& st, const PlayerOptions& options, double duration) {
   nlohmann::json j = {{"frames", st.frames},
-                            {"underruns", st.underruns},
-                            {"stream_underruns", st.stream_underruns},
-                            {"damaged", st.damaged},
-                            {"late_frames", st.late_frames},
-                            {"anim_us_p50", st.anim_us_p50},
-                            {"anim_us_p99", st.anim_us_p99},
-                            {"anim_us_max", st.anim_us_max},
-                            {"face_us_p50", st.face_us_p50},
-                            {"face_us_p99", st.face_us_p99},
-                            {"resident_bytes_max", resident_bytes_max()},
-                            {"fps", options.fps},
-                            {"duration_s", duration},
-                            {"realtime", options.realtime},
-                            {"display", options.display}};
+                      {"underruns", st.underruns},
+                      {"stream_underruns", st.stream_underruns},
+                      {"damaged", st.damaged},
+                      {"late_frames", st.late_frames},
+                      {"anim_us_p50", st.anim_us_p50},
+                      {"anim_us_p99", st.anim_us_p99},
+                      {"anim_us_max", st.anim_us_max},
+                      {"face_us_p50", st.face_us_p50},
+                      {"face_us_p99", st.face_us_p99},
+                      {"resident_bytes_max", resident_bytes_max()},
+                      {"fps", options.fps},
+                      {"duration_s", duration},
+                      {"realtime", options.realtime},
+                      {"display", options.display}};
   if (options.display != "none") {
     j["rendered_frames"] = st.rendered_frames;
     j["frame_ms_p50"] = st.frame_ms_p50;
@@ -160,8 +164,8 @@ int run_player(const PlayerOptions& options, std::ostream& out, std::ostream& er
   }
   Session& s = *session;
   if (!options.plan_json.empty()) {
-    const std::string text = s.plan ? plan::plan_to_json(*s.plan, *s.planner)
-                                    : std::string("{\"script\": true, \"signs\": []}");
+    const std::string text =
+        s.plan ? plan::plan_to_json(*s.plan, *s.planner) : std::string("{\"script\": true, \"signs\": []}");
     if (auto w = write_text(options.plan_json, text); !w) {
       err << "signcom-player: " << w.error().to_string() << '\n';
       return 1;
@@ -239,8 +243,8 @@ int run_player(const PlayerOptions& options, std::ostream& out, std::ostream& er
     add_render_stats(st, render_sink->stats());
     out << render_summary(render_sink->stats()) << '\n';
   }
-  out << "signcom-player: " << st.frames << " frames, " << st.underruns << " underruns, anim p50 " << st.anim_us_p50
-      << " us, p99 " << st.anim_us_p99 << " us\n";
+  out << "signcom-player: " << st.frames << " frames, " << st.underruns << " underruns, anim p50 "
+      << st.anim_us_p50 << " us, p99 " << st.anim_us_p99 << " us\n";
   if (!options.stats_json.empty()) {
     if (auto w = write_text(options.stats_json, stats_to_json(st, options, s.duration)); !w) {
       err << "signcom-player: " << w.error().to_string() << '\n';

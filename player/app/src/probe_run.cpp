@@ -123,9 +123,9 @@ std::string ProbeRun::summary() const {
                 "%llu errors; %llu merged markers",
                 static_cast<ull>(s.events_logged), static_cast<ull>(s.log_errors), static_cast<ull>(g.events),
                 static_cast<ull>(g.marker_pulses), static_cast<ull>(s.gpio_errors),
-                static_cast<ull>(g.full_reads),
-                static_cast<ull>(camera_frames_), static_cast<ull>(camera_detections_),
-                static_cast<ull>(camera_errors_), static_cast<ull>(s.merged_markers));
+                static_cast<ull>(g.full_reads), static_cast<ull>(camera_frames_),
+                static_cast<ull>(camera_detections_), static_cast<ull>(camera_errors_),
+                static_cast<ull>(s.merged_markers));
   return line;
 }
 

@@ -51,7 +51,8 @@ class ProbeRun {
   void on_accepted(const ipc::PlanSummary& plan, std::int64_t received_ns);
   // Before the frame is drawn; `starting` is the sign whose sign-start the frame will publish.
   // Returns whether the frame draws the marker patch lit.
-  bool before_present(const FrameOutput& frame, std::optional<std::pair<std::uint64_t, std::size_t>> starting);
+  bool before_present(const FrameOutput& frame,
+                      std::optional<std::pair<std::uint64_t, std::size_t>> starting);
   // After the frame was presented: `stamp` as the sink gives it, `returned_ns` read when present()
   // returned.
   void after_present(const PresentStamp& stamp, std::int64_t returned_ns);

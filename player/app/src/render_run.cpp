@@ -25,10 +25,11 @@ void add_render_stats(LoopStats& stats, const RenderStats& render) {
 std::string render_summary(const RenderStats& r) {
   char line[512];
   std::snprintf(line, sizeof line,
-                "signcom-player: rendered %llu frames (%s), frame p50 %.2f ms, p99 %.2f ms, max %.2f ms; CPU outside GL "
+                "signcom-player: rendered %llu frames (%s), frame p50 %.2f ms, p99 %.2f ms, max %.2f ms; CPU "
+                "outside GL "
                 "p50 %.1f us, p99 %.1f us; present interval p50 %.2f ms",
-                static_cast<unsigned long long>(r.frames), r.gl_renderer.c_str(), r.frame_ms_p50, r.frame_ms_p99,
-                r.frame_ms_max, r.cpu_us_p50, r.cpu_us_p99, r.present_interval_ms_p50);
+                static_cast<unsigned long long>(r.frames), r.gl_renderer.c_str(), r.frame_ms_p50,
+                r.frame_ms_p99, r.frame_ms_max, r.cpu_us_p50, r.cpu_us_p99, r.present_interval_ms_p50);
   return line;
 }
 

@@ -239,8 +239,8 @@ class RenderSinkImpl final : public RenderSink {
 
   // Declared first: destroyed last, after the GL objects below (the context must still exist).
   std::unique_ptr<platform::Display> display_;
-  std::unique_ptr<SelfView> self_view_;       // --self-view (its panel holds GL objects)
-  std::optional<render::MarkerPatch> marker_;  // --probe-log: drawn lit or dark every frame
+  std::unique_ptr<SelfView> self_view_;         // --self-view (its panel holds GL objects)
+  std::optional<render::MarkerPatch> marker_;   // --probe-log: drawn lit or dark every frame
   std::vector<render::OverlayPass*> overlays_;  // drawn in this order after the avatar
   std::unique_ptr<render::Avatar> avatar_;
   std::optional<render::Renderer> renderer_;

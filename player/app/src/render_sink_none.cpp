@@ -18,7 +18,9 @@ Result<std::unique_ptr<RenderSink>> RenderSink::open(const PlayerOptions& option
   return fail(ErrorCode::unsupported, "--display", "display " + options.display + " " + kNoRenderer);
 }
 
-std::filesystem::path default_avatar_path() { return "assets/avatars/VALID_White_F_1_Casual.glb"; }
+std::filesystem::path default_avatar_path() {
+  return "assets/avatars/VALID_White_F_1_Casual.glb";
+}
 
 int side_by_side_cli(std::span<const std::string_view>, std::ostream&, std::ostream& err) {
   err << "signcom-player: side-by-side " << kNoRenderer << '\n';

@@ -10,9 +10,13 @@ namespace signcom::app {
 namespace {
 
 volatile std::sig_atomic_t g_stop = 0;
-void on_stop_signal(int) { g_stop = 1; }
+void on_stop_signal(int) {
+  g_stop = 1;
+}
 
-std::int64_t clock_ns() { return platform::monotonic_ns(); }
+std::int64_t clock_ns() {
+  return platform::monotonic_ns();
+}
 
 }  // namespace
 

@@ -23,7 +23,8 @@ void log_and_exit(const char* line, int status) {
   char buf[256];
   const int n = std::snprintf(buf, sizeof buf, "%s\n", line);
   if (n > 0) {
-    const ssize_t ignored = ::write(STDERR_FILENO, buf, std::min(static_cast<std::size_t>(n), sizeof buf - 1));
+    const ssize_t ignored =
+        ::write(STDERR_FILENO, buf, std::min(static_cast<std::size_t>(n), sizeof buf - 1));
     (void)ignored;
   }
   ::_exit(status);
@@ -75,7 +76,8 @@ void FrameWatchdog::watch() {
     const std::int64_t stuck = monotonic_ns() - last;
     if (stuck < timeout_ns_) continue;
     char line[160];
-    std::snprintf(line, sizeof line, "signcom-player: watchdog: frame loop stuck for %.1f s at frame %llu; exiting",
+    std::snprintf(line, sizeof line,
+                  "signcom-player: watchdog: frame loop stuck for %.1f s at frame %llu; exiting",
                   static_cast<double>(stuck) * 1e-9,
                   static_cast<unsigned long long>(frame_.load(std::memory_order_relaxed)));
     fired_.store(true, std::memory_order_release);

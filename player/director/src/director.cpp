@@ -93,7 +93,8 @@ Result<anim::Timeline> Director::handover_timeline(std::optional<Utterance>& to)
   hold.fade_out = kHandoverFade;
   hold.priority = kHoldPriority;
   hold.params = std::move(kp);
-  if (auto r = tl->add_controller(anim::Timeline::kRoot, std::move(hold)); !r) return std::unexpected(r.error());
+  if (auto r = tl->add_controller(anim::Timeline::kRoot, std::move(hold)); !r)
+    return std::unexpected(r.error());
   return tl;
 }
 

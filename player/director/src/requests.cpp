@@ -8,7 +8,9 @@
 
 namespace signcom::director {
 
-std::int64_t to_ns(double seconds) { return static_cast<std::int64_t>(std::llround(seconds * 1e9)); }
+std::int64_t to_ns(double seconds) {
+  return static_cast<std::int64_t>(std::llround(seconds * 1e9));
+}
 
 Result<plan::Utterance> to_utterance(const ipc::SayRequest& request, double speed_multiplier) {
   plan::Utterance u;
@@ -38,7 +40,8 @@ Result<plan::Utterance> to_utterance(const ipc::SayRequest& request, double spee
     }
     u.signs.push_back(std::move(r));
   }
-  u.clauses.push_back(plan::Clause{0, static_cast<std::uint32_t>(u.signs.size()), plan::ClauseKind::statement});
+  u.clauses.push_back(
+      plan::Clause{0, static_cast<std::uint32_t>(u.signs.size()), plan::ClauseKind::statement});
   return u;
 }
 
@@ -183,9 +186,12 @@ Result<std::vector<ipc::UtteranceId>> Director::cancel(std::optional<ipc::Uttera
 
 Result<ipc::PropertyValue> Director::get_property(ipc::Property property) const {
   switch (property) {
-    case ipc::Property::speed: return ipc::PropertyValue(settings_.speed);
-    case ipc::Property::camera: return ipc::PropertyValue(settings_.camera);
-    case ipc::Property::idle: return ipc::PropertyValue(settings_.idle);
+    case ipc::Property::speed:
+      return ipc::PropertyValue(settings_.speed);
+    case ipc::Property::camera:
+      return ipc::PropertyValue(settings_.camera);
+    case ipc::Property::idle:
+      return ipc::PropertyValue(settings_.idle);
     case ipc::Property::gaze:
       if (settings_.gaze == Gaze::viewer) return ipc::PropertyValue(std::string(ipc::kGazeViewer));
       return ipc::PropertyValue(settings_.gaze == Gaze::generated);
@@ -227,7 +233,8 @@ Result<void> Director::set_property(ipc::Property property, const ipc::PropertyV
       }
       break;
   }
-  return fail(ErrorCode::bad_value, "value", "wrong type for property " + std::string(ipc::to_string(property)));
+  return fail(ErrorCode::bad_value, "value",
+              "wrong type for property " + std::string(ipc::to_string(property)));
 }
 
 namespace {
@@ -275,12 +282,14 @@ bool Director::handle(const ipc::Incoming& request, std::vector<Output>& out) {
     out.emplace_back(std::move(reply));
   } else if (std::holds_alternative<ipc::ListGlossesCommand>(command)) {
     std::vector<ipc::GlossCount> list;
-    for (const index::GlossCount& g : planner_.index().list_glosses()) list.push_back({std::string(g.gloss), g.count});
+    for (const index::GlossCount& g : planner_.index().list_glosses())
+      list.push_back({std::string(g.gloss), g.count});
     std::sort(list.begin(), list.end(), [](const auto& a, const auto& b) { return a.gloss < b.gloss; });
     reply.data = ipc::gloss_counts_json(list);
     out.emplace_back(std::move(reply));
   } else if (const auto* g = std::get_if<ipc::GetCommand>(&command)) {
-    answer(get_property(g->property), [&](const ipc::PropertyValue& v) { return ipc::property_json(g->property, v); });
+    answer(get_property(g->property),
+           [&](const ipc::PropertyValue& v) { return ipc::property_json(g->property, v); });
     out.emplace_back(std::move(reply));
   } else if (const auto* s = std::get_if<ipc::SetCommand>(&command)) {
     auto set = set_property(s->property, s->value);

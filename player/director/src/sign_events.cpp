@@ -29,7 +29,8 @@ std::optional<Director::SignRef> Director::sign_starting(double t) const {
   return std::nullopt;
 }
 
-void Director::emit_sign_events(Utterance& u, double t, std::int64_t shown_ns, std::vector<Output>& out) const {
+void Director::emit_sign_events(Utterance& u, double t, std::int64_t shown_ns,
+                                std::vector<Output>& out) const {
   while (auto kind = next_sign_event(u, t, u.next_start, u.next_end)) {
     const std::size_t i = *kind == ipc::EventKind::sign_end ? u.next_end - 1 : u.next_start - 1;
     Event e;

@@ -11,8 +11,8 @@ namespace signcom::face {
 FaceEvaluator::FaceEvaluator(FaceModel model, std::size_t morph_count)
     : model_(std::move(model)),
       conditioner_(model_),
-      gp_(model_.basis, model_.alpha, model_.basis_count, model_.feature_dim(), model_.blendshape_names.size(),
-          model_.kernel),
+      gp_(model_.basis, model_.alpha, model_.basis_count, model_.feature_dim(),
+          model_.blendshape_names.size(), model_.kernel),
       morph_count_(morph_count) {
   const std::size_t d = model_.feature_dim(), k = model_.blendshape_names.size();
   inv_scale_.resize(d);
@@ -58,14 +58,15 @@ void FaceEvaluator::predict_features(std::span<const float> features, std::span<
 }
 
 ConditionStatus FaceEvaluator::evaluate_blendshapes(std::span<const glm::vec3> markers,
-                                                    std::span<const std::uint8_t> valid, std::span<float> weights) {
+                                                    std::span<const std::uint8_t> valid,
+                                                    std::span<float> weights) {
   const ConditionStatus st = conditioner_.condition(markers, valid, features_);
   predict_features(features_, weights);
   return st;
 }
 
-ConditionStatus FaceEvaluator::evaluate(std::span<const glm::vec3> markers, std::span<const std::uint8_t> valid,
-                                        std::span<float> morph_weights) {
+ConditionStatus FaceEvaluator::evaluate(std::span<const glm::vec3> markers,
+                                        std::span<const std::uint8_t> valid, std::span<float> morph_weights) {
   assert(morph_weights.size() == morph_count_);
   const ConditionStatus st = evaluate_blendshapes(markers, valid, weights_);
   for (std::size_t q = 0; q < weights_.size(); ++q)

@@ -14,7 +14,9 @@ namespace {
 
 constexpr std::size_t kPad = 16;
 
-std::size_t padded(std::size_t n) { return (n + kPad - 1) / kPad * kPad; }
+std::size_t padded(std::size_t n) {
+  return (n + kPad - 1) / kPad * kPad;
+}
 
 // exp(v) for v <= 0 (values below -87 give about 1.6e-38): v = n ln 2 + r with |r| <= ln2 / 2,
 // exp(r) by its degree-6 Taylor polynomial (relative error below 2e-7), 2^n from the exponent
@@ -86,11 +88,13 @@ void GpBasis::predict(std::span<const float> x, std::span<float> scratch, std::s
   assert(x.size() == d_ && scratch.size() >= mp_ + kp_ && out.size() >= k_);
   float* dist = scratch.data();
   float* acc = scratch.data() + mp_;
-  kernel_sum(x.data(), d_, basis_t_.data(), mp_, alpha_.data(), kp_, neg_half_inv_l2_, signal_variance_, dist, acc);
+  kernel_sum(x.data(), d_, basis_t_.data(), mp_, alpha_.data(), kp_, neg_half_inv_l2_, signal_variance_, dist,
+             acc);
   for (std::size_t q = 0; q < k_; ++q) out[q] = acc[q];
 }
 
-void linear_accumulate(std::span<const float> x, std::span<const float> w, std::size_t k, std::span<float> out) {
+void linear_accumulate(std::span<const float> x, std::span<const float> w, std::size_t k,
+                       std::span<float> out) {
   const std::size_t d = x.size();
   assert(w.size() == (d + 1) * k && out.size() >= k);
   float* __restrict o = out.data();
@@ -104,8 +108,9 @@ void linear_accumulate(std::span<const float> x, std::span<const float> w, std::
   for (std::size_t q = 0; q < k; ++q) o[q] += bias[q];
 }
 
-void gp_predict_scalar(std::span<const float> basis, std::span<const float> alpha, std::size_t m, std::size_t d,
-                       std::size_t k, const KernelParams& kernel, std::span<const float> x, std::span<float> out) {
+void gp_predict_scalar(std::span<const float> basis, std::span<const float> alpha, std::size_t m,
+                       std::size_t d, std::size_t k, const KernelParams& kernel, std::span<const float> x,
+                       std::span<float> out) {
   assert(basis.size() == m * d && alpha.size() == m * k && x.size() == d && out.size() >= k);
   const float inv = 1.0f / (2.0f * kernel.length_scale * kernel.length_scale);
   for (std::size_t q = 0; q < k; ++q) out[q] = 0.0f;

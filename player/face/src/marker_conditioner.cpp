@@ -88,8 +88,9 @@ void horn_rotation(const double s[9], double q[4]) {
     for (int i = 0; i < 4; ++i) q[i] = -q[i];
 }
 
-MarkerConditioner::MarkerConditioner(std::span<const float> marker_template, std::span<const float> fit_weights,
-                                     std::uint32_t reference, ConditioningParams params)
+MarkerConditioner::MarkerConditioner(std::span<const float> marker_template,
+                                     std::span<const float> fit_weights, std::uint32_t reference,
+                                     ConditioningParams params)
     : reference_(reference), params_(params) {
   assert(marker_template.size() % 3 == 0 && marker_template.size() >= 6);
   const std::size_t n = marker_template.size() / 3;
@@ -99,14 +100,16 @@ MarkerConditioner::MarkerConditioner(std::span<const float> marker_template, std
   template_.resize(n);
   for (std::size_t m = 0; m < n; ++m)
     template_[m] = {marker_template[3 * m], marker_template[3 * m + 1], marker_template[3 * m + 2]};
-  params_.swap_neighbours = std::min<std::uint32_t>(params_.swap_neighbours, static_cast<std::uint32_t>(n - 2));
+  params_.swap_neighbours =
+      std::min<std::uint32_t>(params_.swap_neighbours, static_cast<std::uint32_t>(n - 2));
   const std::size_t s = params_.swap_neighbours;
   neighbours_.assign(n * s, 0);
   std::vector<std::pair<float, std::uint32_t>> order;
   for (std::size_t m = 0; m < n; ++m) {
     order.clear();
     for (std::size_t o = 0; o < n; ++o)
-      if (o != m && o != reference_) order.emplace_back(dist2(template_[m], template_[o]), static_cast<std::uint32_t>(o));
+      if (o != m && o != reference_)
+        order.emplace_back(dist2(template_[m], template_[o]), static_cast<std::uint32_t>(o));
     std::partial_sort(order.begin(), order.begin() + static_cast<std::ptrdiff_t>(s), order.end());
     for (std::size_t k = 0; k < s; ++k) neighbours_[m * s + k] = order[k].second;
   }
@@ -122,8 +125,8 @@ void MarkerConditioner::reset() {
   has_previous_ = false;
 }
 
-ConditionStatus MarkerConditioner::condition(std::span<const glm::vec3> markers, std::span<const std::uint8_t> valid,
-                                             std::span<float> features) {
+ConditionStatus MarkerConditioner::condition(std::span<const glm::vec3> markers,
+                                             std::span<const std::uint8_t> valid, std::span<float> features) {
   const std::size_t n = template_.size();
   assert(markers.size() == n && (valid.empty() || valid.size() == n) && features.size() == feature_dim());
   ConditionStatus st;

@@ -18,8 +18,9 @@ std::string_view GlossIndex::tier_name(std::uint16_t t) const {
 }
 
 std::optional<std::uint32_t> GlossIndex::find_gloss(std::string_view gloss) const {
-  const auto it = std::lower_bound(glosses_.begin(), glosses_.end(), gloss,
-                                   [this](const GlossRecord& r, std::string_view g) { return view(r.name) < g; });
+  const auto it =
+      std::lower_bound(glosses_.begin(), glosses_.end(), gloss,
+                       [this](const GlossRecord& r, std::string_view g) { return view(r.name) < g; });
   if (it == glosses_.end() || view(it->name) != gloss) return std::nullopt;
   return static_cast<std::uint32_t>(it - glosses_.begin());
 }

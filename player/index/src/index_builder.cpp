@@ -115,8 +115,8 @@ Result<std::vector<std::byte>> GlossIndexBuilder::serialise() const {
     const std::size_t gat = gloss_at + g * format::kGlossRecordSize;
     format::write_u32(b, gat + 12, format::read_u32(b, gat + 12) + 1);
 
-    const auto tier = static_cast<std::uint16_t>(
-        std::lower_bound(tiers.begin(), tiers.end(), e.tier) - tiers.begin());
+    const auto tier =
+        static_cast<std::uint16_t>(std::lower_bound(tiers.begin(), tiers.end(), e.tier) - tiers.begin());
     const std::size_t at = motion_at + i * format::kMotionRecordSize;
     format::write_u32(b, at, e.sequence);
     format::write_u32(b, at + 4, e.frame_in);
@@ -141,7 +141,8 @@ Result<std::vector<std::byte>> GlossIndexBuilder::serialise() const {
   if (total > kU32Max) return fail(ErrorCode::unsupported, "index", "index exceeds 4 GiB");
   blob.resize(static_cast<std::size_t>(total));
   b = std::span<std::byte>(blob);
-  std::transform(strings.bytes().begin(), strings.bytes().end(), blob.begin() + static_cast<std::ptrdiff_t>(tables),
+  std::transform(strings.bytes().begin(), strings.bytes().end(),
+                 blob.begin() + static_cast<std::ptrdiff_t>(tables),
                  [](char c) { return static_cast<std::byte>(c); });
 
   for (std::size_t i = 0; i < kIndexMagic.size(); ++i) blob[i] = static_cast<std::byte>(kIndexMagic[i]);

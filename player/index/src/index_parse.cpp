@@ -8,7 +8,9 @@
 namespace signcom::index {
 
 namespace {
-std::string at_byte(std::uint64_t offset) { return "index@byte " + std::to_string(offset); }
+std::string at_byte(std::uint64_t offset) {
+  return "index@byte " + std::to_string(offset);
+}
 }  // namespace
 
 // Reads one blob; a friend of GlossIndex so that it fills the private arrays directly.
@@ -51,9 +53,9 @@ class IndexParser {
                   "index total size " + std::to_string(total) + " disagrees with its tables (" +
                       std::to_string(expected) + " bytes)");
     if (b_.size() < total)
-      return fail(ErrorCode::truncated, at_byte(b_.size()),
-                  "index of " + std::to_string(b_.size()) + " bytes, its header announces " +
-                      std::to_string(total));
+      return fail(
+          ErrorCode::truncated, at_byte(b_.size()),
+          "index of " + std::to_string(b_.size()) + " bytes, its header announces " + std::to_string(total));
     if (b_.size() > total)
       return fail(ErrorCode::bad_value, at_byte(total),
                   std::to_string(b_.size() - total) + " trailing bytes after the index");
@@ -144,9 +146,9 @@ class IndexParser {
                       "motion tier " + std::to_string(m.tier) + ", expected < " + std::to_string(tier_count));
         if (m.first_field != next_field || m.field_count > field_count - next_field)
           return fail(ErrorCode::out_of_bounds, at_byte(at + 16),
-                      "motion fields [" + std::to_string(m.first_field) + ", +" + std::to_string(m.field_count) +
-                          "), expected to start at " + std::to_string(next_field) + " within " +
-                          std::to_string(field_count) + " fields");
+                      "motion fields [" + std::to_string(m.first_field) + ", +" +
+                          std::to_string(m.field_count) + "), expected to start at " +
+                          std::to_string(next_field) + " within " + std::to_string(field_count) + " fields");
         if (i > rec.first_motion) {
           const MotionId& p = idx.motions_[i - 1];
           if (m.sequence < p.sequence || (m.sequence == p.sequence && m.frame_in < p.frame_in))
@@ -181,6 +183,8 @@ class IndexParser {
   std::uint64_t string_bytes_ = 0;
 };
 
-Result<GlossIndex> GlossIndex::parse(std::span<const std::byte> bytes) { return IndexParser(bytes).run(); }
+Result<GlossIndex> GlossIndex::parse(std::span<const std::byte> bytes) {
+  return IndexParser(bytes).run();
+}
 
 }  // namespace signcom::index

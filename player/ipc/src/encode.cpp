@@ -70,11 +70,12 @@ void field_name(std::string& out, std::string_view name) {
 json plan_object(const PlanSummary& plan) {
   json signs = json::array();
   for (const auto& s : plan.signs) {
-    signs.push_back({{"gloss", s.gloss},
-                     {"fingerspelled", s.fingerspelled},
-                     {"motion", {{"sequence", s.sequence}, {"frame_in", s.frame_in}, {"frame_out", s.frame_out}}},
-                     {"start_offset_ns", s.start_offset_ns},
-                     {"duration_ns", s.duration_ns}});
+    signs.push_back(
+        {{"gloss", s.gloss},
+         {"fingerspelled", s.fingerspelled},
+         {"motion", {{"sequence", s.sequence}, {"frame_in", s.frame_in}, {"frame_out", s.frame_out}}},
+         {"start_offset_ns", s.start_offset_ns},
+         {"duration_ns", s.duration_ns}});
   }
   return {{"utterance", plan.utterance},
           {"signs", std::move(signs)},
@@ -84,7 +85,9 @@ json plan_object(const PlanSummary& plan) {
           {"planned_ns", plan.planned_ns}};
 }
 
-std::string dump(const json& j) { return j.dump(-1, ' ', false, json::error_handler_t::replace); }
+std::string dump(const json& j) {
+  return j.dump(-1, ' ', false, json::error_handler_t::replace);
+}
 
 }  // namespace
 
@@ -115,7 +118,8 @@ void append_json_string(std::string& out, std::string_view s) {
   out += '"';
 }
 
-void append_success_reply(std::string& out, std::optional<std::int64_t> request_id, std::string_view data_json) {
+void append_success_reply(std::string& out, std::optional<std::int64_t> request_id,
+                          std::string_view data_json) {
   append_request_id(out, request_id);
   out += ",\"error\":\"success\",\"data\":";
   out += data_json.empty() ? std::string_view("null") : data_json;
@@ -188,7 +192,9 @@ void append_accepted_event(std::string& out, const PlanSummary& plan, std::int64
   out += '\n';
 }
 
-std::string plan_json(const PlanSummary& plan) { return dump(plan_object(plan)); }
+std::string plan_json(const PlanSummary& plan) {
+  return dump(plan_object(plan));
+}
 
 std::string gloss_counts_json(const std::vector<GlossCount>& glosses) {
   json list = json::array();

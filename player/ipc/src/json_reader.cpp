@@ -13,7 +13,9 @@ using json = nlohmann::json;
 // the parser; the reason is kept in `failure`.
 class Builder {
  public:
-  Builder(json& root, std::size_t max_depth) : root_(root), max_depth_(max_depth) { stack_.reserve(max_depth); }
+  Builder(json& root, std::size_t max_depth) : root_(root), max_depth_(max_depth) {
+    stack_.reserve(max_depth);
+  }
 
   bool null() { return add(json(nullptr)); }
   bool boolean(bool v) { return add(json(v)); }

@@ -26,15 +26,25 @@ constexpr std::size_t kMaxLocationNameBytes = 64;
 std::string describe(const json& v) {
   std::string kind;
   switch (v.type()) {
-    case json::value_t::null: return "null";
-    case json::value_t::boolean: kind = "a boolean"; break;
+    case json::value_t::null:
+      return "null";
+    case json::value_t::boolean:
+      kind = "a boolean";
+      break;
     case json::value_t::number_integer:
     case json::value_t::number_unsigned:
-    case json::value_t::number_float: kind = "a number"; break;
-    case json::value_t::string: kind = "a string"; break;
-    case json::value_t::array: return "an array of " + std::to_string(v.size()) + " items";
-    case json::value_t::object: return "an object";
-    default: return "a value";
+    case json::value_t::number_float:
+      kind = "a number";
+      break;
+    case json::value_t::string:
+      kind = "a string";
+      break;
+    case json::value_t::array:
+      return "an array of " + std::to_string(v.size()) + " items";
+    case json::value_t::object:
+      return "an object";
+    default:
+      return "a value";
   }
   std::string text = v.dump(-1, ' ', false, json::error_handler_t::replace);
   if (text.size() > 40) text = text.substr(0, 37) + "...";
@@ -280,9 +290,12 @@ std::expected<UtteranceId, Error> get_utterance(const json& v) {
   return UtteranceId{*u};
 }
 
-std::expected<Command, Error> parse_command(const json& root, std::string_view name, const ParseLimits& limits,
-                                            std::int64_t received_ns, std::optional<std::int64_t> request_id) {
-  auto fields = [&](std::initializer_list<std::string_view> allowed) { return only_fields(root, "", allowed); };
+std::expected<Command, Error> parse_command(const json& root, std::string_view name,
+                                            const ParseLimits& limits, std::int64_t received_ns,
+                                            std::optional<std::int64_t> request_id) {
+  auto fields = [&](std::initializer_list<std::string_view> allowed) {
+    return only_fields(root, "", allowed);
+  };
   auto make_say = [&](SayRequest& say) -> Step {
     say.received_ns = received_ns;
     say.request_id = request_id;
@@ -302,7 +315,8 @@ std::expected<Command, Error> parse_command(const json& root, std::string_view n
     }
     ReplaceCommand c;
     auto u = root.find("utterance");
-    if (u == root.end()) return field_error("utterance", "missing; expected the id of the utterance to replace");
+    if (u == root.end())
+      return field_error("utterance", "missing; expected the id of the utterance to replace");
     auto id = get_utterance(*u);
     if (!id) return std::unexpected(id.error());
     c.utterance = *id;
@@ -330,7 +344,8 @@ std::expected<Command, Error> parse_command(const json& root, std::string_view n
     return GetCommand{*p};
   }
   if (name == "set") {
-    if (auto s = fields({"command", "request_id", "property", "value"}); !s) return std::unexpected(s.error());
+    if (auto s = fields({"command", "request_id", "property", "value"}); !s)
+      return std::unexpected(s.error());
     auto p = get_property_name(root);
     if (!p) return std::unexpected(p.error());
     auto v = get_property_value(root, *p);
@@ -358,15 +373,18 @@ std::expected<Command, Error> parse_command(const json& root, std::string_view n
     }
     return c;
   }
-  return field_error("command",
-                     "unknown command \"" + std::string(name) +
-                         "\"; expected say, cancel, replace, list-glosses, get, set, subscribe, unsubscribe, ping or stats",
-                     ErrorCode::unsupported);
+  return field_error(
+      "command",
+      "unknown command \"" + std::string(name) +
+          "\"; expected say, cancel, replace, list-glosses, get, set, subscribe, unsubscribe, ping or stats",
+      ErrorCode::unsupported);
 }
 
 }  // namespace
 
-std::string_view to_string(Property property) { return kPropertyNames[static_cast<std::size_t>(property)]; }
+std::string_view to_string(Property property) {
+  return kPropertyNames[static_cast<std::size_t>(property)];
+}
 
 std::optional<Property> property_from_string(std::string_view name) {
   for (std::size_t i = 0; i < kPropertyNames.size(); ++i) {
@@ -375,7 +393,9 @@ std::optional<Property> property_from_string(std::string_view name) {
   return std::nullopt;
 }
 
-std::string_view to_string(EventKind kind) { return kEventNames[static_cast<std::size_t>(kind)]; }
+std::string_view to_string(EventKind kind) {
+  return kEventNames[static_cast<std::size_t>(kind)];
+}
 
 std::optional<EventKind> event_kind_from_string(std::string_view name) {
   for (std::size_t i = 0; i < kEventNames.size(); ++i) {
@@ -386,9 +406,12 @@ std::optional<EventKind> event_kind_from_string(std::string_view name) {
 
 std::string_view to_string(DoneReason reason) {
   switch (reason) {
-    case DoneReason::finished: return "finished";
-    case DoneReason::cancelled: return "cancelled";
-    case DoneReason::replaced: return "replaced";
+    case DoneReason::finished:
+      return "finished";
+    case DoneReason::cancelled:
+      return "cancelled";
+    case DoneReason::replaced:
+      return "replaced";
   }
   return "finished";
 }
@@ -420,9 +443,9 @@ std::expected<Request, ParseFailure> parse_request(std::string_view line, const 
   }
   Request request;
   if (auto id = root.find("request_id"); id != root.end()) {
-    if (id->is_number_integer() && !(id->is_number_unsigned() &&
-                                     id->get<std::uint64_t>() >
-                                         static_cast<std::uint64_t>(std::numeric_limits<std::int64_t>::max()))) {
+    if (id->is_number_integer() &&
+        !(id->is_number_unsigned() &&
+          id->get<std::uint64_t>() > static_cast<std::uint64_t>(std::numeric_limits<std::int64_t>::max()))) {
       request.request_id = id->get<std::int64_t>();
     } else {
       auto e = wrong_type("request_id", "an integer", *id);
@@ -431,11 +454,14 @@ std::expected<Request, ParseFailure> parse_request(std::string_view line, const 
   }
   auto c = root.find("command");
   if (c == root.end()) {
-    return failure(Error{ErrorCode::bad_value, "command", "missing; expected a command name"}, request.request_id);
+    return failure(Error{ErrorCode::bad_value, "command", "missing; expected a command name"},
+                   request.request_id);
   }
-  if (!c->is_string()) return failure(wrong_type("command", "a command name", *c).error(), request.request_id);
+  if (!c->is_string())
+    return failure(wrong_type("command", "a command name", *c).error(), request.request_id);
   try {
-    auto command = parse_command(root, c->get_ref<const std::string&>(), limits, received_ns, request.request_id);
+    auto command =
+        parse_command(root, c->get_ref<const std::string&>(), limits, received_ns, request.request_id);
     if (!command) return failure(command.error(), request.request_id);
     request.command = std::move(*command);
   } catch (const std::exception& e) {

@@ -1,15 +1,16 @@
 // The socket server: accept, read, split and parse lines into the request queue, queue and write
-// replies and events; all non-blocking and bounded per poll() call. See server.h for the threading contract and docs/protocol.md for limits.
+// replies and events; all non-blocking and bounded per poll() call. See server.h for the threading contract
+// and docs/protocol.md for limits.
 
 #include "signcom/ipc/server.h"
 
 #include <fcntl.h>
 #include <poll.h>
 #include <signal.h>
-#include <time.h>
 #include <sys/socket.h>
 #include <sys/stat.h>
 #include <sys/un.h>
+#include <time.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -38,8 +39,8 @@ struct Client {
   uid_t uid = 0;
   gid_t gid = 0;
   pid_t pid = 0;
-  std::string in;            // bytes read and not handled yet: complete lines and at most one partial line
-  std::string out;           // bytes queued; out[0, out_sent) are already written
+  std::string in;   // bytes read and not handled yet: complete lines and at most one partial line
+  std::string out;  // bytes queued; out[0, out_sent) are already written
   std::size_t out_sent = 0;
   EventMask events = kAllEvents;
   bool discarding = false;   // skipping the rest of an over-long line up to its newline
@@ -52,7 +53,9 @@ struct Client {
   bool has_line() const { return in.find('\n') != std::string::npos; }
 };
 
-std::string errno_text(std::string_view what) { return std::string(what) + ": " + std::strerror(errno); }
+std::string errno_text(std::string_view what) {
+  return std::string(what) + ": " + std::strerror(errno);
+}
 
 // Writes a one-line notice to a connection that is being refused, without blocking, then closes it.
 void refuse(int fd, std::string_view message) {
@@ -74,8 +77,9 @@ Result<int> bind_socket(const std::string& path, unsigned mode) {
   sockaddr_un addr{};
   addr.sun_family = AF_UNIX;
   if (path.empty() || path.size() >= sizeof addr.sun_path) {
-    return fail(ErrorCode::bad_value, path, "socket path of " + std::to_string(path.size()) +
-                                                " bytes; expected 1 to " + std::to_string(sizeof addr.sun_path - 1));
+    return fail(ErrorCode::bad_value, path,
+                "socket path of " + std::to_string(path.size()) + " bytes; expected 1 to " +
+                    std::to_string(sizeof addr.sun_path - 1));
   }
   std::memcpy(addr.sun_path, path.data(), path.size());
   // The directory: created 0750 when missing, so that the socket is never reachable with a wider mode
@@ -84,7 +88,8 @@ Result<int> bind_socket(const std::string& path, unsigned mode) {
     const std::string dir = path.substr(0, slash);
     struct stat st {};
     if (stat(dir.c_str(), &st) != 0) {
-      if (mkdir(dir.c_str(), 0750) != 0 && errno != EEXIST) return fail(ErrorCode::io, dir, errno_text("mkdir"));
+      if (mkdir(dir.c_str(), 0750) != 0 && errno != EEXIST)
+        return fail(ErrorCode::io, dir, errno_text("mkdir"));
     } else if (!S_ISDIR(st.st_mode)) {
       return fail(ErrorCode::io, dir, "exists and is not a directory");
     }
@@ -99,7 +104,8 @@ Result<int> bind_socket(const std::string& path, unsigned mode) {
     }
     // A socket file: live if someone accepts on it, stale otherwise.
     const int probe = socket(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0);
-    const bool live = probe >= 0 && connect(probe, reinterpret_cast<const sockaddr*>(&addr), sizeof addr) == 0;
+    const bool live =
+        probe >= 0 && connect(probe, reinterpret_cast<const sockaddr*>(&addr), sizeof addr) == 0;
     if (probe >= 0) close(probe);
     if (live) {
       close(fd);
@@ -144,10 +150,10 @@ struct Server::Impl {
   int listen_fd = -1;
   bool owns_path = false;  // unlink the socket file on close
   std::string path;
-  std::vector<Client> clients;    // max_clients slots; fd -1 is a free slot
-  std::vector<pollfd> pollfds;    // 1 + max_clients, reused
+  std::vector<Client> clients;       // max_clients slots; fd -1 is a free slot
+  std::vector<pollfd> pollfds;       // 1 + max_clients, reused
   std::vector<std::size_t> slot_of;  // pollfds[i + 1] -> clients slot
-  std::string scratch;            // one encoded line, reused
+  std::string scratch;               // one encoded line, reused
   // Parsed requests in arrival order; [requests_next, size) are not taken yet. Reused: cleared once
   // every request was taken.
   std::vector<Incoming> requests;
@@ -342,7 +348,8 @@ struct Server::Impl {
       return true;
     }
     if (std::holds_alternative<PingCommand>(*in.command)) {
-      if (c != nullptr) reply_ok(*c, in.request_id, "{\"now_ns\":" + std::to_string(platform::monotonic_ns()) + "}");
+      if (c != nullptr)
+        reply_ok(*c, in.request_id, "{\"now_ns\":" + std::to_string(platform::monotonic_ns()) + "}");
       return true;
     }
     return false;
@@ -559,9 +566,17 @@ void Server::publish_accepted(const PlanSummary& plan, std::int64_t received_ns,
   impl_->close_dropped();
 }
 
-const std::string& Server::socket_path() const { return impl_->path; }
-int Server::listen_fd() const { return impl_->listen_fd; }
-std::size_t Server::client_count() const { return impl_->connected; }
-const ServerStats& Server::stats() const { return impl_->stats; }
+const std::string& Server::socket_path() const {
+  return impl_->path;
+}
+int Server::listen_fd() const {
+  return impl_->listen_fd;
+}
+std::size_t Server::client_count() const {
+  return impl_->connected;
+}
+const ServerStats& Server::stats() const {
+  return impl_->stats;
+}
 
 }  // namespace signcom::ipc

@@ -35,7 +35,8 @@ Result<std::vector<int>> parse_listen_fds(const char* listen_pid, const char* li
   if (listen_pid == nullptr || listen_fds == nullptr) return fds;
   long pid = 0;
   if (!parse_decimal(listen_pid, pid) || pid <= 0) {
-    return fail(ErrorCode::bad_value, "LISTEN_PID", "expected a process id, found \"" + std::string(listen_pid) + "\"");
+    return fail(ErrorCode::bad_value, "LISTEN_PID",
+                "expected a process id, found \"" + std::string(listen_pid) + "\"");
   }
   if (pid != static_cast<long>(self)) return fds;  // meant for another process
   long n = 0;
@@ -56,7 +57,8 @@ Result<std::vector<int>> listen_fds() {
   for (int fd : *fds) {
     const int flags = fcntl(fd, F_GETFD);
     if (flags < 0 || fcntl(fd, F_SETFD, flags | FD_CLOEXEC) < 0) {
-      return fail(ErrorCode::io, "LISTEN_FDS", "inherited fd " + std::to_string(fd) + ": " + std::strerror(errno));
+      return fail(ErrorCode::io, "LISTEN_FDS",
+                  "inherited fd " + std::to_string(fd) + ": " + std::strerror(errno));
     }
   }
   return fds;

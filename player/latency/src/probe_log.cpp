@@ -17,36 +17,51 @@ namespace signcom::latency {
 
 std::string_view to_string(EventKind kind) {
   switch (kind) {
-    case EventKind::start: return "start";
-    case EventKind::gloss: return "gloss";
-    case EventKind::plan: return "plan";
-    case EventKind::sample: return "sample";
-    case EventKind::present: return "present";
-    case EventKind::photodiode: return "pd";
-    case EventKind::camera: return "cam";
+    case EventKind::start:
+      return "start";
+    case EventKind::gloss:
+      return "gloss";
+    case EventKind::plan:
+      return "plan";
+    case EventKind::sample:
+      return "sample";
+    case EventKind::present:
+      return "present";
+    case EventKind::photodiode:
+      return "pd";
+    case EventKind::camera:
+      return "cam";
   }
   return "?";
 }
 
 std::string_view to_string(Marker marker) {
   switch (marker) {
-    case Marker::none: return "none";
-    case Marker::on: return "on";
-    case Marker::off: return "off";
+    case Marker::none:
+      return "none";
+    case Marker::on:
+      return "on";
+    case Marker::off:
+      return "off";
   }
   return "?";
 }
 
 std::string_view to_string(PresentSource source) {
   switch (source) {
-    case PresentSource::swap: return "swap";
-    case PresentSource::flip: return "flip";
-    case PresentSource::clock: return "clock";
+    case PresentSource::swap:
+      return "swap";
+    case PresentSource::flip:
+      return "flip";
+    case PresentSource::clock:
+      return "clock";
   }
   return "?";
 }
 
-std::string_view to_string(Edge edge) { return edge == Edge::rise ? "rise" : "fall"; }
+std::string_view to_string(Edge edge) {
+  return edge == Edge::rise ? "rise" : "fall";
+}
 
 void ProbeEvent::set_gloss(std::string_view text) {
   std::size_t n = std::min(text.size(), kMaxGlossBytes);
@@ -58,7 +73,9 @@ void ProbeEvent::set_gloss(std::string_view text) {
   gloss[n] = '\0';
 }
 
-std::string_view ProbeEvent::gloss_text() const { return std::string_view(gloss.data()); }
+std::string_view ProbeEvent::gloss_text() const {
+  return std::string_view(gloss.data());
+}
 
 namespace {
 
@@ -78,8 +95,8 @@ bool append_json_string(std::span<char> out, std::size_t& used, std::string_view
   for (const char ch : text) {
     const auto c = static_cast<unsigned char>(ch);
     const bool ok = c == '"' || c == '\\' ? append(out, used, "\\%c", ch)
-                    : c < 0x20           ? append(out, used, "\\u%04x", c)
-                                         : append(out, used, "%c", ch);
+                    : c < 0x20            ? append(out, used, "\\u%04x", c)
+                                          : append(out, used, "%c", ch);
     if (!ok) return false;
   }
   return append(out, used, "\"");
@@ -123,7 +140,8 @@ std::size_t format_event(const ProbeEvent& e, std::span<char> out) {
 
 Result<ProbeLog> ProbeLog::create(const std::string& path, std::int64_t start_ns) {
   const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_APPEND | O_CLOEXEC, 0644);
-  if (fd < 0) return fail(ErrorCode::io, path, std::string("cannot create the probe log: ") + std::strerror(errno));
+  if (fd < 0)
+    return fail(ErrorCode::io, path, std::string("cannot create the probe log: ") + std::strerror(errno));
   ProbeLog log(fd, path);
   ProbeEvent start;
   start.kind = EventKind::start;
@@ -132,7 +150,9 @@ Result<ProbeLog> ProbeLog::create(const std::string& path, std::int64_t start_ns
   return log;
 }
 
-ProbeLog::ProbeLog(ProbeLog&& other) noexcept : fd_(other.fd_), path_(std::move(other.path_)) { other.fd_ = -1; }
+ProbeLog::ProbeLog(ProbeLog&& other) noexcept : fd_(other.fd_), path_(std::move(other.path_)) {
+  other.fd_ = -1;
+}
 
 ProbeLog& ProbeLog::operator=(ProbeLog&& other) noexcept {
   if (this != &other) {
@@ -203,7 +223,8 @@ Result<ProbeEvent> parse_line(std::string_view line, const std::string& where) {
     auto edge = get_string(j, "edge", where);
     if (!edge) return std::unexpected(edge.error());
     if (*edge != "rise" && *edge != "fall") {
-      return fail(ErrorCode::bad_value, where, "\"edge\" is \"" + *edge + "\", expected \"rise\" or \"fall\"");
+      return fail(ErrorCode::bad_value, where,
+                  "\"edge\" is \"" + *edge + "\", expected \"rise\" or \"fall\"");
     }
     e.edge = *edge == "rise" ? Edge::rise : Edge::fall;
     return {};
@@ -214,8 +235,9 @@ Result<ProbeEvent> parse_line(std::string_view line, const std::string& where) {
     auto version = get_int(j, "version", where);
     if (!version) return std::unexpected(version.error());
     if (*version != kProbeLogVersion) {
-      return fail(ErrorCode::bad_version, where,
-                  "log version " + std::to_string(*version) + ", expected " + std::to_string(kProbeLogVersion));
+      return fail(
+          ErrorCode::bad_version, where,
+          "log version " + std::to_string(*version) + ", expected " + std::to_string(kProbeLogVersion));
     }
   } else if (*ev == "gloss") {
     e.kind = EventKind::gloss;
@@ -233,14 +255,22 @@ Result<ProbeEvent> parse_line(std::string_view line, const std::string& where) {
     auto src = get_string(j, "src", where);
     if (!marker) return std::unexpected(marker.error());
     if (!src) return std::unexpected(src.error());
-    if (*marker == "on") e.marker = Marker::on;
-    else if (*marker == "off") e.marker = Marker::off;
-    else if (*marker == "none") e.marker = Marker::none;
-    else return fail(ErrorCode::bad_value, where, "\"marker\" is \"" + *marker + "\", expected on, off or none");
-    if (*src == "swap") e.source = PresentSource::swap;
-    else if (*src == "flip") e.source = PresentSource::flip;
-    else if (*src == "clock") e.source = PresentSource::clock;
-    else return fail(ErrorCode::bad_value, where, "\"src\" is \"" + *src + "\", expected swap, flip or clock");
+    if (*marker == "on")
+      e.marker = Marker::on;
+    else if (*marker == "off")
+      e.marker = Marker::off;
+    else if (*marker == "none")
+      e.marker = Marker::none;
+    else
+      return fail(ErrorCode::bad_value, where, "\"marker\" is \"" + *marker + "\", expected on, off or none");
+    if (*src == "swap")
+      e.source = PresentSource::swap;
+    else if (*src == "flip")
+      e.source = PresentSource::flip;
+    else if (*src == "clock")
+      e.source = PresentSource::clock;
+    else
+      return fail(ErrorCode::bad_value, where, "\"src\" is \"" + *src + "\", expected swap, flip or clock");
   } else if (*ev == "pd") {
     e.kind = EventKind::photodiode;
     ok = need_edge();
@@ -279,7 +309,8 @@ Result<std::vector<ProbeEvent>> parse_probe_log(std::string_view text, std::stri
 
 Result<std::vector<ProbeEvent>> read_probe_log(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
-  if (!in) return fail(ErrorCode::io, path, std::string("cannot open the probe log: ") + std::strerror(errno));
+  if (!in)
+    return fail(ErrorCode::io, path, std::string("cannot open the probe log: ") + std::strerror(errno));
   std::ostringstream text;
   text << in.rdbuf();
   return parse_probe_log(text.str(), path);

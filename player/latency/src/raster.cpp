@@ -57,7 +57,9 @@ const Glyph* find_glyph(char c) {
 }  // namespace
 
 Canvas::Canvas(int width, int height, Rgb background)
-    : width_(width), height_(height), rgb_(static_cast<std::size_t>(width) * static_cast<std::size_t>(height) * 3) {
+    : width_(width),
+      height_(height),
+      rgb_(static_cast<std::size_t>(width) * static_cast<std::size_t>(height) * 3) {
   fill_rect(0, 0, width, height, background);
 }
 
@@ -68,7 +70,9 @@ void Canvas::fill_rect(int x0, int y0, int x1, int y1, Rgb color) {
   y1 = std::clamp(y1, 0, height_);
   for (int y = y0; y < y1; ++y) {
     for (int x = x0; x < x1; ++x) {
-      std::uint8_t* p = rgb_.data() + (static_cast<std::size_t>(y) * static_cast<std::size_t>(width_) + static_cast<std::size_t>(x)) * 3;
+      std::uint8_t* p =
+          rgb_.data() +
+          (static_cast<std::size_t>(y) * static_cast<std::size_t>(width_) + static_cast<std::size_t>(x)) * 3;
       p[0] = color.r;
       p[1] = color.g;
       p[2] = color.b;
@@ -94,7 +98,9 @@ int Canvas::draw_text(int x, int y, std::string_view text, int scale, Rgb color)
 
 Rgb Canvas::pixel(int x, int y) const {
   if (x < 0 || y < 0 || x >= width_ || y >= height_) return {};
-  const std::uint8_t* p = rgb_.data() + (static_cast<std::size_t>(y) * static_cast<std::size_t>(width_) + static_cast<std::size_t>(x)) * 3;
+  const std::uint8_t* p =
+      rgb_.data() +
+      (static_cast<std::size_t>(y) * static_cast<std::size_t>(width_) + static_cast<std::size_t>(x)) * 3;
   return {p[0], p[1], p[2]};
 }
 
@@ -110,8 +116,8 @@ bool write_rows(std::FILE* file, int width, int height, const std::uint8_t* rgb)
     return false;
   }
   png_init_io(png, file);
-  png_set_IHDR(png, info, static_cast<png_uint_32>(width), static_cast<png_uint_32>(height), 8, PNG_COLOR_TYPE_RGB,
-               PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
+  png_set_IHDR(png, info, static_cast<png_uint_32>(width), static_cast<png_uint_32>(height), 8,
+               PNG_COLOR_TYPE_RGB, PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
   png_write_info(png, info);
   for (int y = 0; y < height; ++y) {
     png_write_row(png, rgb + static_cast<std::size_t>(y) * static_cast<std::size_t>(width) * 3);
@@ -125,7 +131,8 @@ bool write_rows(std::FILE* file, int width, int height, const std::uint8_t* rgb)
 
 Result<void> Canvas::write_png(const std::string& path) const {
   std::FILE* file = std::fopen(path.c_str(), "wb");
-  if (file == nullptr) return fail(ErrorCode::io, path, std::string("cannot create: ") + std::strerror(errno));
+  if (file == nullptr)
+    return fail(ErrorCode::io, path, std::string("cannot create: ") + std::strerror(errno));
   const bool ok = write_rows(file, width_, height_, rgb_.data());
   const bool closed = std::fclose(file) == 0;
   if (!ok || !closed) return fail(ErrorCode::io, path, "writing the PNG failed");

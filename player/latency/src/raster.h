@@ -26,7 +26,9 @@ class Canvas {
   // Draws `text` with its top-left corner at (x, y), each font pixel `scale` x `scale`; lower case is
   // drawn as upper case, characters without a glyph as a space. Returns the x after the text.
   int draw_text(int x, int y, std::string_view text, int scale, Rgb color);
-  static int text_width(std::string_view text, int scale) { return static_cast<int>(text.size()) * 6 * scale; }
+  static int text_width(std::string_view text, int scale) {
+    return static_cast<int>(text.size()) * 6 * scale;
+  }
   Rgb pixel(int x, int y) const;
 
   Result<void> write_png(const std::string& path) const;

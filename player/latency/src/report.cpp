@@ -15,13 +15,20 @@ namespace signcom::latency {
 
 std::string_view to_string(Stage stage) {
   switch (stage) {
-    case Stage::plan: return "plan";
-    case Stage::sample: return "sample";
-    case Stage::present: return "present";
-    case Stage::photon: return "photon";
-    case Stage::display_rise: return "display_rise";
-    case Stage::display_fall: return "display_fall";
-    case Stage::camera: return "camera";
+    case Stage::plan:
+      return "plan";
+    case Stage::sample:
+      return "sample";
+    case Stage::present:
+      return "present";
+    case Stage::photon:
+      return "photon";
+    case Stage::display_rise:
+      return "display_rise";
+    case Stage::display_fall:
+      return "display_fall";
+    case Stage::camera:
+      return "camera";
   }
   return "?";
 }
@@ -36,7 +43,9 @@ std::int64_t nearest_rank(std::span<const std::int64_t> sorted, double p) {
 
 namespace {
 
-constexpr std::size_t index_of(Stage s) { return static_cast<std::size_t>(s); }
+constexpr std::size_t index_of(Stage s) {
+  return static_cast<std::size_t>(s);
+}
 
 struct PresentMark {
   std::uint64_t id = 0;
@@ -45,7 +54,9 @@ struct PresentMark {
   bool cam_claimed = false;
 };
 
-double ms(std::int64_t ns) { return static_cast<double>(ns) / 1e6; }
+double ms(std::int64_t ns) {
+  return static_cast<double>(ns) / 1e6;
+}
 
 std::string fmt_ms(double v) {
   char buf[32];
@@ -57,7 +68,8 @@ std::string fmt_ms(double v) {
 
 Report make_report(std::span<const ProbeEvent> input, const ReportOptions& options) {
   std::vector<ProbeEvent> events(input.begin(), input.end());
-  std::stable_sort(events.begin(), events.end(), [](const ProbeEvent& a, const ProbeEvent& b) { return a.t_ns < b.t_ns; });
+  std::stable_sort(events.begin(), events.end(),
+                   [](const ProbeEvent& a, const ProbeEvent& b) { return a.t_ns < b.t_ns; });
 
   Report report;
   std::map<std::uint64_t, std::size_t> row_of;  // gloss id -> row
@@ -75,7 +87,8 @@ Report make_report(std::span<const ProbeEvent> input, const ReportOptions& optio
 
   for (const ProbeEvent& e : events) {
     switch (e.kind) {
-      case EventKind::start: break;
+      case EventKind::start:
+        break;
       case EventKind::gloss:
         if (!row_of.contains(e.id)) {
           row_of[e.id] = report.glosses.size();
@@ -90,7 +103,8 @@ Report make_report(std::span<const ProbeEvent> input, const ReportOptions& optio
       case EventKind::plan:
       case EventKind::sample:
         if (receipt.contains(e.id)) {
-          set_once(row(e.id), e.kind == EventKind::plan ? Stage::plan : Stage::sample, e.t_ns - receipt[e.id]);
+          set_once(row(e.id), e.kind == EventKind::plan ? Stage::plan : Stage::sample,
+                   e.t_ns - receipt[e.id]);
         }
         break;
       case EventKind::present:
@@ -159,7 +173,8 @@ Report make_report(std::span<const ProbeEvent> input, const ReportOptions& optio
 
 std::string report_csv(const Report& report) {
   std::string out = "id,gloss";
-  for (std::size_t s = 0; s < kStageCount; ++s) out += "," + std::string(to_string(static_cast<Stage>(s))) + "_ms";
+  for (std::size_t s = 0; s < kStageCount; ++s)
+    out += "," + std::string(to_string(static_cast<Stage>(s))) + "_ms";
   out += "\n";
   for (const GlossRow& r : report.glosses) {
     out += std::to_string(r.id) + ",";
@@ -206,19 +221,21 @@ std::string report_json(const Report& report) {
 std::string report_text(const Report& report) {
   std::string out;
   char line[160];
-  std::snprintf(line, sizeof line, "%-13s %5s %9s %9s %9s %9s %9s\n", "stage", "N", "p50 ms", "p95 ms", "p99 ms",
-                "max ms", "+/- ms");
+  std::snprintf(line, sizeof line, "%-13s %5s %9s %9s %9s %9s %9s\n", "stage", "N", "p50 ms", "p95 ms",
+                "p99 ms", "max ms", "+/- ms");
   out += line;
   for (const StageStats& st : report.stages) {
     if (st.n == 0) {
       std::snprintf(line, sizeof line, "%-13s %5zu\n", to_string(st.stage).data(), st.n);
     } else {
-      std::snprintf(line, sizeof line, "%-13s %5zu %9.3f %9.3f %9.3f %9.3f %9.3f\n", to_string(st.stage).data(), st.n,
-                    ms(st.p50_ns), ms(st.p95_ns), ms(st.p99_ns), ms(st.max_ns), ms(st.error_bound_ns));
+      std::snprintf(line, sizeof line, "%-13s %5zu %9.3f %9.3f %9.3f %9.3f %9.3f\n",
+                    to_string(st.stage).data(), st.n, ms(st.p50_ns), ms(st.p95_ns), ms(st.p99_ns),
+                    ms(st.max_ns), ms(st.error_bound_ns));
     }
     out += line;
   }
-  std::snprintf(line, sizeof line, "glosses %zu, unmatched edges %zu\n", report.glosses.size(), report.unmatched_edges);
+  std::snprintf(line, sizeof line, "glosses %zu, unmatched edges %zu\n", report.glosses.size(),
+                report.unmatched_edges);
   out += line;
   return out;
 }
@@ -265,14 +282,17 @@ Result<void> write_histogram_png(const Report& report, const std::string& path) 
   const double x_hi = nice_ceiling(hi);
   const double x_lo = lo < 0 ? -nice_ceiling(-lo) : 0.0;
   const int plot_w = kWidth - kLeft - kRight;
-  auto x_of = [&](double v) { return kLeft + static_cast<int>(std::lround((v - x_lo) / (x_hi - x_lo) * plot_w)); };
+  auto x_of = [&](double v) {
+    return kLeft + static_cast<int>(std::lround((v - x_lo) / (x_hi - x_lo) * plot_w));
+  };
   for (std::size_t i = 0; i < shown.size(); ++i) {
     const StageStats& st = *shown[i];
     const int top = kHeader + static_cast<int>(i) * kPanel;
     const int plot_top = top + 22, plot_bottom = top + kPanel - 24;
     char title[160];
-    std::snprintf(title, sizeof title, "%s N=%zu P50=%.2f P95=%.2f P99=%.2f MAX=%.2f", to_string(st.stage).data(),
-                  st.n, ms(st.p50_ns), ms(st.p95_ns), ms(st.p99_ns), ms(st.max_ns));
+    std::snprintf(title, sizeof title, "%s N=%zu P50=%.2f P95=%.2f P99=%.2f MAX=%.2f",
+                  to_string(st.stage).data(), st.n, ms(st.p50_ns), ms(st.p95_ns), ms(st.p99_ns),
+                  ms(st.max_ns));
     std::string text = title;
     if (st.error_bound_ns > 0) {
       char bound[48];
@@ -301,7 +321,8 @@ Result<void> write_histogram_png(const Report& report, const std::string& path) 
       const int h = counts[static_cast<std::size_t>(b)] * (plot_bottom - plot_top) / peak;
       canvas.fill_rect(x0, plot_bottom - h, x1, plot_bottom, bar);
     }
-    for (const auto& [value, color] : {std::pair{st.p50_ns, p50c}, std::pair{st.p95_ns, p95c}, std::pair{st.p99_ns, p99c}}) {
+    for (const auto& [value, color] :
+         {std::pair{st.p50_ns, p50c}, std::pair{st.p95_ns, p95c}, std::pair{st.p99_ns, p99c}}) {
       const int x = x_of(ms(value));
       canvas.fill_rect(x, plot_top, x + 2, plot_bottom, color);
     }

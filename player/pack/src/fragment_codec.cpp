@@ -34,7 +34,9 @@ using codec::kModeAllComponents;
 using codec::kModeComponentMask;
 using codec::kModeConstant;
 
-std::string at(std::size_t offset) { return "fragment payload@byte " + std::to_string(offset); }
+std::string at(std::size_t offset) {
+  return "fragment payload@byte " + std::to_string(offset);
+}
 
 // A bounds-checked little-endian reader over the payload.
 class Reader {
@@ -98,7 +100,7 @@ struct Scratch {
   std::vector<std::int32_t> first;
   std::vector<std::int32_t> residuals[2];  // rotation sections (3 and 4 components)
   std::vector<std::int32_t> position_residuals;
-  std::vector<std::int32_t> lanes;  // one rotation channel, component-major: [k * frames + t]
+  std::vector<std::int32_t> lanes;          // one rotation channel, component-major: [k * frames + t]
   std::vector<std::uint32_t> moving_index;  // position channels that move
   std::vector<std::int64_t> state;          // their running sums
 };
@@ -238,7 +240,8 @@ struct Rans {
   bool start_decoding(ByteReader& r) {
     std::uint64_t size = 0;
     if (!r.varint(&size, 10)) return false;
-    if (size > r.left() || size < 1 || size > static_cast<std::uint64_t>(std::numeric_limits<int>::max())) return false;
+    if (size > r.left() || size < 1 || size > static_cast<std::uint64_t>(std::numeric_limits<int>::max()))
+      return false;
     buf = r.head();
     r.skip(static_cast<std::size_t>(size));
     const auto n = static_cast<std::size_t>(size);
@@ -280,7 +283,8 @@ struct Rans {
     for (std::size_t i = 0; i < count; ++i) {
       while (x < base && off > 0) x = x * 256u + b[--off];
       const std::uint64_t entry = d[x & mask];
-      x = (x >> bits) * static_cast<std::uint32_t>(entry >> 42) + static_cast<std::uint32_t>((entry >> 21) & 0x1fffffu);
+      x = (x >> bits) * static_cast<std::uint32_t>(entry >> 42) +
+          static_cast<std::uint32_t>((entry >> 21) & 0x1fffffu);
       sink(i, v[entry & 0x1fffffu]);
     }
     offset = off;
@@ -337,7 +341,8 @@ class BitReader {
     } else {
       for (std::size_t k = 0; byte + k < n_; ++k) word |= std::uint64_t{p_[byte + k]} << (8 * k);
     }
-    const std::uint32_t v = static_cast<std::uint32_t>((word >> (pos_ & 7u)) & ((std::uint64_t{1} << count) - 1u));
+    const std::uint32_t v =
+        static_cast<std::uint32_t>((word >> (pos_ & 7u)) & ((std::uint64_t{1} << count) - 1u));
     pos_ = std::min(pos_ + count, bits_);
     return v;
   }
@@ -425,17 +430,19 @@ bool decode(const std::uint8_t* p, std::size_t n, std::size_t values, int compon
 // components) and maps them to signed values as Draco's integer decoder does, without building
 // a point cloud. Returns false when the bytes have another layout or the symbols do not decode
 // to exactly the section; the caller then lets Draco's full decoder judge them.
-bool decode_section_fast(std::span<const std::byte> bytes, int components, std::size_t points, std::int32_t* dst) {
+bool decode_section_fast(std::span<const std::byte> bytes, int components, std::size_t points,
+                         std::int32_t* dst) {
   if (bytes.size() <= kSymbolsAt) return false;
   for (std::size_t i = 0; i < sizeof kAttributeLayout; ++i) {
-    const std::uint8_t want = i == kComponentsAt ? static_cast<std::uint8_t>(components) : kAttributeLayout[i];
+    const std::uint8_t want =
+        i == kComponentsAt ? static_cast<std::uint8_t>(components) : kAttributeLayout[i];
     if (std::to_integer<std::uint8_t>(bytes[sizeof kDracoHeader + 4 + i]) != want) return false;
   }
   const std::size_t values = points * static_cast<std::size_t>(components);
   // Signed and unsigned variants of one integer type may alias.
   auto* sym = reinterpret_cast<std::uint32_t*>(dst);
-  if (!symbols::decode(reinterpret_cast<const std::uint8_t*>(bytes.data()) + kSymbolsAt, bytes.size() - kSymbolsAt,
-                       values, components, sym)) {
+  if (!symbols::decode(reinterpret_cast<const std::uint8_t*>(bytes.data()) + kSymbolsAt,
+                       bytes.size() - kSymbolsAt, values, components, sym)) {
     return false;
   }
   for (std::size_t i = 0; i < values; ++i) {
@@ -470,13 +477,13 @@ Result<Section> read_section(Reader& r, int components, std::size_t expected_poi
   if (!r.has(size)) return truncated(r, size, "Draco section");
   const auto bytes = r.take(size);
   // Check what Draco would otherwise trust: its header and the point count that follows it.
-  if (size < sizeof kDracoHeader + 4 ||
-      std::memcmp(bytes.data(), kDracoHeader, sizeof kDracoHeader) != 0) {
+  if (size < sizeof kDracoHeader + 4 || std::memcmp(bytes.data(), kDracoHeader, sizeof kDracoHeader) != 0) {
     return fail(ErrorCode::decode, where(), "section is not a sequential Draco point cloud of bitstream 2.3");
   }
   std::uint32_t points = 0;
   for (int i = 3; i >= 0; --i) {
-    points = (points << 8) | std::to_integer<std::uint32_t>(bytes[sizeof kDracoHeader + static_cast<std::size_t>(i)]);
+    points = (points << 8) |
+             std::to_integer<std::uint32_t>(bytes[sizeof kDracoHeader + static_cast<std::size_t>(i)]);
   }
   if (points != expected_points) {
     return fail(ErrorCode::decode, where(),
@@ -495,7 +502,8 @@ Result<Section> read_section(Reader& r, int components, std::size_t expected_poi
     draco::Decoder decoder;
     auto decoded = decoder.DecodePointCloudFromBuffer(&buffer);
     if (!decoded.ok()) {
-      return fail(ErrorCode::decode, where(), "Draco refused the section: " + decoded.status().error_msg_string());
+      return fail(ErrorCode::decode, where(),
+                  "Draco refused the section: " + decoded.status().error_msg_string());
     }
     const std::unique_ptr<draco::PointCloud> cloud = std::move(decoded).value();
     if (cloud->num_points() != expected_points || cloud->num_attributes() != 1) {
@@ -533,8 +541,10 @@ Result<Section> read_section(Reader& r, int components, std::size_t expected_poi
       }
     } else {
       for (std::size_t p = 0; p < expected_points; ++p) {
-        const draco::AttributeValueIndex v = att->mapped_index(draco::PointIndex(static_cast<std::uint32_t>(p)));
-        if (v.value() >= att->size()) return fail(ErrorCode::decode, where(), "Draco attribute value out of range");
+        const draco::AttributeValueIndex v =
+            att->mapped_index(draco::PointIndex(static_cast<std::uint32_t>(p)));
+        if (v.value() >= att->size())
+          return fail(ErrorCode::decode, where(), "Draco attribute value out of range");
         std::memcpy(dst + p * n, base + std::size_t{v.value()} * ustride, row);
       }
     }
@@ -547,8 +557,9 @@ Result<Section> read_section(Reader& r, int components, std::size_t expected_poi
 
 // Decodes one position table and its section. With `common_mode` (markers from codec version 3)
 // the section's first channel is added to every channel's residuals.
-Result<void> decode_positions(Reader& r, std::uint32_t frames, std::uint16_t channels, int bits, int section_index,
-                              bool common_mode, std::span<glm::vec3> out, const char* what) {
+Result<void> decode_positions(Reader& r, std::uint32_t frames, std::uint16_t channels, int bits,
+                              int section_index, bool common_mode, std::span<glm::vec3> out,
+                              const char* what) {
   const std::size_t table = 16 + std::size_t{channels} * 7;
   if (!r.has(table)) return truncated(r, table, what);
   const std::size_t start = r.offset();
@@ -565,7 +576,8 @@ Result<void> decode_positions(Reader& r, std::uint32_t frames, std::uint16_t cha
   for (auto& m : s.modes) {
     m = r.u8();
     if (m != 0 && m != kModeConstant) {
-      return fail(ErrorCode::bad_value, at(r.offset() - 1), std::string(what) + " channel mode " + std::to_string(m));
+      return fail(ErrorCode::bad_value, at(r.offset() - 1),
+                  std::string(what) + " channel mode " + std::to_string(m));
     }
     if (m == 0) ++moving;
   }
@@ -573,7 +585,8 @@ Result<void> decode_positions(Reader& r, std::uint32_t frames, std::uint16_t cha
   const std::int32_t hi = static_cast<std::int32_t>((std::int64_t{1} << bits) - 1);
   for (auto& v : s.first) {
     v = r.u16();
-    if (v > hi) return fail(ErrorCode::bad_value, at(r.offset() - 2), std::string(what) + " value exceeds its bits");
+    if (v > hi)
+      return fail(ErrorCode::bad_value, at(r.offset() - 2), std::string(what) + " value exceeds its bits");
   }
   const std::size_t lead = common_mode && moving > 0 ? 1 : 0;
   const std::size_t points = frames > 1 ? (moving + lead) * (frames - 1) : 0;
@@ -675,20 +688,36 @@ using F4 = __m128;
 inline F4 f4_from_i32(const std::int32_t* p) {
   return _mm_cvtepi32_ps(_mm_loadu_si128(reinterpret_cast<const __m128i*>(p)));
 }
-inline F4 f4_set(float v) { return _mm_set1_ps(v); }
-inline F4 f4_add(F4 a, F4 b) { return _mm_add_ps(a, b); }
-inline F4 f4_sub(F4 a, F4 b) { return _mm_sub_ps(a, b); }
-inline F4 f4_mul(F4 a, F4 b) { return _mm_mul_ps(a, b); }
-inline F4 f4_div(F4 a, F4 b) { return _mm_div_ps(a, b); }
-inline F4 f4_sqrt(F4 a) { return _mm_sqrt_ps(a); }
+inline F4 f4_set(float v) {
+  return _mm_set1_ps(v);
+}
+inline F4 f4_add(F4 a, F4 b) {
+  return _mm_add_ps(a, b);
+}
+inline F4 f4_sub(F4 a, F4 b) {
+  return _mm_sub_ps(a, b);
+}
+inline F4 f4_mul(F4 a, F4 b) {
+  return _mm_mul_ps(a, b);
+}
+inline F4 f4_div(F4 a, F4 b) {
+  return _mm_div_ps(a, b);
+}
+inline F4 f4_sqrt(F4 a) {
+  return _mm_sqrt_ps(a);
+}
 // std::max(0, a): a where 0 < a, else 0 (NaN included).
-inline F4 f4_max0(F4 a) { return _mm_and_ps(_mm_cmplt_ps(_mm_setzero_ps(), a), a); }
+inline F4 f4_max0(F4 a) {
+  return _mm_and_ps(_mm_cmplt_ps(_mm_setzero_ps(), a), a);
+}
 // where len2 > 0: v, else `otherwise`.
 inline F4 f4_select_positive(F4 len2, F4 v, F4 otherwise) {
   const F4 m = _mm_cmplt_ps(_mm_setzero_ps(), len2);
   return _mm_or_ps(_mm_and_ps(m, v), _mm_andnot_ps(m, otherwise));
 }
-inline void f4_store(float* p, F4 a) { _mm_storeu_ps(p, a); }
+inline void f4_store(float* p, F4 a) {
+  _mm_storeu_ps(p, a);
+}
 // Stores lane l of (x, y, z, w) as the four floats at out + l * stride.
 inline void f4_store_transposed(float* out, std::size_t stride, F4 x, F4 y, F4 z, F4 w) {
   _MM_TRANSPOSE4_PS(x, y, z, w);
@@ -699,18 +728,36 @@ inline void f4_store_transposed(float* out, std::size_t stride, F4 x, F4 y, F4 z
 }
 #elif defined(__aarch64__)
 using F4 = float32x4_t;
-inline F4 f4_from_i32(const std::int32_t* p) { return vcvtq_f32_s32(vld1q_s32(p)); }
-inline F4 f4_set(float v) { return vdupq_n_f32(v); }
-inline F4 f4_add(F4 a, F4 b) { return vaddq_f32(a, b); }
-inline F4 f4_sub(F4 a, F4 b) { return vsubq_f32(a, b); }
-inline F4 f4_mul(F4 a, F4 b) { return vmulq_f32(a, b); }
-inline F4 f4_div(F4 a, F4 b) { return vdivq_f32(a, b); }
-inline F4 f4_sqrt(F4 a) { return vsqrtq_f32(a); }
+inline F4 f4_from_i32(const std::int32_t* p) {
+  return vcvtq_f32_s32(vld1q_s32(p));
+}
+inline F4 f4_set(float v) {
+  return vdupq_n_f32(v);
+}
+inline F4 f4_add(F4 a, F4 b) {
+  return vaddq_f32(a, b);
+}
+inline F4 f4_sub(F4 a, F4 b) {
+  return vsubq_f32(a, b);
+}
+inline F4 f4_mul(F4 a, F4 b) {
+  return vmulq_f32(a, b);
+}
+inline F4 f4_div(F4 a, F4 b) {
+  return vdivq_f32(a, b);
+}
+inline F4 f4_sqrt(F4 a) {
+  return vsqrtq_f32(a);
+}
 inline F4 f4_max0(F4 a) {
   return vreinterpretq_f32_u32(vandq_u32(vcltq_f32(vdupq_n_f32(0.0f), a), vreinterpretq_u32_f32(a)));
 }
-inline F4 f4_select_positive(F4 len2, F4 v, F4 otherwise) { return vbslq_f32(vcltq_f32(vdupq_n_f32(0.0f), len2), v, otherwise); }
-inline void f4_store(float* p, F4 a) { vst1q_f32(p, a); }
+inline F4 f4_select_positive(F4 len2, F4 v, F4 otherwise) {
+  return vbslq_f32(vcltq_f32(vdupq_n_f32(0.0f), len2), v, otherwise);
+}
+inline void f4_store(float* p, F4 a) {
+  vst1q_f32(p, a);
+}
 inline void f4_store_transposed(float* out, std::size_t stride, F4 x, F4 y, F4 z, F4 w) {
   const float32x4x2_t xy = vzipq_f32(x, y);  // x0 y0 x1 y1, x2 y2 x3 y3
   const float32x4x2_t zw = vzipq_f32(z, w);
@@ -723,17 +770,30 @@ inline void f4_store_transposed(float* out, std::size_t stride, F4 x, F4 y, F4 z
 struct F4 {
   float v[4];
 };
-inline F4 f4_from_i32(const std::int32_t* p) { return {{static_cast<float>(p[0]), static_cast<float>(p[1]), static_cast<float>(p[2]), static_cast<float>(p[3])}}; }
-inline F4 f4_set(float x) { return {{x, x, x, x}}; }
+inline F4 f4_from_i32(const std::int32_t* p) {
+  return {{static_cast<float>(p[0]), static_cast<float>(p[1]), static_cast<float>(p[2]),
+           static_cast<float>(p[3])}};
+}
+inline F4 f4_set(float x) {
+  return {{x, x, x, x}};
+}
 template <class Op>
 inline F4 f4_map(F4 a, F4 b, Op op) {
   for (int i = 0; i < 4; ++i) a.v[i] = op(a.v[i], b.v[i]);
   return a;
 }
-inline F4 f4_add(F4 a, F4 b) { return f4_map(a, b, [](float x, float y) { return x + y; }); }
-inline F4 f4_sub(F4 a, F4 b) { return f4_map(a, b, [](float x, float y) { return x - y; }); }
-inline F4 f4_mul(F4 a, F4 b) { return f4_map(a, b, [](float x, float y) { return x * y; }); }
-inline F4 f4_div(F4 a, F4 b) { return f4_map(a, b, [](float x, float y) { return x / y; }); }
+inline F4 f4_add(F4 a, F4 b) {
+  return f4_map(a, b, [](float x, float y) { return x + y; });
+}
+inline F4 f4_sub(F4 a, F4 b) {
+  return f4_map(a, b, [](float x, float y) { return x - y; });
+}
+inline F4 f4_mul(F4 a, F4 b) {
+  return f4_map(a, b, [](float x, float y) { return x * y; });
+}
+inline F4 f4_div(F4 a, F4 b) {
+  return f4_map(a, b, [](float x, float y) { return x / y; });
+}
 inline F4 f4_sqrt(F4 a) {
   for (float& x : a.v) x = std::sqrt(x);
   return a;
@@ -746,7 +806,9 @@ inline F4 f4_select_positive(F4 len2, F4 v, F4 otherwise) {
   for (int i = 0; i < 4; ++i) v.v[i] = len2.v[i] > 0.0f ? v.v[i] : otherwise.v[i];
   return v;
 }
-inline void f4_store(float* p, F4 a) { std::memcpy(p, a.v, sizeof a.v); }
+inline void f4_store(float* p, F4 a) {
+  std::memcpy(p, a.v, sizeof a.v);
+}
 inline void f4_store_transposed(float* out, std::size_t stride, F4 x, F4 y, F4 z, F4 w) {
   for (std::size_t l = 0; l < 4; ++l) {
     float* q = out + l * stride;
@@ -758,7 +820,8 @@ inline void f4_store_transposed(float* out, std::size_t stride, F4 x, F4 y, F4 z
 }
 #endif
 
-static_assert(sizeof(glm::quat) == 4 * sizeof(float) && offsetof(glm::quat, x) == 0 && offsetof(glm::quat, w) == 12,
+static_assert(sizeof(glm::quat) == 4 * sizeof(float) && offsetof(glm::quat, x) == 0 &&
+                  offsetof(glm::quat, w) == 12,
               "rebuild_rotations writes quaternions as x, y, z, w");
 
 // Integrates one rotation channel's N components into `lanes` (component-major, `frames` per
@@ -792,7 +855,8 @@ bool integrate_lanes(const std::int32_t* first, const std::int32_t* residuals, s
   }
   for (int k = 0; k < N; ++k) {
     for (std::uint32_t t = frames; t < padded; ++t) {
-      lanes[static_cast<std::size_t>(k) * padded + t] = lanes[static_cast<std::size_t>(k) * padded + frames - 1];
+      lanes[static_cast<std::size_t>(k) * padded + t] =
+          lanes[static_cast<std::size_t>(k) * padded + frames - 1];
     }
   }
   return !clamped;
@@ -808,7 +872,8 @@ void rebuild_rotations(const std::int32_t* lanes, std::uint32_t frames, std::uin
   for (std::uint32_t t = 0; t < frames; t += 4) {
     F4 c[4];
     if constexpr (N == 4) {
-      for (int k = 0; k < 4; ++k) c[k] = f4_mul(f4_from_i32(lanes + static_cast<std::size_t>(k) * padded + t), vinv);
+      for (int k = 0; k < 4; ++k)
+        c[k] = f4_mul(f4_from_i32(lanes + static_cast<std::size_t>(k) * padded + t), vinv);
     } else {
       F4 sum = f4_set(0.0f);
       for (int k = 0, i = 0; k < 4; ++k) {
@@ -818,10 +883,12 @@ void rebuild_rotations(const std::int32_t* lanes, std::uint32_t frames, std::uin
       }
       c[Dropped] = f4_sqrt(f4_max0(f4_sub(one, sum)));
     }
-    const F4 len2 = f4_add(f4_add(f4_add(f4_mul(c[0], c[0]), f4_mul(c[1], c[1])), f4_mul(c[2], c[2])), f4_mul(c[3], c[3]));
+    const F4 len2 = f4_add(f4_add(f4_add(f4_mul(c[0], c[0]), f4_mul(c[1], c[1])), f4_mul(c[2], c[2])),
+                           f4_mul(c[3], c[3]));
     const F4 il = f4_div(one, f4_sqrt(len2));
     F4 q[4];
-    for (int k = 0; k < 4; ++k) q[k] = f4_select_positive(len2, f4_mul(c[k], il), f4_set(k == 3 ? 1.0f : 0.0f));
+    for (int k = 0; k < 4; ++k)
+      q[k] = f4_select_positive(len2, f4_mul(c[k], il), f4_set(k == 3 ? 1.0f : 0.0f));
     if (frames - t >= 4) {
       f4_store_transposed(&dst[std::size_t{t} * joints].x, joints * 4, q[0], q[1], q[2], q[3]);
       continue;
@@ -854,10 +921,18 @@ bool decode_rotation_channel(int order, int dropped, const std::int32_t* first, 
     rebuild_rotations<4, 0>(lanes, frames, padded, inv, dst, joints);
   } else {
     switch (dropped) {
-      case 0: rebuild_rotations<3, 0>(lanes, frames, padded, inv, dst, joints); break;
-      case 1: rebuild_rotations<3, 1>(lanes, frames, padded, inv, dst, joints); break;
-      case 2: rebuild_rotations<3, 2>(lanes, frames, padded, inv, dst, joints); break;
-      default: rebuild_rotations<3, 3>(lanes, frames, padded, inv, dst, joints); break;
+      case 0:
+        rebuild_rotations<3, 0>(lanes, frames, padded, inv, dst, joints);
+        break;
+      case 1:
+        rebuild_rotations<3, 1>(lanes, frames, padded, inv, dst, joints);
+        break;
+      case 2:
+        rebuild_rotations<3, 2>(lanes, frames, padded, inv, dst, joints);
+        break;
+      default:
+        rebuild_rotations<3, 3>(lanes, frames, padded, inv, dst, joints);
+        break;
     }
   }
   return true;
@@ -953,8 +1028,8 @@ Result<void> decode_fragment(std::span<const std::byte> payload, const FragmentV
   const std::uint8_t version = r.u8();
   if (version < codec::kMinVersion || version > codec::kVersion) {
     return fail(ErrorCode::bad_version, at(4),
-                "codec version " + std::to_string(version) + ", expected " + std::to_string(codec::kMinVersion) +
-                    " to " + std::to_string(codec::kVersion));
+                "codec version " + std::to_string(version) + ", expected " +
+                    std::to_string(codec::kMinVersion) + " to " + std::to_string(codec::kVersion));
   }
   const int rotation_bits = r.u8();
   const int position_bits = r.u8();
@@ -967,8 +1042,8 @@ Result<void> decode_fragment(std::span<const std::byte> payload, const FragmentV
   if (frames != out.frame_count || joints != out.joint_count || translated != out.translated_count ||
       markers != out.marker_count) {
     return fail(ErrorCode::mismatch, at(8),
-                "payload holds " + std::to_string(frames) + " frames, " + std::to_string(joints) + " joints, " +
-                    std::to_string(translated) + " translations, " + std::to_string(markers) +
+                "payload holds " + std::to_string(frames) + " frames, " + std::to_string(joints) +
+                    " joints, " + std::to_string(translated) + " translations, " + std::to_string(markers) +
                     " markers; expected " + std::to_string(out.frame_count) + ", " +
                     std::to_string(out.joint_count) + ", " + std::to_string(out.translated_count) + ", " +
                     std::to_string(out.marker_count));
@@ -982,7 +1057,8 @@ Result<void> decode_fragment(std::span<const std::byte> payload, const FragmentV
   if (joints > 0 && (rotation_bits < codec::kMinBits || rotation_bits > codec::kMaxBits)) {
     return fail(ErrorCode::bad_value, at(5), "rotation bits " + std::to_string(rotation_bits));
   }
-  if ((translated > 0 || markers > 0) && (position_bits < codec::kMinBits || position_bits > codec::kMaxBits)) {
+  if ((translated > 0 || markers > 0) &&
+      (position_bits < codec::kMinBits || position_bits > codec::kMaxBits)) {
     return fail(ErrorCode::bad_value, at(6), "position bits " + std::to_string(position_bits));
   }
   if (joints > 0) {
@@ -994,7 +1070,8 @@ Result<void> decode_fragment(std::span<const std::byte> payload, const FragmentV
   }
   if (translated > 0) {
     if (auto ok = decode_positions(r, frames, translated, position_bits, 2, false, out.translations,
-                                   "translation table"); !ok)
+                                   "translation table");
+        !ok)
       return ok;
   } else if (auto sec = read_section(r, 3, 0, 2, nullptr); !sec) {
     return std::unexpected(sec.error());
@@ -1013,8 +1090,10 @@ Result<void> decode_fragment(std::span<const std::byte> payload, const FragmentV
     for (std::size_t i = samples / 8 * 8; i < samples; ++i) {
       valid[i] = static_cast<std::uint8_t>((std::to_integer<unsigned>(mask[i / 8]) >> (i % 8)) & 1u);
     }
-    if (auto ok = decode_positions(r, frames, markers, position_bits, 3, version >= 3, out.markers,
-                                   "marker table"); !ok) return ok;
+    if (auto ok =
+            decode_positions(r, frames, markers, position_bits, 3, version >= 3, out.markers, "marker table");
+        !ok)
+      return ok;
   } else if (auto sec = read_section(r, 3, 0, 3, nullptr); !sec) {
     return std::unexpected(sec.error());
   }

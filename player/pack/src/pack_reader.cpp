@@ -627,9 +627,9 @@ Result<void> PackReader::locate_v1(std::uint64_t frags_at) {
     if (f.size == 0) {
       mark_damaged(fi, record_at, ErrorCode::bad_value, "has an empty payload (size 0)");
     } else if (f.offset % page_size_ != 0) {
-      mark_damaged(fi, record_at, ErrorCode::bad_value,
-                   strfmt("is misaligned (offset {} is not a multiple of the page size {})", f.offset,
-                          page_size_));
+      mark_damaged(
+          fi, record_at, ErrorCode::bad_value,
+          strfmt("is misaligned (offset {} is not a multiple of the page size {})", f.offset, page_size_));
     } else if (f.offset < fragments_offset_) {
       mark_damaged(fi, record_at, ErrorCode::out_of_bounds,
                    strfmt("points before the fragments section (offset {}, the section starts at byte {})",
@@ -671,10 +671,12 @@ Result<void> PackReader::locate_v1(std::uint64_t frags_at) {
     const auto last = static_cast<std::uint32_t>(fragments_.size() - 1);
     const FragmentInfo& f = fragments_[last];
     if (hash(bytes_.subspan(f.offset, f.size)) != f.checksum) {
-      mark_damaged(last, section_at + frags_at + std::uint64_t{last} * FragmentRecordLayout::kSize, ErrorCode::bad_value,
-                   strfmt("does not end the file (payload [{}, +{}) ends, padded, at byte {}, the file at {}) "
-                          "and fails its checksum",
-                          f.offset, f.size, next_offset, end));
+      mark_damaged(
+          last, section_at + frags_at + std::uint64_t{last} * FragmentRecordLayout::kSize,
+          ErrorCode::bad_value,
+          strfmt("does not end the file (payload [{}, +{}) ends, padded, at byte {}, the file at {}) "
+                 "and fails its checksum",
+                 f.offset, f.size, next_offset, end));
       previous_sound = false;
     }
   }
@@ -746,8 +748,9 @@ Result<void> PackReader::locate_v2(std::span<const std::byte> s, std::uint64_t f
         damage(bi, record_at, ErrorCode::bad_value,
                strfmt("is misaligned (offset {} is not a multiple of {})", blk.offset, kPayloadAlignment));
       } else if (blk.offset < fragments_offset_) {
-        damage(bi, record_at, ErrorCode::out_of_bounds,
-               strfmt("points before the fragments section (the section starts at byte {})", fragments_offset_));
+        damage(
+            bi, record_at, ErrorCode::out_of_bounds,
+            strfmt("points before the fragments section (the section starts at byte {})", fragments_offset_));
       } else if (!in_bounds(blk.offset, blk.size, end)) {
         damage(bi, record_at, ErrorCode::out_of_bounds,
                strfmt("points past the end (offset {} + size {} > file size {})", blk.offset, blk.size, end));
@@ -755,10 +758,11 @@ Result<void> PackReader::locate_v2(std::span<const std::byte> s, std::uint64_t f
                  !block_checksums_ok(bi - 1)) {
         // The previous extent disagrees with this one and its payloads fail their checksums: the
         // previous record is the wrong one (hashed only here, at no cost to a sound pack).
-        damage(bi - 1, record_at - BlockRecordLayout::kSize, ErrorCode::bad_value,
-               strfmt("disagrees with the next block's (which starts at byte {}, expected {}) and its payloads "
-                      "fail their checksums",
-                      blk.offset, expected));
+        damage(
+            bi - 1, record_at - BlockRecordLayout::kSize, ErrorCode::bad_value,
+            strfmt("disagrees with the next block's (which starts at byte {}, expected {}) and its payloads "
+                   "fail their checksums",
+                   blk.offset, expected));
         previous_sound = false;
         next = blocks_[bi - 1].offset + kPayloadAlignment;
       }
@@ -786,19 +790,21 @@ Result<void> PackReader::locate_v2(std::span<const std::byte> s, std::uint64_t f
           if (f.size == 0) {
             mark_damaged(fi, frec, ErrorCode::bad_value, "has an empty payload (size 0)");
           } else if (f.offset % kPayloadAlignment != 0) {
-            mark_damaged(fi, frec, ErrorCode::bad_value,
-                         strfmt("is misaligned (offset {} is not a multiple of {})", f.offset, kPayloadAlignment));
+            mark_damaged(
+                fi, frec, ErrorCode::bad_value,
+                strfmt("is misaligned (offset {} is not a multiple of {})", f.offset, kPayloadAlignment));
           } else if (f.offset >= blk.offset && f.offset < block_end && in_bounds(f.offset, f.size, end) &&
                      !in_bounds(f.offset, f.size, block_end) &&
                      hash(bytes_.subspan(f.offset, f.size)) == f.checksum) {
             // The payload starts inside the extent and checks where its record puts it: the
             // block's size is the wrong one.
-            extent_wrong = strfmt("is shorter than its payloads (payload [{}, +{}) ends past it)", f.offset, f.size);
+            extent_wrong =
+                strfmt("is shorter than its payloads (payload [{}, +{}) ends past it)", f.offset, f.size);
             break;
           } else if (f.offset < blk.offset || !in_bounds(f.offset, f.size, block_end)) {
             mark_damaged(fi, frec, ErrorCode::out_of_bounds,
-                         strfmt("lies outside its block's extent (payload [{}, +{}), the block [{}, +{}))", f.offset,
-                                f.size, blk.offset, blk.size));
+                         strfmt("lies outside its block's extent (payload [{}, +{}), the block [{}, +{}))",
+                                f.offset, f.size, blk.offset, blk.size));
           } else if (part_sound && f.offset != want && last != kNoFragment &&
                      hash(bytes_.subspan(fragments_[last].offset, fragments_[last].size)) !=
                          fragments_[last].checksum) {
@@ -813,9 +819,10 @@ Result<void> PackReader::locate_v2(std::span<const std::byte> s, std::uint64_t f
           }
           if (!f.damaged) {
             if (f.offset < part_next) {
-              mark_damaged(fi, frec, ErrorCode::bad_value,
-                           strfmt("overlaps the previous payload (offset {}, the previous payload ends at byte {})",
-                                  f.offset, part_next));
+              mark_damaged(
+                  fi, frec, ErrorCode::bad_value,
+                  strfmt("overlaps the previous payload (offset {}, the previous payload ends at byte {})",
+                         f.offset, part_next));
             } else if (part_sound && f.offset != align_up(part_next, kPayloadAlignment)) {
               mark_damaged(fi, frec, ErrorCode::bad_value,
                            strfmt("leaves a gap (payload at byte {}, expected {})", f.offset,
@@ -834,11 +841,12 @@ Result<void> PackReader::locate_v2(std::span<const std::byte> s, std::uint64_t f
           // wrong when it fails its checksum, otherwise the block's is.
           const FragmentInfo& f = fragments_[last];
           if (hash(bytes_.subspan(f.offset, f.size)) != f.checksum)
-            mark_damaged(last, section_at + frags_at + std::uint64_t{last} * FragmentRecordLayout::kSize,
-                         ErrorCode::bad_value,
-                         strfmt("does not end its block (payload [{}, +{}), the block ends at byte {}) and fails "
-                                "its checksum",
-                                f.offset, f.size, block_end));
+            mark_damaged(
+                last, section_at + frags_at + std::uint64_t{last} * FragmentRecordLayout::kSize,
+                ErrorCode::bad_value,
+                strfmt("does not end its block (payload [{}, +{}), the block ends at byte {}) and fails "
+                       "its checksum",
+                       f.offset, f.size, block_end));
           else
             damage(bi, record_at, ErrorCode::bad_value,
                    strfmt("does not end where its last payload does (byte {})", part_next));
@@ -851,11 +859,12 @@ Result<void> PackReader::locate_v2(std::span<const std::byte> s, std::uint64_t f
   if (previous_sound && next != end && !blocks_.empty()) {
     const std::size_t last = blocks_.size() - 1;
     if (!block_checksums_ok(last)) {
-      mark_block_damaged(last, section_at + blocks_at + last * BlockRecordLayout::kSize, ErrorCode::bad_value,
-                         strfmt("in block {} of sequence {} '{}' [{}, +{}): the block's extent does not end the "
-                                "file (at byte {}) and its payloads fail their checksums",
-                                blocks_[last].block, blocks_[last].sequence, sequences_[blocks_[last].sequence].name,
-                                blocks_[last].offset, blocks_[last].size, end));
+      mark_block_damaged(
+          last, section_at + blocks_at + last * BlockRecordLayout::kSize, ErrorCode::bad_value,
+          strfmt("in block {} of sequence {} '{}' [{}, +{}): the block's extent does not end the "
+                 "file (at byte {}) and its payloads fail their checksums",
+                 blocks_[last].block, blocks_[last].sequence, sequences_[blocks_[last].sequence].name,
+                 blocks_[last].offset, blocks_[last].size, end));
       previous_sound = false;
     }
   }
@@ -866,7 +875,8 @@ Result<void> PackReader::locate_v2(std::span<const std::byte> s, std::uint64_t f
   return {};
 }
 
-void PackReader::mark_damaged(std::uint32_t index, std::uint64_t record_at, ErrorCode code, std::string what) {
+void PackReader::mark_damaged(std::uint32_t index, std::uint64_t record_at, ErrorCode code,
+                              std::string what) {
   assert(index < fragments_.size() && !fragments_[index].damaged);
   fragments_[index].damaged = true;
   FragmentDamage d;
@@ -889,7 +899,8 @@ void PackReader::settle() {
   for (std::uint32_t i = 0; i < fragments_.size(); ++i) {
     const FragmentView v = fragment_shape(i);
     max_shape_.rotations = std::max(max_shape_.rotations, std::size_t{v.frame_count} * v.joint_count);
-    max_shape_.translations = std::max(max_shape_.translations, std::size_t{v.frame_count} * v.translated_count);
+    max_shape_.translations =
+        std::max(max_shape_.translations, std::size_t{v.frame_count} * v.translated_count);
     max_shape_.markers = std::max(max_shape_.markers, std::size_t{v.frame_count} * v.marker_count);
     if (!fragments_[i].damaged)
       max_shape_.payload_bytes = std::max<std::size_t>(max_shape_.payload_bytes, fragments_[i].size);
@@ -949,7 +960,8 @@ BlockInfo PackReader::block(std::size_t index) const {
   b.offset = get(records_, at, BlockRecordLayout::offset);
   b.size = get(records_, at, BlockRecordLayout::size);
   // The sequence whose blocks hold `index`.
-  const auto it = std::ranges::upper_bound(sequences_, static_cast<std::uint32_t>(index), {}, &SequenceInfo::block_first);
+  const auto it =
+      std::ranges::upper_bound(sequences_, static_cast<std::uint32_t>(index), {}, &SequenceInfo::block_first);
   b.sequence = static_cast<std::uint32_t>(it - sequences_.begin()) - 1;
   b.block = static_cast<std::uint32_t>(index) - sequences_[b.sequence].block_first;
   b.damaged = test_bit(block_damaged_, index);
@@ -1150,7 +1162,8 @@ std::vector<VerifyIssue> PackReader::verify() const {
   if (version_ == format::kVersion1) {
     for (std::uint32_t i = 0; i < fragment_count_; ++i) {
       const FragmentInfo f = fragment(i);
-      if (!f.damaged) zeros(f.offset + f.size, format::align_up(f.offset + f.size, page_size_), fragment_where(i));
+      if (!f.damaged)
+        zeros(f.offset + f.size, format::align_up(f.offset + f.size, page_size_), fragment_where(i));
     }
   } else {
     std::uint64_t prev_end = fragments_offset_;

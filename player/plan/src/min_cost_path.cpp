@@ -5,7 +5,8 @@
 
 namespace signcom::plan {
 
-PathResult min_cost_path(std::span<const std::uint32_t> layer_sizes, const UnaryCost& unary, const JoinCost& join) {
+PathResult min_cost_path(std::span<const std::uint32_t> layer_sizes, const UnaryCost& unary,
+                         const JoinCost& join) {
   PathResult r;
   if (layer_sizes.empty()) return r;
   constexpr double kInf = std::numeric_limits<double>::infinity();

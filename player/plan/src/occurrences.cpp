@@ -17,7 +17,8 @@ struct SequencePose {
   std::vector<std::uint8_t> bad;  // per frame: 1 when a fragment covering it failed
 };
 
-SequencePose decode_sequence(const pack::PackReader& pack, std::uint32_t seq, std::vector<std::string>& warnings) {
+SequencePose decode_sequence(const pack::PackReader& pack, std::uint32_t seq,
+                             std::vector<std::string>& warnings) {
   const Skeleton& sk = pack.skeleton();
   const std::size_t nj = sk.joint_count();
   const pack::SequenceInfo& info = pack.sequences()[seq];
@@ -25,7 +26,8 @@ SequencePose decode_sequence(const pack::PackReader& pack, std::uint32_t seq, st
   p.rot.assign(std::size_t{info.frame_count} * nj, glm::quat(1.0f, 0.0f, 0.0f, 0.0f));
   p.trans.resize(std::size_t{info.frame_count} * nj);
   for (std::uint32_t f = 0; f < info.frame_count; ++f)
-    std::copy(sk.offsets.begin(), sk.offsets.end(), p.trans.begin() + static_cast<std::ptrdiff_t>(std::size_t{f} * nj));
+    std::copy(sk.offsets.begin(), sk.offsets.end(),
+              p.trans.begin() + static_cast<std::ptrdiff_t>(std::size_t{f} * nj));
   p.bad.assign(info.frame_count, 0);
   const pack::PackReader::MaxShape max = pack.max_fragment_shape();
   std::vector<glm::quat> rot(max.rotations);
@@ -39,7 +41,8 @@ SequencePose decode_sequence(const pack::PackReader& pack, std::uint32_t seq, st
       const auto frags = pack.fragments(seq, part);
       for (const pack::FragmentInfo& fi : frags)
         if (fi.damaged)
-          for (std::uint32_t f = fi.first_frame; f < std::min(info.frame_count, fi.first_frame + fi.frame_count); ++f)
+          for (std::uint32_t f = fi.first_frame;
+               f < std::min(info.frame_count, fi.first_frame + fi.frame_count); ++f)
             p.bad[f] = 1;
       continue;
     }
@@ -50,7 +53,8 @@ SequencePose decode_sequence(const pack::PackReader& pack, std::uint32_t seq, st
       const pack::FragmentInfo& fi = frags[k];
       pack::FragmentView view = pack.fragment_shape(info.part_first[static_cast<std::size_t>(pi)] + k);
       view.rotations = std::span<glm::quat>(rot).first(std::size_t{view.frame_count} * view.joint_count);
-      view.translations = std::span<glm::vec3>(trans).first(std::size_t{view.frame_count} * view.translated_count);
+      view.translations =
+          std::span<glm::vec3>(trans).first(std::size_t{view.frame_count} * view.translated_count);
       const std::uint32_t last = std::min(info.frame_count, fi.first_frame + fi.frame_count);
       auto ok = pack.decode_fragment(seq, part, k, view);
       if (!ok) {
@@ -80,7 +84,8 @@ bool is_reversed(const index::GlossIndex& index, const index::MotionId& m) {
 
 std::span<const Occurrence> OccurrenceTable::of_gloss(std::uint32_t g) const {
   if (g + 1 >= gloss_first_.size()) return {};
-  return std::span<const Occurrence>(occurrences_).subspan(gloss_first_[g], gloss_first_[g + 1] - gloss_first_[g]);
+  return std::span<const Occurrence>(occurrences_)
+      .subspan(gloss_first_[g], gloss_first_[g + 1] - gloss_first_[g]);
 }
 
 Boundary OccurrenceTable::boundary(const Occurrence& o, bool at_end, bool reverse) const {
@@ -106,10 +111,12 @@ Result<OccurrenceTable> OccurrenceTable::build(const pack::PackReader& pack, con
     int last_upper = -1;
     for (std::size_t j = 0; j < nj; ++j) {
       if ((part_bit(sk.parts[j]) & mask) == 0) continue;
-      if (sk.parts[j] == BodyPart::RightUpper || sk.parts[j] == BodyPart::LeftUpper) last_upper = static_cast<int>(j);
+      if (sk.parts[j] == BodyPart::RightUpper || sk.parts[j] == BodyPart::LeftUpper)
+        last_upper = static_cast<int>(j);
       t.joints_.push_back(static_cast<std::uint16_t>(j));
     }
-    if (wrist_joint < 0 || (part_bit(sk.parts[static_cast<std::size_t>(wrist_joint)]) & mask) == 0) wrist_joint = last_upper;
+    if (wrist_joint < 0 || (part_bit(sk.parts[static_cast<std::size_t>(wrist_joint)]) & mask) == 0)
+      wrist_joint = last_upper;
     wrist = first;
     for (std::uint32_t k = first; k < t.joints_.size(); ++k)
       if (t.joints_[k] == wrist_joint) wrist = k;
@@ -175,7 +182,8 @@ Result<OccurrenceTable> OccurrenceTable::build(const pack::PackReader& pack, con
       const std::size_t b = std::size_t{f} * nj;
       pose.rot[b] = glm::quat(1.0f, 0.0f, 0.0f, 0.0f);
       pose.trans[b] = glm::vec3(0.0f);
-      model_space_positions(sk, std::span(pose.rot).subspan(b, nj), std::span(pose.trans).subspan(b, nj), model);
+      model_space_positions(sk, std::span(pose.rot).subspan(b, nj), std::span(pose.trans).subspan(b, nj),
+                            model);
       for (std::size_t k = 0; k < nf; ++k) pos[std::size_t{f} * nf + k] = model[t.joints_[k]];
     }
     auto at = [&](std::uint32_t f, std::size_t k) { return pos[std::size_t{f} * nf + k]; };
@@ -184,7 +192,8 @@ Result<OccurrenceTable> OccurrenceTable::build(const pack::PackReader& pack, con
       if (o.sequence != seq) continue;
       o.feature_offset = static_cast<std::uint32_t>(oi * 4 * nf);
       o.features_ok = true;
-      for (std::uint32_t f = o.frame_in; f < o.frame_out; ++f) o.features_ok = o.features_ok && pose.bad[f] == 0;
+      for (std::uint32_t f = o.frame_in; f < o.frame_out; ++f)
+        o.features_ok = o.features_ok && pose.bad[f] == 0;
       const std::size_t kend = o.two_handed() ? nf : t.right_count_;
       // Speed of the fastest concerned joint from frame f to f + 1.
       const std::uint32_t n = o.frame_count();
@@ -214,7 +223,8 @@ Result<OccurrenceTable> OccurrenceTable::build(const pack::PackReader& pack, con
         const float dt = static_cast<float>((f1 - f0) / rate);
         for (std::size_t k = 0; k < nf; ++k) {
           t.features_[o.feature_offset + block * nf + k] = at(f, k);
-          t.features_[o.feature_offset + (block + 1) * nf + k] = dt > 0.0f ? (at(f1, k) - at(f0, k)) / dt : glm::vec3(0.0f);
+          t.features_[o.feature_offset + (block + 1) * nf + k] =
+              dt > 0.0f ? (at(f1, k) - at(f0, k)) / dt : glm::vec3(0.0f);
         }
       };
       write(first, 0);

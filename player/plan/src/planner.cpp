@@ -113,16 +113,20 @@ anim::TimelineOptions Planner::timeline_options() const {
 double Planner::join_cost(const Occurrence& a, bool a_reverse, const Occurrence& b, bool b_reverse) const {
   if (!a.features_ok || !b.features_ok) return kDamagedCost;
   const Boundary ea = table_.boundary(a, true, a_reverse), sb = table_.boundary(b, false, b_reverse);
-  const std::size_t last = a.two_handed() || b.two_handed() ? table_.feature_joints().size() : table_.right_count();
+  const std::size_t last =
+      a.two_handed() || b.two_handed() ? table_.feature_joints().size() : table_.right_count();
   const float va = ea.negate_velocity ? -1.0f : 1.0f, vb = sb.negate_velocity ? -1.0f : 1.0f;
-  return rms(ea.position, sb.position, 1.0f, 1.0f, 0, last) + kVelocityWeight * rms(ea.velocity, sb.velocity, va, vb, 0, last);
+  return rms(ea.position, sb.position, 1.0f, 1.0f, 0, last) +
+         kVelocityWeight * rms(ea.velocity, sb.velocity, va, vb, 0, last);
 }
 
-double Planner::transition_duration(const Occurrence& a, bool a_reverse, const Occurrence& b, bool b_reverse) const {
+double Planner::transition_duration(const Occurrence& a, bool a_reverse, const Occurrence& b,
+                                    bool b_reverse) const {
   const Boundary ea = table_.boundary(a, true, a_reverse), sb = table_.boundary(b, false, b_reverse);
   double travel = glm::length(ea.position[table_.right_wrist()] - sb.position[table_.right_wrist()]);
   if (a.two_handed() || b.two_handed())
-    travel = std::max<double>(travel, glm::length(ea.position[table_.left_wrist()] - sb.position[table_.left_wrist()]));
+    travel = std::max<double>(
+        travel, glm::length(ea.position[table_.left_wrist()] - sb.position[table_.left_wrist()]));
   return std::clamp(kTransitionBase + travel / kTransitionSpeed, kTransitionMin, kTransitionMax);
 }
 
@@ -144,19 +148,23 @@ Result<Plan> Planner::plan(const Utterance& utterance, const PlanOptions& option
   for (std::uint32_t i = 0; i < utterance.signs.size(); ++i) {
     const SignRequest& r = utterance.signs[i];
     if (!(r.speed > 0.0) || !std::isfinite(r.speed) || r.repeat == 0)
-      return fail(ErrorCode::bad_value, where_of(r, i), "sign '" + r.gloss + "': speed must be > 0 and repeat >= 1");
+      return fail(ErrorCode::bad_value, where_of(r, i),
+                  "sign '" + r.gloss + "': speed must be > 0 and repeat >= 1");
     if (!r.spell && add_slot(i, r.gloss, false)) continue;
     if (!r.spell && !options.fingerspell)
-      return fail(ErrorCode::not_found, where_of(r, i), "unknown gloss '" + r.gloss + "' (fingerspelling is off)");
+      return fail(ErrorCode::not_found, where_of(r, i),
+                  "unknown gloss '" + r.gloss + "' (fingerspelling is off)");
     const std::size_t first = slots.size();
     for (char c : r.gloss) {
       if (c < 'A' || c > 'Z') continue;  // digits, '-' and '_' are not spelled
       if (!add_slot(i, std::string_view(&c, 1), true))
-        return fail(ErrorCode::not_found, where_of(r, i),
-                    "cannot spell '" + r.gloss + "': the corpus has no letter sign '" + std::string(1, c) + "'");
+        return fail(
+            ErrorCode::not_found, where_of(r, i),
+            "cannot spell '" + r.gloss + "': the corpus has no letter sign '" + std::string(1, c) + "'");
     }
     if (slots.size() == first)
-      return fail(ErrorCode::not_found, where_of(r, i), "unknown gloss '" + r.gloss + "' and no letter to spell it");
+      return fail(ErrorCode::not_found, where_of(r, i),
+                  "unknown gloss '" + r.gloss + "' and no letter to spell it");
     slots[first].first_letter = true;
     slots.back().last_letter = true;
     plan.fingerspelled.push_back(r.gloss);
@@ -164,7 +172,8 @@ Result<Plan> Planner::plan(const Utterance& utterance, const PlanOptions& option
   for (const Slot& s : slots)
     if (s.candidates.empty())
       return fail(ErrorCode::bad_value, where_of(utterance.signs[s.request], s.request),
-                  "gloss '" + std::string(index_.gloss_name(s.gloss)) + "' has no occurrence in the allowed sequence");
+                  "gloss '" + std::string(index_.gloss_name(s.gloss)) +
+                      "' has no occurrence in the allowed sequence");
 
   auto reverse_of = [&](const Slot& s, const Occurrence& o) {
     const bool want = !s.letter && utterance.signs[s.request].reverse;
@@ -172,7 +181,8 @@ Result<Plan> Planner::plan(const Utterance& utterance, const PlanOptions& option
   };
   // Unary cost: damaged occurrences are avoided; big/small prefer occurrences recorded so.
   std::vector<std::uint32_t> sizes;
-  for (const Slot& s : slots) sizes.push_back(options.greedy_first ? 1u : static_cast<std::uint32_t>(s.candidates.size()));
+  for (const Slot& s : slots)
+    sizes.push_back(options.greedy_first ? 1u : static_cast<std::uint32_t>(s.candidates.size()));
   const PathResult path = min_cost_path(
       sizes,
       [&](std::size_t i, std::uint32_t c) {
@@ -196,7 +206,8 @@ Result<Plan> Planner::plan(const Utterance& utterance, const PlanOptions& option
     const Slot& s = slots[i];
     const SignRequest& r = utterance.signs[s.request];
     const Occurrence& o = *s.candidates[path.choice[i]];
-    const double rate = pack_->sequences()[o.sequence].rate > 0.0 ? pack_->sequences()[o.sequence].rate : 100.0;
+    const double rate =
+        pack_->sequences()[o.sequence].rate > 0.0 ? pack_->sequences()[o.sequence].rate : 100.0;
     double speed = s.letter ? 1.0 : r.speed;
     if (!s.letter && r.size == SignSize::big) speed *= 0.85;
     if (!s.letter && r.size == SignSize::small) speed *= 1.1;
@@ -223,7 +234,8 @@ Result<Plan> Planner::plan(const Utterance& utterance, const PlanOptions& option
       } else {
         const PlannedSign& prev = plan.signs.back();
         p.join_cost = join_cost(*prev.occurrence, prev.reverse, o, p.reverse);
-        p.transition_in = transition_duration(*prev.occurrence, prev.reverse, o, p.reverse) / std::min(1.0, speed);
+        p.transition_in =
+            transition_duration(*prev.occurrence, prev.reverse, o, p.reverse) / std::min(1.0, speed);
         p.transition_in = std::min(p.transition_in, kTransitionMax / std::min(1.0, speed));
         p.pause_before = pause;
       }
@@ -240,13 +252,16 @@ Result<Plan> Planner::plan(const Utterance& utterance, const PlanOptions& option
 
   // Non-manual layers. Question clauses: the face and head of a question occurrence (one of the
   // clause's own if it has one) stretched from the clause's first transition to its last sign's end.
-  auto find_face = [&](std::string_view word, std::uint32_t req_first, std::uint32_t req_end) -> const Occurrence* {
+  auto find_face = [&](std::string_view word, std::uint32_t req_first,
+                       std::uint32_t req_end) -> const Occurrence* {
     for (const PlannedSign& p : plan.signs)
-      if (p.request >= req_first && p.request < req_end && has_word(p.occurrence->face, word) && p.occurrence->features_ok)
+      if (p.request >= req_first && p.request < req_end && has_word(p.occurrence->face, word) &&
+          p.occurrence->features_ok)
         return p.occurrence;
     const Occurrence* best = nullptr;
     for (const Occurrence& o : table_.all())
-      if (o.features_ok && has_word(o.face, word) && (!best || o.frame_count() > best->frame_count())) best = &o;
+      if (o.features_ok && has_word(o.face, word) && (!best || o.frame_count() > best->frame_count()))
+        best = &o;
     return best;
   };
   for (const Clause& c : utterance.clauses) {
@@ -262,7 +277,8 @@ Result<Plan> Planner::plan(const Utterance& utterance, const PlanOptions& option
     bool all_question = true;
     for (const PlannedSign& p : plan.signs)
       if (p.request >= c.first && p.request < c.first + c.count)
-        all_question = all_question && (has_word(p.occurrence->face, "question") || has_word(p.occurrence->face, "wh"));
+        all_question =
+            all_question && (has_word(p.occurrence->face, "question") || has_word(p.occurrence->face, "wh"));
     if (all_question) continue;
     const Occurrence* q = find_face("question", c.first, c.first + c.count);
     if (!q) q = find_face("wh", c.first, c.first + c.count);
@@ -270,7 +286,8 @@ Result<Plan> Planner::plan(const Utterance& utterance, const PlanOptions& option
   }
   for (const PlannedSign& p : plan.signs) {
     // A reversed sign whose occurrence was recorded with the negation face carries it already.
-    if (p.fingerspelled || !utterance.signs[p.request].reverse || has_word(p.occurrence->face, "negation")) continue;
+    if (p.fingerspelled || !utterance.signs[p.request].reverse || has_word(p.occurrence->face, "negation"))
+      continue;
     const Occurrence* n = find_face("negation", 0, 0);
     plan.nonmanuals.push_back({NonManual::Kind::negation, n, p.start - 0.5 * p.transition_in, p.end});
   }

@@ -12,7 +12,8 @@ namespace signcom::plan {
 namespace {
 
 constexpr PartMask kManualMask = kRightHandMask | kLeftHandMask;
-constexpr PartMask kBodyMask = part_bit(BodyPart::Spine) | part_bit(BodyPart::Head) | part_bit(BodyPart::Face);
+constexpr PartMask kBodyMask =
+    part_bit(BodyPart::Spine) | part_bit(BodyPart::Head) | part_bit(BodyPart::Face);
 constexpr PartMask kNonManualMask = part_bit(BodyPart::Head) | part_bit(BodyPart::Face);
 constexpr int kIdlePriority = -100;
 constexpr int kNonManualPriority = 7;
@@ -40,7 +41,8 @@ Result<anim::Timeline> Planner::build_timeline(const Plan& plan) const {
   for (std::size_t i = 0; i < plan.signs.size(); ++i) {
     const PlannedSign& p = plan.signs[i];
     const Occurrence& o = *p.occurrence;
-    const double rate = pack_->sequences()[o.sequence].rate > 0.0 ? pack_->sequences()[o.sequence].rate : 100.0;
+    const double rate =
+        pack_->sequences()[o.sequence].rate > 0.0 ? pack_->sequences()[o.sequence].rate : 100.0;
     // How long the sign's last frame is held after `end`: the pause and transition into the next
     // sign (it keeps full weight while the next sign's held first frame fades in over it), or the
     // fade back to idle after the last sign.
@@ -55,8 +57,7 @@ Result<anim::Timeline> Planner::build_timeline(const Plan& plan) const {
     play.trim_in = p.trim_in;
     play.trim_out = p.trim_out;
     // The held first frame as played.
-    const std::uint32_t first_frame =
-        p.reverse ? o.frame_out - 1 - o.trim_out : o.frame_in + o.trim_in;
+    const std::uint32_t first_frame = p.reverse ? o.frame_out - 1 - o.trim_out : o.frame_in + o.trim_in;
     anim::PlaybackParams hold;
     hold.motion = {o.sequence, first_frame, first_frame + 1, rate, o.tier_parts};
 
@@ -107,7 +108,8 @@ Result<anim::Timeline> Planner::build_timeline(const Plan& plan) const {
     if (!(c.duration > 0.0)) continue;
     if (n.occurrence) {
       const Occurrence& o = *n.occurrence;
-      const double rate = pack_->sequences()[o.sequence].rate > 0.0 ? pack_->sequences()[o.sequence].rate : 100.0;
+      const double rate =
+          pack_->sequences()[o.sequence].rate > 0.0 ? pack_->sequences()[o.sequence].rate : 100.0;
       anim::PlaybackParams play;
       play.motion = motion_ref(o, rate);
       // Stretched over the span: the occurrence's length divided by the span's.

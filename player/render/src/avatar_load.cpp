@@ -3,22 +3,22 @@
 
 #include <algorithm>
 #include <cstring>
-#include "signcom/core/strfmt.h"
 #include <fstream>
 #include <iterator>
 #include <optional>
+#include "signcom/core/strfmt.h"
 
+#include <signcom/gltf/tiny_gltf.h>
 #include <glm/gtc/matrix_transform.hpp>
 #include <glm/gtc/type_ptr.hpp>
-#include <signcom/gltf/tiny_gltf.h>
 
 #include "accessor.h"
 #include "draco_primitive.h"
 #include "image_decode.h"
 #include "material_load.h"
 #include "meshopt_views.h"
-#include "vrm.h"
 #include "signcom/render/avatar.h"
+#include "vrm.h"
 
 namespace signcom::render {
 namespace {
@@ -27,7 +27,9 @@ using detail::load_materials_and_images;
 using detail::read_floats;
 using detail::read_uints;
 
-bool valid_index(int i, std::size_t size) { return i >= 0 && static_cast<std::size_t>(i) < size; }
+bool valid_index(int i, std::size_t size) {
+  return i >= 0 && static_cast<std::size_t>(i) < size;
+}
 
 std::string node_where(const std::string& src, const tinygltf::Node& n, std::size_t i) {
   return strfmt("{} node {} '{}'", src, i, n.name);
@@ -61,7 +63,7 @@ Result<void> load_nodes(const tinygltf::Model& model, Avatar& out, std::vector<i
       if (parent[static_cast<std::size_t>(c)] != kNone) {
         return fail(ErrorCode::bad_value, node_where(out.source, model.nodes[i], i),
                     strfmt("child {} already has parent {}: glTF nodes form a forest", c,
-                                parent[static_cast<std::size_t>(c)]));
+                           parent[static_cast<std::size_t>(c)]));
       }
       parent[static_cast<std::size_t>(c)] = static_cast<int>(i);
     }
@@ -84,7 +86,8 @@ Result<void> load_nodes(const tinygltf::Model& model, Avatar& out, std::vector<i
     AvatarNode& dst = out.nodes[k];
     dst.name = src.name;
     dst.gltf_index = static_cast<int>(order[k]);
-    dst.parent = parent[order[k]] == kNone ? kNone : gltf_to_avatar[static_cast<std::size_t>(parent[order[k]])];
+    dst.parent =
+        parent[order[k]] == kNone ? kNone : gltf_to_avatar[static_cast<std::size_t>(parent[order[k]])];
     if (src.mesh != -1 && !valid_index(src.mesh, model.meshes.size())) {
       return fail(ErrorCode::out_of_bounds, node_where(out.source, src, order[k]),
                   strfmt("mesh {} does not exist", src.mesh));
@@ -101,10 +104,9 @@ Result<void> load_nodes(const tinygltf::Model& model, Avatar& out, std::vector<i
       if (src.translation.size() == 3)
         dst.rest.translation = glm::vec3(src.translation[0], src.translation[1], src.translation[2]);
       if (src.rotation.size() == 4)
-        dst.rest.rotation = glm::normalize(glm::quat(static_cast<float>(src.rotation[3]),
-                                                     static_cast<float>(src.rotation[0]),
-                                                     static_cast<float>(src.rotation[1]),
-                                                     static_cast<float>(src.rotation[2])));
+        dst.rest.rotation = glm::normalize(
+            glm::quat(static_cast<float>(src.rotation[3]), static_cast<float>(src.rotation[0]),
+                      static_cast<float>(src.rotation[1]), static_cast<float>(src.rotation[2])));
       if (src.scale.size() == 3) dst.rest.scale = glm::vec3(src.scale[0], src.scale[1], src.scale[2]);
     }
   }
@@ -131,7 +133,8 @@ std::vector<std::string> target_names(const tinygltf::Mesh& mesh, std::size_t co
 }
 
 template <class V>
-Result<std::vector<V>> to_vecs(const std::vector<float>& f, const std::string& what, std::size_t expect_count) {
+Result<std::vector<V>> to_vecs(const std::vector<float>& f, const std::string& what,
+                               std::size_t expect_count) {
   constexpr int kComps = V::length();
   const std::size_t count = f.size() / kComps;
   if (expect_count != 0 && count != expect_count) {
@@ -157,8 +160,9 @@ Result<std::vector<float>> attribute_floats(const tinygltf::Model& model, const 
     const auto it = draco->attributes.find(name);
     if (it != draco->attributes.end()) {
       if (draco->components.at(name) != comps) {
-        return fail(ErrorCode::bad_value, what, strfmt("Draco attribute has {} components, expected {}",
-                                                               draco->components.at(name), comps));
+        return fail(
+            ErrorCode::bad_value, what,
+            strfmt("Draco attribute has {} components, expected {}", draco->components.at(name), comps));
       }
       return it->second;
     }
@@ -169,7 +173,8 @@ Result<std::vector<float>> attribute_floats(const tinygltf::Model& model, const 
 }
 
 Result<Primitive> load_primitive(const tinygltf::Model& model, const tinygltf::Primitive& src,
-                                 const std::string& where, std::size_t target_count, const AvatarLimits& limits) {
+                                 const std::string& where, std::size_t target_count,
+                                 const AvatarLimits& limits) {
   if (src.mode != -1 && src.mode != TINYGLTF_MODE_TRIANGLES) {
     return fail(ErrorCode::unsupported, where,
                 strfmt("primitive mode {} (only TRIANGLES, mode 4, is supported)", src.mode));
@@ -190,8 +195,8 @@ Result<Primitive> load_primitive(const tinygltf::Model& model, const tinygltf::P
   p.positions = std::move(*positions);
   const std::size_t nv = p.positions.size();
   if (nv > limits.max_vertices_per_primitive) {
-    return fail(ErrorCode::bad_value, where, strfmt("{} vertices exceed the limit {}", nv,
-                                                         limits.max_vertices_per_primitive));
+    return fail(ErrorCode::bad_value, where,
+                strfmt("{} vertices exceed the limit {}", nv, limits.max_vertices_per_primitive));
   }
   auto normals = attribute_floats(model, src, dp, "NORMAL", 3, where + " NORMAL");
   if (!normals) return std::unexpected(normals.error());
@@ -215,7 +220,8 @@ Result<Primitive> load_primitive(const tinygltf::Model& model, const tinygltf::P
   if (dp != nullptr && dp->attributes.count("JOINTS_0") != 0) {
     auto j = attribute_floats(model, src, dp, "JOINTS_0", 4, where + " JOINTS_0");
     if (!j) return std::unexpected(j.error());
-    for (float v : *j) joints.push_back(v >= 0.0f && v <= 65535.0f ? static_cast<std::uint32_t>(v) : 0x10000u);
+    for (float v : *j)
+      joints.push_back(v >= 0.0f && v <= 65535.0f ? static_cast<std::uint32_t>(v) : 0x10000u);
   } else if (const int ja = attribute(src, "JOINTS_0"); ja >= 0) {
     auto j = read_uints(model, ja, 4, where + " JOINTS_0");
     if (!j) return std::unexpected(j.error());
@@ -230,8 +236,8 @@ Result<Primitive> load_primitive(const tinygltf::Model& model, const tinygltf::P
     auto w = to_vecs<glm::vec4>(*weights, where + " WEIGHTS_0", nv);
     if (!w) return std::unexpected(w.error());
     if (joints.size() != nv * 4) {
-      return fail(ErrorCode::mismatch, where + " JOINTS_0", strfmt("has {} elements, POSITION has {}",
-                                                                         joints.size() / 4, nv));
+      return fail(ErrorCode::mismatch, where + " JOINTS_0",
+                  strfmt("has {} elements, POSITION has {}", joints.size() / 4, nv));
     }
     for (std::size_t v = 0; v < nv; ++v) {
       for (int c = 0; c < 4; ++c) {
@@ -267,9 +273,9 @@ Result<Primitive> load_primitive(const tinygltf::Model& model, const tinygltf::P
     }
   }
   if (src.targets.size() != target_count) {
-    return fail(ErrorCode::mismatch, where,
-                strfmt("has {} morph targets, the mesh's first primitive has {}", src.targets.size(),
-                            target_count));
+    return fail(
+        ErrorCode::mismatch, where,
+        strfmt("has {} morph targets, the mesh's first primitive has {}", src.targets.size(), target_count));
   }
   p.morph_positions.assign(target_count * nv, glm::vec3(0.0f));
   p.morph_normals.assign(target_count * nv, glm::vec3(0.0f));
@@ -280,7 +286,8 @@ Result<Primitive> load_primitive(const tinygltf::Model& model, const tinygltf::P
                                                        : nullptr;
       if (dst == nullptr) continue;  // TANGENT deltas are not used by this renderer.
       const std::span<glm::vec3> deltas(dst->data() + t * nv, nv);
-      if (auto r = detail::read_vecs_into(model, acc, deltas, strfmt("{} target {} {}", where, t, attr)); !r) {
+      if (auto r = detail::read_vecs_into(model, acc, deltas, strfmt("{} target {} {}", where, t, attr));
+          !r) {
         return std::unexpected(r.error());
       }
     }
@@ -309,7 +316,8 @@ Result<void> load_meshes(const tinygltf::Model& model, Avatar& out, const Avatar
     for (std::size_t k = 0; k < std::min(targets, src.weights.size()); ++k)
       dst.default_weights[k] = static_cast<float>(src.weights[k]);
     for (std::size_t p = 0; p < src.primitives.size(); ++p) {
-      auto prim = load_primitive(model, src.primitives[p], strfmt("{} primitive {}", where, p), targets, limits);
+      auto prim =
+          load_primitive(model, src.primitives[p], strfmt("{} primitive {}", where, p), targets, limits);
       if (!prim) return std::unexpected(prim.error());
       dst.primitives.push_back(std::move(*prim));
     }
@@ -323,8 +331,8 @@ Result<void> load_skins(const tinygltf::Model& model, Avatar& out, const std::ve
     const tinygltf::Skin& src = model.skins[s];
     const std::string where = strfmt("{} skin {} '{}'", out.source, s, src.name);
     if (src.joints.size() > limits.max_joints_per_skin) {
-      return fail(ErrorCode::bad_value, where, strfmt("{} joints exceed the limit {}", src.joints.size(),
-                                                           limits.max_joints_per_skin));
+      return fail(ErrorCode::bad_value, where,
+                  strfmt("{} joints exceed the limit {}", src.joints.size(), limits.max_joints_per_skin));
     }
     Skin dst;
     dst.name = src.name;
@@ -339,10 +347,11 @@ Result<void> load_skins(const tinygltf::Model& model, Avatar& out, const std::ve
       auto m = read_floats(model, src.inverseBindMatrices, 16, where + " inverseBindMatrices");
       if (!m) return std::unexpected(m.error());
       if (m->size() != 16 * dst.joints.size()) {
-        return fail(ErrorCode::mismatch, where, strfmt("{} inverse bind matrices for {} joints",
-                                                            m->size() / 16, dst.joints.size()));
+        return fail(ErrorCode::mismatch, where,
+                    strfmt("{} inverse bind matrices for {} joints", m->size() / 16, dst.joints.size()));
       }
-      for (std::size_t j = 0; j < dst.joints.size(); ++j) dst.inverse_bind[j] = glm::make_mat4(m->data() + j * 16);
+      for (std::size_t j = 0; j < dst.joints.size(); ++j)
+        dst.inverse_bind[j] = glm::make_mat4(m->data() + j * 16);
     }
     out.skins.push_back(std::move(dst));
   }
@@ -350,7 +359,8 @@ Result<void> load_skins(const tinygltf::Model& model, Avatar& out, const std::ve
   for (const AvatarNode& node : out.nodes) {
     if (node.mesh == kNone) continue;
     const Mesh& mesh = out.meshes[static_cast<std::size_t>(node.mesh)];
-    const std::size_t joints = node.skin == kNone ? 0 : out.skins[static_cast<std::size_t>(node.skin)].joints.size();
+    const std::size_t joints =
+        node.skin == kNone ? 0 : out.skins[static_cast<std::size_t>(node.skin)].joints.size();
     for (const Primitive& p : mesh.primitives) {
       if (!p.skinned || node.skin == kNone) continue;
       for (const auto& j : p.joints) {
@@ -364,7 +374,8 @@ Result<void> load_skins(const tinygltf::Model& model, Avatar& out, const std::ve
   return {};
 }
 
-Result<void> load_animations(const tinygltf::Model& model, Avatar& out, const std::vector<int>& gltf_to_avatar) {
+Result<void> load_animations(const tinygltf::Model& model, Avatar& out,
+                             const std::vector<int>& gltf_to_avatar) {
   for (std::size_t a = 0; a < model.animations.size(); ++a) {
     const tinygltf::Animation& src = model.animations[a];
     const std::string where = strfmt("{} animation {} '{}'", out.source, a, src.name);
@@ -394,7 +405,8 @@ Result<void> load_animations(const tinygltf::Model& model, Avatar& out, const st
         out_ch.path = AnimationChannel::Path::weights;
         const int mesh = model.nodes[static_cast<std::size_t>(ch.target_node)].mesh;
         comps = mesh >= 0 ? out.meshes[static_cast<std::size_t>(mesh)].target_count() : 0;
-        if (comps == 0) return fail(ErrorCode::bad_value, cw, "animates weights of a node without morph targets");
+        if (comps == 0)
+          return fail(ErrorCode::bad_value, cw, "animates weights of a node without morph targets");
       } else {
         return fail(ErrorCode::unsupported, cw, strfmt("target path '{}'", ch.target_path));
       }
@@ -409,10 +421,12 @@ Result<void> load_animations(const tinygltf::Model& model, Avatar& out, const st
       if (!times) return std::unexpected(times.error());
       auto values = read_floats(model, s.output, 0, cw + " output");
       if (!values) return std::unexpected(values.error());
-      const std::size_t per_key = comps * (out_ch.interpolation == AnimationChannel::Interpolation::cubic_spline ? 3 : 1);
+      const std::size_t per_key =
+          comps * (out_ch.interpolation == AnimationChannel::Interpolation::cubic_spline ? 3 : 1);
       if (times->empty() || values->size() != times->size() * per_key) {
-        return fail(ErrorCode::mismatch, cw, strfmt("{} keys but {} output values (expected {} per key)",
-                                                         times->size(), values->size(), per_key));
+        return fail(ErrorCode::mismatch, cw,
+                    strfmt("{} keys but {} output values (expected {} per key)", times->size(),
+                           values->size(), per_key));
       }
       for (std::size_t k = 1; k < times->size(); ++k) {
         if (!((*times)[k] >= (*times)[k - 1])) {
@@ -440,7 +454,8 @@ Result<Avatar> convert(tinygltf::Model& model, std::string source, const AvatarL
     if (ext == "EXT_texture_webp") continue;            // decoded with libwebp (image_decode.cpp)
     if (ext == "KHR_texture_transform") continue;       // Material::base_uv_* (material_load.cpp)
     // EXT_meshopt_compression never gets here: meshopt_views.cpp decodes it and drops the name.
-    return fail(ErrorCode::unsupported, out.source, strfmt("requires extension '{}', which is not supported", ext));
+    return fail(ErrorCode::unsupported, out.source,
+                strfmt("requires extension '{}', which is not supported", ext));
   }
   std::vector<int> gltf_to_avatar;
   if (auto r = load_nodes(model, out, gltf_to_avatar); !r) return std::unexpected(r.error());
@@ -468,8 +483,8 @@ int Avatar::find_animation(std::string_view name) const {
 
 namespace {
 
-Result<Avatar> load_bytes(std::span<const std::uint8_t> bytes, std::string_view name, const std::string& base_dir,
-                          const AvatarLimits& limits) {
+Result<Avatar> load_bytes(std::span<const std::uint8_t> bytes, std::string_view name,
+                          const std::string& base_dir, const AvatarLimits& limits) {
   tinygltf::TinyGLTF loader;
   tinygltf::Model model;
   std::string err;
@@ -486,17 +501,20 @@ Result<Avatar> load_bytes(std::span<const std::uint8_t> bytes, std::string_view 
   loader.SetImageLoader(&detail::decode_image, &images);
   bool ok = false;
   if (bytes.size() >= 4 && std::memcmp(bytes.data(), "glTF", 4) == 0) {
-    ok = loader.LoadBinaryFromMemory(&model, &err, &warn, bytes.data(), static_cast<unsigned int>(bytes.size()), base_dir);
+    ok = loader.LoadBinaryFromMemory(&model, &err, &warn, bytes.data(),
+                                     static_cast<unsigned int>(bytes.size()), base_dir);
   } else {
     ok = loader.LoadASCIIFromString(&model, &err, &warn, reinterpret_cast<const char*>(bytes.data()),
                                     static_cast<unsigned int>(bytes.size()), base_dir);
   }
   if (!ok && images.failure) return std::unexpected(*images.failure);
   if (!ok) {
-    return fail(ErrorCode::syntax, source, strfmt("not a readable glTF 2.0 file: {}", err.empty() ? warn : err));
+    return fail(ErrorCode::syntax, source,
+                strfmt("not a readable glTF 2.0 file: {}", err.empty() ? warn : err));
   }
   if (*meshopt) {
-    if (auto r = detail::decode_meshopt_views(**meshopt, model, source); !r) return std::unexpected(r.error());
+    if (auto r = detail::decode_meshopt_views(**meshopt, model, source); !r)
+      return std::unexpected(r.error());
   }
   return convert(model, source, limits);
 }

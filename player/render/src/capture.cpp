@@ -32,8 +32,9 @@ class Y4mCapture final : public FrameCapture {
 class StripCapture final : public FrameCapture {
  public:
   StripCapture(std::filesystem::path file, int width, int height, std::vector<std::uint64_t> indices)
-      : file_(std::move(file)), indices_(std::move(indices)), frames_(indices_.size(), blank(width, height)) {
-  }
+      : file_(std::move(file)),
+        indices_(std::move(indices)),
+        frames_(indices_.size(), blank(width, height)) {}
 
   bool wants(std::uint64_t index) const override {
     return next_ < indices_.size() && indices_[next_] == index;
@@ -103,9 +104,9 @@ std::vector<std::uint64_t> strip_indices(std::uint64_t frame_count, int frames) 
   std::vector<std::uint64_t> out;
   for (std::uint64_t k = 0; k < n; ++k) {
     out.push_back(n == 1 ? frame_count / 2
-                         : static_cast<std::uint64_t>(std::llround(static_cast<double>(k) *
-                                                                   static_cast<double>(frame_count - 1) /
-                                                                   static_cast<double>(n - 1))));
+                         : static_cast<std::uint64_t>(
+                               std::llround(static_cast<double>(k) * static_cast<double>(frame_count - 1) /
+                                            static_cast<double>(n - 1))));
   }
   return out;
 }

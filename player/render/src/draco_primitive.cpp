@@ -14,7 +14,8 @@ Result<DracoPrimitive> decode_draco_primitive(const tinygltf::Model& model, cons
   const std::string w = where + " KHR_draco_mesh_compression";
   if (!extension.IsObject() || !extension.Has("bufferView") || !extension.Get("bufferView").IsInt() ||
       !extension.Has("attributes") || !extension.Get("attributes").IsObject()) {
-    return fail(ErrorCode::bad_value, w, "the extension needs an integer bufferView and an attributes object");
+    return fail(ErrorCode::bad_value, w,
+                "the extension needs an integer bufferView and an attributes object");
   }
   const int view = extension.Get("bufferView").GetNumberAsInt();
   if (view < 0 || static_cast<std::size_t>(view) >= model.bufferViews.size()) {
@@ -33,7 +34,8 @@ Result<DracoPrimitive> decode_draco_primitive(const tinygltf::Model& model, cons
   draco::Decoder decoder;
   auto decoded = decoder.DecodeMeshFromBuffer(&buffer);
   if (!decoded.ok() || decoded.value() == nullptr) {
-    return fail(ErrorCode::decode, w, strfmt("Draco refused the mesh: {}", decoded.status().error_msg_string()));
+    return fail(ErrorCode::decode, w,
+                strfmt("Draco refused the mesh: {}", decoded.status().error_msg_string()));
   }
   const draco::Mesh& mesh = *decoded.value();
   DracoPrimitive out;
@@ -42,17 +44,21 @@ Result<DracoPrimitive> decode_draco_primitive(const tinygltf::Model& model, cons
   for (const std::string& name : attrs.Keys()) {
     const tinygltf::Value& id = attrs.Get(name);
     if (!id.IsInt()) return fail(ErrorCode::bad_value, w, strfmt("attribute {} has no integer id", name));
-    const draco::PointAttribute* a = mesh.GetAttributeByUniqueId(static_cast<std::uint32_t>(id.GetNumberAsInt()));
+    const draco::PointAttribute* a =
+        mesh.GetAttributeByUniqueId(static_cast<std::uint32_t>(id.GetNumberAsInt()));
     if (a == nullptr) {
-      return fail(ErrorCode::decode, w, strfmt("attribute {} (id {}) is not in the Draco mesh", name, id.GetNumberAsInt()));
+      return fail(ErrorCode::decode, w,
+                  strfmt("attribute {} (id {}) is not in the Draco mesh", name, id.GetNumberAsInt()));
     }
     const int comps = a->num_components();
-    if (comps < 1 || comps > 4) return fail(ErrorCode::unsupported, w, strfmt("attribute {} has {} components", name, comps));
+    if (comps < 1 || comps > 4)
+      return fail(ErrorCode::unsupported, w, strfmt("attribute {} has {} components", name, comps));
     std::vector<float>& values = out.attributes[name];
     values.resize(out.points * static_cast<std::size_t>(comps));
     for (std::size_t p = 0; p < out.points; ++p) {
       const draco::AttributeValueIndex v = a->mapped_index(draco::PointIndex(static_cast<std::uint32_t>(p)));
-      if (!a->ConvertValue<float>(v, static_cast<std::int8_t>(comps), &values[p * static_cast<std::size_t>(comps)])) {
+      if (!a->ConvertValue<float>(v, static_cast<std::int8_t>(comps),
+                                  &values[p * static_cast<std::size_t>(comps)])) {
         return fail(ErrorCode::decode, w, strfmt("attribute {} value {} does not convert to float", name, p));
       }
     }

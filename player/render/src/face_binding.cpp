@@ -94,29 +94,54 @@ constexpr std::array<TableRule, 12> kVrm{{
 // Expression names a plain glTF's morph targets may carry (RobotExpressive: Angry, Surprised,
 // Sad), with the VRM 1.0 preset each stands for.
 constexpr std::array<std::pair<std::string_view, std::string_view>, 18> kTargetExpressions{{
-    {"aa", "aa"}, {"a", "aa"}, {"ih", "ih"}, {"i", "ih"}, {"ou", "ou"}, {"u", "ou"}, {"ee", "ee"}, {"e", "ee"},
-    {"oh", "oh"}, {"o", "oh"}, {"blink", "blink"}, {"happy", "happy"}, {"joy", "happy"}, {"smile", "happy"},
-    {"angry", "angry"}, {"sad", "sad"}, {"sorrow", "sad"}, {"surprised", "surprised"},
+    {"aa", "aa"},
+    {"a", "aa"},
+    {"ih", "ih"},
+    {"i", "ih"},
+    {"ou", "ou"},
+    {"u", "ou"},
+    {"ee", "ee"},
+    {"e", "ee"},
+    {"oh", "oh"},
+    {"o", "oh"},
+    {"blink", "blink"},
+    {"happy", "happy"},
+    {"joy", "happy"},
+    {"smile", "happy"},
+    {"angry", "angry"},
+    {"sad", "sad"},
+    {"sorrow", "sad"},
+    {"surprised", "surprised"},
 }};
 
 float evaluate(Op op, float a, float b) {
   switch (op) {
-    case Op::copy: return a;
-    case Op::min: return std::min(a, b);
-    case Op::a_not_b: return a * (1.0f - std::clamp(b, 0.0f, 1.0f));
-    case Op::excess: return std::max(0.0f, a - b);
-    case Op::mean: return 0.5f * (a + b);
+    case Op::copy:
+      return a;
+    case Op::min:
+      return std::min(a, b);
+    case Op::a_not_b:
+      return a * (1.0f - std::clamp(b, 0.0f, 1.0f));
+    case Op::excess:
+      return std::max(0.0f, a - b);
+    case Op::mean:
+      return 0.5f * (a + b);
   }
   return 0.0f;
 }
 
 const char* op_text(Op op) {
   switch (op) {
-    case Op::copy: return "{}";
-    case Op::min: return "min({}, {})";
-    case Op::a_not_b: return "{} * (1 - {})";
-    case Op::excess: return "max(0, {} - {})";
-    case Op::mean: return "mean({}, {})";
+    case Op::copy:
+      return "{}";
+    case Op::min:
+      return "min({}, {})";
+    case Op::a_not_b:
+      return "{} * (1 - {})";
+    case Op::excess:
+      return "max(0, {} - {})";
+    case Op::mean:
+      return "mean({}, {})";
   }
   return "?";
 }
@@ -125,10 +150,14 @@ const char* op_text(Op op) {
 
 std::string_view scheme_name(FaceBinding::Scheme s) {
   switch (s) {
-    case FaceBinding::Scheme::none: return "none";
-    case FaceBinding::Scheme::arkit: return "ARKit names";
-    case FaceBinding::Scheme::rocketbox: return "Rocketbox h_expressions";
-    case FaceBinding::Scheme::vrm: return "VRM expressions";
+    case FaceBinding::Scheme::none:
+      return "none";
+    case FaceBinding::Scheme::arkit:
+      return "ARKit names";
+    case FaceBinding::Scheme::rocketbox:
+      return "Rocketbox h_expressions";
+    case FaceBinding::Scheme::vrm:
+      return "VRM expressions";
   }
   return "?";
 }
@@ -147,14 +176,16 @@ FaceBinding FaceBinding::create(const Avatar& avatar, std::span<const std::strin
     for (std::size_t m = 0; m < avatar.meshes.size(); ++m) {
       const auto& tn = avatar.meshes[m].target_names;
       for (std::size_t t = 0; t < tn.size(); ++t)
-        if (lower(leaf(tn[t])) == w) out.push_back({static_cast<std::uint32_t>(m), static_cast<std::uint32_t>(t)});
+        if (lower(leaf(tn[t])) == w)
+          out.push_back({static_cast<std::uint32_t>(m), static_cast<std::uint32_t>(t)});
     }
     return out;
   };
   std::vector<std::uint8_t> used(names.size(), 0);
   auto add_rule = [&](Op op, std::uint32_t a, std::uint32_t c, float gain, const std::vector<Out>& outs) {
     if (outs.empty()) return;
-    b.rules_.push_back({op, a, c, gain, static_cast<std::uint32_t>(b.outs_.size()), static_cast<std::uint32_t>(outs.size())});
+    b.rules_.push_back({op, a, c, gain, static_cast<std::uint32_t>(b.outs_.size()),
+                        static_cast<std::uint32_t>(outs.size())});
     b.outs_.insert(b.outs_.end(), outs.begin(), outs.end());
     used[a] = 1;
     if (op != Op::copy) used[c] = 1;
@@ -212,7 +243,8 @@ FaceBinding FaceBinding::create(const Avatar& avatar, std::span<const std::strin
       for (const Expression& e : expressions) {
         if (lower(e.name) != want) continue;
         for (const ExpressionBind& eb : e.binds)
-          outs.push_back({{static_cast<std::uint32_t>(eb.mesh), static_cast<std::uint32_t>(eb.target)}, eb.weight});
+          outs.push_back(
+              {{static_cast<std::uint32_t>(eb.mesh), static_cast<std::uint32_t>(eb.target)}, eb.weight});
       }
       return outs;
     };
@@ -262,10 +294,12 @@ void FaceBinding::apply(std::span<const float> weights, AvatarPose& pose) const 
   }
 }
 
-std::vector<std::string> FaceBinding::describe(const Avatar& avatar, std::span<const std::string> names) const {
+std::vector<std::string> FaceBinding::describe(const Avatar& avatar,
+                                               std::span<const std::string> names) const {
   std::vector<std::string> lines;
   for (const Rule& r : rules_) {
-    std::string in = r.op == Op::copy ? strfmt(op_text(r.op), names[r.a]) : strfmt(op_text(r.op), names[r.a], names[r.b]);
+    std::string in =
+        r.op == Op::copy ? strfmt(op_text(r.op), names[r.a]) : strfmt(op_text(r.op), names[r.a], names[r.b]);
     if (r.gain != 1.0f) in = strfmt("{} * {}", r.gain, in);
     std::string out;
     for (std::uint32_t k = 0; k < r.out_count; ++k) {

@@ -11,21 +11,68 @@
 namespace signcom::render {
 namespace {
 
-constexpr std::array<std::string_view, 62> kCanonical{
-    "Hips", "Spine", "Spine1", "Spine2", "Neck", "Head", "LeftEye", "RightEye",
-    "LeftShoulder", "LeftArm", "LeftForeArm", "LeftHand",
-    "LeftHandThumb1", "LeftHandThumb2", "LeftHandThumb3",
-    "LeftHandIndex0", "LeftHandIndex1", "LeftHandIndex2", "LeftHandIndex3",
-    "LeftHandMiddle0", "LeftHandMiddle1", "LeftHandMiddle2", "LeftHandMiddle3",
-    "LeftHandRing0", "LeftHandRing1", "LeftHandRing2", "LeftHandRing3",
-    "LeftHandPinky0", "LeftHandPinky1", "LeftHandPinky2", "LeftHandPinky3",
-    "RightShoulder", "RightArm", "RightForeArm", "RightHand",
-    "RightHandThumb1", "RightHandThumb2", "RightHandThumb3",
-    "RightHandIndex0", "RightHandIndex1", "RightHandIndex2", "RightHandIndex3",
-    "RightHandMiddle0", "RightHandMiddle1", "RightHandMiddle2", "RightHandMiddle3",
-    "RightHandRing0", "RightHandRing1", "RightHandRing2", "RightHandRing3",
-    "RightHandPinky0", "RightHandPinky1", "RightHandPinky2", "RightHandPinky3",
-    "LeftUpLeg", "LeftLeg", "LeftFoot", "LeftToeBase", "RightUpLeg", "RightLeg", "RightFoot", "RightToeBase"};
+constexpr std::array<std::string_view, 62> kCanonical{"Hips",
+                                                      "Spine",
+                                                      "Spine1",
+                                                      "Spine2",
+                                                      "Neck",
+                                                      "Head",
+                                                      "LeftEye",
+                                                      "RightEye",
+                                                      "LeftShoulder",
+                                                      "LeftArm",
+                                                      "LeftForeArm",
+                                                      "LeftHand",
+                                                      "LeftHandThumb1",
+                                                      "LeftHandThumb2",
+                                                      "LeftHandThumb3",
+                                                      "LeftHandIndex0",
+                                                      "LeftHandIndex1",
+                                                      "LeftHandIndex2",
+                                                      "LeftHandIndex3",
+                                                      "LeftHandMiddle0",
+                                                      "LeftHandMiddle1",
+                                                      "LeftHandMiddle2",
+                                                      "LeftHandMiddle3",
+                                                      "LeftHandRing0",
+                                                      "LeftHandRing1",
+                                                      "LeftHandRing2",
+                                                      "LeftHandRing3",
+                                                      "LeftHandPinky0",
+                                                      "LeftHandPinky1",
+                                                      "LeftHandPinky2",
+                                                      "LeftHandPinky3",
+                                                      "RightShoulder",
+                                                      "RightArm",
+                                                      "RightForeArm",
+                                                      "RightHand",
+                                                      "RightHandThumb1",
+                                                      "RightHandThumb2",
+                                                      "RightHandThumb3",
+                                                      "RightHandIndex0",
+                                                      "RightHandIndex1",
+                                                      "RightHandIndex2",
+                                                      "RightHandIndex3",
+                                                      "RightHandMiddle0",
+                                                      "RightHandMiddle1",
+                                                      "RightHandMiddle2",
+                                                      "RightHandMiddle3",
+                                                      "RightHandRing0",
+                                                      "RightHandRing1",
+                                                      "RightHandRing2",
+                                                      "RightHandRing3",
+                                                      "RightHandPinky0",
+                                                      "RightHandPinky1",
+                                                      "RightHandPinky2",
+                                                      "RightHandPinky3",
+                                                      "LeftUpLeg",
+                                                      "LeftLeg",
+                                                      "LeftFoot",
+                                                      "LeftToeBase",
+                                                      "RightUpLeg",
+                                                      "RightLeg",
+                                                      "RightFoot",
+                                                      "RightToeBase"};
 
 // A tree of named nodes: avatar nodes or skeleton joints, parents first.
 struct Tree {
@@ -118,7 +165,9 @@ std::vector<std::string> words_of(std::string_view name) {
   return out;
 }
 
-bool is_number(const std::string& w) { return !w.empty() && std::all_of(w.begin(), w.end(), [](char c) { return c >= '0' && c <= '9'; }); }
+bool is_number(const std::string& w) {
+  return !w.empty() && std::all_of(w.begin(), w.end(), [](char c) { return c >= '0' && c <= '9'; });
+}
 
 template <std::size_t N>
 bool one_of(const std::string& w, const std::array<std::string_view, N>& set) {
@@ -132,16 +181,17 @@ struct Parsed {
   bool ignore = false;
   Side side = Side::centre;
   Finger finger = Finger::none;
-  int number = -1;      // a finger joint's number or phalanx (0 metacarpal, 1..3)
-  std::string part;     // body part words joined (no digits), e.g. "upperarm"
+  int number = -1;   // a finger joint's number or phalanx (0 metacarpal, 1..3)
+  std::string part;  // body part words joined (no digits), e.g. "upperarm"
 };
 
 Parsed parse(std::string_view name) {
-  static constexpr std::array<std::string_view, 13> kPrefixes{"mixamorig", "bip", "j", "def", "org", "mch", "cc",
-                                                              "base", "rig", "skeleton", "armature", "jnt", "b"};
-  static constexpr std::array<std::string_view, 7> kSuffixes{"armature", "jnt", "joint", "bone", "bind", "def", "skin"};
-  static constexpr std::array<std::string_view, 13> kIgnore{"end", "nub", "tip", "top", "null", "ik", "pole",
-                                                            "target", "twist", "roll", "helper", "ctrl", "share"};
+  static constexpr std::array<std::string_view, 13> kPrefixes{
+      "mixamorig", "bip", "j", "def", "org", "mch", "cc", "base", "rig", "skeleton", "armature", "jnt", "b"};
+  static constexpr std::array<std::string_view, 7> kSuffixes{"armature", "jnt", "joint", "bone",
+                                                             "bind",     "def", "skin"};
+  static constexpr std::array<std::string_view, 13> kIgnore{
+      "end", "nub", "tip", "top", "null", "ik", "pole", "target", "twist", "roll", "helper", "ctrl", "share"};
   std::vector<std::string> w = words_of(name);
   std::size_t first = 0;
   // Rig prefixes (and the number after one: Bip01, mixamorig1), then a centre marker (VRoid's C).
@@ -214,7 +264,8 @@ std::string_view body_part(const std::string& part, Side side) {
       {"Head", {"head", "", "", "", ""}},
   }};
   if (part.empty()) return {};
-  for (const Synonyms& s : side == Side::centre ? std::span<const Synonyms>(kCentre) : std::span<const Synonyms>(kSided))
+  for (const Synonyms& s :
+       side == Side::centre ? std::span<const Synonyms>(kCentre) : std::span<const Synonyms>(kSided))
     for (std::string_view w : s.words)
       if (!w.empty() && w == part) return s.canonical;
   return {};
@@ -224,7 +275,8 @@ Assignment by_names(const Tree& t) {
   Assignment a;
   auto better = [&](std::string_view canonical, int node) {
     const int cur = a.get(canonical);
-    if (cur == kNone || t.depth[static_cast<std::size_t>(node)] < t.depth[static_cast<std::size_t>(cur)]) a.set(canonical, node);
+    if (cur == kNone || t.depth[static_cast<std::size_t>(node)] < t.depth[static_cast<std::size_t>(cur)])
+      a.set(canonical, node);
   };
   // Finger joints per side and finger: (node, number), ordered by depth later.
   std::array<std::array<std::vector<std::pair<int, int>>, 6>, 2> fingers;
@@ -269,7 +321,8 @@ Assignment by_names(const Tree& t) {
     if (chain.size() >= 2) a.set("Spine", chain.front());
     if (chain.size() >= 3) a.set("Spine1", chain[chain.size() / 2]);
   }
-  static constexpr std::array<std::string_view, 6> kFingerNames{"", "Thumb", "Index", "Middle", "Ring", "Pinky"};
+  static constexpr std::array<std::string_view, 6> kFingerNames{"",       "Thumb", "Index",
+                                                                "Middle", "Ring",  "Pinky"};
   for (int s = 0; s < 2; ++s) {
     const std::string side = s == 0 ? "Left" : "Right";
     const int hand = a.get(side + "Hand");
@@ -304,9 +357,19 @@ std::string vrm_to_canonical(std::string_view bone, AvatarFormat format) {
     std::string_view canonical;
   };
   static constexpr std::array<Row, 13> kCentreAndLimbs{{
-      {"hips", "Hips"}, {"spine", "Spine"}, {"chest", "Spine1"}, {"upperChest", "Spine2"}, {"neck", "Neck"},
-      {"head", "Head"}, {"Eye", "Eye"}, {"Shoulder", "Shoulder"}, {"UpperArm", "Arm"}, {"LowerArm", "ForeArm"},
-      {"Hand", "Hand"}, {"UpperLeg", "UpLeg"}, {"LowerLeg", "Leg"},
+      {"hips", "Hips"},
+      {"spine", "Spine"},
+      {"chest", "Spine1"},
+      {"upperChest", "Spine2"},
+      {"neck", "Neck"},
+      {"head", "Head"},
+      {"Eye", "Eye"},
+      {"Shoulder", "Shoulder"},
+      {"UpperArm", "Arm"},
+      {"LowerArm", "ForeArm"},
+      {"Hand", "Hand"},
+      {"UpperLeg", "UpLeg"},
+      {"LowerLeg", "Leg"},
   }};
   for (std::size_t i = 0; i < 6; ++i)
     if (bone == kCentreAndLimbs[i].vrm) return std::string(kCentreAndLimbs[i].canonical);
@@ -346,7 +409,8 @@ std::string vrm_to_canonical(std::string_view bone, AvatarFormat format) {
 
 // three.js's RobotExpressive (docs/rendering.md): no hand joint, the palms hang from LowerArm.
 bool is_robot_expressive(const Avatar& a) {
-  return a.find_node("UpperArm.L") != kNone && a.find_node("LowerArm.R") != kNone && a.find_node("Palm1.L") != kNone;
+  return a.find_node("UpperArm.L") != kNone && a.find_node("LowerArm.R") != kNone &&
+         a.find_node("Palm1.L") != kNone;
 }
 
 Tree tree_of(const Avatar& avatar) {
@@ -370,7 +434,8 @@ Tree tree_of(const Avatar& avatar) {
     for (std::size_t i = 0; i < n; ++i) {
       if (joint[i] == 0) continue;
       for (int p = t.parents[i]; p >= 0; p = t.parents[static_cast<std::size_t>(p)])
-        if (avatar.nodes[static_cast<std::size_t>(p)].mesh == kNone) t.candidate[static_cast<std::size_t>(p)] = 1;
+        if (avatar.nodes[static_cast<std::size_t>(p)].mesh == kNone)
+          t.candidate[static_cast<std::size_t>(p)] = 1;
     }
   }
   t.finish();
@@ -379,7 +444,9 @@ Tree tree_of(const Avatar& avatar) {
 
 }  // namespace
 
-std::span<const std::string_view> canonical_bones() { return kCanonical; }
+std::span<const std::string_view> canonical_bones() {
+  return kCanonical;
+}
 
 int HumanoidMap::node(std::string_view canonical) const {
   for (const Bone& b : bones)
@@ -395,9 +462,12 @@ bool HumanoidMap::has_signing_core() const {
 
 std::string_view convention_name(HumanoidMap::Convention c) {
   switch (c) {
-    case HumanoidMap::Convention::vrm: return "VRM humanoid";
-    case HumanoidMap::Convention::robot_expressive: return "RobotExpressive table";
-    case HumanoidMap::Convention::names: return "bone names";
+    case HumanoidMap::Convention::vrm:
+      return "VRM humanoid";
+    case HumanoidMap::Convention::robot_expressive:
+      return "RobotExpressive table";
+    case HumanoidMap::Convention::names:
+      return "bone names";
   }
   return "?";
 }
@@ -413,15 +483,32 @@ HumanoidMap find_humanoid(const Avatar& avatar) {
     return a.result(HumanoidMap::Convention::vrm);
   }
   if (is_robot_expressive(avatar)) {
-    static constexpr std::array<std::pair<std::string_view, std::string_view>, 10> kBody{{
-        {"Hips", "Body"}, {"Spine", "Hips"}, {"Spine1", "Abdomen"}, {"Spine2", "Torso"}, {"Neck", "Neck"},
-        {"Head", "Head"}, {"LeftUpLeg", "UpperLeg.L"}, {"LeftLeg", "LowerLeg.L"}, {"RightUpLeg", "UpperLeg.R"},
-        {"RightLeg", "LowerLeg.R"}}};
-    static constexpr std::array<std::pair<std::string_view, std::string_view>, 14> kArm{{
-        {"Shoulder", "Shoulder"}, {"Arm", "UpperArm"}, {"ForeArm", "LowerArm"}, {"HandThumb1", "Thumb"},
-        {"HandThumb2", "Thumb2"}, {"HandIndex0", "Palm1"}, {"HandIndex1", "Index"}, {"HandIndex2", "Index2"},
-        {"HandMiddle0", "Palm2"}, {"HandMiddle1", "Middle1"}, {"HandMiddle2", "Middle2"}, {"HandRing0", "Palm3"},
-        {"HandRing1", "Ring1"}, {"HandRing2", "Ring2"}}};
+    static constexpr std::array<std::pair<std::string_view, std::string_view>, 10> kBody{
+        {{"Hips", "Body"},
+         {"Spine", "Hips"},
+         {"Spine1", "Abdomen"},
+         {"Spine2", "Torso"},
+         {"Neck", "Neck"},
+         {"Head", "Head"},
+         {"LeftUpLeg", "UpperLeg.L"},
+         {"LeftLeg", "LowerLeg.L"},
+         {"RightUpLeg", "UpperLeg.R"},
+         {"RightLeg", "LowerLeg.R"}}};
+    static constexpr std::array<std::pair<std::string_view, std::string_view>, 14> kArm{
+        {{"Shoulder", "Shoulder"},
+         {"Arm", "UpperArm"},
+         {"ForeArm", "LowerArm"},
+         {"HandThumb1", "Thumb"},
+         {"HandThumb2", "Thumb2"},
+         {"HandIndex0", "Palm1"},
+         {"HandIndex1", "Index"},
+         {"HandIndex2", "Index2"},
+         {"HandMiddle0", "Palm2"},
+         {"HandMiddle1", "Middle1"},
+         {"HandMiddle2", "Middle2"},
+         {"HandRing0", "Palm3"},
+         {"HandRing1", "Ring1"},
+         {"HandRing2", "Ring2"}}};
     Assignment a;
     // The first node of a name that is not a mesh node (RobotExpressive has a mesh node "Head").
     auto find = [&](const std::string& name) {
@@ -432,7 +519,8 @@ HumanoidMap find_humanoid(const Avatar& avatar) {
     for (const auto& [c, n] : kBody) a.set(c, find(std::string(n)));
     for (const char* side : {"Left", "Right"}) {
       const std::string suffix = std::string_view(side) == "Left" ? ".L" : ".R";
-      for (const auto& [c, n] : kArm) a.set(std::string(side) + std::string(c), find(std::string(n) + suffix));
+      for (const auto& [c, n] : kArm)
+        a.set(std::string(side) + std::string(c), find(std::string(n) + suffix));
     }
     return a.result(HumanoidMap::Convention::robot_expressive);
   }
@@ -477,7 +565,8 @@ BodyFrame body_frame(const HumanoidMap& map, std::span<const glm::vec3> position
   if (hips) f.hips = *hips;
   if (head) f.head = *head;
   f.neck = neck ? *neck : (head && hips ? glm::mix(*hips, *head, 0.8f) : f.head);
-  if (const auto la = pos("LeftArm"), ra = pos("RightArm"); la && ra) f.shoulder_width = glm::length(*la - *ra);
+  if (const auto la = pos("LeftArm"), ra = pos("RightArm"); la && ra)
+    f.shoulder_width = glm::length(*la - *ra);
   if (!left_minus_right) return f;
   glm::vec3 up(0.0f, 1.0f, 0.0f);
   if (hips && head && glm::length(*head - *hips) > 1e-6f) up = glm::normalize(*head - *hips);

@@ -1,8 +1,8 @@
 // PNG in and out with libpng's simplified API; PSNR for golden-image comparisons.
 
 #include <cmath>
-#include "signcom/core/strfmt.h"
 #include <limits>
+#include "signcom/core/strfmt.h"
 
 #include <png.h>
 
@@ -12,9 +12,10 @@ namespace signcom::render {
 
 Result<void> write_png(const std::filesystem::path& file, const Image& image) {
   if (image.width <= 0 || image.height <= 0 ||
-      image.rgba.size() != static_cast<std::size_t>(image.width) * static_cast<std::size_t>(image.height) * 4) {
-    return fail(ErrorCode::bad_value, file.string(), strfmt("image {}x{} with {} bytes", image.width, image.height,
-                                                                 image.rgba.size()));
+      image.rgba.size() !=
+          static_cast<std::size_t>(image.width) * static_cast<std::size_t>(image.height) * 4) {
+    return fail(ErrorCode::bad_value, file.string(),
+                strfmt("image {}x{} with {} bytes", image.width, image.height, image.rgba.size()));
   }
   png_image png{};
   png.version = PNG_IMAGE_VERSION;
@@ -50,7 +51,8 @@ Result<Image> read_png(const std::filesystem::path& file) {
 
 Result<double> psnr(const Image& a, const Image& b) {
   if (a.width != b.width || a.height != b.height || a.rgba.size() != b.rgba.size()) {
-    return fail(ErrorCode::mismatch, "psnr", strfmt("{}x{} against {}x{}", a.width, a.height, b.width, b.height));
+    return fail(ErrorCode::mismatch, "psnr",
+                strfmt("{}x{} against {}x{}", a.width, a.height, b.width, b.height));
   }
   double se = 0.0;
   std::size_t n = 0;
@@ -71,8 +73,10 @@ Result<Image> contact_sheet(std::span<const Image> frames, int columns, int gap,
   const int w = frames[0].width;
   const int h = frames[0].height;
   for (const Image& f : frames) {
-    if (f.width != w || f.height != h || f.rgba.size() != static_cast<std::size_t>(w) * static_cast<std::size_t>(h) * 4) {
-      return fail(ErrorCode::mismatch, "contact sheet", strfmt("a {}x{} frame among {}x{} frames", f.width, f.height, w, h));
+    if (f.width != w || f.height != h ||
+        f.rgba.size() != static_cast<std::size_t>(w) * static_cast<std::size_t>(h) * 4) {
+      return fail(ErrorCode::mismatch, "contact sheet",
+                  strfmt("a {}x{} frame among {}x{} frames", f.width, f.height, w, h));
     }
   }
   const int n = static_cast<int>(frames.size());
@@ -83,16 +87,20 @@ Result<Image> contact_sheet(std::span<const Image> frames, int columns, int gap,
   out.width = cols * w + (cols + 1) * gap;
   out.height = rows * h + (rows + 1) * gap;
   out.rgba.resize(static_cast<std::size_t>(out.width) * static_cast<std::size_t>(out.height) * 4);
-  const std::uint8_t g[4] = {static_cast<std::uint8_t>(gap_rgba >> 24), static_cast<std::uint8_t>(gap_rgba >> 16),
+  const std::uint8_t g[4] = {static_cast<std::uint8_t>(gap_rgba >> 24),
+                             static_cast<std::uint8_t>(gap_rgba >> 16),
                              static_cast<std::uint8_t>(gap_rgba >> 8), static_cast<std::uint8_t>(gap_rgba)};
-  for (std::size_t i = 0; i < out.rgba.size(); i += 4) std::copy(g, g + 4, out.rgba.begin() + static_cast<std::ptrdiff_t>(i));
+  for (std::size_t i = 0; i < out.rgba.size(); i += 4)
+    std::copy(g, g + 4, out.rgba.begin() + static_cast<std::ptrdiff_t>(i));
   const std::size_t row = static_cast<std::size_t>(w) * 4;
   for (int k = 0; k < n; ++k) {
     const int x0 = gap + (k % cols) * (w + gap);
     const int y0 = gap + (k / cols) * (h + gap);
     for (int y = 0; y < h; ++y) {
       const auto* src = frames[static_cast<std::size_t>(k)].rgba.data() + static_cast<std::size_t>(y) * row;
-      auto* dst = out.rgba.data() + (static_cast<std::size_t>(y0 + y) * static_cast<std::size_t>(out.width) + static_cast<std::size_t>(x0)) * 4;
+      auto* dst = out.rgba.data() + (static_cast<std::size_t>(y0 + y) * static_cast<std::size_t>(out.width) +
+                                     static_cast<std::size_t>(x0)) *
+                                        4;
       std::copy(src, src + row, dst);
     }
   }

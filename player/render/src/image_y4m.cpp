@@ -2,15 +2,17 @@
 // limited range: Y = 16 + (65.481 R + 128.553 G + 24.966 B), Cb/Cr = 128 + ... on R, G, B in [0, 1].
 
 #include <cmath>
-#include "signcom/core/strfmt.h"
 #include <utility>
+#include "signcom/core/strfmt.h"
 
 #include "signcom/render/image.h"
 
 namespace signcom::render {
 namespace {
 
-std::uint8_t clamp_byte(float v) { return static_cast<std::uint8_t>(std::lround(std::fmin(std::fmax(v, 0.0f), 255.0f))); }
+std::uint8_t clamp_byte(float v) {
+  return static_cast<std::uint8_t>(std::lround(std::fmin(std::fmax(v, 0.0f), 255.0f)));
+}
 
 }  // namespace
 
@@ -29,8 +31,12 @@ Y4mWriter::~Y4mWriter() {
 }
 
 Y4mWriter::Y4mWriter(Y4mWriter&& o) noexcept
-    : file_(std::exchange(o.file_, nullptr)), width_(o.width_), height_(o.height_), frames_(o.frames_),
-      planes_(std::move(o.planes_)), path_(std::move(o.path_)) {}
+    : file_(std::exchange(o.file_, nullptr)),
+      width_(o.width_),
+      height_(o.height_),
+      frames_(o.frames_),
+      planes_(std::move(o.planes_)),
+      path_(std::move(o.path_)) {}
 
 Y4mWriter& Y4mWriter::operator=(Y4mWriter&& o) noexcept {
   if (this != &o) {
@@ -45,10 +51,12 @@ Y4mWriter& Y4mWriter::operator=(Y4mWriter&& o) noexcept {
   return *this;
 }
 
-Result<Y4mWriter> Y4mWriter::open(const std::filesystem::path& file, int width, int height, int fps_num, int fps_den) {
+Result<Y4mWriter> Y4mWriter::open(const std::filesystem::path& file, int width, int height, int fps_num,
+                                  int fps_den) {
   if (width <= 0 || height <= 0 || width % 2 != 0 || height % 2 != 0 || fps_num <= 0 || fps_den <= 0) {
     return fail(ErrorCode::bad_value, file.string(),
-                strfmt("y4m needs an even size and a positive rate, got {}x{} at {}/{}", width, height, fps_num, fps_den));
+                strfmt("y4m needs an even size and a positive rate, got {}x{} at {}/{}", width, height,
+                       fps_num, fps_den));
   }
   Y4mWriter w;
   w.file_ = std::fopen(file.c_str(), "wb");
@@ -58,7 +66,8 @@ Result<Y4mWriter> Y4mWriter::open(const std::filesystem::path& file, int width, 
   w.path_ = file;
   const std::size_t luma = static_cast<std::size_t>(width) * static_cast<std::size_t>(height);
   w.planes_.resize(luma + luma / 2);
-  const std::string header = strfmt("YUV4MPEG2 W{} H{} F{}:{} Ip A1:1 C420jpeg\n", width, height, fps_num, fps_den);
+  const std::string header =
+      strfmt("YUV4MPEG2 W{} H{} F{}:{} Ip A1:1 C420jpeg\n", width, height, fps_num, fps_den);
   if (std::fwrite(header.data(), 1, header.size(), w.file_) != header.size()) {
     return fail(ErrorCode::io, file.string(), "write of the stream header failed");
   }
@@ -96,7 +105,8 @@ Result<void> Y4mWriter::write(const Image& frame) {
     }
   }
   static constexpr char kFrame[] = "FRAME\n";
-  if (std::fwrite(kFrame, 1, 6, file_) != 6 || std::fwrite(planes_.data(), 1, planes_.size(), file_) != planes_.size()) {
+  if (std::fwrite(kFrame, 1, 6, file_) != 6 ||
+      std::fwrite(planes_.data(), 1, planes_.size(), file_) != planes_.size()) {
     return fail(ErrorCode::io, path_.string(), strfmt("write of frame {} failed", frames_));
   }
   ++frames_;

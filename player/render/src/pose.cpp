@@ -12,7 +12,8 @@ AvatarPose AvatarPose::rest(const Avatar& avatar) {
   AvatarPose pose;
   pose.locals.resize(avatar.nodes.size());
   pose.weights.resize(avatar.meshes.size());
-  for (std::size_t m = 0; m < avatar.meshes.size(); ++m) pose.weights[m].resize(avatar.meshes[m].target_count());
+  for (std::size_t m = 0; m < avatar.meshes.size(); ++m)
+    pose.weights[m].resize(avatar.meshes[m].target_count());
   pose.reset(avatar);
   return pose;
 }
@@ -21,7 +22,8 @@ void AvatarPose::reset(const Avatar& avatar) {
   assert(locals.size() == avatar.nodes.size() && weights.size() == avatar.meshes.size());
   for (std::size_t i = 0; i < locals.size(); ++i) locals[i] = avatar.nodes[i].rest;
   for (std::size_t m = 0; m < weights.size(); ++m) {
-    std::copy(avatar.meshes[m].default_weights.begin(), avatar.meshes[m].default_weights.end(), weights[m].begin());
+    std::copy(avatar.meshes[m].default_weights.begin(), avatar.meshes[m].default_weights.end(),
+              weights[m].begin());
   }
 }
 
@@ -85,7 +87,8 @@ void sample_channel(const AnimationChannel& ch, float t, std::span<float> out) {
   }
   if (ch.path == AnimationChannel::Path::rotation) {
     const glm::quat a(key_value(ch, k, 3), key_value(ch, k, 0), key_value(ch, k, 1), key_value(ch, k, 2));
-    const glm::quat b(key_value(ch, k + 1, 3), key_value(ch, k + 1, 0), key_value(ch, k + 1, 1), key_value(ch, k + 1, 2));
+    const glm::quat b(key_value(ch, k + 1, 3), key_value(ch, k + 1, 0), key_value(ch, k + 1, 1),
+                      key_value(ch, k + 1, 2));
     const glm::quat q = glm::slerp(a, b, u);
     out[0] = q.x;
     out[1] = q.y;
@@ -107,7 +110,8 @@ void world_matrices(const Avatar& avatar, const AvatarPose& pose, std::span<glm:
   }
 }
 
-void joint_matrices(const Avatar& avatar, int skin, std::span<const glm::mat4> world, std::span<glm::mat4> out) {
+void joint_matrices(const Avatar& avatar, int skin, std::span<const glm::mat4> world,
+                    std::span<glm::mat4> out) {
   const Skin& s = avatar.skins[static_cast<std::size_t>(skin)];
   assert(out.size() == s.joints.size());
   for (std::size_t j = 0; j < s.joints.size(); ++j) {

@@ -4,9 +4,9 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
-#include "signcom/core/strfmt.h"
 #include <limits>
 #include <vector>
+#include "signcom/core/strfmt.h"
 
 #include <GLES3/gl3.h>
 #include <glm/gtc/matrix_transform.hpp>
@@ -51,9 +51,9 @@ struct DrawNode {
 };
 
 struct Uniforms {
-  GLint model, view_proj, skinned, joint_tex, morph_tex, morph_count, vertex_count, morph_width, morph_targets,
-      morph_weights, base_color, has_texture, base_tex, alpha_mode, alpha_cutoff, roughness, camera_position,
-      uv_transform, has_normal_tex, normal_tex, normal_scale;
+  GLint model, view_proj, skinned, joint_tex, morph_tex, morph_count, vertex_count, morph_width,
+      morph_targets, morph_weights, base_color, has_texture, base_tex, alpha_mode, alpha_cutoff, roughness,
+      camera_position, uv_transform, has_normal_tex, normal_tex, normal_scale;
 };
 
 // KHR_texture_transform as a 3x3 matrix on (u, v, 1): T(offset) * R(rotation) * S(scale), as the
@@ -88,7 +88,9 @@ Result<GLuint> compile(GLenum type, const char* source) {
   return s;
 }
 
-glm::vec3 rest_bounds_point(const glm::mat4& m, const glm::vec3& p) { return glm::vec3(m * glm::vec4(p, 1.0f)); }
+glm::vec3 rest_bounds_point(const glm::mat4& m, const glm::vec3& p) {
+  return glm::vec3(m * glm::vec4(p, 1.0f));
+}
 
 }  // namespace
 
@@ -111,7 +113,7 @@ struct Renderer::State {
   std::vector<GLuint> image_tex;
   std::vector<GpuPrimitive> primitives;
   std::vector<DrawNode> draws;
-  std::vector<GLuint> joint_tex;            // one per skin
+  std::vector<GLuint> joint_tex;  // one per skin
   std::vector<std::vector<glm::mat4>> joint_scratch;
   std::vector<glm::mat4> world;
   glm::vec3 bounds_min{0.0f};
@@ -122,8 +124,8 @@ struct Renderer::State {
     glm::vec3 centre;         // rest pose, world
   };
   std::vector<Blended> blend_order;  // alphaMode BLEND primitives, far to near (sort_blended)
-  BodyFrame body;           // the rest pose's facing and bones (humanoid.h)
-  float head_top = 0.0f;    // highest rest vertex moved by the head or a bone under it
+  BodyFrame body;                    // the rest pose's facing and bones (humanoid.h)
+  float head_top = 0.0f;             // highest rest vertex moved by the head or a bone under it
   bool has_head_top = false;
   glm::mat4 view_proj{1.0f};
   glm::vec3 camera_pos{0.0f};
@@ -172,12 +174,13 @@ struct Renderer::State {
       return fail(ErrorCode::unsupported, "avatar program", strfmt("does not link: {}", log));
     }
     auto loc = [&](const char* n) { return glGetUniformLocation(program, n); };
-    u = Uniforms{loc("u_model"),         loc("u_view_proj"),      loc("u_skinned"),       loc("u_joint_tex"),
-                 loc("u_morph_tex"),     loc("u_morph_count"),    loc("u_vertex_count"),  loc("u_morph_width"),
-                 loc("u_morph_targets"), loc("u_morph_weights"),  loc("u_base_color"),    loc("u_has_texture"),
-                 loc("u_base_tex"),      loc("u_alpha_mode"),     loc("u_alpha_cutoff"),  loc("u_roughness"),
-                 loc("u_camera_position"), loc("u_uv_transform"), loc("u_has_normal_tex"), loc("u_normal_tex"),
-                 loc("u_normal_scale")};
+    u = Uniforms{loc("u_model"),          loc("u_view_proj"),       loc("u_skinned"),
+                 loc("u_joint_tex"),      loc("u_morph_tex"),       loc("u_morph_count"),
+                 loc("u_vertex_count"),   loc("u_morph_width"),     loc("u_morph_targets"),
+                 loc("u_morph_weights"),  loc("u_base_color"),      loc("u_has_texture"),
+                 loc("u_base_tex"),       loc("u_alpha_mode"),      loc("u_alpha_cutoff"),
+                 loc("u_roughness"),      loc("u_camera_position"), loc("u_uv_transform"),
+                 loc("u_has_normal_tex"), loc("u_normal_tex"),      loc("u_normal_scale")};
     glUseProgram(program);
     glUniform1i(u.base_tex, 0);
     glUniform1i(u.joint_tex, 1);
@@ -200,7 +203,8 @@ struct Renderer::State {
     glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, color_rbo);
     glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_STENCIL_ATTACHMENT, GL_RENDERBUFFER, depth_rbo);
     if (const GLenum st = glCheckFramebufferStatus(GL_FRAMEBUFFER); st != GL_FRAMEBUFFER_COMPLETE) {
-      return fail(ErrorCode::unsupported, "renderer", strfmt("{}-sample RGBA8 FBO incomplete (0x{:x})", samples, st));
+      return fail(ErrorCode::unsupported, "renderer",
+                  strfmt("{}-sample RGBA8 FBO incomplete (0x{:x})", samples, st));
     }
     glGenFramebuffers(1, &resolve_fbo);
     glGenRenderbuffers(1, &resolve_rbo);
@@ -211,7 +215,8 @@ struct Renderer::State {
     return {};
   }
 
-  GLuint make_texture(GLenum internal, int w, int h, GLenum format, GLenum type, const void* data, bool filter) {
+  GLuint make_texture(GLenum internal, int w, int h, GLenum format, GLenum type, const void* data,
+                      bool filter) {
     GLuint t = 0;
     glGenTextures(1, &t);
     glBindTexture(GL_TEXTURE_2D, t);
@@ -231,8 +236,9 @@ struct Renderer::State {
     zero_tex = make_texture(GL_RGBA32F, 1, 1, GL_RGBA, GL_FLOAT, zero, false);
     for (const ImageRgba8& img : a.images) {
       if (img.width > caps.max_texture_size || img.height > caps.max_texture_size) {
-        return fail(ErrorCode::unsupported, a.source, strfmt("a {}x{} texture exceeds GL_MAX_TEXTURE_SIZE {}",
-                                                                  img.width, img.height, caps.max_texture_size));
+        return fail(ErrorCode::unsupported, a.source,
+                    strfmt("a {}x{} texture exceeds GL_MAX_TEXTURE_SIZE {}", img.width, img.height,
+                           caps.max_texture_size));
       }
       // Colour is decoded from sRGB by the sampler; normal maps are data, sampled as they are.
       image_tex.push_back(make_texture(img.srgb ? GL_SRGB8_ALPHA8 : GL_RGBA8, img.width, img.height, GL_RGBA,
@@ -240,12 +246,13 @@ struct Renderer::State {
     }
     for (const Skin& s : a.skins) {
       if (static_cast<int>(s.joints.size()) > caps.max_texture_size) {
-        return fail(ErrorCode::unsupported, a.source, strfmt("skin '{}' has {} joints, the joint texture holds {}",
-                                                                  s.name, s.joints.size(), caps.max_texture_size));
+        return fail(ErrorCode::unsupported, a.source,
+                    strfmt("skin '{}' has {} joints, the joint texture holds {}", s.name, s.joints.size(),
+                           caps.max_texture_size));
       }
       joint_scratch.emplace_back(std::max<std::size_t>(s.joints.size(), 1), glm::mat4(1.0f));
-      joint_tex.push_back(make_texture(GL_RGBA32F, 4, static_cast<int>(joint_scratch.back().size()), GL_RGBA, GL_FLOAT,
-                                       joint_scratch.back().data(), false));
+      joint_tex.push_back(make_texture(GL_RGBA32F, 4, static_cast<int>(joint_scratch.back().size()), GL_RGBA,
+                                       GL_FLOAT, joint_scratch.back().data(), false));
     }
     // One GPU primitive per (mesh, primitive); nodes sharing a mesh share them.
     std::vector<std::size_t> mesh_first(a.meshes.size());
@@ -261,7 +268,8 @@ struct Renderer::State {
       const AvatarNode& node = a.nodes[n];
       if (node.mesh == kNone) continue;
       const std::size_t m = static_cast<std::size_t>(node.mesh);
-      draws.push_back(DrawNode{static_cast<int>(n), node.mesh, node.skin, mesh_first[m], a.meshes[m].primitives.size()});
+      draws.push_back(
+          DrawNode{static_cast<int>(n), node.mesh, node.skin, mesh_first[m], a.meshes[m].primitives.size()});
     }
     world.resize(a.nodes.size());
     return {};
@@ -283,7 +291,8 @@ struct Renderer::State {
     glBindVertexArray(g.vao);
     glGenBuffers(1, &g.vbo);
     glBindBuffer(GL_ARRAY_BUFFER, g.vbo);
-    glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(verts.size() * sizeof(Vertex)), verts.data(), GL_STATIC_DRAW);
+    glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(verts.size() * sizeof(Vertex)), verts.data(),
+                 GL_STATIC_DRAW);
     const auto stride = static_cast<GLsizei>(sizeof(Vertex));
     auto offset = [](std::size_t o) { return reinterpret_cast<const void*>(o); };
     glEnableVertexAttribArray(0);
@@ -312,7 +321,8 @@ struct Renderer::State {
       const std::size_t tex_h = (texels + tex_w - 1) / tex_w;
       if (tex_h > static_cast<std::size_t>(caps.max_texture_size)) {
         return fail(ErrorCode::unsupported, strfmt("{} mesh '{}'", avatar->source, mesh.name),
-                    strfmt("{} targets x {} vertices do not fit one {}-texel-wide morph texture", targets, nv, tex_w));
+                    strfmt("{} targets x {} vertices do not fit one {}-texel-wide morph texture", targets, nv,
+                           tex_w));
       }
       std::vector<float> data(tex_w * tex_h * 4, 0.0f);
       for (std::size_t t = 0; t < targets; ++t) {
@@ -322,8 +332,8 @@ struct Renderer::State {
           std::memcpy(&data[(i + 1) * 4], &p.morph_normals[t * nv + v], sizeof(glm::vec3));
         }
       }
-      g.morph_tex = make_texture(GL_RGBA32F, static_cast<int>(tex_w), static_cast<int>(tex_h), GL_RGBA, GL_FLOAT,
-                                 data.data(), false);
+      g.morph_tex = make_texture(GL_RGBA32F, static_cast<int>(tex_w), static_cast<int>(tex_h), GL_RGBA,
+                                 GL_FLOAT, data.data(), false);
       g.morph_width = static_cast<int>(tex_w);
     }
     return g;
@@ -359,7 +369,8 @@ struct Renderer::State {
         const int mat = p.material;
         if (mat != kNone && a.materials[static_cast<std::size_t>(mat)].alpha_mode == AlphaMode::blend) {
           const glm::vec3 centre = p.vertex_count() > 0 ? sum / static_cast<float>(p.vertex_count()) : sum;
-          blend_order.push_back({static_cast<std::uint32_t>(&d - draws.data()), static_cast<std::uint32_t>(pi), centre});
+          blend_order.push_back(
+              {static_cast<std::uint32_t>(&d - draws.data()), static_cast<std::uint32_t>(pi), centre});
         }
       }
     }
@@ -402,7 +413,8 @@ struct Renderer::State {
     std::vector<std::uint8_t> under(a.nodes.size(), 0);
     for (std::size_t i = 0; i < a.nodes.size(); ++i) {
       const int p = a.nodes[i].parent;
-      under[i] = static_cast<int>(i) == head || (p != kNone && under[static_cast<std::size_t>(p)] != 0) ? 1 : 0;
+      under[i] =
+          static_cast<int>(i) == head || (p != kNone && under[static_cast<std::size_t>(p)] != 0) ? 1 : 0;
     }
     for (const DrawNode& d : draws) {
       const Mesh& mesh = a.meshes[static_cast<std::size_t>(d.mesh)];
@@ -520,13 +532,15 @@ struct Renderer::State {
     glUniform4fv(u.base_color, 1, glm::value_ptr(mat.base_color));
     glActiveTexture(GL_TEXTURE0);
     const bool textured = mat.base_color_image != kNone;
-    glBindTexture(GL_TEXTURE_2D, textured ? image_tex[static_cast<std::size_t>(mat.base_color_image)] : white_tex);
+    glBindTexture(GL_TEXTURE_2D,
+                  textured ? image_tex[static_cast<std::size_t>(mat.base_color_image)] : white_tex);
     glUniform1i(u.has_texture, textured ? 1 : 0);
     const glm::mat3 uvt = uv_transform(mat);
     glUniformMatrix3fv(u.uv_transform, 1, GL_FALSE, glm::value_ptr(uvt));
     const bool normal_mapped = mat.normal_image != kNone;
     glActiveTexture(GL_TEXTURE3);
-    glBindTexture(GL_TEXTURE_2D, normal_mapped ? image_tex[static_cast<std::size_t>(mat.normal_image)] : white_tex);
+    glBindTexture(GL_TEXTURE_2D,
+                  normal_mapped ? image_tex[static_cast<std::size_t>(mat.normal_image)] : white_tex);
     glUniform1i(u.has_normal_tex, normal_mapped ? 1 : 0);
     glUniform1f(u.normal_scale, mat.normal_scale);
     glUniform1i(u.alpha_mode, static_cast<int>(mat.alpha_mode));
@@ -575,11 +589,13 @@ Result<Renderer> Renderer::create(const Avatar& avatar, int width, int height, c
     if (std::strcmp(e, "GL_KHR_debug") == 0) s->caps.khr_debug = true;
   }
   if (s->caps.max_texture_size == 0) {
-    return fail(ErrorCode::unsupported, "renderer", "no current OpenGL ES context (GL_MAX_TEXTURE_SIZE is 0)");
+    return fail(ErrorCode::unsupported, "renderer",
+                "no current OpenGL ES context (GL_MAX_TEXTURE_SIZE is 0)");
   }
   if (s->caps.max_vertex_texture_units < 2) {
-    return fail(ErrorCode::unsupported, "renderer", strfmt("{} vertex texture units (2 needed for skinning and morphs)",
-                                                                s->caps.max_vertex_texture_units));
+    return fail(ErrorCode::unsupported, "renderer",
+                strfmt("{} vertex texture units (2 needed for skinning and morphs)",
+                       s->caps.max_vertex_texture_units));
   }
   if (auto r = s->build_program(); !r) {
     s->program = 0;
@@ -603,20 +619,38 @@ void Renderer::set_camera(const CameraOptions& camera) {
   state_->look(state_->framed(follows ? CameraOptions{} : camera));
 }
 
-CameraView Renderer::framed_view(const CameraOptions& camera) const { return state_->framed(camera); }
+CameraView Renderer::framed_view(const CameraOptions& camera) const {
+  return state_->framed(camera);
+}
 
-void Renderer::set_view(const CameraView& view) { state_->look(view); }
+void Renderer::set_view(const CameraView& view) {
+  state_->look(view);
+}
 
-CameraView Renderer::view() const { return state_->view; }
+CameraView Renderer::view() const {
+  return state_->view;
+}
 
-const glm::mat4& Renderer::view_projection() const { return state_->view_proj; }
+const glm::mat4& Renderer::view_projection() const {
+  return state_->view_proj;
+}
 
-void Renderer::finish() const { glFinish(); }
+void Renderer::finish() const {
+  glFinish();
+}
 
-glm::vec3 Renderer::camera_position() const { return state_->camera_pos; }
-const GlCaps& Renderer::caps() const { return state_->caps; }
-const FrameStats& Renderer::last_frame() const { return state_->stats; }
-int Renderer::samples() const { return state_->samples; }
+glm::vec3 Renderer::camera_position() const {
+  return state_->camera_pos;
+}
+const GlCaps& Renderer::caps() const {
+  return state_->caps;
+}
+const FrameStats& Renderer::last_frame() const {
+  return state_->stats;
+}
+int Renderer::samples() const {
+  return state_->samples;
+}
 
 void Renderer::draw(const AvatarPose& pose, unsigned target) {
   prepare(pose);
@@ -630,7 +664,8 @@ void Renderer::prepare(const AvatarPose& pose) {
   world_matrices(a, pose, s.world);
   if (s.options.camera.framing == CameraOptions::Framing::node) {
     const int n = a.find_node(s.options.camera.node);
-    if (n != kNone) s.frame(glm::vec3(s.world[static_cast<std::size_t>(n)][3]), s.options.camera.node_half_height);
+    if (n != kNone)
+      s.frame(glm::vec3(s.world[static_cast<std::size_t>(n)][3]), s.options.camera.node_half_height);
   }
   for (std::size_t k = 0; k < a.skins.size(); ++k) {
     if (a.skins[k].joints.empty()) continue;
@@ -691,7 +726,8 @@ void Renderer::submit(unsigned target) {
     if (!blend) {
       for (const DrawNode& d : s.draws) {
         const bool skinned = bind_node(d);
-        for (std::size_t p = 0; p < d.primitive_count; ++p) s.draw_primitive(s.primitives[d.first_primitive + p], false, skinned);
+        for (std::size_t p = 0; p < d.primitive_count; ++p)
+          s.draw_primitive(s.primitives[d.first_primitive + p], false, skinned);
       }
     } else {
       for (const State::Blended& b : s.blend_order) {

@@ -56,7 +56,8 @@ Result<RigMap> RigMap::guess(const Skeleton& corpus, const Avatar& avatar) {
   for (const HumanoidMap::Bone& b : ours.bones) {
     const int n = theirs.node(b.canonical);
     if (n == kNone) continue;
-    m.entries.push_back({corpus.names[static_cast<std::size_t>(b.node)], avatar.nodes[static_cast<std::size_t>(n)].name, n});
+    m.entries.push_back(
+        {corpus.names[static_cast<std::size_t>(b.node)], avatar.nodes[static_cast<std::size_t>(n)].name, n});
   }
   return m;
 }
@@ -77,8 +78,9 @@ Result<Retargeter> Retargeter::create(const Skeleton& corpus, const Avatar& avat
   std::vector<int> joint_node(nj, kNone);
   for (const RigMapEntry& e : map.entries) {
     const int j = corpus.find(e.corpus);
-    const int n = e.avatar_node != kNone && static_cast<std::size_t>(e.avatar_node) < nn ? e.avatar_node
-                                                                                       : avatar.find_node(e.avatar);
+    const int n = e.avatar_node != kNone && static_cast<std::size_t>(e.avatar_node) < nn
+                      ? e.avatar_node
+                      : avatar.find_node(e.avatar);
     if (n == kNone) {
       r.report_.missing_in_avatar.push_back(e.avatar);
       continue;
@@ -90,7 +92,8 @@ Result<Retargeter> Retargeter::create(const Skeleton& corpus, const Avatar& avat
   }
   for (std::size_t j = 0; j < nj; ++j)
     if (joint_node[j] == kNone) r.report_.corpus_unmapped.push_back(corpus.names[j]);
-  if (r.report_.mapped.empty()) return fail(ErrorCode::not_found, avatar.source, "no corpus joint maps to an avatar node");
+  if (r.report_.mapped.empty())
+    return fail(ErrorCode::not_found, avatar.source, "no corpus joint maps to an avatar node");
   r.root_node_ = joint_node[0];
 
   // Rest world transforms of the avatar, bind world positions of the corpus.
@@ -120,7 +123,8 @@ Result<Retargeter> Retargeter::create(const Skeleton& corpus, const Avatar& avat
     const BodyFrame fc = body_frame(canon, corpus_pos);
     if (options.align_facing && fa.from_skeleton && fc.from_skeleton) {
       facing = rotation_between(fa.forward, fc.forward);
-      if (glm::dot(fa.forward, fc.forward) < -0.99999f) facing = glm::angleAxis(glm::pi<float>(), glm::vec3(0.0f, 1.0f, 0.0f));
+      if (glm::dot(fa.forward, fc.forward) < -0.99999f)
+        facing = glm::angleAxis(glm::pi<float>(), glm::vec3(0.0f, 1.0f, 0.0f));
       r.report_.facing_turn_deg = glm::degrees(glm::angle(facing));
     }
   }
@@ -139,7 +143,9 @@ Result<Retargeter> Retargeter::create(const Skeleton& corpus, const Avatar& avat
       if (const int k = corpus_joint(n); k >= 0) return k;
     return -1;
   };
-  auto avatar_pos = [&](int k) { return facing * glm::vec3(world[static_cast<std::size_t>(joint_node[static_cast<std::size_t>(k)])][3]); };
+  auto avatar_pos = [&](int k) {
+    return facing * glm::vec3(world[static_cast<std::size_t>(joint_node[static_cast<std::size_t>(k)])][3]);
+  };
   auto frame_of = [](glm::vec3 p, glm::vec3 s) -> std::optional<glm::mat3> {
     if (glm::length(p) < 1e-6f) return std::nullopt;
     const glm::vec3 e1 = glm::normalize(p);
@@ -149,16 +155,20 @@ Result<Retargeter> Retargeter::create(const Skeleton& corpus, const Avatar& avat
     return glm::mat3(e1, e2, glm::cross(e1, e2));
   };
   auto branch_rotation = [&](const std::string& canonical, std::size_t j) -> std::optional<glm::quat> {
-    const std::string side = canonical.starts_with("Left") ? "Left" : canonical.starts_with("Right") ? "Right" : "";
-    const bool hand = canonical == side + "Hand" || (canonical == side + "ForeArm" && corpus_joint(side + "Hand") < 0);
+    const std::string side = canonical.starts_with("Left")    ? "Left"
+                             : canonical.starts_with("Right") ? "Right"
+                                                              : "";
+    const bool hand =
+        canonical == side + "Hand" || (canonical == side + "ForeArm" && corpus_joint(side + "Hand") < 0);
     if (side.empty() || !hand) return std::nullopt;
     const std::string h = side + "Hand";
     const int main = first_joint({h + "Middle1", h + "Middle0", h + "Ring1", h + "Index1"});
     const int a = first_joint({h + "Index1", h + "Index0"});
     const int b = first_joint({h + "Pinky1", h + "Pinky0", h + "Ring1", h + "Ring0"});
     if (main < 0 || a < 0 || b < 0 || a == b) return std::nullopt;
-    const auto fc = frame_of(corpus_pos[static_cast<std::size_t>(main)] - corpus_pos[j],
-                             corpus_pos[static_cast<std::size_t>(a)] - corpus_pos[static_cast<std::size_t>(b)]);
+    const auto fc =
+        frame_of(corpus_pos[static_cast<std::size_t>(main)] - corpus_pos[j],
+                 corpus_pos[static_cast<std::size_t>(a)] - corpus_pos[static_cast<std::size_t>(b)]);
     const glm::vec3 at = facing * glm::vec3(world[static_cast<std::size_t>(joint_node[j])][3]);
     const auto fa = frame_of(avatar_pos(main) - at, avatar_pos(a) - avatar_pos(b));
     if (!fc || !fa) return std::nullopt;
@@ -174,8 +184,8 @@ Result<Retargeter> Retargeter::create(const Skeleton& corpus, const Avatar& avat
     glm::quat c(1.0f, 0.0f, 0.0f, 0.0f);
     bool found = false;
     const std::string& cj = canonical_of[j];
-    if (options.align_rest_directions && (cj == "Hips" || cj.starts_with("Spine") || cj == "Neck" || cj == "Head" ||
-                                          cj.ends_with("Eye"))) {
+    if (options.align_rest_directions &&
+        (cj == "Hips" || cj.starts_with("Spine") || cj == "Neck" || cj == "Head" || cj.ends_with("Eye"))) {
       // The trunk, the head and the eyes stand the same way in every humanoid's rest pose (after
       // the facing turn): what branches off them (legs below the hips joint, a mesh hung from it)
       // is the rig's layout, not a pose to correct.
@@ -193,7 +203,8 @@ Result<Retargeter> Retargeter::create(const Skeleton& corpus, const Avatar& avat
         std::vector<std::size_t> next;
         for (std::size_t k = j + 1; k < nj; ++k) {
           const int p = corpus.parents[k];
-          if (p >= 0 && std::find(level.begin(), level.end(), static_cast<std::size_t>(p)) != level.end()) next.push_back(k);
+          if (p >= 0 && std::find(level.begin(), level.end(), static_cast<std::size_t>(p)) != level.end())
+            next.push_back(k);
         }
         glm::vec3 dc(0.0f);
         glm::vec3 da(0.0f);
@@ -201,7 +212,8 @@ Result<Retargeter> Retargeter::create(const Skeleton& corpus, const Avatar& avat
         for (std::size_t k : next) {
           if (joint_node[k] == kNone) continue;
           dc += corpus_pos[k] - corpus_pos[j];
-          da += facing * (glm::vec3(world[static_cast<std::size_t>(joint_node[k])][3]) - glm::vec3(world[static_cast<std::size_t>(n)][3]));
+          da += facing * (glm::vec3(world[static_cast<std::size_t>(joint_node[k])][3]) -
+                          glm::vec3(world[static_cast<std::size_t>(n)][3]));
           ++count;
         }
         if (count > 0 && glm::length(dc) > 1e-6f && glm::length(da) > 1e-9f) {
@@ -227,7 +239,8 @@ Result<Retargeter> Retargeter::create(const Skeleton& corpus, const Avatar& avat
   // Root translation: world displacement -> the root's parent space; scaled by hip heights.
   if (r.root_node_ != kNone) {
     const int parent = avatar.nodes[static_cast<std::size_t>(r.root_node_)].parent;
-    if (parent != kNone) r.root_parent_inverse_ = glm::inverse(glm::mat3(world[static_cast<std::size_t>(parent)]));
+    if (parent != kNone)
+      r.root_parent_inverse_ = glm::inverse(glm::mat3(world[static_cast<std::size_t>(parent)]));
     const float avatar_height = world[static_cast<std::size_t>(r.root_node_)][3].y;
     const float corpus_height = corpus_pos[0].y * options.corpus_unit_in_metres;
     r.root_scale_ = options.corpus_unit_in_metres *
@@ -238,7 +251,8 @@ Result<Retargeter> Retargeter::create(const Skeleton& corpus, const Avatar& avat
   return r;
 }
 
-void Retargeter::apply(std::span<const glm::quat> rotations, std::span<const glm::vec3> translations, AvatarPose& pose) {
+void Retargeter::apply(std::span<const glm::quat> rotations, std::span<const glm::vec3> translations,
+                       AvatarPose& pose) {
   assert(rotations.size() == corpus_parents_.size() && translations.size() == corpus_parents_.size());
   const Avatar& a = *avatar_;
   for (std::size_t j = 0; j < corpus_parents_.size(); ++j) {
@@ -247,7 +261,8 @@ void Retargeter::apply(std::span<const glm::quat> rotations, std::span<const glm
   }
   for (std::size_t n = 0; n < a.nodes.size(); ++n) {
     const int parent = a.nodes[n].parent;
-    const glm::quat parent_world = parent == kNone ? glm::quat(1.0f, 0.0f, 0.0f, 0.0f) : avatar_world_[static_cast<std::size_t>(parent)];
+    const glm::quat parent_world =
+        parent == kNone ? glm::quat(1.0f, 0.0f, 0.0f, 0.0f) : avatar_world_[static_cast<std::size_t>(parent)];
     const int j = node_source_[n];
     if (j < 0) {
       pose.locals[n].rotation = a.nodes[n].rest.rotation;
@@ -261,7 +276,8 @@ void Retargeter::apply(std::span<const glm::quat> rotations, std::span<const glm
   if (options_.root_translation && root_node_ != kNone) {
     const glm::vec3 delta = (translations[0] - corpus_bind_offsets_[0]) * root_scale_;
     pose.locals[static_cast<std::size_t>(root_node_)].translation =
-        a.nodes[static_cast<std::size_t>(root_node_)].rest.translation + root_parent_inverse_ * (facing_inverse_ * delta);
+        a.nodes[static_cast<std::size_t>(root_node_)].rest.translation +
+        root_parent_inverse_ * (facing_inverse_ * delta);
   }
 }
 

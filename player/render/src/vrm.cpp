@@ -12,15 +12,30 @@ namespace {
 
 using tinygltf::Value;
 
-bool valid_index(int i, std::size_t size) { return i >= 0 && static_cast<std::size_t>(i) < size; }
+bool valid_index(int i, std::size_t size) {
+  return i >= 0 && static_cast<std::size_t>(i) < size;
+}
 
 // VRM 0.x preset names -> VRM 1.0 preset names (the 1.0 spec's migration table).
 std::string preset_name_1_0(std::string_view preset0) {
   static constexpr std::array<std::pair<std::string_view, std::string_view>, 17> kRename{{
-      {"a", "aa"}, {"i", "ih"}, {"u", "ou"}, {"e", "ee"}, {"o", "oh"}, {"blink", "blink"},
-      {"blink_l", "blinkLeft"}, {"blink_r", "blinkRight"}, {"joy", "happy"}, {"angry", "angry"},
-      {"sorrow", "sad"}, {"fun", "relaxed"}, {"lookup", "lookUp"}, {"lookdown", "lookDown"},
-      {"lookleft", "lookLeft"}, {"lookright", "lookRight"}, {"neutral", "neutral"},
+      {"a", "aa"},
+      {"i", "ih"},
+      {"u", "ou"},
+      {"e", "ee"},
+      {"o", "oh"},
+      {"blink", "blink"},
+      {"blink_l", "blinkLeft"},
+      {"blink_r", "blinkRight"},
+      {"joy", "happy"},
+      {"angry", "angry"},
+      {"sorrow", "sad"},
+      {"fun", "relaxed"},
+      {"lookup", "lookUp"},
+      {"lookdown", "lookDown"},
+      {"lookleft", "lookLeft"},
+      {"lookright", "lookRight"},
+      {"neutral", "neutral"},
   }};
   for (const auto& [from, to] : kRename)
     if (from == preset0) return std::string(to);
@@ -43,10 +58,11 @@ Result<void> check_bind(const Avatar& out, const ExpressionBind& b, const std::s
   return {};
 }
 
-Result<void> add_bone(const std::vector<int>& gltf_to_avatar, std::string bone, int node, const std::string& where,
-                      Avatar& out) {
+Result<void> add_bone(const std::vector<int>& gltf_to_avatar, std::string bone, int node,
+                      const std::string& where, Avatar& out) {
   if (!valid_index(node, gltf_to_avatar.size())) {
-    return fail(ErrorCode::out_of_bounds, where, strfmt("humanoid bone '{}' names node {}, which does not exist", bone, node));
+    return fail(ErrorCode::out_of_bounds, where,
+                strfmt("humanoid bone '{}' names node {}, which does not exist", bone, node));
   }
   out.humanoid.push_back({std::move(bone), gltf_to_avatar[static_cast<std::size_t>(node)]});
   return {};
@@ -78,7 +94,8 @@ Result<void> read_vrm0(const Value& vrm, const std::vector<int>& gltf_to_avatar,
       Expression e;
       if (group.Has("presetName") && group.Get("presetName").IsString())
         e.name = preset_name_1_0(group.Get("presetName").Get<std::string>());
-      if (e.name.empty() && group.Has("name") && group.Get("name").IsString()) e.name = group.Get("name").Get<std::string>();
+      if (e.name.empty() && group.Has("name") && group.Get("name").IsString())
+        e.name = group.Get("name").Get<std::string>();
       if (e.name.empty()) continue;
       if (group.Has("binds") && group.Get("binds").IsArray()) {
         const Value& binds = group.Get("binds");
@@ -101,7 +118,8 @@ Result<void> read_vrm0(const Value& vrm, const std::vector<int>& gltf_to_avatar,
   return {};
 }
 
-Result<void> read_expressions1(const tinygltf::Model& model, const Value& group, const std::string& where, Avatar& out) {
+Result<void> read_expressions1(const tinygltf::Model& model, const Value& group, const std::string& where,
+                               Avatar& out) {
   if (!group.IsObject()) return fail(ErrorCode::bad_value, where, "not a JSON object");
   for (const std::string& name : group.Keys()) {
     const Value& ex = group.Get(name);
@@ -119,8 +137,9 @@ Result<void> read_expressions1(const tinygltf::Model& model, const Value& group,
         ExpressionBind eb;
         eb.mesh = model.nodes[static_cast<std::size_t>(node)].mesh;
         eb.target = int_field(b, "index");
-        eb.weight = b.Has("weight") && b.Get("weight").IsNumber() ? static_cast<float>(b.Get("weight").GetNumberAsDouble())
-                                                                    : 1.0f;
+        eb.weight = b.Has("weight") && b.Get("weight").IsNumber()
+                        ? static_cast<float>(b.Get("weight").GetNumberAsDouble())
+                        : 1.0f;
         if (auto r = check_bind(out, eb, bw); !r) return r;
         e.binds.push_back(eb);
       }
@@ -139,7 +158,8 @@ Result<void> read_vrm1(const tinygltf::Model& model, const Value& vrm, const std
     const Value& bones = vrm.Get("humanoid").Get("humanBones");
     if (!bones.IsObject()) return fail(ErrorCode::bad_value, where + " humanoid.humanBones", "not an object");
     for (const std::string& bone : bones.Keys()) {
-      auto r = add_bone(gltf_to_avatar, bone, int_field(bones.Get(bone), "node"), where + " humanoid.humanBones", out);
+      auto r = add_bone(gltf_to_avatar, bone, int_field(bones.Get(bone), "node"),
+                        where + " humanoid.humanBones", out);
       if (!r) return r;
     }
   }
@@ -147,7 +167,8 @@ Result<void> read_vrm1(const tinygltf::Model& model, const Value& vrm, const std
     const Value& ex = vrm.Get("expressions");
     for (const char* kind : {"preset", "custom"}) {
       if (!ex.Has(kind)) continue;
-      if (auto r = read_expressions1(model, ex.Get(kind), strfmt("{} expressions.{}", where, kind), out); !r) return r;
+      if (auto r = read_expressions1(model, ex.Get(kind), strfmt("{} expressions.{}", where, kind), out); !r)
+        return r;
     }
   }
   return {};

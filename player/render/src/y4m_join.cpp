@@ -43,13 +43,15 @@ Result<std::string> read_line(Stream& s, const char* what) {
   for (;;) {
     const int c = std::fgetc(s.file.get());
     if (c == EOF) {
-      return fail(ErrorCode::syntax, strfmt("{}:{}", s.path, s.offset), strfmt("the stream ends inside the {}", what));
+      return fail(ErrorCode::syntax, strfmt("{}:{}", s.path, s.offset),
+                  strfmt("the stream ends inside the {}", what));
     }
     ++s.offset;
     if (c == '\n') return line;
     line.push_back(static_cast<char>(c));
     if (line.size() > 1024) {
-      return fail(ErrorCode::syntax, strfmt("{}:{}", s.path, s.offset), strfmt("the {} is longer than 1024 bytes", what));
+      return fail(ErrorCode::syntax, strfmt("{}:{}", s.path, s.offset),
+                  strfmt("the {} is longer than 1024 bytes", what));
     }
   }
 }
@@ -76,7 +78,8 @@ Result<Stream> open_stream(const std::filesystem::path& path) {
       if (tag == 'W' || tag == 'H') {
         int v = 0;
         for (char c : value) v = c >= '0' && c <= '9' && v < 100000 ? v * 10 + (c - '0') : -1;
-        if (v <= 0) return fail(ErrorCode::syntax, strfmt("{}:{}", s.path, at), strfmt("bad size token '{}'", token));
+        if (v <= 0)
+          return fail(ErrorCode::syntax, strfmt("{}:{}", s.path, at), strfmt("bad size token '{}'", token));
         (tag == 'W' ? s.width : s.height) = v;
       } else if (tag == 'F') {
         s.rate = value;
@@ -86,11 +89,13 @@ Result<Stream> open_stream(const std::filesystem::path& path) {
     }
     at = end + 1;
   }
-  if (s.width == 0 || s.height == 0) return fail(ErrorCode::syntax, s.path + ":0", "the header has no W or H");
+  if (s.width == 0 || s.height == 0)
+    return fail(ErrorCode::syntax, s.path + ":0", "the header has no W or H");
   if (!s.chroma.starts_with("420")) {
     return fail(ErrorCode::mismatch, s.path, strfmt("chroma '{}' (only 4:2:0 streams are joined)", s.chroma));
   }
-  if (s.width % 2 != 0 || s.height % 2 != 0) return fail(ErrorCode::mismatch, s.path, "odd size in a 4:2:0 stream");
+  if (s.width % 2 != 0 || s.height % 2 != 0)
+    return fail(ErrorCode::mismatch, s.path, "odd size in a 4:2:0 stream");
   s.frame.assign(s.frame_bytes(), 0);
   return s;
 }
@@ -164,7 +169,8 @@ Result<std::uint64_t> y4m_side_by_side(const std::filesystem::path& left, const 
       }
     }
     static constexpr char kFrame[] = "FRAME\n";
-    if (std::fwrite(kFrame, 1, 6, o.get()) != 6 || std::fwrite(joined.data(), 1, joined.size(), o.get()) != joined.size()) {
+    if (std::fwrite(kFrame, 1, 6, o.get()) != 6 ||
+        std::fwrite(joined.data(), 1, joined.size(), o.get()) != joined.size()) {
       return fail(ErrorCode::io, out.string(), strfmt("write of frame {} failed", frames));
     }
     ++frames;

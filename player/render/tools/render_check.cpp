@@ -56,7 +56,8 @@ int main(int argc, char** argv) {
     } else if (a == "--size" && has_value) {
       const std::string_view v = argv[++i];
       const std::size_t x = v.find('x');
-      if (x == std::string_view::npos || !parse_int(v.substr(0, x), width) || !parse_int(v.substr(x + 1), height)) {
+      if (x == std::string_view::npos || !parse_int(v.substr(0, x), width) ||
+          !parse_int(v.substr(x + 1), height)) {
         return usage("--size wants WxH");
       }
     } else if (a == "--samples" && has_value) {
@@ -84,7 +85,8 @@ int main(int argc, char** argv) {
       const std::string_view v = argv[++i];
       const std::size_t eq = v.find('=');
       if (eq == std::string_view::npos) return usage("--weight wants NAME=VALUE");
-      weights.emplace_back(std::string(v.substr(0, eq)), std::strtof(std::string(v.substr(eq + 1)).c_str(), nullptr));
+      weights.emplace_back(std::string(v.substr(0, eq)),
+                           std::strtof(std::string(v.substr(eq + 1)).c_str(), nullptr));
     } else if (a == "--dump-joints" && has_value) {
       if (!parse_int(argv[++i], dump_skin)) return usage("--dump-joints wants a skin index");
     } else {
@@ -160,8 +162,8 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "signcom-render-check: %s\n", r.error().to_string().c_str());
     return 1;
   }
-  std::printf("%s: %dx%d, %u draw calls, %u active morph targets, %d MSAA samples, %s\n", out.c_str(), width, height,
-              renderer->last_frame().draw_calls, renderer->last_frame().active_morph_targets, renderer->samples(),
-              (*display)->gl_info().renderer.c_str());
+  std::printf("%s: %dx%d, %u draw calls, %u active morph targets, %d MSAA samples, %s\n", out.c_str(), width,
+              height, renderer->last_frame().draw_calls, renderer->last_frame().active_morph_targets,
+              renderer->samples(), (*display)->gl_info().renderer.c_str());
   return 0;
 }

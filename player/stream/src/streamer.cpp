@@ -49,7 +49,9 @@ std::size_t system_page_size() {
   return p > 0 ? static_cast<std::size_t>(p) : std::size_t{4096};
 }
 
-std::string errno_text(int e) { return std::error_code(e, std::generic_category()).message(); }
+std::string errno_text(int e) {
+  return std::error_code(e, std::generic_category()).message();
+}
 
 }  // namespace
 
@@ -57,8 +59,10 @@ Result<std::unique_ptr<Streamer>> Streamer::create(const pack::PackReader& pack,
   std::size_t largest = 0;
   const auto frags = pack.fragments();
   // From the per-part maxima, without reading a million fragment records.
-  for (const pack::FragmentView& v : pack.max_fragment_shape().part_shapes) largest = std::max(largest, layout_of(v).total);
-  const std::size_t slot_bytes = std::max<std::size_t>(kSlotAlign, pack::format::align_up(largest, kSlotAlign));
+  for (const pack::FragmentView& v : pack.max_fragment_shape().part_shapes)
+    largest = std::max(largest, layout_of(v).total);
+  const std::size_t slot_bytes =
+      std::max<std::size_t>(kSlotAlign, pack::format::align_up(largest, kSlotAlign));
   const std::size_t slots = config.pool_budget_bytes / slot_bytes;
   if (!frags.empty() && slots < kMinSlots)
     return fail(ErrorCode::bad_value, "streamer config",
@@ -85,7 +89,8 @@ Result<std::unique_ptr<Streamer>> Streamer::create(const pack::PackReader& pack,
   const auto shape = pack.max_fragment_shape();
   const std::size_t max_read = std::max(shape.payload_bytes, shape.block_bytes);
   s->read_buffer_bytes_ = static_cast<std::size_t>(pack::format::align_up(max_read, page)) + page;
-  s->read_buffer_ = static_cast<std::byte*>(::operator new(s->read_buffer_bytes_, std::align_val_t{page}, std::nothrow));
+  s->read_buffer_ =
+      static_cast<std::byte*>(::operator new (s->read_buffer_bytes_, std::align_val_t{page}, std::nothrow));
   if (s->read_buffer_ == nullptr) return fail(ErrorCode::io, "streamer", "out of memory for the read buffer");
   const std::size_t ring = std::bit_ceil(s->config_.request_capacity);
   s->ring_ = std::make_unique<Request[]>(ring);
@@ -108,7 +113,7 @@ Streamer::~Streamer() {
   wake_.fetch_add(1, std::memory_order_release);
   wake_.notify_all();
   if (thread_.joinable()) thread_.join();
-  if (read_buffer_ != nullptr) ::operator delete(read_buffer_, std::align_val_t{system_page_size()});
+  if (read_buffer_ != nullptr) ::operator delete (read_buffer_, std::align_val_t{system_page_size()});
 }
 
 std::uint32_t Streamer::frame_count(std::uint32_t sequence) const {
@@ -157,7 +162,9 @@ int Streamer::pin(std::uint32_t fragment) {
   return static_cast<int>(s);
 }
 
-void Streamer::unpin(int slot) { slots_[static_cast<std::size_t>(slot)].guard.fetch_sub(1, std::memory_order_release); }
+void Streamer::unpin(int slot) {
+  slots_[static_cast<std::size_t>(slot)].guard.fetch_sub(1, std::memory_order_release);
+}
 
 pack::FragmentView Streamer::shape_of(std::uint32_t sequence, BodyPart part, std::uint32_t fragment) const {
   // From the sequence table, not the fragment record: the frame thread reads no record.
@@ -175,7 +182,8 @@ pack::FragmentView Streamer::shape_of(std::uint32_t sequence, BodyPart part, std
   return v;
 }
 
-Streamer::SlotData Streamer::slot_data(int slot, std::uint32_t fragment, std::uint32_t sequence, BodyPart part) const {
+Streamer::SlotData Streamer::slot_data(int slot, std::uint32_t fragment, std::uint32_t sequence,
+                                       BodyPart part) const {
   const pack::FragmentView v = shape_of(sequence, part, fragment);
   const SlotLayout l = layout_of(v);
   const std::byte* base = arena_.get() + static_cast<std::size_t>(slot) * slot_bytes_;
@@ -192,17 +200,19 @@ Streamer::SlotData Streamer::slot_data(int slot, std::uint32_t fragment, std::ui
   return d;
 }
 
-void Streamer::note_underrun(std::uint32_t fragment, std::uint32_t sequence, BodyPart part, std::uint32_t frame) {
+void Streamer::note_underrun(std::uint32_t fragment, std::uint32_t sequence, BodyPart part,
+                             std::uint32_t frame) {
   const std::uint8_t old = fragment_flags_[fragment].fetch_or(kReported, std::memory_order_relaxed);
   if ((old & kReported) != 0) return;  // this episode was reported and its refill requested
   const auto& f = pack_.fragments()[fragment];
   push({sequence, f.first_frame, f.first_frame + f.frame_count - 1, part_bit(part)});
   counters_.underrun_events.fetch_add(1, std::memory_order_relaxed);
-  if (config_.on_event) config_.on_event(StreamEvent{StreamEventKind::underrun, fragment, sequence, part, frame, nullptr});
+  if (config_.on_event)
+    config_.on_event(StreamEvent{StreamEventKind::underrun, fragment, sequence, part, frame, nullptr});
 }
 
-bool Streamer::acquire_pair(std::uint32_t sequence, BodyPart part, std::uint32_t f0, std::uint32_t f1, int& s0,
-                            int& s1, bool& damaged) {
+bool Streamer::acquire_pair(std::uint32_t sequence, BodyPart part, std::uint32_t f0, std::uint32_t f1,
+                            int& s0, int& s1, bool& damaged) {
   damaged = false;
   const auto i0 = pack_.fragment_index(sequence, part, f0);
   const auto i1 = pack_.fragment_index(sequence, part, f1);
@@ -247,7 +257,8 @@ bool Streamer::sample(std::uint32_t sequence, double frame, PartMask parts, cons
       continue;
     }
     const SlotData a = slot_data(s0, *pack_.fragment_index(sequence, part, fp.f0), sequence, part);
-    const SlotData b = s1 == s0 ? a : slot_data(s1, *pack_.fragment_index(sequence, part, fp.f1), sequence, part);
+    const SlotData b =
+        s1 == s0 ? a : slot_data(s1, *pack_.fragment_index(sequence, part, fp.f1), sequence, part);
     const std::size_t r0 = std::size_t{fp.f0 - a.first_frame} * a.joint_count;
     const std::size_t r1 = std::size_t{fp.f1 - b.first_frame} * b.joint_count;
     const auto joints = pack_.part_joints(part);
@@ -272,7 +283,8 @@ bool Streamer::sample_markers(std::uint32_t sequence, double frame, std::span<gl
   if (sequence >= seqs.size() || seqs[sequence].frame_count == 0) return false;
   const pack::SequenceInfo& q = seqs[sequence];
   const std::size_t markers = q.marker_labels.size();
-  if (markers == 0 || (q.parts & part_bit(BodyPart::Face)) == 0 || out.size() != markers || valid.size() != markers)
+  if (markers == 0 || (q.parts & part_bit(BodyPart::Face)) == 0 || out.size() != markers ||
+      valid.size() != markers)
     return false;
   const FramePair fp = frame_pair(frame, q.frame_count);
   int s0 = -1, s1 = -1;
@@ -281,9 +293,11 @@ bool Streamer::sample_markers(std::uint32_t sequence, double frame, std::span<gl
     (damaged ? counters_.damaged_samples : counters_.underruns).fetch_add(1, std::memory_order_relaxed);
     return false;
   }
-  const SlotData a = slot_data(s0, *pack_.fragment_index(sequence, BodyPart::Face, fp.f0), sequence, BodyPart::Face);
-  const SlotData b =
-      s1 == s0 ? a : slot_data(s1, *pack_.fragment_index(sequence, BodyPart::Face, fp.f1), sequence, BodyPart::Face);
+  const SlotData a =
+      slot_data(s0, *pack_.fragment_index(sequence, BodyPart::Face, fp.f0), sequence, BodyPart::Face);
+  const SlotData b = s1 == s0 ? a
+                              : slot_data(s1, *pack_.fragment_index(sequence, BodyPart::Face, fp.f1),
+                                          sequence, BodyPart::Face);
   const std::size_t m0 = std::size_t{fp.f0 - a.first_frame} * a.marker_count;
   const std::size_t m1 = std::size_t{fp.f1 - b.first_frame} * b.marker_count;
   for (std::size_t m = 0; m < markers; ++m) {
@@ -295,13 +309,17 @@ bool Streamer::sample_markers(std::uint32_t sequence, double frame, std::span<gl
   return true;
 }
 
-void Streamer::prefetch(std::uint32_t sequence, std::uint32_t frame_in, std::uint32_t frame_out, PartMask parts) {
+void Streamer::prefetch(std::uint32_t sequence, std::uint32_t frame_in, std::uint32_t frame_out,
+                        PartMask parts) {
   const auto seqs = pack_.sequences();
-  if (sequence >= seqs.size() || seqs[sequence].frame_count == 0 || (parts & seqs[sequence].parts) == 0) return;
+  if (sequence >= seqs.size() || seqs[sequence].frame_count == 0 || (parts & seqs[sequence].parts) == 0)
+    return;
   push({sequence, frame_in, frame_out, parts});
 }
 
-void Streamer::begin_frame() { frame_epoch_.fetch_add(1, std::memory_order_relaxed); }
+void Streamer::begin_frame() {
+  frame_epoch_.fetch_add(1, std::memory_order_relaxed);
+}
 
 bool Streamer::wait_idle(std::chrono::milliseconds timeout) const {
   const auto end = std::chrono::steady_clock::now() + timeout;
@@ -385,9 +403,9 @@ void Streamer::handle(const Request& r) {
       const auto& f1 = pack_.fragments()[*i1];
       if (f0.damaged || f1.damaged) continue;  // their offsets are not to be believed, even as a hint
       const std::uint64_t begin = f0.offset / page * page;
-      const std::uint64_t end = std::min<std::uint64_t>(pack::format::align_up(f1.offset + f1.size, page), bytes.size());
-      if (end > begin)
-        ::madvise(const_cast<std::byte*>(bytes.data() + begin), end - begin, MADV_WILLNEED);
+      const std::uint64_t end =
+          std::min<std::uint64_t>(pack::format::align_up(f1.offset + f1.size, page), bytes.size());
+      if (end > begin) ::madvise(const_cast<std::byte*>(bytes.data() + begin), end - begin, MADV_WILLNEED);
     }
   }
 
@@ -404,7 +422,8 @@ void Streamer::handle(const Request& r) {
       if ((fragment_flags_[i].load(std::memory_order_relaxed) & kBad) != 0) continue;
       const std::uint32_t s = fragment_slot_[i].load(std::memory_order_acquire);
       if (s != kNone && slots_[s].fragment.load(std::memory_order_relaxed) == i) {
-        slots_[s].last_use.store(use_clock_.fetch_add(1, std::memory_order_relaxed) + 1, std::memory_order_relaxed);
+        slots_[s].last_use.store(use_clock_.fetch_add(1, std::memory_order_relaxed) + 1,
+                                 std::memory_order_relaxed);
         continue;
       }
       wanted[n++] = i;
@@ -433,7 +452,8 @@ void Streamer::handle(const Request& r) {
       }
     }
     for (std::size_t w = 0; w < n; ++w)
-      if (!load(wanted[w], batch_tick, block)) return;  // the pool is full of fragments in use: the rest waits
+      if (!load(wanted[w], batch_tick, block))
+        return;  // the pool is full of fragments in use: the rest waits
   }
 }
 
@@ -442,7 +462,8 @@ std::size_t Streamer::read_into_buffer(std::uint64_t offset, std::size_t want, i
   std::size_t got = 0;
   err = 0;
   while (got < want) {
-    const ssize_t n = ::pread(pack_.native_handle(), read_buffer_ + got, want - got, static_cast<off_t>(offset + got));
+    const ssize_t n =
+        ::pread(pack_.native_handle(), read_buffer_ + got, want - got, static_cast<off_t>(offset + got));
     if (n < 0 && errno == EINTR) continue;
     if (n <= 0) {
       err = n < 0 ? errno : 0;
@@ -486,8 +507,8 @@ bool Streamer::load(std::uint32_t fragment, std::uint64_t batch_tick, BlockRead&
     const int c = choose_victim(batch_tick);
     if (c < 0) break;
     std::uint32_t expected = 0;
-    if (slots_[static_cast<std::size_t>(c)].guard.compare_exchange_strong(expected, kFilling, std::memory_order_acquire,
-                                                                         std::memory_order_relaxed))
+    if (slots_[static_cast<std::size_t>(c)].guard.compare_exchange_strong(
+            expected, kFilling, std::memory_order_acquire, std::memory_order_relaxed))
       v = c;
     else
       std::this_thread::yield();  // a sample() holds it for a few microseconds
@@ -510,10 +531,12 @@ bool Streamer::load(std::uint32_t fragment, std::uint64_t batch_tick, BlockRead&
   const SlotLayout l = layout_of(view);
   assert(l.total <= slot_bytes_);
   std::byte* base = arena_.get() + static_cast<std::size_t>(v) * slot_bytes_;
-  view.rotations = {reinterpret_cast<glm::quat*>(base + l.rotations), std::size_t{view.frame_count} * view.joint_count};
+  view.rotations = {reinterpret_cast<glm::quat*>(base + l.rotations),
+                    std::size_t{view.frame_count} * view.joint_count};
   view.translations = {reinterpret_cast<glm::vec3*>(base + l.translations),
                        std::size_t{view.frame_count} * view.translated_count};
-  view.markers = {reinterpret_cast<glm::vec3*>(base + l.markers), std::size_t{view.frame_count} * view.marker_count};
+  view.markers = {reinterpret_cast<glm::vec3*>(base + l.markers),
+                  std::size_t{view.frame_count} * view.marker_count};
   view.marker_valid = {reinterpret_cast<std::uint8_t*>(base + l.valid),
                        std::size_t{view.frame_count} * view.marker_count};
 
@@ -530,15 +553,16 @@ bool Streamer::load(std::uint32_t fragment, std::uint64_t batch_tick, BlockRead&
     block = {};  // the buffer is reused
     const std::size_t page = system_page_size();
     const std::uint64_t begin = f.offset / page * page;
-    const std::uint64_t end = std::min<std::uint64_t>(pack::format::align_up(f.offset + f.size, page), file.size());
+    const std::uint64_t end =
+        std::min<std::uint64_t>(pack::format::align_up(f.offset + f.size, page), file.size());
     const std::size_t want = std::min<std::size_t>(read_buffer_bytes_, static_cast<std::size_t>(end - begin));
     int err = 0;
     const std::size_t got = read_into_buffer(begin, want, err);
     const std::size_t lead = static_cast<std::size_t>(f.offset - begin);
     if (got < lead + f.size)
       ok = fail(ErrorCode::io, pack_.fragment_where(fragment),
-                "read " + std::to_string(got > lead ? got - lead : 0) + " of " + std::to_string(f.size) + " bytes" +
-                    (err != 0 ? ": " + errno_text(err) : std::string()));
+                "read " + std::to_string(got > lead ? got - lead : 0) + " of " + std::to_string(f.size) +
+                    " bytes" + (err != 0 ? ": " + errno_text(err) : std::string()));
     else
       ok = pack_.decode_payload(fragment, {read_buffer_ + lead, f.size}, view);
   } else {
@@ -550,7 +574,8 @@ bool Streamer::load(std::uint32_t fragment, std::uint64_t batch_tick, BlockRead&
       // stays the pool's, not the pack's.
       const std::size_t page = system_page_size();
       const std::uint64_t begin = f.offset / page * page;
-      const std::uint64_t end = std::min<std::uint64_t>(pack::format::align_up(f.offset + f.size, page), file.size());
+      const std::uint64_t end =
+          std::min<std::uint64_t>(pack::format::align_up(f.offset + f.size, page), file.size());
       ::madvise(const_cast<std::byte*>(file.data() + begin), end - begin, MADV_DONTNEED);
     }
   }
@@ -576,7 +601,8 @@ void Streamer::mark_damaged(std::uint32_t fragment, const Error& error) {
   counters_.damaged.fetch_add(1, std::memory_order_relaxed);
   if (config_.on_event) {
     const auto& f = pack_.fragments()[fragment];
-    config_.on_event(StreamEvent{StreamEventKind::damaged, fragment, f.sequence, f.part, f.first_frame, &error});
+    config_.on_event(
+        StreamEvent{StreamEventKind::damaged, fragment, f.sequence, f.part, f.first_frame, &error});
   }
 }
 

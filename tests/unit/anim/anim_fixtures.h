@@ -10,8 +10,12 @@
 
 namespace signcom::anim::test {
 
-inline glm::quat rot_z(float degrees) { return glm::angleAxis(glm::radians(degrees), glm::vec3(0, 0, 1)); }
-inline glm::quat rot_x(float degrees) { return glm::angleAxis(glm::radians(degrees), glm::vec3(1, 0, 0)); }
+inline glm::quat rot_z(float degrees) {
+  return glm::angleAxis(glm::radians(degrees), glm::vec3(0, 0, 1));
+}
+inline glm::quat rot_x(float degrees) {
+  return glm::angleAxis(glm::radians(degrees), glm::vec3(1, 0, 0));
+}
 
 // Angle in degrees between two rotations.
 inline float angle_between(const glm::quat& a, const glm::quat& b) {

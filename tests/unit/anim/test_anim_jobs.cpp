@@ -24,12 +24,12 @@
 namespace signcom::anim {
 namespace {
 
-using test::angle_between;
-using test::rot_x;
-using test::rot_z;
 using signcom::test::kAnimAngleDeg;
 using signcom::test::kAnimPosition;
 using signcom::test::kIkReachCm;
+using test::angle_between;
+using test::rot_x;
+using test::rot_z;
 
 TEST(SkeletonMasks, ListsJointsPerPartAndFillsWeights) {
   const SkeletonMasks masks(test::tiny_skeleton());
@@ -159,8 +159,10 @@ TEST(BlendLayerJob, FourAtATimeMatchesTheFormulaOnEveryJointCount) {
       }
       a.blend(lr, lt, w);
       for (std::size_t j = 0; j < n; ++j) {
-        for (int c = 0; c < 4; ++c) EXPECT_NEAR(a.rot[j][c], ref_rot[j][c], 1e-6f) << "n " << n << " joint " << j;
-        for (int c = 0; c < 3; ++c) EXPECT_NEAR(a.trans[j][c], ref_trans[j][c], 1e-5f) << "n " << n << " joint " << j;
+        for (int c = 0; c < 4; ++c)
+          EXPECT_NEAR(a.rot[j][c], ref_rot[j][c], 1e-6f) << "n " << n << " joint " << j;
+        for (int c = 0; c < 3; ++c)
+          EXPECT_NEAR(a.trans[j][c], ref_trans[j][c], 1e-5f) << "n " << n << " joint " << j;
         EXPECT_EQ(a.acc[j], ref_acc[j]);
         EXPECT_EQ(a.rem[j], ref_rem[j]);
       }
@@ -288,7 +290,8 @@ TEST(TwoBoneIkJob, ReachesReachableTargetWithElbowTowardPole) {
 TEST(TwoBoneIkJob, UnreachableTargetGetsStraightArmToward) {
   ArmFixture a;
   const glm::vec3 target(-200.0f, 200.0f, 150.0f);
-  const float reach = glm::length(a.mp[a.elbow] - a.mp[a.shoulder]) + glm::length(a.mp[a.wrist] - a.mp[a.elbow]);
+  const float reach =
+      glm::length(a.mp[a.elbow] - a.mp[a.shoulder]) + glm::length(a.mp[a.wrist] - a.mp[a.elbow]);
   EXPECT_FALSE(a.solve(target, glm::vec3(0, -1, 0), 1.0f));
   const glm::vec3 dir = glm::normalize(target - a.mp[a.shoulder]);
   EXPECT_LT(glm::length(a.mp[a.wrist] - (a.mp[a.shoulder] + dir * reach)), kIkReachCm);
@@ -356,7 +359,8 @@ TEST(KeyframeJob, SquadIsSmoothAcrossAKey) {
   const float before = angle_between(at(1.0 - h), at(1.0));
   const float after = angle_between(at(1.0), at(1.0 + h));
   EXPECT_NEAR(before, after, 0.2f * before);
-  EXPECT_FALSE((KeyframeJob{std::vector<double>{1.0, 1.0}, keys, joints, KeyInterp::slerp, 0.0, {}}.Validate()));
+  EXPECT_FALSE(
+      (KeyframeJob{std::vector<double>{1.0, 1.0}, keys, joints, KeyInterp::slerp, 0.0, {}}.Validate()));
 }
 
 TEST(Playback, StylesMapLocalTimeToFrames) {

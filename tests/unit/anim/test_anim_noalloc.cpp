@@ -5,9 +5,9 @@
 
 #include <gtest/gtest.h>
 
+#include "alloc_counter.h"
 #include "signcom/anim/memory_motion_source.h"
 #include "signcom/anim/timeline.h"
-#include "alloc_counter.h"
 #include "signcom/synth/skeleton.h"
 
 namespace signcom::anim {

@@ -40,7 +40,9 @@ float deg_between(glm::vec3 a, glm::vec3 b) {
 float quat_deg(const glm::quat& a, const glm::quat& b) {
   return glm::degrees(2.0f * std::acos(std::min(1.0f, std::abs(glm::dot(a, b)))));
 }
-glm::quat yaw(float degrees) { return glm::angleAxis(glm::radians(degrees), glm::vec3(0, 1, 0)); }
+glm::quat yaw(float degrees) {
+  return glm::angleAxis(glm::radians(degrees), glm::vec3(0, 1, 0));
+}
 
 // The signer's pose at each frame, with model-space views of the head and the eyes (the rest pose
 // has identity rotations, so a joint's forward direction is its model rotation applied to +Z).
@@ -173,7 +175,8 @@ TEST(Gaze, StillNeckFixatesThenGlancesAtTheViewer) {
     r.at(t);
     const GazeState& s = r.timeline.gaze_state();
     const bool settled = t - s.saccade_start > static_cast<double>(g.saccade_duration) + 1e-9;
-    const glm::quat now[2] = {r.rot[static_cast<std::size_t>(r.eyes[0])], r.rot[static_cast<std::size_t>(r.eyes[1])]};
+    const glm::quat now[2] = {r.rot[static_cast<std::size_t>(r.eyes[0])],
+                              r.rot[static_cast<std::size_t>(r.eyes[1])]};
     if (s.mode == GazeMode::fixate && settled) {
       // Fixation on what the head points at: eye rotations constant, along the head.
       EXPECT_LT(deg_between(r.forward(r.eyes[0]), r.forward(r.head)), 1.5f) << t;
@@ -215,7 +218,8 @@ TEST(Gaze, NoNewFixationWhileTheNeckTurns) {
   KeyframeParams k;
   k.keys.push_back({0.0, {{static_cast<std::uint16_t>(r.neck), yaw(0.0f)}}});
   for (int i = 0; i <= 4; ++i)
-    k.keys.push_back({1.0 + 0.5 * i, {{static_cast<std::uint16_t>(r.neck), yaw(30.0f * static_cast<float>(i))}}});
+    k.keys.push_back(
+        {1.0 + 0.5 * i, {{static_cast<std::uint16_t>(r.neck), yaw(30.0f * static_cast<float>(i))}}});
   k.keys.push_back({4.0, {{static_cast<std::uint16_t>(r.neck), yaw(120.0f)}}});
   c.params = k;
   ASSERT_TRUE(r.timeline.add_controller(Timeline::kRoot, c));
@@ -273,8 +277,9 @@ TEST(Gaze, EyesLeadARecordedHeadTurn) {
   }
   ASSERT_GT(eye_onset, 0.0);
   ASSERT_GT(head_onset, 0.0);
-  std::printf("gaze lead: eye onset %.2f s, head onset %.2f s (lead %.0f ms); arrival eye %.2f s, head %.2f s\n",
-              eye_onset, head_onset, 1000.0 * (head_onset - eye_onset), eye_arrive, head_arrive);
+  std::printf(
+      "gaze lead: eye onset %.2f s, head onset %.2f s (lead %.0f ms); arrival eye %.2f s, head %.2f s\n",
+      eye_onset, head_onset, 1000.0 * (head_onset - eye_onset), eye_arrive, head_arrive);
   EXPECT_GT(head_onset - eye_onset, 0.03);
   EXPECT_LT(head_onset - eye_onset, static_cast<double>(g.lead) + 0.02);
   ASSERT_GT(eye_arrive, 0.0);
@@ -297,7 +302,8 @@ TEST(Gaze, LimitsHoldWhenTheViewerIsOutOfReach) {
       r.eye_angles(e, y, p);
       EXPECT_LE(std::abs(y), g.yaw_limit + kGazeDirDeg);
       EXPECT_LE(std::abs(p), g.pitch_limit + kGazeDirDeg);
-      if (r.timeline.gaze_state().mode == GazeMode::glance && std::abs(y) > g.yaw_limit - kGazeDirDeg) clamped = true;
+      if (r.timeline.gaze_state().mode == GazeMode::glance && std::abs(y) > g.yaw_limit - kGazeDirDeg)
+        clamped = true;
     }
   }
   EXPECT_TRUE(clamped);
@@ -462,7 +468,7 @@ TEST(Gaze, LookAheadPassKeepsTheResults) {
   ASSERT_TRUE(r.timeline.add_controller(Timeline::kRoot, ik));
   // Reference eye directions of this scenario, recorded to 6 decimals.
   const glm::vec3 expected[] = {
-      {-0.021328f, 0.0f, 0.999773f}, {0.021328f, 0.0f, 0.999773f}, {-0.021115f, 0.0f, 0.999777f},
+      {-0.021328f, 0.0f, 0.999773f}, {0.021328f, 0.0f, 0.999773f},  {-0.021115f, 0.0f, 0.999777f},
       {0.021542f, 0.0f, 0.999768f},  {-0.020406f, 0.0f, 0.999792f}, {0.022152f, 0.0f, 0.999755f},
       {-0.017126f, 0.0f, 0.999853f}, {0.025204f, 0.0f, 0.999682f},  {0.041534f, 0.0f, 0.999137f},
       {0.083786f, 0.0f, 0.996484f},  {0.110012f, 0.0f, 0.993930f},  {0.152301f, 0.0f, 0.988334f},
@@ -471,7 +477,8 @@ TEST(Gaze, LookAheadPassKeepsTheResults) {
       {0.626303f, 0.0f, 0.779580f},  {0.658980f, 0.0f, 0.752161f}};
   std::uint64_t hash = 1469598103934665603ull;  // FNV-1a of every output pose, printed for bit comparisons
   const auto mix = [&hash](const void* p, std::size_t bytes) {
-    for (std::size_t i = 0; i < bytes; ++i) hash = (hash ^ static_cast<const unsigned char*>(p)[i]) * 1099511628211ull;
+    for (std::size_t i = 0; i < bytes; ++i)
+      hash = (hash ^ static_cast<const unsigned char*>(p)[i]) * 1099511628211ull;
   };
   std::size_t k = 0;
   for (int f = 0; f < 290; ++f) {
@@ -480,7 +487,8 @@ TEST(Gaze, LookAheadPassKeepsTheResults) {
     mix(r.trans.data(), r.trans.size() * sizeof(glm::vec3));
     if (f % 29 != 0) continue;
     for (int e = 0; e < 2; ++e, ++k)
-      EXPECT_LT(glm::length(r.forward(r.eyes[e]) - expected[k]), kLookAheadDir) << "frame " << f << " eye " << e;
+      EXPECT_LT(glm::length(r.forward(r.eyes[e]) - expected[k]), kLookAheadDir)
+          << "frame " << f << " eye " << e;
   }
   EXPECT_EQ(k, std::size(expected));
   EXPECT_EQ(r.timeline.gaze_state().fixations, 3u);

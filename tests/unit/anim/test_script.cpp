@@ -86,7 +86,8 @@ TEST(Script, ErrorsGiveLineColumnAndWhatWasExpected) {
       {"blender {\n at 0 play AMI\n", "t.scn:3:1", ErrorCode::syntax},
       {"}\n", "t.scn:1:1", ErrorCode::syntax},
       {"at 0 play AMI speed=-1\n", "t.scn:1:6", ErrorCode::bad_value},
-      {"at 0 keys parts=Head {\n key 1 Head=(0,0,0)\n key 0.5 Head=(0,0,0)\n}\n", "t.scn:1:6", ErrorCode::bad_value},
+      {"at 0 keys parts=Head {\n key 1 Head=(0,0,0)\n key 0.5 Head=(0,0,0)\n}\n", "t.scn:1:6",
+       ErrorCode::bad_value},
       {"at 0 keys parts=Head {\n key 1 Elbow=(0,0,0)\n}\n", "t.scn:2:8", ErrorCode::not_found},
       {"at 0 play AMI extra\n", "t.scn:1:20", ErrorCode::syntax},
       {"at 0 idle speed=2\n", "t.scn:1:11", ErrorCode::syntax},
@@ -110,7 +111,8 @@ std::string read_file(const std::filesystem::path& p) {
 }
 
 TEST(Script, MutatedStoriesNeverCrash) {
-  const std::string base = read_file(std::filesystem::path(SIGNCOM_SOURCE_DIR) / "assets/stories/dialogue.scn");
+  const std::string base =
+      read_file(std::filesystem::path(SIGNCOM_SOURCE_DIR) / "assets/stories/dialogue.scn");
   ASSERT_FALSE(base.empty());
   const auto any_lookup = [](std::string_view, std::uint32_t k) -> std::optional<MotionRef> {
     if (k > 8) return std::nullopt;
@@ -129,10 +131,18 @@ TEST(Script, MutatedStoriesNeverCrash) {
     for (int e = 0; e < edits && !m.empty(); ++e) {
       const std::size_t at = rng() % m.size();
       switch (rng() % 4) {
-        case 0: m[at] = alphabet[rng() % alphabet.size()]; break;
-        case 1: m.erase(at, 1 + rng() % 8); break;
-        case 2: m.insert(at, 1, static_cast<char>(rng() % 256)); break;
-        default: m.resize(at); break;
+        case 0:
+          m[at] = alphabet[rng() % alphabet.size()];
+          break;
+        case 1:
+          m.erase(at, 1 + rng() % 8);
+          break;
+        case 2:
+          m.insert(at, 1, static_cast<char>(rng() % 256));
+          break;
+        default:
+          m.resize(at);
+          break;
       }
     }
     auto r = parse_script(m, s, o);
@@ -152,9 +162,11 @@ TEST(Script, MutatedStoriesNeverCrash) {
 TEST(Script, StoriesParseAgainstSamplePack) {
   const std::filesystem::path src(SIGNCOM_SOURCE_DIR);
   if (!std::filesystem::exists(src / "assets/corpus/corpus.toml")) GTEST_SKIP() << "assets/corpus is missing";
-  const std::filesystem::path pack_path = std::filesystem::path(SIGNCOM_BINARY_DIR) / "anim_stories_sample.scpk";
-  const std::string cmd = std::string("\"") + SIGNCOM_DBTOOL + "\" pack \"" + (src / "assets/corpus/corpus.toml").string() +
-                          "\" -o \"" + pack_path.string() + "\" > /dev/null";
+  const std::filesystem::path pack_path =
+      std::filesystem::path(SIGNCOM_BINARY_DIR) / "anim_stories_sample.scpk";
+  const std::string cmd = std::string("\"") + SIGNCOM_DBTOOL + "\" pack \"" +
+                          (src / "assets/corpus/corpus.toml").string() + "\" -o \"" + pack_path.string() +
+                          "\" > /dev/null";
   ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
   auto pack = pack::PackReader::open(pack_path);
   ASSERT_TRUE(pack) << pack.error().to_string();

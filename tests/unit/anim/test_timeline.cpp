@@ -227,7 +227,8 @@ TEST(Timeline, RejectsBadSpecs) {
   c.params = p;
   EXPECT_EQ(r.timeline.add_controller(Timeline::kRoot, c).error().code, ErrorCode::bad_value);
   c.params = IkParams{};
-  EXPECT_EQ(r.timeline.add_controller(Timeline::kRoot, c).error().code, ErrorCode::not_found);  // no arm chain
+  EXPECT_EQ(r.timeline.add_controller(Timeline::kRoot, c).error().code,
+            ErrorCode::not_found);  // no arm chain
 }
 
 TEST(Timeline, IkReachesTargetOverRecordedArm) {
@@ -404,7 +405,7 @@ TEST(Timeline, IdleMotionSettableOnAFreshTimelineAndBackOn) {
   for (int f = 502; f <= 560; ++f) r.at(f * 0.01);
   EXPECT_EQ(r.timeline.idle_amount(), 1.0f);
   EXPECT_GT(angle_between(r.rot[1], first[1]), 0.05f);  // the spine breathes again
-  r.timeline.set_idle_motion(false, true);  // immediate
+  r.timeline.set_idle_motion(false, true);              // immediate
   r.at(5.61);
   EXPECT_EQ(r.rot, first);
 }

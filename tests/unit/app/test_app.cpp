@@ -25,8 +25,8 @@ Result<PlayerOptions> parse(std::initializer_list<std::string_view> a) {
 }
 
 TEST(PlayerOptions, ParsesAndRefuses) {
-  auto o = parse({"--pack", "p.scpk", "--say", "MOI AMI", "--fps", "30", "--duration", "2.5", "--fingerspell", "--realtime",
-                  "--stats-json", "s.json", "--plan-json", "p.json"});
+  auto o = parse({"--pack", "p.scpk", "--say", "MOI AMI", "--fps", "30", "--duration", "2.5", "--fingerspell",
+                  "--realtime", "--stats-json", "s.json", "--plan-json", "p.json"});
   ASSERT_TRUE(o.has_value()) << o.error().to_string();
   EXPECT_EQ(o->pack, "p.scpk");
   EXPECT_EQ(*o->say, "MOI AMI");
@@ -48,7 +48,8 @@ TEST(PlayerOptions, ParsesAndRefuses) {
 
 std::string run(const std::string& args, int& status) {
   const std::filesystem::path log = std::filesystem::path(SIGNCOM_BINARY_DIR) / "app_test_stderr.txt";
-  const std::string cmd = std::string("\"") + SIGNCOM_PLAYER + "\" " + args + " > /dev/null 2> \"" + log.string() + "\"";
+  const std::string cmd =
+      std::string("\"") + SIGNCOM_PLAYER + "\" " + args + " > /dev/null 2> \"" + log.string() + "\"";
   const int rc = std::system(cmd.c_str());
   status = WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
   std::ifstream f(log);
@@ -72,10 +73,11 @@ TEST_F(PlayerSample, EndToEndDisplayNone) {
   std::filesystem::remove(stats);
   std::filesystem::remove(plan);
   int status = -1;
-  const std::string err = run("--pack \"" + pack_.string() +
-                                  "\" --display none --say \"MOI INVITER AMI BEAUCOUP . TOI VOULOIR QUOI ?\" --stats-json \"" +
-                                  stats.string() + "\" --plan-json \"" + plan.string() + "\"",
-                              status);
+  const std::string err =
+      run("--pack \"" + pack_.string() +
+              "\" --display none --say \"MOI INVITER AMI BEAUCOUP . TOI VOULOIR QUOI ?\" --stats-json \"" +
+              stats.string() + "\" --plan-json \"" + plan.string() + "\"",
+          status);
   ASSERT_EQ(status, 0) << err;
   std::ifstream sf(stats), pf(plan);
   const auto s = nlohmann::json::parse(sf);

@@ -34,7 +34,8 @@ const std::string kRobot = std::string(SIGNCOM_TEST_DATA) + "/gltf/RobotExpressi
 std::string run(const std::string& program, const std::string& args, int& status) {
   std::filesystem::create_directories(kDir);
   const std::filesystem::path log = kDir / "stderr.txt";
-  const std::string cmd = "\"" + program + "\" " + args + " > \"" + (kDir / "stdout.txt").string() + "\" 2> \"" + log.string() + "\"";
+  const std::string cmd = "\"" + program + "\" " + args + " > \"" + (kDir / "stdout.txt").string() +
+                          "\" 2> \"" + log.string() + "\"";
   const int rc = std::system(cmd.c_str());
   status = WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
   std::ifstream f(log);
@@ -43,7 +44,9 @@ std::string run(const std::string& program, const std::string& args, int& status
   return s.str();
 }
 
-std::string q(const std::filesystem::path& p) { return "\"" + p.string() + "\""; }
+std::string q(const std::filesystem::path& p) {
+  return "\"" + p.string() + "\"";
+}
 
 // Parses a YUV4MPEG2 4:2:0 file: header fields and the number of complete frames; false when any
 // frame marker or size is wrong.
@@ -79,7 +82,9 @@ double centre_coverage(const render::Image& im) {
   std::size_t covered = 0, total = 0;
   for (int y = im.height / 4; y < im.height * 3 / 4; ++y)
     for (int x = im.width / 4; x < im.width * 3 / 4; ++x) {
-      const std::uint8_t* p = &im.rgba[(static_cast<std::size_t>(y) * static_cast<std::size_t>(im.width) + static_cast<std::size_t>(x)) * 4];
+      const std::uint8_t* p = &im.rgba[(static_cast<std::size_t>(y) * static_cast<std::size_t>(im.width) +
+                                        static_cast<std::size_t>(x)) *
+                                       4];
       int d = 0;
       for (int c = 0; c < 3; ++c) d = std::max(d, std::abs(p[c] - bg[c]));
       covered += d > 12 ? 1 : 0;
@@ -94,8 +99,9 @@ Result<PlayerOptions> parse(std::initializer_list<std::string_view> a) {
 }
 
 TEST(PlayerRenderOptions, ParsesAndRefuses) {
-  auto o = parse({"--pack", "p", "--say", "A", "--display", "headless", "--size", "160x120", "--avatar", "a.glb", "--out",
-                  "o.y4m", "--strip", "s.png", "--strip-frames", "5", "--snapshot-at", "1.5", "n.png", "--camera", "face"});
+  auto o = parse({"--pack",         "p",        "--say",         "A",     "--display", "headless", "--size",
+                  "160x120",        "--avatar", "a.glb",         "--out", "o.y4m",     "--strip",  "s.png",
+                  "--strip-frames", "5",        "--snapshot-at", "1.5",   "n.png",     "--camera", "face"});
   ASSERT_TRUE(o.has_value()) << o.error().to_string();
   EXPECT_EQ(o->width, 160);
   EXPECT_EQ(o->height, 120);
@@ -131,11 +137,12 @@ TEST_F(PlayerRender, HeadlessEndToEndWritesY4mStripAndStats) {
   const auto y4m = kDir / "e2e.y4m", strip = kDir / "e2e_strip.png", stats = kDir / "e2e_stats.json";
   for (const auto& p : {y4m, strip, stats}) std::filesystem::remove(p);
   int status = -1;
-  const std::string err = run(SIGNCOM_PLAYER,
-                              "--pack " + q(pack_) + " --display headless --say \"BONJOUR MERCI\" --size 160x120 --fps 25 --avatar " +
-                                  q(kSigner) + " --strip " + q(strip) + " --strip-frames 4 --out " + q(y4m) +
-                                  " --stats-json " + q(stats),
-                              status);
+  const std::string err =
+      run(SIGNCOM_PLAYER,
+          "--pack " + q(pack_) +
+              " --display headless --say \"BONJOUR MERCI\" --size 160x120 --fps 25 --avatar " + q(kSigner) +
+              " --strip " + q(strip) + " --strip-frames 4 --out " + q(y4m) + " --stats-json " + q(stats),
+          status);
   ASSERT_EQ(status, 0) << err;
   std::ifstream sf(stats);
   const auto s = nlohmann::json::parse(sf);
@@ -165,15 +172,17 @@ TEST_F(PlayerRender, MidSignSnapshotMovedFromBindPoseAndFramed) {
   const auto plan = kDir / "mid_plan.json", snap = kDir / "mid_snapshot.png", bind = kDir / "bind.png";
   int status = -1;
   // BONJOUR's timing from the plan, then a snapshot in the middle of it.
-  std::string err = run(SIGNCOM_PLAYER, "--pack " + q(pack_) + " --say BONJOUR --plan-json " + q(plan) + " --duration 0.1", status);
+  std::string err =
+      run(SIGNCOM_PLAYER, "--pack " + q(pack_) + " --say BONJOUR --plan-json " + q(plan) + " --duration 0.1",
+          status);
   ASSERT_EQ(status, 0) << err;
   std::ifstream pf(plan);
   const auto p = nlohmann::json::parse(pf);
   ASSERT_FALSE(p["signs"].empty());
   const double mid = 0.5 * (p["signs"][0]["start_s"].get<double>() + p["signs"][0]["end_s"].get<double>());
   err = run(SIGNCOM_PLAYER,
-            "--pack " + q(pack_) + " --display headless --say BONJOUR --size 160x120 --fps 25 --avatar " + q(kSigner) +
-                " --snapshot-at " + std::to_string(mid) + " " + q(snap),
+            "--pack " + q(pack_) + " --display headless --say BONJOUR --size 160x120 --fps 25 --avatar " +
+                q(kSigner) + " --snapshot-at " + std::to_string(mid) + " " + q(snap),
             status);
   ASSERT_EQ(status, 0) << err;
   err = run(SIGNCOM_RENDER_CHECK, q(kSigner) + " --size 160x120 --out " + q(bind), status);
@@ -189,7 +198,9 @@ TEST_F(PlayerRender, MidSignSnapshotMovedFromBindPoseAndFramed) {
 
 TEST_F(PlayerRender, ErrorsExitOne) {
   int status = -1;
-  std::string err = run(SIGNCOM_PLAYER, "--pack " + q(pack_) + " --say MOI --display headless --avatar /nonexistent.glb", status);
+  std::string err =
+      run(SIGNCOM_PLAYER, "--pack " + q(pack_) + " --say MOI --display headless --avatar /nonexistent.glb",
+          status);
   EXPECT_EQ(status, 1);
   EXPECT_NE(err.find("nonexistent.glb"), std::string::npos) << err;
   err = run(SIGNCOM_PLAYER, "--pack " + q(pack_) + " --say MOI --display bogus", status);
@@ -198,7 +209,10 @@ TEST_F(PlayerRender, ErrorsExitOne) {
   err = run(SIGNCOM_PLAYER, "--pack " + q(pack_) + " --say MOI --out x.y4m", status);
   EXPECT_EQ(status, 1);
   EXPECT_NE(err.find("need --display"), std::string::npos) << err;
-  err = run(SIGNCOM_PLAYER, "--pack " + q(pack_) + " --say MOI --display headless --size 161x120 --out x.y4m --avatar " + q(kSigner), status);
+  err = run(SIGNCOM_PLAYER,
+            "--pack " + q(pack_) + " --say MOI --display headless --size 161x120 --out x.y4m --avatar " +
+                q(kSigner),
+            status);
   EXPECT_EQ(status, 1);
   EXPECT_NE(err.find("even"), std::string::npos) << err;
 }
@@ -209,8 +223,8 @@ TEST(PlayerRenderGltf, RobotExpressiveWaveRunsWithoutPack) {
   int status = -1;
   std::string err = run(SIGNCOM_PLAYER,
                         "--display headless --gltf-animation Wave --avatar " + q(kRobot) +
-                            " --size 96x96 --fps 20 --duration 1 --camera full_body --snapshot-at 0.5 " + q(snap) +
-                            " --stats-json " + q(stats),
+                            " --size 96x96 --fps 20 --duration 1 --camera full_body --snapshot-at 0.5 " +
+                            q(snap) + " --stats-json " + q(stats),
                         status);
   ASSERT_EQ(status, 0) << err;
   std::ifstream sf(stats);
@@ -221,9 +235,12 @@ TEST(PlayerRenderGltf, RobotExpressiveWaveRunsWithoutPack) {
   ASSERT_TRUE(im.has_value());
   EXPECT_GT(centre_coverage(*im), 0.1);
   // By index too; an unknown name lists the ones the file has.
-  err = run(SIGNCOM_PLAYER, "--display headless --gltf-animation 0 --avatar " + q(kRobot) + " --size 32x32 --duration 0.1", status);
+  err = run(SIGNCOM_PLAYER,
+            "--display headless --gltf-animation 0 --avatar " + q(kRobot) + " --size 32x32 --duration 0.1",
+            status);
   EXPECT_EQ(status, 0) << err;
-  err = run(SIGNCOM_PLAYER, "--display headless --gltf-animation Moonwalk --avatar " + q(kRobot) + " --size 32x32", status);
+  err = run(SIGNCOM_PLAYER,
+            "--display headless --gltf-animation Moonwalk --avatar " + q(kRobot) + " --size 32x32", status);
   EXPECT_EQ(status, 1);
   EXPECT_NE(err.find("'Moonwalk'"), std::string::npos) << err;
   EXPECT_NE(err.find("'Wave'"), std::string::npos) << err;

@@ -11,8 +11,8 @@
 #include <sstream>
 #include <string>
 
-#include "../plan/plan_test_util.h"
 #include "../../../player/app/src/socket_session.h"
+#include "../plan/plan_test_util.h"
 #include "signcom/app/frame_loop.h"
 #include "signcom/app/player.h"
 #include "signcom/platform/clock.h"
@@ -35,7 +35,9 @@ ipc::Incoming say_one(const std::string& gloss) {
   return in;
 }
 
-std::int64_t clock_ns() { return platform::monotonic_ns(); }
+std::int64_t clock_ns() {
+  return platform::monotonic_ns();
+}
 
 // Runs: MOI said, then AMI queued behind it a few frames later; returns the stream underruns of
 // AMI's first kFirstFrames frames (from the frame that takes it over).

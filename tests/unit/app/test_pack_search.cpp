@@ -31,8 +31,7 @@ void touch(const fs::path& p) {
 // A fresh folder for one test under the system's temporary folder: the build tree lies inside a
 // checkout, which the search would find.
 fs::path fresh_dir(const std::string& name) {
-  const fs::path d =
-      fs::temp_directory_path() / ("signcom_pack_search_" + std::to_string(::getpid())) / name;
+  const fs::path d = fs::temp_directory_path() / ("signcom_pack_search_" + std::to_string(::getpid())) / name;
   fs::remove_all(d);
   fs::create_directories(d);
   return d;
@@ -161,8 +160,8 @@ struct PlayerRun {
 
 PlayerRun run_in(const fs::path& cwd, const fs::path& exe, const std::string& args) {
   const fs::path log = cwd / "player_output.txt";
-  const std::string cmd = "cd \"" + cwd.string() + "\" && \"" + exe.string() + "\" " + args + " > \"" +
-                          log.string() + "\" 2>&1";
+  const std::string cmd =
+      "cd \"" + cwd.string() + "\" && \"" + exe.string() + "\" " + args + " > \"" + log.string() + "\" 2>&1";
   const int rc = std::system(cmd.c_str());
   PlayerRun r;
   r.status = WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;

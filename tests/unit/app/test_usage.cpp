@@ -27,10 +27,18 @@ std::size_t flag_at(std::string_view text, std::string_view flag) {
 }
 
 constexpr std::array<std::string_view, 4> kFirst{"--pack", "--say", "--script", "--display"};
-constexpr std::array<std::string_view, 12> kLater{
-    "--fps",        "--size",           "--config",          "--stream-pool-mb",
-    "--watchdog-timeout", "--socket",   "--socket-allow-uid", "--probe-log",
-    "--marker-rect", "--gpio-chip",     "--probe-camera",    "--self-view"};
+constexpr std::array<std::string_view, 12> kLater{"--fps",
+                                                  "--size",
+                                                  "--config",
+                                                  "--stream-pool-mb",
+                                                  "--watchdog-timeout",
+                                                  "--socket",
+                                                  "--socket-allow-uid",
+                                                  "--probe-log",
+                                                  "--marker-rect",
+                                                  "--gpio-chip",
+                                                  "--probe-camera",
+                                                  "--self-view"};
 
 TEST(Usage, FirstRunOptionsComeFirst) {
   const std::string_view u = usage();

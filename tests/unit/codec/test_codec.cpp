@@ -51,7 +51,8 @@ std::vector<glm::vec3> smooth_positions(std::uint32_t frames, std::uint16_t chan
     for (std::uint16_t c = 0; c < channels; ++c) {
       const float a = static_cast<float>(c);
       out[std::size_t{f} * channels + c] =
-          glm::vec3(extent * std::sin(0.9f * t + a), 90.0f + 0.1f * extent * std::cos(1.7f * t + a), extent * 0.3f * t + a);
+          glm::vec3(extent * std::sin(0.9f * t + a), 90.0f + 0.1f * extent * std::cos(1.7f * t + a),
+                    extent * 0.3f * t + a);
     }
   }
   return out;
@@ -78,8 +79,8 @@ Decoded make_output(const FragmentSource& s) {
   d.translations.resize(f * s.translated_count);
   d.markers.resize(f * s.marker_count);
   d.valid.resize(f * s.marker_count);
-  d.view = FragmentView{s.frame_count, s.joint_count, s.translated_count, s.marker_count,
-                        d.rotations,   d.translations, d.markers, d.valid};
+  d.view = FragmentView{s.frame_count, s.joint_count,  s.translated_count, s.marker_count,
+                        d.rotations,   d.translations, d.markers,          d.valid};
   return d;
 }
 
@@ -105,7 +106,8 @@ TEST(FragmentCodec, RotationsRoundTripWithinBitTolerance) {
 
 TEST(FragmentCodec, ConstantAndSingleFrameFragments) {
   for (std::uint32_t frames : {1u, 2u, 3u, 100u}) {
-    std::vector<glm::quat> rot(std::size_t{frames} * 3, glm::angleAxis(0.4f, glm::normalize(glm::vec3(1, 2, 3))));
+    std::vector<glm::quat> rot(std::size_t{frames} * 3,
+                               glm::angleAxis(0.4f, glm::normalize(glm::vec3(1, 2, 3))));
     std::vector<glm::vec3> tr(frames, glm::vec3(1.0f, 2.0f, 3.0f));
     FragmentSource src{frames, 3, 1, 0, rot, tr, {}, {}, {}};
     auto bytes = encode_fragment(src, CodecOptions{});
@@ -280,10 +282,19 @@ TEST(FragmentCodec, RandomMutationsNeverCrash) {
     for (int e = 0; e < edits; ++e) {
       const std::size_t pos = rng() % m.size();
       switch (rng() % 4) {
-        case 0: m[pos] ^= std::byte{static_cast<unsigned char>(1u << (rng() % 8))}; break;
-        case 1: m[pos] = std::byte{static_cast<unsigned char>(rng())}; break;
-        case 2: m.insert(m.begin() + static_cast<std::ptrdiff_t>(pos), std::byte{static_cast<unsigned char>(rng())}); break;
-        default: if (m.size() > 1) m.erase(m.begin() + static_cast<std::ptrdiff_t>(pos)); break;
+        case 0:
+          m[pos] ^= std::byte{static_cast<unsigned char>(1u << (rng() % 8))};
+          break;
+        case 1:
+          m[pos] = std::byte{static_cast<unsigned char>(rng())};
+          break;
+        case 2:
+          m.insert(m.begin() + static_cast<std::ptrdiff_t>(pos),
+                   std::byte{static_cast<unsigned char>(rng())});
+          break;
+        default:
+          if (m.size() > 1) m.erase(m.begin() + static_cast<std::ptrdiff_t>(pos));
+          break;
       }
     }
     if (!decode_fragment(m, out.view)) ++refused;
@@ -328,7 +339,8 @@ TEST(FragmentCodec, MarkersOnTheStepGridStayExact) {
   std::vector<glm::vec3> pos(std::size_t{frames} * 4);
   for (std::size_t i = 0; i < pos.size(); ++i) {
     pos[i] = glm::vec3(static_cast<float>(i % 7) - 3.0f, 1500.0f + static_cast<float>(i % 5),
-                       200.0f + static_cast<float>(i / 4)) * 0.1f;
+                       200.0f + static_cast<float>(i / 4)) *
+             0.1f;
   }
   FragmentSource src{frames, 0, 0, 4, {}, {}, pos, {}, {}};
   auto bytes = encode_fragment(src, CodecOptions{});
@@ -372,10 +384,12 @@ TEST(FragmentCodec, FastPathMatchesDracosDecoder) {
     Decoded slow = make_output(src);
     auto ok = decode_fragment(patched, slow.view);
     ASSERT_TRUE(ok) << ok.error().to_string();
-    EXPECT_EQ(0, std::memcmp(fast.rotations.data(), slow.rotations.data(), fast.rotations.size() * sizeof(glm::quat)));
+    EXPECT_EQ(0, std::memcmp(fast.rotations.data(), slow.rotations.data(),
+                             fast.rotations.size() * sizeof(glm::quat)));
     EXPECT_EQ(0, std::memcmp(fast.translations.data(), slow.translations.data(),
                              fast.translations.size() * sizeof(glm::vec3)));
-    EXPECT_EQ(0, std::memcmp(fast.markers.data(), slow.markers.data(), fast.markers.size() * sizeof(glm::vec3)));
+    EXPECT_EQ(0,
+              std::memcmp(fast.markers.data(), slow.markers.data(), fast.markers.size() * sizeof(glm::vec3)));
   }
 }
 

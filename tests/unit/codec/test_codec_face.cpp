@@ -41,7 +41,8 @@ const std::vector<signcom::MarkerSet>& sample_markers() {
   static const std::vector<signcom::MarkerSet> sets = [] {
     std::vector<signcom::MarkerSet> out;
     for (const char* take : {"take01", "take02", "take03", "face_training"}) {
-      auto c3d = signcom::import::read_c3d_file(std::string(SIGNCOM_SOURCE_DIR) + "/assets/corpus/" + take + ".c3d");
+      auto c3d =
+          signcom::import::read_c3d_file(std::string(SIGNCOM_SOURCE_DIR) + "/assets/corpus/" + take + ".c3d");
       if (!c3d) {
         ADD_FAILURE() << c3d.error().to_string();
         continue;
@@ -73,7 +74,8 @@ FaceFigures measure(const signcom::packer::CodecOptions& options) {
       if (!payload) return {};
       decoded.resize(count);
       decoded_valid.resize(count);
-      const signcom::pack::FragmentView view{n, 0, 0, static_cast<std::uint16_t>(mc), {}, {}, decoded, decoded_valid};
+      const signcom::pack::FragmentView view{n,  0,  0,       static_cast<std::uint16_t>(mc),
+                                             {}, {}, decoded, decoded_valid};
       auto ok = signcom::pack::decode_fragment(*payload, view);
       EXPECT_TRUE(ok) << ok.error().to_string();
       if (!ok) return {};
@@ -106,8 +108,8 @@ TEST(FaceMarkerCodec, ReportTable) {
       options.marker_step = step;
       options.smallest_symbols = smallest;
       const FaceFigures fig = measure(options);
-      std::printf("%14.2f | %-8s | %8zu | %5.2f | %.4f\n", static_cast<double>(step), smallest ? "smallest" : "tagged",
-                  fig.packed, fig.ratio(), fig.max_error_mm);
+      std::printf("%14.2f | %-8s | %8zu | %5.2f | %.4f\n", static_cast<double>(step),
+                  smallest ? "smallest" : "tagged", fig.packed, fig.ratio(), fig.max_error_mm);
     }
   }
 }

@@ -13,8 +13,8 @@
 #include <string>
 #include <vector>
 
-#include "signcom/core/skeleton.h"
 #include "cmu_parts.h"
+#include "signcom/core/skeleton.h"
 #include "signcom/import/bvh.h"
 #include "signcom/pack/fragment_codec.h"
 #include "signcom/packer/fragment_encoder.h"
@@ -40,7 +40,8 @@ constexpr float kIssue17MaxErrorMm = 0.30f;
 
 // Encodes `m` per body part and per block of `block` frames, decodes every fragment with the
 // player's decoder, and measures size and the maximum model-space error over joints and end sites.
-Figures measure(const Motion& m, int rotation_bits, int position_bits, std::uint32_t block, bool lever = true) {
+Figures measure(const Motion& m, int rotation_bits, int position_bits, std::uint32_t block,
+                bool lever = true) {
   const std::size_t jc = m.joint_count();
   const std::vector<float> precision = signcom::packer::rotation_precision_from_skeleton(m.skeleton);
   Motion decoded = m;
@@ -70,8 +71,14 @@ Figures measure(const Motion& m, int rotation_bits, int position_bits, std::uint
           tr[f * translated.size() + k] = m.translations[(first + f) * jc + translated[k]];
         }
       }
-      signcom::packer::FragmentSource src{n, static_cast<std::uint16_t>(joints.size()),
-                                          static_cast<std::uint16_t>(translated.size()), 0, rot, tr, {}, {},
+      signcom::packer::FragmentSource src{n,
+                                          static_cast<std::uint16_t>(joints.size()),
+                                          static_cast<std::uint16_t>(translated.size()),
+                                          0,
+                                          rot,
+                                          tr,
+                                          {},
+                                          {},
                                           part_precision};
       auto payload = signcom::packer::encode_fragment(src, {rotation_bits, position_bits});
       EXPECT_TRUE(payload) << payload.error().to_string();
@@ -99,13 +106,14 @@ Figures measure(const Motion& m, int rotation_bits, int position_bits, std::uint
   float worst = 0.0f;
   for (std::uint32_t f = 0; f < m.frame_count; ++f) {
     signcom::model_space_positions(m.skeleton, m.frame_rotations(f), m.frame_translations(f), a);
-    signcom::model_space_positions(decoded.skeleton, decoded.frame_rotations(f), decoded.frame_translations(f), b);
+    signcom::model_space_positions(decoded.skeleton, decoded.frame_rotations(f),
+                                   decoded.frame_translations(f), b);
     for (std::size_t i = 0; i < points; ++i) worst = std::max(worst, glm::length(a[i] - b[i]));
   }
   const double raw28 = static_cast<double>(m.frame_count) * static_cast<double>(jc) * 28.0;
-  return {static_cast<double>(raw) / static_cast<double>(bytes), worst, bytes, raw28 / static_cast<double>(bytes)};
+  return {static_cast<double>(raw) / static_cast<double>(bytes), worst, bytes,
+          raw28 / static_cast<double>(bytes)};
 }
-
 
 const Motion& pirouette() {
   static const Motion motion = [] {
@@ -115,7 +123,8 @@ const Motion& pirouette() {
       return Motion{};
     }
     Motion m = std::move(file->motion);
-    for (std::size_t j = 0; j < m.joint_count(); ++j) m.skeleton.parts[j] = signcom::test::cmu_part(m.skeleton.names[j]);
+    for (std::size_t j = 0; j < m.joint_count(); ++j)
+      m.skeleton.parts[j] = signcom::test::cmu_part(m.skeleton.names[j]);
     return m;
   }();
   return motion;
@@ -141,7 +150,8 @@ const Motion& smooth_motion() {
         const float rx = 0.6f * std::sin(2.0f * t + a) + 0.2f * std::sin(5.3f * t + 2.0f * a);
         const float ry = 0.5f * std::sin(1.1f * t + 3.0f * a);
         const float rz = 0.4f * std::cos(3.1f * t - a);
-        m.rotations[f * jc + j] = glm::angleAxis(ry, glm::vec3(0, 1, 0)) * glm::angleAxis(rx, glm::vec3(1, 0, 0)) *
+        m.rotations[f * jc + j] = glm::angleAxis(ry, glm::vec3(0, 1, 0)) *
+                                  glm::angleAxis(rx, glm::vec3(1, 0, 0)) *
                                   glm::angleAxis(rz, glm::vec3(0, 0, 1));
         m.translations[f * jc + j] = m.skeleton.offsets[j];
       }
@@ -183,21 +193,23 @@ TEST(FragmentCodecRatio, ReportTable) {
   };
   const Case cases[] = {{"pirouette 120 fps", &pirouette()}, {"smooth 100 Hz", &smooth_motion()}};
   for (const auto& c : cases) {
-   for (bool lever : {false, true}) {
-    std::printf("%s, %s (ratio : max model-space error mm), position bits %d\n", c.name,
-                lever ? "lever precision" : "uniform precision", signcom::packer::CodecOptions{}.position_bits);
-    std::printf("rot bits |");
-    for (std::uint32_t block : {64u, 128u, 256u, 512u, 1024u}) std::printf("   block %4u   |", block);
-    std::printf("\n");
-    for (int bits = 10; bits <= 16; ++bits) {
-      std::printf("   %2d    |", bits);
-      for (std::uint32_t block : {64u, 128u, 256u, 512u, 1024u}) {
-        const Figures fig = measure(*c.motion, bits, signcom::packer::CodecOptions{}.position_bits, block, lever);
-        std::printf(" %5.1f : %6.3f |", fig.ratio, static_cast<double>(fig.max_error) * 10.0);
-      }
+    for (bool lever : {false, true}) {
+      std::printf("%s, %s (ratio : max model-space error mm), position bits %d\n", c.name,
+                  lever ? "lever precision" : "uniform precision",
+                  signcom::packer::CodecOptions{}.position_bits);
+      std::printf("rot bits |");
+      for (std::uint32_t block : {64u, 128u, 256u, 512u, 1024u}) std::printf("   block %4u   |", block);
       std::printf("\n");
+      for (int bits = 10; bits <= 16; ++bits) {
+        std::printf("   %2d    |", bits);
+        for (std::uint32_t block : {64u, 128u, 256u, 512u, 1024u}) {
+          const Figures fig =
+              measure(*c.motion, bits, signcom::packer::CodecOptions{}.position_bits, block, lever);
+          std::printf(" %5.1f : %6.3f |", fig.ratio, static_cast<double>(fig.max_error) * 10.0);
+        }
+        std::printf("\n");
+      }
     }
-   }
   }
 }
 

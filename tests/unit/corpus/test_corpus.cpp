@@ -133,7 +133,8 @@ TEST(Corpus, UnmatchedJointsAreAllNamed) {
   const auto r = assign_parts(s, m);
   ASSERT_FALSE(r.has_value());
   EXPECT_EQ(r.error().code, ErrorCode::not_found);
-  EXPECT_NE(r.error().message.find("2 joint(s) match no [[parts]] pattern: 'Spine', 'Head'"), std::string::npos)
+  EXPECT_NE(r.error().message.find("2 joint(s) match no [[parts]] pattern: 'Spine', 'Head'"),
+            std::string::npos)
       << r.error().message;
   EXPECT_TRUE(r.error().where.ends_with("corpus.toml"));
 }
@@ -149,10 +150,12 @@ std::filesystem::path write_manifest(std::string_view name, const std::string& t
 std::string manifest_text(const std::string& takes, const std::string& extra_tiers = "") {
   return "[corpus]\nname = \"t\"\nrate = 100\n" + takes +
          "[[parts]]\npart = \"Spine\"\njoints = [\"*\"]\n"
-         "[[tiers.gloss]]\ntier = \"RH-gloss\"\nparts = [\"RightUpper\"]\n" + extra_tiers;
+         "[[tiers.gloss]]\ntier = \"RH-gloss\"\nparts = [\"RightUpper\"]\n" +
+         extra_tiers;
 }
 
-std::string take(std::string_view name, std::string_view bvh, std::string_view eaf, std::string_view extra = "") {
+std::string take(std::string_view name, std::string_view bvh, std::string_view eaf,
+                 std::string_view extra = "") {
   return "[[take]]\nname = \"" + std::string(name) + "\"\nbvh = \"" + (kDir / bvh).string() + "\"\neaf = \"" +
          (kDir / eaf).string() + "\"\n" + std::string(extra);
 }
@@ -167,7 +170,8 @@ TEST(Corpus, DifferentHierarchyNamesTakeAndJoint) {
   const auto dir = std::filesystem::temp_directory_path() / "signcom_corpus_hier";
   std::filesystem::create_directories(dir);
   std::ofstream(dir / "other.bvh") << text;
-  const std::string takes = take("a", "take01.bvh", "take01.eaf") + "[[take]]\nname = \"b\"\nbvh = \"other.bvh\"\neaf = \"" +
+  const std::string takes = take("a", "take01.bvh", "take01.eaf") +
+                            "[[take]]\nname = \"b\"\nbvh = \"other.bvh\"\neaf = \"" +
                             (kDir / "take02.eaf").string() + "\"\n";
   std::ofstream(dir / "corpus.toml") << manifest_text(takes);
   const auto m = load_manifest(dir / "corpus.toml");
@@ -192,9 +196,9 @@ TEST(Corpus, WrongRateIsAMismatch) {
 }
 
 TEST(Corpus, MissingTierIsNamed) {
-  const auto m = load_manifest(write_manifest(
-      "tier", manifest_text(take("a", "take01.bvh", "take01.eaf"),
-                            "[[tiers.field]]\ntier = \"Mouthing\"\nfield = \"mouthing\"\n")));
+  const auto m = load_manifest(
+      write_manifest("tier", manifest_text(take("a", "take01.bvh", "take01.eaf"),
+                                           "[[tiers.field]]\ntier = \"Mouthing\"\nfield = \"mouthing\"\n")));
   ASSERT_TRUE(m.has_value()) << m.error().to_string();
   const auto c = load_corpus(*m);
   ASSERT_FALSE(c.has_value());
@@ -216,7 +220,8 @@ TEST(Corpus, FaceMarkersMapOntoTheBvhGrid) {
   // Eb015pi.c3d (c3d.org sample, 50 Hz; labels as the python c3d 0.5 reader lists them) stands in
   // for a face capture: markers "RFT*" are the face markers, "RFT1" the reference.
   const std::string c3d = (std::filesystem::path(SIGNCOM_TEST_DATA) / "c3d" / "Eb015pi.c3d").string();
-  auto text = manifest_text(take("a", "take01.bvh", "take01.eaf", "c3d = \"" + c3d + "\"\nc3d_offset = 0.2\n"));
+  auto text =
+      manifest_text(take("a", "take01.bvh", "take01.eaf", "c3d = \"" + c3d + "\"\nc3d_offset = 0.2\n"));
   text += "[[parts]]\npart = \"Face\"\nmarkers = [\"RFT*\"]\n[face]\nreference_marker = \"RFT1\"\n";
   const auto m = load_manifest(write_manifest("c3d", text));
   ASSERT_TRUE(m.has_value()) << m.error().to_string();
@@ -245,8 +250,9 @@ TEST(Corpus, GlossesCutTheirAnnotationsOutOfTheTake) {
   // take01: RH BONJOUR [10, 40), MERCI [50, 90). With glosses = ["MERCI"], only MERCI is packed, as a
   // sequence of its own holding exactly those frames, and the face markers still line up.
   const std::string c3d = (std::filesystem::path(SIGNCOM_TEST_DATA) / "c3d" / "Eb015pi.c3d").string();
-  auto text = manifest_text(take("a", "take01.bvh", "take01.eaf", "c3d = \"" + c3d + "\"\nc3d_offset = 0.2\n") +
-                            take("b", "take02.bvh", "take02.eaf", "eaf_offset = 0.1\nglosses = [\"MERCI\"]\n"));
+  auto text =
+      manifest_text(take("a", "take01.bvh", "take01.eaf", "c3d = \"" + c3d + "\"\nc3d_offset = 0.2\n") +
+                    take("b", "take02.bvh", "take02.eaf", "eaf_offset = 0.1\nglosses = [\"MERCI\"]\n"));
   text.replace(text.find("name = \"a\"\n"), 11, "name = \"a\"\nglosses = [\"MERCI\"]\n");
   text += "[[parts]]\npart = \"Face\"\nmarkers = [\"RFT*\"]\n[face]\nreference_marker = \"RFT1\"\n";
   const auto whole = load_corpus(*load_manifest(write_manifest("cut_whole", [&] {
@@ -300,7 +306,8 @@ TEST(Corpus, GlossesCutTheirAnnotationsOutOfTheTake) {
   const auto c2 = load_corpus(*load_manifest(write_manifest("cut_bad", bad)));
   ASSERT_FALSE(c2.has_value());
   EXPECT_EQ(c2.error().code, ErrorCode::not_found);
-  EXPECT_NE(c2.error().message.find("take 'a' has no annotation 'MERCY'"), std::string::npos) << c2.error().message;
+  EXPECT_NE(c2.error().message.find("take 'a' has no annotation 'MERCY'"), std::string::npos)
+      << c2.error().message;
   EXPECT_NE(c2.error().where.find("corpus.toml:"), std::string::npos) << c2.error().where;
 }
 
@@ -309,9 +316,10 @@ TEST(Corpus, PackFalseTakesOnlyTrainTheFace) {
   // packed nor indexed, so take01 stays sequence 0 and its entries are the only ones.
   const std::string c3d = (std::filesystem::path(SIGNCOM_TEST_DATA) / "c3d" / "Eb015pi.c3d").string();
   const std::string weights = (kDir / "take02.eaf").string();  // a path only: load_corpus does not read it
-  auto text = manifest_text(take("a", "take01.bvh", "take01.eaf") +
-                            take("train", "take02.bvh", "take02.eaf",
-                                 "c3d = \"" + c3d + "\"\nface_weights = \"" + weights + "\"\npack = false\n"));
+  auto text =
+      manifest_text(take("a", "take01.bvh", "take01.eaf") +
+                    take("train", "take02.bvh", "take02.eaf",
+                         "c3d = \"" + c3d + "\"\nface_weights = \"" + weights + "\"\npack = false\n"));
   text += "[[parts]]\npart = \"Face\"\nmarkers = [\"RFT*\"]\n[face]\nreference_marker = \"RFT1\"\n";
   const auto c = load_corpus(*load_manifest(write_manifest("train_only", text)));
   ASSERT_TRUE(c.has_value()) << c.error().to_string();
@@ -336,22 +344,21 @@ TEST(Corpus, PackFalseTakesOnlyTrainTheFace) {
 
 // ---- index_entries on hand-built EAF data (no file).
 
-import::EafFile eaf_with(std::vector<import::EafTier> tiers) {
-  import::EafFile f;
-  f.tiers = std::move(tiers);
-  return f;
-}
+import::EafFile eaf_with(std::vector<import::EafTier> tiers){import::EafFile f;
+f.tiers = std::move(tiers);
+return f;
+}  // namespace
 
-import::EafAnnotation ann(std::string id, std::int64_t s, std::int64_t e, std::string v, std::string ref = "") {
-  import::EafAnnotation a;
-  a.id = std::move(id);
-  a.start_ms = s;
-  a.end_ms = e;
-  a.value = std::move(v);
-  a.is_ref = !ref.empty();
-  a.ref = std::move(ref);
-  return a;
-}
+import::EafAnnotation ann(std::string id, std::int64_t s, std::int64_t e, std::string v,
+                          std::string ref = ""){import::EafAnnotation a;
+a.id = std::move(id);
+a.start_ms = s;
+a.end_ms = e;
+a.value = std::move(v);
+a.is_ref = !ref.empty();
+a.ref = std::move(ref);
+return a;
+}  // namespace signcom::corpus
 
 Manifest two_tier_manifest() {
   Manifest m;
@@ -362,15 +369,15 @@ Manifest two_tier_manifest() {
 
 TEST(IndexEntries, RoundsToTheNearestFrameAndKeepsOneFrame) {
   const Manifest m = two_tier_manifest();
-  const auto eaf = eaf_with({{"RH", "", "", "", {ann("a", 14, 16, "A"), ann("b", 1234, 1236, "B")}},
-                             {"LH", "", "", "", {}}});
+  const auto eaf = eaf_with(
+      {{"RH", "", "", "", {ann("a", 14, 16, "A"), ann("b", 1234, 1236, "B")}}, {"LH", "", "", "", {}}});
   std::vector<Error> warnings;
   const auto e = index_entries(eaf, "x.eaf", m, 7, 0.0, 0.01, 200, warnings);
   ASSERT_TRUE(e.has_value()) << e.error().to_string();
   ASSERT_EQ(e->size(), 2u);
-  EXPECT_EQ((*e)[0].frame_in, 1u);  // 1.4 -> 1
-  EXPECT_EQ((*e)[0].frame_out, 2u);  // 1.6 -> 2
-  EXPECT_EQ((*e)[1].frame_in, 123u);  // 123.4 -> 123
+  EXPECT_EQ((*e)[0].frame_in, 1u);     // 1.4 -> 1
+  EXPECT_EQ((*e)[0].frame_out, 2u);    // 1.6 -> 2
+  EXPECT_EQ((*e)[1].frame_in, 123u);   // 123.4 -> 123
   EXPECT_EQ((*e)[1].frame_out, 124u);  // 123.6 -> 124
   EXPECT_EQ((*e)[1].sequence, 7u);
   EXPECT_TRUE(warnings.empty());
@@ -404,8 +411,8 @@ TEST(IndexEntries, WhollyOutsideIsAnError) {
 
 TEST(IndexEntries, EmptyGlossesAreSkippedWithAWarning) {
   const Manifest m = two_tier_manifest();
-  const auto eaf = eaf_with({{"RH", "", "", "", {ann("a", 0, 100, ""), ann("b", 100, 200, "B")}},
-                             {"LH", "", "", "", {}}});
+  const auto eaf =
+      eaf_with({{"RH", "", "", "", {ann("a", 0, 100, ""), ann("b", 100, 200, "B")}}, {"LH", "", "", "", {}}});
   std::vector<Error> warnings;
   const auto e = index_entries(eaf, "x.eaf", m, 0, 0.0, 0.01, 200, warnings);
   ASSERT_TRUE(e.has_value());
@@ -417,7 +424,8 @@ TEST(IndexEntries, EmptyGlossesAreSkippedWithAWarning) {
 
 TEST(IndexEntries, FieldsAttachByReferenceThenByOverlap) {
   Manifest m = two_tier_manifest();
-  m.field_tiers = {{"phon", "phonetic", "", {}}, {"mouth", "mouthing", "LH", {}}, {"gram", "grammatical", "", {}}};
+  m.field_tiers = {
+      {"phon", "phonetic", "", {}}, {"mouth", "mouthing", "LH", {}}, {"gram", "grammatical", "", {}}};
   const auto eaf = eaf_with({
       {"RH", "", "", "", {ann("r1", 0, 400, "X"), ann("r2", 500, 900, "Y")}},
       {"LH", "", "", "", {ann("l1", 300, 700, "Z")}},
@@ -469,8 +477,9 @@ class Lexicon : public ::testing::Test {
     const std::filesystem::path src(SIGNCOM_SOURCE_DIR);
     std::ofstream(dir_ / "signs" / "index.csv") << csv;
     std::ofstream(dir_ / "corpus.toml")
-        << "[corpus]\nname = \"lex\"\nrate = 100.0\nskeleton = \"" << (src / "assets/corpus/take01.bvh").string()
-        << "\"\n[[lexicon]]\ndir = \"signs\"\n" << extra
+        << "[corpus]\nname = \"lex\"\nrate = 100.0\nskeleton = \""
+        << (src / "assets/corpus/take01.bvh").string() << "\"\n[[lexicon]]\ndir = \"signs\"\n"
+        << extra
         << "[[parts]]\npart = \"RightFingers\"\njoints = [\"RightHand?*\"]\n"
            "[[parts]]\npart = \"RightUpper\"\njoints = [\"Right*\"]\n"
            "[[parts]]\npart = \"LeftFingers\"\njoints = [\"LeftHand?*\"]\n"
@@ -491,8 +500,8 @@ class Lexicon : public ::testing::Test {
 constexpr const char* kHeader = "path,spoken_language,signed_language,start,end,words,glosses,priority\n";
 
 TEST_F(Lexicon, RowsBecomeSolvedTakesWithOneEntryEach) {
-  auto c = load(std::string(kHeader) + row("essen.pose", "sgg", "ESSEN") + row("pizza.pose", "sgg", "PIZZA", "200,1000") +
-                row("kinder.pose", "ase", "KINDER"),
+  auto c = load(std::string(kHeader) + row("essen.pose", "sgg", "ESSEN") +
+                    row("pizza.pose", "sgg", "PIZZA", "200,1000") + row("kinder.pose", "ase", "KINDER"),
                 "signed_language = \"sgg\"\n");
   ASSERT_TRUE(c.has_value()) << c.error().to_string();
   ASSERT_EQ(c->takes.size(), 2u);

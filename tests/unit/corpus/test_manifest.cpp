@@ -196,7 +196,8 @@ TEST(ManifestErrors, SyntaxNamesLineAndColumn) {
 }
 
 TEST(ManifestErrors, UnknownKeysAreNamed) {
-  expect_error({edit(3, "rat = 100"), ErrorCode::bad_value, "corpus.toml:3:1", "unknown key 'rat' in [corpus]"});
+  expect_error(
+      {edit(3, "rat = 100"), ErrorCode::bad_value, "corpus.toml:3:1", "unknown key 'rat' in [corpus]"});
   expect_error({edit(7, "eaf = \"t.eaf\"\neaf_ofset = 1"), ErrorCode::bad_value, "corpus.toml:8:1",
                 "unknown key 'eaf_ofset' in [[take]] 1"});
   expect_error({edit(10, "joint = [\"*\"]"), ErrorCode::bad_value, "corpus.toml:10:1",
@@ -214,21 +215,29 @@ TEST(ManifestErrors, UnknownKeysAreNamed) {
 }
 
 TEST(ManifestErrors, MissingKeysNameTheTable) {
-  expect_error({edit(2, "unit = \"cm\""), ErrorCode::not_found, "corpus.toml:1:1", "missing key 'name' in [corpus]"});
-  expect_error({edit(3, "unit = \"cm\""), ErrorCode::not_found, "corpus.toml:1:1", "missing key 'rate' in [corpus]"});
-  expect_error({edit(6, "c3d = \"t.c3d\""), ErrorCode::not_found, "corpus.toml:4:1", "missing key 'bvh' in [[take]] 1"});
-  expect_error({edit(7, "c3d = \"t.c3d\""), ErrorCode::not_found, "corpus.toml:4:1", "missing key 'eaf' in [[take]] 1"});
-  expect_error({edit(10, ""), ErrorCode::not_found, "corpus.toml:8:1", "missing key 'joints' in [[parts]] 1"});
-  expect_error({edit(13, ""), ErrorCode::not_found, "corpus.toml:11:1", "missing key 'parts' in [[tiers.gloss]] 1"});
-  expect_error({edit(12, ""), ErrorCode::not_found, "corpus.toml:11:1", "missing key 'tier' in [[tiers.gloss]] 1"});
+  expect_error(
+      {edit(2, "unit = \"cm\""), ErrorCode::not_found, "corpus.toml:1:1", "missing key 'name' in [corpus]"});
+  expect_error(
+      {edit(3, "unit = \"cm\""), ErrorCode::not_found, "corpus.toml:1:1", "missing key 'rate' in [corpus]"});
+  expect_error({edit(6, "c3d = \"t.c3d\""), ErrorCode::not_found, "corpus.toml:4:1",
+                "missing key 'bvh' in [[take]] 1"});
+  expect_error({edit(7, "c3d = \"t.c3d\""), ErrorCode::not_found, "corpus.toml:4:1",
+                "missing key 'eaf' in [[take]] 1"});
+  expect_error(
+      {edit(10, ""), ErrorCode::not_found, "corpus.toml:8:1", "missing key 'joints' in [[parts]] 1"});
+  expect_error(
+      {edit(13, ""), ErrorCode::not_found, "corpus.toml:11:1", "missing key 'parts' in [[tiers.gloss]] 1"});
+  expect_error(
+      {edit(12, ""), ErrorCode::not_found, "corpus.toml:11:1", "missing key 'tier' in [[tiers.gloss]] 1"});
 }
 
 TEST(ManifestErrors, MissingTables) {
-  const auto no_take = std::string("[corpus]\nname = \"x\"\nrate = 1\n[[parts]]\npart = \"Spine\"\njoints = [\"*\"]\n"
-                                   "[[tiers.gloss]]\ntier = \"G\"\nparts = [\"All\"]\n");
+  const auto no_take = std::string(
+      "[corpus]\nname = \"x\"\nrate = 1\n[[parts]]\npart = \"Spine\"\njoints = [\"*\"]\n"
+      "[[tiers.gloss]]\ntier = \"G\"\nparts = [\"All\"]\n");
   expect_error({no_take, ErrorCode::not_found, "corpus.toml:", "no [[take]]"});
-  expect_error({std::string(kMinimal.substr(kMinimal.find("[[take]]"))), ErrorCode::not_found, "corpus.toml:",
-                "missing table [corpus]"});
+  expect_error({std::string(kMinimal.substr(kMinimal.find("[[take]]"))), ErrorCode::not_found,
+                "corpus.toml:", "missing table [corpus]"});
   expect_error({std::string(kMinimal.substr(0, kMinimal.find("[[tiers.gloss]]"))), ErrorCode::not_found,
                 "corpus.toml:", "missing [[tiers.gloss]]"});
 }
@@ -239,7 +248,8 @@ TEST(ManifestErrors, WrongTypesSayWhatWasFound) {
   expect_error({edit(2, "name = \"\""), ErrorCode::bad_value, "corpus.toml:2:8", "found an empty string"});
   expect_error({edit(3, "rate = \"100\""), ErrorCode::bad_value, "corpus.toml:3:8",
                 "key 'rate' in [corpus]: found a string, expected a number"});
-  expect_error({edit(3, "rate = -5"), ErrorCode::bad_value, "corpus.toml:3:8", "key 'rate' in [corpus]: found -5"});
+  expect_error(
+      {edit(3, "rate = -5"), ErrorCode::bad_value, "corpus.toml:3:8", "key 'rate' in [corpus]: found -5"});
   expect_error({edit(3, "rate = nan"), ErrorCode::bad_value, "corpus.toml:3:8", "non-finite"});
   expect_error({edit(3, "rate = 100\nunit = \"inch\""), ErrorCode::bad_value, "corpus.toml:4:8",
                 "key 'unit' in [corpus]: found 'inch', expected \"mm\", \"cm\" or \"m\""});
@@ -280,14 +290,15 @@ TEST(ManifestErrors, DuplicatesAndDanglingReferences) {
   expect_error({edit(14, "[[tiers.field]]\ntier = \"G\"\nfield = \"phonetic\""), ErrorCode::bad_value,
                 "corpus.toml:15:8", "already a gloss or field tier"});
   expect_error({edit(14, "[[tiers.field]]\ntier = \"P\"\nfield = \"phonetic\"\ngloss_tier = \"RH\""),
-                ErrorCode::not_found, "corpus.toml:17:14", "key 'gloss_tier' in [[tiers.field]] 1: found 'RH'"});
+                ErrorCode::not_found, "corpus.toml:17:14",
+                "key 'gloss_tier' in [[tiers.field]] 1: found 'RH'"});
   expect_error({edit(14, "[[tiers.field]]\ntier = \"P\""), ErrorCode::not_found, "corpus.toml:14:1",
                 "missing key 'field' in [[tiers.field]] 1"});
 }
 
 TEST(ManifestErrors, NoJointPatterns) {
-  expect_error({replaced(edit(9, "part = \"Face\""), "joints = [\"*\"]", "markers = [\"*\"]"), ErrorCode::not_found,
-                "corpus.toml:1:1", "no [[parts]] with joint patterns"});
+  expect_error({replaced(edit(9, "part = \"Face\""), "joints = [\"*\"]", "markers = [\"*\"]"),
+                ErrorCode::not_found, "corpus.toml:1:1", "no [[parts]] with joint patterns"});
 }
 
 TEST(Manifest, LoadNamesAMissingFile) {
@@ -326,7 +337,8 @@ TEST(ManifestPose, PoseTakesAndLexicons) {
   const auto m = parse_manifest(
       "[corpus]\nname = \"x\"\nrate = 100\nskeleton = \"s.bvh\"\n"
       "[[take]]\nname = \"t\"\npose = \"t.pose\"\neaf = \"t.eaf\"\nglosses = [\"N\", \"T\"]\n"
-      "[[lexicon]]\ndir = \"fs\"\nsigned_language = \"fsl\"\nparts = [\"RightUpper\"]\nexclude = [\"M\", \"N\"]\n"
+      "[[lexicon]]\ndir = \"fs\"\nsigned_language = \"fsl\"\nparts = [\"RightUpper\"]\nexclude = [\"M\", "
+      "\"N\"]\n"
       "[[parts]]\npart = \"Spine\"\njoints = [\"*\"]\n[[tiers.gloss]]\ntier = \"G\"\nparts = [\"All\"]\n",
       "dir/corpus.toml");
   ASSERT_TRUE(m.has_value()) << m.error().to_string();
@@ -344,30 +356,32 @@ TEST(ManifestPose, PoseTakesAndLexicons) {
 
   // A manifest of lexicons only needs no [tiers].
   const auto lex_only = parse_manifest(
-      "[corpus]\nname = \"x\"\nrate = 100\n[[lexicon]]\ndir = \"fs\"\n[[parts]]\npart = \"Spine\"\njoints = [\"*\"]\n",
+      "[corpus]\nname = \"x\"\nrate = 100\n[[lexicon]]\ndir = \"fs\"\n[[parts]]\npart = \"Spine\"\njoints = "
+      "[\"*\"]\n",
       "corpus.toml");
   ASSERT_TRUE(lex_only.has_value()) << lex_only.error().to_string();
   EXPECT_EQ(lex_only->lexicons[0].parts, kAllPartsMask);
 }
 
 TEST(ManifestPose, Errors) {
-  expect_error({edit(6, "bvh = \"t.bvh\"\npose = \"t.pose\""), ErrorCode::bad_value, "corpus.toml:7:",
-                "[[take]] 1 has both 'bvh' and 'pose'"});
-  const std::string base = "[corpus]\nname = \"x\"\nrate = 100\n[[parts]]\npart = \"Spine\"\njoints = [\"*\"]\n";
+  expect_error({edit(6, "bvh = \"t.bvh\"\npose = \"t.pose\""), ErrorCode::bad_value,
+                "corpus.toml:7:", "[[take]] 1 has both 'bvh' and 'pose'"});
+  const std::string base =
+      "[corpus]\nname = \"x\"\nrate = 100\n[[parts]]\npart = \"Spine\"\njoints = [\"*\"]\n";
   expect_error({base + "[[lexicon]]\ndir = \"fs\"\nfilter = \"x\"\n", ErrorCode::bad_value, "corpus.toml:9:1",
                 "unknown key 'filter' in [[lexicon]] 1"});
-  expect_error({edit(6, "bvh = \"t.bvh\"\nglosses = []"), ErrorCode::bad_value, "corpus.toml:7:",
-                "key 'glosses' in [[take]] 1: found an empty array"});
-  expect_error({edit(6, "bvh = \"t.bvh\"\npack = 0"), ErrorCode::bad_value, "corpus.toml:7:",
-                "key 'pack' in [[take]] 1: found an integer, expected true or false"});
-  expect_error({edit(6, "bvh = \"t.bvh\"\npack = false\nglosses = [\"N\"]"), ErrorCode::bad_value, "corpus.toml:8:",
-                "[[take]] 1 has both 'glosses' and pack = false"});
+  expect_error({edit(6, "bvh = \"t.bvh\"\nglosses = []"), ErrorCode::bad_value,
+                "corpus.toml:7:", "key 'glosses' in [[take]] 1: found an empty array"});
+  expect_error({edit(6, "bvh = \"t.bvh\"\npack = 0"), ErrorCode::bad_value,
+                "corpus.toml:7:", "key 'pack' in [[take]] 1: found an integer, expected true or false"});
+  expect_error({edit(6, "bvh = \"t.bvh\"\npack = false\nglosses = [\"N\"]"), ErrorCode::bad_value,
+                "corpus.toml:8:", "[[take]] 1 has both 'glosses' and pack = false"});
   expect_error({edit(6, "bvh = \"t.bvh\"\nglosses = \"N\""), ErrorCode::bad_value, "corpus.toml:7:",
                 "key 'glosses' in [[take]] 1: found a string, expected an array of strings"});
-  expect_error({base + "[[lexicon]]\nsigned_language = \"x\"\n", ErrorCode::not_found, "corpus.toml:",
-                "missing key 'dir' in [[lexicon]] 1"});
-  expect_error({base + "[[lexicon]]\ndir = \"fs\"\nparts = [\"Wing\"]\n", ErrorCode::bad_value, "corpus.toml:9:",
-                "key 'parts' in [[lexicon]] 1: found 'Wing'"});
+  expect_error({base + "[[lexicon]]\nsigned_language = \"x\"\n", ErrorCode::not_found,
+                "corpus.toml:", "missing key 'dir' in [[lexicon]] 1"});
+  expect_error({base + "[[lexicon]]\ndir = \"fs\"\nparts = [\"Wing\"]\n", ErrorCode::bad_value,
+                "corpus.toml:9:", "key 'parts' in [[lexicon]] 1: found 'Wing'"});
 }
 
 }  // namespace

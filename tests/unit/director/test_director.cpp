@@ -15,7 +15,9 @@ namespace {
 constexpr double kFps = 60.0;
 
 std::int64_t g_now_ns = 1'000'000'000;
-std::int64_t fake_clock() { return g_now_ns; }
+std::int64_t fake_clock() {
+  return g_now_ns;
+}
 
 ipc::Incoming say(std::vector<std::string> glosses, ipc::Priority priority = ipc::Priority::queue,
                   std::int64_t request_id = 1) {
@@ -56,13 +58,19 @@ std::vector<std::string> kinds(const std::vector<Output>& out) {
       k.push_back("setting");
     } else if (const auto* e = std::get_if<Event>(&o)) {
       switch (e->kind) {
-        case ipc::EventKind::sign_start: k.push_back("sign-start " + std::to_string(e->sign_index)); break;
-        case ipc::EventKind::sign_end: k.push_back("sign-end " + std::to_string(e->sign_index)); break;
+        case ipc::EventKind::sign_start:
+          k.push_back("sign-start " + std::to_string(e->sign_index));
+          break;
+        case ipc::EventKind::sign_end:
+          k.push_back("sign-end " + std::to_string(e->sign_index));
+          break;
         case ipc::EventKind::utterance_done:
           k.push_back(std::string("done ") + std::string(ipc::to_string(e->reason)) + " " +
                       std::to_string(e->utterance));
           break;
-        default: k.push_back("event"); break;
+        default:
+          k.push_back("event");
+          break;
       }
     }
   }
@@ -141,8 +149,8 @@ TEST_F(DirectorTest, SayRepliesThenPlaysItsSignsInOrder) {
   // A queued utterance is prefetched again just before it takes over.
   std::erase_if(frames, [](const Output& o) { return std::holds_alternative<Prefetch>(o); });
   EXPECT_FALSE(director_->busy());
-  EXPECT_EQ(kinds(frames),
-            (std::vector<std::string>{"sign-start 0", "sign-end 0", "sign-start 1", "sign-end 1", "done finished 1"}));
+  EXPECT_EQ(kinds(frames), (std::vector<std::string>{"sign-start 0", "sign-end 0", "sign-start 1",
+                                                     "sign-end 1", "done finished 1"}));
   // shown_ns never goes back, and the sign events carry the request's times.
   std::int64_t last = 0;
   for (const Output& o : frames) {
@@ -249,7 +257,8 @@ TEST_F(DirectorTest, ReplaceOfAPendingUtteranceKeepsItsPlaceInTheQueue) {
   ASSERT_TRUE(director_->handle(say({glosses_[0]}), out));
   ASSERT_TRUE(director_->handle(say({glosses_[1]}, ipc::Priority::queue, 2), out));
   out.clear();
-  ASSERT_TRUE(director_->handle(command(ipc::ReplaceCommand{2, std::get<ipc::SayCommand>(*say({glosses_[2]}).command).say}), out));
+  ASSERT_TRUE(director_->handle(
+      command(ipc::ReplaceCommand{2, std::get<ipc::SayCommand>(*say({glosses_[2]}).command).say}), out));
   auto k = kinds(out);
   EXPECT_EQ(k.back(), "done replaced 2");
   std::vector<Output> frames;
@@ -261,7 +270,8 @@ TEST_F(DirectorTest, ReplaceOfAPendingUtteranceKeepsItsPlaceInTheQueue) {
 
 TEST_F(DirectorTest, PropertiesAreCheckedStoredAndAnnounced) {
   std::vector<Output> out;
-  ASSERT_TRUE(director_->handle(command(ipc::SetCommand{ipc::Property::gaze, std::string(ipc::kGazeViewer)}), out));
+  ASSERT_TRUE(
+      director_->handle(command(ipc::SetCommand{ipc::Property::gaze, std::string(ipc::kGazeViewer)}), out));
   EXPECT_EQ(kinds(out), (std::vector<std::string>{"reply", "setting"}));
   EXPECT_EQ(director_->settings().gaze, Gaze::viewer);
   EXPECT_EQ(std::get<Reply>(out[0]).data, ipc::property_json(ipc::Property::gaze, std::string("viewer")));
@@ -272,7 +282,8 @@ TEST_F(DirectorTest, PropertiesAreCheckedStoredAndAnnounced) {
   ASSERT_TRUE(director_->handle(command(ipc::GetCommand{ipc::Property::gaze}), out));
   EXPECT_EQ(std::get<Reply>(out[0]).data, ipc::property_json(ipc::Property::gaze, false));
   out.clear();
-  ASSERT_TRUE(director_->handle(command(ipc::SetCommand{ipc::Property::camera, std::string("ceiling")}), out));
+  ASSERT_TRUE(
+      director_->handle(command(ipc::SetCommand{ipc::Property::camera, std::string("ceiling")}), out));
   ASSERT_EQ(out.size(), 1u);  // refused: no SettingChanged
   EXPECT_EQ(std::get<Reply>(out[0]).error->code, ErrorCode::not_found);
   EXPECT_EQ(director_->settings().camera, "upper_body");

@@ -62,7 +62,8 @@ TEST(FaceConditioner, HeadPoseIsRemoved) {
   std::vector<float> a(c.feature_dim()), b(c.feature_dim());
   c.condition(local, {}, a);
   c.reset();
-  c.condition(posed(local, glm::angleAxis(0.35f, glm::normalize(glm::vec3(0.2f, 1, 0.1f))), {30, 1600, -4}), {}, b);
+  c.condition(posed(local, glm::angleAxis(0.35f, glm::normalize(glm::vec3(0.2f, 1, 0.1f))), {30, 1600, -4}),
+              {}, b);
   EXPECT_LT(max_diff(a, b), 1e-3f);
   EXPECT_LT(max_diff(a, std::span(m.marker_template).subspan(3)), 1e-3f);
 }
@@ -135,7 +136,8 @@ TEST(FaceKernel, VectorisedLoopMatchesThePlainLoopAndDouble) {
       double ref = 0.0;
       for (std::size_t i = 0; i < m; ++i) {
         double s = 0.0;
-        for (std::size_t j = 0; j < d; ++j) s += std::pow(static_cast<double>(x[j] - fm.basis[i * d + j]), 2.0);
+        for (std::size_t j = 0; j < d; ++j)
+          s += std::pow(static_cast<double>(x[j] - fm.basis[i * d + j]), 2.0);
         const auto l = static_cast<double>(fm.kernel.length_scale);
         ref += std::exp(-s / (2.0 * l * l)) * static_cast<double>(fm.alpha[i * k + q]);
       }
@@ -148,10 +150,12 @@ TEST(FaceKernel, VectorisedLoopMatchesThePlainLoopAndDouble) {
 TEST(FaceEvaluator, ClampsMapsByNameAndReportsMissingTargets) {
   FaceModel fm = test::random_face_model(20, 4, 9);
   fm.output_mean = {5.0f, -5.0f, 0.5f, 0.5f};  // far outside [0, 1] for the first two
-  const std::vector<std::string> avatar = {"other", fm.blendshape_names[2], fm.blendshape_names[0], "jawOpen2"};
+  const std::vector<std::string> avatar = {"other", fm.blendshape_names[2], fm.blendshape_names[0],
+                                           "jawOpen2"};
   auto ev = FaceEvaluator::create(fm, avatar);
   ASSERT_TRUE(ev.has_value()) << ev.error().to_string();
-  EXPECT_EQ(ev->missing_in_avatar(), (std::vector<std::string>{fm.blendshape_names[1], fm.blendshape_names[3]}));
+  EXPECT_EQ(ev->missing_in_avatar(),
+            (std::vector<std::string>{fm.blendshape_names[1], fm.blendshape_names[3]}));
   EXPECT_EQ(ev->morph_index()[0], 2);
   EXPECT_EQ(ev->morph_index()[1], -1);
   std::vector<float> morph(4, -7.0f), w(4);

@@ -36,22 +36,25 @@ FaceModel tiny_model() {
 
 // write_face_section(tiny_model()) as of format version 1 (docs/face.md).
 constexpr std::uint8_t kTinyV1[] = {
-    'S', 'C', 'F', 'M', 1, 0, 0, 0,  // magic, version
-    2, 0, 0, 0, 0, 0, 0, 0, 1, 0, 0, 0, 3, 0, 0, 0, 1, 0, 0, 0,  // N, reference, K, d, M
+    'S', 'C', 'F', 'M', 1, 0, 0, 0,                                          // magic, version
+    2, 0, 0, 0, 0, 0, 0, 0, 1, 0, 0, 0, 3, 0, 0, 0, 1, 0, 0, 0,              // N, reference, K, d, M
     0x00, 0x00, 0xc0, 0x3f, 0x00, 0x00, 0x80, 0x3f, 0x00, 0x00, 0x00, 0x3e,  // l, s2, sn2
-    0x00, 0x00, 0x00, 0x3f, 0, 0, 0, 0, 0, 0, 0, 0,  // swap ratio, swap neighbours, linear rows
-    1, 'A', 1, 'B', 1, 'w',  // names
-    0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0,  // template A
+    0x00, 0x00, 0x00, 0x3f, 0, 0, 0, 0, 0, 0, 0, 0,                          // swap ratio, swap neighbours,
+                                                                             // linear rows
+    1, 'A', 1, 'B', 1, 'w',                                                  // names
+    0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0,                                      // template A
     0x00, 0x00, 0x80, 0x3f, 0x00, 0x00, 0x00, 0x40, 0x00, 0x00, 0x40, 0x40,  // template B
-    0x00, 0x00, 0x80, 0x3f, 0x00, 0x00, 0x00, 0x3f,  // fit weights
+    0x00, 0x00, 0x80, 0x3f, 0x00, 0x00, 0x00, 0x3f,                          // fit weights
     0x00, 0x00, 0x80, 0x3f, 0x00, 0x00, 0x00, 0x40, 0x00, 0x00, 0x40, 0x40,  // input mean
     0x00, 0x00, 0x00, 0x40, 0x00, 0x00, 0x00, 0x40, 0x00, 0x00, 0x00, 0x40,  // input scale
-    0x00, 0x00, 0x80, 0x3e, 0x00, 0x00, 0x00, 0x3f,  // output mean, output scale
+    0x00, 0x00, 0x80, 0x3e, 0x00, 0x00, 0x00, 0x3f,                          // output mean, output scale
     0x00, 0x00, 0x00, 0x3f, 0x00, 0x00, 0x00, 0xbf, 0x00, 0x00, 0x80, 0x3f,  // basis
-    0x00, 0x00, 0x00, 0x40,  // alpha
+    0x00, 0x00, 0x00, 0x40,                                                  // alpha
 };
 
-std::span<const std::byte> as_bytes(const std::vector<std::byte>& v) { return v; }
+std::span<const std::byte> as_bytes(const std::vector<std::byte>& v) {
+  return v;
+}
 
 TEST(FaceSection, WriterMatchesTheFrozenVersion1Bytes) {
   const std::vector<std::byte> blob = facetrain::write_face_section(tiny_model());
@@ -110,7 +113,9 @@ TEST(FaceSection, HeaderErrorsHaveTheirCodesAndOffsets) {
   // A NaN in the basis.
   std::vector<std::byte> nan = blob;
   const std::uint32_t bits = std::bit_cast<std::uint32_t>(std::numeric_limits<float>::quiet_NaN());
-  for (int i = 0; i < 4; ++i) nan[nan.size() - 16 + static_cast<std::size_t>(i)] = std::byte(static_cast<std::uint8_t>(bits >> (8 * i)));
+  for (int i = 0; i < 4; ++i)
+    nan[nan.size() - 16 + static_cast<std::size_t>(i)] =
+        std::byte(static_cast<std::uint8_t>(bits >> (8 * i)));
   EXPECT_EQ(parse_face_section(nan).error().code, ErrorCode::bad_value);
   // A zero output scale.
   std::vector<std::byte> zero = blob;

@@ -41,8 +41,8 @@ int main() {
   if (!gp.fit(x, y, h)) return 1;
   const DenseMatrix mean = gp.predict(xt);
   const std::vector<double> var = gp.variance(xt);
-  std::printf("{\n\"length_scale\": %.17g, \"signal_variance\": %.17g, \"noise_variance\": %.17g,\n", h.length_scale,
-              h.signal_variance, h.noise_variance);
+  std::printf("{\n\"length_scale\": %.17g, \"signal_variance\": %.17g, \"noise_variance\": %.17g,\n",
+              h.length_scale, h.signal_variance, h.noise_variance);
   print_matrix("x", x);
   print_matrix("y", y);
   print_matrix("x_test", xt);

@@ -43,8 +43,9 @@ inline std::vector<std::size_t> synthetic_shapes(const SyntheticFaceOptions& o) 
 inline std::vector<std::size_t> observable_shapes() {
   std::vector<std::size_t> out;
   const auto names = synth::arkit_blendshape_names();
-  for (std::string_view n : {"eyeBlinkLeft", "eyeBlinkRight", "jawOpen", "jawLeft", "mouthSmileLeft", "mouthSmileRight",
-                             "mouthFunnel", "mouthPucker", "browInnerUp", "browDownLeft", "browOuterUpRight", "cheekPuff"})
+  for (std::string_view n :
+       {"eyeBlinkLeft", "eyeBlinkRight", "jawOpen", "jawLeft", "mouthSmileLeft", "mouthSmileRight",
+        "mouthFunnel", "mouthPucker", "browInnerUp", "browDownLeft", "browOuterUpRight", "cheekPuff"})
     for (std::size_t i = 0; i < names.size(); ++i)
       if (names[i] == n) out.push_back(i);
   return out;
@@ -70,7 +71,9 @@ inline facetrain::FaceTake synthetic_face_take(const std::string& name, const Sy
       from = to;
       std::fill(to.begin(), to.end(), 0.0f);
       const int count = 1 + static_cast<int>(uni(rng) * 4.99f);
-      for (int c = 0; c < count; ++c) to[shapes[static_cast<std::size_t>(uni(rng) * static_cast<float>(k) * 0.999f)]] = 0.2f + 0.8f * uni(rng);
+      for (int c = 0; c < count; ++c)
+        to[shapes[static_cast<std::size_t>(uni(rng) * static_cast<float>(k) * 0.999f)]] =
+            0.2f + 0.8f * uni(rng);
       key0 = f;
       key1 = f + 40 + static_cast<std::uint32_t>(uni(rng) * 50.0f);
     }
@@ -85,7 +88,8 @@ inline facetrain::FaceTake synthetic_face_take(const std::string& name, const Sy
     const glm::vec3 pos(20.0f * std::sin(tf * 0.3f), 1600.0f, 5.0f * std::cos(tf * 0.4f));
     for (std::size_t m = 0; m < n; ++m) {
       const glm::vec3 local = synth::deform_face_point(sites[m].neutral, w) * 10.0f;
-      t.markers[std::size_t{f} * n + m] = pos + head * local + glm::vec3(gauss(rng), gauss(rng), gauss(rng)) * o.noise_mm;
+      t.markers[std::size_t{f} * n + m] =
+          pos + head * local + glm::vec3(gauss(rng), gauss(rng), gauss(rng)) * o.noise_mm;
     }
   }
   for (int s = 0; s < o.swaps && o.frames > 200; ++s) {
@@ -98,7 +102,8 @@ inline facetrain::FaceTake synthetic_face_take(const std::string& name, const Sy
     }
     const std::uint32_t len = 20 + static_cast<std::uint32_t>(uni(rng) * 60.0f);
     const std::uint32_t f0 = static_cast<std::uint32_t>(uni(rng) * static_cast<float>(o.frames - len - 1));
-    for (std::uint32_t f = f0; f < f0 + len; ++f) std::swap(t.markers[std::size_t{f} * n + a], t.markers[std::size_t{f} * n + b]);
+    for (std::uint32_t f = f0; f < f0 + len; ++f)
+      std::swap(t.markers[std::size_t{f} * n + a], t.markers[std::size_t{f} * n + b]);
   }
   for (int d = 0; d < o.dropouts && o.frames > 100; ++d) {
     const std::size_t m = 1 + static_cast<std::size_t>(uni(rng) * static_cast<float>(n - 1) * 0.999f);
@@ -113,7 +118,8 @@ inline facetrain::FaceTake synthetic_face_take(const std::string& name, const Sy
 }
 
 // A training take and a held-out take with different seeds (and a larger head motion held out).
-inline facetrain::FaceDataset synthetic_face_dataset(const SyntheticFaceOptions& train, SyntheticFaceOptions test) {
+inline facetrain::FaceDataset synthetic_face_dataset(const SyntheticFaceOptions& train,
+                                                     SyntheticFaceOptions test) {
   facetrain::FaceDataset ds;
   for (const synth::FaceMarkerSite& s : synth::face_marker_sites()) ds.marker_names.emplace_back(s.name);
   ds.reference_marker = 0;

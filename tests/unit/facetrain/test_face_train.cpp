@@ -44,8 +44,9 @@ FaceTrainOptions small_options() {
 
 void print(const FaceEvalReport& r) {
   for (const MethodScore& m : r.methods)
-    std::printf("%-10s basis %4zu  held-out frames rmse %.4f max %.4f  held-out take rmse %.4f max %.4f  (%.2f s)\n",
-                m.method.c_str(), m.basis, m.rmse, m.max_err, m.take_rmse, m.take_max_err, m.train_seconds);
+    std::printf(
+        "%-10s basis %4zu  held-out frames rmse %.4f max %.4f  held-out take rmse %.4f max %.4f  (%.2f s)\n",
+        m.method.c_str(), m.basis, m.rmse, m.max_err, m.take_rmse, m.take_max_err, m.train_seconds);
   std::printf("hyper l=%.3f s2=%.3f sn2=%.5f swaps fixed %llu filled %llu\n", r.hyper.length_scale,
               r.hyper.signal_variance, r.hyper.noise_variance, static_cast<unsigned long long>(r.swaps_fixed),
               static_cast<unsigned long long>(r.markers_filled));
@@ -75,8 +76,10 @@ TEST(FaceTrain, SwapFixLowersTheWorstError) {
   const auto a = evaluate_face_methods(noisy_dataset(), with);
   const auto b = evaluate_face_methods(noisy_dataset(), without);
   ASSERT_TRUE(a && b);
-  std::printf("swap fix on:  take rmse %.4f max %.4f\n", a->find("sparse_gp")->take_rmse, a->find("sparse_gp")->take_max_err);
-  std::printf("swap fix off: take rmse %.4f max %.4f\n", b->find("sparse_gp")->take_rmse, b->find("sparse_gp")->take_max_err);
+  std::printf("swap fix on:  take rmse %.4f max %.4f\n", a->find("sparse_gp")->take_rmse,
+              a->find("sparse_gp")->take_max_err);
+  std::printf("swap fix off: take rmse %.4f max %.4f\n", b->find("sparse_gp")->take_rmse,
+              b->find("sparse_gp")->take_max_err);
   EXPECT_LT(a->find("sparse_gp")->take_rmse, b->find("sparse_gp")->take_rmse);
   EXPECT_EQ(b->swaps_fixed, 0u);
 }

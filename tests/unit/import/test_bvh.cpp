@@ -22,7 +22,9 @@ namespace {
 using signcom::test::kBvhTextDegrees;
 using signcom::test::kQuatFloat;
 
-std::string data_path(const std::string& name) { return std::string(SIGNCOM_TEST_DATA) + "/bvh/" + name; }
+std::string data_path(const std::string& name) {
+  return std::string(SIGNCOM_TEST_DATA) + "/bvh/" + name;
+}
 
 std::string slurp(const std::string& name) {
   std::ifstream in(data_path(name), std::ios::binary);
@@ -52,8 +54,9 @@ glm::quat matrix_quat(const char* order, double a0, double a1, double a2) {
   const double angles[3] = {a0, a1, a2};
   glm::dmat4 m(1.0);
   for (int i = 0; i < 3; ++i) {
-    const glm::dvec3 axis = order[i] == 'X' ? glm::dvec3(1, 0, 0) : order[i] == 'Y' ? glm::dvec3(0, 1, 0)
-                                                                                      : glm::dvec3(0, 0, 1);
+    const glm::dvec3 axis = order[i] == 'X'   ? glm::dvec3(1, 0, 0)
+                            : order[i] == 'Y' ? glm::dvec3(0, 1, 0)
+                                              : glm::dvec3(0, 0, 1);
     m = glm::rotate(m, glm::radians(angles[i]), axis);
   }
   return glm::quat(glm::quat_cast(glm::dmat3(m)));
@@ -160,8 +163,8 @@ TEST(BvhEdge, EveryRotationOrderMatchesMatrices) {
   const char* orders[6] = {"XYZ", "XZY", "YXZ", "YZX", "ZXY", "ZYX"};
   const double v[18] = {10, 20, 30, -40, 50, -60, 70, -80, 15, 25, 35, 45, -100, 110, -120, 5, -89, 170};
   for (int j = 0; j < 6; ++j) {
-    expect_same_rotation(m.frame_rotations(0)[j], matrix_quat(orders[j], v[3 * j], v[3 * j + 1], v[3 * j + 2]),
-                         kQuatFloat, orders[j]);
+    expect_same_rotation(m.frame_rotations(0)[j],
+                         matrix_quat(orders[j], v[3 * j], v[3 * j + 1], v[3 * j + 2]), kQuatFloat, orders[j]);
     expect_same_rotation(m.frame_rotations(1)[j], glm::quat(1, 0, 0, 0), kQuatFloat, orders[j]);
   }
 }
@@ -279,7 +282,7 @@ TEST(BvhEdge, ValueErrors) {
   EXPECT_EQ(code_of(small_file("}\nMOTION\nFrames: 99999999999\nFrame Time: 0.01\n")), ErrorCode::bad_value);
   EXPECT_EQ(code_of(small_file("}\nMOTION\nFrames: 1\nFrame Time: -0.01\n0 0 0\n")), ErrorCode::bad_value);
   EXPECT_EQ(code_of(small_file("  JOINT a\n  {\n    OFFSET 0 0 0\n  }\n" + tail + "0 0 0\n")),
-            ErrorCode::bad_value);  // duplicate name
+            ErrorCode::bad_value);                                                       // duplicate name
   EXPECT_EQ(code_of(small_file("  CHANNELS 1 Xrotation\n" + tail)), ErrorCode::syntax);  // two CHANNELS
   EXPECT_EQ(code_of(small_file(tail + "1 2 3\n4 5 6\n")), ErrorCode::syntax);  // more lines than Frames
   EXPECT_EQ(code_of(""), ErrorCode::truncated);
@@ -339,8 +342,8 @@ TEST(BvhWrite, GimbalLockAndEndSites) {
   m.frame_time = 0.01;
   m.frame_count = 2;
   m.animated_translation = {1, 0};
-  m.rotations = {matrix_quat("ZXY", 30, 90, 40), matrix_quat("ZXY", 10, -90, -20), matrix_quat("XYZ", 1, 2, 3),
-                 glm::quat(1, 0, 0, 0)};
+  m.rotations = {matrix_quat("ZXY", 30, 90, 40), matrix_quat("ZXY", 10, -90, -20),
+                 matrix_quat("XYZ", 1, 2, 3), glm::quat(1, 0, 0, 0)};
   m.translations = {glm::vec3(1, 2, 3), glm::vec3(0, 1.5f, 0), glm::vec3(-4, 5, 6), glm::vec3(0, 1.5f, 0)};
   std::ostringstream out;
   write_bvh(m, out);

@@ -12,9 +12,9 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
-#include <random>
 #include <optional>
 #include <ostream>
+#include <random>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -43,9 +43,9 @@ bool printable_ascii(std::string_view s) {
 // The test Python venv (scripts/test-python-env.sh): $SIGNCOM_PYENV, else build/pyenv.
 std::filesystem::path test_python() {
   const char* env = std::getenv("SIGNCOM_PYENV");
-  const std::filesystem::path venv =
-      env != nullptr && *env != '\0' ? std::filesystem::path(env)
-                                     : std::filesystem::path(SIGNCOM_SOURCE_DIR) / "build/pyenv";
+  const std::filesystem::path venv = env != nullptr && *env != '\0'
+                                         ? std::filesystem::path(env)
+                                         : std::filesystem::path(SIGNCOM_SOURCE_DIR) / "build/pyenv";
   return venv / "bin/python";
 }
 
@@ -132,10 +132,9 @@ TEST_P(C3dRealFile, MatchesPythonC3dReader) {
   EXPECT_EQ(static_cast<std::size_t>(std::count(m.valid.begin(), m.valid.end(), 0)), kOracleInvalidCount);
 }
 
-INSTANTIATE_TEST_SUITE_P(Eb015, C3dRealFile, ::testing::ValuesIn(kRealFiles),
-                         [](const auto& test_info) {
-                           return std::string(test_info.param.name).substr(0, 7);
-                         });
+INSTANTIATE_TEST_SUITE_P(Eb015, C3dRealFile, ::testing::ValuesIn(kRealFiles), [](const auto& test_info) {
+  return std::string(test_info.param.name).substr(0, 7);
+});
 
 TEST(C3dRealFiles, SamePositionsInAllFourFormats) {
   auto base = read_c3d_file(kData / "Eb015pi.c3d");
@@ -180,22 +179,54 @@ struct OddFile {
 // sample per frame. The SGI pair holds the same trial as sample02/pc_int.c3d, which gives the same
 // values.
 const OddFile kOddFiles[] = {
-    {"golfswing.c3d", C3dProcessor::intel, true, 1.0f, 514, 29, 107.52688, 8, "Channel103", "Channel831", 0,
+    {"golfswing.c3d",
+     C3dProcessor::intel,
+     true,
+     1.0f,
+     514,
+     29,
+     107.52688,
+     8,
+     "Channel103",
+     "Channel831",
+     0,
      {{0, 0, 1376.014404296875f, 554.7598876953125f, 527.0156860351562f, 1.0f},
       {171, 5, 628.4893798828125f, 563.4822387695312f, 366.9710388183594f, 1.0f},
       {513, 2, 1338.4412841796875f, 326.56219482421875f, 412.3280029296875f, 1.0f}}},
-    {"sgi_int.c3d", C3dProcessor::mips, false, 0.28118187f, 89, 36, 50.0, 64, "RFT1", "LFA3", 228,
+    {"sgi_int.c3d",
+     C3dProcessor::mips,
+     false,
+     0.28118187f,
+     89,
+     36,
+     50.0,
+     64,
+     "RFT1",
+     "LFA3",
+     228,
      {{29, 5, 374.8154296875f, 747.3814086914062f, 217.07240295410156f, 1.124727487564087f},
       {44, 35, -59.610557556152344f, 1048.5272216796875f, 975.7011108398438f, 1.4059092998504639f},
       {88, 2, 404.33953857421875f, 2171.286376953125f, 73.66964721679688f, 0.28118187189102173f}}},
-    {"sgi_real.c3d", C3dProcessor::mips, true, 0.28118187f, 89, 36, 50.0, 64, "RFT1", "LFA3", 228,
+    {"sgi_real.c3d",
+     C3dProcessor::mips,
+     true,
+     0.28118187f,
+     89,
+     36,
+     50.0,
+     64,
+     "RFT1",
+     "LFA3",
+     228,
      {{29, 5, 374.8154296875f, 747.3814086914062f, 217.07240295410156f, 1.124727487564087f},
       {44, 35, -59.610557556152344f, 1048.5272216796875f, 975.7011108398438f, 1.4059092998504639f},
       {88, 2, 404.33953857421875f, 2171.286376953125f, 73.66964721679688f, 0.28118187189102173f}}},
 };
 
 // gtest prints a failing parameter by this, not as bytes.
-void PrintTo(const OddFile& f, std::ostream* os) { *os << f.name; }
+void PrintTo(const OddFile& f, std::ostream* os) {
+  *os << f.name;
+}
 
 class C3dOddFile : public ::testing::TestWithParam<OddFile> {};
 
@@ -291,18 +322,18 @@ struct Builder {
   C3dProcessor processor = C3dProcessor::intel;
   std::uint8_t key = 0x50;
   std::uint8_t param_block = 2;
-  std::uint8_t param_blocks = 2;  // the parameter header's byte 2
+  std::uint8_t param_blocks = 2;    // the parameter header's byte 2
   std::uint8_t processor_byte = 0;  // 0: from `processor`
-  float scale = 0.5f;                // negative: REAL storage
+  float scale = 0.5f;               // negative: REAL storage
   float rate = 100.0f;
   std::vector<std::string> labels = {"A", "B"};
   std::vector<std::string> labels2;
   std::uint16_t analog_used = 0;
   float analog_rate = 0.0f;
-  std::uint16_t header_data_start = 4;               // word 9
+  std::uint16_t header_data_start = 4;                // word 9
   std::optional<std::uint16_t> param_data_start = 4;  // POINT:DATA_START, none when empty
-  std::optional<std::int16_t> last_link;             // overrides the last record's offset to next
-  std::size_t last_link_at = 0;                      // where build() wrote that offset
+  std::optional<std::int16_t> last_link;              // overrides the last record's offset to next
+  std::size_t last_link_at = 0;                       // where build() wrote that offset
   std::vector<std::vector<Sample>> frames = {
       {{1, 2, 3, 0x0102}, {-4, 5, -6, 3}},
       {{7, 8, 9, 1}, {10, -11, 12, -1}},
@@ -402,8 +433,8 @@ struct Builder {
     put8(p0 + 1, 0x50);
     put8(p0 + 2, param_blocks);
     const std::uint8_t type_byte = processor == C3dProcessor::intel ? 84
-                                   : processor == C3dProcessor::dec   ? 85
-                                                                      : 86;
+                                   : processor == C3dProcessor::dec ? 85
+                                                                    : 86;
     put8(p0 + 3, processor_byte != 0 ? processor_byte : type_byte);
     std::size_t at = group(p0 + 4, 1, "POINT");
     at = param(at, 1, "USED", 2, {}, [&](std::size_t d) { return put16(d, points), std::size_t{2}; });
@@ -448,7 +479,9 @@ struct Builder {
   }
 };
 
-Result<C3dFile> read(const std::vector<std::byte>& bytes) { return read_c3d(bytes, "t.c3d"); }
+Result<C3dFile> read(const std::vector<std::byte>& bytes) {
+  return read_c3d(bytes, "t.c3d");
+}
 
 void expect_small_file(const C3dFile& f, float residual_scale) {
   const MarkerSet& m = f.markers;
@@ -462,7 +495,7 @@ void expect_small_file(const C3dFile& f, float residual_scale) {
   EXPECT_EQ(m.positions[1], glm::vec3(-4, 5, -6));
   EXPECT_EQ(m.positions[2], glm::vec3(7, 8, 9));
   EXPECT_EQ(m.valid, (std::vector<std::uint8_t>{1, 1, 1, 0}));
-  EXPECT_EQ(m.positions[3], glm::vec3(0.0f));  // Invalid: residual word -1.
+  EXPECT_EQ(m.positions[3], glm::vec3(0.0f));              // Invalid: residual word -1.
   EXPECT_FLOAT_EQ(f.residuals[0], 2.0f * residual_scale);  // Low byte 0x02 of 0x0102.
   EXPECT_FLOAT_EQ(f.residuals[1], 3.0f * residual_scale);
   EXPECT_FLOAT_EQ(f.residuals[2], 1.0f * residual_scale);

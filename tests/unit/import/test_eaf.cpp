@@ -183,10 +183,10 @@ TEST(EafSubdivision, UnalignedSlotsAreSpreadEvenlyAlongTheChain) {
     bool interpolated;
   };
   const Expect expected[] = {
-      {"Gloss", "a1", 1000, 1600, false}, {"Gloss", "a2", 2000, 2301, false},
-      {"Phase", "a3", 1000, 1200, true},  {"Phase", "a4", 1200, 1400, true},
-      {"Phase", "a5", 1400, 1600, true},  {"Phase", "a6", 2000, 2150, true},
-      {"Phase", "a7", 2150, 2301, true},  {"Subphase", "a8", 1200, 1300, true},
+      {"Gloss", "a1", 1000, 1600, false},   {"Gloss", "a2", 2000, 2301, false},
+      {"Phase", "a3", 1000, 1200, true},    {"Phase", "a4", 1200, 1400, true},
+      {"Phase", "a5", 1400, 1600, true},    {"Phase", "a6", 2000, 2150, true},
+      {"Phase", "a7", 2150, 2301, true},    {"Subphase", "a8", 1200, 1300, true},
       {"Subphase", "a9", 1300, 1400, true},
   };
   for (const Expect& e : expected) {
@@ -395,27 +395,29 @@ TEST(EafSubdivision, LongChainsAreSpreadAndResolved) {
       "<TIME_SLOT TIME_SLOT_ID=\"t0\" TIME_VALUE=\"0\"/>";
   for (int k = 1; k < kParts; ++k) doc += "<TIME_SLOT TIME_SLOT_ID=\"t" + std::to_string(k) + "\"/>";
   doc += "<TIME_SLOT TIME_SLOT_ID=\"t" + std::to_string(kParts) + "\" TIME_VALUE=\"1000\"/></TIME_ORDER>";
-  doc += "<TIER TIER_ID=\"G\" LINGUISTIC_TYPE_REF=\"m\">"
-         "<ANNOTATION><ALIGNABLE_ANNOTATION ANNOTATION_ID=\"g\" "
-         "TIME_SLOT_REF1=\"t0\" TIME_SLOT_REF2=\"t" + std::to_string(kParts) + "\"/></ANNOTATION></TIER>";
+  doc +=
+      "<TIER TIER_ID=\"G\" LINGUISTIC_TYPE_REF=\"m\">"
+      "<ANNOTATION><ALIGNABLE_ANNOTATION ANNOTATION_ID=\"g\" "
+      "TIME_SLOT_REF1=\"t0\" TIME_SLOT_REF2=\"t" +
+      std::to_string(kParts) + "\"/></ANNOTATION></TIER>";
   doc += "<TIER TIER_ID=\"S\" PARENT_REF=\"G\" LINGUISTIC_TYPE_REF=\"s\">";
   for (int k = 0; k < kParts; ++k) {
     doc += "<ANNOTATION><ALIGNABLE_ANNOTATION ANNOTATION_ID=\"s" + std::to_string(k) +
-           "\" TIME_SLOT_REF1=\"t" +
-           std::to_string(k) + "\" TIME_SLOT_REF2=\"t" + std::to_string(k + 1) + "\"/></ANNOTATION>";
+           "\" TIME_SLOT_REF1=\"t" + std::to_string(k) + "\" TIME_SLOT_REF2=\"t" + std::to_string(k + 1) +
+           "\"/></ANNOTATION>";
   }
   doc += "</TIER><TIER TIER_ID=\"R\" PARENT_REF=\"G\" LINGUISTIC_TYPE_REF=\"r\">";
   for (int k = kRefs - 1; k >= 0; --k) {
     const std::string ref = k == 0 ? "g" : "r" + std::to_string(k - 1);
     doc += "<ANNOTATION><REF_ANNOTATION ANNOTATION_ID=\"r" + std::to_string(k) + "\" ANNOTATION_REF=\"" +
-           ref +
-           "\"/></ANNOTATION>";
+           ref + "\"/></ANNOTATION>";
   }
-  doc += "</TIER><LINGUISTIC_TYPE LINGUISTIC_TYPE_ID=\"m\"/>"
-         "<LINGUISTIC_TYPE LINGUISTIC_TYPE_ID=\"s\" CONSTRAINTS=\"Time_Subdivision\"/>"
-         "<LINGUISTIC_TYPE LINGUISTIC_TYPE_ID=\"r\" CONSTRAINTS=\"Symbolic_Association\" "
-         "TIME_ALIGNABLE=\"false\"/>"
-         "</ANNOTATION_DOCUMENT>";
+  doc +=
+      "</TIER><LINGUISTIC_TYPE LINGUISTIC_TYPE_ID=\"m\"/>"
+      "<LINGUISTIC_TYPE LINGUISTIC_TYPE_ID=\"s\" CONSTRAINTS=\"Time_Subdivision\"/>"
+      "<LINGUISTIC_TYPE LINGUISTIC_TYPE_ID=\"r\" CONSTRAINTS=\"Symbolic_Association\" "
+      "TIME_ALIGNABLE=\"false\"/>"
+      "</ANNOTATION_DOCUMENT>";
   auto eaf = read_eaf(doc, "long.eaf");
   ASSERT_TRUE(eaf) << eaf.error().to_string();
   const EafTier* sub = eaf->find_tier("S");
@@ -467,9 +469,15 @@ TEST(EafRobustness, RandomMutationsNeverCrash) {
     for (int e = 0; e < edits; ++e) {
       const std::size_t p = pos(rng) % s.size();
       switch (round % 3) {
-        case 0: s[p] = static_cast<char>(byte(rng)); break;
-        case 1: s.erase(p, 1 + p % 7); break;
-        default: s.insert(p, tokens[token(rng)]); break;
+        case 0:
+          s[p] = static_cast<char>(byte(rng));
+          break;
+        case 1:
+          s.erase(p, 1 + p % 7);
+          break;
+        default:
+          s.insert(p, tokens[token(rng)]);
+          break;
       }
       if (s.empty()) s = "<";
     }

@@ -496,8 +496,12 @@ void expect_every_cut_fails(const std::filesystem::path& path) {
   }
 }
 
-TEST(PoseRobustness, EveryCutOfSggEssen) { expect_every_cut_fails(kSgg / "essen.pose"); }
-TEST(PoseRobustness, EveryCutOfFingerspellingA) { expect_every_cut_fails(kLetterA); }
+TEST(PoseRobustness, EveryCutOfSggEssen) {
+  expect_every_cut_fails(kSgg / "essen.pose");
+}
+TEST(PoseRobustness, EveryCutOfFingerspellingA) {
+  expect_every_cut_fails(kLetterA);
+}
 
 TEST(PoseRobustness, RandomCorruptionOfRealFiles) {
   std::mt19937 rng(20261222);
@@ -519,8 +523,8 @@ TEST(PoseRobustness, RandomCorruptionOfRealFiles) {
       auto pose = read_pose(bytes, "mutated.pose");
       if (pose) {
         // What reads is self-consistent.
-        ASSERT_EQ(pose->data.size(), std::size_t{pose->frame_count} * pose->people_count * pose->point_count *
-                                         pose->dims);
+        ASSERT_EQ(pose->data.size(),
+                  std::size_t{pose->frame_count} * pose->people_count * pose->point_count * pose->dims);
         ASSERT_EQ(pose->confidence.size(),
                   std::size_t{pose->frame_count} * pose->people_count * pose->point_count);
         std::uint32_t points = 0;

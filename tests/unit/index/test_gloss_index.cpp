@@ -117,14 +117,14 @@ TEST(GlossIndex, FrozenBytesOfVersion1) {
   GlossIndexBuilder b;
   b.add(entry("AB", 3, 5, 9, kRight, "T", {{"k", "v"}}));
   const std::vector<std::uint8_t> expected = {
-      'S', 'C', 'I', 'X', 1, 0, 0, 0,     // magic, version 1, flags 0
-      1, 0, 0, 0, 1, 0, 0, 0,             // 1 gloss, 1 motion
-      1, 0, 0, 0, 1, 0, 0, 0,             // 1 tier, 1 field
-      5, 0, 0, 0, 101, 0, 0, 0,           // 5 string bytes, 101 bytes in all
-      1, 0, 0, 0, 2, 0, 0, 0, 0, 0, 0, 0, 1, 0, 0, 0,  // gloss "AB" at string 1, motions [0, +1)
-      0, 0, 0, 0, 1, 0, 0, 0,                          // tier "T" at string 0
-      3, 0, 0, 0, 5, 0, 0, 0, 9, 0, 0, 0, 0x18, 0, 0, 0, 0, 0, 0, 0, 1, 0, 0, 0,  // motion
-      3, 0, 0, 0, 1, 0, 0, 0, 4, 0, 0, 0, 1, 0, 0, 0,  // field "k" = "v"
+      'S', 'C', 'I', 'X', 1,   0, 0, 0,                             // magic, version 1, flags 0
+      1,   0,   0,   0,   1,   0, 0, 0,                             // 1 gloss, 1 motion
+      1,   0,   0,   0,   1,   0, 0, 0,                             // 1 tier, 1 field
+      5,   0,   0,   0,   101, 0, 0, 0,                             // 5 string bytes, 101 bytes in all
+      1,   0,   0,   0,   2,   0, 0, 0, 0, 0, 0, 0, 1,    0, 0, 0,  // gloss "AB" at string 1, motions [0, +1)
+      0,   0,   0,   0,   1,   0, 0, 0,                             // tier "T" at string 0
+      3,   0,   0,   0,   5,   0, 0, 0, 9, 0, 0, 0, 0x18, 0, 0, 0, 0, 0, 0, 0, 1, 0, 0, 0,  // motion
+      3,   0,   0,   0,   1,   0, 0, 0, 4, 0, 0, 0, 1,    0, 0, 0,                          // field "k" = "v"
       'T', 'A', 'B', 'k', 'v'};
   const auto blob = b.serialise().value();
   ASSERT_EQ(blob.size(), expected.size());

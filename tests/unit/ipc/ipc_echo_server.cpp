@@ -4,12 +4,12 @@
 // Takes an inherited socket (LISTEN_FDS) when there is one, sends READY=1 (and WATCHDOG=1 when asked)
 // to $NOTIFY_SOCKET, prints "listening PATH" on stdout, and exits 0 on SIGTERM or SIGINT.
 
+#include <time.h>
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <string>
-#include <time.h>
 
 #include "signcom/ipc/server.h"
 #include "signcom/ipc/systemd.h"
@@ -19,7 +19,9 @@
 namespace {
 
 volatile std::sig_atomic_t g_stop = 0;
-void on_signal(int) { g_stop = 1; }
+void on_signal(int) {
+  g_stop = 1;
+}
 
 }  // namespace
 

@@ -66,7 +66,8 @@ Result<PlanSummary> StandInPlanner::say(const SayRequest& request) {
 Result<PlanSummary> StandInPlanner::replace(UtteranceId utterance, const SayRequest& request) {
   auto it = std::ranges::find_if(queue_, [&](const Utterance& u) { return u.plan.utterance == utterance; });
   if (it == queue_.end()) {
-    return fail(ErrorCode::not_found, "utterance", "no pending or playing utterance " + std::to_string(utterance));
+    return fail(ErrorCode::not_found, "utterance",
+                "no pending or playing utterance " + std::to_string(utterance));
   }
   requests.push_back(request);
   auto p = plan(request);
@@ -90,7 +91,8 @@ Result<std::vector<UtteranceId>> StandInPlanner::cancel(std::optional<UtteranceI
     }
   }
   if (utterance && done.empty()) {
-    return fail(ErrorCode::not_found, "utterance", "no pending or playing utterance " + std::to_string(*utterance));
+    return fail(ErrorCode::not_found, "utterance",
+                "no pending or playing utterance " + std::to_string(*utterance));
   }
   return done;
 }
@@ -105,27 +107,38 @@ Result<PropertyValue> StandInPlanner::get_property(Property property) {
   switch (property) {
     // Built in place (not from a temporary PropertyValue): g++ 12 with -fsanitize=address at -O2
     // warns that the temporary's string member may be used uninitialized (a false positive).
-    case Property::speed: return Result<PropertyValue>(std::in_place, std::in_place_type<double>, speed_);
-    case Property::camera: return Result<PropertyValue>(std::in_place, std::in_place_type<std::string>, camera_);
-    case Property::idle: return Result<PropertyValue>(std::in_place, std::in_place_type<bool>, idle_);
-    case Property::gaze: return Result<PropertyValue>(gaze_);
+    case Property::speed:
+      return Result<PropertyValue>(std::in_place, std::in_place_type<double>, speed_);
+    case Property::camera:
+      return Result<PropertyValue>(std::in_place, std::in_place_type<std::string>, camera_);
+    case Property::idle:
+      return Result<PropertyValue>(std::in_place, std::in_place_type<bool>, idle_);
+    case Property::gaze:
+      return Result<PropertyValue>(gaze_);
   }
   return fail(ErrorCode::not_found, "property", "unknown");
 }
 
 Result<void> StandInPlanner::set_property(Property property, const PropertyValue& value) {
   switch (property) {
-    case Property::speed: speed_ = std::get<double>(value); break;
+    case Property::speed:
+      speed_ = std::get<double>(value);
+      break;
     case Property::camera: {
       const auto& name = std::get<std::string>(value);
       if (name != "front" && name != "side" && name != "close") {
-        return fail(ErrorCode::not_found, "value", "unknown camera preset '" + name + "'; expected front, side or close");
+        return fail(ErrorCode::not_found, "value",
+                    "unknown camera preset '" + name + "'; expected front, side or close");
       }
       camera_ = name;
       break;
     }
-    case Property::idle: idle_ = std::get<bool>(value); break;
-    case Property::gaze: gaze_ = value; break;
+    case Property::idle:
+      idle_ = std::get<bool>(value);
+      break;
+    case Property::gaze:
+      gaze_ = value;
+      break;
   }
   return {};
 }

@@ -54,7 +54,8 @@ TEST(IpcProtocol, EveryCommandParses) {
   EXPECT_TRUE(std::get<StatsCommand>(parse_request(R"({"command":"stats","reset":true})")->command).reset);
   EXPECT_FALSE(parse_request(R"({"command":"stats","reset":"yes"})"));
   EXPECT_FALSE(parse_request(R"({"command":"stats","window":1})"));
-  EXPECT_TRUE(std::holds_alternative<ListGlossesCommand>(parse_request(R"({"command":"list-glosses"})")->command));
+  EXPECT_TRUE(
+      std::holds_alternative<ListGlossesCommand>(parse_request(R"({"command":"list-glosses"})")->command));
   auto cancel = parse_request(R"({"command":"cancel","utterance":3})");
   EXPECT_EQ(std::get<CancelCommand>(cancel->command).utterance, 3u);
   EXPECT_FALSE(std::get<CancelCommand>(parse_request(R"({"command":"cancel"})")->command).utterance);
@@ -69,7 +70,8 @@ TEST(IpcProtocol, EveryCommandParses) {
   auto sub = parse_request(R"({"command":"subscribe","events":["sign-start","utterance-done"]})");
   EXPECT_EQ(std::get<SubscribeCommand>(sub->command).events,
             event_bit(EventKind::sign_start) | event_bit(EventKind::utterance_done));
-  EXPECT_EQ(std::get<UnsubscribeCommand>(parse_request(R"({"command":"unsubscribe"})")->command).events, kAllEvents);
+  EXPECT_EQ(std::get<UnsubscribeCommand>(parse_request(R"({"command":"unsubscribe"})")->command).events,
+            kAllEvents);
 }
 
 struct BadCase {
@@ -92,16 +94,18 @@ TEST(IpcProtocol, EachBadFieldIsNamed) {
       {R"({"command":"say","glosses":[]})", ErrorCode::bad_value, "glosses", "expected 1 to 256 items"},
       {R"({"command":"say","glosses":["MOI",3]})", ErrorCode::bad_value, "glosses[1]", "found a number (3)"},
       {R"({"command":"say","glosses":[""]})", ErrorCode::bad_value, "glosses[0]", "of 1 to 128 bytes"},
-      {R"({"command":"say","glosses":["A\u0001"]})", ErrorCode::bad_value, "glosses[0]", "control characters"},
-      {R"({"command":"say","glosses":[{"reverse":true}]})", ErrorCode::bad_value, "glosses[0].gloss", "missing"},
-      {R"({"command":"say","glosses":[{"gloss":"MOI","reverse":1}]})", ErrorCode::bad_value, "glosses[0].reverse",
-       "expected true or false"},
+      {R"({"command":"say","glosses":["A\u0001"]})", ErrorCode::bad_value, "glosses[0]",
+       "control characters"},
+      {R"({"command":"say","glosses":[{"reverse":true}]})", ErrorCode::bad_value, "glosses[0].gloss",
+       "missing"},
+      {R"({"command":"say","glosses":[{"gloss":"MOI","reverse":1}]})", ErrorCode::bad_value,
+       "glosses[0].reverse", "expected true or false"},
       {R"({"command":"say","glosses":[{"gloss":"MOI","speed":"fast"}]})", ErrorCode::bad_value,
        "glosses[0].speed", "expected a number, found a string (\"fast\")"},
-      {R"({"command":"say","glosses":[{"gloss":"MOI","speed":50}]})", ErrorCode::bad_value, "glosses[0].speed",
-       "in [0.1, 10.0]"},
-      {R"({"command":"say","glosses":[{"gloss":"MOI","repeat":0}]})", ErrorCode::bad_value, "glosses[0].repeat",
-       "an integer in [1, 16]"},
+      {R"({"command":"say","glosses":[{"gloss":"MOI","speed":50}]})", ErrorCode::bad_value,
+       "glosses[0].speed", "in [0.1, 10.0]"},
+      {R"({"command":"say","glosses":[{"gloss":"MOI","repeat":0}]})", ErrorCode::bad_value,
+       "glosses[0].repeat", "an integer in [1, 16]"},
       {R"({"command":"say","glosses":[{"gloss":"MOI","repeat":1.5}]})", ErrorCode::bad_value,
        "glosses[0].repeat", "an integer in [1, 16]"},
       {R"({"command":"say","glosses":[{"gloss":"MOI","location":[1,2]}]})", ErrorCode::bad_value,
@@ -118,7 +122,8 @@ TEST(IpcProtocol, EachBadFieldIsNamed) {
       {R"({"command":"cancel","utterance":0})", ErrorCode::bad_value, "utterance", "an integer in [1, "},
       {R"({"command":"cancel","utterance":-4})", ErrorCode::bad_value, "utterance", "an integer in [1, "},
       {R"({"command":"get"})", ErrorCode::bad_value, "property", "missing"},
-      {R"({"command":"get","property":"volume"})", ErrorCode::bad_value, "property", "speed, camera, idle, gaze"},
+      {R"({"command":"get","property":"volume"})", ErrorCode::bad_value, "property",
+       "speed, camera, idle, gaze"},
       {R"({"command":"set","property":"idle"})", ErrorCode::bad_value, "value", "missing"},
       {R"({"command":"set","property":"idle","value":"on"})", ErrorCode::bad_value, "value", "true or false"},
       {R"({"command":"set","property":"speed","value":true})", ErrorCode::bad_value, "value", "a number"},
@@ -157,7 +162,8 @@ TEST(IpcProtocol, NulBytesAndInvalidUtf8AreSyntaxErrors) {
   const std::string nul_inside("{\"command\":\"pi\0ng\"}", 19);
   EXPECT_EQ(parse_fails(nul_inside).error.code, ErrorCode::syntax);
   EXPECT_EQ(parse_fails("{\"command\":\"say\",\"glosses\":[\"\xc3\x28\"]}").error.code, ErrorCode::syntax);
-  EXPECT_EQ(parse_fails("{\"command\":\"say\",\"glosses\":[\"\xed\xa0\x80\"]}").error.code, ErrorCode::syntax);
+  EXPECT_EQ(parse_fails("{\"command\":\"say\",\"glosses\":[\"\xed\xa0\x80\"]}").error.code,
+            ErrorCode::syntax);
   // An escaped NUL is valid JSON but not a valid gloss.
   EXPECT_EQ(parse_fails(R"({"command":"say","glosses":["A\u0000B"]})").error.where, "glosses[0]");
   // Valid UTF-8 glosses pass (LSF glosses can carry accents).
@@ -269,9 +275,26 @@ TEST(IpcProtocol, MutationRunNeverCrashes) {
       R"({"command":"subscribe","events":["accepted","sign-end","underrun"]})",
       R"({"command":"cancel","utterance":18446744073709551615})",
   };
-  const std::vector<std::string> tokens = {"{", "}", "[", "]", ",", ":", "\"", "\\", "null", "true", "1e999",
-                                           "-0", "\\u0000", "\\ud800", "\xc0\xaf", "\xff", std::string(1, '\0'),
-                                           "\"glosses\"", "\"command\"", "[[[[[[[[[[[[[[[[[[[["};
+  const std::vector<std::string> tokens = {"{",
+                                           "}",
+                                           "[",
+                                           "]",
+                                           ",",
+                                           ":",
+                                           "\"",
+                                           "\\",
+                                           "null",
+                                           "true",
+                                           "1e999",
+                                           "-0",
+                                           "\\u0000",
+                                           "\\ud800",
+                                           "\xc0\xaf",
+                                           "\xff",
+                                           std::string(1, '\0'),
+                                           "\"glosses\"",
+                                           "\"command\"",
+                                           "[[[[[[[[[[[[[[[[[[[["};
   std::mt19937 rng(20240607);
   std::size_t accepted = 0;
   for (int n = 0; n < 20000; ++n) {
@@ -280,11 +303,21 @@ TEST(IpcProtocol, MutationRunNeverCrashes) {
     for (int k = 0; k < edits && !s.empty(); ++k) {
       const std::size_t at = rng() % s.size();
       switch (rng() % 5) {
-        case 0: s[at] = static_cast<char>(s[at] ^ (1 << (rng() % 8))); break;
-        case 1: s.insert(at, tokens[rng() % tokens.size()]); break;
-        case 2: s.erase(at, 1 + rng() % 8); break;
-        case 3: s.resize(at); break;
-        default: s.insert(at, 1, static_cast<char>(rng() % 256)); break;
+        case 0:
+          s[at] = static_cast<char>(s[at] ^ (1 << (rng() % 8)));
+          break;
+        case 1:
+          s.insert(at, tokens[rng() % tokens.size()]);
+          break;
+        case 2:
+          s.erase(at, 1 + rng() % 8);
+          break;
+        case 3:
+          s.resize(at);
+          break;
+        default:
+          s.insert(at, 1, static_cast<char>(rng() % 256));
+          break;
       }
     }
     auto r = parse_request(s);

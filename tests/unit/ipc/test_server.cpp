@@ -159,7 +159,8 @@ TEST_F(IpcServer, SayRoundTripWithEventsInOrder) {
   start();
   const int c = client();
   const std::int64_t before = platform::monotonic_ns();
-  send_all(c, R"({"command":"say","request_id":1,"glosses":["MOI","DEMANDER",{"gloss":"AMI","speed":2}]})" "\n");
+  send_all(c, R"({"command":"say","request_id":1,"glosses":["MOI","DEMANDER",{"gloss":"AMI","speed":2}]})"
+              "\n");
   std::vector<json> lines;
   while (lines.empty() || lines.back().value("event", "") != "utterance-done") {
     auto j = next(c);
@@ -204,12 +205,14 @@ TEST_F(IpcServer, SayRoundTripWithEventsInOrder) {
 TEST_F(IpcServer, UnknownGlossIsNamedOrFingerspelled) {
   start();
   const int c = client();
-  send_all(c, R"({"command":"say","request_id":5,"glosses":["MOI","PARIS"]})" "\n");
+  send_all(c, R"({"command":"say","request_id":5,"glosses":["MOI","PARIS"]})"
+              "\n");
   json r = reply(c, 5);
   EXPECT_EQ(r["code"], "not_found");
   EXPECT_EQ(r["where"], "glosses[1]");
   EXPECT_NE(r["error"].get<std::string>().find("'PARIS'"), std::string::npos) << r.dump();
-  send_all(c, R"({"command":"say","request_id":6,"glosses":["MOI","PARIS"],"fingerspell":true})" "\n");
+  send_all(c, R"({"command":"say","request_id":6,"glosses":["MOI","PARIS"],"fingerspell":true})"
+              "\n");
   r = reply(c, 6);
   EXPECT_EQ(r["error"], "success");
   EXPECT_EQ(r["data"]["fingerspelled"], json::array({"PARIS"}));
@@ -328,7 +331,8 @@ TEST_F(IpcServer, ClientThatNeverReadsGetsOverflowAndIsDropped) {
     server_->publish(e);
     EXPECT_LT(platform::monotonic_ns() - t0, 50'000'000);  // never waits on a client
     char tmp[65536];
-    for (ssize_t n; (n = recv(good, tmp, sizeof tmp, MSG_DONTWAIT)) > 0;) buf.append(tmp, static_cast<std::size_t>(n));
+    for (ssize_t n; (n = recv(good, tmp, sizeof tmp, MSG_DONTWAIT)) > 0;)
+      buf.append(tmp, static_cast<std::size_t>(n));
   }
   EXPECT_EQ(server_->stats().dropped, 1u);
   // The deaf client's stream: events, then the overflow event, then the end.
@@ -340,7 +344,8 @@ TEST_F(IpcServer, ClientThatNeverReadsGetsOverflowAndIsDropped) {
   EXPECT_EQ(json::parse(deaf_bytes.substr(last))["event"], "overflow");
   // The reading client got every event.
   char tmp[65536];
-  for (ssize_t n; (n = recv(good, tmp, sizeof tmp, MSG_DONTWAIT)) > 0;) buf.append(tmp, static_cast<std::size_t>(n));
+  for (ssize_t n; (n = recv(good, tmp, sizeof tmp, MSG_DONTWAIT)) > 0;)
+    buf.append(tmp, static_cast<std::size_t>(n));
   for (char ch : buf) received += ch == '\n';
   EXPECT_EQ(received, static_cast<std::size_t>(kEvents));
   expect_ping(good, 1);
@@ -486,10 +491,12 @@ TEST_F(IpcServer, SubscriptionsArePerClient) {
   start();
   const int watcher = client();
   const int quiet = client();
-  send_all(quiet, R"({"command":"unsubscribe","request_id":1,"events":["sign-start","sign-end","accepted"]})" "\n");
+  send_all(quiet, R"({"command":"unsubscribe","request_id":1,"events":["sign-start","sign-end","accepted"]})"
+                  "\n");
   json r = reply(quiet, 1);
   EXPECT_EQ(r["data"]["events"], json::array({"utterance-done", "underrun", "error", "overflow"}));
-  send_all(quiet, R"({"command":"say","request_id":2,"glosses":["MOI"]})" "\n");
+  send_all(quiet, R"({"command":"say","request_id":2,"glosses":["MOI"]})"
+                  "\n");
   EXPECT_EQ(reply(quiet, 2)["error"], "success");
   auto done = next(quiet);
   ASSERT_TRUE(done);
@@ -501,30 +508,38 @@ TEST_F(IpcServer, SubscriptionsArePerClient) {
     kinds.push_back((*j)["event"]);
   }
   EXPECT_EQ(kinds, (std::vector<std::string>{"accepted", "sign-start", "sign-end", "utterance-done"}));
-  send_all(quiet, R"({"command":"subscribe","request_id":3,"events":["sign-start"]})" "\n");
+  send_all(quiet, R"({"command":"subscribe","request_id":3,"events":["sign-start"]})"
+                  "\n");
   EXPECT_EQ(reply(quiet, 3)["data"]["events"][0], "sign-start");
 }
 
 TEST_F(IpcServer, PropertiesCancelAndReplace) {
   start();
   const int c = client();
-  send_all(c, R"({"command":"set","request_id":1,"property":"speed","value":2})" "\n");
+  send_all(c, R"({"command":"set","request_id":1,"property":"speed","value":2})"
+              "\n");
   EXPECT_EQ(reply(c, 1)["data"]["value"], 2.0);
-  send_all(c, R"({"command":"get","request_id":2,"property":"speed"})" "\n");
+  send_all(c, R"({"command":"get","request_id":2,"property":"speed"})"
+              "\n");
   EXPECT_EQ(reply(c, 2)["data"], json({{"property", "speed"}, {"value", 2.0}}));
-  send_all(c, R"({"command":"set","request_id":3,"property":"camera","value":"moon"})" "\n");
+  send_all(c, R"({"command":"set","request_id":3,"property":"camera","value":"moon"})"
+              "\n");
   EXPECT_EQ(reply(c, 3)["code"], "not_found");
-  send_all(c, R"({"command":"get","request_id":4,"property":"gaze"})" "\n");
+  send_all(c, R"({"command":"get","request_id":4,"property":"gaze"})"
+              "\n");
   EXPECT_EQ(reply(c, 4)["data"]["value"], true);
-  send_all(c, R"({"command":"list-glosses","request_id":5})" "\n");
+  send_all(c, R"({"command":"list-glosses","request_id":5})"
+              "\n");
   json list = reply(c, 5)["data"]["glosses"];
   ASSERT_GT(list.size(), 4u);
   EXPECT_EQ(list[0], json({{"gloss", "A"}, {"count", 1}}));
 
-  send_all(c, R"({"command":"say","request_id":6,"glosses":[{"gloss":"MOI","repeat":16}]})" "\n");
+  send_all(c, R"({"command":"say","request_id":6,"glosses":[{"gloss":"MOI","repeat":16}]})"
+              "\n");
   const auto first = reply(c, 6)["data"]["utterance"].get<std::uint64_t>();
   send_all(c, R"({"command":"replace","request_id":7,"utterance":)" + std::to_string(first) +
-                  R"(,"glosses":["AMI"]})" "\n");
+                  R"(,"glosses":["AMI"]})"
+                  "\n");
   json rep = reply(c, 7);
   ASSERT_EQ(rep["error"], "success") << rep.dump();
   const auto second = rep["data"]["utterance"].get<std::uint64_t>();
@@ -546,7 +561,8 @@ TEST_F(IpcServer, PropertiesCancelAndReplace) {
   EXPECT_EQ(dones[0]["reason"], "replaced");
   EXPECT_EQ(dones[1]["utterance"], second);
   EXPECT_EQ(dones[1]["reason"], "cancelled");
-  send_all(c, R"({"command":"cancel","request_id":9,"utterance":12345})" "\n");
+  send_all(c, R"({"command":"cancel","request_id":9,"utterance":12345})"
+              "\n");
   EXPECT_EQ(reply(c, 9)["code"], "not_found");
 }
 

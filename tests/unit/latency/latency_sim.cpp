@@ -76,7 +76,8 @@ int main(int argc, char** argv) {
   };
   std::vector<Gloss> gl;
   for (int k = 0; k < glosses; ++k) {
-    const std::int64_t t = kBase + 200 * kMs + k * 1200 * kMs + static_cast<std::int64_t>(unit(rng) * 50 * kMs);
+    const std::int64_t t =
+        kBase + 200 * kMs + k * 1200 * kMs + static_cast<std::int64_t>(unit(rng) * 50 * kMs);
     gl.push_back({t, t + 2 * kMs + static_cast<std::int64_t>(plan_extra(rng) * kMs)});
   }
   std::vector<Lit> lit;
@@ -125,7 +126,8 @@ int main(int argc, char** argv) {
   std::size_t cursor = 0;
   cc.paint = [&](std::int64_t t, std::span<std::uint8_t> luma) {
     while (cursor < lit.size() && lit[cursor].to != 0 && lit[cursor].to <= t) ++cursor;
-    const bool on = cursor < lit.size() && lit[cursor].from <= t && (lit[cursor].to == 0 || t < lit[cursor].to);
+    const bool on =
+        cursor < lit.size() && lit[cursor].from <= t && (lit[cursor].to == 0 || t < lit[cursor].to);
     std::fill(luma.begin(), luma.end(), on ? std::uint8_t{230} : std::uint8_t{25});
   };
   auto camera = platform::make_synthetic_camera(cc);
@@ -138,8 +140,9 @@ int main(int argc, char** argv) {
     if (auto d = detector.feed(**frame)) probe.log(latency::MarkerDetector::to_event(*d));
   }
   const auto stats = (*gpio)->stats();
-  std::fprintf(stderr, "latency_sim: %d glosses, %llu edges read, %llu logged events, %llu log errors\n", glosses,
-               static_cast<unsigned long long>(stats.events), static_cast<unsigned long long>(probe.stats().events_logged),
+  std::fprintf(stderr, "latency_sim: %d glosses, %llu edges read, %llu logged events, %llu log errors\n",
+               glosses, static_cast<unsigned long long>(stats.events),
+               static_cast<unsigned long long>(probe.stats().events_logged),
                static_cast<unsigned long long>(probe.stats().log_errors));
   return probe.stats().log_errors == 0 && probe.stats().gpio_errors == 0 ? 0 : 1;
 }

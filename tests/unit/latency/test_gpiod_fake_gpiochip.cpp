@@ -47,7 +47,9 @@ class GpiodAgainstFakeGpiochip : public ::testing::Test {
   FakeGpiochipPendingFn pending_ = nullptr;
 };
 
-TEST_F(GpiodAgainstFakeGpiochip, BackendIsGpiod) { EXPECT_EQ(gpio_backend_name(), "gpiod"); }
+TEST_F(GpiodAgainstFakeGpiochip, BackendIsGpiod) {
+  EXPECT_EQ(gpio_backend_name(), "gpiod");
+}
 
 TEST_F(GpiodAgainstFakeGpiochip, RequestsLinesWithConsumerAndDirection) {
   const auto before = *stats_();
@@ -217,14 +219,15 @@ TEST_F(GpiodAgainstFakeGpiochip, BurstBeyondTheFifoIsDetected) {
   // 21 edges (rise, fall, ... rise) arrive before any read: the kernel keeps the first 16 and drops
   // the last 5, so the next edge we see after the drain (a fall) repeats the 16th (a fall).
   const std::uint64_t base = static_cast<std::uint64_t>(monotonic_ns());
-  for (int i = 0; i < 21; ++i) ASSERT_EQ(drive_(kFakeWireIn, i % 2 == 0 ? 1 : 0, base + 1000u * static_cast<unsigned>(i)), 0);
+  for (int i = 0; i < 21; ++i)
+    ASSERT_EQ(drive_(kFakeWireIn, i % 2 == 0 ? 1 : 0, base + 1000u * static_cast<unsigned>(i)), 0);
   EXPECT_EQ(stats_()->events_dropped, dropped_before + 5);
   std::array<GpioEdgeEvent, 64> events{};
   auto n = (*gpio)->read_events(events, 0);
   ASSERT_TRUE(n);
   ASSERT_EQ(*n, 16u);
   EXPECT_EQ(events[15].timestamp_ns, static_cast<std::int64_t>(base + 15'000));
-  EXPECT_EQ((*gpio)->stats().full_reads, 1u);  // the FIFO was found full: events may have been lost
+  EXPECT_EQ((*gpio)->stats().full_reads, 1u);           // the FIFO was found full: events may have been lost
   ASSERT_EQ(drive_(kFakeWireIn, 0, base + 30'000), 0);  // the line was left high by the burst
   n = (*gpio)->read_events(events, 0);
   ASSERT_TRUE(n);

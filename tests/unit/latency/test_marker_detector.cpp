@@ -15,7 +15,8 @@ namespace {
 constexpr std::int64_t kPeriod = 40'000'000;  // 25 Hz
 
 // Paints 32x24 frames: background 30, patch (4, 4, 8x8) at `level(t)`.
-platform::SyntheticCameraConfig patch_camera(std::function<std::uint8_t(std::int64_t)> level, std::uint32_t frames) {
+platform::SyntheticCameraConfig patch_camera(std::function<std::uint8_t(std::int64_t)> level,
+                                             std::uint32_t frames) {
   platform::SyntheticCameraConfig c;
   c.width = 32;
   c.height = 24;
@@ -43,8 +44,9 @@ TEST(MarkerDetector, FindsTheFirstLitFrameWithinOnePeriod) {
   // The marker lights at t = 1.1 s and goes dark at 1.3 s: frames are at 1.0 + k * 0.04 s, so the
   // first lit frame is k = 3 (1.12 s) and the first dark one k = 8 (1.32 s).
   const std::int64_t on = 1'100'000'000, off = 1'300'000'000;
-  auto cam = platform::make_synthetic_camera(
-      patch_camera([&](std::int64_t t) { return std::uint8_t{t >= on && t < off ? std::uint8_t{240} : std::uint8_t{20}}; }, 12));
+  auto cam = platform::make_synthetic_camera(patch_camera(
+      [&](std::int64_t t) { return std::uint8_t{t >= on && t < off ? std::uint8_t{240} : std::uint8_t{20}}; },
+      12));
   MarkerDetector det(patch_config(), cam->format().frame_period_ns);
   std::vector<MarkerDetection> found;
   while (true) {

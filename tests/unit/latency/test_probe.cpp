@@ -118,17 +118,17 @@ TEST_F(LatencyProbeTest, APresentStampOneFrameBehindBelongsToTheFrameBefore) {
   config.marker_frames = 2;
   LatencyProbe probe(*log, nullptr, config);
   // Frame k begins, then present() returns frame k-1's flip time (k x 16 ms here).
-  EXPECT_FALSE(probe.begin_frame(std::nullopt));            // frame 0
-  probe.on_present(0, PresentSource::flip, 1);              // (no frame before)
-  EXPECT_TRUE(probe.begin_frame(5));                        // frame 1: marker on
-  probe.on_present(16'000'000, PresentSource::flip, 1);     // frame 0's flip: nothing to log
-  EXPECT_TRUE(probe.begin_frame(std::nullopt));             // frame 2
-  probe.on_present(32'000'000, PresentSource::flip, 1);     // frame 1's flip: marker on
-  EXPECT_FALSE(probe.begin_frame(std::nullopt));            // frame 3: first without the marker
-  probe.on_present(48'000'000, PresentSource::flip, 1);     // frame 2's flip
-  EXPECT_FALSE(probe.begin_frame(std::nullopt));            // frame 4
-  probe.on_present(64'000'000, PresentSource::flip, 1);     // frame 3's flip: marker off
-  probe.on_present(64'000'000, PresentSource::flip, 1);     // the same stamp twice logs once
+  EXPECT_FALSE(probe.begin_frame(std::nullopt));         // frame 0
+  probe.on_present(0, PresentSource::flip, 1);           // (no frame before)
+  EXPECT_TRUE(probe.begin_frame(5));                     // frame 1: marker on
+  probe.on_present(16'000'000, PresentSource::flip, 1);  // frame 0's flip: nothing to log
+  EXPECT_TRUE(probe.begin_frame(std::nullopt));          // frame 2
+  probe.on_present(32'000'000, PresentSource::flip, 1);  // frame 1's flip: marker on
+  EXPECT_FALSE(probe.begin_frame(std::nullopt));         // frame 3: first without the marker
+  probe.on_present(48'000'000, PresentSource::flip, 1);  // frame 2's flip
+  EXPECT_FALSE(probe.begin_frame(std::nullopt));         // frame 4
+  probe.on_present(64'000'000, PresentSource::flip, 1);  // frame 3's flip: marker off
+  probe.on_present(64'000'000, PresentSource::flip, 1);  // the same stamp twice logs once
   auto events = read_probe_log(path_);
   ASSERT_TRUE(events) << events.error().to_string();
   ASSERT_EQ(events->size(), 3u);

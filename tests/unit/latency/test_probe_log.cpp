@@ -39,7 +39,8 @@ TEST(ProbeLog, FormatsTheDocumentedLines) {
   ProbeEvent c = make(EventKind::camera, 4000);
   c.error_ns = 33'333'333;
   EXPECT_EQ(line_of(c), "{\"ev\":\"cam\",\"t\":4000,\"edge\":\"rise\",\"err\":33333333}\n");
-  EXPECT_EQ(line_of(make(EventKind::start, 5)), "{\"ev\":\"start\",\"t\":5,\"version\":1,\"clock\":\"monotonic\"}\n");
+  EXPECT_EQ(line_of(make(EventKind::start, 5)),
+            "{\"ev\":\"start\",\"t\":5,\"version\":1,\"clock\":\"monotonic\"}\n");
 }
 
 TEST(ProbeLog, RoundTripsEveryKindWithEscapes) {
@@ -110,14 +111,16 @@ TEST(ProbeLog, ParseErrorsNameTheLine) {
 }
 
 TEST(ProbeLog, WindowsLineEndsAndBlankLinesAreAccepted) {
-  auto r = parse_probe_log("{\"ev\":\"start\",\"t\":0,\"version\":1}\r\n  \r\n{\"ev\":\"plan\",\"t\":9,\"id\":2}", "x");
+  auto r = parse_probe_log(
+      "{\"ev\":\"start\",\"t\":0,\"version\":1}\r\n  \r\n{\"ev\":\"plan\",\"t\":9,\"id\":2}", "x");
   ASSERT_TRUE(r) << r.error().to_string();
   ASSERT_EQ(r->size(), 2u);
   EXPECT_EQ((*r)[1].t_ns, 9);
 }
 
 TEST(ProbeLog, FileWriterAndReader) {
-  const std::string path = (std::filesystem::temp_directory_path() / "signcom_probe_log_test.ndjson").string();
+  const std::string path =
+      (std::filesystem::temp_directory_path() / "signcom_probe_log_test.ndjson").string();
   {
     auto log = ProbeLog::create(path, 100);
     ASSERT_TRUE(log) << log.error().to_string();

@@ -7,8 +7,8 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
-#include <cstdio>
 #include <cstdint>
+#include <cstdio>
 #include <string>
 #include <vector>
 
@@ -34,10 +34,12 @@ using signcom::test::record_at;
 // Face), take02 (6 frames: 1 block of the 4 joint parts): 3 blocks, 14 fragments.
 std::vector<std::byte> v2_bytes() {
   const signcom::Skeleton skeleton = signcom::test::small_skeleton();
-  static const signcom::Motion m0 = signcom::test::synthetic_motion(skeleton, g::kSeq0Frames, g::kSeq0FrameTime);
+  static const signcom::Motion m0 =
+      signcom::test::synthetic_motion(skeleton, g::kSeq0Frames, g::kSeq0FrameTime);
   static const signcom::MarkerSet f0 =
       signcom::test::synthetic_markers(g::kSeq0Markers, g::kSeq0Frames, 1.0 / g::kSeq0FrameTime);
-  static const signcom::Motion m1 = signcom::test::synthetic_motion(skeleton, g::kSeq1Frames, g::kSeq1FrameTime);
+  static const signcom::Motion m1 =
+      signcom::test::synthetic_motion(skeleton, g::kSeq1Frames, g::kSeq1FrameTime);
   signcom::packer::PackInput in;
   in.skeleton = skeleton;
   in.sequences = {{std::string(g::kSeq0Name), &m0, &f0}, {std::string(g::kSeq1Name), &m1, nullptr}};
@@ -50,7 +52,8 @@ std::vector<std::byte> v2_bytes() {
 }
 
 std::uint32_t fragment_count(const std::vector<std::byte>& b) {
-  const std::size_t dir = fmt::kHeaderFixedSize + fmt::section_index(fmt::SectionId::sequences) * fmt::kDirectoryEntrySize;
+  const std::size_t dir =
+      fmt::kHeaderFixedSize + fmt::section_index(fmt::SectionId::sequences) * fmt::kDirectoryEntrySize;
   return fmt::load<std::uint32_t>(b, fmt::load<std::uint64_t>(b, dir + fmt::dir::kOffsetAt) + 8);
 }
 // Absolute byte of block record k.
@@ -146,8 +149,9 @@ TEST(PackDamagedBlocks, PartRecordMisalignedOrOverlapping) {
   const auto frags = block_fragments(b, 0);
   fmt::store<std::uint64_t>(b, record_at(b, frags[2]) + fmt::frag::kOffsetAt, frag_offset(b, frags[2]) + 8);
   fmt::store<std::uint64_t>(b, record_at(b, frags[4]) + fmt::frag::kOffsetAt, frag_offset(b, frags[3]));
-  expect_damaged(b, {{frags[2], record_at(b, frags[2]), "is misaligned", ErrorCode::bad_value},
-                     {frags[4], record_at(b, frags[4]), "overlaps the previous payload", ErrorCode::bad_value}});
+  expect_damaged(b,
+                 {{frags[2], record_at(b, frags[2]), "is misaligned", ErrorCode::bad_value},
+                  {frags[4], record_at(b, frags[4]), "overlaps the previous payload", ErrorCode::bad_value}});
 }
 
 TEST(PackDamagedBlocks, PartRecordLeavingAGap) {
@@ -163,7 +167,8 @@ TEST(PackDamagedBlocks, BlockPastTheEndDamagesEveryPartOfIt) {
   const auto frags = block_fragments(b, 1);
   fmt::store<std::uint64_t>(b, block_at(b, 1) + fmt::block::kOffsetAt, fmt::align_up(b.size(), 16) + 4096);
   std::vector<Damage> want;
-  for (std::uint32_t k : frags) want.push_back({k, block_at(b, 1), "points past the end", ErrorCode::out_of_bounds});
+  for (std::uint32_t k : frags)
+    want.push_back({k, block_at(b, 1), "points past the end", ErrorCode::out_of_bounds});
   expect_damaged(b, want);
 }
 

@@ -1,10 +1,10 @@
-// Fragment records whose payload location is wrong (docs/pack-format.md, "What the reader checks"): the golden pack
-// with one or more records rewritten and the sequences section and header checksums recomputed (as
-// only a writer could), so that the reader's record checks are what finds them. Open succeeds, the
-// record is listed in damaged_fragments() with the record's byte and the reason, every read or
-// decode of that fragment returns that error (never touching the bytes it points at), verify()
-// names it, and every other fragment still decodes. Damage to a record's structure (part, frames)
-// and to any checksummed byte still refuses the pack.
+// Fragment records whose payload location is wrong (docs/pack-format.md, "What the reader checks"): the
+// golden pack with one or more records rewritten and the sequences section and header checksums recomputed
+// (as only a writer could), so that the reader's record checks are what finds them. Open succeeds, the record
+// is listed in damaged_fragments() with the record's byte and the reason, every read or decode of that
+// fragment returns that error (never touching the bytes it points at), verify() names it, and every other
+// fragment still decodes. Damage to a record's structure (part, frames) and to any checksummed byte still
+// refuses the pack.
 
 #include <gtest/gtest.h>
 
@@ -56,8 +56,9 @@ signcom::Result<void> try_decode(const PackReader& r, std::uint32_t index) {
 }
 
 // Opens `bytes` (checksums fixed) and checks that exactly the records `damaged` are listed, each
-// with its record byte, `why` in the message and its code (one of `codes`, or `codes[0]` for all); that they cannot be read or decoded and verify()
-// names each (and nothing else); and that every other fragment decodes.
+// with its record byte, `why` in the message and its code (one of `codes`, or `codes[0]` for all); that they
+// cannot be read or decoded and verify() names each (and nothing else); and that every other fragment
+// decodes.
 void expect_damaged(std::vector<std::byte> bytes, const std::vector<std::uint32_t>& damaged,
                     const std::vector<std::string>& why, const std::vector<ErrorCode>& codes) {
   fix_checksums(bytes);
@@ -122,8 +123,8 @@ TEST(PackDamagedRecords, SizePastTheEndOfTheFile) {
   const std::uint32_t size = record_size(b, last) + 10 * 4096;
   set_size(b, last, size);
   expect_damaged(b, {last},
-                 {"points past the end (offset " + std::to_string(off) + " + size " +
-                  std::to_string(size) + " > file size " + std::to_string(b.size()) + ")"},
+                 {"points past the end (offset " + std::to_string(off) + " + size " + std::to_string(size) +
+                  " > file size " + std::to_string(b.size()) + ")"},
                  {ErrorCode::out_of_bounds});
 }
 
@@ -167,7 +168,8 @@ TEST(PackDamagedRecords, SizeGrownIntoTheNextPayloadBlamesTheRightRecord) {
   // Record 8 overlaps record 9 now; 8's payload fails its checksum, so 8 is the damaged one.
   auto b = golden_bytes();
   set_size(b, 8, record_size(b, 8) + 4096);  // still inside the file
-  expect_damaged(b, {8}, {"disagrees with the next record (payload [36864, +4256) ends, padded, at byte 45056"},
+  expect_damaged(b, {8},
+                 {"disagrees with the next record (payload [36864, +4256) ends, padded, at byte 45056"},
                  {ErrorCode::bad_value});
 }
 
@@ -224,7 +226,8 @@ TEST(PackDamagedRecords, RecordStructureStaysStrict) {
   fix_checksums(b);
   r = PackReader::from_bytes(b);
   ASSERT_FALSE(r);
-  EXPECT_NE(r.error().message.find("frames [8, +9), expected [8, +2)"), std::string::npos) << r.error().message;
+  EXPECT_NE(r.error().message.find("frames [8, +9), expected [8, +2)"), std::string::npos)
+      << r.error().message;
 }
 
 TEST(PackDamagedRecords, OpenedFromAFileTheWhereNamesTheFile) {
@@ -240,8 +243,9 @@ TEST(PackDamagedRecords, OpenedFromAFileTheWhereNamesTheFile) {
   ASSERT_TRUE(r) << r.error().to_string();
   ASSERT_EQ(r->damaged_fragments().size(), 1u);
   EXPECT_EQ(r->damaged_fragments()[0].error.to_string(),
-            path + ": pack section 'sequences' @byte 720: fragment seq 0 'take01' part RightUpper #0 points "
-                   "before the fragments section (offset 0, the section starts at byte 4096)");
+            path +
+                ": pack section 'sequences' @byte 720: fragment seq 0 'take01' part RightUpper #0 points "
+                "before the fragments section (offset 0, the section starts at byte 4096)");
   // Moved readers keep the list.
   PackReader moved = std::move(*r);
   EXPECT_EQ(moved.damaged_fragments().size(), 1u);

@@ -33,7 +33,6 @@ Motion read_clip(const std::string& path) {
   return file ? std::move(file->motion) : Motion{};
 }
 
-
 struct Figures {
   std::uint64_t payload = 0, padding = 0, metadata = 0, file = 0, raw28 = 0;
   // Version 2: the padding the same extents would need if each started on a page, and if each were
@@ -76,14 +75,15 @@ Figures pack_clip(const Motion& m, std::uint32_t version) {
   fig.raw28 = std::uint64_t{m.frame_count} * m.joint_count() * 28;
   namespace fmt = signcom::pack::format;
   const std::uint64_t inner = fig.padding - padding_if(*r, [](std::uint64_t e, std::uint64_t n) {
-    return fmt::place_extent(e, n, 4096);
-  });  // the 16-byte alignment inside extents
+                                return fmt::place_extent(e, n, 4096);
+                              });  // the 16-byte alignment inside extents
   fig.padding_page_aligned =
       inner + padding_if(*r, [](std::uint64_t e, std::uint64_t) { return fmt::align_up(e, 4096); });
-  fig.padding_fitted = inner + padding_if(*r, [](std::uint64_t e, std::uint64_t n) {
-                         const std::uint64_t packed = fmt::align_up(e, 16);
-                         return fmt::pages_touched(packed, n, 4096) == (n + 4095) / 4096 ? packed : fmt::align_up(e, 4096);
-                       });
+  fig.padding_fitted =
+      inner + padding_if(*r, [](std::uint64_t e, std::uint64_t n) {
+        const std::uint64_t packed = fmt::align_up(e, 16);
+        return fmt::pages_touched(packed, n, 4096) == (n + 4095) / 4096 ? packed : fmt::align_up(e, 4096);
+      });
 
   // Decode every fragment through the reader into a copy of the motion.
   Motion decoded = m;
@@ -117,20 +117,27 @@ Figures pack_clip(const Motion& m, std::uint32_t version) {
 
 void report_and_check(const char* name, const Motion& m) {
   const Figures v2 = pack_clip(m, 2), v1 = pack_clip(m, 1);
-  const auto pct = [](std::uint64_t a, std::uint64_t b) { return 100.0 * static_cast<double>(a) / static_cast<double>(b); };
-  const auto ratio = [](std::uint64_t a, std::uint64_t b) { return static_cast<double>(a) / static_cast<double>(b); };
+  const auto pct = [](std::uint64_t a, std::uint64_t b) {
+    return 100.0 * static_cast<double>(a) / static_cast<double>(b);
+  };
+  const auto ratio = [](std::uint64_t a, std::uint64_t b) {
+    return static_cast<double>(a) / static_cast<double>(b);
+  };
   for (const auto& [label, f] : {std::pair{"v2", v2}, std::pair{"v1", v1}})
-    std::printf("%s %s: %u frames x %zu joints, raw28 %llu B; payload %llu B (%.1f:1), padding %llu B (%.1f%% of the "
-                "file), metadata %llu B, file %llu B (%.1f:1); max error %.3f mm\n",
-                name, label, m.frame_count, m.joint_count(), static_cast<unsigned long long>(f.raw28),
-                static_cast<unsigned long long>(f.payload), ratio(f.raw28, f.payload),
-                static_cast<unsigned long long>(f.padding), pct(f.padding, f.file),
-                static_cast<unsigned long long>(f.metadata), static_cast<unsigned long long>(f.file),
-                ratio(f.raw28, f.file), f.max_error_mm);
-  std::printf("%s v2 with page-aligned extents: padding %.1f%% of the file; with extents fitted to their fewest pages: "
-              "%.1f%%\n",
-              name, pct(v2.padding_page_aligned, v2.file - v2.padding + v2.padding_page_aligned),
-              pct(v2.padding_fitted, v2.file - v2.padding + v2.padding_fitted));
+    std::printf(
+        "%s %s: %u frames x %zu joints, raw28 %llu B; payload %llu B (%.1f:1), padding %llu B (%.1f%% of the "
+        "file), metadata %llu B, file %llu B (%.1f:1); max error %.3f mm\n",
+        name, label, m.frame_count, m.joint_count(), static_cast<unsigned long long>(f.raw28),
+        static_cast<unsigned long long>(f.payload), ratio(f.raw28, f.payload),
+        static_cast<unsigned long long>(f.padding), pct(f.padding, f.file),
+        static_cast<unsigned long long>(f.metadata), static_cast<unsigned long long>(f.file),
+        ratio(f.raw28, f.file), f.max_error_mm);
+  std::printf(
+      "%s v2 with page-aligned extents: padding %.1f%% of the file; with extents fitted to their fewest "
+      "pages: "
+      "%.1f%%\n",
+      name, pct(v2.padding_page_aligned, v2.file - v2.padding + v2.padding_page_aligned),
+      pct(v2.padding_fitted, v2.file - v2.padding + v2.padding_fitted));
   // The same payloads in both versions; version 2 only removes padding.
   EXPECT_EQ(v2.payload, v1.payload);
   EXPECT_DOUBLE_EQ(v2.max_error_mm, v1.max_error_mm);
@@ -143,7 +150,8 @@ void report_and_check(const char* name, const Motion& m) {
 TEST(PackClips, Pirouette) {
   Motion m = read_clip(SIGNCOM_TEST_DATA "/bvh/pirouette.bvh");
   ASSERT_GT(m.frame_count, 0u);
-  for (std::size_t j = 0; j < m.joint_count(); ++j) m.skeleton.parts[j] = signcom::test::cmu_part(m.skeleton.names[j]);
+  for (std::size_t j = 0; j < m.joint_count(); ++j)
+    m.skeleton.parts[j] = signcom::test::cmu_part(m.skeleton.names[j]);
   report_and_check("pirouette.bvh", m);
 }
 

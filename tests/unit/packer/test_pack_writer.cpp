@@ -146,13 +146,15 @@ TEST(PackWriter, RoundTripWithinQuantisationTolerance) {
         for (std::uint32_t i = 0; i < v.frame_count; ++i) {
           const std::uint32_t frame = f.first_frame + i;
           for (std::size_t j = 0; j < joints_of.size(); ++j)
-            EXPECT_LE(angle_between(v.rotations[i * joints_of.size() + j], m.frame_rotations(frame)[joints_of[j]]),
-                      signcom::test::pack_rotation_angle(bits, precision[joints_of[j]]))
+            EXPECT_LE(
+                angle_between(v.rotations[i * joints_of.size() + j], m.frame_rotations(frame)[joints_of[j]]),
+                signcom::test::pack_rotation_angle(bits, precision[joints_of[j]]))
                 << "seq " << s << " part " << p << " frame " << frame << " joint " << joints_of[j];
           if (v.translated_count == 1) {
             // The root moves by about 20 cm over these frames; 200 cm bounds the magnitude.
             const float tol = signcom::test::codec_position(20.0f, 16, 200.0f);
-            for (int c = 0; c < 3; ++c) EXPECT_NEAR(v.translations[i][c], signcom::test::synthetic_root(frame)[c], tol);
+            for (int c = 0; c < 3; ++c)
+              EXPECT_NEAR(v.translations[i][c], signcom::test::synthetic_root(frame)[c], tol);
           }
           for (std::size_t mi = 0; mi < v.marker_count; ++mi) {
             const bool want = signcom::test::synthetic_marker_valid(mi, frame);
@@ -161,7 +163,8 @@ TEST(PackWriter, RoundTripWithinQuantisationTolerance) {
             // Markers lie on an absolute grid of marker_step (each axis rounded by half a step).
             const float tol = signcom::packer::CodecOptions{}.marker_step * 0.5f + 1e-5f;
             for (int c = 0; c < 3; ++c)
-              EXPECT_NEAR(v.markers[i * kMarkers + mi][c], signcom::test::synthetic_marker(mi, frame)[c], tol);
+              EXPECT_NEAR(v.markers[i * kMarkers + mi][c], signcom::test::synthetic_marker(mi, frame)[c],
+                          tol);
           }
         }
       }
@@ -323,7 +326,8 @@ TEST(PackWriter, PackWithoutSequencesIsValid) {
 
 // Version 2's layout (docs/pack-format.md, "Fragments section"): block by block, the parts of a
 // block back to back in ascending part order from the extent's start, 16-byte aligned; each extent
-// where place_extent puts it; and the padding is only what that needs. Version 1, still written on request, gives every payload its own page.
+// where place_extent puts it; and the padding is only what that needs. Version 1, still written on request,
+// gives every payload its own page.
 TEST(PackWriter, Version2PacksEachBlockIntoOneExtent) {
   Fixture fx;
   PackInput in = fx.input();
@@ -349,7 +353,8 @@ TEST(PackWriter, Version2PacksEachBlockIntoOneExtent) {
     for (int p = 0; p < signcom::kBodyPartCount; ++p) {
       if (q.part_first[static_cast<std::size_t>(p)] == signcom::pack::format::kNoFragment) continue;
       const auto& f = r->fragments()[q.part_first[static_cast<std::size_t>(p)] + b.block];
-      EXPECT_EQ(f.offset, (at + 15) / 16 * 16) << "sequence " << b.sequence << " block " << b.block << " part " << p;
+      EXPECT_EQ(f.offset, (at + 15) / 16 * 16)
+          << "sequence " << b.sequence << " block " << b.block << " part " << p;
       padding += f.offset - at;
       at = f.offset + f.size;
     }
@@ -397,12 +402,12 @@ TEST(PackWriter, PlaceExtentPadsOnlyWhereItSavesAPageCheaply) {
   using signcom::pack::format::pages_touched;
   using signcom::pack::format::place_extent;
   EXPECT_EQ(kMaxExtentPadding, 1024u);
-  EXPECT_EQ(place_extent(100, 200, 4096), 112u);    // fits in the rest of the page
-  EXPECT_EQ(place_extent(4000, 200, 4096), 4096u);  // would straddle, 96 bytes of zeros avoid it
-  EXPECT_EQ(place_extent(4000, 96, 4096), 4000u);   // ends exactly at the page boundary
-  EXPECT_EQ(place_extent(3200, 7200, 4096), 4096u); // 2 pages needed, 3 touched from 3200: pad 896
-  EXPECT_EQ(place_extent(1000, 7200, 4096), 1008u); // 3 pages touched, but 3096 zeros would be needed
-  EXPECT_EQ(place_extent(1000, 5000, 4096), 1008u); // 2 pages either way
+  EXPECT_EQ(place_extent(100, 200, 4096), 112u);     // fits in the rest of the page
+  EXPECT_EQ(place_extent(4000, 200, 4096), 4096u);   // would straddle, 96 bytes of zeros avoid it
+  EXPECT_EQ(place_extent(4000, 96, 4096), 4000u);    // ends exactly at the page boundary
+  EXPECT_EQ(place_extent(3200, 7200, 4096), 4096u);  // 2 pages needed, 3 touched from 3200: pad 896
+  EXPECT_EQ(place_extent(1000, 7200, 4096), 1008u);  // 3 pages touched, but 3096 zeros would be needed
+  EXPECT_EQ(place_extent(1000, 5000, 4096), 1008u);  // 2 pages either way
   for (std::uint64_t end = 0; end < 3 * 4096; end += 37)
     for (std::uint64_t size = 1; size < 3 * 4096; size += 101) {
       const std::uint64_t at = place_extent(end, size, 4096);

@@ -28,8 +28,9 @@ inline std::filesystem::path sample_pack_path() {
     const std::filesystem::path src(SIGNCOM_SOURCE_DIR);
     const std::filesystem::path out = std::filesystem::path(SIGNCOM_BINARY_DIR) / SIGNCOM_SAMPLE_PACK_NAME;
     if (!std::filesystem::exists(src / "assets/corpus/corpus.toml")) return std::filesystem::path();
-    const std::string cmd = std::string("\"") + SIGNCOM_DBTOOL + "\" pack \"" + (src / "assets/corpus/corpus.toml").string() +
-                            "\" -o \"" + out.string() + "\" > /dev/null";
+    const std::string cmd = std::string("\"") + SIGNCOM_DBTOOL + "\" pack \"" +
+                            (src / "assets/corpus/corpus.toml").string() + "\" -o \"" + out.string() +
+                            "\" > /dev/null";
     if (std::system(cmd.c_str()) != 0) return std::filesystem::path();
     return out;
   }();

@@ -44,7 +44,8 @@ TEST(MinCostPath, MatchesBruteForce) {
     std::vector<std::uint32_t> idx(layers, 0);
     while (true) {
       double c = 0.0;
-      for (std::size_t i = 0; i < layers; ++i) c += unary[i][idx[i]] + (i > 0 ? join[i][idx[i - 1]][idx[i]] : 0.0);
+      for (std::size_t i = 0; i < layers; ++i)
+        c += unary[i][idx[i]] + (i > 0 ? join[i][idx[i - 1]][idx[i]] : 0.0);
       best = std::min(best, c);
       std::size_t k = 0;
       while (k < layers && ++idx[k] == sizes[k]) idx[k++] = 0;
@@ -181,8 +182,8 @@ TEST_F(PlannerSample, DynamicProgrammeBeatsOrEqualsGreedy) {
   PlanOptions g;
   g.greedy_first = true;
   const Plan first = must_plan(story, g);
-  std::printf("cocktail: total join cost %.1f (first occurrences: %.1f), %zu signs, %.2f s\n", best.total_cost,
-              first.total_cost, best.signs.size(), best.duration);
+  std::printf("cocktail: total join cost %.1f (first occurrences: %.1f), %zu signs, %.2f s\n",
+              best.total_cost, first.total_cost, best.signs.size(), best.duration);
   EXPECT_LE(best.total_cost, first.total_cost + 1e-9);
 }
 
@@ -229,7 +230,8 @@ TEST_F(PlannerSample, ReproducesATakeFromItsOwnOccurrences) {
   ASSERT_TRUE(s.has_value());
   const std::size_t n = pack_->skeleton().joint_count();
   for (std::uint32_t seq = 0; seq < 3; ++seq) {
-    auto bvh = import::read_bvh_file(std::string(SIGNCOM_SOURCE_DIR) + "/assets/corpus/" + takes[seq] + ".bvh");
+    auto bvh =
+        import::read_bvh_file(std::string(SIGNCOM_SOURCE_DIR) + "/assets/corpus/" + takes[seq] + ".bvh");
     ASSERT_TRUE(bvh.has_value()) << bvh.error().to_string();
     // The pack's own quantisation error on this take: its decoded rotations against the BVH.
     const std::vector<glm::quat> decoded = test::decode_rotations(*pack_, seq);
@@ -278,21 +280,26 @@ TEST_F(PlannerSample, ReproducesATakeFromItsOwnOccurrences) {
       const auto ref = bvh->motion.frame_rotations(centre);
       if (std::getenv("PLAN_DEBUG"))
         for (std::size_t j = 0; j < n; ++j)
-          if (pack_->skeleton().parts[j] != BodyPart::LowerBody && angle_between(decoded[centre * n + j], rot[j]) > 1e-5f)
-            std::printf("  %s frame %u joint %s err %g\n", p.gloss.c_str(), centre, pack_->skeleton().names[j].c_str(),
+          if (pack_->skeleton().parts[j] != BodyPart::LowerBody &&
+              angle_between(decoded[centre * n + j], rot[j]) > 1e-5f)
+            std::printf("  %s frame %u joint %s err %g\n", p.gloss.c_str(), centre,
+                        pack_->skeleton().names[j].c_str(),
                         static_cast<double>(angle_between(decoded[centre * n + j], rot[j])));
       for (std::size_t j = 0; j < n; ++j) {
         if (pack_->skeleton().parts[j] == BodyPart::LowerBody) continue;  // the idle layer's
         const float angle = angle_between(ref[j], rot[j]);
         worst = std::max(worst, angle);
         // And against the decoded pack itself: the same frame, up to float slerp.
-        EXPECT_LE(angle_between(decoded[centre * n + j], rot[j]), test::kStreamSlerp) << takes[seq] << " " << p.gloss;
+        EXPECT_LE(angle_between(decoded[centre * n + j], rot[j]), test::kStreamSlerp)
+            << takes[seq] << " " << p.gloss;
         EXPECT_LE(angle, tol) << takes[seq] << " " << p.gloss << " frame " << centre << " joint "
                               << pack_->skeleton().names[j];
       }
     }
-    std::printf("%s: %zu signs reproduced, max joint error %.4f deg (pack quantisation error on the take %.4f deg)\n", takes[seq],
-                plan->signs.size(), static_cast<double>(glm::degrees(worst)), static_cast<double>(glm::degrees(tol)));
+    std::printf(
+        "%s: %zu signs reproduced, max joint error %.4f deg (pack quantisation error on the take %.4f deg)\n",
+        takes[seq], plan->signs.size(), static_cast<double>(glm::degrees(worst)),
+        static_cast<double>(glm::degrees(tol)));
   }
 }
 
@@ -303,12 +310,14 @@ TEST_F(PlannerSample, StoryJoinsStayWithinTheTakes) {
   const std::size_t n = pack_->skeleton().joint_count();
   std::vector<double> take_acc, take_jerk;
   for (std::uint32_t seq = 0; seq < 3; ++seq) {
-    const auto peaks = test::angular_peaks(test::decode_rotations(*pack_, seq), n, pack_->sequences()[seq].rate);
+    const auto peaks =
+        test::angular_peaks(test::decode_rotations(*pack_, seq), n, pack_->sequences()[seq].rate);
     take_acc.insert(take_acc.end(), peaks.accel.begin() + 2, peaks.accel.end() - 1);
     take_jerk.insert(take_jerk.end(), peaks.jerk.begin() + 2, peaks.jerk.end() - 1);
   }
   const double p99_acc = test::percentile(take_acc, 0.99), p99_jerk = test::percentile(take_jerk, 0.99);
-  std::printf("takes: p99 of per-frame peak angular acceleration %.0f rad/s^2, jerk %.0f rad/s^3\n", p99_acc, p99_jerk);
+  std::printf("takes: p99 of per-frame peak angular acceleration %.0f rad/s^2, jerk %.0f rad/s^3\n", p99_acc,
+              p99_jerk);
   auto s = stream::Streamer::create(*pack_);
   ASSERT_TRUE(s.has_value());
   for (const char* story : {"assets/stories/cocktail.txt", "assets/stories/dialogue.txt"}) {
@@ -330,7 +339,8 @@ TEST_F(PlannerSample, StoryJoinsStayWithinTheTakes) {
       const PlannedSign& p = plan.signs[i];
       const double a = p.start - p.transition_in - p.pause_before - 0.05, b = p.start + 0.05;
       double acc = 0.0, jerk = 0.0;
-      for (auto f = static_cast<std::size_t>(std::max(0.0, a * rate)); f <= static_cast<std::size_t>(b * rate) && f < frames; ++f) {
+      for (auto f = static_cast<std::size_t>(std::max(0.0, a * rate));
+           f <= static_cast<std::size_t>(b * rate) && f < frames; ++f) {
         acc = std::max(acc, peaks.accel[f]);
         jerk = std::max(jerk, peaks.jerk[f]);
       }
@@ -339,9 +349,11 @@ TEST_F(PlannerSample, StoryJoinsStayWithinTheTakes) {
       EXPECT_LE(acc, p99_acc) << story << " join " << plan.signs[i - 1].gloss << " -> " << p.gloss;
       EXPECT_LE(jerk, p99_jerk) << story << " join " << plan.signs[i - 1].gloss << " -> " << p.gloss;
     }
-    std::printf("%s: %zu joins, worst peak acceleration %.0f rad/s^2 (%.0f%% of p99), jerk %.0f rad/s^3 (%.0f%% of p99)\n",
-                story, plan.signs.size() - 1, worst_acc, 100.0 * worst_acc / p99_acc, worst_jerk,
-                100.0 * worst_jerk / p99_jerk);
+    std::printf(
+        "%s: %zu joins, worst peak acceleration %.0f rad/s^2 (%.0f%% of p99), jerk %.0f rad/s^3 (%.0f%% of "
+        "p99)\n",
+        story, plan.signs.size() - 1, worst_acc, 100.0 * worst_acc / p99_acc, worst_jerk,
+        100.0 * worst_jerk / p99_jerk);
   }
 }
 

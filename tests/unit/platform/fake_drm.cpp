@@ -24,11 +24,11 @@
 #include <unistd.h>
 
 #include <algorithm>
-#include <condition_variable>
 #include <cerrno>
-#include <cstdio>
+#include <condition_variable>
 #include <cstdarg>
 #include <cstdint>
+#include <cstdio>
 #include <cstring>
 #include <map>
 #include <mutex>
@@ -47,8 +47,20 @@ namespace {
 constexpr std::uint64_t kPlaneTypePrimary = 1;  // DRM_PLANE_TYPE_PRIMARY (xf86drmMode.h)
 constexpr std::uint32_t kConnector = 51, kEncoder = 61, kCrtc = 41, kPlane = 31;
 enum Prop : std::uint32_t {
-  kConnCrtcId = 201, kMode = 202, kActive = 203, kType = 204, kFbId = 205, kPlaneCrtcId = 206,
-  kSrcX = 207, kSrcY, kSrcW, kSrcH, kCrtcX = 211, kCrtcY, kCrtcW, kCrtcH
+  kConnCrtcId = 201,
+  kMode = 202,
+  kActive = 203,
+  kType = 204,
+  kFbId = 205,
+  kPlaneCrtcId = 206,
+  kSrcX = 207,
+  kSrcY,
+  kSrcW,
+  kSrcH,
+  kCrtcX = 211,
+  kCrtcY,
+  kCrtcW,
+  kCrtcH
 };
 
 constexpr std::int64_t kImmediatePeriodNs = 16666667;  // the spacing of event times without a schedule
@@ -98,7 +110,9 @@ using IoctlFn = int (*)(int, unsigned long, ...);
 using OpenFn = int (*)(const char*, int, ...);
 using CloseFn = int (*)(int);
 
-IoctlFn real_ioctl() { return reinterpret_cast<IoctlFn>(dlsym(RTLD_NEXT, "ioctl")); }
+IoctlFn real_ioctl() {
+  return reinterpret_cast<IoctlFn>(dlsym(RTLD_NEXT, "ioctl"));
+}
 
 drm_mode_modeinfo make_mode(std::uint16_t w, std::uint16_t h, bool preferred) {
   drm_mode_modeinfo m{};
@@ -122,7 +136,8 @@ const drm_mode_modeinfo kModes[2] = {make_mode(640, 480, true), make_mode(320, 2
 template <class T>
 void copy_out(std::uint64_t ptr, std::uint32_t capacity, const T* src, std::uint32_t count) {
   if (ptr == 0) return;
-  std::memcpy(reinterpret_cast<void*>(static_cast<std::uintptr_t>(ptr)), src, sizeof(T) * std::min(capacity, count));
+  std::memcpy(reinterpret_cast<void*>(static_cast<std::uintptr_t>(ptr)), src,
+              sizeof(T) * std::min(capacity, count));
 }
 
 int fail(int err) {
@@ -131,7 +146,9 @@ int fail(int err) {
   return -1;
 }
 
-bool flip_in_flight() { return g_dev.pending.has_value(); }
+bool flip_in_flight() {
+  return g_dev.pending.has_value();
+}
 
 // Completes a flip at `t_ns` (its vblank) with vblank count `sequence`: logs it, then writes its
 // event if it asked for one, so that a reader who has the event finds the flip in the log.
@@ -226,31 +243,49 @@ std::uint32_t owner(std::uint32_t prop) {
 
 const char* prop_name(std::uint32_t prop) {
   switch (prop) {
-    case kConnCrtcId: return "CRTC_ID";
-    case kMode: return "MODE_ID";
-    case kActive: return "ACTIVE";
-    case kType: return "type";
-    case kFbId: return "FB_ID";
-    case kPlaneCrtcId: return "CRTC_ID";
-    case kSrcX: return "SRC_X";
-    case kSrcY: return "SRC_Y";
-    case kSrcW: return "SRC_W";
-    case kSrcH: return "SRC_H";
-    case kCrtcX: return "CRTC_X";
-    case kCrtcY: return "CRTC_Y";
-    case kCrtcW: return "CRTC_W";
-    case kCrtcH: return "CRTC_H";
-    default: return nullptr;
+    case kConnCrtcId:
+      return "CRTC_ID";
+    case kMode:
+      return "MODE_ID";
+    case kActive:
+      return "ACTIVE";
+    case kType:
+      return "type";
+    case kFbId:
+      return "FB_ID";
+    case kPlaneCrtcId:
+      return "CRTC_ID";
+    case kSrcX:
+      return "SRC_X";
+    case kSrcY:
+      return "SRC_Y";
+    case kSrcW:
+      return "SRC_W";
+    case kSrcH:
+      return "SRC_H";
+    case kCrtcX:
+      return "CRTC_X";
+    case kCrtcY:
+      return "CRTC_Y";
+    case kCrtcW:
+      return "CRTC_W";
+    case kCrtcH:
+      return "CRTC_H";
+    default:
+      return nullptr;
   }
 }
 
 int object_properties(drm_mode_obj_get_properties* a) {
   std::vector<std::uint32_t> ids;
-  if (a->obj_id == kConnector && a->obj_type == DRM_MODE_OBJECT_CONNECTOR) ids = {kConnCrtcId};
-  else if (a->obj_id == kCrtc && a->obj_type == DRM_MODE_OBJECT_CRTC) ids = {kMode, kActive};
+  if (a->obj_id == kConnector && a->obj_type == DRM_MODE_OBJECT_CONNECTOR)
+    ids = {kConnCrtcId};
+  else if (a->obj_id == kCrtc && a->obj_type == DRM_MODE_OBJECT_CRTC)
+    ids = {kMode, kActive};
   else if (a->obj_id == kPlane && a->obj_type == DRM_MODE_OBJECT_PLANE)
     for (std::uint32_t p = kType; p <= kCrtcH; ++p) ids.push_back(p);
-  else return fail(ENOENT);
+  else
+    return fail(ENOENT);
   if (!g_dev.atomic) {  // without the atomic cap the kernel hides atomic-only properties
     std::vector<std::uint32_t> visible;
     for (std::uint32_t p : ids)
@@ -266,14 +301,16 @@ int object_properties(drm_mode_obj_get_properties* a) {
 }
 
 int atomic(drm_mode_atomic* a) {
-  const std::uint32_t known = DRM_MODE_ATOMIC_TEST_ONLY | DRM_MODE_ATOMIC_NONBLOCK | DRM_MODE_ATOMIC_ALLOW_MODESET |
-                              DRM_MODE_PAGE_FLIP_EVENT;
+  const std::uint32_t known = DRM_MODE_ATOMIC_TEST_ONLY | DRM_MODE_ATOMIC_NONBLOCK |
+                              DRM_MODE_ATOMIC_ALLOW_MODESET | DRM_MODE_PAGE_FLIP_EVENT;
   if (!g_dev.atomic || (a->flags & ~known) != 0) return fail(EINVAL);
   if ((a->flags & DRM_MODE_ATOMIC_TEST_ONLY) && (a->flags & DRM_MODE_PAGE_FLIP_EVENT)) return fail(EINVAL);
   const auto* objs = reinterpret_cast<const std::uint32_t*>(static_cast<std::uintptr_t>(a->objs_ptr));
-  const auto* counts = reinterpret_cast<const std::uint32_t*>(static_cast<std::uintptr_t>(a->count_props_ptr));
+  const auto* counts =
+      reinterpret_cast<const std::uint32_t*>(static_cast<std::uintptr_t>(a->count_props_ptr));
   const auto* props = reinterpret_cast<const std::uint32_t*>(static_cast<std::uintptr_t>(a->props_ptr));
-  const auto* values = reinterpret_cast<const std::uint64_t*>(static_cast<std::uintptr_t>(a->prop_values_ptr));
+  const auto* values =
+      reinterpret_cast<const std::uint64_t*>(static_cast<std::uintptr_t>(a->prop_values_ptr));
   std::map<std::uint32_t, std::uint64_t> next = g_dev.state;
   std::size_t k = 0;
   for (std::uint32_t o = 0; o < a->count_objs; ++o) {
@@ -293,7 +330,8 @@ int atomic(drm_mode_atomic* a) {
     std::memcpy(&mode, blob->second.data(), sizeof(mode));
     const auto fb = g_dev.fbs.find(static_cast<std::uint32_t>(next[kFbId]));
     if (fb == g_dev.fbs.end() || next[kPlaneCrtcId] != kCrtc) return fail(EINVAL);
-    if ((next[kSrcW] >> 16) > fb->second.width || (next[kSrcH] >> 16) > fb->second.height) return fail(ENOSPC);
+    if ((next[kSrcW] >> 16) > fb->second.width || (next[kSrcH] >> 16) > fb->second.height)
+      return fail(ENOSPC);
     if (next[kCrtcW] != mode.hdisplay || next[kCrtcH] != mode.vdisplay) return fail(EINVAL);  // no scaling
   } else if (a->flags & DRM_MODE_PAGE_FLIP_EVENT) {
     return fail(EINVAL);
@@ -413,17 +451,19 @@ int handle(unsigned long request, void* arg) {
       p->gamma_size = 0;
       return 0;
     }
-    case DRM_IOCTL_MODE_OBJ_GETPROPERTIES: return object_properties(static_cast<drm_mode_obj_get_properties*>(arg));
+    case DRM_IOCTL_MODE_OBJ_GETPROPERTIES:
+      return object_properties(static_cast<drm_mode_obj_get_properties*>(arg));
     case DRM_IOCTL_MODE_GETPROPERTY: {
       auto* p = static_cast<drm_mode_get_property*>(arg);
       const char* name = prop_name(p->prop_id);
       if (name == nullptr) return fail(ENOENT);
       std::memset(p->name, 0, sizeof(p->name));
       std::strncpy(p->name, name, sizeof(p->name) - 1);
-      p->flags = p->prop_id == kType ? (DRM_MODE_PROP_ENUM | DRM_MODE_PROP_IMMUTABLE)
+      p->flags = p->prop_id == kType     ? (DRM_MODE_PROP_ENUM | DRM_MODE_PROP_IMMUTABLE)
                  : (p->prop_id == kMode) ? DRM_MODE_PROP_BLOB
-                 : (p->prop_id == kFbId || p->prop_id == kPlaneCrtcId || p->prop_id == kConnCrtcId) ? DRM_MODE_PROP_OBJECT
-                                                                                                     : DRM_MODE_PROP_RANGE;
+                 : (p->prop_id == kFbId || p->prop_id == kPlaneCrtcId || p->prop_id == kConnCrtcId)
+                     ? DRM_MODE_PROP_OBJECT
+                     : DRM_MODE_PROP_RANGE;
       p->count_values = 0;
       p->count_enum_blobs = 0;
       return 0;
@@ -456,11 +496,14 @@ int handle(unsigned long request, void* arg) {
       const std::uint32_t fb = *static_cast<std::uint32_t*>(arg);
       return g_dev.fbs.erase(fb) == 1 ? 0 : fail(ENOENT);
     }
-    case DRM_IOCTL_MODE_ATOMIC: return atomic(static_cast<drm_mode_atomic*>(arg));
+    case DRM_IOCTL_MODE_ATOMIC:
+      return atomic(static_cast<drm_mode_atomic*>(arg));
     case DRM_IOCTL_MODE_SETCRTC: {
       auto* c = static_cast<drm_mode_crtc*>(arg);
-      if (c->crtc_id != kCrtc || g_dev.fbs.count(c->fb_id) == 0 || c->count_connectors != 1 || !c->mode_valid) return fail(EINVAL);
-      const auto* conns = reinterpret_cast<const std::uint32_t*>(static_cast<std::uintptr_t>(c->set_connectors_ptr));
+      if (c->crtc_id != kCrtc || g_dev.fbs.count(c->fb_id) == 0 || c->count_connectors != 1 || !c->mode_valid)
+        return fail(EINVAL);
+      const auto* conns =
+          reinterpret_cast<const std::uint32_t*>(static_cast<std::uintptr_t>(c->set_connectors_ptr));
       if (conns == nullptr || conns[0] != kConnector) return fail(EINVAL);
       g_dev.state[kFbId] = c->fb_id;
       g_dev.state[kActive] = 1;
@@ -473,7 +516,8 @@ int handle(unsigned long request, void* arg) {
     }
     case DRM_IOCTL_MODE_PAGE_FLIP: {
       auto* f = static_cast<drm_mode_crtc_page_flip*>(arg);
-      if (f->crtc_id != kCrtc || g_dev.fbs.count(f->fb_id) == 0 || g_dev.state[kActive] == 0) return fail(EINVAL);
+      if (f->crtc_id != kCrtc || g_dev.fbs.count(f->fb_id) == 0 || g_dev.state[kActive] == 0)
+        return fail(EINVAL);
       if (flip_in_flight()) {
         ++g_stats.busy;
         return fail(EBUSY);
@@ -507,9 +551,15 @@ int open_fake() {
 
 extern "C" {
 
-FakeDrmStats* fake_drm_stats() { return &g_stats; }
-FakeDrmConfig* fake_drm_config() { return &g_config; }
-const FakeDrmFlipLog* fake_drm_flip_log() { return &g_flip_log; }
+FakeDrmStats* fake_drm_stats() {
+  return &g_stats;
+}
+FakeDrmConfig* fake_drm_config() {
+  return &g_config;
+}
+const FakeDrmFlipLog* fake_drm_flip_log() {
+  return &g_flip_log;
+}
 
 int open(const char* path, int flags, ...) {
   if (std::strcmp(path, kFakeDrmPath) == 0) return open_fake();

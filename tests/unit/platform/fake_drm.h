@@ -11,8 +11,8 @@ struct FakeDrmStats {
   std::uint64_t opens = 0;
   std::uint64_t ioctls = 0;
   std::uint64_t unknown_ioctls = 0;
-  std::uint64_t errors = 0;           // ioctls refused (EINVAL, ENOENT, EBUSY, ...)
-  std::uint64_t busy = 0;             // flips refused because one was in flight (not yet completed)
+  std::uint64_t errors = 0;  // ioctls refused (EINVAL, ENOENT, EBUSY, ...)
+  std::uint64_t busy = 0;    // flips refused because one was in flight (not yet completed)
   std::uint64_t atomic_test_only = 0;
   std::uint64_t atomic_commits = 0;
   std::uint64_t modesets = 0;
@@ -35,10 +35,10 @@ struct FakeDrmConfig {
 
 // One completed flip, as the device saw it.
 struct FakeDrmFlip {
-  std::uint32_t fb = 0;          // the framebuffer the flip put on screen
-  std::uint32_t sequence = 0;    // drm_event_vblank::sequence of its event
-  std::uint64_t user_data = 0;   // drm_event_vblank::user_data of its event (the caller's)
-  std::int64_t queued_ns = 0;    // CLOCK_MONOTONIC when the flip was queued
+  std::uint32_t fb = 0;           // the framebuffer the flip put on screen
+  std::uint32_t sequence = 0;     // drm_event_vblank::sequence of its event
+  std::uint64_t user_data = 0;    // drm_event_vblank::user_data of its event (the caller's)
+  std::int64_t queued_ns = 0;     // CLOCK_MONOTONIC when the flip was queued
   std::int64_t completed_ns = 0;  // the event's time, in nanoseconds (the event carries microseconds)
 };
 

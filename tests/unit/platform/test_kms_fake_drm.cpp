@@ -243,9 +243,8 @@ TEST_P(KmsPresentStamps, EachStampIsTheFlipOfTheFrameItNames) {
       const FakeDrmFlip* f = flip_of(fbs[stamped]);
       ASSERT_NE(f, nullptr) << "frame " << i << " names frame " << stamped
                             << ", whose flip has not completed";
-      EXPECT_EQ(t.present_ns, f->completed_ns)
-          << "frame " << i << ": the stamp is not the flip of frame " << stamped << " (sequence "
-          << f->sequence << ")";
+      EXPECT_EQ(t.present_ns, f->completed_ns) << "frame " << i << ": the stamp is not the flip of frame "
+                                               << stamped << " (sequence " << f->sequence << ")";
       EXPECT_EQ(p->sequence, f->sequence) << "frame " << i << " names frame " << stamped;
       EXPECT_EQ(f->user_data, reinterpret_cast<std::uintptr_t>(&*out));
       if (stamped >= 2) {
@@ -282,14 +281,16 @@ namespace {
 // The whole backend over the fake: KMS setup succeeds, then GBM (which needs a real DRM driver or
 // dumb buffers that the fake does not model) refuses; the result is an error, never a crash.
 TEST(KmsAgainstFakeDrmBackend, OpenFailsCleanlyWhereGbmCannotRun) {
-  if (dlsym(RTLD_DEFAULT, "fake_drm_stats") == nullptr) GTEST_SKIP() << "the fake DRM device is not preloaded";
+  if (dlsym(RTLD_DEFAULT, "fake_drm_stats") == nullptr)
+    GTEST_SKIP() << "the fake DRM device is not preloaded";
   DisplayOptions o;
   o.drm_device = "/dev/dri/card0";
   auto d = open_display(DisplayKind::kms, o);
   if (d) {
     GTEST_SKIP() << "GBM ran over the fake device (software GBM): nothing to check here";
   }
-  EXPECT_TRUE(d.error().code == ErrorCode::unsupported || d.error().code == ErrorCode::io) << d.error().to_string();
+  EXPECT_TRUE(d.error().code == ErrorCode::unsupported || d.error().code == ErrorCode::io)
+      << d.error().to_string();
 }
 
 }  // namespace

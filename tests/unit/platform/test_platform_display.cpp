@@ -76,9 +76,10 @@ class Xvfb {
       }
       display_ = ":" + std::to_string(n);
       std::string d = display_;
-      char* argv[] = {const_cast<char*>(exe), d.data(), const_cast<char*>("-screen"), const_cast<char*>("0"),
-                      const_cast<char*>("320x240x24"), const_cast<char*>("-nolisten"), const_cast<char*>("tcp"),
-                      nullptr};
+      char* argv[] = {const_cast<char*>(exe),          d.data(),
+                      const_cast<char*>("-screen"),    const_cast<char*>("0"),
+                      const_cast<char*>("320x240x24"), const_cast<char*>("-nolisten"),
+                      const_cast<char*>("tcp"),        nullptr};
       if (posix_spawn(&pid_, exe, nullptr, nullptr, argv, environ) != 0) return false;
       for (int i = 0; i < 100; ++i) {  // up to 10 s for the socket
         if (std::filesystem::exists("/tmp/.X11-unix/X" + std::to_string(n))) return true;

@@ -26,10 +26,10 @@ namespace {
 
 namespace fs = std::filesystem;
 using namespace signcom;
-using posesolve::solve_pose;
-using posesolve::SolveOptions;
 using posesolve::ErrorStats;
 using posesolve::FitReport;
+using posesolve::solve_pose;
+using posesolve::SolveOptions;
 
 const fs::path kSource{SIGNCOM_SOURCE_DIR};
 
@@ -61,18 +61,34 @@ const glm::vec3 kPalmNormal(0.0f, -1.0f, 0.0f);  // the bind T-pose has the palm
 
 // MediaPipe Pose's 33 landmarks and a hand's 21, in the order Holistic writes them.
 constexpr std::array<const char*, 33> kPoseNames{
-    "NOSE",          "LEFT_EYE_INNER", "LEFT_EYE",        "LEFT_EYE_OUTER",   "RIGHT_EYE_INNER", "RIGHT_EYE",
-    "RIGHT_EYE_OUTER", "LEFT_EAR",     "RIGHT_EAR",       "MOUTH_LEFT",       "MOUTH_RIGHT",     "LEFT_SHOULDER",
-    "RIGHT_SHOULDER", "LEFT_ELBOW",    "RIGHT_ELBOW",     "LEFT_WRIST",       "RIGHT_WRIST",     "LEFT_PINKY",
-    "RIGHT_PINKY",   "LEFT_INDEX",     "RIGHT_INDEX",     "LEFT_THUMB",       "RIGHT_THUMB",     "LEFT_HIP",
-    "RIGHT_HIP",     "LEFT_KNEE",      "RIGHT_KNEE",      "LEFT_ANKLE",       "RIGHT_ANKLE",     "LEFT_HEEL",
-    "RIGHT_HEEL",    "LEFT_FOOT_INDEX", "RIGHT_FOOT_INDEX"};
-constexpr std::array<const char*, 21> kHandNames{
-    "WRIST",            "THUMB_CMC",         "THUMB_MCP",         "THUMB_IP",         "THUMB_TIP",
-    "INDEX_FINGER_MCP", "INDEX_FINGER_PIP",  "INDEX_FINGER_DIP",  "INDEX_FINGER_TIP", "MIDDLE_FINGER_MCP",
-    "MIDDLE_FINGER_PIP", "MIDDLE_FINGER_DIP", "MIDDLE_FINGER_TIP", "RING_FINGER_MCP", "RING_FINGER_PIP",
-    "RING_FINGER_DIP",  "RING_FINGER_TIP",   "PINKY_MCP",         "PINKY_PIP",        "PINKY_DIP",
-    "PINKY_TIP"};
+    "NOSE",        "LEFT_EYE_INNER",  "LEFT_EYE",        "LEFT_EYE_OUTER", "RIGHT_EYE_INNER",
+    "RIGHT_EYE",   "RIGHT_EYE_OUTER", "LEFT_EAR",        "RIGHT_EAR",      "MOUTH_LEFT",
+    "MOUTH_RIGHT", "LEFT_SHOULDER",   "RIGHT_SHOULDER",  "LEFT_ELBOW",     "RIGHT_ELBOW",
+    "LEFT_WRIST",  "RIGHT_WRIST",     "LEFT_PINKY",      "RIGHT_PINKY",    "LEFT_INDEX",
+    "RIGHT_INDEX", "LEFT_THUMB",      "RIGHT_THUMB",     "LEFT_HIP",       "RIGHT_HIP",
+    "LEFT_KNEE",   "RIGHT_KNEE",      "LEFT_ANKLE",      "RIGHT_ANKLE",    "LEFT_HEEL",
+    "RIGHT_HEEL",  "LEFT_FOOT_INDEX", "RIGHT_FOOT_INDEX"};
+constexpr std::array<const char*, 21> kHandNames{"WRIST",
+                                                 "THUMB_CMC",
+                                                 "THUMB_MCP",
+                                                 "THUMB_IP",
+                                                 "THUMB_TIP",
+                                                 "INDEX_FINGER_MCP",
+                                                 "INDEX_FINGER_PIP",
+                                                 "INDEX_FINGER_DIP",
+                                                 "INDEX_FINGER_TIP",
+                                                 "MIDDLE_FINGER_MCP",
+                                                 "MIDDLE_FINGER_PIP",
+                                                 "MIDDLE_FINGER_DIP",
+                                                 "MIDDLE_FINGER_TIP",
+                                                 "RING_FINGER_MCP",
+                                                 "RING_FINGER_PIP",
+                                                 "RING_FINGER_DIP",
+                                                 "RING_FINGER_TIP",
+                                                 "PINKY_MCP",
+                                                 "PINKY_PIP",
+                                                 "PINKY_DIP",
+                                                 "PINKY_TIP"};
 constexpr std::array<const char*, 5> kDigits{"Thumb", "Index", "Middle", "Ring", "Pinky"};
 
 // A value that moves linearly from a (start of the clip) to b (its end), in degrees.
@@ -126,7 +142,9 @@ const std::array<SidePose, 2> kSigning{{
 }};
 
 // The mirror image, in the X = 0 plane, of a rotation: how the right side's pose follows the left's.
-glm::quat mirrored(const glm::quat& q) { return {q.w, q.x, -q.y, -q.z}; }
+glm::quat mirrored(const glm::quat& q) {
+  return {q.w, q.x, -q.y, -q.z};
+}
 
 glm::vec3 child_dir(const Skeleton& sk, int j) {
   for (std::size_t c = static_cast<std::size_t>(j) + 1; c < sk.joint_count(); ++c)
@@ -220,94 +238,117 @@ Skeleton signer_skeleton(const Skeleton& sk) {
 // front view, 4 pixels per centimetre) with z relative to the hips (body) or the wrist (hands) and
 // normalised by the width, and, with `world`, POSE_WORLD_LANDMARKS in metres about the hips times the
 // width (x) and height (y). Signer space to MediaPipe is (x, -y, -z). Every confidence is 1.
-import::PoseFile holistic_file(const Skeleton& signer, const std::array<SidePose, 2>& sides, std::uint32_t frames,
-                               float fps, bool world) {
-  import::PoseFile pf;
-  pf.version = 0.1f;
-  pf.width = 1280;
-  pf.height = 720;
-  pf.fps = fps;
-  pf.frame_count = frames;
-  pf.people_count = 1;
-  pf.dims = 3;
-  auto add = [&](const char* name, std::span<const char* const> points) {
-    import::PoseComponent c;
-    c.name = name;
-    c.format = "XYZC";
-    c.points.assign(points.begin(), points.end());
-    c.first_point = pf.point_count;
-    pf.point_count += static_cast<std::uint32_t>(points.size());
-    pf.components.push_back(std::move(c));
-  };
-  add("POSE_LANDMARKS", kPoseNames);
-  add("LEFT_HAND_LANDMARKS", kHandNames);
-  add("RIGHT_HAND_LANDMARKS", kHandNames);
-  if (world) add("POSE_WORLD_LANDMARKS", kPoseNames);
-  pf.data.assign(std::size_t{frames} * pf.point_count * 3, 0.0f);
-  pf.confidence.assign(std::size_t{frames} * pf.point_count, 1.0f);
+import::PoseFile holistic_file(const Skeleton& signer, const std::array<SidePose, 2>& sides,
+                               std::uint32_t frames, float fps, bool world){import::PoseFile pf;
+pf.version = 0.1f;
+pf.width = 1280;
+pf.height = 720;
+pf.fps = fps;
+pf.frame_count = frames;
+pf.people_count = 1;
+pf.dims = 3;
+auto add = [&](const char* name, std::span<const char* const> points) {
+  import::PoseComponent c;
+  c.name = name;
+  c.format = "XYZC";
+  c.points.assign(points.begin(), points.end());
+  c.first_point = pf.point_count;
+  pf.point_count += static_cast<std::uint32_t>(points.size());
+  pf.components.push_back(std::move(c));
+};
+add("POSE_LANDMARKS", kPoseNames);
+add("LEFT_HAND_LANDMARKS", kHandNames);
+add("RIGHT_HAND_LANDMARKS", kHandNames);
+if (world) add("POSE_WORLD_LANDMARKS", kPoseNames);
+pf.data.assign(std::size_t{frames} * pf.point_count * 3, 0.0f);
+pf.confidence.assign(std::size_t{frames} * pf.point_count, 1.0f);
 
-  const auto at = [&](const std::string& name) { return joint(signer, name); };
-  const int head = at("Head");
-  // Pose landmarks: a joint and an offset from it in centimetres (the head and feet stay at bind).
-  const std::array<std::pair<int, glm::vec3>, 33> body{{
-      {head, {0, 4, 11}}, {head, {2, 8, 9}}, {at("LeftEye"), {0, 0, 0}}, {head, {4.5f, 8, 8}},
-      {head, {-2, 8, 9}}, {at("RightEye"), {0, 0, 0}}, {head, {-4.5f, 8, 8}}, {head, {7.5f, 5, 0}},
-      {head, {-7.5f, 5, 0}}, {head, {2.5f, 0, 9}}, {head, {-2.5f, 0, 9}}, {at("LeftArm"), {}},
-      {at("RightArm"), {}}, {at("LeftForeArm"), {}}, {at("RightForeArm"), {}}, {at("LeftHand"), {}},
-      {at("RightHand"), {}}, {at("LeftHandPinky1"), {}}, {at("RightHandPinky1"), {}}, {at("LeftHandIndex1"), {}},
-      {at("RightHandIndex1"), {}}, {at("LeftHandThumb2"), {}}, {at("RightHandThumb2"), {}}, {at("LeftUpLeg"), {}},
-      {at("RightUpLeg"), {}}, {at("LeftLeg"), {}}, {at("RightLeg"), {}}, {at("LeftFoot"), {}},
-      {at("RightFoot"), {}}, {at("LeftFoot"), {0, -4, -5}}, {at("RightFoot"), {0, -4, -5}},
-      {at("LeftToeBase"), {0, -2, 6}}, {at("RightToeBase"), {0, -2, 6}},
-  }};
-  // Hand landmarks: the wrist, then each digit's joints from its knuckle (thumb: CMC) to its tip.
-  std::array<std::array<int, 21>, 2> hand{};
-  for (int side = 0; side < 2; ++side) {
-    const std::string p = side == 0 ? "Left" : "Right";
-    auto& h = hand[static_cast<std::size_t>(side)];
-    h[0] = at(p + "Hand");
-    for (std::size_t d = 0; d < kDigits.size(); ++d) {
-      const std::string stem = p + "Hand" + kDigits[d];
-      for (int k = 0; k < 3; ++k) h[1 + 4 * d + static_cast<std::size_t>(k)] = at(stem + std::to_string(k + 1));
-      h[4 + 4 * d] = end_site(signer, at(stem + "3"));
-    }
+const auto at = [&](const std::string& name) { return joint(signer, name); };
+const int head = at("Head");
+// Pose landmarks: a joint and an offset from it in centimetres (the head and feet stay at bind).
+const std::array<std::pair<int, glm::vec3>, 33> body{{
+    {head, {0, 4, 11}},
+    {head, {2, 8, 9}},
+    {at("LeftEye"), {0, 0, 0}},
+    {head, {4.5f, 8, 8}},
+    {head, {-2, 8, 9}},
+    {at("RightEye"), {0, 0, 0}},
+    {head, {-4.5f, 8, 8}},
+    {head, {7.5f, 5, 0}},
+    {head, {-7.5f, 5, 0}},
+    {head, {2.5f, 0, 9}},
+    {head, {-2.5f, 0, 9}},
+    {at("LeftArm"), {}},
+    {at("RightArm"), {}},
+    {at("LeftForeArm"), {}},
+    {at("RightForeArm"), {}},
+    {at("LeftHand"), {}},
+    {at("RightHand"), {}},
+    {at("LeftHandPinky1"), {}},
+    {at("RightHandPinky1"), {}},
+    {at("LeftHandIndex1"), {}},
+    {at("RightHandIndex1"), {}},
+    {at("LeftHandThumb2"), {}},
+    {at("RightHandThumb2"), {}},
+    {at("LeftUpLeg"), {}},
+    {at("RightUpLeg"), {}},
+    {at("LeftLeg"), {}},
+    {at("RightLeg"), {}},
+    {at("LeftFoot"), {}},
+    {at("RightFoot"), {}},
+    {at("LeftFoot"), {0, -4, -5}},
+    {at("RightFoot"), {0, -4, -5}},
+    {at("LeftToeBase"), {0, -2, 6}},
+    {at("RightToeBase"), {0, -2, 6}},
+}};
+// Hand landmarks: the wrist, then each digit's joints from its knuckle (thumb: CMC) to its tip.
+std::array<std::array<int, 21>, 2> hand{};
+for (int side = 0; side < 2; ++side) {
+  const std::string p = side == 0 ? "Left" : "Right";
+  auto& h = hand[static_cast<std::size_t>(side)];
+  h[0] = at(p + "Hand");
+  for (std::size_t d = 0; d < kDigits.size(); ++d) {
+    const std::string stem = p + "Hand" + kDigits[d];
+    for (int k = 0; k < 3; ++k) h[1 + 4 * d + static_cast<std::size_t>(k)] = at(stem + std::to_string(k + 1));
+    h[4 + 4 * d] = end_site(signer, at(stem + "3"));
   }
-  const float w = pf.width, px_per_cm = 4.0f;
-  for (std::uint32_t f = 0; f < frames; ++f) {
-    const float s = frames > 1 ? static_cast<float>(f) / static_cast<float>(frames - 1) : 0.0f;
-    const auto locals = source_locals(signer, sides, s);
-    const auto pos = positions(signer, locals);
-    const glm::vec3 hips =
-        0.5f * (pos[static_cast<std::size_t>(at("LeftUpLeg"))] + pos[static_cast<std::size_t>(at("RightUpLeg"))]);
-    auto put = [&](std::uint32_t k, const glm::vec3& v) {
-      float* d = pf.data.data() + (std::size_t{f} * pf.point_count + k) * 3;
-      d[0] = v.x;
-      d[1] = v.y;
-      d[2] = v.z;
-    };
-    // Image: x to the right (the signer's left), y down, z away from the camera, about `depth_origin`.
-    auto image = [&](const glm::vec3& p, const glm::vec3& depth_origin) {
-      return glm::vec3(640.0f + px_per_cm * p.x, 360.0f - px_per_cm * (p.y - 120.0f),
-                       -px_per_cm * (p.z - depth_origin.z) / w);
-    };
-    for (std::size_t b = 0; b < body.size(); ++b) {
-      const auto& [j, off] = body[b];
-      const glm::vec3 p = pos[static_cast<std::size_t>(j)] + off;
-      put(pf.components[0].first_point + static_cast<std::uint32_t>(b), image(p, hips));
-      if (world) {
-        const glm::vec3 m = (p - hips) / 100.0f;
-        put(pf.components[3].first_point + static_cast<std::uint32_t>(b), {m.x * w, -m.y * pf.height, -m.z});
-      }
-    }
-    for (std::size_t side = 0; side < 2; ++side) {
-      const glm::vec3 wrist = pos[static_cast<std::size_t>(hand[side][0])];
-      for (std::size_t k = 0; k < 21; ++k)
-        put(pf.components[1 + side].first_point + static_cast<std::uint32_t>(k),
-            image(pos[static_cast<std::size_t>(hand[side][k])], wrist));
-    }
-  }
-  return pf;
 }
+const float w = pf.width, px_per_cm = 4.0f;
+for (std::uint32_t f = 0; f < frames; ++f) {
+  const float s = frames > 1 ? static_cast<float>(f) / static_cast<float>(frames - 1) : 0.0f;
+  const auto locals = source_locals(signer, sides, s);
+  const auto pos = positions(signer, locals);
+  const glm::vec3 hips = 0.5f * (pos[static_cast<std::size_t>(at("LeftUpLeg"))] +
+                                 pos[static_cast<std::size_t>(at("RightUpLeg"))]);
+  auto put = [&](std::uint32_t k, const glm::vec3& v) {
+    float* d = pf.data.data() + (std::size_t{f} * pf.point_count + k) * 3;
+    d[0] = v.x;
+    d[1] = v.y;
+    d[2] = v.z;
+  };
+  // Image: x to the right (the signer's left), y down, z away from the camera, about `depth_origin`.
+  auto image = [&](const glm::vec3& p, const glm::vec3& depth_origin) {
+    return glm::vec3(640.0f + px_per_cm * p.x, 360.0f - px_per_cm * (p.y - 120.0f),
+                     -px_per_cm * (p.z - depth_origin.z) / w);
+  };
+  for (std::size_t b = 0; b < body.size(); ++b) {
+    const auto& [j, off] = body[b];
+    const glm::vec3 p = pos[static_cast<std::size_t>(j)] + off;
+    put(pf.components[0].first_point + static_cast<std::uint32_t>(b), image(p, hips));
+    if (world) {
+      const glm::vec3 m = (p - hips) / 100.0f;
+      put(pf.components[3].first_point + static_cast<std::uint32_t>(b), {m.x * w, -m.y * pf.height, -m.z});
+    }
+  }
+  for (std::size_t side = 0; side < 2; ++side) {
+    const glm::vec3 wrist = pos[static_cast<std::size_t>(hand[side][0])];
+    for (std::size_t k = 0; k < 21; ++k)
+      put(pf.components[1 + side].first_point + static_cast<std::uint32_t>(k),
+          image(pos[static_cast<std::size_t>(hand[side][k])], wrist));
+  }
+}
+return pf;
+}  // namespace
 
 double degrees(const glm::quat& a, const glm::quat& b) {
   return 2.0 * std::acos(std::min(1.0, static_cast<double>(std::fabs(glm::dot(a, b))))) / kDegD;
@@ -455,7 +496,8 @@ TEST(PoseSolveRoundTrip, SkeletonPoseComesBack) {
 // picture: moving the world elbows and wrists in x and y leaves the solve as it was, while the
 // same move of the image landmarks changes it.
 double angle_deg(const glm::quat& a, const glm::quat& b) {
-  const double d = std::min(1.0, std::abs(static_cast<double>(glm::dot(glm::normalize(a), glm::normalize(b)))));
+  const double d =
+      std::min(1.0, std::abs(static_cast<double>(glm::dot(glm::normalize(a), glm::normalize(b)))));
   return 2.0 * std::acos(d) * 180.0 / 3.14159265358979323846;
 }
 
@@ -469,7 +511,8 @@ TEST(PoseSolveRoundTrip, ArmsFollowThePictureNotTheWorldLandmarks) {
     for (std::uint32_t f = 0; f < out.frame_count; ++f)
       for (const char* name : {"RIGHT_ELBOW", "RIGHT_WRIST", "LEFT_WRIST"}) {
         const auto i = std::find(c->points.begin(), c->points.end(), name) - c->points.begin();
-        const std::size_t at = (std::size_t{f} * out.point_count + c->first_point + static_cast<std::uint32_t>(i)) * 3;
+        const std::size_t at =
+            (std::size_t{f} * out.point_count + c->first_point + static_cast<std::uint32_t>(i)) * 3;
         out.data[at] += 0.3f * out.width * (c->name == "POSE_WORLD_LANDMARKS" ? 0.4f : 0.25f);
         out.data[at + 1] -= 0.2f * out.height * (c->name == "POSE_WORLD_LANDMARKS" ? 0.4f : 0.25f);
       }
@@ -606,12 +649,15 @@ TEST(PoseSolveReal, FitWithinTheDocumentedFloors) {
 // fingers hold the rest pose, while the right hand moves.
 TEST(PoseSolveReal, ZeroedHandIsFlaggedAndRests) {
   const Skeleton sk = corpus_skeleton();
-  const fs::path p = kSource / "assets/lexicon/fingerspelling/ase/fs-stse28e9ac023b0e29ca0a3acc12dc46540.pose";
+  const fs::path p =
+      kSource / "assets/lexicon/fingerspelling/ase/fs-stse28e9ac023b0e29ca0a3acc12dc46540.pose";
   auto pose = import::read_pose_file(p);
   ASSERT_TRUE(pose.has_value());
   SolveOptions opt;
-  opt.face_neutral = {{"EyeOuterL", {5.0f, 8.0f, 8.5f}}, {"EyeOuterR", {-5.0f, 8.0f, 8.5f}},
-                      {"LipCornerL", {2.25f, 3.3f, 8.6f}}, {"NoseTip", {0.0f, 6.1f, 11.0f}}};
+  opt.face_neutral = {{"EyeOuterL", {5.0f, 8.0f, 8.5f}},
+                      {"EyeOuterR", {-5.0f, 8.0f, 8.5f}},
+                      {"LipCornerL", {2.25f, 3.3f, 8.6f}},
+                      {"NoseTip", {0.0f, 6.1f, 11.0f}}};
   auto solved = solve_pose(*pose, sk, opt, p.string());
   ASSERT_TRUE(solved.has_value());
   const Motion& mo = solved->motion;
@@ -624,7 +670,8 @@ TEST(PoseSolveReal, ZeroedHandIsFlaggedAndRests) {
     EXPECT_TRUE(solved->frame_flags[f] & posesolve::kLeftHandMissing) << f;
     EXPECT_FALSE(solved->frame_flags[f] & posesolve::kRightArmMissing) << f;
     EXPECT_GT(std::fabs(glm::dot(mo.frame_rotations(f)[static_cast<std::size_t>(left)], l0)), 0.99999f);
-    right_range = std::max(right_range, 1.0f - std::fabs(glm::dot(mo.frame_rotations(f)[static_cast<std::size_t>(right)], r0)));
+    right_range = std::max(
+        right_range, 1.0f - std::fabs(glm::dot(mo.frame_rotations(f)[static_cast<std::size_t>(right)], r0)));
   }
   EXPECT_GT(right_range, 1e-3f);  // the right index finger moves
   // Face markers, in millimetres, carried by the head: the outer eye corners stay 10 cm apart (the

@@ -177,7 +177,7 @@ TEST(FrameWatchdog, TheFirstPresentIsNotWatched) {
   FrameLoop loop(*s->timeline, slow_first, s->streamer.get(), fc, parts);
   loop.preroll();
   std::thread frame_thread([&] { loop.step(); });  // blocks in present until released below
-  std::this_thread::sleep_for(900ms);  // three timeouts
+  std::this_thread::sleep_for(900ms);              // three timeouts
   EXPECT_FALSE(fired.wait(0ms)) << "the watchdog fired during the first present: " << fired.line;
   slow_first.release();
   frame_thread.join();

@@ -3,17 +3,17 @@
 
 #include <algorithm>
 #include <array>
+#include <cmath>
 #include <cstdio>
 #include <optional>
-#include <cmath>
 #include <string>
 #include <vector>
 
 #include <fstream>
 
 #include <gtest/gtest.h>
-#include <nlohmann/json.hpp>
 #include <glm/gtc/quaternion.hpp>
+#include <nlohmann/json.hpp>
 
 #include "signcom/import/bvh.h"
 #include "signcom/render/avatar.h"
@@ -73,7 +73,8 @@ TEST(Humanoid, TheProjectSkeletonIsCanonical) {
   const HumanoidMap h = find_humanoid(sk);
   EXPECT_TRUE(h.missing.empty());
   ASSERT_EQ(h.bones.size(), canonical_bones().size());
-  for (const HumanoidMap::Bone& b : h.bones) EXPECT_EQ(sk.names[static_cast<std::size_t>(b.node)], b.canonical);
+  for (const HumanoidMap::Bone& b : h.bones)
+    EXPECT_EQ(sk.names[static_cast<std::size_t>(b.node)], b.canonical);
   auto signer = load_avatar(kSigner);
   ASSERT_TRUE(signer) << signer.error().to_string();
   const HumanoidMap hs = find_humanoid(*signer);
@@ -85,13 +86,14 @@ TEST(Humanoid, TheProjectSkeletonIsCanonical) {
 TEST(Humanoid, MixamoNamesWithPrefixAndFingertips) {
   RigBuilder r;
   r.add("Armature").add("mixamorig:Hips", "Armature");
-  r.chain("mixamorig:Hips", {"mixamorig:Spine", "mixamorig:Spine1", "mixamorig:Spine2", "mixamorig:Neck", "mixamorig:Head",
-                             "mixamorig:HeadTop_End"});
+  r.chain("mixamorig:Hips", {"mixamorig:Spine", "mixamorig:Spine1", "mixamorig:Spine2", "mixamorig:Neck",
+                             "mixamorig:Head", "mixamorig:HeadTop_End"});
   for (const std::string side : {"Left", "Right"}) {
     const std::string p = "mixamorig:" + side;
     r.chain("mixamorig:Spine2", {p + "Shoulder", p + "Arm", p + "ForeArm", p + "Hand"});
     for (const std::string f : {"Thumb", "Index", "Middle", "Ring", "Pinky"})
-      r.chain(p + "Hand", {p + "Hand" + f + "1", p + "Hand" + f + "2", p + "Hand" + f + "3", p + "Hand" + f + "4"});
+      r.chain(p + "Hand",
+              {p + "Hand" + f + "1", p + "Hand" + f + "2", p + "Hand" + f + "3", p + "Hand" + f + "4"});
     r.chain("mixamorig:Hips", {p + "UpLeg", p + "Leg", p + "Foot", p + "ToeBase", p + "Toe_End"});
   }
   const HumanoidMap h = find_humanoid(r.a);
@@ -192,7 +194,8 @@ TEST(Humanoid, VrmZeroBonesFoldTheChestAndRenameTheThumb) {
   EXPECT_EQ(node_of(*g, h, "LeftHandThumb1"), "thumb.1.l_Armature");  // VRM 0.x thumbProximal
   EXPECT_EQ(node_of(*g, h, "LeftHandIndex1"), "Finger.l_Armature");
   EXPECT_EQ(node_of(*g, h, "RightHandPinky3"), "f3c.r_Armature");
-  EXPECT_NE(std::find(h.missing.begin(), h.missing.end(), "LeftHandRing1"), h.missing.end());  // three fingers
+  EXPECT_NE(std::find(h.missing.begin(), h.missing.end(), "LeftHandRing1"),
+            h.missing.end());  // three fingers
 }
 
 // A VRM 1.0 file: Khronos' SimpleMorph (one mesh, two targets) with a humanoid node tree and
@@ -222,11 +225,20 @@ TEST(Humanoid, VrmOneBonesAndExpressions) {
   doc["scenes"][0]["nodes"].push_back(hips);
   doc["extensionsUsed"] = {"VRMC_vrm"};
   nlohmann::json bones;
-  const std::vector<std::pair<std::string, int>> bone_nodes = {
-      {"hips", hips}, {"spine", spine}, {"chest", chest}, {"neck", neck}, {"head", head},
-      {"leftUpperArm", lup}, {"leftLowerArm", llow}, {"leftHand", lhand}, {"rightUpperArm", rup},
-      {"rightLowerArm", rlow}, {"rightHand", rhand}, {"leftThumbMetacarpal", lthumb0},
-      {"leftThumbProximal", lthumb1}, {"leftThumbDistal", lthumb2}};
+  const std::vector<std::pair<std::string, int>> bone_nodes = {{"hips", hips},
+                                                               {"spine", spine},
+                                                               {"chest", chest},
+                                                               {"neck", neck},
+                                                               {"head", head},
+                                                               {"leftUpperArm", lup},
+                                                               {"leftLowerArm", llow},
+                                                               {"leftHand", lhand},
+                                                               {"rightUpperArm", rup},
+                                                               {"rightLowerArm", rlow},
+                                                               {"rightHand", rhand},
+                                                               {"leftThumbMetacarpal", lthumb0},
+                                                               {"leftThumbProximal", lthumb1},
+                                                               {"leftThumbDistal", lthumb2}};
   for (const auto& [b, n] : bone_nodes) bones[b] = {{"node", n}};
   nlohmann::json bind;
   bind["node"] = 0;
@@ -237,7 +249,8 @@ TEST(Humanoid, VrmOneBonesAndExpressions) {
   vrm["humanoid"]["humanBones"] = bones;
   vrm["expressions"]["preset"]["aa"]["morphTargetBinds"] = nlohmann::json::array({bind});
   const std::string text = doc.dump();
-  auto a = load_avatar_from_memory(std::span(reinterpret_cast<const std::uint8_t*>(text.data()), text.size()), "vrm1.gltf");
+  auto a = load_avatar_from_memory(std::span(reinterpret_cast<const std::uint8_t*>(text.data()), text.size()),
+                                   "vrm1.gltf");
   ASSERT_TRUE(a) << a.error().to_string();
   EXPECT_EQ(a->format, AvatarFormat::vrm1);
   EXPECT_EQ(a->humanoid.size(), bone_nodes.size());
@@ -263,7 +276,8 @@ TEST(Humanoid, VrmOneBonesAndExpressions) {
   // A bind to a target that does not exist is an error naming the expression.
   doc["extensions"]["VRMC_vrm"]["expressions"]["preset"]["aa"]["morphTargetBinds"][0]["index"] = 7;
   const std::string bad = doc.dump();
-  auto e = load_avatar_from_memory(std::span(reinterpret_cast<const std::uint8_t*>(bad.data()), bad.size()), "vrm1.gltf");
+  auto e = load_avatar_from_memory(std::span(reinterpret_cast<const std::uint8_t*>(bad.data()), bad.size()),
+                                   "vrm1.gltf");
   ASSERT_FALSE(e);
   EXPECT_EQ(e.error().code, ErrorCode::out_of_bounds);
   EXPECT_NE(e.error().to_string().find("'aa'"), std::string::npos) << e.error().to_string();
@@ -291,7 +305,8 @@ TEST(Humanoid, FacingIsFoundFromTheSkeleton) {
 }
 
 // World positions of the avatar's nodes after retargeting `rotations` (corpus local rotations).
-std::vector<glm::vec3> retargeted(const Avatar& a, Retargeter& r, const Skeleton& sk, std::span<const glm::quat> rotations) {
+std::vector<glm::vec3> retargeted(const Avatar& a, Retargeter& r, const Skeleton& sk,
+                                  std::span<const glm::quat> rotations) {
   AvatarPose pose = AvatarPose::rest(a);
   r.apply(rotations, sk.offsets, pose);
   std::vector<glm::mat4> world(a.nodes.size());
@@ -310,7 +325,8 @@ TEST(Humanoid, AnAvatarFacingBackwardsSignsWithItsOwnHands) {
   // The corpus raises its left forearm forward (+Z, the corpus's front): the avatar's left hand
   // must go to the avatar's front (-Z) and stay on its own left (-X).
   std::vector<glm::quat> rot(sk.joint_count(), glm::quat(1.0f, 0.0f, 0.0f, 0.0f));
-  rot[static_cast<std::size_t>(sk.find("LeftArm"))] = glm::angleAxis(glm::radians(-90.0f), glm::vec3(0, 1, 0));
+  rot[static_cast<std::size_t>(sk.find("LeftArm"))] =
+      glm::angleAxis(glm::radians(-90.0f), glm::vec3(0, 1, 0));
   const int lhand = g->find_node("hand.l_Armature");
   const int lshoulder = g->find_node("upper_arm.l_Armature");
   auto aligned = Retargeter::create(sk, *g, *map);
@@ -351,7 +367,8 @@ TEST(Humanoid, TheTrunkKeepsItsRestOrientation) {
     const std::string& n = a->nodes[i].name;
     if (n != "Body" && n != "Torso" && n != "Abdomen" && n != "Neck") continue;
     for (int c = 0; c < 4; ++c)
-      for (int k = 0; k < 3; ++k) EXPECT_NEAR(bind[i][c][k], rest[i][c][k], 1e-3f) << n << " [" << c << "][" << k << "]";
+      for (int k = 0; k < 3; ++k)
+        EXPECT_NEAR(bind[i][c][k], rest[i][c][k], 1e-3f) << n << " [" << c << "][" << k << "]";
   }
 }
 
@@ -438,9 +455,11 @@ TEST(Describe, NamesTheConventionTheMissingBonesTheFacingAndTheFace) {
   const Skeleton sk = synth::make_signer_skeleton();
   const std::vector<std::string> names = arkit_names();
   const std::string text = describe_avatar(*g, &sk, names);
-  for (const char* want : {"format: VRM 0.x", "bones (by VRM humanoid): 45 of 62", "LeftHand = hand.l_Armature",
-                           "missing: Spine1 LeftEye RightEye", "LeftHandRing1", "facing: (0.00, 0.00, -1.00)",
-                           "facing turned by 180 deg", "face (by VRM expressions)", "min(eyeBlinkLeft, eyeBlinkRight) -> blink_left, blink_right"})
+  for (const char* want :
+       {"format: VRM 0.x", "bones (by VRM humanoid): 45 of 62", "LeftHand = hand.l_Armature",
+        "missing: Spine1 LeftEye RightEye", "LeftHandRing1", "facing: (0.00, 0.00, -1.00)",
+        "facing turned by 180 deg", "face (by VRM expressions)",
+        "min(eyeBlinkLeft, eyeBlinkRight) -> blink_left, blink_right"})
     EXPECT_NE(text.find(want), std::string::npos) << want << "\n" << text;
 }
 
@@ -479,7 +498,9 @@ TEST(Humanoid, HandsReachTheSamePlacesOnTheRealAvatar) {
       rig.r->apply(rot, take->motion.frame_translations(static_cast<std::uint32_t>(f)), pose);
       std::vector<glm::mat4> world(rig.a->nodes.size());
       world_matrices(*rig.a, pose, world);
-      auto at = [&](std::string_view b) { return glm::vec3(world[static_cast<std::size_t>(rig.h.node(b))][3]); };
+      auto at = [&](std::string_view b) {
+        return glm::vec3(world[static_cast<std::size_t>(rig.h.node(b))][3]);
+      };
       const glm::vec3 mid = 0.5f * (at("LeftArm") + at("RightArm"));
       const float width = glm::length(at("LeftArm") - at("RightArm"));
       // Both bodies face the same way (same corpus motion, both face +Z at rest).
@@ -494,8 +515,9 @@ TEST(Humanoid, HandsReachTheSamePlacesOnTheRealAvatar) {
     }
   }
   const double mean = sum / static_cast<double>(count);
-  std::printf("hands, VALID against the generated signer: mean %.3f, max %.3f shoulder widths over %zu points\n",
-              mean, worst, count);
+  std::printf(
+      "hands, VALID against the generated signer: mean %.3f, max %.3f shoulder widths over %zu points\n",
+      mean, worst, count);
   EXPECT_LT(mean, 0.35);
 }
 

@@ -45,7 +45,8 @@ class RenderGolden : public ::testing::Test {
     display_ = std::move(*d);
   }
 
-  Image render(const Avatar& a, const AvatarPose& pose, const RenderOptions& options, FrameStats* stats = nullptr) {
+  Image render(const Avatar& a, const AvatarPose& pose, const RenderOptions& options,
+               FrameStats* stats = nullptr) {
     auto r = Renderer::create(a, kW, kH, options);
     EXPECT_TRUE(r) << r.error().to_string();
     Image img;
@@ -57,14 +58,16 @@ class RenderGolden : public ::testing::Test {
   }
 
   void expect_golden(const Image& img, const std::string& name) {
-    const std::filesystem::path ref = std::filesystem::path(SIGNCOM_SOURCE_DIR) / "tests/golden" / (name + ".png");
+    const std::filesystem::path ref =
+        std::filesystem::path(SIGNCOM_SOURCE_DIR) / "tests/golden" / (name + ".png");
     const std::filesystem::path got = std::filesystem::path(SIGNCOM_BINARY_DIR) / ("golden_" + name + ".png");
     ASSERT_TRUE(write_png(got, img));
     if (const char* u = std::getenv("SIGNCOM_UPDATE_GOLDEN"); u != nullptr && std::string(u) == "1") {
       ASSERT_TRUE(write_png(ref, img));
     }
     auto expected = read_png(ref);
-    ASSERT_TRUE(expected) << expected.error().to_string() << " (run with SIGNCOM_UPDATE_GOLDEN=1 to create it)";
+    ASSERT_TRUE(expected) << expected.error().to_string()
+                          << " (run with SIGNCOM_UPDATE_GOLDEN=1 to create it)";
     auto p = psnr(img, *expected);
     ASSERT_TRUE(p);
     EXPECT_GE(*p, test::kGoldenPsnrDb) << name << ": render in " << got;
@@ -99,9 +102,12 @@ TEST_F(RenderGolden, SignerHandshapeCloseUp) {
           glm::angleAxis(glm::radians(k == 1 ? 80.0f : 70.0f), glm::vec3(0, 0, 1));
     }
   }
-  rot[static_cast<std::size_t>(corpus.find("RightHandThumb1"))] = glm::angleAxis(glm::radians(35.0f), glm::vec3(0, 1, 0));
-  rot[static_cast<std::size_t>(corpus.find("RightHandThumb2"))] = glm::angleAxis(glm::radians(40.0f), glm::vec3(0, 0, 1));
-  rot[static_cast<std::size_t>(corpus.find("RightHand"))] = glm::angleAxis(glm::radians(-60.0f), glm::vec3(1, 0, 0));
+  rot[static_cast<std::size_t>(corpus.find("RightHandThumb1"))] =
+      glm::angleAxis(glm::radians(35.0f), glm::vec3(0, 1, 0));
+  rot[static_cast<std::size_t>(corpus.find("RightHandThumb2"))] =
+      glm::angleAxis(glm::radians(40.0f), glm::vec3(0, 0, 1));
+  rot[static_cast<std::size_t>(corpus.find("RightHand"))] =
+      glm::angleAxis(glm::radians(-60.0f), glm::vec3(1, 0, 0));
   AvatarPose pose = AvatarPose::rest(*a);
   r->apply(rot, corpus.offsets, pose);
   RenderOptions o;
@@ -160,8 +166,10 @@ const std::string kGodette = std::string(SIGNCOM_TEST_DATA) + "/gltf/Godette_vrm
 std::vector<glm::quat> signing_pose(const Skeleton& corpus) {
   std::vector<glm::quat> rot(corpus.joint_count(), glm::quat(1, 0, 0, 0));
   auto set = [&](const char* n, glm::quat q) { rot[static_cast<std::size_t>(corpus.find(n))] = q; };
-  set("LeftArm", glm::angleAxis(glm::radians(-70.0f), glm::vec3(0, 0, 1)) * glm::angleAxis(glm::radians(-30.0f), glm::vec3(0, 1, 0)));
-  set("RightArm", glm::angleAxis(glm::radians(70.0f), glm::vec3(0, 0, 1)) * glm::angleAxis(glm::radians(30.0f), glm::vec3(0, 1, 0)));
+  set("LeftArm", glm::angleAxis(glm::radians(-70.0f), glm::vec3(0, 0, 1)) *
+                     glm::angleAxis(glm::radians(-30.0f), glm::vec3(0, 1, 0)));
+  set("RightArm", glm::angleAxis(glm::radians(70.0f), glm::vec3(0, 0, 1)) *
+                      glm::angleAxis(glm::radians(30.0f), glm::vec3(0, 1, 0)));
   set("LeftForeArm", glm::angleAxis(glm::radians(-100.0f), glm::vec3(0, 1, 0)));
   set("RightForeArm", glm::angleAxis(glm::radians(100.0f), glm::vec3(0, 1, 0)));
   for (const char* f : {"Middle", "Ring", "Pinky"})
@@ -182,7 +190,8 @@ TEST_F(RenderGolden, ValidAvatarSignsWithItsFace) {
   AvatarPose pose = AvatarPose::rest(*a);
   r->apply(signing_pose(corpus), corpus.offsets, pose);
   const Image neutral = render(*a, pose, RenderOptions{});
-  std::vector<std::string> names = {"jawOpen", "eyeBlinkLeft", "eyeBlinkRight", "browInnerUp", "mouthSmileLeft", "mouthSmileRight"};
+  std::vector<std::string> names = {"jawOpen",     "eyeBlinkLeft",   "eyeBlinkRight",
+                                    "browInnerUp", "mouthSmileLeft", "mouthSmileRight"};
   const FaceBinding face = FaceBinding::create(*a, names);
   ASSERT_EQ(face.scheme(), FaceBinding::Scheme::rocketbox);
   face.apply(std::vector<float>{0.6f, 1.0f, 1.0f, 0.8f, 0.7f, 0.7f}, pose);
@@ -197,7 +206,8 @@ TEST_F(RenderGolden, ValidAvatarSignsWithItsFace) {
     for (int y = y0; y < y1; ++y)
       for (int x = 0; x < kW; ++x)
         for (int c = 0; c < 3; ++c) {
-          const std::size_t i = (static_cast<std::size_t>(y) * kW + static_cast<std::size_t>(x)) * 4 + static_cast<std::size_t>(c);
+          const std::size_t i = (static_cast<std::size_t>(y) * kW + static_cast<std::size_t>(x)) * 4 +
+                                static_cast<std::size_t>(c);
           sum += std::abs(static_cast<int>(expressive.rgba[i]) - static_cast<int>(neutral.rgba[i]));
         }
     return sum / (static_cast<double>(y1 - y0) * kW * 3);
@@ -221,7 +231,8 @@ TEST_F(RenderGolden, GodetteIsSeenFromTheFront) {
   const Image behind = render(*a, AvatarPose::rest(*a), back);
   std::size_t green_behind = 0;
   for (std::size_t i = 0; i < behind.rgba.size(); i += 4)
-    if (behind.rgba[i + 1] > behind.rgba[i] + 40 && behind.rgba[i + 1] > behind.rgba[i + 2] + 10) ++green_behind;
+    if (behind.rgba[i + 1] > behind.rgba[i] + 40 && behind.rgba[i + 1] > behind.rgba[i + 2] + 10)
+      ++green_behind;
   EXPECT_LT(green_behind * 4, green);
 }
 
@@ -272,16 +283,21 @@ std::vector<std::uint8_t> big_rig_glb(int joints, int targets) {
   };
   tg::Primitive prim;
   prim.mode = TINYGLTF_MODE_TRIANGLES;
-  const int pa = add_accessor(add_view(pos.data(), pos.size() * 4), TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC3, nv);
+  const int pa = add_accessor(add_view(pos.data(), pos.size() * 4), TINYGLTF_COMPONENT_TYPE_FLOAT,
+                              TINYGLTF_TYPE_VEC3, nv);
   m.accessors[static_cast<std::size_t>(pa)].minValues = {-0.05, 0.0, 0.0};
   m.accessors[static_cast<std::size_t>(pa)].maxValues = {0.05, 0.01 * joints, 0.0};
   prim.attributes["POSITION"] = pa;
-  prim.attributes["JOINTS_0"] = add_accessor(add_view(jts.data(), jts.size() * 2), TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT, TINYGLTF_TYPE_VEC4, nv);
-  prim.attributes["WEIGHTS_0"] = add_accessor(add_view(wts.data(), wts.size() * 4), TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC4, nv);
-  prim.indices = add_accessor(add_view(idx.data(), idx.size() * 4), TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT, TINYGLTF_TYPE_SCALAR, idx.size());
+  prim.attributes["JOINTS_0"] = add_accessor(add_view(jts.data(), jts.size() * 2),
+                                             TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT, TINYGLTF_TYPE_VEC4, nv);
+  prim.attributes["WEIGHTS_0"] = add_accessor(add_view(wts.data(), wts.size() * 4),
+                                              TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC4, nv);
+  prim.indices = add_accessor(add_view(idx.data(), idx.size() * 4), TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT,
+                              TINYGLTF_TYPE_SCALAR, idx.size());
   const int dview = add_view(deltas.data(), deltas.size() * 4);
   for (int t = 0; t < targets; ++t) {
-    const int acc = add_accessor(dview, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC3, nv, static_cast<std::size_t>(t) * nv * 12);
+    const int acc = add_accessor(dview, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC3, nv,
+                                 static_cast<std::size_t>(t) * nv * 12);
     m.accessors[static_cast<std::size_t>(acc)].minValues = {0.0, 0.0, 0.0};
     m.accessors[static_cast<std::size_t>(acc)].maxValues = {t == 70 ? 0.05 : 0.0, 0.0, 0.0};
     prim.targets.push_back({{"POSITION", acc}});
@@ -292,7 +308,8 @@ std::vector<std::uint8_t> big_rig_glb(int joints, int targets) {
   mesh.weights.assign(static_cast<std::size_t>(targets), 0.0);
   m.meshes.push_back(mesh);
   tg::Skin skin;
-  skin.inverseBindMatrices = add_accessor(add_view(ibm.data(), ibm.size() * 4), TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_MAT4, static_cast<std::size_t>(joints));
+  skin.inverseBindMatrices = add_accessor(add_view(ibm.data(), ibm.size() * 4), TINYGLTF_COMPONENT_TYPE_FLOAT,
+                                          TINYGLTF_TYPE_MAT4, static_cast<std::size_t>(joints));
   for (int j = 0; j < joints; ++j) {
     tg::Node n;
     n.name = "J" + std::to_string(j);
@@ -328,8 +345,9 @@ TEST_F(RenderGolden, SkinOf300JointsAndMeshOf80MorphTargets) {
   o.camera.framing = CameraOptions::Framing::full_body;
   AvatarPose pose = AvatarPose::rest(*a);
   const Image rest = render(*a, pose, o);
-  for (int j = 150; j < 300; ++j) pose.locals[static_cast<std::size_t>(a->find_node("J" + std::to_string(j)))].rotation =
-      glm::angleAxis(0.02f, glm::vec3(0, 0, 1));
+  for (int j = 150; j < 300; ++j)
+    pose.locals[static_cast<std::size_t>(a->find_node("J" + std::to_string(j)))].rotation =
+        glm::angleAxis(0.02f, glm::vec3(0, 0, 1));
   pose.weights[0][70] = 1.0f;
   FrameStats stats;
   const Image bent = render(*a, pose, o, &stats);

@@ -10,16 +10,16 @@
 #include <algorithm>
 #include <array>
 #include <functional>
+#include <sstream>
 #include <tuple>
 #include <vector>
-#include <sstream>
 
 #include <draco/compression/encode.h>
 #include <draco/mesh/triangle_soup_mesh_builder.h>
 #include <gtest/gtest.h>
-#include <nlohmann/json.hpp>
 #include <signcom/gltf/tiny_gltf.h>  // tinygltf under the project's private namespace (signcom::gltf)
 #include <glm/gtc/quaternion.hpp>
+#include <nlohmann/json.hpp>
 
 #include "signcom/render/avatar.h"
 #include "signcom/render/image.h"
@@ -42,7 +42,8 @@ std::string read_text(const std::string& path) {
 }
 
 Result<Avatar> load_text(const std::string& text) {
-  return load_avatar_from_memory(std::span(reinterpret_cast<const std::uint8_t*>(text.data()), text.size()), "mutated");
+  return load_avatar_from_memory(std::span(reinterpret_cast<const std::uint8_t*>(text.data()), text.size()),
+                                 "mutated");
 }
 
 TEST(AvatarLoad, SignerHasSkinMeshesAndSparseMorphTargets) {
@@ -62,7 +63,10 @@ TEST(AvatarLoad, SignerHasSkinMeshesAndSparseMorphTargets) {
   const Primitive& skin = head.primitives[0];
   std::size_t moved = 0;
   for (std::size_t v = 0; v < skin.vertex_count(); ++v) {
-    moved += glm::length(skin.morph_positions[static_cast<std::size_t>(jaw) * skin.vertex_count() + v]) > 1e-5f ? 1 : 0;
+    moved +=
+        glm::length(skin.morph_positions[static_cast<std::size_t>(jaw) * skin.vertex_count() + v]) > 1e-5f
+            ? 1
+            : 0;
   }
   EXPECT_GT(moved, 100u);
   EXPECT_LT(moved, skin.vertex_count());
@@ -201,7 +205,8 @@ TEST(AvatarLoad, DracoCompressedPrimitiveDecodes) {
   std::ostringstream glb;
   ASSERT_TRUE(io.WriteGltfSceneToStream(&m, glb, false, true));
   const std::string bytes = glb.str();
-  auto a = load_avatar_from_memory(std::span(reinterpret_cast<const std::uint8_t*>(bytes.data()), bytes.size()), "draco");
+  auto a = load_avatar_from_memory(
+      std::span(reinterpret_cast<const std::uint8_t*>(bytes.data()), bytes.size()), "draco");
   ASSERT_TRUE(a) << a.error().to_string();
   const Primitive& got = a->meshes[0].primitives[0];
   ASSERT_EQ(got.indices.size(), ref.indices.size());
@@ -215,8 +220,9 @@ TEST(AvatarLoad, DracoCompressedPrimitiveDecodes) {
       std::array<Corner, 3> t;
       for (std::size_t c = 0; c < 3; ++c) {
         const std::uint32_t v = p.indices[f + c];
-        t[c] = {p.positions[v].x, p.positions[v].y, p.positions[v].z, float(p.joints[v].x), float(p.joints[v].y),
-                float(p.joints[v].z), float(p.joints[v].w), p.weights[v].x, p.weights[v].y, p.weights[v].z, p.weights[v].w};
+        t[c] = {p.positions[v].x,     p.positions[v].y,     p.positions[v].z,     float(p.joints[v].x),
+                float(p.joints[v].y), float(p.joints[v].z), float(p.joints[v].w), p.weights[v].x,
+                p.weights[v].y,       p.weights[v].z,       p.weights[v].w};
       }
       std::rotate(t.begin(), std::min_element(t.begin(), t.end()), t.end());
       out.push_back(t);
@@ -226,18 +232,21 @@ TEST(AvatarLoad, DracoCompressedPrimitiveDecodes) {
   };
   EXPECT_EQ(triangles(got), triangles(ref));
   // Damaged Draco bytes: a decode error, not a crash.
-  for (std::size_t i = bv.byteOffset + 5; i < bv.byteOffset + std::min<std::size_t>(bv.byteLength, 40); ++i) buf[i] ^= 0x33;
+  for (std::size_t i = bv.byteOffset + 5; i < bv.byteOffset + std::min<std::size_t>(bv.byteLength, 40); ++i)
+    buf[i] ^= 0x33;
   std::ostringstream damaged;
   ASSERT_TRUE(io.WriteGltfSceneToStream(&m, damaged, false, true));
   const std::string dbytes = damaged.str();
-  auto bad = load_avatar_from_memory(std::span(reinterpret_cast<const std::uint8_t*>(dbytes.data()), dbytes.size()), "draco");
+  auto bad = load_avatar_from_memory(
+      std::span(reinterpret_cast<const std::uint8_t*>(dbytes.data()), dbytes.size()), "draco");
   ASSERT_FALSE(bad);
   EXPECT_EQ(bad.error().code, ErrorCode::decode) << bad.error().to_string();
 }
 
 TEST(AvatarLoad, TruncatedAndDamagedGlbNeverCrash) {
   std::ifstream in(kRobot, std::ios::binary);
-  const std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(in)),
+                                        std::istreambuf_iterator<char>());
   ASSERT_GT(bytes.size(), 1000u);
   for (std::size_t n : {std::size_t{0}, std::size_t{3}, std::size_t{12}, std::size_t{20}, std::size_t{200},
                         bytes.size() / 2, bytes.size() - 1}) {
@@ -655,7 +664,8 @@ TEST(Retarget, SignerSkeletonCopiesLocalRotations) {
   EXPECT_TRUE(r->report().corpus_unmapped.empty());
   std::vector<glm::quat> rot(corpus.joint_count(), glm::quat(1, 0, 0, 0));
   std::vector<glm::vec3> tr(corpus.offsets);
-  for (std::size_t j = 0; j < rot.size(); ++j) rot[j] = glm::angleAxis(0.1f * static_cast<float>(j % 7), glm::normalize(glm::vec3(1, 2, 3)));
+  for (std::size_t j = 0; j < rot.size(); ++j)
+    rot[j] = glm::angleAxis(0.1f * static_cast<float>(j % 7), glm::normalize(glm::vec3(1, 2, 3)));
   tr[0] += glm::vec3(5.0f, -2.0f, 1.0f);  // centimetres
   AvatarPose pose = AvatarPose::rest(*a);
   r->apply(rot, tr, pose);
@@ -749,7 +759,7 @@ TEST(Image, Y4mIsBt601LimitedRange420) {
   rgb_to_ycbcr601(0, 0, 0, y, cb, cr);
   EXPECT_EQ(y, 16);
   rgb_to_ycbcr601(255, 0, 0, y, cb, cr);
-  EXPECT_EQ(y, 81);   // 16 + 65.481
+  EXPECT_EQ(y, 81);  // 16 + 65.481
   EXPECT_EQ(cr, 240);
   const auto path = std::filesystem::temp_directory_path() / "signcom_render_test.y4m";
   auto w = Y4mWriter::open(path, 4, 2, 25, 1);

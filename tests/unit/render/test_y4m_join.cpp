@@ -15,7 +15,9 @@
 namespace signcom::render {
 namespace {
 
-std::filesystem::path temp(const std::string& name) { return std::filesystem::temp_directory_path() / ("signcom_join_" + name); }
+std::filesystem::path temp(const std::string& name) {
+  return std::filesystem::temp_directory_path() / ("signcom_join_" + name);
+}
 
 // A stream of `frames` frames of `w` x `h`, frame k filled with grey level `base + 10 k`.
 void write_stream(const std::filesystem::path& p, int w, int h, int frames, int base, int fps = 25) {

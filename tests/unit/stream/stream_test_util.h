@@ -28,7 +28,8 @@ inline Motion fast_motion(const Skeleton& skeleton, std::uint32_t frames) {
   for (std::uint32_t f = 0; f < frames; ++f)
     for (std::size_t j = 0; j < n; ++j) {
       const glm::vec3 axis = glm::normalize(glm::vec3(1.0f, 0.3f * static_cast<float>(j), 0.5f));
-      m.rotations[f * n + j] = glm::angleAxis(0.2f * static_cast<float>(f) + 0.1f * static_cast<float>(j), axis);
+      m.rotations[f * n + j] =
+          glm::angleAxis(0.2f * static_cast<float>(f) + 0.1f * static_cast<float>(j), axis);
     }
   return m;
 }
@@ -96,16 +97,19 @@ inline DirectPose direct_pose(const pack::PackReader& r, std::uint32_t seq, std:
     const Decoded d = decode_direct(r, *i);
     const std::uint32_t local = frame - r.fragments()[*i].first_frame;
     const auto joints = r.part_joints(bp);
-    for (std::size_t k = 0; k < joints.size(); ++k) p.rotations[joints[k]] = d.rotations[local * joints.size() + k];
+    for (std::size_t k = 0; k < joints.size(); ++k)
+      p.rotations[joints[k]] = d.rotations[local * joints.size() + k];
     const auto moved = r.part_translated_joints(bp);
-    for (std::size_t k = 0; k < moved.size(); ++k) p.translations[moved[k]] = d.translations[local * moved.size() + k];
+    for (std::size_t k = 0; k < moved.size(); ++k)
+      p.translations[moved[k]] = d.translations[local * moved.size() + k];
   }
   return p;
 }
 
 // A fresh scratch folder under the temporary directory.
 inline std::filesystem::path stream_scratch(const std::string& name) {
-  const auto d = std::filesystem::temp_directory_path() / ("signcom_stream_" + std::to_string(::getpid()) + "_" + name);
+  const auto d =
+      std::filesystem::temp_directory_path() / ("signcom_stream_" + std::to_string(::getpid()) + "_" + name);
   std::filesystem::remove_all(d);
   std::filesystem::create_directories(d);
   return d;

@@ -29,10 +29,10 @@ using signcom::kAllPartsMask;
 using signcom::part_bit;
 using signcom::pack::PackReader;
 using signcom::stream::ReadMode;
+using signcom::stream::Streamer;
 using signcom::stream::StreamerConfig;
 using signcom::stream::StreamEvent;
 using signcom::stream::StreamEventKind;
-using signcom::stream::Streamer;
 using signcom::test::StreamFixture;
 namespace tol = signcom::test;
 
@@ -78,7 +78,9 @@ float angle_between(const glm::quat& a, const glm::quat& b) {
 
 void expect_pose_eq(const Pose& got, const tol::DirectPose& want, std::uint32_t frame) {
   for (std::size_t j = 0; j < want.rotations.size(); ++j) {
-    for (int c = 0; c < 4; ++c) EXPECT_NEAR(got.rotations[j][c], want.rotations[j][c], tol::kStreamFloat) << "frame " << frame << " joint " << j;
+    for (int c = 0; c < 4; ++c)
+      EXPECT_NEAR(got.rotations[j][c], want.rotations[j][c], tol::kStreamFloat)
+          << "frame " << frame << " joint " << j;
     for (int c = 0; c < 3; ++c)
       if (want.translations[j] != glm::vec3(0.0f)) {
         EXPECT_NEAR(got.translations[j][c], want.translations[j][c], tol::kStreamFloat);
@@ -119,7 +121,8 @@ TEST(Streamer, SamplingEqualsDirectDecodeAtIntegerFrames) {
     const std::uint32_t local = f - b.reader->fragments()[i].first_frame;
     for (std::size_t m = 0; m < StreamFixture::kMarkers; ++m) {
       EXPECT_EQ(valid[m], d.valid[local * StreamFixture::kMarkers + m]);
-      for (int c = 0; c < 3; ++c) EXPECT_NEAR(mk[m][c], d.markers[local * StreamFixture::kMarkers + m][c], tol::kStreamFloat);
+      for (int c = 0; c < 3; ++c)
+        EXPECT_NEAR(mk[m][c], d.markers[local * StreamFixture::kMarkers + m][c], tol::kStreamFloat);
     }
   }
   // Wrong marker count or a sequence without markers: false, nothing written.
@@ -179,7 +182,8 @@ TEST(Streamer, InterpolatesBetweenFramesAndAcrossFragmentBoundaries) {
       // glm's slerp (shortest path) as the reference, and the arc split in the ratio t.
       glm::quat want = glm::slerp(a.rotations[j], c.rotations[j], t);
       if (glm::dot(want, p.rotations[j]) < 0.0f) want = -want;
-      for (int k = 0; k < 4; ++k) EXPECT_NEAR(p.rotations[j][k], want[k], tol::kStreamSlerp) << x << " joint " << j;
+      for (int k = 0; k < 4; ++k)
+        EXPECT_NEAR(p.rotations[j][k], want[k], tol::kStreamSlerp) << x << " joint " << j;
       EXPECT_NEAR(glm::length(p.rotations[j]), 1.0f, tol::kStreamFloat);
       const float whole = angle_between(a.rotations[j], c.rotations[j]);
       EXPECT_GT(whole, 0.15f);  // the fast motion turns about 0.2 rad per frame
@@ -193,7 +197,8 @@ TEST(Streamer, InterpolatesBetweenFramesAndAcrossFragmentBoundaries) {
   ASSERT_TRUE(s->sample(kFast, -3.0, kAllPartsMask, lo.view()));
   ASSERT_TRUE(s->sample(kFast, 1e9, kAllPartsMask, hi.view()));
   expect_pose_eq(lo, tol::direct_pose(r, kFast, 0), 0);
-  expect_pose_eq(hi, tol::direct_pose(r, kFast, StreamFixture::kFastFrames - 1), StreamFixture::kFastFrames - 1);
+  expect_pose_eq(hi, tol::direct_pose(r, kFast, StreamFixture::kFastFrames - 1),
+                 StreamFixture::kFastFrames - 1);
   ASSERT_TRUE(s->sample(kFast, std::nan(""), kAllPartsMask, lo.view()));
 }
 
@@ -383,8 +388,8 @@ TEST(Streamer, DamagedFragmentIsReportedOnceAndNeverRetried) {
 
 TEST(Streamer, DamagedRecordIsReportedLikeADamagedPayload) {
   // The record of the fast take's first RightUpper fragment points past the end of the pack, outside
-  // its block's extent (the sequences checksum recomputed): the reader opens it, the streamer reports it once with the
-  // reader's error and never reads it; that part holds while the others sample.
+  // its block's extent (the sequences checksum recomputed): the reader opens it, the streamer reports it once
+  // with the reader's error and never reads it; that part holds while the others sample.
   StreamFixture fx;
   auto built = signcom::packer::build_pack_bytes(fx.input());
   ASSERT_TRUE(built) << built.error().to_string();
@@ -507,7 +512,8 @@ TEST(Streamer, ConcurrentEvictionNeverHandsOutAnotherFragmentsData) {
   c.pool_budget_bytes = 3 * slot;
   auto s = make(r, c);
   std::vector<tol::DirectPose> want;
-  for (std::uint32_t f = 0; f < StreamFixture::kSlowFrames; ++f) want.push_back(tol::direct_pose(r, kSlow, f));
+  for (std::uint32_t f = 0; f < StreamFixture::kSlowFrames; ++f)
+    want.push_back(tol::direct_pose(r, kSlow, f));
   std::mt19937 rng(7);
   Pose p(r.skeleton().joint_count());
   int ok = 0;
@@ -521,8 +527,10 @@ TEST(Streamer, ConcurrentEvictionNeverHandsOutAnotherFragmentsData) {
     if (i >= 20000) std::this_thread::yield();
     if (s->sample(kSlow, f, lb, p.view())) {
       ++ok;
-      for (int k = 0; k < 4; ++k) ASSERT_NEAR(p.rotations[0][k], want[f].rotations[0][k], tol::kStreamFloat) << i;
-      for (int k = 0; k < 3; ++k) ASSERT_NEAR(p.translations[0][k], want[f].translations[0][k], tol::kStreamFloat * 100.0f);
+      for (int k = 0; k < 4; ++k)
+        ASSERT_NEAR(p.rotations[0][k], want[f].rotations[0][k], tol::kStreamFloat) << i;
+      for (int k = 0; k < 3; ++k)
+        ASSERT_NEAR(p.translations[0][k], want[f].translations[0][k], tol::kStreamFloat * 100.0f);
     }
   }
   EXPECT_GT(ok, 0);

@@ -154,15 +154,18 @@ class Avatar : public ::testing::Test {
     std::vector<float> out(a.count * static_cast<std::size_t>(n), 0.0f);
     if (a.bufferView >= 0) {
       const tinygltf::BufferView& v = model_->bufferViews.at(static_cast<std::size_t>(a.bufferView));
-      std::memcpy(out.data(), model_->buffers[0].data.data() + v.byteOffset + a.byteOffset, out.size() * sizeof(float));
+      std::memcpy(out.data(), model_->buffers[0].data.data() + v.byteOffset + a.byteOffset,
+                  out.size() * sizeof(float));
     }
     if (a.sparse.isSparse) {
       const auto& iv = model_->bufferViews.at(static_cast<std::size_t>(a.sparse.indices.bufferView));
       const auto& vv = model_->bufferViews.at(static_cast<std::size_t>(a.sparse.values.bufferView));
-      const auto* idx = reinterpret_cast<const std::uint32_t*>(model_->buffers[0].data.data() + iv.byteOffset);
+      const auto* idx =
+          reinterpret_cast<const std::uint32_t*>(model_->buffers[0].data.data() + iv.byteOffset);
       const auto* val = reinterpret_cast<const float*>(model_->buffers[0].data.data() + vv.byteOffset);
       for (int k = 0; k < a.sparse.count; ++k) {
-        for (int c = 0; c < n; ++c) out[idx[k] * static_cast<std::size_t>(n) + static_cast<std::size_t>(c)] = val[k * n + c];
+        for (int c = 0; c < n; ++c)
+          out[idx[k] * static_cast<std::size_t>(n) + static_cast<std::size_t>(c)] = val[k * n + c];
       }
     }
     return out;
@@ -188,7 +191,8 @@ TEST_F(Avatar, SkinMatchesTheSkeletonWithFingers) {
   for (const char* side : {"Left", "Right"}) {
     for (const char* finger : {"Thumb", "Index", "Middle", "Ring", "Pinky"}) {
       for (int k = 1; k <= 3; ++k) {
-        EXPECT_TRUE(names.count(std::string(side) + "Hand" + finger + std::to_string(k))) << side << finger << k;
+        EXPECT_TRUE(names.count(std::string(side) + "Hand" + finger + std::to_string(k)))
+            << side << finger << k;
       }
     }
     EXPECT_TRUE(names.count(std::string(side) + "Eye"));
@@ -245,7 +249,8 @@ TEST_F(Avatar, HeadHasArkitMorphTargetsNamedInExtras) {
   const tinygltf::Value& names = head->extras.Get("targetNames");
   ASSERT_GE(names.ArrayLen(), 50u);
   const auto arkit = arkit_blendshape_names();
-  for (std::size_t k = 0; k < names.ArrayLen(); ++k) EXPECT_EQ(names.Get(static_cast<int>(k)).Get<std::string>(), arkit[k]);
+  for (std::size_t k = 0; k < names.ArrayLen(); ++k)
+    EXPECT_EQ(names.Get(static_cast<int>(k)).Get<std::string>(), arkit[k]);
   EXPECT_EQ(head->weights.size(), names.ArrayLen());
   for (const tinygltf::Primitive& prim : head->primitives) {
     ASSERT_EQ(prim.targets.size(), names.ArrayLen());
@@ -253,7 +258,8 @@ TEST_F(Avatar, HeadHasArkitMorphTargetsNamedInExtras) {
   // jawOpen moves the skin by centimetres (glTF metres).
   const std::vector<float> jaw = floats(head->primitives[0].targets[17].at("POSITION"));
   float largest = 0.0f;
-  for (std::size_t v = 0; v < jaw.size(); v += 3) largest = std::max(largest, std::hypot(jaw[v], jaw[v + 1], jaw[v + 2]));
+  for (std::size_t v = 0; v < jaw.size(); v += 3)
+    largest = std::max(largest, std::hypot(jaw[v], jaw[v + 1], jaw[v + 2]));
   EXPECT_GT(largest, 0.03f);
   // Every blendshape moves something on the head.
   for (std::size_t k = 0; k < names.ArrayLen(); ++k) {
@@ -272,10 +278,12 @@ TEST_F(Avatar, EyesTurnWithTheEyeJoints) {
   for (const tinygltf::Mesh& mesh : model_->meshes) {
     if (mesh.name != "SignerEyes") continue;
     for (const tinygltf::Primitive& prim : mesh.primitives) {
-      const tinygltf::Accessor& ja = model_->accessors.at(static_cast<std::size_t>(prim.attributes.at("JOINTS_0")));
+      const tinygltf::Accessor& ja =
+          model_->accessors.at(static_cast<std::size_t>(prim.attributes.at("JOINTS_0")));
       ASSERT_EQ(ja.componentType, TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT);
       const tinygltf::BufferView& jv = model_->bufferViews.at(static_cast<std::size_t>(ja.bufferView));
-      const auto* joints = reinterpret_cast<const std::uint16_t*>(model_->buffers[0].data.data() + jv.byteOffset);
+      const auto* joints =
+          reinterpret_cast<const std::uint16_t*>(model_->buffers[0].data.data() + jv.byteOffset);
       const std::vector<float> w = floats(prim.attributes.at("WEIGHTS_0"));
       for (std::size_t v = 0; v < ja.count; ++v) {
         const auto j = static_cast<float>(joints[4 * v]);
@@ -330,8 +338,13 @@ TEST_F(Avatar, BlinkClosesTheUpperLidOverTheWholeEye) {
     return best;
   };
   EXPECT_LT(skin_z(eye.x, eye.y, 0.0f), eye_front) << "the open eye is covered";
-  for (const auto& [dx, dy] : {std::pair{0.0f, 0.0f}, {0.006f, 0.0f}, {-0.006f, 0.0f}, {0.0f, 0.006f},
-                               {0.0f, -0.005f}, {0.005f, -0.004f}, {-0.005f, 0.004f}}) {
+  for (const auto& [dx, dy] : {std::pair{0.0f, 0.0f},
+                               {0.006f, 0.0f},
+                               {-0.006f, 0.0f},
+                               {0.0f, 0.006f},
+                               {0.0f, -0.005f},
+                               {0.005f, -0.004f},
+                               {-0.005f, 0.004f}}) {
     const float r = face_layout().eye_radius * 0.01f;
     const float eyeball_z = eye.z + std::sqrt(r * r - dx * dx - dy * dy);  // the eyeball's surface there
     EXPECT_GT(skin_z(eye.x + dx, eye.y + dy, 1.0f), eyeball_z) << "open at " << dx << ", " << dy;
@@ -389,7 +402,8 @@ TEST_F(Avatar, BytesAreDeterministic) {
 TEST_F(Avatar, CommittedAssetIsUpToDate) {
   std::ifstream in(std::filesystem::path(SIGNCOM_SOURCE_DIR) / "assets/avatar/signer.glb", std::ios::binary);
   ASSERT_TRUE(in.good());
-  const std::vector<std::uint8_t> committed((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::vector<std::uint8_t> committed((std::istreambuf_iterator<char>(in)),
+                                            std::istreambuf_iterator<char>());
   EXPECT_TRUE(committed == *bytes_) << "regenerate: signcom-dbtool synth avatar assets/avatar/signer.glb";
 }
 

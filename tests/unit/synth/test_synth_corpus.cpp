@@ -36,7 +36,8 @@ std::string slurp(const fs::path& p) {
 }
 
 fs::path temp_dir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("signcom_test_synth_" + name + "_" + std::to_string(::getpid()));
+  const fs::path d =
+      fs::temp_directory_path() / ("signcom_test_synth_" + name + "_" + std::to_string(::getpid()));
   fs::remove_all(d);
   fs::create_directories(d);
   return d;
@@ -68,7 +69,9 @@ fs::path small_signs_file(const fs::path& dir) {
   std::string text = slurp(kSigns);
   text = text.substr(0, text.find("[face_training]"));
   text += "[face_training]\nseconds = 2.0\n";
-  text += "[[takes]]\nname = \"mini\"\nutterances = [\"MOI DEMANDER AMI : TOI VOULOIR QUOI ?\", \"NOM #ZOE .\"]\n";
+  text +=
+      "[[takes]]\nname = \"mini\"\nutterances = [\"MOI DEMANDER AMI : TOI VOULOIR QUOI ?\", \"NOM #ZOE "
+      ".\"]\n";
   const fs::path p = dir / "signs_small.toml";
   std::ofstream(p, std::ios::binary) << text;
   return p;
@@ -80,9 +83,9 @@ TEST(SynthSkeleton, HasTheDocumentedJoints) {
   const signcom::Skeleton sk = signcom::synth::make_signer_skeleton();
   EXPECT_TRUE(sk.is_valid());
   EXPECT_GE(sk.joint_count(), 60u);
-  for (const char* n : {"Hips", "Spine", "Spine1", "Spine2", "Neck", "Head", "LeftEye", "RightEye", "RightShoulder",
-                        "RightForeArm", "RightHandThumb3", "RightHandIndex3", "RightHandPinky0", "LeftHandRing3",
-                        "LeftToeBase"})
+  for (const char* n : {"Hips", "Spine", "Spine1", "Spine2", "Neck", "Head", "LeftEye", "RightEye",
+                        "RightShoulder", "RightForeArm", "RightHandThumb3", "RightHandIndex3",
+                        "RightHandPinky0", "LeftHandRing3", "LeftToeBase"})
     EXPECT_GE(sk.find(n), 0) << n;
   EXPECT_EQ(sk.parts[static_cast<std::size_t>(sk.find("RightHandIndex2"))], signcom::BodyPart::RightFingers);
   EXPECT_EQ(sk.parts[static_cast<std::size_t>(sk.find("LeftForeArm"))], signcom::BodyPart::LeftUpper);
@@ -150,15 +153,17 @@ TEST(SynthCorpus, EveryGlossTwiceInDifferentTakesAndSentences) {
     for (const auto& a : rh->annotations) {
       takes_of[a.value].insert(take.name);
       for (const auto& s : sent->annotations)
-        if (s.start_ms <= a.start_ms && a.end_ms <= s.end_ms) sentences_of[a.value].insert(take.name + ":" + s.value);
+        if (s.start_ms <= a.start_ms && a.end_ms <= s.end_ms)
+          sentences_of[a.value].insert(take.name + ":" + s.value);
     }
   }
   // The vocabulary: 40+ glosses and the 26 letters, all of which the sign file describes.
   EXPECT_GE(takes_of.size(), 40u + 26u);
   for (char c = 'A'; c <= 'Z'; ++c) EXPECT_TRUE(takes_of.contains(std::string(1, c))) << c;
-  for (const char* gl : {"MOI", "AMI", "DEMANDER", "VOULOIR", "QUOI", "AIMER", "JUS-ORANGE", "SUGGERER", "CUBA-LIBRE",
-                         "COCKTAIL", "INVITER", "FETE", "PREPARER", "BOIRE", "SALADE", "TOI", "BONJOUR", "MERCI", "OUI",
-                         "NON", "GRAND", "PETIT"})
+  for (const char* gl :
+       {"MOI",        "AMI",      "DEMANDER", "VOULOIR", "QUOI",     "AIMER", "JUS-ORANGE", "SUGGERER",
+        "CUBA-LIBRE", "COCKTAIL", "INVITER",  "FETE",    "PREPARER", "BOIRE", "SALADE",     "TOI",
+        "BONJOUR",    "MERCI",    "OUI",      "NON",     "GRAND",    "PETIT"})
     EXPECT_TRUE(takes_of.contains(gl)) << gl;
   for (const auto& [gloss, takes] : takes_of) {
     EXPECT_GE(takes.size(), 2u) << gloss;
@@ -186,7 +191,8 @@ TEST(SynthCorpus, RightWristReachesFingerspellingSpace) {
     const auto f = static_cast<std::uint32_t>((a.start_ms + a.end_ms) / 20);
     ASSERT_LT(f, mo.frame_count);
     signcom::model_space_positions(mo.skeleton, mo.frame_rotations(f), mo.frame_translations(f), pos);
-    EXPECT_LT(glm::length(pos[static_cast<std::size_t>(hand)] - spell), 4.0f) << a.value << " at " << a.start_ms << " ms";
+    EXPECT_LT(glm::length(pos[static_cast<std::size_t>(hand)] - spell), 4.0f)
+        << a.value << " at " << a.start_ms << " ms";
     ++letters;
   }
   EXPECT_GE(letters, 20);
@@ -256,7 +262,8 @@ TEST(SynthCorpus, SameSeedGivesByteIdenticalFiles) {
   for (std::size_t i = 0; i < ra->files.size(); ++i) {
     const fs::path rel = fs::relative(ra->files[i], a / "out");
     EXPECT_EQ(slurp(ra->files[i]), slurp(b / "out" / rel)) << rel;
-    if (rel.extension() == ".bvh" && slurp(ra->files[i]) != slurp(c / "out" / rel)) any_differs_with_other_seed = true;
+    if (rel.extension() == ".bvh" && slurp(ra->files[i]) != slurp(c / "out" / rel))
+      any_differs_with_other_seed = true;
   }
   EXPECT_TRUE(any_differs_with_other_seed);
   fs::remove_all(a);

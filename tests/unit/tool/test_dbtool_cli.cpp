@@ -45,7 +45,9 @@ json run_json(const std::string& args, int expected_status = 0) {
   return json::parse(r.out, nullptr, false);
 }
 
-std::string data(const std::string& rel) { return std::string(SIGNCOM_TEST_DATA) + "/" + rel; }
+std::string data(const std::string& rel) {
+  return std::string(SIGNCOM_TEST_DATA) + "/" + rel;
+}
 
 std::string read_all(const fs::path& p) {
   std::ifstream f(p, std::ios::binary);
@@ -76,8 +78,10 @@ TEST(DbtoolInspect, BvhJsonMatchesTheDataReadme) {
 }
 
 TEST(DbtoolInspect, C3dJsonNamesTheProcessor) {
-  const std::pair<const char*, const char*> files[] = {
-      {"c3d/Eb015pi.c3d", "intel"}, {"c3d/Eb015pr.c3d", "intel"}, {"c3d/Eb015vr.c3d", "dec"}, {"c3d/Eb015sr.c3d", "mips"}};
+  const std::pair<const char*, const char*> files[] = {{"c3d/Eb015pi.c3d", "intel"},
+                                                       {"c3d/Eb015pr.c3d", "intel"},
+                                                       {"c3d/Eb015vr.c3d", "dec"},
+                                                       {"c3d/Eb015sr.c3d", "mips"}};
   for (const auto& [file, processor] : files) {
     const json j = run_json("inspect " + data(file) + " --json");
     EXPECT_EQ(j["format"], "c3d");
@@ -217,7 +221,8 @@ TEST_F(Workdir, VerifyNamesADamagedFragment) {
   // The fragments section's checksum fails, and the fragment itself is named.
   bool named = false;
   for (const auto& e : v["errors"])
-    named |= e["code"] == "checksum" && e["where"].get<std::string>().find("'take02' part LowerBody #0") != std::string::npos;
+    named |= e["code"] == "checksum" &&
+             e["where"].get<std::string>().find("'take02' part LowerBody #0") != std::string::npos;
   EXPECT_TRUE(named) << v.dump();
 }
 
@@ -246,7 +251,8 @@ TEST_F(Workdir, SampleCorpusPacksAndHoldsBothStories) {
         w = w.substr(0, w.find('('));
         if (w.empty() || !std::isupper(static_cast<unsigned char>(w[0]))) continue;
         ++glosses;
-        EXPECT_GE(run_json("query " + pack + " --gloss " + w + " --json")["results"].size(), 1u) << story << ": " << w;
+        EXPECT_GE(run_json("query " + pack + " --gloss " + w + " --json")["results"].size(), 1u)
+            << story << ": " << w;
       }
     }
     EXPECT_GT(glosses, 10u) << story;

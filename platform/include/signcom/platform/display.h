@@ -27,7 +27,7 @@ Result<DisplayKind> parse_display_kind(std::string_view text);
 struct DisplayOptions {
   int width = 320;
   int height = 240;
-  double frame_rate = 60.0;  // the headless clock's rate; ignored where the display paces frames
+  double frame_rate = 60.0;              // the headless clock's rate; ignored where the display paces frames
   std::string title = "SignCom Player";  // x11 window title
   std::string drm_device = "/dev/dri/card0";  // kms
 };
@@ -37,7 +37,7 @@ struct GlInfo {
   std::string vendor;
   std::string renderer;
   std::string version;
-  int max_samples = 0;            // GL_MAX_SAMPLES (0: no multisampling)
+  int max_samples = 0;  // GL_MAX_SAMPLES (0: no multisampling)
   int max_texture_size = 0;
   bool egl_khr_surfaceless = false;
   bool egl_khr_gl_colorspace = false;

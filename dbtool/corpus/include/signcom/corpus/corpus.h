@@ -67,18 +67,18 @@ Result<void> assign_parts(Skeleton& skeleton, const Manifest& manifest);
 // (docs/manifest.md). not_found when a manifest tier is missing from the EAF. `eaf_source` names the
 // EAF in errors.
 Result<std::vector<index::IndexEntry>> index_entries(const import::EafFile& eaf, std::string_view eaf_source,
-                                                      const Manifest& manifest, std::uint32_t sequence,
-                                                      double eaf_offset, double frame_time,
-                                                      std::uint32_t frame_count, std::vector<Error>& warnings);
+                                                     const Manifest& manifest, std::uint32_t sequence,
+                                                     double eaf_offset, double frame_time,
+                                                     std::uint32_t frame_count, std::vector<Error>& warnings);
 
 // The face the pose solver lays a signer's expression onto: the project's face rig neutral (the
 // sites the sample pack's face model is trained on), in the Head joint's frame, centimetres.
 std::vector<posesolve::FaceNeutral> pose_face_neutral();
 
 // Reads every take (BVH or pose, optional C3D, EAF) and every [[lexicon]] row (solved onto the
-// skeleton: [corpus] skeleton, else the first BVH take's), checks the takes share one hierarchy (mismatch naming
-// the take and the first differing joint) and the manifest's rate, assigns parts and builds the
-// index entries. Errors of the importers pass through unchanged.
+// skeleton: [corpus] skeleton, else the first BVH take's), checks the takes share one hierarchy (mismatch
+// naming the take and the first differing joint) and the manifest's rate, assigns parts and builds the index
+// entries. Errors of the importers pass through unchanged.
 Result<Corpus> load_corpus(const Manifest& manifest);
 
 // The semantic index of a loaded corpus.

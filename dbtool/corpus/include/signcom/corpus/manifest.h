@@ -26,14 +26,14 @@ struct SourceLine {
 // One [[take]]: a BVH recording (or a pose-format file of keypoints, solved onto the corpus
 // skeleton) with its annotations and optional face markers.
 struct TakeSpec {
-  std::string name;                   // unique among takes
-  std::filesystem::path bvh;          // resolved against the manifest's folder; empty for a pose take
-  std::filesystem::path pose;         // a .pose file in place of `bvh` (docs/pose-import.md)
-  std::filesystem::path c3d;          // empty when the take has no face markers
+  std::string name;            // unique among takes
+  std::filesystem::path bvh;   // resolved against the manifest's folder; empty for a pose take
+  std::filesystem::path pose;  // a .pose file in place of `bvh` (docs/pose-import.md)
+  std::filesystem::path c3d;   // empty when the take has no face markers
   std::filesystem::path eaf;
-  std::filesystem::path face_weights; // CSV of blendshape weights; empty when none (face issue)
-  double c3d_offset = 0.0;  // seconds: BVH time of the C3D's first stored frame
-  double eaf_offset = 0.0;  // seconds: BVH time of the EAF's time 0
+  std::filesystem::path face_weights;  // CSV of blendshape weights; empty when none (face issue)
+  double c3d_offset = 0.0;             // seconds: BVH time of the C3D's first stored frame
+  double eaf_offset = 0.0;             // seconds: BVH time of the EAF's time 0
   // `glosses = [...]`: only these glosses of the take are packed, each annotation cut out as a
   // sequence of its own ("take01/N"); the rest of the take is left out. Empty: the whole take.
   std::vector<std::string> glosses;
@@ -73,9 +73,9 @@ struct FieldTierSpec {
 // (path, spoken_language, signed_language, start, end, words, glosses, priority); each row is one
 // sign, one take with one index entry (docs/manifest.md).
 struct LexiconSpec {
-  std::filesystem::path dir;      // resolved against the manifest's folder
-  std::string signed_language;    // only rows of this language; empty: every row
-  PartMask parts = kAllPartsMask; // the parts each sign is indexed on
+  std::filesystem::path dir;         // resolved against the manifest's folder
+  std::string signed_language;       // only rows of this language; empty: every row
+  PartMask parts = kAllPartsMask;    // the parts each sign is indexed on
   std::vector<std::string> exclude;  // glosses skipped (a letter another sign language forms otherwise)
   SourceLine at;
 };
@@ -90,8 +90,8 @@ struct Manifest {
   std::filesystem::path path;  // the manifest file as given
   std::filesystem::path dir;   // its folder: relative paths resolve against it
   std::string name;
-  std::string unit = "cm";     // "mm" | "cm" | "m": the BVH's length unit
-  double rate = 100.0;         // BVH frames per second that every take must have
+  std::string unit = "cm";         // "mm" | "cm" | "m": the BVH's length unit
+  double rate = 100.0;             // BVH frames per second that every take must have
   std::filesystem::path skeleton;  // [corpus] skeleton: the BVH whose hierarchy every take has; empty:
                                    // the first BVH take's
   std::vector<TakeSpec> takes;

@@ -17,9 +17,9 @@
 namespace signcom::facetrain {
 
 struct FaceTrainOptions {
-  std::string training_take;      // empty: "face_training", else the first take with weights
-  std::size_t max_basis = 200;    // M (default measured: docs/face.md, RMSE against M)
-  std::size_t passes = 1;         // online passes over the training frames (shuffled order)
+  std::string training_take;    // empty: "face_training", else the first take with weights
+  std::size_t max_basis = 200;  // M (default measured: docs/face.md, RMSE against M)
+  std::size_t passes = 1;       // online passes over the training frames (shuffled order)
   double novelty_tolerance = 1e-6;
   // Held-out frames of the training take: 1-second blocks (100 frames at 100 Hz), every
   // `hold_out_every`-th block (0: none). The face section is trained without them too, so that
@@ -34,15 +34,15 @@ struct FaceTrainOptions {
   // (the default, measured on the first sample corpus: the linear part raised the held-out-take
   // RMSE from 0.103 to 0.117; docs/face.md).
   bool linear_kernel = false;
-  std::uint64_t seed = 1;                 // order of the online pass
+  std::uint64_t seed = 1;  // order of the online pass
 };
 
 struct TrainedFace {
   face::FaceModel model;
-  GpHyper hyper;                        // in normalised units (as model.kernel)
+  GpHyper hyper;  // in normalised units (as model.kernel)
   std::size_t train_frames = 0;
-  std::size_t removed_basis = 0;        // KL deletions during the online passes
-  double seconds = 0.0;                 // wall time of conditioning + hyperparameters + GP
+  std::size_t removed_basis = 0;  // KL deletions during the online passes
+  double seconds = 0.0;           // wall time of conditioning + hyperparameters + GP
 };
 
 // Trains on dataset.takes[dataset.training_take] (its held-out blocks excluded). Errors: bad_value
@@ -53,14 +53,15 @@ Result<TrainedFace> train_face_model(const FaceDataset& dataset, const FaceTrain
 std::vector<std::byte> write_face_section(const face::FaceModel& model);
 
 // What `pack` calls: an empty vector when no take has both markers and weights.
-Result<std::vector<std::byte>> train_face_section(const corpus::Corpus& corpus, const FaceTrainOptions& options);
+Result<std::vector<std::byte>> train_face_section(const corpus::Corpus& corpus,
+                                                  const FaceTrainOptions& options);
 
 struct MethodScore {
-  std::string method;  // "sparse_gp", "exact_gp", "rbf", "linear", "packed" (the pack's own model)
-  std::size_t basis = 0;        // basis vectors / centres / weights rows the method evaluates
-  double rmse = 0.0;            // held-out frames of the training take, all blendshapes
+  std::string method;     // "sparse_gp", "exact_gp", "rbf", "linear", "packed" (the pack's own model)
+  std::size_t basis = 0;  // basis vectors / centres / weights rows the method evaluates
+  double rmse = 0.0;      // held-out frames of the training take, all blendshapes
   double max_err = 0.0;
-  double take_rmse = 0.0;       // the held-out take(s): every other take with weights
+  double take_rmse = 0.0;  // the held-out take(s): every other take with weights
   double take_max_err = 0.0;
   double train_seconds = 0.0;
 };

@@ -62,7 +62,7 @@ class ExactGp {
 };
 
 struct SparseGpOptions {
-  std::size_t max_basis = 200;   // M
+  std::size_t max_basis = 200;      // M
   double novelty_tolerance = 1e-6;  // gamma / s2 below this: projected (reduced) update, no new basis vector
 };
 

@@ -20,10 +20,10 @@ namespace signcom::import {
 enum class BvhChannel : std::uint8_t { Xposition, Yposition, Zposition, Xrotation, Yrotation, Zrotation };
 
 struct BvhFile {
-  Motion motion;                                   // parts left at LowerBody: the manifest assigns them
-  std::vector<std::vector<BvhChannel>> channels;   // per joint, in file order
-  std::uint32_t frames_announced = 0;              // "Frames:" value
-  bool truncated = false;                          // fewer frame lines than announced (accepted, reported)
+  Motion motion;                                  // parts left at LowerBody: the manifest assigns them
+  std::vector<std::vector<BvhChannel>> channels;  // per joint, in file order
+  std::uint32_t frames_announced = 0;             // "Frames:" value
+  bool truncated = false;                         // fewer frame lines than announced (accepted, reported)
 };
 
 struct BvhReadOptions {

@@ -30,11 +30,11 @@ struct C3dFile {
   float scale = 1.0f;         // POINT:SCALE (absolute value)
   std::uint32_t first_frame = 1, last_frame = 0;
   std::uint32_t analog_per_frame = 0;  // analog samples per 3D frame, all channels (skipped)
-  MarkerSet markers;          // labels from POINT:LABELS then LABELS2..., cut to POINT:USED
+  MarkerSet markers;                   // labels from POINT:LABELS then LABELS2..., cut to POINT:USED
   // Per frame and marker: the low byte of the residual word times |scale| (INT and REAL storage alike,
   // as the Python `c3d` reader gives it); -1 where the sample is invalid.
   std::vector<float> residuals;
-  std::string units;          // POINT:UNITS when present ("mm")
+  std::string units;  // POINT:UNITS when present ("mm")
 };
 
 Result<C3dFile> read_c3d(std::span<const std::byte> bytes, std::string_view source);

@@ -16,7 +16,7 @@
 namespace signcom::import {
 
 enum class EafConstraint : std::uint8_t {
-  none,                   // independent, time-alignable tier
+  none,  // independent, time-alignable tier
   time_subdivision,
   symbolic_subdivision,
   symbolic_association,
@@ -31,7 +31,7 @@ struct EafLinguisticType {
 };
 
 struct EafVocabularyEntry {
-  std::string id;     // CVE_ID (empty in EAF 2.7 files)
+  std::string id;  // CVE_ID (empty in EAF 2.7 files)
   std::string value;
   std::string description;
   std::string lang;  // LANG_REF of the value kept (EAF 2.8+: the first CVE_VALUE), empty in EAF 2.7
@@ -43,11 +43,11 @@ struct EafVocabulary {
 };
 
 struct EafAnnotation {
-  std::string id;          // ANNOTATION_ID
+  std::string id;  // ANNOTATION_ID
   std::int64_t start_ms = 0;
   std::int64_t end_ms = 0;
-  std::string value;       // ANNOTATION_VALUE
-  std::string ref;         // ANNOTATION_REF for REF_ANNOTATION, empty for ALIGNABLE_ANNOTATION
+  std::string value;  // ANNOTATION_VALUE
+  std::string ref;    // ANNOTATION_REF for REF_ANNOTATION, empty for ALIGNABLE_ANNOTATION
   bool is_ref = false;
   bool times_interpolated = false;  // a bound came from a slot without TIME_VALUE
 };

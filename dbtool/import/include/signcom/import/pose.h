@@ -38,11 +38,11 @@ struct PoseComponent {
   std::vector<std::string> points;  // point names ("WRIST", "THUMB_CMC", ... or "0", "7", ...)
   std::vector<PoseLimb> limbs;
   std::vector<PoseColor> colors;
-  std::uint32_t first_point = 0;    // index of its first point among the frame's points
+  std::uint32_t first_point = 0;  // index of its first point among the frame's points
 };
 
 struct PoseFile {
-  float version = 0.0f;        // as stored (0.1f or 0.2f)
+  float version = 0.0f;  // as stored (0.1f or 0.2f)
   std::uint16_t width = 0, height = 0, depth = 0;
   std::vector<PoseComponent> components;
   float fps = 0.0f;

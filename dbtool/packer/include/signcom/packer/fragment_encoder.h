@@ -22,9 +22,9 @@ struct FragmentSource {
   std::uint16_t joint_count = 0;
   std::uint16_t translated_count = 0;
   std::uint16_t marker_count = 0;
-  std::span<const glm::quat> rotations;      // [f * joint_count + j]
-  std::span<const glm::vec3> translations;   // [f * translated_count + k]
-  std::span<const glm::vec3> markers;        // [f * marker_count + m]
+  std::span<const glm::quat> rotations;        // [f * joint_count + j]
+  std::span<const glm::vec3> translations;     // [f * translated_count + k]
+  std::span<const glm::vec3> markers;          // [f * marker_count + m]
   std::span<const std::uint8_t> marker_valid;  // empty: all valid
   // Per joint of the part, in (0, 1]: the joint's rotations are quantised with
   // rotation_scale(rotation_bits) x precision steps per unit (at least kMinRotationScale). Empty:

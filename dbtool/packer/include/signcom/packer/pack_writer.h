@@ -2,8 +2,8 @@
 // Writing a .scpk pack (docs/pack-format.md). Fragments are cut per sequence x leaf body part x
 // block of `fragment_frames` frames and encoded by encode_fragment. Version 2 (the default) stores
 // the parts of one block back to back in one extent that is read with the fewest pages its size
-// allows; version 1 stores every fragment on its own page. write_pack replaces its output atomically: a failed write leaves an existing pack as it
-// was and no temporary file behind.
+// allows; version 1 stores every fragment on its own page. write_pack replaces its output atomically: a
+// failed write leaves an existing pack as it was and no temporary file behind.
 
 #include <cstddef>
 #include <cstdint>
@@ -32,7 +32,7 @@ struct PackInput {
   std::vector<std::byte> face_section;   // the face model's blob, stored as given (may be empty)
   CodecOptions codec;
   std::uint32_t fragment_frames = 128;  // frames per fragment (the last of a sequence may be shorter)
-  std::string unit = "cm";             // length unit of offsets and translations
+  std::string unit = "cm";              // length unit of offsets and translations
   std::uint32_t format_version = 2;     // 2, or 1 for readers that predate version 2
 };
 

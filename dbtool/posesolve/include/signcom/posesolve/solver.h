@@ -47,15 +47,15 @@ struct FaceNeutral {
 };
 
 struct SolveOptions {
-  double rate = 100.0;           // output frames per second (the corpus rate)
+  double rate = 100.0;             // output frames per second (the corpus rate)
   float units_per_metre = 100.0f;  // skeleton units (cm: 100); markers are written in millimetres
-  float ease_seconds = 0.25f;    // a missing chain eases to rest and back over this long
+  float ease_seconds = 0.25f;      // a missing chain eases to rest and back over this long
   // Body points below this are missing (MediaPipe visibility). Low: Holistic still places an elbow
   // below the frame edge (visibility about 0.3) well enough to aim the arm.
   float min_confidence = 0.05f;
   bool filter = true;
   OneEuroParams one_euro;
-  float forearm_twist_share = 1.0f;  // of the wrist's twist about the forearm, carried by ForeArm
+  float forearm_twist_share = 1.0f;       // of the wrist's twist about the forearm, carried by ForeArm
   std::vector<FaceNeutral> face_neutral;  // empty: no face markers are made
   std::uint32_t person = 0;
 };
@@ -90,18 +90,18 @@ struct FitReport {
 };
 
 struct SolvedPose {
-  Motion motion;                  // on the given skeleton at options.rate
-  std::optional<MarkerSet> face;  // world millimetres, one frame per motion frame
+  Motion motion;                          // on the given skeleton at options.rate
+  std::optional<MarkerSet> face;          // world millimetres, one frame per motion frame
   std::vector<std::uint8_t> frame_flags;  // FrameFlag bits per motion frame
   FitReport fit;
-  std::vector<Error> warnings;    // accepted but worth telling (a hand never seen, no face)
+  std::vector<Error> warnings;  // accepted but worth telling (a hand never seen, no face)
 };
 
 // Errors: not_found naming `source` when the file has no shoulders or no hand points in any frame;
 // mismatch when the skeleton lacks the joints the solver drives (named); bad_value for a person index
 // the file does not have.
-Result<SolvedPose> solve_pose(const import::PoseFile& pose, const Skeleton& skeleton, const SolveOptions& options,
-                              std::string_view source);
+Result<SolvedPose> solve_pose(const import::PoseFile& pose, const Skeleton& skeleton,
+                              const SolveOptions& options, std::string_view source);
 
 // The face-marker table: each of the 43 markers from the mean of MediaPipe canonical face-mesh
 // landmarks (`primary`, as in the 468/478-point mesh), or, where the file holds a reduced set (the

@@ -19,8 +19,8 @@ struct SynthAvatarOptions {
 };
 
 struct SynthAvatarReport {
-  std::size_t joints = 0;         // skin joints == skeleton joints, in skeleton order
-  std::size_t meshes = 0;         // skinned meshes (body, head, eyes, hair)
+  std::size_t joints = 0;  // skin joints == skeleton joints, in skeleton order
+  std::size_t meshes = 0;  // skinned meshes (body, head, eyes, hair)
   std::size_t primitives = 0;
   std::size_t vertices = 0;
   std::size_t triangles = 0;

@@ -21,22 +21,23 @@ struct SynthCorpusOptions {
 };
 
 struct SynthTakeReport {
-  std::string name;              // "take01", ..., "face_training"
-  std::uint32_t frames = 0;      // BVH and C3D frames (100 Hz)
-  std::uint32_t annotations = 0; // gloss annotations on RH-gloss
-  std::uint32_t dropouts = 0;    // marker samples written invalid (residual -1)
-  std::uint32_t swaps = 0;       // stretches where two markers' labels are exchanged
+  std::string name;               // "take01", ..., "face_training"
+  std::uint32_t frames = 0;       // BVH and C3D frames (100 Hz)
+  std::uint32_t annotations = 0;  // gloss annotations on RH-gloss
+  std::uint32_t dropouts = 0;     // marker samples written invalid (residual -1)
+  std::uint32_t swaps = 0;        // stretches where two markers' labels are exchanged
 };
 
 struct SynthCorpusReport {
-  std::vector<std::filesystem::path> files;      // every file written, in writing order
-  std::vector<SynthTakeReport> takes;            // the signing takes, then the face-training take
-  std::uint32_t total_frames = 0;                // all takes together
+  std::vector<std::filesystem::path> files;              // every file written, in writing order
+  std::vector<SynthTakeReport> takes;                    // the signing takes, then the face-training take
+  std::uint32_t total_frames = 0;                        // all takes together
   std::map<std::string, std::uint32_t> gloss_instances;  // RH-gloss annotations per gloss, all takes
 };
 
 // Writes the corpus into `outdir` (created when missing; existing files of the same names are
 // replaced). Errors: not_found / syntax / bad_value for the sign file, io for writes.
-Result<SynthCorpusReport> write_sample_corpus(const std::filesystem::path& outdir, const SynthCorpusOptions& options);
+Result<SynthCorpusReport> write_sample_corpus(const std::filesystem::path& outdir,
+                                              const SynthCorpusOptions& options);
 
 }  // namespace signcom::synth

@@ -69,15 +69,15 @@ using ControllerParams = std::variant<PlaybackParams, KeyframeParams, IkParams, 
 inline constexpr double kForever = std::numeric_limits<double>::infinity();
 
 struct ControllerSpec {
-  std::string label;        // for errors, plans and debugging ("AMI#0"); may be empty
-  PartMask parts = 0;       // sub-skeleton driven; Face drives markers only
-  double start = 0.0;       // seconds on the timeline
-  double duration = 0.0;    // active seconds; 0: natural (playback: play_length, keyframes: last
-                            // key, IK and idle: kForever)
-  double fade_in = 0.0;     // seconds
-  double fade_out = 0.0;    // seconds before the end
+  std::string label;      // for errors, plans and debugging ("AMI#0"); may be empty
+  PartMask parts = 0;     // sub-skeleton driven; Face drives markers only
+  double start = 0.0;     // seconds on the timeline
+  double duration = 0.0;  // active seconds; 0: natural (playback: play_length, keyframes: last
+                          // key, IK and idle: kForever)
+  double fade_in = 0.0;   // seconds
+  double fade_out = 0.0;  // seconds before the end
   FadeCurve curve = FadeCurve::smooth;
-  float weight = 1.0f;      // overall, in [0, 1]
+  float weight = 1.0f;          // overall, in [0, 1]
   std::optional<int> priority;  // higher first; nullopt: default_priority(parts)
   // Per-joint weights in [0, 1] replacing the mask's 1 for the joints named (inside the mask).
   std::vector<std::pair<std::uint16_t, float>> joint_weights;

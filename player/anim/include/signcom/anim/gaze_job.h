@@ -31,10 +31,10 @@ struct GazeParams {
   float viewer_distance = 150.0f;     // skeleton units (cm) from the eyes to the camera along +Z
   float yaw_limit = 30.0f;            // eye rotation limits relative to the head, degrees
   float pitch_limit = 20.0f;
-  float hand_cone = 25.0f;            // the dominant hand is a target within this angle of the head's
-                                      // forward direction, degrees
-  bool right_dominant = true;         // dominant hand: RightHand (else LeftHand)
-  float sample_rate = 30.0f;          // neck samples per second taken ahead of the playhead
+  float hand_cone = 25.0f;     // the dominant hand is a target within this angle of the head's
+                               // forward direction, degrees
+  bool right_dominant = true;  // dominant hand: RightHand (else LeftHand)
+  float sample_rate = 30.0f;   // neck samples per second taken ahead of the playhead
 };
 
 // True when every field is finite and in range (times and distances > 0, probability in [0, 1],
@@ -42,9 +42,9 @@ struct GazeParams {
 bool gaze_params_valid(const GazeParams& p);
 
 enum class GazeMode : std::uint8_t {
-  follow,    // the neck moves: the eyes point where the head will point
-  fixate,    // the neck is still: the eyes hold a target
-  glance,    // the neck is still: the eyes look at the viewer for a while
+  follow,  // the neck moves: the eyes point where the head will point
+  fixate,  // the neck is still: the eyes hold a target
+  glance,  // the neck is still: the eyes look at the viewer for a while
 };
 
 // What the gaze is doing (read-only, for the player and tests).
@@ -74,7 +74,9 @@ class GazeTracker {
 
   const GazeParams& params() const { return params_; }
   // How far ahead of the playhead samples are taken: lead + min_still.
-  double horizon() const { return static_cast<double>(params_.lead) + static_cast<double>(params_.min_still); }
+  double horizon() const {
+    return static_cast<double>(params_.lead) + static_cast<double>(params_.min_still);
+  }
   double sample_step() const { return 1.0 / static_cast<double>(params_.sample_rate); }
   bool empty() const { return size_ == 0; }
   // Time of the newest sample (empty(): -infinity).

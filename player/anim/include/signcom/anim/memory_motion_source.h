@@ -31,7 +31,8 @@ class MemoryMotionSource final : public MotionSource {
   bool sample(std::uint32_t sequence, double frame, PartMask parts, const PoseView& out) override;
   bool sample_markers(std::uint32_t sequence, double frame, std::span<glm::vec3> out,
                       std::span<std::uint8_t> valid) override;
-  void prefetch(std::uint32_t sequence, std::uint32_t frame_in, std::uint32_t frame_out, PartMask parts) override;
+  void prefetch(std::uint32_t sequence, std::uint32_t frame_in, std::uint32_t frame_out,
+                PartMask parts) override;
 
  private:
   struct Sequence {

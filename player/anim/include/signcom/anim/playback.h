@@ -27,9 +27,9 @@ struct MotionRef {
 struct PlaybackParams {
   MotionRef motion;
   PlayStyle style = PlayStyle::once;
-  double speed = 1.0;      // > 0: source seconds per second
-  double trim_in = 0.0;    // source seconds removed at the start (>= 0)
-  double trim_out = 0.0;   // source seconds removed at the end (>= 0)
+  double speed = 1.0;              // > 0: source seconds per second
+  double trim_in = 0.0;            // source seconds removed at the start (>= 0)
+  double trim_out = 0.0;           // source seconds removed at the end (>= 0)
   std::uint32_t repeat_count = 1;  // repeat style: plays in the natural duration (>= 1)
 };
 

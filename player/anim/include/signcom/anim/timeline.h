@@ -238,7 +238,7 @@ class Timeline {
   glm::quat eye_from_[2] = {glm::quat(1, 0, 0, 0), glm::quat(1, 0, 0, 0)};
   glm::quat eye_shown_[2] = {glm::quat(1, 0, 0, 0), glm::quat(1, 0, 0, 0)};
   glm::vec3 viewer_point_{0.0f};
-  double idle_level_ = 1.0;  // linear fade position (1: on)
+  double idle_level_ = 1.0;   // linear fade position (1: on)
   float idle_amount_ = 1.0f;  // idle_level_ on the smooth curve
 };
 

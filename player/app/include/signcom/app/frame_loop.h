@@ -61,12 +61,12 @@ inline constexpr std::size_t kFrameTimeWindow = 8192;
 // The parts of a frame besides the timeline and the sink; every one may be null. They must outlive
 // the loop.
 struct FrameParts {
-  ipc::Server* server = nullptr;          // --socket: the recognizer socket
-  director::Director* director = nullptr; // --socket: the utterances it asks for (set with server)
-  ipc::Watchdog* systemd = nullptr;       // --socket: WATCHDOG=1 where systemd asks for it
-  face::FaceJob* face = nullptr;          // the pack's face model
-  ProbeRun* probe = nullptr;              // --probe-log
-  FrameWatchdog* watchdog = nullptr;      // --watchdog-timeout
+  ipc::Server* server = nullptr;           // --socket: the recognizer socket
+  director::Director* director = nullptr;  // --socket: the utterances it asks for (set with server)
+  ipc::Watchdog* systemd = nullptr;        // --socket: WATCHDOG=1 where systemd asks for it
+  face::FaceJob* face = nullptr;           // the pack's face model
+  ProbeRun* probe = nullptr;               // --probe-log
+  FrameWatchdog* watchdog = nullptr;       // --watchdog-timeout
   // Set by SIGTERM / SIGINT: the loop ends after the current frame.
   const volatile std::sig_atomic_t* stop_flag = nullptr;
 };
@@ -81,9 +81,9 @@ struct LoopStats {
                                        // the last FrameTimes::kWindow frames; max over all)
   double anim_us_p99 = 0.0;
   double anim_us_max = 0.0;
-  double face_us_p50 = 0.0;            // the face job per frame, microseconds (0 without a face model)
+  double face_us_p50 = 0.0;  // the face job per frame, microseconds (0 without a face model)
   double face_us_p99 = 0.0;
-  std::uint64_t commands = 0;          // timelines handed over by the Director
+  std::uint64_t commands = 0;  // timelines handed over by the Director
   // Rendering (display other than none; filled from RenderSink::stats, render_sink.h): wall time
   // of FrameSink::present per frame (draw, read-back, swap / flip), its part outside the GL driver,
   // and the interval between successive present timestamps (FrameTiming::present_ns).
@@ -145,9 +145,9 @@ class FrameLoop {
   std::int64_t start_ns_ = 0;
   std::uint64_t preroll_underruns_ = 0;
   std::uint64_t preroll_stream_underruns_ = 0;
-  bool ready_sent_ = false;        // READY=1 went to systemd (at the first frame)
-  bool waits_seen_ = false;        // the socket is served between frames (realtime)
-  bool watchdog_armed_ = false;    // the first present() returned (it is not watched)
+  bool ready_sent_ = false;      // READY=1 went to systemd (at the first frame)
+  bool waits_seen_ = false;      // the socket is served between frames (realtime)
+  bool watchdog_armed_ = false;  // the first present() returned (it is not watched)
   std::vector<glm::quat> rot_;
   std::vector<glm::vec3> trans_;
   std::vector<glm::vec3> markers_;

@@ -38,8 +38,8 @@ struct FrameOutput {
 // "present"). `ns` 0: the sink does not know (the caller then reads the clock after present()).
 struct PresentStamp {
   std::int64_t ns = 0;
-  bool page_flip = false;     // a page-flip event's time (kms), else the return from the swap
-  int frames_behind = 0;      // the stamp belongs to the frame presented this many calls before
+  bool page_flip = false;  // a page-flip event's time (kms), else the return from the swap
+  int frames_behind = 0;   // the stamp belongs to the frame presented this many calls before
 };
 
 class FrameSink {

@@ -27,7 +27,7 @@ struct PlayerOptions {
   bool gaze = true;                   // --no-gaze clears it: the eyes and head keep the motion's own
   bool help = false;                  // --help
   // Rendering (display other than none; docs/player.md "Rendering").
-  int width = 640;                    // --size WxH
+  int width = 640;  // --size WxH
   int height = 480;
   std::string avatar;                 // --avatar FILE.glb (empty: default_avatar_path())
   std::string out_y4m;                // --out FILE.y4m: every frame
@@ -37,19 +37,19 @@ struct PlayerOptions {
   std::optional<double> snapshot_at;  // --snapshot-at SECONDS FILE.png
   std::string snapshot;
   std::optional<std::string> gltf_animation;  // --gltf-animation NAME|INDEX: no pack needed
-  std::string camera = "upper_body";  // --camera upper_body|face|full_body
-  std::optional<std::string> socket;  // --socket PATH: the recognizer socket (docs/protocol.md); then
-                                      // --say and --script are optional
+  std::string camera = "upper_body";          // --camera upper_body|face|full_body
+  std::optional<std::string> socket;          // --socket PATH: the recognizer socket (docs/protocol.md); then
+                                              // --say and --script are optional
   // Recognizer socket limits and peers (docs/protocol.md "Limits and security").
   std::size_t socket_max_clients = 16;           // --socket-max-clients N, in [1, 1024]
   std::vector<std::uint32_t> socket_allow_uids;  // --socket-allow-uid N (repeatable)
   std::vector<std::uint32_t> socket_allow_gids;  // --socket-allow-gid N (repeatable)
   bool socket_allow_own_uid = true;              // --socket-deny-own-uid clears it
   // Streaming (docs/streaming.md).
-  std::size_t stream_pool_mb = 16;               // --stream-pool-mb N, in [1, 4096]
+  std::size_t stream_pool_mb = 16;  // --stream-pool-mb N, in [1, 4096]
   // Watchdog (docs/reliability.md "Watchdog"): a frame loop stuck this long makes the process exit
   // with a log line (systemd restarts it). 0 disables the internal watchdog.
-  double watchdog_s = 5.0;                       // --watchdog-timeout S, in [0, 3600]
+  double watchdog_s = 5.0;  // --watchdog-timeout S, in [0, 3600]
   // Latency probe (docs/latency.md): enabled by --probe-log.
   std::string probe_log;                         // --probe-log FILE
   int marker_frames = 3;                         // --marker-frames N, in [1, 60]
@@ -62,9 +62,9 @@ struct PlayerOptions {
   std::string probe_camera;                      // --probe-camera DEVICE: a V4L2 camera on the screen
   std::string self_view;                         // --self-view DEVICE: a V4L2 camera on the user
   // Configuration file (docs/kiosk.md "Configuration"): read first, flags override it.
-  std::optional<std::string> config;             // --config FILE
-  bool print_config = false;                     // --print-config: print every setting and exit
-  bool describe_avatar = false;                  // --describe-avatar: what the avatar offers, then exit
+  std::optional<std::string> config;  // --config FILE
+  bool print_config = false;          // --print-config: print every setting and exit
+  bool describe_avatar = false;       // --describe-avatar: what the avatar offers, then exit
 };
 
 // Parses the arguments after the program name. Without --pack (and [pack] path) the pack is the

@@ -25,9 +25,10 @@ struct Session {
   std::optional<plan::Plan> plan;  // set for --say
   std::unique_ptr<anim::Timeline> timeline;
   std::unique_ptr<stream::Streamer> streamer;
-  double duration = 0.0;           // seconds to run
+  double duration = 0.0;  // seconds to run
   // Counted from the streamer's event callback (frame thread for underruns: no allocation).
-  std::shared_ptr<std::atomic<std::uint64_t>> damaged_events = std::make_shared<std::atomic<std::uint64_t>>(0);
+  std::shared_ptr<std::atomic<std::uint64_t>> damaged_events =
+      std::make_shared<std::atomic<std::uint64_t>>(0);
 };
 
 // Builds the session. Errors: display not built, pack unreadable, say/script errors (unknown gloss,

@@ -11,12 +11,12 @@ namespace signcom {
 enum class BodyPart : std::uint8_t {
   LowerBody = 0,  // root (hips, root translation), legs
   Spine,
-  Head,           // neck, head, eyes
-  RightUpper,     // right clavicle, arm, forearm, hand (wrist)
+  Head,        // neck, head, eyes
+  RightUpper,  // right clavicle, arm, forearm, hand (wrist)
   RightFingers,
   LeftUpper,
   LeftFingers,
-  Face,           // face markers (no joints)
+  Face,  // face markers (no joints)
   Count
 };
 
@@ -25,11 +25,13 @@ inline constexpr int kBodyPartCount = static_cast<int>(BodyPart::Count);
 // A set of leaf parts, bit i = BodyPart(i).
 using PartMask = std::uint16_t;
 
-constexpr PartMask part_bit(BodyPart p) { return static_cast<PartMask>(1u << static_cast<unsigned>(p)); }
+constexpr PartMask part_bit(BodyPart p) {
+  return static_cast<PartMask>(1u << static_cast<unsigned>(p));
+}
 
-inline constexpr PartMask kUpperBodyMask =
-    part_bit(BodyPart::Spine) | part_bit(BodyPart::Head) | part_bit(BodyPart::RightUpper) |
-    part_bit(BodyPart::RightFingers) | part_bit(BodyPart::LeftUpper) | part_bit(BodyPart::LeftFingers);
+inline constexpr PartMask kUpperBodyMask = part_bit(BodyPart::Spine) | part_bit(BodyPart::Head) |
+                                           part_bit(BodyPart::RightUpper) | part_bit(BodyPart::RightFingers) |
+                                           part_bit(BodyPart::LeftUpper) | part_bit(BodyPart::LeftFingers);
 inline constexpr PartMask kAllPartsMask = static_cast<PartMask>((1u << kBodyPartCount) - 1u);
 
 // "LowerBody", "Spine", ... for a leaf part.

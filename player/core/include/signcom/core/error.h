@@ -11,18 +11,18 @@ namespace signcom {
 
 // What went wrong, as an enumerated item: tests assert on the code, not on the message text.
 enum class ErrorCode : std::uint8_t {
-  io,              // the operating system refused a read, write, open, rename or fsync
-  syntax,          // text input does not follow its grammar
-  truncated,       // input ends before what its header or grammar announced
-  bad_value,       // a field holds a value outside its allowed range
-  unsupported,     // well-formed input using a feature this project does not handle
-  bad_magic,       // a binary file does not start with the expected magic
-  bad_version,     // a known format with an unknown version
-  checksum,        // stored and computed checksums differ
-  out_of_bounds,   // an offset or size points outside its container
-  not_found,       // a named thing (gloss, joint, tier, file) does not exist
-  mismatch,        // two inputs that must agree do not (skeletons, frame counts)
-  decode,          // a codec refused its payload
+  io,             // the operating system refused a read, write, open, rename or fsync
+  syntax,         // text input does not follow its grammar
+  truncated,      // input ends before what its header or grammar announced
+  bad_value,      // a field holds a value outside its allowed range
+  unsupported,    // well-formed input using a feature this project does not handle
+  bad_magic,      // a binary file does not start with the expected magic
+  bad_version,    // a known format with an unknown version
+  checksum,       // stored and computed checksums differ
+  out_of_bounds,  // an offset or size points outside its container
+  not_found,      // a named thing (gloss, joint, tier, file) does not exist
+  mismatch,       // two inputs that must agree do not (skeletons, frame counts)
+  decode,         // a codec refused its payload
 };
 
 std::string_view to_string(ErrorCode code);

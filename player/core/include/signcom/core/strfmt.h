@@ -63,7 +63,9 @@ void put(std::ostringstream& os, std::string_view spec, const T& v) {
   os << v;
 }
 
-inline void rest(std::ostringstream& os, std::string_view pattern) { os << pattern; }
+inline void rest(std::ostringstream& os, std::string_view pattern) {
+  os << pattern;
+}
 
 template <class T, class... Rest>
 void rest(std::ostringstream& os, std::string_view pattern, const T& first, const Rest&... others) {

@@ -63,7 +63,7 @@ enum class Gaze : std::uint8_t {
 struct Settings {
   double speed = 1.0;  // multiplies every sign's speed of the utterances planned after it is set
   std::string camera = "upper_body";
-  bool idle = true;    // the idle layer's ambient motion (breathing, sway, blinks)
+  bool idle = true;  // the idle layer's ambient motion (breathing, sway, blinks)
   Gaze gaze = Gaze::generated;
 };
 
@@ -132,8 +132,8 @@ struct DirectorConfig {
 
 // What the caller tells frame_shown() about the frame it showed.
 struct ShownFrame {
-  double time = 0.0;          // timeline seconds of the frame (the timeline handed over last)
-  std::int64_t shown_ns = 0;  // CLOCK_MONOTONIC when it was shown
+  double time = 0.0;                     // timeline seconds of the frame (the timeline handed over last)
+  std::int64_t shown_ns = 0;             // CLOCK_MONOTONIC when it was shown
   std::span<const glm::quat> rotations;  // its local joint rotations (the next handover's hold)
   std::uint64_t stream_underruns = 0;    // the streamer's underrun counter after the frame
 };
@@ -193,7 +193,8 @@ class Director {
   Result<ipc::PlanSummary> say(const ipc::SayRequest& request, std::vector<Output>& out);
   Result<ipc::PlanSummary> replace(ipc::UtteranceId utterance, const ipc::SayRequest& request,
                                    std::vector<Output>& out);
-  Result<std::vector<ipc::UtteranceId>> cancel(std::optional<ipc::UtteranceId> utterance, std::vector<Output>& out);
+  Result<std::vector<ipc::UtteranceId>> cancel(std::optional<ipc::UtteranceId> utterance,
+                                               std::vector<Output>& out);
   Result<ipc::PropertyValue> get_property(ipc::Property property) const;
   Result<void> set_property(ipc::Property property, const ipc::PropertyValue& value);
   void prefetch_start(const Utterance& u, std::vector<Output>& out) const;

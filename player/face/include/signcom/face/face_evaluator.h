@@ -41,8 +41,8 @@ class FaceEvaluator {
 
   // One frame: `markers` and `valid` (empty: all valid) in model marker order; `weights` gets the
   // K clamped blendshape weights in model order.
-  ConditionStatus evaluate_blendshapes(std::span<const glm::vec3> markers, std::span<const std::uint8_t> valid,
-                                       std::span<float> weights);
+  ConditionStatus evaluate_blendshapes(std::span<const glm::vec3> markers,
+                                       std::span<const std::uint8_t> valid, std::span<float> weights);
   // One frame written onto the avatar: `morph_weights` has morph_target_count() entries; targets
   // no blendshape drives keep their value.
   ConditionStatus evaluate(std::span<const glm::vec3> markers, std::span<const std::uint8_t> valid,

@@ -16,8 +16,8 @@ class GpBasis {
  public:
   GpBasis() = default;
   // `basis`: M x d row-major, `alpha`: M x K row-major (sizes asserted).
-  GpBasis(std::span<const float> basis, std::span<const float> alpha, std::size_t m, std::size_t d, std::size_t k,
-          const KernelParams& kernel);
+  GpBasis(std::span<const float> basis, std::span<const float> alpha, std::size_t m, std::size_t d,
+          std::size_t k, const KernelParams& kernel);
 
   std::size_t basis_count() const { return m_; }
   std::size_t feature_dim() const { return d_; }
@@ -36,10 +36,12 @@ class GpBasis {
 };
 
 // out[k] += [x, 1] W for k < K: `w` is (d + 1) x K row-major (d = x.size()). Vectorised over K.
-void linear_accumulate(std::span<const float> x, std::span<const float> w, std::size_t k, std::span<float> out);
+void linear_accumulate(std::span<const float> x, std::span<const float> w, std::size_t k,
+                       std::span<float> out);
 
 // The plain scalar loop over the row-major basis with std::exp, for the benchmark and tests.
-void gp_predict_scalar(std::span<const float> basis, std::span<const float> alpha, std::size_t m, std::size_t d,
-                       std::size_t k, const KernelParams& kernel, std::span<const float> x, std::span<float> out);
+void gp_predict_scalar(std::span<const float> basis, std::span<const float> alpha, std::size_t m,
+                       std::size_t d, std::size_t k, const KernelParams& kernel, std::span<const float> x,
+                       std::span<float> out);
 
 }  // namespace signcom::face

@@ -39,7 +39,8 @@ class MarkerConditioner {
   MarkerConditioner(std::span<const float> marker_template, std::span<const float> fit_weights,
                     std::uint32_t reference, ConditioningParams params);
   explicit MarkerConditioner(const FaceModel& model)
-      : MarkerConditioner(model.marker_template, model.fit_weights, model.reference_marker, model.conditioning) {}
+      : MarkerConditioner(model.marker_template, model.fit_weights, model.reference_marker,
+                          model.conditioning) {}
 
   std::size_t marker_count() const { return template_.size(); }
   std::size_t feature_dim() const { return 3 * (template_.size() - 1); }

@@ -13,7 +13,8 @@
 // NoTinygltfSymbolsImported checks that the built programs import no `tinygltf::` symbol.
 
 #ifdef TINY_GLTF_H_
-#error "<tiny_gltf.h> was included before <signcom/gltf/tiny_gltf.h>: its declarations are in namespace tinygltf, which clashes with libdraco's copy; include only <signcom/gltf/tiny_gltf.h>"
+#error \
+    "<tiny_gltf.h> was included before <signcom/gltf/tiny_gltf.h>: its declarations are in namespace tinygltf, which clashes with libdraco's copy; include only <signcom/gltf/tiny_gltf.h>"
 #endif
 
 #define tinygltf signcom_tinygltf

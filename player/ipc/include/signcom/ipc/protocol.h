@@ -23,8 +23,8 @@ using UtteranceId = std::uint64_t;
 // Hard limits of a parse. A request line longer than max_line_bytes is refused before parsing.
 struct ParseLimits {
   std::size_t max_line_bytes = 64 * 1024;
-  std::size_t max_depth = 16;      // nesting of objects and arrays; the top-level object is depth 1
-  std::size_t max_glosses = 256;   // items of one "glosses" array
+  std::size_t max_depth = 16;     // nesting of objects and arrays; the top-level object is depth 1
+  std::size_t max_glosses = 256;  // items of one "glosses" array
   std::size_t max_gloss_bytes = 128;
 };
 
@@ -41,8 +41,8 @@ struct Location {
 struct SayItem {
   std::string gloss;
   bool reverse = false;
-  double speed = 1.0;         // in [kMinSpeed, kMaxSpeed]
-  std::uint32_t repeat = 1;   // times played, in [1, kMaxRepeat]
+  double speed = 1.0;        // in [kMinSpeed, kMaxSpeed]
+  std::uint32_t repeat = 1;  // times played, in [1, kMaxRepeat]
   std::optional<Location> location;
   friend bool operator==(const SayItem&, const SayItem&) = default;
 };
@@ -61,7 +61,7 @@ struct SayRequest {
   bool fingerspell = false;      // fingerspell glosses the corpus lacks instead of refusing them
   std::int64_t received_ns = 0;  // CLOCK_MONOTONIC time the server read the request's line
   std::optional<std::int64_t> request_id;
-  std::uint32_t client = 0;      // the server's id of the client that sent it (for logs)
+  std::uint32_t client = 0;  // the server's id of the client that sent it (for logs)
 };
 
 // Properties of `get` / `set`, with the type each takes: speed (number in [kMinSpeed, kMaxSpeed]),
@@ -88,7 +88,9 @@ enum class EventKind : std::uint8_t {
 inline constexpr std::size_t kEventKindCount = 7;
 using EventMask = std::uint32_t;
 inline constexpr EventMask kAllEvents = (EventMask{1} << kEventKindCount) - 1;
-constexpr EventMask event_bit(EventKind kind) { return EventMask{1} << static_cast<unsigned>(kind); }
+constexpr EventMask event_bit(EventKind kind) {
+  return EventMask{1} << static_cast<unsigned>(kind);
+}
 
 std::string_view to_string(EventKind kind);  // the wire name: "sign-start"
 std::optional<EventKind> event_kind_from_string(std::string_view name);
@@ -98,18 +100,36 @@ enum class DoneReason : std::uint8_t { finished, cancelled, replaced };
 std::string_view to_string(DoneReason reason);
 
 // Requests, one struct per command.
-struct SayCommand { SayRequest say; };
-struct ReplaceCommand { UtteranceId utterance = 0; SayRequest say; };
-struct CancelCommand { std::optional<UtteranceId> utterance; };  // none: cancel everything
+struct SayCommand {
+  SayRequest say;
+};
+struct ReplaceCommand {
+  UtteranceId utterance = 0;
+  SayRequest say;
+};
+struct CancelCommand {
+  std::optional<UtteranceId> utterance;
+};  // none: cancel everything
 struct ListGlossesCommand {};
-struct GetCommand { Property property = Property::speed; };
-struct SetCommand { Property property = Property::speed; PropertyValue value; };
-struct SubscribeCommand { EventMask events = kAllEvents; };
-struct UnsubscribeCommand { EventMask events = kAllEvents; };
+struct GetCommand {
+  Property property = Property::speed;
+};
+struct SetCommand {
+  Property property = Property::speed;
+  PropertyValue value;
+};
+struct SubscribeCommand {
+  EventMask events = kAllEvents;
+};
+struct UnsubscribeCommand {
+  EventMask events = kAllEvents;
+};
 struct PingCommand {};
 // Counters of the server and the player's frame times (docs/protocol.md "stats"); `reset` starts a
 // new frame-time window after this reply.
-struct StatsCommand { bool reset = false; };
+struct StatsCommand {
+  bool reset = false;
+};
 
 using Command = std::variant<SayCommand, ReplaceCommand, CancelCommand, ListGlossesCommand, GetCommand,
                              SetCommand, SubscribeCommand, UnsubscribeCommand, PingCommand, StatsCommand>;
@@ -133,9 +153,9 @@ std::expected<Request, ParseFailure> parse_request(std::string_view line, const 
 
 // What the dispatcher chose for one sign of an utterance.
 struct PlannedSign {
-  std::string gloss;            // the gloss, or the letter's gloss for a fingerspelled word
-  bool fingerspelled = false;   // part of a word spelt because the corpus lacks it
-  std::uint32_t sequence = 0;   // the chosen MotionID: take, frames [frame_in, frame_out)
+  std::string gloss;           // the gloss, or the letter's gloss for a fingerspelled word
+  bool fingerspelled = false;  // part of a word spelt because the corpus lacks it
+  std::uint32_t sequence = 0;  // the chosen MotionID: take, frames [frame_in, frame_out)
   std::uint32_t frame_in = 0;
   std::uint32_t frame_out = 0;
   std::int64_t start_offset_ns = 0;  // from the start of the utterance
@@ -161,15 +181,15 @@ struct GlossCount {
 // apply to a kind are left at their defaults and are not written.
 struct Event {
   EventKind kind = EventKind::error;
-  UtteranceId utterance = 0;      // 0: not about an utterance
-  std::int32_t sign_index = -1;   // index in the utterance's plan (sign-start, sign-end)
-  std::string_view gloss;         // sign-start, sign-end
+  UtteranceId utterance = 0;                 // 0: not about an utterance
+  std::int32_t sign_index = -1;              // index in the utterance's plan (sign-start, sign-end)
+  std::string_view gloss;                    // sign-start, sign-end
   DoneReason reason = DoneReason::finished;  // utterance-done
-  std::int64_t received_ns = 0;   // when the utterance's request was read
-  std::int64_t planned_ns = 0;    // when it was planned
-  std::int64_t shown_ns = 0;      // swap / page-flip time of the frame that showed it
-  std::uint32_t count = 0;        // underrun: frames held since the last underrun event
-  std::string_view message;       // error, overflow, underrun detail
+  std::int64_t received_ns = 0;              // when the utterance's request was read
+  std::int64_t planned_ns = 0;               // when it was planned
+  std::int64_t shown_ns = 0;                 // swap / page-flip time of the frame that showed it
+  std::uint32_t count = 0;                   // underrun: frames held since the last underrun event
+  std::string_view message;                  // error, overflow, underrun detail
 };
 
 // Appends one reply line: {"request_id": ID|null, "error": "success", "data": DATA}. `data_json` must

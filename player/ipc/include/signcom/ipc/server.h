@@ -19,8 +19,8 @@
 #include <cstdint>
 #include <memory>
 #include <optional>
-#include <string_view>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "signcom/core/error.h"
@@ -53,12 +53,12 @@ std::string default_socket_path();
 
 // Counters for logs and tests.
 struct ServerStats {
-  std::uint64_t accepted = 0;           // connections accepted
-  std::uint64_t refused = 0;            // refused: credentials or client cap
-  std::uint64_t dropped = 0;            // closed by the server after overflow
-  std::uint64_t requests = 0;           // lines handled
-  std::uint64_t request_errors = 0;     // lines that got an error reply
-  std::uint64_t events_published = 0;   // publish() calls
+  std::uint64_t accepted = 0;          // connections accepted
+  std::uint64_t refused = 0;           // refused: credentials or client cap
+  std::uint64_t dropped = 0;           // closed by the server after overflow
+  std::uint64_t requests = 0;          // lines handled
+  std::uint64_t request_errors = 0;    // lines that got an error reply
+  std::uint64_t events_published = 0;  // publish() calls
 };
 
 // A connection's identity: never reused while the server lives (0 is no client).
@@ -108,7 +108,8 @@ class Server {
   // takes it now. A client whose queue would overflow gets an overflow event and is dropped.
   void publish(const Event& event);
   // The `accepted` event of a planned say / replace (append_accepted_event).
-  void publish_accepted(const PlanSummary& plan, std::int64_t received_ns, std::optional<std::int64_t> request_id);
+  void publish_accepted(const PlanSummary& plan, std::int64_t received_ns,
+                        std::optional<std::int64_t> request_id);
 
   // The bound path ("" for an inherited socket whose name is not a path), the listening fd, the
   // number of connected clients.

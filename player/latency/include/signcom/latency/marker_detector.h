@@ -26,7 +26,7 @@ struct MarkerDetectorConfig {
 };
 
 struct MarkerDetection {
-  std::int64_t t_ns = 0;      // the timestamp of the first frame in the new state
+  std::int64_t t_ns = 0;  // the timestamp of the first frame in the new state
   Edge edge = Edge::rise;
   std::int64_t error_ns = 0;  // one frame period
   double mean = 0.0;          // the patch's mean luminance in that frame

@@ -28,8 +28,8 @@
 namespace signcom::latency {
 
 struct ProbeConfig {
-  int marker_frames = 3;                      // frames the marker patch stays drawn at each sign start
-  std::int64_t marker_pulse_ns = 2'000'000;   // width of the GPIO marker pulse raised at gloss receipt
+  int marker_frames = 3;                     // frames the marker patch stays drawn at each sign start
+  std::int64_t marker_pulse_ns = 2'000'000;  // width of the GPIO marker pulse raised at gloss receipt
 };
 
 struct ProbeStats {
@@ -65,7 +65,7 @@ class LatencyProbe {
   std::int64_t pulse_end_ns_ = -1;  // -1: the marker line is low
   int marker_left_ = 0;             // frames still to draw with the marker
   std::uint64_t marker_id_ = 0;
-  bool off_next_ = false;           // the next frame is the first without the marker
+  bool off_next_ = false;  // the next frame is the first without the marker
   struct Begun {
     Marker marker = Marker::none;  // what the frame means for the log
     std::uint64_t id = 0;

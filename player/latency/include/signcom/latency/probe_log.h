@@ -43,11 +43,11 @@ inline constexpr std::size_t kMaxGlossBytes = 63;
 struct ProbeEvent {
   EventKind kind = EventKind::start;
   std::int64_t t_ns = 0;
-  std::uint64_t id = 0;                        // gloss, plan, sample, present
-  Marker marker = Marker::none;                // present
-  PresentSource source = PresentSource::swap;  // present
-  Edge edge = Edge::rise;                      // photodiode, camera
-  std::int64_t error_ns = 0;                   // camera: the detection's error bound
+  std::uint64_t id = 0;                          // gloss, plan, sample, present
+  Marker marker = Marker::none;                  // present
+  PresentSource source = PresentSource::swap;    // present
+  Edge edge = Edge::rise;                        // photodiode, camera
+  std::int64_t error_ns = 0;                     // camera: the detection's error bound
   std::array<char, kMaxGlossBytes + 1> gloss{};  // gloss: NUL-terminated UTF-8, cut at a code point
 
   // Copies `text` into `gloss`, cut to kMaxGlossBytes at a code point boundary.

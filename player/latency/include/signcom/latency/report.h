@@ -45,7 +45,7 @@ struct StageStats {
   std::int64_t p99_ns = 0;
   std::int64_t max_ns = 0;
   double mean_ns = 0.0;
-  std::int64_t error_bound_ns = 0;  // camera: the largest reported bound; others 0 (see the docs)
+  std::int64_t error_bound_ns = 0;       // camera: the largest reported bound; others 0 (see the docs)
   std::vector<std::int64_t> samples_ns;  // in gloss order
 };
 

@@ -23,12 +23,12 @@ namespace signcom::pack {
 // (from the pack's skeleton and sequence tables); decode_fragment refuses a payload that disagrees.
 struct FragmentView {
   std::uint32_t frame_count = 0;
-  std::uint16_t joint_count = 0;       // joints of the part (0 for Face)
-  std::uint16_t translated_count = 0;  // joints of the part with animated translation (the root)
-  std::uint16_t marker_count = 0;      // Face part only
-  std::span<glm::quat> rotations;      // frame-major: [f * joint_count + j]
-  std::span<glm::vec3> translations;   // [f * translated_count + k]
-  std::span<glm::vec3> markers;        // [f * marker_count + m]
+  std::uint16_t joint_count = 0;         // joints of the part (0 for Face)
+  std::uint16_t translated_count = 0;    // joints of the part with animated translation (the root)
+  std::uint16_t marker_count = 0;        // Face part only
+  std::span<glm::quat> rotations;        // frame-major: [f * joint_count + j]
+  std::span<glm::vec3> translations;     // [f * translated_count + k]
+  std::span<glm::vec3> markers;          // [f * marker_count + m]
   std::span<std::uint8_t> marker_valid;  // [f * marker_count + m], 1 = valid
 };
 
@@ -105,7 +105,9 @@ inline constexpr std::uint8_t kModeComponentMask = 0x07;
 inline constexpr std::uint8_t kModeConstant = 0x08;
 
 // Quantisation scale of rotation components for `bits` (2^(bits-1) - 1).
-constexpr int rotation_scale(int bits) { return (1 << (bits - 1)) - 1; }
+constexpr int rotation_scale(int bits) {
+  return (1 << (bits - 1)) - 1;
+}
 }  // namespace codec
 
 }  // namespace signcom::pack

@@ -10,9 +10,9 @@
 #include <array>
 #include <cassert>
 #include <cstddef>
-#include <iterator>
 #include <cstdint>
 #include <filesystem>
+#include <iterator>
 #include <optional>
 #include <span>
 #include <string>
@@ -92,12 +92,31 @@ class RecordView<T>::iterator {
   iterator() = default;
   iterator(const RecordView& v, std::size_t i) : view_(v), i_(i) {}
   T operator*() const { return view_[i_]; }
-  T operator[](difference_type n) const { return view_[static_cast<std::size_t>(static_cast<difference_type>(i_) + n)]; }
-  iterator& operator++() { ++i_; return *this; }
-  iterator operator++(int) { iterator t = *this; ++i_; return t; }
-  iterator& operator--() { --i_; return *this; }
-  iterator operator--(int) { iterator t = *this; --i_; return t; }
-  iterator& operator+=(difference_type n) { i_ = static_cast<std::size_t>(static_cast<difference_type>(i_) + n); return *this; }
+  T operator[](difference_type n) const {
+    return view_[static_cast<std::size_t>(static_cast<difference_type>(i_) + n)];
+  }
+  iterator& operator++() {
+    ++i_;
+    return *this;
+  }
+  iterator operator++(int) {
+    iterator t = *this;
+    ++i_;
+    return t;
+  }
+  iterator& operator--() {
+    --i_;
+    return *this;
+  }
+  iterator operator--(int) {
+    iterator t = *this;
+    --i_;
+    return t;
+  }
+  iterator& operator+=(difference_type n) {
+    i_ = static_cast<std::size_t>(static_cast<difference_type>(i_) + n);
+    return *this;
+  }
   iterator& operator-=(difference_type n) { return *this += -n; }
   friend iterator operator+(iterator a, difference_type n) { return a += n; }
   friend iterator operator+(difference_type n, iterator a) { return a += n; }
@@ -123,8 +142,9 @@ typename RecordView<T>::iterator RecordView<T>::end() const {
 }
 
 // A fragment record found unusable at open: its payload location is wrong (or, in version 2, its
-// block's extent is), the rest of the pack is sound. `error.where` is the record's place ("pack section 'sequences' @byte N", with the file name
-// in front when opened from a file), `error.message` names the fragment and says what is wrong
+// block's extent is), the rest of the pack is sound. `error.where` is the record's place ("pack section
+// 'sequences' @byte N", with the file name in front when opened from a file), `error.message` names the
+// fragment and says what is wrong
 // ("fragment seq 1 'take02' part LeftFingers #1 points past the end (offset X + size Y > file size Z)").
 struct FragmentDamage {
   std::uint32_t index = 0;      // into fragments()
@@ -145,12 +165,12 @@ struct BlockInfo {
 struct SequenceInfo {
   std::string name;
   std::uint32_t frame_count = 0;
-  double rate = 0.0;                       // frames per second
+  double rate = 0.0;  // frames per second
   // Face markers, empty when the sequence has none. Sequences with the same labels share one list,
   // owned by the reader.
   std::span<const std::string> marker_labels;
-  PartMask parts = 0;                      // parts that have fragments
-  std::uint32_t block_count = 0;           // fragments per part: ceil(frame_count / fragment_frames)
+  PartMask parts = 0;             // parts that have fragments
+  std::uint32_t block_count = 0;  // fragments per part: ceil(frame_count / fragment_frames)
   // Index into fragments() of each part's first fragment, format::kNoFragment when absent.
   std::array<std::uint32_t, kBodyPartCount> part_first{};
   std::uint32_t block_first = 0;  // version 2: index into blocks() of block 0
@@ -337,10 +357,10 @@ class PackReader {
   // from `records_` (the sequences section) on access.
   std::vector<FragmentInfo> fragments_;
   std::vector<BlockInfo> blocks_;
-  std::span<const std::byte> records_;    // the sequences section
+  std::span<const std::byte> records_;        // the sequences section
   std::size_t frags_at_ = 0, blocks_at_ = 0;  // within records_
   std::uint32_t fragment_count_ = 0, block_count_ = 0;
-  std::vector<std::uint32_t> sequence_first_fragment_;  // per sequence, for fragment -> sequence
+  std::vector<std::uint32_t> sequence_first_fragment_;           // per sequence, for fragment -> sequence
   std::vector<std::uint64_t> fragment_damaged_, block_damaged_;  // bit sets
   MaxShape max_shape_;
   std::vector<FragmentDamage> damage_;

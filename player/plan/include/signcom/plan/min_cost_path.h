@@ -21,6 +21,7 @@ struct PathResult {
 
 // O(sum of n_i x n_(i+1)) time. Every layer size must be >= 1 (assert). Ties go to the smaller
 // candidate index, so the result is deterministic.
-PathResult min_cost_path(std::span<const std::uint32_t> layer_sizes, const UnaryCost& unary, const JoinCost& join);
+PathResult min_cost_path(std::span<const std::uint32_t> layer_sizes, const UnaryCost& unary,
+                         const JoinCost& join);
 
 }  // namespace signcom::plan

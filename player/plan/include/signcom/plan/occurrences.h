@@ -37,18 +37,18 @@ inline constexpr double kMaxTrimFraction = 0.3;
 struct Occurrence {
   std::uint32_t gloss = 0;
   std::uint32_t sequence = 0;
-  std::uint32_t frame_in = 0;   // union of the motions' ranges
+  std::uint32_t frame_in = 0;  // union of the motions' ranges
   std::uint32_t frame_out = 0;
-  PartMask tier_parts = 0;      // union of the motions' parts
-  std::uint32_t instance = 0;   // position among the gloss's occurrences (sequence, frame order)
+  PartMask tier_parts = 0;         // union of the motions' parts
+  std::uint32_t instance = 0;      // position among the gloss's occurrences (sequence, frame order)
   std::uint32_t motion_first = 0;  // the motions: indices [motion_first, motion_first + motion_count)
   std::uint32_t motion_count = 0;  //   into GlossIndex::motions()
   bool recorded_reversed = false;  // the take signs it backwards (phonetic field ends in "reversed")
   std::string face;                // the `face` field ("question+wh"), empty when none
   std::uint32_t trim_in = 0;       // still frames at the start and at the end (holds)
   std::uint32_t trim_out = 0;
-  float peak_speed = 0.0f;         // cm/s, fastest feature joint
-  bool features_ok = false;        // false when a fragment it needs could not be decoded
+  float peak_speed = 0.0f;           // cm/s, fastest feature joint
+  bool features_ok = false;          // false when a fragment it needs could not be decoded
   std::uint32_t feature_offset = 0;  // into OccurrenceTable's feature arrays (4 x feature_count)
 
   bool two_handed() const { return (tier_parts & kLeftHandMask) != 0; }

@@ -26,14 +26,14 @@
 
 namespace signcom::plan {
 
-inline constexpr double kVelocityWeight = 0.05;  // seconds: cm/s of velocity mismatch -> cm of cost
-inline constexpr double kTransitionBase = 0.08;  // seconds
-inline constexpr double kTransitionSpeed = 80.0; // cm/s of wrist travel
-inline constexpr double kTransitionMin = 0.12;   // seconds
+inline constexpr double kVelocityWeight = 0.05;   // seconds: cm/s of velocity mismatch -> cm of cost
+inline constexpr double kTransitionBase = 0.08;   // seconds
+inline constexpr double kTransitionSpeed = 80.0;  // cm/s of wrist travel
+inline constexpr double kTransitionMin = 0.12;    // seconds
 inline constexpr double kTransitionMax = 0.45;
-inline constexpr double kFromRest = 0.35;        // seconds from the idle pose into the first sign
-inline constexpr double kToRest = 0.45;          // and from the last sign back to it
-inline constexpr double kDamagedCost = 1e6;      // an occurrence whose features could not be decoded
+inline constexpr double kFromRest = 0.35;    // seconds from the idle pose into the first sign
+inline constexpr double kToRest = 0.45;      // and from the last sign back to it
+inline constexpr double kDamagedCost = 1e6;  // an occurrence whose features could not be decoded
 
 struct PlanOptions {
   // Spell glosses the corpus lacks from the letter signs (A-Z) instead of refusing them.
@@ -46,21 +46,21 @@ struct PlanOptions {
 
 // One sign of the plan.
 struct PlannedSign {
-  std::string gloss;             // the gloss played (the letter for a spelled word)
-  std::uint32_t request = 0;     // index into Utterance::signs
-  bool fingerspelled = false;    // a letter of a spelled word
+  std::string gloss;                       // the gloss played (the letter for a spelled word)
+  std::uint32_t request = 0;               // index into Utterance::signs
+  bool fingerspelled = false;              // a letter of a spelled word
   const Occurrence* occurrence = nullptr;  // into the planner's OccurrenceTable
-  bool reverse = false;          // played backwards (the request's reverse, flipped for a recorded-reversed take)
+  bool reverse = false;  // played backwards (the request's reverse, flipped for a recorded-reversed take)
   double speed = 1.0;
   std::uint32_t repeat = 1;
-  double trim_in = 0.0;          // source seconds removed at the recorded start and end
+  double trim_in = 0.0;  // source seconds removed at the recorded start and end
   double trim_out = 0.0;
   std::optional<glm::vec3> location;
-  double start = 0.0;            // seconds: first trimmed frame shown at full weight
-  double end = 0.0;              // seconds: last trimmed frame reached
-  double transition_in = 0.0;    // seconds of transition before `start` (from rest for the first sign)
-  double pause_before = 0.0;     // seconds of hold before that transition
-  double join_cost = 0.0;        // cost of the join with the previous sign (0 for the first)
+  double start = 0.0;          // seconds: first trimmed frame shown at full weight
+  double end = 0.0;            // seconds: last trimmed frame reached
+  double transition_in = 0.0;  // seconds of transition before `start` (from rest for the first sign)
+  double pause_before = 0.0;   // seconds of hold before that transition
+  double join_cost = 0.0;      // cost of the join with the previous sign (0 for the first)
 };
 
 // A non-manual layer laid over signs: the face and head of a recorded occurrence stretched over

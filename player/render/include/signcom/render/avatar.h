@@ -11,10 +11,10 @@
 #include <vector>
 
 #include <glm/gtc/quaternion.hpp>
+#include <glm/gtc/type_precision.hpp>
 #include <glm/mat4x4.hpp>
 #include <glm/vec2.hpp>
 #include <glm/vec3.hpp>
-#include <glm/gtc/type_precision.hpp>
 #include <glm/vec4.hpp>
 
 #include "signcom/core/error.h"
@@ -51,7 +51,7 @@ enum class AlphaMode : std::uint8_t { opaque, mask, blend };
 
 struct Material {
   std::string name;
-  glm::vec4 base_color{1.0f};  // linear RGBA
+  glm::vec4 base_color{1.0f};    // linear RGBA
   int base_color_image = kNone;  // index into Avatar::images
   // KHR_texture_transform of the base-colour texture, to apply to TEXCOORD_0 as the extension
   // defines: uv' = T(offset) * R(rotation) * S(scale) * uv, the rotation in radians turning the
@@ -165,9 +165,9 @@ struct Avatar {
   std::vector<ImageRgba8> images;
   std::vector<Animation> animations;
   AvatarFormat format = AvatarFormat::gltf;
-  std::vector<HumanoidBone> humanoid;    // empty unless the file declares one (VRM)
-  std::vector<Expression> expressions;   // empty unless the file declares them (VRM)
-  std::string source;  // file name, for error messages
+  std::vector<HumanoidBone> humanoid;   // empty unless the file declares one (VRM)
+  std::vector<Expression> expressions;  // empty unless the file declares them (VRM)
+  std::string source;                   // file name, for error messages
 
   // Index of the node named `name` (first match), or kNone.
   int find_node(std::string_view name) const;

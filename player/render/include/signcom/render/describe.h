@@ -14,6 +14,7 @@ namespace signcom::render {
 
 // `corpus` may be null (no pack: the corpus mapping is not shown); `face_names` may be empty (no
 // face model: the face mapping is not shown).
-std::string describe_avatar(const Avatar& avatar, const Skeleton* corpus, std::span<const std::string> face_names);
+std::string describe_avatar(const Avatar& avatar, const Skeleton* corpus,
+                            std::span<const std::string> face_names);
 
 }  // namespace signcom::render

@@ -43,8 +43,8 @@ struct HumanoidMap {
     int node = kNone;  // index into the named tree (avatar node or skeleton joint)
   };
   Convention convention = Convention::names;
-  std::vector<Bone> bones;             // canonical order
-  std::vector<std::string> missing;    // canonical bones not found
+  std::vector<Bone> bones;           // canonical order
+  std::vector<std::string> missing;  // canonical bones not found
 
   // The node of canonical bone `canonical`, or kNone.
   int node(std::string_view canonical) const;
@@ -66,8 +66,8 @@ struct BodyFrame {
   glm::vec3 hips{0.0f};                 // positions of the bones (or estimates when missing)
   glm::vec3 neck{0.0f};
   glm::vec3 head{0.0f};
-  float shoulder_width = 0.0f;          // distance between the upper arms
-  bool from_skeleton = false;           // false: not enough bones, the defaults above
+  float shoulder_width = 0.0f;  // distance between the upper arms
+  bool from_skeleton = false;   // false: not enough bones, the defaults above
 };
 
 // `positions` holds the world positions of the map's nodes (indexed like the tree the map was

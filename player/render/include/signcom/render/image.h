@@ -39,7 +39,8 @@ class Y4mWriter {
   Y4mWriter(Y4mWriter&&) noexcept;
   Y4mWriter& operator=(Y4mWriter&&) noexcept;
 
-  static Result<Y4mWriter> open(const std::filesystem::path& file, int width, int height, int fps_num, int fps_den);
+  static Result<Y4mWriter> open(const std::filesystem::path& file, int width, int height, int fps_num,
+                                int fps_den);
   Result<void> write(const Image& frame);
   Result<void> close();
   std::uint64_t frames() const { return frames_; }

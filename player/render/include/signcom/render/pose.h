@@ -12,8 +12,8 @@
 namespace signcom::render {
 
 struct AvatarPose {
-  std::vector<Transform> locals;              // one per avatar node
-  std::vector<std::vector<float>> weights;    // per mesh, one per morph target
+  std::vector<Transform> locals;            // one per avatar node
+  std::vector<std::vector<float>> weights;  // per mesh, one per morph target
 
   // A pose at the avatar's rest transforms and default weights.
   static AvatarPose rest(const Avatar& avatar);
@@ -26,7 +26,8 @@ void world_matrices(const Avatar& avatar, const AvatarPose& pose, std::span<glm:
 
 // Joint matrices of skin `skin`: world(joint) * inverse_bind (glTF: the skinned node's own transform
 // is ignored). `out.size()` must equal the skin's joint count.
-void joint_matrices(const Avatar& avatar, int skin, std::span<const glm::mat4> world, std::span<glm::mat4> out);
+void joint_matrices(const Avatar& avatar, int skin, std::span<const glm::mat4> world,
+                    std::span<glm::mat4> out);
 
 // Writes the values of animation `animation` at `time` seconds (clamped to [0, duration]) into the
 // channels' nodes and meshes of `pose`; what the animation does not animate is left as it is.

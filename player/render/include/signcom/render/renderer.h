@@ -30,12 +30,12 @@ namespace signcom::render {
 struct CameraOptions {
   enum class Framing : std::uint8_t { upper_body, face, node, full_body };
   Framing framing = Framing::upper_body;
-  std::string node;              // for Framing::node: the node to centre on (e.g. "RightHand")
+  std::string node;                // for Framing::node: the node to centre on (e.g. "RightHand")
   float node_half_height = 0.12f;  // metres shown above and below the node (Framing::node)
   float vertical_fov_deg = 30.0f;
-  float yaw_deg = 0.0f;          // turns the camera around the signer's vertical axis
-  float pitch_deg = 0.0f;        // positive looks down from above
-  float margin = 1.08f;          // framed height multiplier
+  float yaw_deg = 0.0f;    // turns the camera around the signer's vertical axis
+  float pitch_deg = 0.0f;  // positive looks down from above
+  float margin = 1.08f;    // framed height multiplier
 };
 
 // Where a fixed camera looks: the point it is aimed at and the height it shows above and below that

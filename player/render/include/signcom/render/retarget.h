@@ -32,8 +32,8 @@
 namespace signcom::render {
 
 struct RigMapEntry {
-  std::string corpus;  // joint name in the corpus skeleton
-  std::string avatar;  // node name in the avatar
+  std::string corpus;       // joint name in the corpus skeleton
+  std::string avatar;       // node name in the avatar
   int avatar_node = kNone;  // the node itself when known (names may repeat); else found by name
 };
 
@@ -52,14 +52,14 @@ struct RetargetOptions {
   float corpus_unit_in_metres = 0.01f;  // centimetres
   bool align_rest_directions = true;    // compute C (else C = identity)
   bool root_translation = true;
-  bool align_facing = true;             // compute Y (else Y = identity)
+  bool align_facing = true;  // compute Y (else Y = identity)
 };
 
 struct RetargetReport {
-  std::vector<std::string> mapped;            // "corpus -> avatar"
-  std::vector<std::string> corpus_unmapped;   // corpus joints with no avatar node
-  std::vector<std::string> missing_in_avatar; // rig-map entries whose avatar node does not exist
-  float facing_turn_deg = 0.0f;               // Y: the avatar's rest facing turned onto the corpus's
+  std::vector<std::string> mapped;             // "corpus -> avatar"
+  std::vector<std::string> corpus_unmapped;    // corpus joints with no avatar node
+  std::vector<std::string> missing_in_avatar;  // rig-map entries whose avatar node does not exist
+  float facing_turn_deg = 0.0f;                // Y: the avatar's rest facing turned onto the corpus's
 };
 
 class Retargeter {
@@ -79,12 +79,12 @@ class Retargeter {
   const Avatar* avatar_ = nullptr;
   std::vector<std::int16_t> corpus_parents_;
   std::vector<glm::vec3> corpus_bind_offsets_;
-  std::vector<int> node_source_;          // per avatar node: corpus joint or -1
-  std::vector<glm::quat> correction_;     // per avatar node: C * Ga
-  std::vector<glm::quat> corpus_world_;   // scratch, per corpus joint
-  std::vector<glm::quat> avatar_world_;   // scratch, per avatar node
+  std::vector<int> node_source_;         // per avatar node: corpus joint or -1
+  std::vector<glm::quat> correction_;    // per avatar node: C * Ga
+  std::vector<glm::quat> corpus_world_;  // scratch, per corpus joint
+  std::vector<glm::quat> avatar_world_;  // scratch, per avatar node
   int root_node_ = kNone;
-  glm::mat3 root_parent_inverse_{1.0f};   // world -> root's parent space (rest)
+  glm::mat3 root_parent_inverse_{1.0f};               // world -> root's parent space (rest)
   glm::quat facing_inverse_{1.0f, 0.0f, 0.0f, 0.0f};  // Y^-1
   float root_scale_ = 0.01f;
   RetargetOptions options_;

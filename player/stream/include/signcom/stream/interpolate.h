@@ -49,6 +49,8 @@ inline glm::quat slerp_shortest(const glm::quat& a, glm::quat b, float t) {
   return n > 0.0f ? glm::quat(r.w / n, r.x / n, r.y / n, r.z / n) : a;
 }
 
-inline glm::vec3 lerp(const glm::vec3& a, const glm::vec3& b, float t) { return t == 0.0f ? a : a + (b - a) * t; }
+inline glm::vec3 lerp(const glm::vec3& a, const glm::vec3& b, float t) {
+  return t == 0.0f ? a : a + (b - a) * t;
+}
 
 }  // namespace signcom::stream

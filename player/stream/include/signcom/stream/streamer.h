@@ -54,8 +54,8 @@ struct StreamEvent {
   std::uint32_t fragment = 0;  // index into PackReader::fragments()
   std::uint32_t sequence = 0;
   BodyPart part = BodyPart::LowerBody;
-  std::uint32_t frame = 0;        // underrun: the frame sampled; damaged: the fragment's first frame
-  const Error* error = nullptr;   // damaged only: what the reader or the codec said; valid during the call
+  std::uint32_t frame = 0;       // underrun: the frame sampled; damaged: the fragment's first frame
+  const Error* error = nullptr;  // damaged only: what the reader or the codec said; valid during the call
 };
 
 // Called on the frame thread (underrun) or on the streaming thread (damaged). It must return
@@ -113,7 +113,8 @@ class Streamer final : public anim::MotionSource {
   bool sample(std::uint32_t sequence, double frame, PartMask parts, const anim::PoseView& out) override;
   bool sample_markers(std::uint32_t sequence, double frame, std::span<glm::vec3> out,
                       std::span<std::uint8_t> valid) override;
-  void prefetch(std::uint32_t sequence, std::uint32_t frame_in, std::uint32_t frame_out, PartMask parts) override;
+  void prefetch(std::uint32_t sequence, std::uint32_t frame_in, std::uint32_t frame_out,
+                PartMask parts) override;
 
   // Marks the start of a displayed frame (frame thread): fragments sampled during this frame and
   // the previous one are pinned against eviction. Callers that never call it get plain LRU.
@@ -159,8 +160,8 @@ class Streamer final : public anim::MotionSource {
   void unpin(int slot);
   SlotData slot_data(int slot, std::uint32_t fragment, std::uint32_t sequence, BodyPart part) const;
   pack::FragmentView shape_of(std::uint32_t sequence, BodyPart part, std::uint32_t fragment) const;
-  bool acquire_pair(std::uint32_t sequence, BodyPart part, std::uint32_t f0, std::uint32_t f1, int& s0, int& s1,
-                    bool& damaged);
+  bool acquire_pair(std::uint32_t sequence, BodyPart part, std::uint32_t f0, std::uint32_t f1, int& s0,
+                    int& s1, bool& damaged);
   void note_underrun(std::uint32_t fragment, std::uint32_t sequence, BodyPart part, std::uint32_t frame);
 
   // Streaming thread.
@@ -184,10 +185,10 @@ class Streamer final : public anim::MotionSource {
 
   std::size_t slot_count_ = 0, slot_bytes_ = 0;
   std::unique_ptr<Slot[]> slots_;
-  std::unique_ptr<std::byte[]> arena_;  // slot_count_ * slot_bytes_
-  std::byte* read_buffer_ = nullptr;    // page-aligned, read_buffer_bytes_
+  std::unique_ptr<std::byte[]> arena_;                           // slot_count_ * slot_bytes_
+  std::byte* read_buffer_ = nullptr;                             // page-aligned, read_buffer_bytes_
   static constexpr std::uint32_t kRequestsPerTableRelease = 64;  // about a second of prefetches
-  std::uint32_t since_release_ = 0;     // streaming thread
+  std::uint32_t since_release_ = 0;                              // streaming thread
   std::size_t read_buffer_bytes_ = 0;
   std::unique_ptr<std::atomic<std::uint32_t>[]> fragment_slot_;  // per fragment: slot or kNone
   std::unique_ptr<std::atomic<std::uint8_t>[]> fragment_flags_;  // per fragment: kBad, kReported
@@ -204,8 +205,8 @@ class Streamer final : public anim::MotionSource {
   std::atomic<std::uint32_t> frame_epoch_{0};
 
   struct Counters {
-    std::atomic<std::uint64_t> underruns{0}, underrun_events{0}, damaged_samples{0}, decoded{0}, bytes_read{0}, reads{0},
-        evictions{0}, damaged{0}, requests{0}, requests_dropped{0}, pool_full{0};
+    std::atomic<std::uint64_t> underruns{0}, underrun_events{0}, damaged_samples{0}, decoded{0},
+        bytes_read{0}, reads{0}, evictions{0}, damaged{0}, requests{0}, requests_dropped{0}, pool_full{0};
     std::atomic<std::size_t> used_slots{0};
   };
   Counters counters_;
