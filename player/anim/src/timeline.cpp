@@ -260,6 +260,12 @@ void Timeline::prepare() {
       c.base_trans = options_.rest_translations;
     }
   }
+  // By start, so that evaluate() finds the windows around a time by binary search.
+  std::stable_sort(playback_windows_.begin(), playback_windows_.end(),
+                   [](const PlaybackWindow& a, const PlaybackWindow& b) { return a.start < b.start; });
+  longest_window_ = 0.0;
+  for (const PlaybackWindow& w : playback_windows_)
+    if (w.end > w.start) longest_window_ = std::max(longest_window_, w.end - w.start);
   std::stable_sort(ik_order_.begin(), ik_order_.end(), [this](std::uint32_t a, std::uint32_t b) {
     return controllers_[a].start < controllers_[b].start;
   });

@@ -206,7 +206,15 @@ FrameInfo Timeline::evaluate(double t, const PoseView& out, const MarkerView& ma
   if (out.rotations.size() != n || out.translations.size() != n) return info;
 
   if (source_) {
-    for (const PlaybackWindow& w : playback_windows_) {
+    // A window [start - prefetch_ahead, end] holding t starts in [t - longest, t + prefetch_ahead];
+    // the search starts prefetch_ahead earlier than it needs to, against rounding of end - start.
+    const auto by_start = [](const PlaybackWindow& w, double x) { return w.start < x; };
+    const auto from = std::lower_bound(playback_windows_.begin(), playback_windows_.end(),
+                                       t - longest_window_ - options_.prefetch_ahead, by_start);
+    const auto to = std::upper_bound(from, playback_windows_.end(), t + options_.prefetch_ahead,
+                                     [](double x, const PlaybackWindow& w) { return x < w.start; });
+    for (auto it = from; it != to; ++it) {
+      const PlaybackWindow& w = *it;
       if (!(t >= w.start - options_.prefetch_ahead && t <= w.end)) continue;
       const Ctrl& c = controllers_[w.controller];
       const auto& p = std::get<PlaybackParams>(c.spec.params);

@@ -11,6 +11,7 @@
 #include "anim_fixtures.h"
 #include "signcom/anim/blend_job.h"
 #include "signcom/anim/controller.h"
+#include "signcom/anim/frame_interpolation_job.h"
 #include "signcom/anim/idle_job.h"
 #include "signcom/anim/keyframe_job.h"
 #include "signcom/anim/local_to_model_job.h"
@@ -193,6 +194,105 @@ TEST(BlendLayerJob, RejectsMismatchedSpans) {
   BlendLayerJob job{r, t, w, a.rot, a.trans, a.acc, a.rem};
   EXPECT_FALSE(job.Validate());
   EXPECT_FALSE(job.Run());
+}
+
+TEST(FrameInterpolationJob, FourAtATimeMatchesTheScalarSlerpOnEveryJointCount) {
+  // Random frame pairs over 1..13 joints written to scattered pose joints, turns from 0 to about
+  // 3 rad (the near-lerp range included) and either hemisphere, against slerp in double.
+  std::uint32_t state = 777;
+  const auto next = [&] {
+    state = state * 1664525u + 1013904223u;
+    return static_cast<float>(state >> 8) / 16777216.0f;  // [0, 1)
+  };
+  const auto random_quat = [&] {
+    return glm::normalize(glm::quat(next() - 0.5f, next() - 0.5f, next() - 0.5f, next() - 0.5f));
+  };
+  const auto reference = [](const glm::quat& a, glm::quat b, double t) {
+    double c = glm::dot(glm::dvec4(a.x, a.y, a.z, a.w), glm::dvec4(b.x, b.y, b.z, b.w));
+    if (c < 0.0) {
+      b = -b;
+      c = -c;
+    }
+    const double angle = std::acos(std::min(c, 1.0));
+    const double wa = angle < 1e-9 ? 1.0 - t : std::sin((1.0 - t) * angle) / std::sin(angle);
+    const double wb = angle < 1e-9 ? t : std::sin(t * angle) / std::sin(angle);
+    glm::dvec4 r = wa * glm::dvec4(a.x, a.y, a.z, a.w) + wb * glm::dvec4(b.x, b.y, b.z, b.w);
+    r /= glm::length(r);
+    return r;
+  };
+  const float turns[] = {0.0f, 1e-4f, 0.01f, 0.2f, 1.0f, 3.0f};
+  for (std::size_t n = 1; n <= 13; ++n) {
+    const std::size_t pose = 2 * n + 3;
+    std::vector<std::uint16_t> joints(n), moved;
+    for (std::size_t k = 0; k < n; ++k) joints[k] = static_cast<std::uint16_t>(pose - 1 - 2 * k);
+    moved = {joints[0]};
+    std::vector<glm::quat> a(n), b(n);
+    for (std::size_t k = 0; k < n; ++k) {
+      a[k] = random_quat();
+      const glm::vec3 axis = glm::normalize(glm::vec3(next() - 0.5f, next() - 0.5f, next() - 0.5f));
+      b[k] = glm::normalize(a[k] * glm::angleAxis(turns[(k + n) % 6], axis));
+      if ((k + n) % 3 == 0) b[k] = -b[k];
+    }
+    const std::vector<glm::vec3> ta = {{1, 2, 3}}, tb = {{3, 2, -1}};
+    for (float t : {0.0f, 0.25f, 0.5f, 0.9f, 1.0f}) {
+      const glm::quat untouched(0.5f, 0.5f, 0.5f, 0.5f);
+      std::vector<glm::quat> out(pose, untouched);
+      std::vector<glm::vec3> trans(pose, glm::vec3(9.0f));
+      FrameInterpolationJob job;
+      job.rotations0 = a;
+      job.rotations1 = b;
+      job.joints = joints;
+      job.translations0 = ta;
+      job.translations1 = tb;
+      job.translated_joints = moved;
+      job.t = t;
+      job.rotations = out;
+      job.translations = trans;
+      ASSERT_TRUE(job.Run());
+      for (std::size_t k = 0; k < n; ++k) {
+        const glm::quat& q = out[joints[k]];
+        if (t == 0.0f) {
+          EXPECT_EQ(q, a[k]) << "n " << n << " entry " << k;
+          continue;
+        }
+        const glm::dvec4 want = reference(a[k], b[k], t);
+        for (int c = 0; c < 4; ++c)
+          EXPECT_NEAR(q[c], static_cast<float>(want[c]), 1e-6f) << "n " << n << " entry " << k << " t " << t;
+        EXPECT_NEAR(glm::length(q), 1.0f, 1e-6f);
+      }
+      for (std::size_t j = 0; j < pose; ++j) {
+        if (std::find(joints.begin(), joints.end(), j) == joints.end()) {
+          EXPECT_EQ(out[j], untouched) << j;
+        }
+        if (j != moved[0]) {
+          EXPECT_EQ(trans[j], glm::vec3(9.0f)) << j;
+        }
+      }
+      for (int c = 0; c < 3; ++c)
+        EXPECT_NEAR(trans[moved[0]][c], ta[0][c] + (tb[0][c] - ta[0][c]) * t, 1e-6f);
+    }
+  }
+}
+
+TEST(FrameInterpolationJob, RejectsMismatchedSpansAndWeightsOutsideTheUnitInterval) {
+  std::vector<glm::quat> a(3), b(2), out(4, glm::quat(1, 0, 0, 0));
+  std::vector<std::uint16_t> joints = {0, 1, 2};
+  std::vector<glm::vec3> trans(4);
+  FrameInterpolationJob job;
+  job.rotations0 = a;
+  job.rotations1 = b;
+  job.joints = joints;
+  job.t = 0.5f;
+  job.rotations = out;
+  job.translations = trans;
+  EXPECT_FALSE(job.Validate());
+  EXPECT_FALSE(job.Run());
+  job.rotations1 = a;
+  EXPECT_TRUE(job.Validate());
+  job.t = 1.5f;
+  EXPECT_FALSE(job.Run());
+  job.t = std::numeric_limits<float>::quiet_NaN();
+  EXPECT_FALSE(job.Validate());
 }
 
 TEST(MarkerBlendJob, SkipsInvalidMarkers) {

@@ -202,7 +202,8 @@ class Timeline {
   MotionSource* source_ = nullptr;
   std::vector<Node> nodes_;
   std::vector<Ctrl> controllers_;
-  std::vector<PlaybackWindow> playback_windows_;  // prepare(): the playback controllers, in order added
+  std::vector<PlaybackWindow> playback_windows_;  // prepare(): the playback controllers, by start
+  double longest_window_ = 0.0;                   // prepare(): the largest end - start of those windows
   bool prepared_ = false;
   std::uint64_t underrun_total_ = 0;
   // Scratch, sized by prepare().
