@@ -15,6 +15,7 @@
 #include <string>
 #include <system_error>
 
+#include "signcom/anim/frame_interpolation_job.h"
 #include "signcom/stream/interpolate.h"
 
 namespace signcom::stream {
@@ -212,28 +213,33 @@ void Streamer::note_underrun(std::uint32_t fragment, std::uint32_t sequence, Bod
 }
 
 bool Streamer::acquire_pair(std::uint32_t sequence, BodyPart part, std::uint32_t f0, std::uint32_t f1,
-                            int& s0, int& s1, bool& damaged) {
+                            int& s0, int& s1, std::uint32_t& i0, std::uint32_t& i1, bool& damaged) {
   damaged = false;
-  const auto i0 = pack_.fragment_index(sequence, part, f0);
-  const auto i1 = pack_.fragment_index(sequence, part, f1);
-  if (!i0 || !i1) return false;
-  if (is_damaged(*i0) || is_damaged(*i1)) {
+  // The fragments from the sequence table, as PackReader::fragment_index finds them (f0 <= f1 lie
+  // inside the sequence).
+  const pack::SequenceInfo& q = pack_.sequences()[sequence];
+  const std::uint32_t first = q.part_first[static_cast<std::size_t>(part)];
+  if (first == pack::format::kNoFragment) return false;
+  const std::uint32_t ff = pack_.fragment_frames();
+  i0 = first + f0 / ff;
+  i1 = f1 / ff == f0 / ff ? i0 : first + f1 / ff;
+  if (is_damaged(i0) || is_damaged(i1)) {
     damaged = true;
     return false;
   }
-  s0 = pin(*i0);
+  s0 = pin(i0);
   if (s0 < 0) {
-    note_underrun(*i0, sequence, part, f0);
+    note_underrun(i0, sequence, part, f0);
     return false;
   }
-  if (*i1 == *i0) {
+  if (i1 == i0) {
     s1 = s0;
     return true;
   }
-  s1 = pin(*i1);
+  s1 = pin(i1);
   if (s1 < 0) {
     unpin(s0);
-    note_underrun(*i1, sequence, part, f1);
+    note_underrun(i1, sequence, part, f1);
     return false;
   }
   return true;
@@ -251,24 +257,31 @@ bool Streamer::sample(std::uint32_t sequence, double frame, PartMask parts, cons
     const auto part = static_cast<BodyPart>(p);
     if ((parts & q.parts & part_bit(part)) == 0) continue;
     int s0 = -1, s1 = -1;
+    std::uint32_t i0 = 0, i1 = 0;
     bool damaged = false;
-    if (!acquire_pair(sequence, part, fp.f0, fp.f1, s0, s1, damaged)) {
+    if (!acquire_pair(sequence, part, fp.f0, fp.f1, s0, s1, i0, i1, damaged)) {
       (damaged ? damaged_any : underrun) = true;
       continue;
     }
-    const SlotData a = slot_data(s0, *pack_.fragment_index(sequence, part, fp.f0), sequence, part);
-    const SlotData b =
-        s1 == s0 ? a : slot_data(s1, *pack_.fragment_index(sequence, part, fp.f1), sequence, part);
+    const SlotData a = slot_data(s0, i0, sequence, part);
+    const SlotData b = s1 == s0 ? a : slot_data(s1, i1, sequence, part);
     const std::size_t r0 = std::size_t{fp.f0 - a.first_frame} * a.joint_count;
     const std::size_t r1 = std::size_t{fp.f1 - b.first_frame} * b.joint_count;
-    const auto joints = pack_.part_joints(part);
-    for (std::size_t k = 0; k < joints.size(); ++k)
-      out.rotations[joints[k]] = slerp_shortest(a.rotations[r0 + k], b.rotations[r1 + k], fp.t);
-    const auto moved = pack_.part_translated_joints(part);
     const std::size_t t0 = std::size_t{fp.f0 - a.first_frame} * a.translated_count;
     const std::size_t t1 = std::size_t{fp.f1 - b.first_frame} * b.translated_count;
-    for (std::size_t k = 0; k < moved.size(); ++k)
-      out.translations[moved[k]] = lerp(a.translations[t0 + k], b.translations[t1 + k], fp.t);
+    anim::FrameInterpolationJob job;
+    job.rotations0 = {a.rotations + r0, a.joint_count};
+    job.rotations1 = {b.rotations + r1, b.joint_count};
+    job.joints = pack_.part_joints(part);
+    job.translations0 = {a.translations + t0, a.translated_count};
+    job.translations1 = {b.translations + t1, b.translated_count};
+    job.translated_joints = pack_.part_translated_joints(part);
+    job.t = fp.t;
+    job.rotations = out.rotations;
+    job.translations = out.translations;
+    const bool ran = job.Run();
+    assert(ran);
+    (void)ran;
     unpin(s0);
     if (s1 != s0) unpin(s1);
   }
@@ -288,16 +301,14 @@ bool Streamer::sample_markers(std::uint32_t sequence, double frame, std::span<gl
     return false;
   const FramePair fp = frame_pair(frame, q.frame_count);
   int s0 = -1, s1 = -1;
+  std::uint32_t i0 = 0, i1 = 0;
   bool damaged = false;
-  if (!acquire_pair(sequence, BodyPart::Face, fp.f0, fp.f1, s0, s1, damaged)) {
+  if (!acquire_pair(sequence, BodyPart::Face, fp.f0, fp.f1, s0, s1, i0, i1, damaged)) {
     (damaged ? counters_.damaged_samples : counters_.underruns).fetch_add(1, std::memory_order_relaxed);
     return false;
   }
-  const SlotData a =
-      slot_data(s0, *pack_.fragment_index(sequence, BodyPart::Face, fp.f0), sequence, BodyPart::Face);
-  const SlotData b = s1 == s0 ? a
-                              : slot_data(s1, *pack_.fragment_index(sequence, BodyPart::Face, fp.f1),
-                                          sequence, BodyPart::Face);
+  const SlotData a = slot_data(s0, i0, sequence, BodyPart::Face);
+  const SlotData b = s1 == s0 ? a : slot_data(s1, i1, sequence, BodyPart::Face);
   const std::size_t m0 = std::size_t{fp.f0 - a.first_frame} * a.marker_count;
   const std::size_t m1 = std::size_t{fp.f1 - b.first_frame} * b.marker_count;
   for (std::size_t m = 0; m < markers; ++m) {
@@ -314,7 +325,38 @@ void Streamer::prefetch(std::uint32_t sequence, std::uint32_t frame_in, std::uin
   const auto seqs = pack_.sequences();
   if (sequence >= seqs.size() || seqs[sequence].frame_count == 0 || (parts & seqs[sequence].parts) == 0)
     return;
+  if (all_decoded(sequence, frame_in, frame_out, parts)) {
+    counters_.prefetch_hits.fetch_add(1, std::memory_order_relaxed);
+    return;
+  }
   push({sequence, frame_in, frame_out, parts});
+}
+
+bool Streamer::all_decoded(std::uint32_t sequence, std::uint32_t frame_in, std::uint32_t frame_out,
+                           PartMask parts) {
+  // The fragments handle() would look at, in the same order; each one found is marked as used, as
+  // handle() marks it.
+  const pack::SequenceInfo& q = pack_.sequences()[sequence];
+  const std::uint32_t ff = pack_.fragment_frames();
+  if (ff == 0) return true;
+  const std::uint32_t last = q.frame_count - 1;
+  const std::uint32_t ka = std::min(std::min(frame_in, frame_out), last) / ff;
+  const std::uint32_t kb = std::min(std::max(frame_in, frame_out), last) / ff;
+  const std::size_t fragments = pack_.fragments().size();
+  const std::uint64_t tick = use_clock_.fetch_add(1, std::memory_order_relaxed) + 1;
+  for (std::uint32_t k = ka; k <= kb && k < q.block_count; ++k) {
+    for (int p = 0; p < kBodyPartCount; ++p) {
+      if ((parts & q.parts & part_bit(static_cast<BodyPart>(p))) == 0) continue;
+      const std::uint32_t first = q.part_first[static_cast<std::size_t>(p)];
+      if (first == pack::format::kNoFragment || first + k >= fragments) continue;
+      const std::uint32_t i = first + k;
+      if ((fragment_flags_[i].load(std::memory_order_relaxed) & kBad) != 0) continue;
+      const std::uint32_t s = fragment_slot_[i].load(std::memory_order_acquire);
+      if (s == kNone || slots_[s].fragment.load(std::memory_order_relaxed) != i) return false;
+      slots_[s].last_use.store(tick, std::memory_order_relaxed);
+    }
+  }
+  return true;
 }
 
 void Streamer::begin_frame() {
@@ -343,6 +385,7 @@ StreamStats Streamer::stats() const {
   s.requests = counters_.requests.load(std::memory_order_relaxed);
   s.requests_dropped = counters_.requests_dropped.load(std::memory_order_relaxed);
   s.pool_full = counters_.pool_full.load(std::memory_order_relaxed);
+  s.prefetch_hits = counters_.prefetch_hits.load(std::memory_order_relaxed);
   s.pool_slots = slot_count_;
   s.pool_used_slots = counters_.used_slots.load(std::memory_order_relaxed);
   s.slot_bytes = slot_bytes_;

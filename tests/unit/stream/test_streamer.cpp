@@ -447,9 +447,47 @@ TEST(Streamer, RingFullDropsRequestsAndCountsThem) {
   for (int i = 0; i < 1000; ++i) s->prefetch(kSlow, 0, 39, kAllPartsMask);
   ASSERT_TRUE(s->wait_idle());
   const auto st = s->stats();
-  EXPECT_EQ(st.requests + st.requests_dropped, 1000u);
+  EXPECT_EQ(st.requests + st.requests_dropped + st.prefetch_hits, 1000u);
   Pose p(b.reader->skeleton().joint_count());
   EXPECT_TRUE(s->sample(kSlow, 20.0, kAllPartsMask, p.view()));
+}
+
+TEST(Streamer, PrefetchOfDecodedFramesQueuesNothing) {
+  Built b;
+  const PackReader& r = *b.reader;
+  auto probe = make(r);
+  const std::size_t slot = probe->stats().slot_bytes;
+  probe.reset();
+  StreamerConfig c;
+  c.pool_budget_bytes = 2 * slot;  // two slots
+  auto s = make(r, c);
+  const auto lb = part_bit(BodyPart::LowerBody);
+  s->prefetch(kSlow, 0, 7, lb);  // A
+  ASSERT_TRUE(s->wait_idle());
+  EXPECT_EQ(s->stats().requests, 1u);
+  for (int i = 0; i < 10; ++i) s->prefetch(kSlow, 0, 7, lb);  // A is decoded: nothing is queued
+  EXPECT_EQ(s->stats().requests, 1u);
+  EXPECT_EQ(s->stats().prefetch_hits, 10u);
+  s->prefetch(kSlow, 8, 15, lb);  // B is not: queued
+  ASSERT_TRUE(s->wait_idle());
+  EXPECT_EQ(s->stats().requests, 2u);
+  // A prefetch that queues nothing still marks its fragments as used: A, asked for after B, is kept
+  // when C needs a slot and B is evicted.
+  s->prefetch(kSlow, 0, 7, lb);
+  EXPECT_EQ(s->stats().requests, 2u);
+  s->prefetch(kSlow, 16, 23, lb);  // C
+  ASSERT_TRUE(s->wait_idle());
+  EXPECT_EQ(s->stats().evictions, 1u);
+  Pose p(r.skeleton().joint_count());
+  EXPECT_TRUE(s->sample(kSlow, 3.0, lb, p.view()));
+  EXPECT_TRUE(s->sample(kSlow, 17.0, lb, p.view()));
+  EXPECT_EQ(s->stats().underruns, 0u);
+  // A range partly decoded is queued whole; the streaming thread loads only what is missing.
+  const std::uint64_t decoded = s->stats().fragments_decoded;
+  s->prefetch(kSlow, 0, 15, lb);
+  ASSERT_TRUE(s->wait_idle());
+  EXPECT_EQ(s->stats().requests, 4u);
+  EXPECT_EQ(s->stats().fragments_decoded, decoded + 1);
 }
 
 TEST(Streamer, BadArgumentsReturnFalseWithoutWork) {

@@ -86,6 +86,7 @@ struct StreamStats {
   std::uint64_t requests = 0;           // requests queued (prefetch calls and underrun refills)
   std::uint64_t requests_dropped = 0;   // requests lost because the ring was full
   std::uint64_t pool_full = 0;          // fragments not loaded because every slot was pinned or in use
+  std::uint64_t prefetch_hits = 0;      // prefetch calls that found every fragment decoded: nothing queued
   std::size_t pool_slots = 0;           // slots in the pool
   std::size_t pool_used_slots = 0;      // slots that hold a decoded fragment now
   std::size_t slot_bytes = 0;           // bytes per slot (largest decoded fragment, 64-byte rounded)
@@ -113,6 +114,10 @@ class Streamer final : public anim::MotionSource {
   bool sample(std::uint32_t sequence, double frame, PartMask parts, const anim::PoseView& out) override;
   bool sample_markers(std::uint32_t sequence, double frame, std::span<glm::vec3> out,
                       std::span<std::uint8_t> valid) override;
+  // Queues a request for the fragments of these frames and parts, unless every one of them is
+  // decoded already (then they are only marked as used, and StreamStats::prefetch_hits counts
+  // the call): a playhead that asks for the same frames every display frame costs no wake-up of the
+  // streaming thread once they are in.
   void prefetch(std::uint32_t sequence, std::uint32_t frame_in, std::uint32_t frame_out,
                 PartMask parts) override;
 
@@ -160,8 +165,14 @@ class Streamer final : public anim::MotionSource {
   void unpin(int slot);
   SlotData slot_data(int slot, std::uint32_t fragment, std::uint32_t sequence, BodyPart part) const;
   pack::FragmentView shape_of(std::uint32_t sequence, BodyPart part, std::uint32_t fragment) const;
+  // Pins the fragments of `part` holding frames f0 <= f1 (s0, s1: their slots; i0, i1: their
+  // indices). False when either is damaged (`damaged` set), missing or not decoded (an underrun,
+  // reported and refilled).
   bool acquire_pair(std::uint32_t sequence, BodyPart part, std::uint32_t f0, std::uint32_t f1, int& s0,
-                    int& s1, bool& damaged);
+                    int& s1, std::uint32_t& i0, std::uint32_t& i1, bool& damaged);
+  // True when every fragment a prefetch of these frames and parts would ask for is decoded (or
+  // damaged); the decoded ones are marked as used.
+  bool all_decoded(std::uint32_t sequence, std::uint32_t frame_in, std::uint32_t frame_out, PartMask parts);
   void note_underrun(std::uint32_t fragment, std::uint32_t sequence, BodyPart part, std::uint32_t frame);
 
   // Streaming thread.
@@ -206,7 +217,8 @@ class Streamer final : public anim::MotionSource {
 
   struct Counters {
     std::atomic<std::uint64_t> underruns{0}, underrun_events{0}, damaged_samples{0}, decoded{0},
-        bytes_read{0}, reads{0}, evictions{0}, damaged{0}, requests{0}, requests_dropped{0}, pool_full{0};
+        bytes_read{0}, reads{0}, evictions{0}, damaged{0}, requests{0}, requests_dropped{0}, pool_full{0},
+        prefetch_hits{0};
     std::atomic<std::size_t> used_slots{0};
   };
   Counters counters_;
