@@ -1,5 +1,6 @@
 // Pack budgets (docs/pack-format.md, "Figures"): reading and decoding one 64-frame gloss, all parts,
-// with pread into a pool buffer (version 2: one read per block; version 1: one per fragment), from
+// with pread into a pool buffer (version 2: one read per block; version 1: one per fragment) and a
+// decode of the gloss's frames of each fragment (PackReader::decode_payload_frames), from
 // the page cache and cold (POSIX_FADV_DONTNEED before each iteration); packing throughput; size and
 // padding overhead against fragment_frames, for both format versions in the same run.
 // The corpus is synthetic: ~70 joints over the seven leaf parts, 43 face markers, 8 sequences of
@@ -121,35 +122,50 @@ std::size_t read_pages(const PackReader& r, Pool& pool, std::uint64_t begin, std
   return static_cast<std::size_t>(begin - at);
 }
 
-void decode_from(const PackReader& r, Pool& pool, std::uint32_t i, std::size_t at) {
+// How a gloss decodes the fragments it touches: the frames it uses (as the player asks for them),
+// or every frame of each fragment.
+enum class Decode { gloss_frames, whole_fragments };
+
+// Decodes fragment i, read to pool.read + at: frames [first, end) of the sequence where they fall in
+// the fragment (`how` == gloss_frames), or all of it.
+void decode_from(const PackReader& r, Pool& pool, std::uint32_t i, std::size_t at, std::uint32_t first,
+                 std::uint32_t end, Decode how) {
   const auto& f = r.fragments()[i];
   FragmentView v = r.fragment_shape(i);
-  v.rotations = std::span(pool.rotations).first(std::size_t{v.frame_count} * v.joint_count);
-  v.translations = std::span(pool.translations).first(std::size_t{v.frame_count} * v.translated_count);
-  v.markers = std::span(pool.markers).first(std::size_t{v.frame_count} * v.marker_count);
-  v.marker_valid = std::span(pool.valid).first(std::size_t{v.frame_count} * v.marker_count);
-  if (!r.decode_payload(i, std::span(pool.read).subspan(at, f.size), v)) std::abort();
+  signcom::pack::FrameRange range{0, v.frame_count};
+  if (how == Decode::gloss_frames) {
+    range.first = std::max(first, f.first_frame) - f.first_frame;
+    range.count = std::min(end, f.first_frame + v.frame_count) - f.first_frame - range.first;
+  }
+  v.rotations = std::span(pool.rotations).first(std::size_t{range.count} * v.joint_count);
+  v.translations = std::span(pool.translations).first(std::size_t{range.count} * v.translated_count);
+  v.markers = std::span(pool.markers).first(std::size_t{range.count} * v.marker_count);
+  v.marker_valid = std::span(pool.valid).first(std::size_t{range.count} * v.marker_count);
+  if (!r.decode_payload_frames(i, std::span(pool.read).subspan(at, f.size), v, range)) std::abort();
   benchmark::DoNotOptimize(pool.rotations.data());
 }
 
 // Reads and decodes frames [first, first + 64) of sequence 3, every part, checksum and decode: in
 // version 2 one pread per block the gloss touches, in version 1 one per fragment.
-void read_decode_gloss(const PackReader& r, Pool& pool, std::uint32_t first) {
+void read_decode_gloss(const PackReader& r, Pool& pool, std::uint32_t first,
+                       Decode how = Decode::gloss_frames) {
   const std::uint32_t seq = 3;
+  const std::uint32_t end = first + 64;
   const auto& q = r.sequences()[seq];
-  for (std::uint32_t k = first / r.fragment_frames(); k <= (first + 63) / r.fragment_frames(); ++k) {
+  for (std::uint32_t k = first / r.fragment_frames(); k <= (end - 1) / r.fragment_frames(); ++k) {
     if (const auto b = r.block_extent(seq, k)) {
       const std::size_t at = read_pages(r, pool, b->offset, b->offset + b->size);
       for (std::uint32_t pf : q.part_first)
         if (pf != signcom::pack::format::kNoFragment)
           decode_from(r, pool, pf + k,
-                      at + static_cast<std::size_t>(r.fragments()[pf + k].offset - b->offset));
+                      at + static_cast<std::size_t>(r.fragments()[pf + k].offset - b->offset), first, end,
+                      how);
       continue;
     }
     for (std::uint32_t pf : q.part_first) {
       if (pf == signcom::pack::format::kNoFragment) continue;
       const auto& f = r.fragments()[pf + k];
-      decode_from(r, pool, pf + k, read_pages(r, pool, f.offset, f.offset + f.size));
+      decode_from(r, pool, pf + k, read_pages(r, pool, f.offset, f.offset + f.size), first, end, how);
     }
   }
 }
@@ -166,6 +182,19 @@ void BM_GlossReadDecodeWarm(benchmark::State& state) {
 }
 BENCHMARK(BM_GlossReadDecodeWarm)
     ->ArgsProduct({{64, 128, 256}, {1, 2}})
+    ->ArgNames({"ff", "v"})
+    ->Unit(benchmark::kMicrosecond);
+
+// The same reads, every fragment decoded whole: what decoding only the gloss's frames saves.
+void BM_GlossReadDecodeWholeFragmentsWarm(benchmark::State& state) {
+  const PackReader& r =
+      pack_for(static_cast<std::uint32_t>(state.range(0)), static_cast<std::uint32_t>(state.range(1)));
+  Pool pool(r);
+  read_decode_gloss(r, pool, kGlossFirst, Decode::whole_fragments);
+  for (auto _ : state) read_decode_gloss(r, pool, kGlossFirst, Decode::whole_fragments);
+}
+BENCHMARK(BM_GlossReadDecodeWholeFragmentsWarm)
+    ->ArgsProduct({{64, 128, 256}, {2}})
     ->ArgNames({"ff", "v"})
     ->Unit(benchmark::kMicrosecond);
 

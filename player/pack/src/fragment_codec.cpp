@@ -364,6 +364,8 @@ class BitReader {
     }
     pos_ += total;
   }
+  // Moves past `count` bits (as get_n(count / n, n, ...) would), stopping at the end.
+  void skip(std::size_t count) { pos_ = std::min(pos_ + count, bits_); }
   std::size_t bytes_used() const { return (pos_ + 7) / 8; }
 
  private:
@@ -380,11 +382,23 @@ class BitReader {
   std::size_t pos_ = 0;
 };
 
-// Decodes `values` symbols (groups of `components`) from all of [p, p + n) into `out`. Returns
-// false when the stream is malformed or does not end exactly at p + n.
-bool decode(const std::uint8_t* p, std::size_t n, std::size_t values, int components, std::uint32_t* out) {
+// Which points of a section are kept: the section is `channels` runs of `points` points each
+// (channel-major), and the first `kept` points of every run are kept (kept <= points).
+struct Keep {
+  std::size_t points = 0;
+  std::size_t kept = 0;
+};
+
+// Decodes `values` symbols (groups of `components`, one group per point) from all of [p, p + n)
+// and writes those of the kept points to `out`, packed ([c * keep.kept + p] * components). Every
+// symbol is decoded and every bit length read, kept or not, so the checks do not depend on `keep`.
+// Returns false when the stream is malformed or does not end exactly at p + n.
+bool decode(const std::uint8_t* p, std::size_t n, std::size_t values, int components, Keep keep,
+            std::uint32_t* out) {
   ByteReader r(p, n);
   if (values == 0) return r.left() == 0;
+  assert(keep.points > 0 && keep.kept <= keep.points &&
+         values % (keep.points * static_cast<std::size_t>(components)) == 0);
   std::uint8_t scheme;
   if (!r.u8(&scheme)) return false;
   Rans& d = rans();
@@ -393,7 +407,17 @@ bool decode(const std::uint8_t* p, std::size_t n, std::size_t values, int compon
     if (!r.u8(&max_bits) || max_bits < 1 || max_bits > 18) return false;
     d.precision_bits = std::clamp(3 * max_bits / 2, 12, 20);
     if (!d.read_table(r) || d.value.empty() || !d.start_decoding(r)) return false;
-    auto sink = [out](std::size_t i, std::uint32_t v) { out[i] = v; };
+    // Position of the next value inside its point and of that point inside its channel.
+    int component = 0;
+    std::size_t point = 0;
+    std::uint32_t* o = out;
+    auto sink = [&](std::size_t, std::uint32_t v) {
+      if (point < keep.kept) *o++ = v;
+      if (++component == components) {
+        component = 0;
+        if (++point == keep.points) point = 0;
+      }
+    };
     if ((std::size_t{1} << d.precision_bits) <= 8 * values) {
       d.build_direct();
       d.run_direct(values, sink);
@@ -409,11 +433,18 @@ bool decode(const std::uint8_t* p, std::size_t n, std::size_t values, int compon
   const auto n_components = static_cast<std::size_t>(components);
   const std::size_t groups = (values + n_components - 1) / n_components;
   bool lengths_ok = true;
-  auto sink = [&](std::size_t g, std::uint32_t length) {
+  std::size_t point = 0;  // the group's point inside its channel
+  std::uint32_t* o = out;
+  auto sink = [&](std::size_t, std::uint32_t length) {
     lengths_ok &= length <= 32;
     const std::uint32_t l = length <= 32 ? length : 0;
-    const std::size_t i = g * n_components;
-    bits.get_n(l, std::min(n_components, values - i), out + i);
+    if (point < keep.kept) {
+      bits.get_n(l, n_components, o);
+      o += n_components;
+    } else {
+      bits.skip(std::size_t{l} * n_components);
+    }
+    if (++point == keep.points) point = 0;
   };
   if ((std::size_t{1} << d.precision_bits) <= 8 * groups) {
     d.build_direct();
@@ -426,11 +457,13 @@ bool decode(const std::uint8_t* p, std::size_t n, std::size_t values, int compon
 
 }  // namespace symbols
 
+using symbols::Keep;
+
 // Fast path for the exact layout above: decodes the symbols straight into `dst` (points x
 // components) and maps them to signed values as Draco's integer decoder does, without building
 // a point cloud. Returns false when the bytes have another layout or the symbols do not decode
 // to exactly the section; the caller then lets Draco's full decoder judge them.
-bool decode_section_fast(std::span<const std::byte> bytes, int components, std::size_t points,
+bool decode_section_fast(std::span<const std::byte> bytes, int components, std::size_t points, Keep keep,
                          std::int32_t* dst) {
   if (bytes.size() <= kSymbolsAt) return false;
   for (std::size_t i = 0; i < sizeof kAttributeLayout; ++i) {
@@ -442,10 +475,11 @@ bool decode_section_fast(std::span<const std::byte> bytes, int components, std::
   // Signed and unsigned variants of one integer type may alias.
   auto* sym = reinterpret_cast<std::uint32_t*>(dst);
   if (!symbols::decode(reinterpret_cast<const std::uint8_t*>(bytes.data()) + kSymbolsAt,
-                       bytes.size() - kSymbolsAt, values, components, sym)) {
+                       bytes.size() - kSymbolsAt, values, components, keep, sym)) {
     return false;
   }
-  for (std::size_t i = 0; i < values; ++i) {
+  const std::size_t kept_values = points / keep.points * keep.kept * static_cast<std::size_t>(components);
+  for (std::size_t i = 0; i < kept_values; ++i) {
     // Draco's symbol mapping: even symbols are s / 2, odd ones -(s / 2) - 1.
     const std::uint32_t v = sym[i];
     const std::uint32_t mag = v >> 1;
@@ -454,9 +488,12 @@ bool decode_section_fast(std::span<const std::byte> bytes, int components, std::
   return true;
 }
 
-// Reads one section; its residuals land in `storage` (resized, capacity kept between calls).
-Result<Section> read_section(Reader& r, int components, std::size_t expected_points, int index,
+// Reads one section of `channels` channels of `keep.points` points each; the residuals of each
+// channel's first `keep.kept` points land in `storage`, packed channel-major ([c * keep.kept + p]
+// * components; resized, capacity kept between calls).
+Result<Section> read_section(Reader& r, int components, std::size_t channels, Keep keep, int index,
                              std::vector<std::int32_t>* storage) {
+  const std::size_t expected_points = channels * keep.points;
   if (!r.has(5)) return truncated(r, 5, "section header");
   const std::size_t start = r.offset();
   Section section;
@@ -491,9 +528,12 @@ Result<Section> read_section(Reader& r, int components, std::size_t expected_poi
                     std::to_string(expected_points));
   }
   const std::size_t n = static_cast<std::size_t>(components);
+  const std::size_t kept_points = channels * keep.kept;
+  // Point q of the packed output is point source_point(q) of the section.
+  auto source_point = [&](std::size_t q) { return q / keep.kept * keep.points + q % keep.kept; };
   try {
-    storage->resize(expected_points * n);
-    if (decode_section_fast(bytes, components, expected_points, storage->data())) {
+    storage->resize(kept_points * n);
+    if (decode_section_fast(bytes, components, expected_points, keep, storage->data())) {
       section.residuals = storage->data();
       return section;
     }
@@ -534,18 +574,19 @@ Result<Section> read_section(Reader& r, int components, std::size_t expected_poi
       if (att->size() < expected_points) {
         return fail(ErrorCode::decode, where(), "Draco attribute has fewer values than points");
       }
-      if (ustride == row) {
+      if (ustride == row && keep.kept == keep.points) {
         std::memcpy(dst, base, expected_points * row);
       } else {
-        for (std::size_t p = 0; p < expected_points; ++p) std::memcpy(dst + p * n, base + p * ustride, row);
+        for (std::size_t q = 0; q < kept_points; ++q)
+          std::memcpy(dst + q * n, base + source_point(q) * ustride, row);
       }
     } else {
-      for (std::size_t p = 0; p < expected_points; ++p) {
+      for (std::size_t q = 0; q < kept_points; ++q) {
         const draco::AttributeValueIndex v =
-            att->mapped_index(draco::PointIndex(static_cast<std::uint32_t>(p)));
+            att->mapped_index(draco::PointIndex(static_cast<std::uint32_t>(source_point(q))));
         if (v.value() >= att->size())
           return fail(ErrorCode::decode, where(), "Draco attribute value out of range");
-        std::memcpy(dst + p * n, base + std::size_t{v.value()} * ustride, row);
+        std::memcpy(dst + q * n, base + std::size_t{v.value()} * ustride, row);
       }
     }
   } catch (const std::exception& e) {
@@ -555,10 +596,11 @@ Result<Section> read_section(Reader& r, int components, std::size_t expected_poi
   return section;
 }
 
-// Decodes one position table and its section. With `common_mode` (markers from codec version 3)
-// the section's first channel is added to every channel's residuals.
-Result<void> decode_positions(Reader& r, std::uint32_t frames, std::uint16_t channels, int bits,
-                              int section_index, bool common_mode, std::span<glm::vec3> out,
+// Decodes one position table and its section: frames [range.first, range.first + range.count)
+// into out's rows 0 .. range.count - 1. With `common_mode` (markers from codec version 3) the
+// section's first channel is added to every channel's residuals.
+Result<void> decode_positions(Reader& r, std::uint32_t frames, FrameRange range, std::uint16_t channels,
+                              int bits, int section_index, bool common_mode, std::span<glm::vec3> out,
                               const char* what) {
   const std::size_t table = 16 + std::size_t{channels} * 7;
   if (!r.has(table)) return truncated(r, table, what);
@@ -588,13 +630,17 @@ Result<void> decode_positions(Reader& r, std::uint32_t frames, std::uint16_t cha
     if (v > hi)
       return fail(ErrorCode::bad_value, at(r.offset() - 2), std::string(what) + " value exceeds its bits");
   }
+  const std::uint32_t end = range.first + range.count;
   const std::size_t lead = common_mode && moving > 0 ? 1 : 0;
-  const std::size_t points = frames > 1 ? (moving + lead) * (frames - 1) : 0;
-  auto section = read_section(r, 3, points, section_index, &s.position_residuals);
+  // Frame t > 0 is point t - 1 of its channel: frames up to end - 1 need end - 1 points.
+  const Keep keep{frames - std::size_t{1}, end - std::size_t{1}};
+  auto section =
+      read_section(r, 3, frames > 1 ? moving + lead : 0, keep, section_index, &s.position_residuals);
   if (!section) return std::unexpected(section.error());
+  // One channel's residuals in the section's storage.
+  const std::size_t row = keep.kept * 3;
   if (lead != 0) {
     // The section's storage is this thread's scratch: the common channel is added in place.
-    const std::size_t row = std::size_t{frames - 1} * 3;
     std::int32_t* res = s.position_residuals.data();
     for (std::size_t c = 1; c <= moving; ++c) {
       std::int32_t* dst = res + c * row;
@@ -609,7 +655,7 @@ Result<void> decode_positions(Reader& r, std::uint32_t frames, std::uint16_t cha
   }
   const glm::vec3 origin(pt.origin[0], pt.origin[1], pt.origin[2]);
   const float step = pt.step;
-  glm::vec3* dst = out.data();
+  glm::vec3* dst = out.data();  // frame t's row is t - range.first
   auto place = [&](const std::int64_t* v) {
     return glm::vec3(origin.x + static_cast<float>(v[0]) * step, origin.y + static_cast<float>(v[1]) * step,
                      origin.z + static_cast<float>(v[2]) * step);
@@ -624,34 +670,39 @@ Result<void> decode_positions(Reader& r, std::uint32_t frames, std::uint16_t cha
     if (s.modes[c] == kModeConstant) {
       const std::int64_t v[3] = {f0[0], f0[1], f0[2]};
       const glm::vec3 p = place(v);
-      for (std::uint32_t t = 0; t < frames; ++t) dst[std::size_t{t} * channels + c] = p;
+      for (std::uint32_t t = 0; t < range.count; ++t) dst[std::size_t{t} * channels + c] = p;
       continue;
     }
     std::int64_t* st = s.state.data() + s.moving_index.size() * 6;
     for (int k = 0; k < 3; ++k) st[k] = f0[k];
-    dst[c] = place(st);
+    if (range.first == 0) dst[c] = place(st);
     s.moving_index.push_back(static_cast<std::uint32_t>(c));
   }
-  const std::size_t row = std::size_t{frames > 0 ? frames - 1 : 0} * 3;
-  const std::int32_t* res = frames > 1 ? section->residuals + lead * row : nullptr;
+  const std::int32_t* res = keep.kept > 0 ? section->residuals + lead * row : nullptr;
   const bool order2 = section->order == 2;
   bool clamped = false;
-  for (std::uint32_t t = 1; t < frames; ++t) {
-    glm::vec3* frame_out = dst + std::size_t{t} * channels;
-    for (std::size_t m = 0; m < s.moving_index.size(); ++m) {
-      std::int64_t* st = s.state.data() + m * 6;
-      const std::int32_t* rs = res + m * row + std::size_t{t - 1} * 3;
-      for (int k = 0; k < 3; ++k) {
-        // Order 2 predicts prev + (prev - prev2) from frame 2 on; frame 1 predicts prev.
-        const std::int64_t raw = st[k] + (order2 ? st[3 + k] : 0) + rs[k];
-        const std::int64_t next = std::min<std::int64_t>(hi, std::max<std::int64_t>(0, raw));
-        clamped |= next != raw;
-        st[3 + k] = next - st[k];
-        st[k] = next;
+  // Frames [from, to): integrated, and placed when `Place`.
+  auto integrate = [&]<bool Place>(std::uint32_t from, std::uint32_t to) {
+    for (std::uint32_t t = from; t < to; ++t) {
+      glm::vec3* frame_out = Place ? dst + std::size_t{t - range.first} * channels : nullptr;
+      for (std::size_t m = 0; m < s.moving_index.size(); ++m) {
+        std::int64_t* st = s.state.data() + m * 6;
+        const std::int32_t* rs = res + m * row + std::size_t{t - 1} * 3;
+        for (int k = 0; k < 3; ++k) {
+          // Order 2 predicts prev + (prev - prev2) from frame 2 on; frame 1 predicts prev.
+          const std::int64_t raw = st[k] + (order2 ? st[3 + k] : 0) + rs[k];
+          const std::int64_t next = std::min<std::int64_t>(hi, std::max<std::int64_t>(0, raw));
+          clamped |= next != raw;
+          st[3 + k] = next - st[k];
+          st[k] = next;
+        }
+        if constexpr (Place) frame_out[s.moving_index[m]] = place(st);
       }
-      frame_out[s.moving_index[m]] = place(st);
     }
-  }
+  };
+  const std::uint32_t placed_from = std::max<std::uint32_t>(1, range.first);
+  integrate.template operator()<false>(1, placed_from);
+  integrate.template operator()<true>(placed_from, end);
   if (clamped) {
     return fail(ErrorCode::decode, at(start), std::string(what) + " residuals leave the quantisation range");
   }
@@ -824,8 +875,9 @@ static_assert(sizeof(glm::quat) == 4 * sizeof(float) && offsetof(glm::quat, x) =
                   offsetof(glm::quat, w) == 12,
               "rebuild_rotations writes quaternions as x, y, z, w");
 
-// Integrates one rotation channel's N components into `lanes` (component-major, `frames` per
-// component, padded to a multiple of 4 frames with copies of the last). Values are clamped to
+// Integrates frames 0 .. frames - 1 of one rotation channel's N components into `lanes`
+// (component-major, `padded` >= frames per component, frames past the last holding copies of the
+// last). Values are clamped to
 // [-scale, scale] as they go, which keeps the int64 arithmetic bounded; returns false when any
 // value had to be clamped (the payload is refused).
 template <int N, int Order>
@@ -862,14 +914,16 @@ bool integrate_lanes(const std::int32_t* first, const std::int32_t* residuals, s
   return !clamped;
 }
 
-// Writes frames 0 .. frames - 1 of joint j from `lanes` (as integrate_lanes leaves them): the
-// arithmetic of make_quat<N>, four frames at a time. `Dropped` is the rebuilt component (N == 3).
+// Writes frames [first, frames) of joint j from `lanes` (as integrate_lanes leaves them, padded
+// >= first + the count rounded up to 4) to dst's rows 0 .. frames - first - 1: the arithmetic of
+// make_quat<N>, four frames at a time, lane by lane (so a frame's value does not depend on
+// `first`). `Dropped` is the rebuilt component (N == 3).
 template <int N, int Dropped>
-void rebuild_rotations(const std::int32_t* lanes, std::uint32_t frames, std::uint32_t padded, float inv,
-                       glm::quat* dst, std::size_t joints) {
+void rebuild_rotations(const std::int32_t* lanes, std::uint32_t first, std::uint32_t frames,
+                       std::uint32_t padded, float inv, glm::quat* dst, std::size_t joints) {
   const F4 vinv = f4_set(inv);
   const F4 one = f4_set(1.0f);
-  for (std::uint32_t t = 0; t < frames; t += 4) {
+  for (std::uint32_t t = first; t < frames; t += 4) {
     F4 c[4];
     if constexpr (N == 4) {
       for (int k = 0; k < 4; ++k)
@@ -889,15 +943,16 @@ void rebuild_rotations(const std::int32_t* lanes, std::uint32_t frames, std::uin
     F4 q[4];
     for (int k = 0; k < 4; ++k)
       q[k] = f4_select_positive(len2, f4_mul(c[k], il), f4_set(k == 3 ? 1.0f : 0.0f));
+    const std::size_t row = t - first;
     if (frames - t >= 4) {
-      f4_store_transposed(&dst[std::size_t{t} * joints].x, joints * 4, q[0], q[1], q[2], q[3]);
+      f4_store_transposed(&dst[row * joints].x, joints * 4, q[0], q[1], q[2], q[3]);
       continue;
     }
     alignas(16) float out[4][4];  // [component x, y, z, w][lane]
     for (int k = 0; k < 4; ++k) f4_store(out[k], q[k]);
     const std::uint32_t lanes_used = frames - t;
     for (std::uint32_t l = 0; l < lanes_used; ++l) {
-      float* quat = &dst[std::size_t{t + l} * joints].x;
+      float* quat = &dst[(row + l) * joints].x;
       quat[0] = out[0][l];
       quat[1] = out[1][l];
       quat[2] = out[2][l];
@@ -906,40 +961,49 @@ void rebuild_rotations(const std::int32_t* lanes, std::uint32_t frames, std::uin
   }
 }
 
-// One moving joint: integrate, then rebuild with the joint's dropped component fixed at compile
-// time.
+// Lanes per component that one channel's frames [range.first, range.first + range.count) need.
+std::uint32_t lane_frames(FrameRange range) {
+  return range.first + ((range.count + 3u) & ~3u);
+}
+
+// One moving joint: integrate frames up to the range's last, then rebuild the range with the
+// joint's dropped component fixed at compile time.
 template <int N>
 bool decode_rotation_channel(int order, int dropped, const std::int32_t* first, const std::int32_t* residuals,
-                             std::uint32_t frames, std::int32_t scale, std::int32_t* lanes, glm::quat* dst,
+                             FrameRange range, std::int32_t scale, std::int32_t* lanes, glm::quat* dst,
                              std::size_t joints) {
-  const std::uint32_t padded = (frames + 3u) & ~3u;
-  const bool ok = order == 2 ? integrate_lanes<N, 2>(first, residuals, frames, padded, scale, lanes)
-                             : integrate_lanes<N, 1>(first, residuals, frames, padded, scale, lanes);
+  const std::uint32_t end = range.first + range.count;
+  const std::uint32_t padded = lane_frames(range);
+  const bool ok = order == 2 ? integrate_lanes<N, 2>(first, residuals, end, padded, scale, lanes)
+                             : integrate_lanes<N, 1>(first, residuals, end, padded, scale, lanes);
   if (!ok) return false;
   const float inv = 1.0f / static_cast<float>(scale);
+  const std::uint32_t from = range.first;
   if constexpr (N == 4) {
-    rebuild_rotations<4, 0>(lanes, frames, padded, inv, dst, joints);
+    rebuild_rotations<4, 0>(lanes, from, end, padded, inv, dst, joints);
   } else {
     switch (dropped) {
       case 0:
-        rebuild_rotations<3, 0>(lanes, frames, padded, inv, dst, joints);
+        rebuild_rotations<3, 0>(lanes, from, end, padded, inv, dst, joints);
         break;
       case 1:
-        rebuild_rotations<3, 1>(lanes, frames, padded, inv, dst, joints);
+        rebuild_rotations<3, 1>(lanes, from, end, padded, inv, dst, joints);
         break;
       case 2:
-        rebuild_rotations<3, 2>(lanes, frames, padded, inv, dst, joints);
+        rebuild_rotations<3, 2>(lanes, from, end, padded, inv, dst, joints);
         break;
       default:
-        rebuild_rotations<3, 3>(lanes, frames, padded, inv, dst, joints);
+        rebuild_rotations<3, 3>(lanes, from, end, padded, inv, dst, joints);
         break;
     }
   }
   return true;
 }
 
-Result<void> decode_rotations(Reader& r, std::uint32_t frames, std::uint16_t joints, int bits,
-                              std::span<glm::quat> out) {
+// Decodes the rotation tables and sections: frames [range.first, range.first + range.count) into
+// out's rows 0 .. range.count - 1.
+Result<void> decode_rotations(Reader& r, std::uint32_t frames, FrameRange range, std::uint16_t joints,
+                              int bits, std::span<glm::quat> out) {
   if (!r.has(joints)) return truncated(r, joints, "rotation modes");
   Scratch& s = scratch();
   s.modes.resize(joints);
@@ -979,15 +1043,16 @@ Result<void> decode_rotations(Reader& r, std::uint32_t frames, std::uint16_t joi
     }
   }
   const std::size_t start = r.offset();
+  // Frame t > 0 is point t - 1 of its channel: frames up to the range's last need that many points.
+  const Keep keep{frames - std::size_t{1}, range.first + std::size_t{range.count} - 1};
   Section sections[2];
   for (int k = 0; k < 2; ++k) {
-    const std::size_t points = frames > 1 ? moving[k] * (frames - 1) : 0;
-    auto section = read_section(r, k == 0 ? 3 : 4, points, k, &s.residuals[k]);
+    auto section = read_section(r, k == 0 ? 3 : 4, frames > 1 ? moving[k] : 0, keep, k, &s.residuals[k]);
     if (!section) return std::unexpected(section.error());
     sections[k] = *section;
   }
   glm::quat* dst = out.data();
-  s.lanes.resize(std::size_t{4} * ((frames + 3u) & ~3u));
+  s.lanes.resize(std::size_t{4} * lane_frames(range));
   std::size_t slot[2] = {0, 0};
   std::size_t first_at = 0;
   for (std::size_t j = 0; j < joints; ++j) {
@@ -1001,14 +1066,14 @@ Result<void> decode_rotations(Reader& r, std::uint32_t frames, std::uint16_t joi
     first_at += static_cast<std::size_t>(n);
     if ((mode & kModeConstant) != 0) {
       const glm::quat q = n == 4 ? make_quat<4>(f0, inv, dropped) : make_quat<3>(f0, inv, dropped);
-      for (std::uint32_t t = 0; t < frames; ++t) dst[std::size_t{t} * joints + j] = q;
+      for (std::uint32_t t = 0; t < range.count; ++t) dst[std::size_t{t} * joints + j] = q;
       continue;
     }
-    const std::int32_t* res = sections[k].residuals + slot[k] * (frames - 1) * static_cast<std::size_t>(n);
+    const std::int32_t* res = sections[k].residuals + slot[k] * keep.kept * static_cast<std::size_t>(n);
     ++slot[k];
-    const bool ok = n == 4 ? decode_rotation_channel<4>(sections[k].order, dropped, f0, res, frames, scale,
+    const bool ok = n == 4 ? decode_rotation_channel<4>(sections[k].order, dropped, f0, res, range, scale,
                                                         s.lanes.data(), dst + j, joints)
-                           : decode_rotation_channel<3>(sections[k].order, dropped, f0, res, frames, scale,
+                           : decode_rotation_channel<3>(sections[k].order, dropped, f0, res, range, scale,
                                                         s.lanes.data(), dst + j, joints);
     if (!ok) return fail(ErrorCode::decode, at(start), "rotation residuals leave the quantisation range");
   }
@@ -1018,6 +1083,11 @@ Result<void> decode_rotations(Reader& r, std::uint32_t frames, std::uint16_t joi
 }  // namespace
 
 Result<void> decode_fragment(std::span<const std::byte> payload, const FragmentView& out) {
+  return decode_fragment_frames(payload, out, FrameRange{0, out.frame_count});
+}
+
+Result<void> decode_fragment_frames(std::span<const std::byte> payload, const FragmentView& out,
+                                    FrameRange range) {
   Reader r(payload);
   if (!r.has(codec::kFixedHeaderSize)) return truncated(r, codec::kFixedHeaderSize, "codec header");
   for (std::uint8_t m : codec::kMagic) {
@@ -1048,12 +1118,17 @@ Result<void> decode_fragment(std::span<const std::byte> payload, const FragmentV
                     std::to_string(out.joint_count) + ", " + std::to_string(out.translated_count) + ", " +
                     std::to_string(out.marker_count));
   }
-  const std::size_t f = frames;
+  if (frames == 0) return fail(ErrorCode::bad_value, at(8), "fragment has no frames");
+  if (range.count == 0 || range.first >= frames || range.count > frames - range.first) {
+    return fail(ErrorCode::mismatch, at(8),
+                "frames [" + std::to_string(range.first) + ", +" + std::to_string(range.count) +
+                    ") are not a non-empty range of the fragment's " + std::to_string(frames));
+  }
+  const std::size_t f = range.count;
   if (out.rotations.size() < f * joints || out.translations.size() < f * translated ||
       out.markers.size() < f * markers || out.marker_valid.size() < f * markers) {
-    return fail(ErrorCode::mismatch, at(8), "output spans are smaller than the fragment");
+    return fail(ErrorCode::mismatch, at(8), "output spans are smaller than the frames decoded");
   }
-  if (frames == 0) return fail(ErrorCode::bad_value, at(8), "fragment has no frames");
   if (joints > 0 && (rotation_bits < codec::kMinBits || rotation_bits > codec::kMaxBits)) {
     return fail(ErrorCode::bad_value, at(5), "rotation bits " + std::to_string(rotation_bits));
   }
@@ -1062,39 +1137,44 @@ Result<void> decode_fragment(std::span<const std::byte> payload, const FragmentV
     return fail(ErrorCode::bad_value, at(6), "position bits " + std::to_string(position_bits));
   }
   if (joints > 0) {
-    if (auto ok = decode_rotations(r, frames, joints, rotation_bits, out.rotations); !ok) return ok;
+    if (auto ok = decode_rotations(r, frames, range, joints, rotation_bits, out.rotations); !ok) return ok;
   } else {
     for (int s = 0; s < 2; ++s) {
-      if (auto sec = read_section(r, 3, 0, s, nullptr); !sec) return std::unexpected(sec.error());
+      if (auto sec = read_section(r, 3, 0, {}, s, nullptr); !sec) return std::unexpected(sec.error());
     }
   }
   if (translated > 0) {
-    if (auto ok = decode_positions(r, frames, translated, position_bits, 2, false, out.translations,
+    if (auto ok = decode_positions(r, frames, range, translated, position_bits, 2, false, out.translations,
                                    "translation table");
         !ok)
       return ok;
-  } else if (auto sec = read_section(r, 3, 0, 2, nullptr); !sec) {
+  } else if (auto sec = read_section(r, 3, 0, {}, 2, nullptr); !sec) {
     return std::unexpected(sec.error());
   }
   if (markers > 0) {
-    const std::size_t mask_bytes = (f * markers + 7) / 8;
+    const std::size_t mask_bytes = (std::size_t{frames} * markers + 7) / 8;
     // The validity mask precedes the marker table so that the table's section comes last.
     if (!r.has(mask_bytes)) return truncated(r, mask_bytes, "marker validity mask");
     const auto mask = r.take(mask_bytes);
-    const std::size_t samples = f * markers;
+    // Samples [lo, hi) of the mask are the range's.
+    const std::size_t lo = std::size_t{range.first} * markers;
+    const std::size_t hi = lo + f * markers;
     std::uint8_t* valid = out.marker_valid.data();
-    for (std::size_t b = 0; b < samples / 8; ++b) {
-      const unsigned bits = std::to_integer<unsigned>(mask[b]);
-      for (unsigned i = 0; i < 8; ++i) valid[b * 8 + i] = static_cast<std::uint8_t>((bits >> i) & 1u);
+    auto bit = [&](std::size_t i) {
+      return static_cast<std::uint8_t>((std::to_integer<unsigned>(mask[i / 8]) >> (i % 8)) & 1u);
+    };
+    std::size_t i = lo;
+    for (; i < hi && i % 8 != 0; ++i) valid[i - lo] = bit(i);
+    for (; i + 8 <= hi; i += 8) {
+      const unsigned bits = std::to_integer<unsigned>(mask[i / 8]);
+      for (unsigned k = 0; k < 8; ++k) valid[i - lo + k] = static_cast<std::uint8_t>((bits >> k) & 1u);
     }
-    for (std::size_t i = samples / 8 * 8; i < samples; ++i) {
-      valid[i] = static_cast<std::uint8_t>((std::to_integer<unsigned>(mask[i / 8]) >> (i % 8)) & 1u);
-    }
-    if (auto ok =
-            decode_positions(r, frames, markers, position_bits, 3, version >= 3, out.markers, "marker table");
+    for (; i < hi; ++i) valid[i - lo] = bit(i);
+    if (auto ok = decode_positions(r, frames, range, markers, position_bits, 3, version >= 3, out.markers,
+                                   "marker table");
         !ok)
       return ok;
-  } else if (auto sec = read_section(r, 3, 0, 3, nullptr); !sec) {
+  } else if (auto sec = read_section(r, 3, 0, {}, 3, nullptr); !sec) {
     return std::unexpected(sec.error());
   }
   if (r.remaining() != 0) {

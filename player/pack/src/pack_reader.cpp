@@ -1119,6 +1119,11 @@ Result<void> PackReader::decode_fragment(std::uint32_t index, const FragmentView
 
 Result<void> PackReader::decode_payload(std::uint32_t index, std::span<const std::byte> payload,
                                         const FragmentView& out) const {
+  return decode_payload_frames(index, payload, out, FrameRange{0, out.frame_count});
+}
+
+Result<void> PackReader::decode_payload_frames(std::uint32_t index, std::span<const std::byte> payload,
+                                               const FragmentView& out, FrameRange range) const {
   if (auto ok = check_payload(index, payload); !ok) return ok;
   const FragmentView shape = fragment_shape(index);
   if (out.frame_count != shape.frame_count || out.joint_count != shape.joint_count ||
@@ -1128,7 +1133,7 @@ Result<void> PackReader::decode_payload(std::uint32_t index, std::span<const std
                        "holds {}, {}, {}, {}",
                        out.frame_count, out.joint_count, out.translated_count, out.marker_count,
                        shape.frame_count, shape.joint_count, shape.translated_count, shape.marker_count));
-  auto ok = pack::decode_fragment(payload, out);
+  auto ok = pack::decode_fragment_frames(payload, out, range);
   if (!ok) {
     Error e = std::move(ok.error());
     if (!e.where.empty()) e.message = e.where + ": " + e.message;

@@ -20,3 +20,6 @@ signcom_test(NAME test_pack_damaged_blocks SOURCES test_pack_damaged_blocks.cpp
 # format's record layouts: each record kind of the golden packs read through the table and by the
 # literal offsets of docs/pack-format.md.
 signcom_test(NAME test_pack_layout SOURCES test_pack_layout.cpp LIBS signcom::pack signcom::core)
+# A frame range of a fragment decodes bit for bit as the whole fragment's decode of those frames.
+signcom_test(NAME test_pack_frames SOURCES test_pack_frames.cpp
+  LIBS signcom::pack signcom::packer signcom::import signcom::core)

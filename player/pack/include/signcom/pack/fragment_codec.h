@@ -63,6 +63,25 @@ struct FragmentBuffers {
 // decode (Draco refused a section or its content disagrees with the header).
 Result<void> decode_fragment(std::span<const std::byte> payload, const FragmentView& out);
 
+// Frames [first, first + count) of a fragment.
+struct FrameRange {
+  std::uint32_t first = 0;
+  std::uint32_t count = 0;
+};
+
+// Decodes frames [range.first, range.first + range.count) of `payload` into `out`: out's counts
+// state the whole fragment, as for decode_fragment (frame_count is the fragment's), and its spans
+// hold range.count frames, frame range.first + i in row i. The values are bit for bit those
+// decode_fragment gives for the same frames. The work stops at the range's last frame (prediction
+// runs from frame 0, quaternions are rebuilt and positions placed for the range only), except that
+// every entropy-coded symbol of the payload is still read: the same header, table, section and
+// symbol-stream checks apply as for decode_fragment, and the same errors; in addition mismatch when
+// the range is empty or not inside the fragment. Residuals past the range's last frame are not
+// integrated, so their range check (decode: "residuals leave the quantisation range") applies to
+// the frames up to the range's last only. Allocates nothing after warm-up (per-thread scratch).
+Result<void> decode_fragment_frames(std::span<const std::byte> payload, const FragmentView& out,
+                                    FrameRange range);
+
 // The payload layout, shared with the encoder (dbtool) and documented in docs/pack-format.md.
 // All integers little-endian. A "section" is: u8 prediction order (1 or 2; 0 when empty), u32 size,
 // then `size` bytes of a Draco point cloud (bitstream 2.3, sequential encoding, one GENERIC int32

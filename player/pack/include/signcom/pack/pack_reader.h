@@ -275,6 +275,12 @@ class PackReader {
   // Checks and decodes a payload read elsewhere as fragment `index`.
   Result<void> decode_payload(std::uint32_t index, std::span<const std::byte> payload,
                               const FragmentView& out) const;
+  // As decode_payload, frames [range.first, range.first + range.count) of the fragment only
+  // (decode_fragment_frames in fragment_codec.h): out's counts must match fragment_shape(), its
+  // spans hold range.count frames, frame range.first + i in row i. mismatch when the range is empty
+  // or not inside the fragment.
+  Result<void> decode_payload_frames(std::uint32_t index, std::span<const std::byte> payload,
+                                     const FragmentView& out, FrameRange range) const;
 
   // Gives the mapped pages of the fragment and block tables back to the page cache (they are read
   // again on access); a no-op for from_bytes. Safe to call from any thread.
