@@ -1,13 +1,16 @@
 // libFuzzer target: a whole .scpk pack from bytes. PackReader::from_bytes either refuses the bytes with
 // an Error or gives a reader; verify() then checks every fragment, and every fragment is decoded once
-// more through decode_fragment() into buffers sized by fragment_shape(). Nothing may crash, and a
-// fragment whose record the reader marked damaged at open must refuse every read and decode (it
-// aborts otherwise, which libFuzzer reports as a crash).
+// more through decode_fragment() into buffers sized by fragment_shape(), and a frame range of it
+// through decode_payload_frames() into buffers sized for the range. Nothing may crash; a fragment
+// whose record the reader marked damaged at open must refuse every read and decode, and when the
+// whole fragment decodes, the range must decode to the same values (it aborts otherwise, which
+// libFuzzer reports as a crash).
 // Seeds: tests/data/pack/*.scpk.
 
 #include <cstddef>
 #include <cstdint>
 #include <cstdlib>
+#include <cstring>
 #include <span>
 #include <vector>
 
@@ -32,6 +35,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   std::vector<glm::quat> rotations;
   std::vector<glm::vec3> translations, markers;
   std::vector<std::uint8_t> valid;
+  FragmentBuffers part;
   const auto fragments = reader->fragments();
   const auto count =
       static_cast<std::uint32_t>(std::min<std::size_t>(fragments.size(), kMaxDecodedFragments));
@@ -50,6 +54,27 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     view.markers = markers;
     view.marker_valid = valid;
     const auto decoded = reader->decode_fragment(i, view);
+    if (const auto payload = reader->fragment_payload(i); payload && frames > 0) {
+      // A range chosen by the input's size: any first frame, any count that stays inside.
+      const auto first = static_cast<std::uint32_t>((size + i) % frames);
+      const auto range_count = static_cast<std::uint32_t>(1 + (size / 7 + i) % (frames - first));
+      FragmentView shape = view;
+      shape.frame_count = range_count;
+      FragmentView v = part.fit(shape);
+      v.frame_count = view.frame_count;
+      const auto ranged = reader->decode_payload_frames(i, *payload, v, {first, range_count});
+      if (decoded) {
+        auto same = [&](const auto& whole, const auto& got, std::size_t width) {
+          return width == 0 || std::memcmp(whole.data() + first * width, got.data(),
+                                           range_count * width * sizeof(got[0])) == 0;
+        };
+        if (!ranged || !same(view.rotations, v.rotations, view.joint_count) ||
+            !same(view.translations, v.translations, view.translated_count) ||
+            !same(view.markers, v.markers, view.marker_count) ||
+            !same(view.marker_valid, v.marker_valid, view.marker_count))
+          std::abort();
+      }
+    }
     if (fragments[i].damaged != (reader->fragment_damage(i) != nullptr)) std::abort();
     if (fragments[i].damaged && (decoded || reader->fragment_payload(i) || reader->check_payload(i, {})))
       std::abort();
