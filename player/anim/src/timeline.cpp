@@ -229,6 +229,10 @@ void Timeline::prepare() {
                        if (a.start != b.start) return a.start > b.start;
                        return a.order > b.order;
                      });
+    node.live.clear();
+    node.live.reserve(node.children.size());
+    node.live_from = 1.0;  // empty range: the first evaluation fills the list
+    node.live_to = 0.0;
     node.rot.assign(n, glm::quat(1, 0, 0, 0));
     node.trans.assign(n, glm::vec3(0.0f));
     node.acc.assign(n, 0.0f);

@@ -16,6 +16,11 @@ namespace {
 
 constexpr PartMask kJointParts = static_cast<PartMask>(kAllPartsMask & ~part_bit(BodyPart::Face));
 
+// The live children of a blender are listed for this far behind and ahead of the time that
+// refills them: the playhead and gaze's look-ahead (0.23 s later) stay inside one range for about a
+// second of playback.
+constexpr double kLiveBehind = 0.5, kLiveAhead = 1.0;
+
 float controller_weight(const ControllerSpec& s, double start, double end, double t) {
   return fade_weight(t, start, end, s.fade_in, s.fade_out, s.curve) * s.weight;
 }
@@ -89,7 +94,18 @@ void Timeline::eval_blender(BlenderId id, double t, const BlendPass& pass, Frame
   Node& node = nodes_[id];
   reset_accumulation(node.acc, node.rem);
   if (pass.markers) reset_accumulation(node.macc, node.mrem);
-  for (const TimelineChild& child : node.children) {
+  if (!(t >= node.live_from && t <= node.live_to)) {
+    node.live_from = t - kLiveBehind;
+    node.live_to = t + kLiveAhead;
+    node.live.clear();
+    for (std::size_t i = 0; i < node.children.size(); ++i) {
+      const TimelineChild& child = node.children[i];
+      if (child.blender || (child.start <= node.live_to && child.end >= node.live_from))
+        node.live.push_back(static_cast<std::uint32_t>(i));
+    }
+  }
+  for (const std::uint32_t live : node.live) {
+    const TimelineChild& child = node.children[live];
     std::span<const glm::quat> rot;
     std::span<const glm::vec3> trans;
     std::span<const glm::vec3> mpos;

@@ -38,6 +38,11 @@ struct Timeline::Node {
   BlenderId parent = 0;
   std::uint32_t order = 0;
   std::vector<TimelineChild> children;
+  // The children that may take weight at a time in [live_from, live_to]: indices into `children`
+  // in their order, the blenders and the controllers whose window meets that range (eval_blender()
+  // refills them when a time falls outside it; capacity reserved by prepare()).
+  std::vector<std::uint32_t> live;
+  double live_from = 1.0, live_to = 0.0;
   // Accumulation (prepare()).
   std::vector<glm::quat> rot;
   std::vector<glm::vec3> trans;
