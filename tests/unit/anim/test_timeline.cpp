@@ -155,6 +155,59 @@ TEST(Timeline, NestedBlenderEntersParentAsOneLayer) {
   EXPECT_FALSE(r.timeline.add_blender(99, {}));
 }
 
+TEST(Timeline, ALongStoryGivesTheSamePosesInAnyOrderOfTimes) {
+  // 60 overlapping signs, some in a nested blender, some that repeat forever: one timeline evaluated
+  // at times in order, another at the same times jumping back and forth, a fresh one per time. They
+  // agree exactly, and each evaluation prefetches every window [start - prefetch_ahead, end] holding
+  // its time, once.
+  const auto build = [](Rig& r) {
+    const auto a = r.source.add(test::ramp_motion(r.skeleton, 50, 0.0f));
+    const auto b = r.source.add(test::ramp_motion(r.skeleton, 50, 40.0f));
+    auto hands = r.timeline.add_blender(Timeline::kRoot, {"hands", 5, 0.7f});
+    EXPECT_TRUE(hands);
+    for (int i = 0; i < 60; ++i) {
+      const double start = 0.3 * i;
+      const PlayStyle style = i % 17 == 3 ? PlayStyle::repeat : PlayStyle::once;
+      r.play(i % 2 == 0 ? a : b, i % 3 == 0 ? kArm : kAllPartsMask & ~part_bit(BodyPart::Face), start, style,
+             i % 4 == 1 ? *hands : Timeline::kRoot, 0.1, 0.1);
+    }
+  };
+  std::vector<double> times;
+  for (double t = -1.0; t < 20.0; t += 0.37) times.push_back(t);
+  std::vector<double> jumping = times;
+  for (std::size_t i = 0; i + 1 < jumping.size(); i += 3)
+    std::swap(jumping[i], jumping[jumping.size() - 1 - i]);
+  Rig ordered, jumps;
+  build(ordered);
+  build(jumps);
+  const auto windows_at = [](const Timeline& tl, double t) {
+    std::uint64_t n = 0;
+    for (std::size_t c = 0; c < tl.controller_count(); ++c) {
+      const ControllerInfo info = tl.controller(static_cast<ControllerId>(c));
+      if (t >= info.start - tl.options().prefetch_ahead && t <= info.end) ++n;
+    }
+    return n;
+  };
+  std::vector<std::vector<glm::quat>> in_order;
+  for (double t : times) {
+    const std::uint64_t before = ordered.source.prefetch_calls();
+    ordered.at(t);
+    EXPECT_EQ(ordered.source.prefetch_calls() - before, windows_at(ordered.timeline, t)) << t;
+    in_order.push_back(ordered.rot);
+  }
+  for (double t : jumping) {
+    jumps.at(t);
+    Rig fresh;
+    build(fresh);
+    fresh.at(t);
+    const std::size_t k = static_cast<std::size_t>(std::find(times.begin(), times.end(), t) - times.begin());
+    for (std::size_t j = 0; j < jumps.rot.size(); ++j) {
+      EXPECT_EQ(jumps.rot[j], in_order[k][j]) << "t " << t << " joint " << j;
+      EXPECT_EQ(fresh.rot[j], in_order[k][j]) << "t " << t << " joint " << j;
+    }
+  }
+}
+
 TEST(Timeline, PerJointWeightsScaleTheMask) {
   Rig r;
   const auto a = r.source.add(test::ramp_motion(r.skeleton, 10, 60.0f));
