@@ -273,4 +273,29 @@ void BM_Sample(benchmark::State& state) {
 }
 BENCHMARK(BM_Sample)->Arg(0)->Arg(1);
 
+// prefetch() of a gloss's frames (two fragments of every part) once they are decoded, as the
+// timeline asks every display frame for each playing sign: the frame thread's cost per call.
+void BM_PrefetchDecoded(benchmark::State& state) {
+  static const auto bytes = [] {
+    const signcom::Skeleton skeleton = signcom::test::wide_skeleton(kJoints);
+    static const signcom::Motion m = signcom::test::synthetic_motion(skeleton, 512);
+    static const signcom::MarkerSet face = signcom::test::synthetic_markers(kMarkers, 512);
+    signcom::packer::PackInput in;
+    in.skeleton = skeleton;
+    in.sequences = {{"take", &m, &face}};
+    auto b = signcom::packer::build_pack_bytes(in);
+    if (!b) std::abort();
+    return std::move(*b);
+  }();
+  auto r = PackReader::from_bytes(bytes);
+  if (!r) std::abort();
+  auto s = Streamer::create(*r);
+  if (!s) std::abort();
+  (*s)->prefetch(0, 100, 160, kAllPartsMask);
+  (*s)->wait_idle();
+  for (auto _ : state) (*s)->prefetch(0, 100, 160, kAllPartsMask);
+  state.counters["queued"] = static_cast<double>((*s)->stats().requests);
+}
+BENCHMARK(BM_PrefetchDecoded);
+
 }  // namespace

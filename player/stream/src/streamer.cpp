@@ -167,25 +167,17 @@ void Streamer::unpin(int slot) {
   slots_[static_cast<std::size_t>(slot)].guard.fetch_sub(1, std::memory_order_release);
 }
 
-pack::FragmentView Streamer::shape_of(std::uint32_t sequence, BodyPart part, std::uint32_t fragment) const {
-  // From the sequence table, not the fragment record: the frame thread reads no record.
-  const pack::SequenceInfo& q = pack_.sequences()[sequence];
+Streamer::SlotData Streamer::slot_data(int slot, std::uint32_t block, std::uint32_t sequence_frames,
+                                       std::size_t joints, std::size_t translated,
+                                       std::size_t markers) const {
+  // The shape from the sequence table and the part's joint lists, not the fragment record: the frame
+  // thread reads no record.
   const std::uint32_t ff = pack_.fragment_frames();
-  const std::uint32_t first = (fragment - q.part_first[static_cast<std::size_t>(part)]) * ff;
   pack::FragmentView v;
-  v.frame_count = std::min(ff, q.frame_count - first);
-  if (part == BodyPart::Face) {
-    v.marker_count = static_cast<std::uint16_t>(q.marker_labels.size());
-  } else {
-    v.joint_count = static_cast<std::uint16_t>(pack_.part_joints(part).size());
-    v.translated_count = static_cast<std::uint16_t>(pack_.part_translated_joints(part).size());
-  }
-  return v;
-}
-
-Streamer::SlotData Streamer::slot_data(int slot, std::uint32_t fragment, std::uint32_t sequence,
-                                       BodyPart part) const {
-  const pack::FragmentView v = shape_of(sequence, part, fragment);
+  v.frame_count = std::min(ff, sequence_frames - block * ff);
+  v.joint_count = static_cast<std::uint16_t>(joints);
+  v.translated_count = static_cast<std::uint16_t>(translated);
+  v.marker_count = static_cast<std::uint16_t>(markers);
   const SlotLayout l = layout_of(v);
   const std::byte* base = arena_.get() + static_cast<std::size_t>(slot) * slot_bytes_;
   SlotData d;
@@ -193,8 +185,7 @@ Streamer::SlotData Streamer::slot_data(int slot, std::uint32_t fragment, std::ui
   d.translations = reinterpret_cast<const glm::vec3*>(base + l.translations);
   d.markers = reinterpret_cast<const glm::vec3*>(base + l.markers);
   d.valid = reinterpret_cast<const std::uint8_t*>(base + l.valid);
-  d.first_frame = (fragment - pack_.sequences()[sequence].part_first[static_cast<std::size_t>(part)]) *
-                  pack_.fragment_frames();
+  d.first_frame = block * ff;
   d.joint_count = v.joint_count;
   d.translated_count = v.translated_count;
   d.marker_count = v.marker_count;
@@ -252,6 +243,7 @@ bool Streamer::sample(std::uint32_t sequence, double frame, PartMask parts, cons
   assert(out.rotations.size() >= pack_.skeleton().joint_count());
   assert(out.translations.size() >= pack_.skeleton().joint_count());
   const FramePair fp = frame_pair(frame, q.frame_count);
+  const std::uint32_t k0 = fp.f0 / pack_.fragment_frames(), k1 = fp.f1 / pack_.fragment_frames();
   bool underrun = false, damaged_any = false;
   for (int p = 0; p < static_cast<int>(BodyPart::Face); ++p) {
     const auto part = static_cast<BodyPart>(p);
@@ -263,8 +255,10 @@ bool Streamer::sample(std::uint32_t sequence, double frame, PartMask parts, cons
       (damaged ? damaged_any : underrun) = true;
       continue;
     }
-    const SlotData a = slot_data(s0, i0, sequence, part);
-    const SlotData b = s1 == s0 ? a : slot_data(s1, i1, sequence, part);
+    const auto joints = pack_.part_joints(part);
+    const auto moved = pack_.part_translated_joints(part);
+    const SlotData a = slot_data(s0, k0, q.frame_count, joints.size(), moved.size(), 0);
+    const SlotData b = s1 == s0 ? a : slot_data(s1, k1, q.frame_count, joints.size(), moved.size(), 0);
     const std::size_t r0 = std::size_t{fp.f0 - a.first_frame} * a.joint_count;
     const std::size_t r1 = std::size_t{fp.f1 - b.first_frame} * b.joint_count;
     const std::size_t t0 = std::size_t{fp.f0 - a.first_frame} * a.translated_count;
@@ -272,10 +266,10 @@ bool Streamer::sample(std::uint32_t sequence, double frame, PartMask parts, cons
     anim::FrameInterpolationJob job;
     job.rotations0 = {a.rotations + r0, a.joint_count};
     job.rotations1 = {b.rotations + r1, b.joint_count};
-    job.joints = pack_.part_joints(part);
+    job.joints = joints;
     job.translations0 = {a.translations + t0, a.translated_count};
     job.translations1 = {b.translations + t1, b.translated_count};
-    job.translated_joints = pack_.part_translated_joints(part);
+    job.translated_joints = moved;
     job.t = fp.t;
     job.rotations = out.rotations;
     job.translations = out.translations;
@@ -307,8 +301,9 @@ bool Streamer::sample_markers(std::uint32_t sequence, double frame, std::span<gl
     (damaged ? counters_.damaged_samples : counters_.underruns).fetch_add(1, std::memory_order_relaxed);
     return false;
   }
-  const SlotData a = slot_data(s0, i0, sequence, BodyPart::Face);
-  const SlotData b = s1 == s0 ? a : slot_data(s1, i1, sequence, BodyPart::Face);
+  const std::uint32_t ff = pack_.fragment_frames();
+  const SlotData a = slot_data(s0, fp.f0 / ff, q.frame_count, 0, 0, markers);
+  const SlotData b = s1 == s0 ? a : slot_data(s1, fp.f1 / ff, q.frame_count, 0, 0, markers);
   const std::size_t m0 = std::size_t{fp.f0 - a.first_frame} * a.marker_count;
   const std::size_t m1 = std::size_t{fp.f1 - b.first_frame} * b.marker_count;
   for (std::size_t m = 0; m < markers; ++m) {

@@ -163,8 +163,11 @@ class Streamer final : public anim::MotionSource {
   bool push(const Request& r);
   int pin(std::uint32_t fragment);
   void unpin(int slot);
-  SlotData slot_data(int slot, std::uint32_t fragment, std::uint32_t sequence, BodyPart part) const;
-  pack::FragmentView shape_of(std::uint32_t sequence, BodyPart part, std::uint32_t fragment) const;
+  // Where the arrays of a decoded fragment lie in `slot`: block `block` of a sequence of
+  // `sequence_frames` frames, with these counts per frame (a part's joints and translated joints,
+  // or the face's markers).
+  SlotData slot_data(int slot, std::uint32_t block, std::uint32_t sequence_frames, std::size_t joints,
+                     std::size_t translated, std::size_t markers) const;
   // Pins the fragments of `part` holding frames f0 <= f1 (s0, s1: their slots; i0, i1: their
   // indices). False when either is damaged (`damaged` set), missing or not decoded (an underrun,
   // reported and refilled).
