@@ -52,6 +52,8 @@ std::vector<FrameRange> ranges_of(std::uint32_t frames) {
 
 template <class T>
 bool rows_equal(std::span<const T> whole, std::span<const T> part, std::size_t width, FrameRange range) {
+  // memcmp's pointers must not be null, even for no bytes (an empty channel's spans are).
+  if (width == 0 || range.count == 0) return true;
   return std::memcmp(whole.data() + std::size_t{range.first} * width, part.data(),
                      std::size_t{range.count} * width * sizeof(T)) == 0;
 }
