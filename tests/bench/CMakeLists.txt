@@ -11,9 +11,10 @@ foreach(_src ${_bench_sources})
   get_filename_component(_name ${_src} NAME_WE)
   add_executable(${_name} ${_src})
   if(_name STREQUAL "bench_anim")
-    # The frame path only: it builds without the libraries it does not time.
-    target_link_libraries(${_name} PRIVATE signcom::anim signcom::synth signcom::import benchmark::benchmark
-                                           benchmark::benchmark_main)
+    # The frame path only: it builds without the libraries it does not time (the pose solver makes
+    # the pose-imported clip's keys at start-up).
+    target_link_libraries(${_name} PRIVATE signcom::anim signcom::synth signcom::import signcom::posesolve
+                                           benchmark::benchmark benchmark::benchmark_main)
   else()
     target_link_libraries(${_name} PRIVATE ${_bench_libs} benchmark::benchmark benchmark::benchmark_main)
   endif()

@@ -6,7 +6,10 @@
 //
 // Two inputs: `wave`, a smooth synthetic motion on every joint (three phases), and `take01`, the
 // sample corpus's take (assets/corpus/take01.bvh, 100 Hz, read by the BVH importer), its frames
-// [1000 i, 1000 i + 1000) for layer i.
+// [1000 i, 1000 i + 1000) for layer i. BM_AnimFrame3LayersPose plays `pose`: the real lexicon's
+// four DSGS signs (assets/lexicon/sgg), pose-imported (MediaPipe keypoints solved onto take01's
+// skeleton at 100 Hz by the pose solver, as the lexicon pack holds them), back to back (971 frames),
+// frames [1000 i, 1000 i + 1000) of that sequence repeated for layer i.
 //
 // The stages of one frame run alone in BM_AnimSample (the 3 source samples), BM_AnimBlend (the 3
 // layers and the rest pose), BM_AnimGazeTrack (the gaze at the playhead: tracker, head, two eyes) and
@@ -17,6 +20,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <string>
 #include <vector>
 
 #include <benchmark/benchmark.h>
@@ -27,6 +31,8 @@
 #include "signcom/anim/memory_motion_source.h"
 #include "signcom/anim/timeline.h"
 #include "signcom/import/bvh.h"
+#include "signcom/import/pose.h"
+#include "signcom/posesolve/solver.h"
 #include "signcom/synth/skeleton.h"
 
 namespace {
@@ -43,7 +49,7 @@ const PartMask kLayerMasks[] = {kUpperBodyMask | part_bit(BodyPart::LowerBody),
                                 part_bit(BodyPart::RightUpper) | part_bit(BodyPart::RightFingers),
                                 part_bit(BodyPart::LeftUpper) | part_bit(BodyPart::LeftFingers)};
 
-enum class Input { wave, take01 };
+enum class Input { wave, take01, pose };
 
 Motion wave(const Skeleton& s, std::uint32_t frames, float phase) {
   Motion m;
@@ -76,9 +82,61 @@ const Motion& take01(const Skeleton& s) {
   return motion;
 }
 
+// The four DSGS signs solved onto take01's skeleton and put back to back, on the signer skeleton
+// (as take01), read and solved once.
+const Motion& pose_signs(const Skeleton& s) {
+  static const Motion motion = [&] {
+    auto bvh = import::read_bvh_file(SIGNCOM_SOURCE_DIR "/assets/corpus/take01.bvh");
+    if (!bvh || bvh->motion.skeleton.names != s.names) std::abort();
+    Motion all;
+    for (const char* name : {"essen", "kinder", "kleine", "pizza"}) {
+      const std::string path = std::string(SIGNCOM_SOURCE_DIR "/assets/lexicon/sgg/") + name + ".pose";
+      auto pose = import::read_pose_file(path);
+      if (!pose) {
+        std::fprintf(stderr, "bench_anim: %s\n", pose.error().to_string().c_str());
+        std::abort();
+      }
+      auto solved = posesolve::solve_pose(*pose, bvh->motion.skeleton, {}, path);
+      if (!solved) {
+        std::fprintf(stderr, "bench_anim: %s\n", solved.error().to_string().c_str());
+        std::abort();
+      }
+      all.frame_time = solved->motion.frame_time;
+      all.animated_translation = solved->motion.animated_translation;
+      all.frame_count += solved->motion.frame_count;
+      all.rotations.insert(all.rotations.end(), solved->motion.rotations.begin(),
+                           solved->motion.rotations.end());
+      all.translations.insert(all.translations.end(), solved->motion.translations.begin(),
+                              solved->motion.translations.end());
+    }
+    all.skeleton = s;
+    return all;
+  }();
+  return motion;
+}
+
 // One layer's clip: kLayerFrames frames.
 Motion layer_clip(const Skeleton& s, Input input, int layer) {
   if (input == Input::wave) return wave(s, kLayerFrames, static_cast<float>(layer));
+  if (input == Input::pose) {
+    const Motion& signs = pose_signs(s);
+    const std::size_t n = s.joint_count();
+    Motion m;
+    m.skeleton = s;
+    m.frame_time = signs.frame_time;
+    m.frame_count = kLayerFrames;
+    m.animated_translation = signs.animated_translation;
+    for (std::uint32_t f = 0; f < kLayerFrames; ++f) {
+      const auto first = static_cast<std::ptrdiff_t>(
+          std::size_t{(kLayerFrames * static_cast<std::uint32_t>(layer) + f) % signs.frame_count} * n);
+      const auto count = static_cast<std::ptrdiff_t>(n);
+      m.rotations.insert(m.rotations.end(), signs.rotations.begin() + first,
+                         signs.rotations.begin() + first + count);
+      m.translations.insert(m.translations.end(), signs.translations.begin() + first,
+                            signs.translations.begin() + first + count);
+    }
+    return m;
+  }
   const Motion& take = take01(s);
   const std::size_t n = s.joint_count();
   Motion m;
@@ -160,6 +218,9 @@ void BM_AnimFrame3LayersTake01(benchmark::State& state) {
 }
 void BM_AnimFrame3LayersTake01NoGaze(benchmark::State& state) {
   run_frames(state, Input::take01, GazeSource::off);
+}
+void BM_AnimFrame3LayersPose(benchmark::State& state) {
+  run_frames(state, Input::pose, GazeSource::generated);
 }
 
 // The three layers' source samples alone (the controllers' masks, the joint parts only).
@@ -284,6 +345,7 @@ SIGNCOM_ANIM_BENCH(BM_AnimFrame3LayersNoGaze);
 SIGNCOM_ANIM_BENCH(BM_AnimFrame3LayersViewerGaze);
 SIGNCOM_ANIM_BENCH(BM_AnimFrame3LayersTake01);
 SIGNCOM_ANIM_BENCH(BM_AnimFrame3LayersTake01NoGaze);
+SIGNCOM_ANIM_BENCH(BM_AnimFrame3LayersPose);
 SIGNCOM_ANIM_BENCH(BM_AnimSample);
 SIGNCOM_ANIM_BENCH(BM_AnimBlend);
 SIGNCOM_ANIM_BENCH(BM_AnimGazeTrack);
