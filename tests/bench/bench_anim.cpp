@@ -253,21 +253,23 @@ void BM_AnimBlend(benchmark::State& state) {
     weights[i].assign(n, 0.0f);
     masks.fill_weights(kLayerMasks[i], kLayerWeight, weights[i]);
   }
-  const std::vector<glm::quat> rest_rot(n, glm::quat(1, 0, 0, 0));
+  // The rest pose as the Timeline holds it: blend groups, written once.
+  std::vector<BlendGroup> rest(blend_group_count(n)), acc(blend_group_count(n));
+  write_groups(std::vector<glm::quat>(n, glm::quat(1, 0, 0, 0)), f.skeleton.offsets, rest);
   const std::vector<float> ones(n, 1.0f);
   std::vector<glm::quat> out_rot(n);
   std::vector<glm::vec3> out_trans(n);
-  std::vector<float> acc(n), rem(n);
   // The Timeline's order: fewer parts first (default_priority), then the later added.
   const int order[] = {2, 1, 0};
   for (auto _ : state) {
-    reset_accumulation(acc, rem);
+    reset_accumulation(acc);
     for (const int i : order) {
-      BlendLayerJob job{rot[i], trans[i], weights[i], out_rot, out_trans, acc, rem};
+      BlendLayerJob job{rot[i], trans[i], {}, weights[i], acc};
       job.Run();
     }
-    BlendLayerJob rest{rest_rot, f.skeleton.offsets, ones, out_rot, out_trans, acc, rem};
-    rest.Run();
+    BlendLayerJob rest_layer{{}, {}, rest, ones, acc};
+    rest_layer.Run();
+    read_pose(acc, out_rot, out_trans);
     benchmark::DoNotOptimize(out_rot.data());
   }
 }

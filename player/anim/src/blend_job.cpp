@@ -1,78 +1,169 @@
 #include "signcom/anim/blend_job.h"
 
 #include <algorithm>
+#include <cassert>
 
 #include "quat4.h"
 
 namespace signcom::anim {
 namespace {
 
-// Algorithm 1 for joints [j, j + 4) of spans that hold at least j + 4 entries.
-void blend4(const BlendLayerJob& job, const glm::quat* layer_rot, const glm::vec3* layer_trans,
-            const float* weights, glm::quat* rot, glm::vec3* trans, float* acc, float* rem) {
-  using namespace simd;
+using namespace simd;
+
+Q4 load_rotations(const BlendGroup& g) {
+  return {load(g.qx), load(g.qy), load(g.qz), load(g.qw)};
+}
+V4 load_translations(const BlendGroup& g) {
+  return {load(g.tx), load(g.ty), load(g.tz)};
+}
+
+// Algorithm 1 on the four joints of one group: `w` the layer's weights (scaled), `layer(q, v)`
+// gives the layer's pose of those joints, called only when some lane takes weight.
+template <class Layer>
+void blend_group(F4 w, BlendGroup& g, const Layer& layer) {
   const F4 zero = splat(0.0f);
-  const F4 w = load(weights) * splat(job.weight_scale);
-  const F4 r = load(rem);
+  const F4 r = load(g.remaining);
   const F4 take = min(max(w, zero), splat(1.0f)) * r;
   const F4 active = gt(take, zero);
-  if (bits(active) == 0) return;
-  const F4 a = load(acc);
+  const int active_lanes = bits(active);
+  if (active_lanes == 0) return;
+  const F4 a = load(g.accumulated);
   const F4 total = a + take;
   const F4 first = le(a, zero);
   const F4 f = take / total;
-  const Q4 q = load_quats(rot), lq = load_quats(layer_rot);
-  // The joints this layer reaches first take its rotation as is; only the others slerp.
-  const int slerped = bits(active) & ~bits(first);
-  const Q4 blended = slerped == 0 ? lq : select(first, lq, slerp(q, lq, f));
-  store_quats(select(active, blended, q), rot);
-  const V4 v = load_vecs(trans), lv = load_vecs(layer_trans);
-  const V4 moved{v.x + (lv.x - v.x) * f, v.y + (lv.y - v.y) * f, v.z + (lv.z - v.z) * f};
-  store_vecs(select(active, select(first, lv, moved), v), trans);
-  store(acc, select(active, total, a));
-  store(rem, select(active, max(r - take, zero), r));
+  Q4 lq;
+  V4 lv;
+  layer(lq, lv);
+  // The joints this layer reaches first take its pose as is; only the others slerp.
+  const int slerped = active_lanes & ~bits(first);
+  Q4 q;
+  V4 v;
+  if (slerped == 0 && active_lanes == 0xF) {
+    q = lq;
+    v = lv;
+  } else {
+    const Q4 q0 = load_rotations(g);
+    const V4 v0 = load_translations(g);
+    const Q4 blended = slerped == 0 ? lq : select(first, lq, slerp(q0, lq, f));
+    q = select(active, blended, q0);
+    const V4 moved{v0.x + (lv.x - v0.x) * f, v0.y + (lv.y - v0.y) * f, v0.z + (lv.z - v0.z) * f};
+    v = select(active, select(first, lv, moved), v0);
+  }
+  store(g.qx, q.x);
+  store(g.qy, q.y);
+  store(g.qz, q.z);
+  store(g.qw, q.w);
+  store(g.tx, v.x);
+  store(g.ty, v.y);
+  store(g.tz, v.z);
+  store(g.accumulated, select(active, total, a));
+  store(g.remaining, select(active, max(r - take, zero), r));
+}
+
+// Weights of joints [4g, 4g + 4) of `weights` (n entries), zero past the end.
+F4 load_weights(std::span<const float> weights, std::size_t j) {
+  if (j + 4 <= weights.size()) return load(&weights[j]);
+  float w[4] = {0, 0, 0, 0};
+  std::copy(weights.begin() + static_cast<std::ptrdiff_t>(j), weights.end(), w);
+  return load(w);
 }
 
 }  // namespace
 
 bool BlendLayerJob::Validate() const {
-  const std::size_t n = rotations.size();
-  return n != 0 && layer_rotations.size() == n && layer_translations.size() == n &&
-         layer_weights.size() == n && translations.size() == n && accumulated.size() == n &&
-         remaining.size() == n;
+  const std::size_t groups = accumulation.size();
+  if (groups == 0) return false;
+  if (!layer_groups.empty()) {
+    return layer_rotations.empty() && layer_translations.empty() && layer_groups.size() == groups &&
+           (layer_weights.empty() || blend_group_count(layer_weights.size()) == groups);
+  }
+  const std::size_t n = layer_rotations.size();
+  return n != 0 && blend_group_count(n) == groups && layer_translations.size() == n &&
+         layer_weights.size() == n;
 }
 
 bool BlendLayerJob::Run() const {
   if (!Validate()) return false;
-  const std::size_t n = rotations.size();
-  std::size_t j = 0;
-  for (; j + 4 <= n; j += 4)
-    blend4(*this, &layer_rotations[j], &layer_translations[j], &layer_weights[j], &rotations[j],
-           &translations[j], &accumulated[j], &remaining[j]);
-  if (j == n) return true;
+  const F4 scale = splat(weight_scale);
+  if (!layer_groups.empty()) {
+    for (std::size_t g = 0; g < accumulation.size(); ++g) {
+      const BlendGroup& l = layer_groups[g];
+      const F4 w = layer_weights.empty() ? load(l.accumulated) : load_weights(layer_weights, 4 * g);
+      blend_group(w * scale, accumulation[g], [&](Q4& q, V4& v) {
+        q = load_rotations(l);
+        v = load_translations(l);
+      });
+    }
+    return true;
+  }
+  const std::size_t n = layer_rotations.size();
+  const std::size_t whole = n / 4;
+  for (std::size_t g = 0; g < whole; ++g) {
+    const std::size_t j = 4 * g;
+    blend_group(load(&layer_weights[j]) * scale, accumulation[g], [&](Q4& q, V4& v) {
+      q = load_quats(&layer_rotations[j]);
+      v = load_vecs(&layer_translations[j]);
+    });
+  }
+  if (whole == accumulation.size()) return true;
   // The last joints through four-lane scratch; the lanes past the end take no weight.
-  glm::quat lr[4], r[4];
-  glm::vec3 lt[4], t[4];
-  float w[4] = {0, 0, 0, 0}, acc[4] = {0, 0, 0, 0}, rem[4] = {1, 1, 1, 1};
-  const std::size_t k = n - j;
+  const std::size_t j = 4 * whole, k = n - j;
+  glm::quat lr[4];
+  glm::vec3 lt[4];
   std::copy_n(&layer_rotations[j], k, lr);
   std::copy_n(&layer_translations[j], k, lt);
-  std::copy_n(&layer_weights[j], k, w);
-  std::copy_n(&rotations[j], k, r);
-  std::copy_n(&translations[j], k, t);
-  std::copy_n(&accumulated[j], k, acc);
-  std::copy_n(&remaining[j], k, rem);
-  blend4(*this, lr, lt, w, r, t, acc, rem);
-  std::copy_n(r, k, &rotations[j]);
-  std::copy_n(t, k, &translations[j]);
-  std::copy_n(acc, k, &accumulated[j]);
-  std::copy_n(rem, k, &remaining[j]);
+  blend_group(load_weights(layer_weights, j) * scale, accumulation[whole], [&](Q4& q, V4& v) {
+    q = load_quats(lr);
+    v = load_vecs(lt);
+  });
   return true;
+}
+
+void reset_accumulation(std::span<BlendGroup> accumulation) {
+  const F4 zero = splat(0.0f), one = splat(1.0f);
+  for (BlendGroup& g : accumulation) {
+    store(g.accumulated, zero);
+    store(g.remaining, one);
+  }
 }
 
 void reset_accumulation(std::span<float> accumulated, std::span<float> remaining) {
   std::fill(accumulated.begin(), accumulated.end(), 0.0f);
   std::fill(remaining.begin(), remaining.end(), 1.0f);
+}
+
+void read_pose(std::span<const BlendGroup> groups, std::span<glm::quat> rotations,
+               std::span<glm::vec3> translations) {
+  const std::size_t n = rotations.size();
+  assert(translations.size() == n && blend_group_count(n) <= groups.size());
+  const std::size_t whole = n / 4;
+  for (std::size_t g = 0; g < whole; ++g) {
+    store_quats(load_rotations(groups[g]), &rotations[4 * g]);
+    store_vecs(load_translations(groups[g]), &translations[4 * g]);
+  }
+  for (std::size_t j = 4 * whole; j < n; ++j) {
+    const BlendGroup& g = groups[j / 4];
+    const std::size_t i = j % 4;
+    rotations[j] = glm::quat(g.qw[i], g.qx[i], g.qy[i], g.qz[i]);
+    translations[j] = glm::vec3(g.tx[i], g.ty[i], g.tz[i]);
+  }
+}
+
+void write_groups(std::span<const glm::quat> rotations, std::span<const glm::vec3> translations,
+                  std::span<BlendGroup> groups) {
+  const std::size_t n = rotations.size();
+  assert(translations.size() == n && blend_group_count(n) <= groups.size());
+  for (std::size_t j = 0; j < n; ++j) {
+    BlendGroup& g = groups[j / 4];
+    const std::size_t i = j % 4;
+    g.qx[i] = rotations[j].x;
+    g.qy[i] = rotations[j].y;
+    g.qz[i] = rotations[j].z;
+    g.qw[i] = rotations[j].w;
+    g.tx[i] = translations[j].x;
+    g.ty[i] = translations[j].y;
+    g.tz[i] = translations[j].z;
+  }
 }
 
 }  // namespace signcom::anim

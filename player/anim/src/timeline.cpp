@@ -43,6 +43,8 @@ Timeline::Timeline(Skeleton skeleton, TimelineOptions options)
   const std::size_t n = skeleton_.joint_count();
   if (options_.rest_rotations.size() != n) options_.rest_rotations.assign(n, glm::quat(1, 0, 0, 0));
   if (options_.rest_translations.size() != n) options_.rest_translations = skeleton_.offsets;
+  rest_groups_.assign(blend_group_count(n), BlendGroup{});
+  write_groups(options_.rest_rotations, options_.rest_translations, rest_groups_);
   if (!options_.neutral_markers.empty() && options_.neutral_markers.size() != options_.marker_count)
     options_.neutral_markers.clear();
   Node root;
@@ -233,10 +235,7 @@ void Timeline::prepare() {
     node.live.reserve(node.children.size());
     node.live_from = 1.0;  // empty range: the first evaluation fills the list
     node.live_to = 0.0;
-    node.rot.assign(n, glm::quat(1, 0, 0, 0));
-    node.trans.assign(n, glm::vec3(0.0f));
-    node.acc.assign(n, 0.0f);
-    node.rem.assign(n, 1.0f);
+    node.blend.assign(blend_group_count(n), BlendGroup{});
     node.mpos.assign(m, glm::vec3(0.0f));
     node.macc.assign(m, 0.0f);
     node.mrem.assign(m, 1.0f);

@@ -92,7 +92,7 @@ Timeline::ControllerOutput Timeline::eval_controller(Ctrl& c, double t, const Bl
 
 void Timeline::eval_blender(BlenderId id, double t, const BlendPass& pass, FrameInfo& info) {
   Node& node = nodes_[id];
-  reset_accumulation(node.acc, node.rem);
+  reset_accumulation(node.blend);
   if (pass.markers) reset_accumulation(node.macc, node.mrem);
   if (!(t >= node.live_from && t <= node.live_to)) {
     node.live_from = t - kLiveBehind;
@@ -108,6 +108,7 @@ void Timeline::eval_blender(BlenderId id, double t, const BlendPass& pass, Frame
     const TimelineChild& child = node.children[live];
     std::span<const glm::quat> rot;
     std::span<const glm::vec3> trans;
+    std::span<const BlendGroup> groups;
     std::span<const glm::vec3> mpos;
     std::span<const std::uint8_t> mvalid;
     std::span<const float> weights;
@@ -116,10 +117,8 @@ void Timeline::eval_blender(BlenderId id, double t, const BlendPass& pass, Frame
     if (child.blender) {
       eval_blender(child.index, t, pass, info);
       const Node& sub = nodes_[child.index];
-      weights = sub.acc;
+      groups = sub.blend;  // weighted by what the child accumulated
       scale = sub.spec.weight;
-      rot = sub.rot;
-      trans = sub.trans;
       joints = true;
       if (pass.markers) {
         for (std::size_t m = 0; m < marker_weights_.size(); ++m)
@@ -154,8 +153,8 @@ void Timeline::eval_blender(BlenderId id, double t, const BlendPass& pass, Frame
         markers = c.has_markers && (c.spec.parts & part_bit(BodyPart::Face)) != 0;
       }
     }
-    if (joints && !node.rot.empty()) {
-      BlendLayerJob job{rot, trans, weights, node.rot, node.trans, node.acc, node.rem, scale};
+    if (joints && !node.blend.empty()) {
+      BlendLayerJob job{rot, trans, groups, weights, node.blend, scale};
       job.Run();
     }
     if (markers && !node.mpos.empty()) {
@@ -168,16 +167,9 @@ void Timeline::eval_blender(BlenderId id, double t, const BlendPass& pass, Frame
 void Timeline::run_pass(const BlendPass& pass, double t, const PoseView& out, FrameInfo& info) {
   eval_blender(kRoot, t, pass, info);
   Node& root = nodes_[kRoot];
-  BlendLayerJob rest{options_.rest_rotations,
-                     options_.rest_translations,
-                     pass.rest_weights,
-                     root.rot,
-                     root.trans,
-                     root.acc,
-                     root.rem};
+  BlendLayerJob rest{{}, {}, rest_groups_, pass.rest_weights, root.blend};
   rest.Run();
-  std::copy(root.rot.begin(), root.rot.end(), out.rotations.begin());
-  std::copy(root.trans.begin(), root.trans.end(), out.translations.begin());
+  read_pose(root.blend, out.rotations, out.translations);
   apply_ik(t, out, info);
 }
 

@@ -43,10 +43,8 @@ struct Timeline::Node {
   // refills them when a time falls outside it; capacity reserved by prepare()).
   std::vector<std::uint32_t> live;
   double live_from = 1.0, live_to = 0.0;
-  // Accumulation (prepare()).
-  std::vector<glm::quat> rot;
-  std::vector<glm::vec3> trans;
-  std::vector<float> acc, rem;
+  // Accumulation (prepare()): the blended pose and weights, four joints per group.
+  std::vector<BlendGroup> blend;
   std::vector<glm::vec3> mpos;
   std::vector<float> macc, mrem;
 };

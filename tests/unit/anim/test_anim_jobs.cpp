@@ -52,14 +52,29 @@ TEST(SkeletonMasks, SignerSkeletonCoversEveryJointOnce) {
   EXPECT_GT(default_priority(kUpperBodyMask), default_priority(kAllPartsMask));
 }
 
+// An accumulation as blend groups, with its pose and weights read back in joint order after each
+// layer.
 struct Accum {
-  explicit Accum(std::size_t n) : rot(n, glm::quat(1, 0, 0, 0)), trans(n, glm::vec3(0)), acc(n), rem(n) {
-    reset_accumulation(acc, rem);
+  explicit Accum(std::size_t n)
+      : groups(blend_group_count(n)), rot(n, glm::quat(1, 0, 0, 0)), trans(n, glm::vec3(0)), acc(n), rem(n) {
+    write_groups(rot, trans, groups);
+    reset_accumulation(groups);
+    read();
   }
-  void blend(const std::vector<glm::quat>& r, const std::vector<glm::vec3>& t, const std::vector<float>& w) {
-    BlendLayerJob job{r, t, w, rot, trans, acc, rem};
+  void blend(const std::vector<glm::quat>& r, const std::vector<glm::vec3>& t, const std::vector<float>& w,
+             float scale = 1.0f) {
+    BlendLayerJob job{r, t, {}, w, groups, scale};
     ASSERT_TRUE(job.Run());
+    read();
   }
+  void read() {
+    read_pose(groups, rot, trans);
+    for (std::size_t j = 0; j < acc.size(); ++j) {
+      acc[j] = groups[j / 4].accumulated[j % 4];
+      rem[j] = groups[j / 4].remaining[j % 4];
+    }
+  }
+  std::vector<BlendGroup> groups;
   std::vector<glm::quat> rot;
   std::vector<glm::vec3> trans;
   std::vector<float> acc, rem;
@@ -179,8 +194,7 @@ TEST(BlendLayerJob, WeightScaleMultipliesTheLayerWeights) {
   a.blend({rot_z(0)}, {{0, 0, 0}}, {0.5f});
   b.blend({rot_z(0)}, {{0, 0, 0}}, {0.5f});
   a.blend(r, t, half);
-  BlendLayerJob job{r, t, one, b.rot, b.trans, b.acc, b.rem, 0.5f};
-  ASSERT_TRUE(job.Run());
+  b.blend(r, t, one, 0.5f);
   EXPECT_EQ(a.rot[0], b.rot[0]);
   EXPECT_EQ(a.acc[0], b.acc[0]);
   EXPECT_EQ(a.rem[0], b.rem[0]);
@@ -191,9 +205,56 @@ TEST(BlendLayerJob, RejectsMismatchedSpans) {
   std::vector<glm::quat> r(1);
   std::vector<glm::vec3> t(2);
   std::vector<float> w(2, 1.0f);
-  BlendLayerJob job{r, t, w, a.rot, a.trans, a.acc, a.rem};
+  BlendLayerJob job{r, t, {}, w, a.groups};
   EXPECT_FALSE(job.Validate());
   EXPECT_FALSE(job.Run());
+  // Five joints need two groups.
+  std::vector<glm::quat> r5(5);
+  std::vector<glm::vec3> t5(5);
+  std::vector<float> w5(5, 1.0f);
+  EXPECT_FALSE((BlendLayerJob{r5, t5, {}, w5, a.groups}.Validate()));
+  // One kind of layer at a time.
+  const std::vector<BlendGroup> child(1);
+  EXPECT_FALSE((BlendLayerJob{r, t, child, w, a.groups}.Validate()));
+  EXPECT_TRUE((BlendLayerJob{{}, {}, child, {}, a.groups}.Validate()));
+}
+
+TEST(BlendLayerJob, ChildGroupsEnterWithTheirAccumulatedWeights) {
+  // A child blender's result entering its parent as groups gives what its pose in joint order with
+  // its accumulated weights (times the blender's weight) gives, on every joint of 7 (a partial group).
+  const std::size_t n = 7;
+  Accum child(n), parent_groups(n), parent_joints(n);
+  std::vector<glm::quat> r(n), base(n);
+  std::vector<glm::vec3> t(n), base_t(n);
+  std::vector<float> w(n), ones(n, 1.0f);
+  for (std::size_t j = 0; j < n; ++j) {
+    r[j] = rot_z(10.0f * static_cast<float>(j));
+    t[j] = glm::vec3(static_cast<float>(j), 1, 0);
+    w[j] = 0.1f * static_cast<float>(j);  // joint 0 takes nothing
+    base[j] = rot_x(5.0f * static_cast<float>(j) - 20.0f);
+    base_t[j] = glm::vec3(0, 0, static_cast<float>(j));
+  }
+  child.blend(r, t, w);
+  parent_groups.blend(base, base_t, std::vector<float>(n, 0.4f));
+  parent_joints.blend(base, base_t, std::vector<float>(n, 0.4f));
+  BlendLayerJob job{{}, {}, child.groups, {}, parent_groups.groups, 0.8f};
+  ASSERT_TRUE(job.Run());
+  parent_groups.read();
+  parent_joints.blend(child.rot, child.trans, child.acc, 0.8f);
+  for (std::size_t j = 0; j < n; ++j) {
+    EXPECT_EQ(parent_groups.rot[j], parent_joints.rot[j]) << j;
+    EXPECT_EQ(parent_groups.trans[j], parent_joints.trans[j]) << j;
+    EXPECT_EQ(parent_groups.acc[j], parent_joints.acc[j]) << j;
+  }
+  EXPECT_EQ(parent_groups.rot[0], base[0]);  // the child gave joint 0 no weight
+  EXPECT_NE(parent_groups.rot[3], base[3]);
+  // Explicit weights replace the child's own.
+  Accum explicit_w(n);
+  BlendLayerJob rest{{}, {}, child.groups, ones, explicit_w.groups};
+  ASSERT_TRUE(rest.Run());
+  explicit_w.read();
+  EXPECT_EQ(explicit_w.rot[0], child.rot[0]);
+  EXPECT_EQ(explicit_w.acc[0], 1.0f);
 }
 
 TEST(FrameInterpolationJob, FourAtATimeMatchesTheScalarSlerpOnEveryJointCount) {

@@ -24,6 +24,7 @@
 #include <glm/gtc/quaternion.hpp>
 #include <glm/vec3.hpp>
 
+#include "signcom/anim/blend_job.h"
 #include "signcom/anim/controller.h"
 #include "signcom/anim/gaze_job.h"
 #include "signcom/anim/motion_source.h"
@@ -206,6 +207,8 @@ class Timeline {
   double longest_window_ = 0.0;                   // prepare(): the largest end - start of those windows
   bool prepared_ = false;
   std::uint64_t underrun_total_ = 0;
+  // The rest pose as blend groups (the root's last layer), written by the constructor.
+  std::vector<BlendGroup> rest_groups_;
   // Scratch, sized by prepare().
   std::vector<float> ones_;
   std::vector<float> marker_weights_;
